@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.25)
+project(granular VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "DSMC-versus-MD workbench for the white-noise heated granular gas")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GRANULAR_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
+option(GRANULAR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRANULAR_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(GRANULAR_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+
+# Warning and sanitizer flags live on one interface target that every project
+# target links privately, so they never leak to consumers.
+add_library(granular_warnings INTERFACE)
+# GCC 12 warns about members left out of C++20 designated initialisers even
+# though they take their default member initialisers; that warning is off.
+target_compile_options(granular_warnings INTERFACE -Wall -Wextra -Wpedantic
+  -Wno-missing-field-initializers $<$<BOOL:${GRANULAR_WERROR}>:-Werror>)
+if(GRANULAR_SANITIZE)
+  target_compile_options(granular_warnings INTERFACE
+    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(granular_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+# ---------------------------------------------------------------------------
+# Dependencies: all from Debian packages. A missing one stops configure with
+# the name of the package that provides it.
+# ---------------------------------------------------------------------------
+set(GRANULAR_APT_PACKAGES "cmake g++ ninja-build libeigen3-dev libgsl-dev libsundials-dev libboost-program-options-dev catch2 nlohmann-json3-dev gnuplot-nox")
+
+macro(granular_require_package pkg debian_pkg)
+  find_package(${pkg} ${ARGN} QUIET)
+  if(NOT ${pkg}_FOUND)
+    message(FATAL_ERROR
+      "granular: dependency '${pkg}' not found. It comes from the Debian package "
+      "'${debian_pkg}':\n    sudo apt-get install -y ${debian_pkg}\n"
+      "(scripts/setup installs every dependency: ${GRANULAR_APT_PACKAGES})")
+  endif()
+endmacro()
+
+granular_require_package(Eigen3 libeigen3-dev NO_MODULE)
+granular_require_package(GSL libgsl-dev)
+granular_require_package(SUNDIALS libsundials-dev NO_MODULE COMPONENTS cvode arkode kinsol nvecserial sunmatrixdense sunlinsoldense)
+granular_require_package(Boost libboost-program-options-dev COMPONENTS program_options)
+granular_require_package(nlohmann_json nlohmann-json3-dev NO_MODULE)
+if(GRANULAR_BUILD_TESTS)
+  granular_require_package(Catch2 catch2 NO_MODULE)
+endif()
+
+add_subdirectory(theory)
+add_subdirectory(dsmc)
+add_subdirectory(md)
+add_subdirectory(compare)
+
+if(GRANULAR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,28 @@
+include(Catch)
+
+# Catch2's main is compiled once and shared by every test executable.
+add_library(granular_catch_main OBJECT catch_main.cpp)
+target_link_libraries(granular_catch_main PUBLIC Catch2::Catch2)
+
+# granular_add_test(NAME SOURCES... LIBS ...)
+function(granular_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:granular_catch_main>)
+  target_link_libraries(${name} PRIVATE Catch2::Catch2 granular_warnings ${T_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60)
+endfunction()
+
+granular_add_test(test_theory
+  SOURCES theory/test_sonine.cpp theory/test_closed_forms.cpp
+  LIBS granular::theory GSL::gsl)
+
+granular_add_test(test_compare
+  SOURCES compare/test_sonine_stats.cpp compare/test_distribution.cpp compare/test_output.cpp
+  LIBS granular::compare GSL::gsl nlohmann_json::nlohmann_json)
+
+granular_add_test(test_cli
+  SOURCES cli/test_cli.cpp
+  LIBS granular::compare)
+target_compile_definitions(test_cli PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli granular)
