@@ -1,0 +1,77 @@
+#include "granular/compare/distribution.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace granular::compare {
+
+SpeedHistogram::SpeedHistogram(double bin_width, double c_max) : width_(bin_width) {
+  if (!(bin_width > 0.0) || !std::isfinite(bin_width))
+    throw std::invalid_argument("histogram bin width must be positive");
+  if (!(c_max > bin_width) || !std::isfinite(c_max))
+    throw std::invalid_argument("histogram c_max must exceed the bin width");
+  counts_.assign(static_cast<std::size_t>(std::ceil(c_max / bin_width - 1e-9)), 0);
+}
+
+void SpeedHistogram::add(std::span<const double> c) {
+  const double inv = 1.0 / width_;
+  for (double x : c) {
+    if (!(x >= 0.0)) throw std::invalid_argument("scaled speed must be non-negative");
+    const auto k = static_cast<std::size_t>(x * inv);
+    if (k < counts_.size())
+      ++counts_[k];
+    else
+      ++overflow_;
+  }
+  total_ += c.size();
+}
+
+void SpeedHistogram::merge(const SpeedHistogram& other) {
+  if (other.width_ != width_ || other.counts_.size() != counts_.size())
+    throw std::invalid_argument("cannot merge histograms with different binning");
+  for (std::size_t k = 0; k < counts_.size(); ++k) counts_[k] += other.counts_[k];
+  overflow_ += other.overflow_;
+  total_ += other.total_;
+}
+
+double maxwell_speed_cdf(double c) {
+  if (c <= 0.0) return 0.0;
+  return std::erf(c) - (2.0 / std::sqrt(std::numbers::pi)) * c * std::exp(-c * c);
+}
+
+namespace {
+// Bin average of exp(-c^2) weighted by the shell volume, i.e. the MB value of
+// pi^{3/2} f~ averaged over the bin: P_MB / (4 pi/3 (b^3 - a^3)) * pi^{3/2}.
+double shell_volume(double a, double b) { return 4.0 * std::numbers::pi / 3.0 * (b * b * b - a * a * a); }
+}  // namespace
+
+std::vector<DistributionBin> distribution_table(const SpeedHistogram& h) {
+  std::vector<DistributionBin> out;
+  out.reserve(h.bins());
+  const double w = h.bin_width();
+  const double N = static_cast<double>(h.total());
+  const double pi32 = std::pow(std::numbers::pi, 1.5);
+  for (std::size_t k = 0; k < h.bins(); ++k) {
+    DistributionBin b{};
+    b.c_lo = static_cast<double>(k) * w;
+    b.c_hi = static_cast<double>(k + 1) * w;
+    b.c_mid = 0.5 * (b.c_lo + b.c_hi);
+    const double P = N > 0 ? static_cast<double>(h.count(k)) / N : 0.0;
+    const double sp = N > 0 ? std::sqrt(P * (1.0 - P) / N) : 0.0;
+    const double Pmb = maxwell_speed_cdf(b.c_hi) - maxwell_speed_cdf(b.c_lo);
+    b.fraction = P;
+    b.f = P / w;
+    b.f_se = sp / w;
+    b.f_mb = Pmb / w;
+    b.g = P / Pmb - 1.0;
+    b.g_se = sp / Pmb;
+    const double vol = shell_volume(b.c_lo, b.c_hi);
+    b.tail = pi32 * P / vol;
+    b.tail_mb = pi32 * Pmb / vol;
+    out.push_back(b);
+  }
+  return out;
+}
+
+}  // namespace granular::compare

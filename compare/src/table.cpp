@@ -1,0 +1,146 @@
+#include "granular/compare/table.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+namespace granular::compare {
+
+Format parse_format(std::string_view name) {
+  if (name == "table") return Format::Table;
+  if (name == "csv") return Format::Csv;
+  if (name == "json") return Format::Json;
+  throw std::invalid_argument("format '" + std::string(name) + "' is not one of table, csv, json");
+}
+
+std::string format_double(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+
+Table::Table(std::string name, std::vector<Column> columns)
+    : name_(std::move(name)), columns_(std::move(columns)) {}
+
+void Table::add_row(std::vector<Cell> row) {
+  if (row.size() != columns_.size())
+    throw std::invalid_argument("table '" + name_ + "': row has " + std::to_string(row.size()) +
+                                " cells, expected " + std::to_string(columns_.size()));
+  rows_.push_back(std::move(row));
+}
+
+namespace {
+std::string short_text(const Cell& c) {
+  if (const double* d = std::get_if<double>(&c)) {
+    if (!std::isfinite(*d)) return format_double(*d);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g", *d);
+    return buf;
+  }
+  if (const auto* i = std::get_if<std::int64_t>(&c)) return std::to_string(*i);
+  return std::get<std::string>(c);
+}
+std::string exact_text(const Cell& c) {
+  if (const double* d = std::get_if<double>(&c)) return format_double(*d);
+  if (const auto* i = std::get_if<std::int64_t>(&c)) return std::to_string(*i);
+  return std::get<std::string>(c);
+}
+std::string csv_escape(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char ch : s) {
+    if (ch == '"') out += '"';
+    out += ch;
+  }
+  return out + "\"";
+}
+}  // namespace
+
+std::string Table::to_text() const {
+  const std::size_t nc = columns_.size();
+  std::vector<std::vector<std::string>> cells;
+  cells.reserve(rows_.size() + 2);
+  std::vector<std::string> head, units;
+  for (const auto& c : columns_) {
+    head.push_back(c.name);
+    units.push_back("[" + c.unit + "]");
+  }
+  cells.push_back(head);
+  cells.push_back(units);
+  for (const auto& r : rows_) {
+    std::vector<std::string> line;
+    for (const auto& c : r) line.push_back(short_text(c));
+    cells.push_back(std::move(line));
+  }
+  std::vector<std::size_t> width(nc, 0);
+  for (const auto& line : cells)
+    for (std::size_t j = 0; j < nc; ++j) width[j] = std::max(width[j], line[j].size());
+  std::ostringstream os;
+  for (const auto& line : cells) {
+    for (std::size_t j = 0; j < nc; ++j) {
+      if (j) os << "  ";
+      os << std::string(width[j] - line[j].size(), ' ') << line[j];
+    }
+    os << '\n';
+  }
+  return os.str();
+}
+
+std::string Table::to_csv() const {
+  std::ostringstream os;
+  os << "# units:";
+  for (std::size_t j = 0; j < columns_.size(); ++j)
+    os << (j ? ", " : " ") << columns_[j].name << " [" << columns_[j].unit << "]";
+  os << '\n';
+  for (std::size_t j = 0; j < columns_.size(); ++j) os << (j ? "," : "") << csv_escape(columns_[j].name);
+  os << '\n';
+  for (const auto& r : rows_) {
+    for (std::size_t j = 0; j < r.size(); ++j) os << (j ? "," : "") << csv_escape(exact_text(r[j]));
+    os << '\n';
+  }
+  return os.str();
+}
+
+std::string Table::to_json() const {
+  nlohmann::ordered_json j;
+  j["table"] = name_;
+  auto& cols = j["columns"] = nlohmann::ordered_json::array();
+  for (const auto& c : columns_)
+    cols.push_back({{"name", c.name}, {"unit", c.unit}, {"description", c.description}});
+  auto& rows = j["rows"] = nlohmann::ordered_json::array();
+  for (const auto& r : rows_) {
+    nlohmann::ordered_json o = nlohmann::ordered_json::object();
+    for (std::size_t k = 0; k < r.size(); ++k) {
+      const auto& name = columns_[k].name;
+      if (const double* d = std::get_if<double>(&r[k])) {
+        if (std::isfinite(*d))
+          o[name] = *d;
+        else
+          o[name] = nullptr;  // JSON has no NaN/inf
+      } else if (const auto* i = std::get_if<std::int64_t>(&r[k])) {
+        o[name] = *i;
+      } else {
+        o[name] = std::get<std::string>(r[k]);
+      }
+    }
+    rows.push_back(std::move(o));
+  }
+  return j.dump(2) + "\n";
+}
+
+std::string Table::render(Format f) const {
+  switch (f) {
+    case Format::Table: return to_text();
+    case Format::Csv: return to_csv();
+    case Format::Json: return to_json();
+  }
+  return {};
+}
+
+}  // namespace granular::compare
