@@ -1,0 +1,35 @@
+#pragma once
+// The `granular` subcommands. A command parses its own options, writes its
+// result to `out` (buffered by main and printed only when the command
+// succeeds) and reports bad input by throwing granular::compare::UsageError,
+// a Boost.Program_options error or std::invalid_argument: main turns those
+// into one line on stderr and exit code 2.
+#include <ostream>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <boost/program_options.hpp>
+
+namespace granular::cli {
+
+struct Command {
+  const char* name;
+  const char* summary;
+  int (*run)(const std::vector<std::string>& args, std::ostream& out);
+};
+
+/// All subcommands, in the order `granular --help` lists them.
+std::span<const Command> commands();
+
+/// Parses args against desc (no positional arguments unless `positional` is
+/// given), rejecting unknown options. Returns true when --help was asked:
+/// the caller then prints `usage` and desc to out and returns 0.
+bool parse_options(const std::vector<std::string>& args,
+                   const boost::program_options::options_description& desc,
+                   boost::program_options::variables_map& vm,
+                   const boost::program_options::positional_options_description* positional = nullptr);
+
+int run_theory(const std::vector<std::string>& args, std::ostream& out);
+
+}  // namespace granular::cli
