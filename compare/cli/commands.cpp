@@ -8,6 +8,8 @@ std::span<const Command> commands() {
   static const Command table[] = {
       {"theory", "closed-form kinetic theory: a2 of hard spheres and pseudo-Maxwell molecules versus e",
        &run_theory},
+      {"scenes", "list the built-in scenes, document scene keys (--help-keys), show a resolved scene",
+       &run_scenes},
   };
   return table;
 }

@@ -63,16 +63,23 @@ std::string csv_escape(const std::string& s) {
 }  // namespace
 
 std::string Table::to_text() const {
+  // Numbers are right-aligned, text left-aligned; the units line is left out
+  // when no column has a unit.
   const std::size_t nc = columns_.size();
+  bool any_unit = false;
+  for (const auto& c : columns_) any_unit = any_unit || !c.unit.empty();
   std::vector<std::vector<std::string>> cells;
-  cells.reserve(rows_.size() + 2);
+  std::vector<bool> left(nc, false);
+  for (const auto& r : rows_)
+    for (std::size_t j = 0; j < nc; ++j)
+      if (std::holds_alternative<std::string>(r[j])) left[j] = true;
   std::vector<std::string> head, units;
   for (const auto& c : columns_) {
     head.push_back(c.name);
     units.push_back("[" + c.unit + "]");
   }
   cells.push_back(head);
-  cells.push_back(units);
+  if (any_unit) cells.push_back(units);
   for (const auto& r : rows_) {
     std::vector<std::string> line;
     for (const auto& c : r) line.push_back(short_text(c));
@@ -83,11 +90,14 @@ std::string Table::to_text() const {
     for (std::size_t j = 0; j < nc; ++j) width[j] = std::max(width[j], line[j].size());
   std::ostringstream os;
   for (const auto& line : cells) {
+    std::string text;
     for (std::size_t j = 0; j < nc; ++j) {
-      if (j) os << "  ";
-      os << std::string(width[j] - line[j].size(), ' ') << line[j];
+      if (j) text += "  ";
+      const std::string pad(width[j] - line[j].size(), ' ');
+      text += left[j] ? line[j] + pad : pad + line[j];
     }
-    os << '\n';
+    while (!text.empty() && text.back() == ' ') text.pop_back();
+    os << text << '\n';
   }
   return os.str();
 }

@@ -1,0 +1,109 @@
+#pragma once
+// A scene: what to run (methods), where (the (e, nu) grid), how big, how long
+// and with which seed. Read from an INI file in Boost.Program_options
+// config-file syntax; every key is documented (unit, default, range) by
+// scene_keys() and `granular scenes --help-keys`; any key can be overridden
+// on the command line with --set section.key=value.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "granular/compare/values.hpp"
+
+namespace granular::compare {
+
+/// Bad scene input. what() reads "FILE:LINE: KEY: message" (LINE omitted for
+/// --set overrides and missing keys; FILE is "--set" for overrides).
+class SceneError : public UsageError {
+public:
+  SceneError(std::string file, int line, std::string key, const std::string& message);
+  const std::string& file() const noexcept { return file_; }
+  int line() const noexcept { return line_; }
+  const std::string& key() const noexcept { return key_; }
+
+private:
+  std::string file_;
+  int line_;
+  std::string key_;
+};
+
+enum class Method { TheoryHs, TheoryMm, DsmcHs, DsmcMm, Md };
+/// "theory-hs", "theory-mm", "dsmc-hs", "dsmc-mm", "md".
+const char* method_name(Method m);
+
+struct SamplingParams {
+  int snapshots = 20;          ///< snapshots per run
+  double interval = 10.0;      ///< between snapshots [mean collision times per particle]
+  double transient = 50.0;     ///< before the first snapshot [mean collision times]
+};
+
+struct TheoryParams {
+  int order = 6;               ///< Sonine truncation K
+  bool nonlinear = true;       ///< keep the bilinear a_i a_j terms
+};
+
+struct DsmcParams {
+  std::uint64_t particles = 100000;
+};
+
+struct MdParams {
+  /// Exactly one of particles / box is set: with `box` the box is fixed and N
+  /// follows from nu (the reference geometry); with `particles` L follows.
+  std::optional<std::uint64_t> particles;
+  std::optional<double> box;   ///< box side L [sigma]
+  double kick_interval = 0.1;  ///< mean kick interval per particle [mean collision times]
+  double tc = 0.0;             ///< TC-model collision interval [time units]; 0 = off
+};
+
+struct Scene {
+  std::string name;            ///< scene.name, or the file's stem
+  std::string description;
+  std::string source;          ///< file the scene was read from
+  std::vector<Method> methods;
+  std::vector<double> e;       ///< restitution values [1]
+  std::vector<double> nu;      ///< volume fractions [1]
+  std::uint64_t seed = 1;
+  double forcing = 1.0;        ///< white-noise strength F [m sigma^2 / t^3]
+  int max_order = 5;           ///< a_2..a_max_order reported
+  std::vector<std::string> observables;
+  SamplingParams sampling;
+  TheoryParams theory;
+  DsmcParams dsmc;
+  MdParams md;
+
+  bool has(Method m) const;
+  bool wants(const std::string& observable) const;
+};
+
+/// One documented scene key.
+struct SceneKey {
+  std::string name;         ///< "section.key"
+  std::string type;         ///< "int", "real", "bool", "list", "text", ...
+  std::string default_text; ///< as written in a scene file; "" when unset by default
+  std::string unit;
+  std::string range;
+  std::string description;
+};
+const std::vector<SceneKey>& scene_keys();
+
+/// Parses scene text. `origin` names the file in errors. `overrides` are
+/// "section.key=value" strings (from --set) that replace the file's values.
+Scene parse_scene(const std::string& text, const std::string& origin,
+                  const std::vector<std::string>& overrides = {});
+
+/// Reads a scene: `name_or_path` is a file path, or the name of a built-in
+/// scene in the data directory (data/scenes/NAME.ini). Missing file -> SceneError.
+Scene load_scene(const std::string& name_or_path, const std::vector<std::string>& overrides = {});
+
+/// Directory of the built-in scenes: $GRANULAR_SCENES if set, else the
+/// source tree's data/scenes.
+std::string builtin_scene_dir();
+/// Names of the built-in scenes (sorted).
+std::vector<std::string> builtin_scenes();
+
+/// Stable per-point seed: depends on the scene seed and the point's (e, nu)
+/// values only, never on how the points are split across processes.
+std::uint64_t point_seed(std::uint64_t scene_seed, double e, double nu, Method m);
+
+}  // namespace granular::compare

@@ -1,0 +1,340 @@
+#include "granular/compare/scene.hpp"
+
+#include <algorithm>
+#include <boost/program_options.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <cerrno>
+#include <cstring>
+#include <sstream>
+
+namespace granular::compare {
+
+namespace po = boost::program_options;
+
+namespace {
+std::string where(const std::string& file, int line) {
+  return line > 0 ? file + ":" + std::to_string(line) : file;
+}
+}  // namespace
+
+SceneError::SceneError(std::string file, int line, std::string key, const std::string& message)
+    : UsageError(where(file, line) + ": " + (key.empty() ? "" : key + ": ") + message),
+      file_(std::move(file)),
+      line_(line),
+      key_(std::move(key)) {}
+
+const char* method_name(Method m) {
+  switch (m) {
+    case Method::TheoryHs: return "theory-hs";
+    case Method::TheoryMm: return "theory-mm";
+    case Method::DsmcHs: return "dsmc-hs";
+    case Method::DsmcMm: return "dsmc-mm";
+    case Method::Md: return "md";
+  }
+  return "?";
+}
+
+bool Scene::has(Method m) const { return std::find(methods.begin(), methods.end(), m) != methods.end(); }
+bool Scene::wants(const std::string& o) const {
+  return std::find(observables.begin(), observables.end(), o) != observables.end();
+}
+
+const std::vector<SceneKey>& scene_keys() {
+  static const std::vector<SceneKey> keys = {
+      {"scene.name", "text", "", "", "", "scene name (default: the file name without .ini)"},
+      {"scene.description", "text", "", "", "", "one line shown by `granular scenes`"},
+      {"scene.methods", "list", "theory-hs,theory-mm,dsmc-hs,dsmc-mm,md", "", "theory-hs theory-mm dsmc-hs dsmc-mm md",
+       "methods to run, comma separated; only these engines are built"},
+      {"scene.e", "values", "0.1,0.5,0.9", "1", "[0, 1) each (e = 1 has no steady state)",
+       "normal coefficients of restitution: list a,b or range start:stop:step"},
+      {"scene.nu", "values", "0.0429", "1", "(0, 0.74) each (theory-only scenes also accept 0)",
+       "volume fractions nu = N pi sigma^3 / (6 L^3)"},
+      {"scene.seed", "int", "1", "", "[0, 2^64)", "master seed; every (method, e, nu) point derives its own stream"},
+      {"scene.observables", "list", "a_k", "", "a_k distribution tail", "observables to compute from snapshots"},
+      {"scene.max_order", "int", "5", "", "[2, 10]", "a_2..a_K are reported"},
+      {"forcing.F", "real", "1", "m sigma^2/t^3", "(0, inf)",
+       "white-noise strength: <Gamma_i(t) Gamma_j(t')> = 2F delta_ij delta(t-t')"},
+      {"sampling.snapshots", "int", "20", "", "[2, 100000]", "snapshots per run (error bars from their spread)"},
+      {"sampling.interval", "real", "10", "collision times", "(0, inf)", "time between snapshots"},
+      {"sampling.transient", "real", "50", "collision times", "[0, inf)", "time before the first snapshot"},
+      {"theory.order", "int", "6", "", "[2, 10]", "Sonine truncation order K of the moment equations"},
+      {"theory.nonlinear", "bool", "true", "", "true false", "keep the bilinear a_i a_j terms"},
+      {"dsmc.particles", "int", "100000", "", "[2, 1e8]", "DSMC particles"},
+      {"md.particles", "int", "", "", "[2, 1e8]", "MD particles (the box side follows from nu); excludes md.box"},
+      {"md.box", "real", "", "sigma", "(0, inf)", "MD box side L (N follows from nu); excludes md.particles"},
+      {"md.kick_interval", "real", "0.1", "collision times", "(0, inf)", "mean kick interval per particle"},
+      {"md.tc", "real", "0", "t", "[0, inf)", "TC-model collision interval (0: off)"},
+  };
+  return keys;
+}
+
+namespace {
+
+struct Entry {
+  std::string value;
+  std::string file;
+  int line = 0;
+};
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+const SceneKey* find_key(const std::string& name) {
+  for (const auto& k : scene_keys())
+    if (k.name == name) return &k;
+  return nullptr;
+}
+
+// Line of every key in the file, and the line-numbered checks that Boost's
+// config parser cannot report (it gives no line numbers).
+std::map<std::string, int> scan_lines(const std::string& text, const std::string& file) {
+  std::map<std::string, int> lines;
+  std::istringstream is(text);
+  std::string raw, section;
+  int n = 0;
+  while (std::getline(is, raw)) {
+    ++n;
+    std::string s = trim(raw);
+    if (s.empty() || s[0] == '#') continue;
+    if (s.front() == '[') {
+      if (s.back() != ']' || s.size() < 3) throw SceneError(file, n, "", "malformed section header '" + s + "'");
+      section = trim(s.substr(1, s.size() - 2));
+      continue;
+    }
+    const auto eq = s.find('=');
+    if (eq == std::string::npos) throw SceneError(file, n, "", "expected 'key = value', got '" + s + "'");
+    const std::string key = (section.empty() ? "" : section + ".") + trim(s.substr(0, eq));
+    if (!find_key(key)) throw SceneError(file, n, key, "unknown key (see granular scenes --help-keys)");
+    if (auto it = lines.find(key); it != lines.end())
+      throw SceneError(file, n, key, "given twice (first at line " + std::to_string(it->second) + ")");
+    lines[key] = n;
+  }
+  return lines;
+}
+
+po::options_description scene_description() {
+  po::options_description desc;
+  for (const auto& k : scene_keys()) desc.add_options()(k.name.c_str(), po::value<std::string>());
+  return desc;
+}
+
+class Reader {
+public:
+  Reader(std::map<std::string, Entry> entries) : entries_(std::move(entries)) {}
+
+  bool given(const std::string& key) const { return entries_.count(key) != 0; }
+  std::string text(const std::string& key) const {
+    if (auto it = entries_.find(key); it != entries_.end()) return it->second.value;
+    return find_key(key)->default_text;
+  }
+  [[noreturn]] void fail(const std::string& key, const std::string& msg) const {
+    if (auto it = entries_.find(key); it != entries_.end())
+      throw SceneError(it->second.file, it->second.line, key, msg);
+    throw SceneError(origin_, 0, key, msg);
+  }
+  void set_origin(std::string o) { origin_ = std::move(o); }
+
+  double real(const std::string& key, double lo, double hi, bool lo_open, bool hi_open) const {
+    const std::string t = text(key);
+    double x = 0;
+    try {
+      x = parse_double(t, key);
+    } catch (const UsageError&) {
+      fail(key, "'" + t + "' is not a real number");
+    }
+    check_range(key, x, lo, hi, lo_open, hi_open);
+    return x;
+  }
+  std::int64_t integer(const std::string& key, double lo, double hi) const {
+    const std::string t = text(key);
+    char* end = nullptr;
+    errno = 0;
+    const long long v = std::strtoll(t.c_str(), &end, 10);
+    if (t.empty() || *end != '\0' || errno == ERANGE) fail(key, "'" + t + "' is not an integer");
+    check_range(key, static_cast<double>(v), lo, hi, false, false);
+    return v;
+  }
+  bool boolean(const std::string& key) const {
+    const std::string t = text(key);
+    if (t == "true" || t == "yes" || t == "on" || t == "1") return true;
+    if (t == "false" || t == "no" || t == "off" || t == "0") return false;
+    fail(key, "'" + t + "' is not a boolean (true or false)");
+  }
+  std::vector<double> values(const std::string& key, double lo, double hi, bool lo_open, bool hi_open) const {
+    std::vector<double> v;
+    try {
+      v = parse_values(text(key), key);
+    } catch (const UsageError& e) {
+      fail(key, e.what());
+    }
+    for (double x : v) check_range(key, x, lo, hi, lo_open, hi_open);
+    return v;
+  }
+  std::vector<std::string> list(const std::string& key) const {
+    std::vector<std::string> out;
+    std::stringstream ss(text(key));
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      item = trim(item);
+      if (item.empty()) fail(key, "empty item in list '" + text(key) + "'");
+      out.push_back(item);
+    }
+    return out;
+  }
+
+private:
+  void check_range(const std::string& key, double x, double lo, double hi, bool lo_open, bool hi_open) const {
+    const bool ok = (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+    if (!ok) {
+      std::ostringstream os;
+      os << format_double(x) << " is outside " << (lo_open ? "(" : "[") << format_double(lo) << ", "
+         << (std::isinf(hi) ? std::string("inf") : format_double(hi)) << (hi_open ? ")" : "]");
+      fail(key, os.str());
+    }
+  }
+  static std::string format_double(double x) {
+    std::ostringstream os;
+    os << x;
+    return os.str();
+  }
+  std::map<std::string, Entry> entries_;
+  std::string origin_;
+};
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& origin, const std::vector<std::string>& overrides) {
+  const auto lines = scan_lines(text, origin);
+  const auto desc = scene_description();
+  std::map<std::string, Entry> entries;
+  try {
+    std::istringstream is(text);
+    const auto parsed = po::parse_config_file(is, desc, false);
+    for (const auto& opt : parsed.options) {
+      const auto it = lines.find(opt.string_key);
+      entries[opt.string_key] = {opt.value.empty() ? "" : trim(opt.value.front()), origin,
+                                 it == lines.end() ? 0 : it->second};
+    }
+  } catch (const po::error& e) {
+    throw SceneError(origin, 0, "", e.what());
+  }
+  for (const auto& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos) throw SceneError("--set", 0, o, "expected section.key=value");
+    const std::string key = trim(o.substr(0, eq));
+    if (!find_key(key)) throw SceneError("--set", 0, key, "unknown key (see granular scenes --help-keys)");
+    entries[key] = {trim(o.substr(eq + 1)), "--set", 0};
+  }
+  Reader r(std::move(entries));
+  r.set_origin(origin);
+  const double inf = std::numeric_limits<double>::infinity();
+
+  Scene s;
+  s.source = origin;
+  s.name = r.text("scene.name");
+  if (s.name.empty()) s.name = std::filesystem::path(origin).stem().string();
+  s.description = r.text("scene.description");
+  for (const auto& m : r.list("scene.methods")) {
+    Method method{};
+    if (m == "theory-hs") method = Method::TheoryHs;
+    else if (m == "theory-mm") method = Method::TheoryMm;
+    else if (m == "dsmc-hs") method = Method::DsmcHs;
+    else if (m == "dsmc-mm") method = Method::DsmcMm;
+    else if (m == "md") method = Method::Md;
+    else r.fail("scene.methods", "'" + m + "' is not one of theory-hs, theory-mm, dsmc-hs, dsmc-mm, md");
+    if (s.has(method)) r.fail("scene.methods", "'" + m + "' is listed twice");
+    s.methods.push_back(method);
+  }
+  s.e = r.values("scene.e", 0.0, 1.0, false, true);
+  const bool engines = s.has(Method::DsmcHs) || s.has(Method::DsmcMm) || s.has(Method::Md);
+  s.nu = r.values("scene.nu", 0.0, 0.74, engines, true);
+  {
+    const std::string t = r.text("scene.seed");
+    char* end = nullptr;
+    errno = 0;
+    const unsigned long long v = std::strtoull(t.c_str(), &end, 10);
+    if (t.empty() || t[0] == '-' || *end != '\0' || errno == ERANGE)
+      r.fail("scene.seed", "'" + t + "' is not an integer in [0, 2^64)");
+    s.seed = v;
+  }
+  s.observables = r.list("scene.observables");
+  for (const auto& o : s.observables)
+    if (o != "a_k" && o != "distribution" && o != "tail")
+      r.fail("scene.observables", "'" + o + "' is not one of a_k, distribution, tail");
+  s.max_order = static_cast<int>(r.integer("scene.max_order", 2, 10));
+  s.forcing = r.real("forcing.F", 0.0, inf, true, true);
+  s.sampling.snapshots = static_cast<int>(r.integer("sampling.snapshots", 2, 100000));
+  s.sampling.interval = r.real("sampling.interval", 0.0, inf, true, true);
+  s.sampling.transient = r.real("sampling.transient", 0.0, inf, false, true);
+  s.theory.order = static_cast<int>(r.integer("theory.order", 2, 10));
+  s.theory.nonlinear = r.boolean("theory.nonlinear");
+  s.dsmc.particles = static_cast<std::uint64_t>(r.integer("dsmc.particles", 2, 1e8));
+  if (r.given("md.particles") && r.given("md.box"))
+    r.fail("md.box", "conflicts with md.particles: give the box side or the particle number, not both");
+  if (r.given("md.particles")) s.md.particles = static_cast<std::uint64_t>(r.integer("md.particles", 2, 1e8));
+  if (r.given("md.box")) s.md.box = r.real("md.box", 0.0, inf, true, true);
+  if (!s.md.particles && !s.md.box) s.md.particles = 10000;
+  s.md.kick_interval = r.real("md.kick_interval", 0.0, inf, true, true);
+  s.md.tc = r.real("md.tc", 0.0, inf, false, true);
+  return s;
+}
+
+std::string builtin_scene_dir() {
+  if (const char* d = std::getenv("GRANULAR_SCENES"); d && *d) return d;
+  return GRANULAR_SOURCE_SCENES;
+}
+
+std::vector<std::string> builtin_scenes() {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(builtin_scene_dir(), ec))
+    if (entry.path().extension() == ".ini") names.push_back(entry.path().stem().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+Scene load_scene(const std::string& name_or_path, const std::vector<std::string>& overrides) {
+  std::filesystem::path p(name_or_path);
+  if (!std::filesystem::exists(p) && p.extension() != ".ini" && p.parent_path().empty())
+    p = std::filesystem::path(builtin_scene_dir()) / (name_or_path + ".ini");
+  std::ifstream f(p);
+  if (!f)
+    throw SceneError(name_or_path, 0, "",
+                     "no such scene file or built-in scene (built-in: granular scenes)");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return parse_scene(ss.str(), p.string(), overrides);
+}
+
+namespace {
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+std::uint64_t bits(double x) {
+  std::uint64_t u;
+  static_assert(sizeof u == sizeof x);
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
+}  // namespace
+
+std::uint64_t point_seed(std::uint64_t scene_seed, double e, double nu, Method m) {
+  std::uint64_t h = splitmix64(scene_seed);
+  h = splitmix64(h ^ bits(e));
+  h = splitmix64(h ^ bits(nu));
+  return splitmix64(h ^ static_cast<std::uint64_t>(m));
+}
+
+}  // namespace granular::compare

@@ -1,0 +1,77 @@
+// Scene files: every built-in scene parses; every error names file, line and key.
+#include <catch2/catch.hpp>
+
+#include "granular/compare/scene.hpp"
+
+using namespace granular::compare;
+using Catch::Matchers::Contains;
+
+TEST_CASE("Every built-in scene parses", "[compare][scene]") {
+  const auto names = builtin_scenes();
+  for (const char* required : {"quick", "fig-a2-vs-e", "fig-density", "fig-distribution", "reference-full"})
+    CHECK(std::find(names.begin(), names.end(), required) != names.end());
+  for (const auto& n : names) {
+    INFO(n);
+    const Scene s = load_scene(n);
+    CHECK(s.name == n);
+    CHECK(!s.methods.empty());
+    CHECK(!s.e.empty());
+    CHECK(!s.description.empty());
+  }
+  const Scene ref = load_scene("reference-full");
+  REQUIRE(ref.md.box);
+  CHECK(*ref.md.box == 105.3);
+  CHECK(ref.sampling.snapshots == 50);
+}
+
+TEST_CASE("Scene values, defaults and --set overrides", "[compare][scene]") {
+  const std::string text =
+      "# comment\n[scene]\nmethods = theory-hs, dsmc-hs\ne = 0.1:0.3:0.1\nnu = 0.1\n\n"
+      "[md]\nparticles = 500\n[sampling]\nsnapshots = 7 # trailing comment\n";
+  const Scene s = parse_scene(text, "x.ini", {"md.particles=900", "forcing.F = 2.5"});
+  CHECK(s.name == "x");
+  CHECK(s.methods == std::vector<Method>{Method::TheoryHs, Method::DsmcHs});
+  CHECK(s.e.size() == 3);
+  CHECK(s.nu == std::vector<double>{0.1});
+  CHECK(*s.md.particles == 900);
+  CHECK(s.forcing == 2.5);
+  CHECK(s.sampling.snapshots == 7);
+  CHECK(s.sampling.interval == 10.0);  // default
+  CHECK(s.theory.nonlinear);
+  CHECK(s.has(Method::DsmcHs));
+  CHECK(!s.has(Method::Md));
+}
+
+TEST_CASE("Scene errors name the file, the line and the key", "[compare][scene][errors]") {
+  CHECK_THROWS_WITH(parse_scene("[scene]\ne = 0.5\nbogus = 1\n", "a.ini"),
+                    Contains("a.ini:3") && Contains("scene.bogus") && Contains("unknown key"));
+  CHECK_THROWS_WITH(parse_scene("[md]\nparticles = lots\n", "b.ini"),
+                    Contains("b.ini:2") && Contains("md.particles") && Contains("not an integer"));
+  CHECK_THROWS_WITH(parse_scene("[scene]\n\ne = 1.2\n", "c.ini"),
+                    Contains("c.ini:3") && Contains("scene.e") && Contains("1.2 is outside [0, 1)"));
+  CHECK_THROWS_WITH(parse_scene("[scene]\nnu = 0.8\n", "d.ini"), Contains("d.ini:2") && Contains("scene.nu"));
+  CHECK_THROWS_WITH(parse_scene("[md]\nparticles = 10\nbox = 20\n", "e.ini"),
+                    Contains("e.ini:3") && Contains("md.box") && Contains("conflicts with md.particles"));
+  CHECK_THROWS_WITH(parse_scene("[scene]\ne = 0.1\ne = 0.2\n", "f.ini"),
+                    Contains("f.ini:3") && Contains("given twice (first at line 2)"));
+  CHECK_THROWS_WITH(parse_scene("[scene\n", "g.ini"), Contains("g.ini:1") && Contains("section"));
+  CHECK_THROWS_WITH(parse_scene("just words\n", "h.ini"), Contains("h.ini:1") && Contains("key = value"));
+  CHECK_THROWS_WITH(parse_scene("[theory]\nnonlinear = maybe\n", "i.ini"),
+                    Contains("i.ini:2") && Contains("not a boolean"));
+  CHECK_THROWS_WITH(parse_scene("[scene]\nmethods = md, lbm\n", "j.ini"),
+                    Contains("j.ini:2") && Contains("'lbm' is not one of"));
+  CHECK_THROWS_WITH(parse_scene("", "k.ini", {"md.nope=3"}), Contains("--set") && Contains("md.nope"));
+  CHECK_THROWS_WITH(parse_scene("", "k.ini", {"sampling.snapshots=1"}),
+                    Contains("--set") && Contains("sampling.snapshots") && Contains("outside [2, 100000]"));
+  CHECK_THROWS_WITH(load_scene("/nonexistent/dir/none.ini"), Contains("no such scene"));
+  CHECK_THROWS_WITH(load_scene("no-such-builtin"), Contains("no such scene"));
+  CHECK_THROWS_AS(parse_scene("[scene]\nseed = -4\n", "l.ini"), SceneError);
+}
+
+TEST_CASE("Point seeds depend on the point only", "[compare][scene]") {
+  const auto a = point_seed(1, 0.1, 0.2, Method::Md);
+  CHECK(a == point_seed(1, 0.1, 0.2, Method::Md));
+  CHECK(a != point_seed(2, 0.1, 0.2, Method::Md));
+  CHECK(a != point_seed(1, 0.1, 0.3, Method::Md));
+  CHECK(a != point_seed(1, 0.1, 0.2, Method::DsmcHs));
+}
