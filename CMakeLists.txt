@@ -17,10 +17,15 @@ option(GRANULAR_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 # Warning and sanitizer flags live on one interface target that every project
 # target links privately, so they never leak to consumers.
 add_library(granular_warnings INTERFACE)
-# GCC 12 warns about members left out of C++20 designated initialisers even
-# though they take their default member initialisers; that warning is off.
+# Off, because GCC 12 reports them falsely on standard-library code:
+#  -Wmissing-field-initializers: members left out of C++20 designated
+#    initialisers, which take their default member initialisers;
+#  -Wrestrict, -Wmaybe-uninitialized: std::string and std::variant inlined at
+#    -O3 (GCC bugs 105329 and 107138).
 target_compile_options(granular_warnings INTERFACE -Wall -Wextra -Wpedantic
-  -Wno-missing-field-initializers $<$<BOOL:${GRANULAR_WERROR}>:-Werror>)
+  -Wno-missing-field-initializers
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict -Wno-maybe-uninitialized>
+  $<$<BOOL:${GRANULAR_WERROR}>:-Werror>)
 if(GRANULAR_SANITIZE)
   target_compile_options(granular_warnings INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
