@@ -2,6 +2,8 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 namespace granular::compare {
 
@@ -50,7 +52,14 @@ std::vector<double> parse_values(std::string_view text, std::string_view option)
       const double steps = (b - a) / h;
       if (steps > 1e6) fail(option, item, "has more than a million points");
       const auto n = static_cast<long>(std::floor(steps + 1e-9));
-      for (long i = 0; i <= n; ++i) out.push_back(i == n && std::abs(steps - n) < 1e-9 ? b : a + i * h);
+      for (long i = 0; i <= n; ++i) {
+        // Grid points are rounded to 12 significant digits so that 0:1:0.1
+        // gives the doubles nearest 0.3, 0.7, ... rather than 0.30000000000000004.
+        const double x = (i == n && std::abs(steps - n) < 1e-9) ? b : a + i * h;
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.12g", x);
+        out.push_back(std::strtod(buf, nullptr));
+      }
     }
     if (comma == std::string_view::npos) break;
     pos = comma + 1;

@@ -13,7 +13,8 @@ TEST_CASE("Value lists: numbers, inclusive ranges without drift, mixtures", "[co
   const auto r = parse_values("0:1:0.1", "--e");
   REQUIRE(r.size() == 11);
   CHECK(r.front() == 0.0);
-  CHECK(r[3] == 3 * 0.1);
+  CHECK(r[3] == 0.3);
+  CHECK(r[7] == 0.7);
   CHECK(r.back() == 1.0);
   CHECK(parse_values("0.1,0.5,0.9", "--e") == std::vector<double>{0.1, 0.5, 0.9});
   CHECK(parse_values("0.2, 0.3:0.5:0.1", "--e").size() == 4);

@@ -17,8 +17,9 @@ public:
 /// Parses a comma-separated list whose items are numbers or inclusive ranges
 /// "start:stop:step" (step > 0, start <= stop), e.g. "0:1:0.1" or
 /// "0.1,0.5,0.9" or "0.1,0.2:0.4:0.1". Range points are start + i*step (no
-/// accumulated rounding); the last point is stop when it lies within 1e-9
-/// steps of the grid. Throws UsageError naming `option` on malformed input.
+/// accumulated rounding) rounded to 12 significant digits, so 0:1:0.1 yields
+/// exactly the doubles of 0, 0.1, ..., 1; the last point is stop when it lies
+/// within 1e-9 steps of the grid. Throws UsageError naming `option` on malformed input.
 std::vector<double> parse_values(std::string_view text, std::string_view option);
 
 /// Parses one finite double; throws UsageError naming `option`.
