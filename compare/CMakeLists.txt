@@ -1,6 +1,12 @@
 add_library(granular_compare
   src/batch_means.cpp
   src/distribution.cpp
+  src/io.cpp
+  src/observables.cpp
+  src/run_dsmc.cpp
+  src/run_md.cpp
+  src/run_theory.cpp
+  src/runner.cpp
   src/scene.cpp
   src/sonine_stats.cpp
   src/table.cpp
@@ -11,8 +17,16 @@ target_include_directories(granular_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(granular_compare
   PUBLIC granular::theory granular::dsmc granular::md
   PRIVATE granular_warnings nlohmann_json::nlohmann_json Boost::program_options)
+# The version recorded in every run.json: git describe at configure time.
+execute_process(COMMAND git describe --always --dirty --tags
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE GRANULAR_GIT_DESCRIBE
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT GRANULAR_GIT_DESCRIBE)
+  set(GRANULAR_GIT_DESCRIBE "${PROJECT_VERSION}")
+endif()
 target_compile_definitions(granular_compare PRIVATE
-  GRANULAR_SOURCE_SCENES="${PROJECT_SOURCE_DIR}/data/scenes")
+  GRANULAR_SOURCE_SCENES="${PROJECT_SOURCE_DIR}/data/scenes"
+  GRANULAR_GIT_DESCRIBE="${GRANULAR_GIT_DESCRIBE}")
 
 # The command-line front end. Each subcommand lives in its own file and is
 # listed once in cli/commands.cpp.
@@ -21,7 +35,9 @@ add_executable(granular
   cli/commands.cpp
   cli/cmd_theory.cpp
   cli/cmd_scenes.cpp
+  cli/cmd_compare.cpp
 )
 target_include_directories(granular PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(granular PRIVATE granular::compare granular_warnings Boost::program_options)
+target_link_libraries(granular PRIVATE granular::compare granular_warnings Boost::program_options
+  nlohmann_json::nlohmann_json)
 target_compile_definitions(granular PRIVATE GRANULAR_VERSION="${PROJECT_VERSION}")

@@ -23,7 +23,7 @@ granular_add_test(test_compare
   LIBS granular::compare GSL::gsl nlohmann_json::nlohmann_json)
 
 granular_add_test(test_cli
-  SOURCES cli/test_cli.cpp
+  SOURCES cli/test_cli.cpp cli/test_cli_compare.cpp
   LIBS granular::compare)
 target_compile_definitions(test_cli PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli granular)

@@ -10,6 +10,10 @@ std::span<const Command> commands() {
        &run_theory},
       {"scenes", "list the built-in scenes, document scene keys (--help-keys), show a resolved scene",
        &run_scenes},
+      {"compare", "run a scene's methods on its (e, nu) grid and compare them (default scene: quick)",
+       &run_compare},
+      {"sweep", "run one shard of a scene's points (for job arrays across machines)", &run_sweep},
+      {"merge", "check and combine sweep shards into the comparison tables", &run_merge},
   };
   return table;
 }

@@ -32,5 +32,8 @@ bool parse_options(const std::vector<std::string>& args,
 
 int run_theory(const std::vector<std::string>& args, std::ostream& out);
 int run_scenes(const std::vector<std::string>& args, std::ostream& out);
+int run_compare(const std::vector<std::string>& args, std::ostream& out);
+int run_sweep(const std::vector<std::string>& args, std::ostream& out);
+int run_merge(const std::vector<std::string>& args, std::ostream& out);
 
 }  // namespace granular::cli

@@ -302,17 +302,21 @@ std::vector<std::string> builtin_scenes() {
   return names;
 }
 
-Scene load_scene(const std::string& name_or_path, const std::vector<std::string>& overrides) {
+SceneSource read_scene_source(const std::string& name_or_path) {
   std::filesystem::path p(name_or_path);
   if (!std::filesystem::exists(p) && p.extension() != ".ini" && p.parent_path().empty())
     p = std::filesystem::path(builtin_scene_dir()) / (name_or_path + ".ini");
   std::ifstream f(p);
-  if (!f)
-    throw SceneError(name_or_path, 0, "",
-                     "no such scene file or built-in scene (built-in: granular scenes)");
+  if (!f || std::filesystem::is_directory(p))
+    throw SceneError(name_or_path, 0, "", "no such scene file or built-in scene (built-in: granular scenes)");
   std::stringstream ss;
   ss << f.rdbuf();
-  return parse_scene(ss.str(), p.string(), overrides);
+  return {ss.str(), p.string()};
+}
+
+Scene load_scene(const std::string& name_or_path, const std::vector<std::string>& overrides) {
+  const SceneSource src = read_scene_source(name_or_path);
+  return parse_scene(src.text, src.path, overrides);
 }
 
 namespace {

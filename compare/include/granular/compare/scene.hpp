@@ -96,6 +96,13 @@ Scene parse_scene(const std::string& text, const std::string& origin,
 /// scene in the data directory (data/scenes/NAME.ini). Missing file -> SceneError.
 Scene load_scene(const std::string& name_or_path, const std::vector<std::string>& overrides = {});
 
+/// The text of a scene and the path it was read from (same lookup as load_scene).
+struct SceneSource {
+  std::string text;
+  std::string path;
+};
+SceneSource read_scene_source(const std::string& name_or_path);
+
 /// Directory of the built-in scenes: $GRANULAR_SCENES if set, else the
 /// source tree's data/scenes.
 std::string builtin_scene_dir();

@@ -1,0 +1,163 @@
+// granular compare / sweep / merge: run a scene's methods on its (e, nu)
+// grid, in one process or as shards on many machines, and build the tables.
+#include <unistd.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "commands.hpp"
+#include "granular/compare/io.hpp"
+#include "granular/compare/runner.hpp"
+#include "granular/compare/scene.hpp"
+
+namespace granular::cli {
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+namespace {
+
+struct CommonOptions {
+  std::string scene = "quick";
+  std::vector<std::string> sets;
+  std::string out;
+  int jobs = 0;
+  std::string format = "table";
+};
+
+void add_common(po::options_description& desc, CommonOptions& o, bool out_required) {
+  desc.add_options()
+      ("help,h", "print this help and exit")
+      ("set", po::value(&o.sets)->value_name("KEY=VALUE")->composing(),
+       "override a scene key, e.g. --set md.particles=20000 (repeatable; keys: granular scenes --help-keys)")
+      ("out", po::value(&o.out)->value_name("DIR"),
+       out_required ? "directory for the point results (required)"
+                    : "write comparison.csv, sonine.csv, distribution.csv, run.json and points/ to DIR; "
+                      "a rerun skips points already complete")
+      ("jobs,j", po::value(&o.jobs)->default_value(0)->value_name("J"),
+       "tasks run in parallel (0: one per hardware thread)")
+      ("format", po::value(&o.format)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
+}
+
+int jobs_or_default(int jobs) {
+  if (jobs < 0) throw compare::UsageError("--jobs: " + std::to_string(jobs) + " is outside [0, inf)");
+  return jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : jobs;
+}
+
+// The scene as a sweep directory records it, so that merge rebuilds it exactly.
+json sweep_record(const compare::SceneSource& src, const std::vector<std::string>& sets, const std::string& shard) {
+  return {{"scene_path", src.path}, {"scene_text", src.text}, {"overrides", sets}, {"shard", shard}};
+}
+
+}  // namespace
+
+int run_compare(const std::vector<std::string>& args, std::ostream& out) {
+  CommonOptions o;
+  po::options_description desc(
+      "usage: granular compare [SCENE] [--set KEY=VALUE]... [--out DIR] [--jobs J] [--format FMT]\n\n"
+      "Runs every method of the scene (default: quick) at every (e, nu) point and prints one row per\n"
+      "point: a2 of each method with standard errors (of the mean over snapshots), MD - DSMC in\n"
+      "absolute terms, in percent and in standard errors, DSMC - theory, nu_coll(MD)/Enskog, and wall\n"
+      "seconds per method. SCENE is a built-in name (granular scenes) or an .ini file.\n"
+      "Defaults are shown as (=value).\n\noptions");
+  add_common(desc, o, false);
+  desc.add_options()("scene", po::value(&o.scene)->value_name("SCENE"), "scene (also the positional argument)");
+  po::positional_options_description pos;
+  pos.add("scene", 1);
+  po::variables_map vm;
+  if (parse_options(args, desc, vm, &pos)) {
+    out << desc << '\n';
+    return 0;
+  }
+  const compare::Format format = compare::parse_format(o.format);
+  const compare::Scene scene = compare::load_scene(o.scene, o.sets);
+  const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
+  compare::RunOptions ro{o.out, jobs_or_default(o.jobs), static_cast<bool>(::isatty(2))};
+  const auto results = compare::run_tasks(scene, tasks, ro);
+  if (!o.out.empty()) compare::write_outputs(scene, results, o.out);
+  out << compare::comparison_table(scene, results).render(format);
+  return 0;
+}
+
+int run_sweep(const std::vector<std::string>& args, std::ostream& out) {
+  CommonOptions o;
+  std::string shard_text;
+  po::options_description desc(
+      "usage: granular sweep SCENE --shard I/N --out DIR [--set KEY=VALUE]... [--jobs J]\n\n"
+      "Runs only shard I of N of the scene's (e, nu) points (point k belongs to shard k mod N + 1;\n"
+      "each point's seed depends on the point alone, so any split gives the same numbers) and\n"
+      "stores the results in DIR/points. Combine the shards with granular merge DIR....\n"
+      "Slurm job array:  granular sweep SCENE --shard $((SLURM_ARRAY_TASK_ID+1))/$SLURM_ARRAY_TASK_COUNT --out run/$SLURM_ARRAY_TASK_ID\n"
+      "Defaults are shown as (=value).\n\noptions");
+  add_common(desc, o, true);
+  desc.add_options()
+      ("shard", po::value(&shard_text)->default_value("1/1")->value_name("I/N"), "which shard to run, 1 <= I <= N")
+      ("scene", po::value(&o.scene)->value_name("SCENE"), "scene (also the positional argument)");
+  po::positional_options_description pos;
+  pos.add("scene", 1);
+  po::variables_map vm;
+  if (parse_options(args, desc, vm, &pos)) {
+    out << desc << '\n';
+    return 0;
+  }
+  if (o.out.empty()) throw compare::UsageError("--out DIR is required");
+  const compare::Format format = compare::parse_format(o.format);
+  const auto [i, n] = compare::parse_shard(shard_text);
+  const compare::SceneSource src = compare::read_scene_source(o.scene);
+  const compare::Scene scene = compare::parse_scene(src.text, src.path, o.sets);
+  const auto points = compare::shard_points(compare::scene_points(scene), i, n);
+  const auto tasks = compare::scene_tasks(scene, points);
+  compare::write_file_atomic((fs::path(o.out) / "sweep.json").string(), sweep_record(src, o.sets, shard_text).dump(2) + "\n");
+  compare::RunOptions ro{o.out, jobs_or_default(o.jobs), static_cast<bool>(::isatty(2))};
+  const auto results = compare::run_tasks(scene, tasks, ro);
+  out << compare::comparison_table(scene, results).render(format);
+  return 0;
+}
+
+int run_merge(const std::vector<std::string>& args, std::ostream& out) {
+  std::vector<std::string> dirs;
+  std::string out_dir, format_text;
+  po::options_description desc(
+      "usage: granular merge DIR... [--out DIR] [--format FMT]\n\n"
+      "Checks that the sweep directories hold every point of their (common) scene and builds the same\n"
+      "tables as granular compare. Defaults are shown as (=value).\n\noptions");
+  desc.add_options()
+      ("help,h", "print this help and exit")
+      ("dirs", po::value(&dirs)->value_name("DIR"), "sweep directories (positional)")
+      ("out", po::value(&out_dir)->value_name("DIR"), "write comparison.csv, sonine.csv, run.json there")
+      ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
+  po::positional_options_description pos;
+  pos.add("dirs", -1);
+  po::variables_map vm;
+  if (parse_options(args, desc, vm, &pos)) {
+    out << desc << '\n';
+    return 0;
+  }
+  if (dirs.empty()) throw compare::UsageError("give at least one sweep directory");
+  const compare::Format format = compare::parse_format(format_text);
+  json first;
+  for (const auto& d : dirs) {
+    const std::string file = (fs::path(d) / "sweep.json").string();
+    if (!fs::exists(file)) throw compare::UsageError(d + ": not a sweep directory (no sweep.json)");
+    json rec = json::parse(compare::read_file(file));
+    if (first.is_null()) {
+      first = rec;
+    } else if (rec["scene_text"] != first["scene_text"] || rec["overrides"] != first["overrides"]) {
+      throw compare::UsageError(d + ": its scene differs from that of " + dirs.front());
+    }
+  }
+  const compare::Scene scene = compare::parse_scene(first["scene_text"].get<std::string>(),
+                                                    first["scene_path"].get<std::string>(),
+                                                    first["overrides"].get<std::vector<std::string>>());
+  const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
+  const auto results = compare::load_results(scene, tasks, dirs);
+  if (!out_dir.empty()) compare::write_outputs(scene, results, out_dir);
+  out << compare::comparison_table(scene, results).render(format);
+  return 0;
+}
+
+}  // namespace granular::cli

@@ -1,0 +1,36 @@
+#pragma once
+// Observables accumulated over the velocity snapshots of one run, fed the
+// same way by MD and DSMC so that any difference between the engines is
+// physics, not analysis. Per snapshot: the sample's own T and the a_k by
+// projection (sonine_stats.hpp); over snapshots: batch means (value and
+// standard error of the mean, snapshots treated as independent).
+#include <optional>
+#include <vector>
+
+#include "granular/compare/batch_means.hpp"
+#include "granular/compare/distribution.hpp"
+#include "granular/compare/sonine_stats.hpp"
+
+namespace granular::compare {
+
+class SnapshotObservables {
+public:
+  /// a_2..a_max_order are estimated; with `distribution` the speed histogram
+  /// (bin width 0.1) is accumulated too.
+  SnapshotObservables(int max_order, bool distribution);
+  void add(const VelocityView& v);
+  std::size_t snapshots() const noexcept { return temperature_.count(); }
+  Estimate temperature() const { return temperature_.estimate(); }
+  /// a_2..a_K (element k-2).
+  std::vector<Estimate> a() const;
+  const SpeedHistogram* histogram() const { return histogram_ ? &*histogram_ : nullptr; }
+
+private:
+  int max_order_;
+  BatchMeans temperature_;
+  BatchMeansVector a_;
+  std::optional<SpeedHistogram> histogram_;
+  std::vector<double> speeds_;
+};
+
+}  // namespace granular::compare

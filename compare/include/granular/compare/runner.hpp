@@ -1,0 +1,95 @@
+#pragma once
+// The comparison runner: a scene's (method, e, nu) tasks, run in parallel,
+// each result stored in its own file so that reruns skip finished work and
+// shards of one scene can run on different machines and be merged.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "granular/compare/batch_means.hpp"
+#include "granular/compare/distribution.hpp"
+#include "granular/compare/scene.hpp"
+#include "granular/compare/table.hpp"
+
+namespace granular::compare {
+
+struct Point {
+  std::size_t index = 0;  ///< position in the scene's grid (e-major)
+  double e = 0;
+  double nu = 0;
+};
+
+/// All grid points, e-major: index = i_e * nu.size() + i_nu.
+std::vector<Point> scene_points(const Scene& s);
+
+/// Shard i of n (1-based): the points whose index % n == i - 1. The split is
+/// deterministic and seeds do not depend on it (point_seed).
+std::vector<Point> shard_points(const std::vector<Point>& points, int i, int n);
+
+/// Parses "I/N" (1 <= I <= N); throws UsageError.
+std::pair<int, int> parse_shard(const std::string& text);
+
+struct Task {
+  Method method{};
+  Point point;
+};
+std::vector<Task> scene_tasks(const Scene& s, const std::vector<Point>& points);
+
+/// The result of one method at one point.
+struct MethodResult {
+  Method method{};
+  Point point;
+  std::uint64_t seed = 0;
+  std::uint64_t particles = 0;   ///< 0 for theory
+  Estimate temperature;          ///< T [m sigma^2/t^2]
+  Estimate collision_frequency;  ///< nu_coll per particle [1/t]
+  double enskog_frequency = 0;   ///< Enskog nu_coll at the measured T and a2 [1/t]
+  std::vector<Estimate> a;       ///< a_2..a_K (element k-2); theory: standard_error 0
+  std::uint64_t collisions = 0;
+  double seconds = 0;            ///< wall-clock seconds of this task
+  std::vector<DistributionBin> distribution;  ///< when the scene asks for it
+  std::string note;              ///< e.g. the solver or scheme used
+};
+
+/// Runs one task (builds only the engine that task needs).
+MethodResult run_task(const Scene& s, const Task& t);
+
+/// JSON of a result, including the settings fingerprint of its method.
+std::string result_to_json(const Scene& s, const MethodResult& r);
+/// Parses a result file; returns false if its fingerprint differs from the
+/// scene's current settings for that method (the result is stale).
+bool result_from_json(const Scene& s, const std::string& json, MethodResult& r);
+/// File name of a task's result inside DIR/points/.
+std::string result_file_name(const Task& t);
+
+/// JSON description of the resolved scene (every key's value).
+std::string scene_to_json(const Scene& s);
+
+struct RunOptions {
+  std::string out_dir;  ///< "" = keep nothing on disk
+  int jobs = 1;
+  bool progress = false;  ///< progress and ETA lines on stderr
+};
+
+/// Runs the tasks (skipping those with a valid result file in out_dir/points),
+/// `jobs` at a time, and returns all results in task order.
+std::vector<MethodResult> run_tasks(const Scene& s, const std::vector<Task>& tasks, const RunOptions& o);
+
+/// Loads every result of the scene's tasks from the given directories;
+/// throws UsageError listing what is missing.
+std::vector<MethodResult> load_results(const Scene& s, const std::vector<Task>& tasks,
+                                       const std::vector<std::string>& dirs);
+
+/// The comparison table: one row per (e, nu).
+Table comparison_table(const Scene& s, const std::vector<MethodResult>& results);
+/// a_2..a_K of every method, one row per (method, e, nu).
+Table sonine_table(const Scene& s, const std::vector<MethodResult>& results);
+/// g(c) per bin, one row per (method, e, nu, bin); empty if no distribution.
+Table distribution_table(const Scene& s, const std::vector<MethodResult>& results);
+
+/// Writes DIR/comparison.csv, DIR/sonine.csv, DIR/distribution.csv (if any),
+/// and DIR/run.json (scene, seeds, version, machine, timings), atomically.
+void write_outputs(const Scene& s, const std::vector<MethodResult>& results, const std::string& dir);
+
+}  // namespace granular::compare

@@ -1,0 +1,485 @@
+#include "granular/compare/runner.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+#include <sys/utsname.h>
+
+#include "engines.hpp"
+#include "granular/compare/io.hpp"
+
+namespace granular::compare {
+
+using json = nlohmann::ordered_json;
+namespace fs = std::filesystem;
+
+std::vector<Point> scene_points(const Scene& s) {
+  std::vector<Point> pts;
+  for (std::size_t i = 0; i < s.e.size(); ++i)
+    for (std::size_t j = 0; j < s.nu.size(); ++j) pts.push_back({i * s.nu.size() + j, s.e[i], s.nu[j]});
+  return pts;
+}
+
+std::vector<Point> shard_points(const std::vector<Point>& points, int i, int n) {
+  if (n < 1 || i < 1 || i > n)
+    throw UsageError("shard " + std::to_string(i) + "/" + std::to_string(n) + " is not of the form I/N with 1 <= I <= N");
+  std::vector<Point> out;
+  for (const auto& p : points)
+    if (p.index % static_cast<std::size_t>(n) == static_cast<std::size_t>(i - 1)) out.push_back(p);
+  return out;
+}
+
+std::pair<int, int> parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  auto bad = [&]() { return UsageError("--shard: '" + text + "' is not of the form I/N with 1 <= I <= N"); };
+  if (slash == std::string::npos) throw bad();
+  int i = 0, n = 0;
+  try {
+    std::size_t p1 = 0, p2 = 0;
+    i = std::stoi(text.substr(0, slash), &p1);
+    n = std::stoi(text.substr(slash + 1), &p2);
+    if (p1 != slash || p2 != text.size() - slash - 1) throw bad();
+  } catch (const std::logic_error&) {
+    throw bad();
+  }
+  if (n < 1 || i < 1 || i > n) throw bad();
+  return {i, n};
+}
+
+std::vector<Task> scene_tasks(const Scene& s, const std::vector<Point>& points) {
+  std::vector<Task> tasks;
+  for (const auto& p : points)
+    for (Method m : s.methods) tasks.push_back({m, p});
+  return tasks;
+}
+
+MethodResult run_task(const Scene& s, const Task& t) {
+  MethodResult r;
+  switch (t.method) {
+    case Method::TheoryHs:
+    case Method::TheoryMm: r = detail::run_theory(s, t); break;
+    case Method::DsmcHs:
+    case Method::DsmcMm: r = detail::run_dsmc(s, t); break;
+    case Method::Md: r = detail::run_md(s, t); break;
+  }
+  r.method = t.method;
+  r.point = t.point;
+  r.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
+  return r;
+}
+
+// ---------------------------------------------------------------------------
+// Serialisation
+// ---------------------------------------------------------------------------
+
+namespace {
+
+json number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+double to_number(const json& j) {
+  return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
+}
+json estimate_json(const Estimate& e) {
+  return {{"value", number(e.value)}, {"standard_error", number(e.standard_error)}, {"samples", e.samples}};
+}
+Estimate estimate_from(const json& j) {
+  return {to_number(j.at("value")), to_number(j.at("standard_error")), j.at("samples").get<std::size_t>()};
+}
+
+// The settings that decide a method's result at a point (not the grid, the
+// method list or the description): a stored result with another fingerprint
+// is stale.
+json method_settings(const Scene& s, Method m) {
+  json j;
+  j["seed"] = s.seed;
+  j["forcing.F"] = s.forcing;
+  j["max_order"] = s.max_order;
+  j["observables"] = s.observables;
+  switch (m) {
+    case Method::TheoryHs:
+    case Method::TheoryMm:
+      j["theory.order"] = s.theory.order;
+      j["theory.nonlinear"] = s.theory.nonlinear;
+      break;
+    case Method::DsmcHs:
+    case Method::DsmcMm:
+      j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
+      j["dsmc.particles"] = s.dsmc.particles;
+      break;
+    case Method::Md:
+      j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
+      j["md.particles"] = s.md.particles ? json(*s.md.particles) : json(nullptr);
+      j["md.box"] = s.md.box ? json(*s.md.box) : json(nullptr);
+      j["md.kick_interval"] = s.md.kick_interval;
+      j["md.tc"] = s.md.tc;
+      break;
+  }
+  return j;
+}
+
+std::string token(double x) {
+  std::string t = format_double(x);
+  std::replace(t.begin(), t.end(), '.', 'p');
+  return t;
+}
+
+}  // namespace
+
+std::string result_file_name(const Task& t) {
+  return std::string(method_name(t.method)) + "_e" + token(t.point.e) + "_nu" + token(t.point.nu) + ".json";
+}
+
+std::string result_to_json(const Scene& s, const MethodResult& r) {
+  json j;
+  j["method"] = method_name(r.method);
+  j["e"] = r.point.e;
+  j["nu"] = r.point.nu;
+  j["index"] = r.point.index;
+  j["settings"] = method_settings(s, r.method);
+  j["seed"] = r.seed;
+  j["particles"] = r.particles;
+  j["temperature"] = estimate_json(r.temperature);
+  j["collision_frequency"] = estimate_json(r.collision_frequency);
+  j["enskog_frequency"] = number(r.enskog_frequency);
+  auto& a = j["a"] = json::array();
+  for (const auto& x : r.a) a.push_back(estimate_json(x));
+  j["collisions"] = r.collisions;
+  j["seconds"] = r.seconds;
+  auto& d = j["distribution"] = json::array();
+  for (const auto& b : r.distribution)
+    d.push_back({b.c_lo, b.c_mid, b.c_hi, b.fraction, b.f, b.f_se, b.f_mb, number(b.g), number(b.g_se), b.tail, b.tail_mb});
+  j["note"] = r.note;
+  return j.dump(1) + "\n";
+}
+
+bool result_from_json(const Scene& s, const std::string& text, MethodResult& r) {
+  const json j = json::parse(text);
+  Method m{};
+  bool found = false;
+  for (Method c : {Method::TheoryHs, Method::TheoryMm, Method::DsmcHs, Method::DsmcMm, Method::Md})
+    if (j.at("method").get<std::string>() == method_name(c)) {
+      m = c;
+      found = true;
+    }
+  if (!found) return false;
+  if (j.at("settings") != method_settings(s, m)) return false;
+  r.method = m;
+  r.point = {j.at("index").get<std::size_t>(), j.at("e").get<double>(), j.at("nu").get<double>()};
+  r.seed = j.at("seed").get<std::uint64_t>();
+  r.particles = j.at("particles").get<std::uint64_t>();
+  r.temperature = estimate_from(j.at("temperature"));
+  r.collision_frequency = estimate_from(j.at("collision_frequency"));
+  r.enskog_frequency = to_number(j.at("enskog_frequency"));
+  r.a.clear();
+  for (const auto& x : j.at("a")) r.a.push_back(estimate_from(x));
+  r.collisions = j.at("collisions").get<std::uint64_t>();
+  r.seconds = j.at("seconds").get<double>();
+  r.distribution.clear();
+  for (const auto& b : j.at("distribution"))
+    r.distribution.push_back({b[0].get<double>(), b[1].get<double>(), b[2].get<double>(), b[3].get<double>(),
+                              b[4].get<double>(), b[5].get<double>(), b[6].get<double>(), to_number(b[7]),
+                              to_number(b[8]), b[9].get<double>(), b[10].get<double>()});
+  r.note = j.at("note").get<std::string>();
+  return true;
+}
+
+std::string scene_to_json(const Scene& s) {
+  json j;
+  j["name"] = s.name;
+  j["description"] = s.description;
+  j["source"] = s.source;
+  json methods = json::array();
+  for (Method m : s.methods) methods.push_back(method_name(m));
+  j["methods"] = methods;
+  j["e"] = s.e;
+  j["nu"] = s.nu;
+  j["seed"] = s.seed;
+  j["forcing.F"] = s.forcing;
+  j["max_order"] = s.max_order;
+  j["observables"] = s.observables;
+  j["sampling"] = {{"snapshots", s.sampling.snapshots},
+                   {"interval_collision_times", s.sampling.interval},
+                   {"transient_collision_times", s.sampling.transient}};
+  j["theory"] = {{"order", s.theory.order}, {"nonlinear", s.theory.nonlinear}};
+  j["dsmc"] = {{"particles", s.dsmc.particles}};
+  j["md"] = {{"particles", s.md.particles ? json(*s.md.particles) : json(nullptr)},
+             {"box", s.md.box ? json(*s.md.box) : json(nullptr)},
+             {"kick_interval_collision_times", s.md.kick_interval},
+             {"tc", s.md.tc}};
+  return j.dump(2);
+}
+
+// ---------------------------------------------------------------------------
+// Running
+// ---------------------------------------------------------------------------
+
+namespace {
+
+class Progress {
+public:
+  Progress(const std::vector<Task>& tasks, bool enabled) : enabled_(enabled), total_(tasks.size()) {
+    for (const auto& t : tasks) ++remaining_[t.method];
+  }
+  void done(const Task& t, double seconds, bool skipped, int jobs) {
+    std::lock_guard lock(mutex_);
+    ++finished_;
+    --remaining_[t.method];
+    if (!skipped) {
+      sum_[t.method] += seconds;
+      ++count_[t.method];
+    }
+    if (!enabled_) return;
+    std::ostringstream os;
+    os << "granular: [" << finished_ << "/" << total_ << "] " << method_name(t.method) << " e=" << t.point.e
+       << " nu=" << t.point.nu << (skipped ? " already done" : " done in " + fixed(seconds) + " s");
+    std::string eta;
+    for (const auto& [m, left] : remaining_) {
+      if (left == 0 || count_[m] == 0) continue;
+      eta += std::string(eta.empty() ? "" : ", ") + method_name(m) + " " +
+             fixed(sum_[m] / count_[m] * left / std::max(1, jobs)) + " s";
+    }
+    if (!eta.empty()) os << "; ETA " << eta;
+    std::cerr << os.str() << std::endl;
+  }
+
+private:
+  static std::string fixed(double x) {
+    std::ostringstream os;
+    os.precision(x < 10 ? 2 : 0);
+    os << std::fixed << x;
+    return os.str();
+  }
+  bool enabled_;
+  std::size_t total_, finished_ = 0;
+  std::map<Method, std::size_t> remaining_, count_;
+  std::map<Method, double> sum_;
+  std::mutex mutex_;
+};
+
+}  // namespace
+
+std::vector<MethodResult> run_tasks(const Scene& s, const std::vector<Task>& tasks, const RunOptions& o) {
+  std::vector<MethodResult> results(tasks.size());
+  std::vector<std::string> errors(tasks.size());
+  Progress progress(tasks, o.progress);
+  std::atomic<std::size_t> next{0};
+  const fs::path points_dir = o.out_dir.empty() ? fs::path() : fs::path(o.out_dir) / "points";
+  auto worker = [&]() {
+    for (std::size_t k = next++; k < tasks.size(); k = next++) {
+      const Task& t = tasks[k];
+      try {
+        if (!o.out_dir.empty()) {
+          const fs::path file = points_dir / result_file_name(t);
+          if (fs::exists(file) && result_from_json(s, read_file(file.string()), results[k])) {
+            progress.done(t, 0, true, o.jobs);
+            continue;
+          }
+        }
+        results[k] = run_task(s, t);
+        if (!o.out_dir.empty())
+          write_file_atomic((points_dir / result_file_name(t)).string(), result_to_json(s, results[k]));
+        progress.done(t, results[k].seconds, false, o.jobs);
+      } catch (const std::exception& e) {
+        errors[k] = std::string(method_name(t.method)) + " at e = " + format_double(t.point.e) +
+                    ", nu = " + format_double(t.point.nu) + ": " + e.what();
+      }
+    }
+  };
+  const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(tasks.size())));
+  std::vector<std::thread> threads;
+  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
+  worker();
+  for (auto& th : threads) th.join();
+  for (const auto& e : errors)
+    if (!e.empty()) throw std::runtime_error(e);
+  return results;
+}
+
+std::vector<MethodResult> load_results(const Scene& s, const std::vector<Task>& tasks,
+                                       const std::vector<std::string>& dirs) {
+  std::vector<MethodResult> results(tasks.size());
+  std::vector<std::string> missing;
+  for (std::size_t k = 0; k < tasks.size(); ++k) {
+    bool found = false;
+    for (const auto& d : dirs) {
+      const fs::path file = fs::path(d) / "points" / result_file_name(tasks[k]);
+      if (fs::exists(file) && result_from_json(s, read_file(file.string()), results[k])) {
+        found = true;
+        break;
+      }
+    }
+    if (!found) missing.push_back(result_file_name(tasks[k]));
+  }
+  if (!missing.empty()) {
+    std::string list;
+    for (std::size_t i = 0; i < missing.size() && i < 5; ++i) list += (i ? ", " : "") + missing[i];
+    if (missing.size() > 5) list += ", ...";
+    throw UsageError(std::to_string(missing.size()) + " of " + std::to_string(tasks.size()) +
+                     " results missing or stale (" + list + ")");
+  }
+  return results;
+}
+
+// ---------------------------------------------------------------------------
+// Tables
+// ---------------------------------------------------------------------------
+
+namespace {
+
+std::string column_token(Method m) {
+  std::string t = method_name(m);
+  std::replace(t.begin(), t.end(), '-', '_');
+  return t;
+}
+
+const MethodResult* find(const std::vector<MethodResult>& rs, Method m, std::size_t index) {
+  for (const auto& r : rs)
+    if (r.method == m && r.point.index == index) return &r;
+  return nullptr;
+}
+
+bool is_theory(Method m) { return m == Method::TheoryHs || m == Method::TheoryMm; }
+
+}  // namespace
+
+Table comparison_table(const Scene& s, const std::vector<MethodResult>& results) {
+  std::vector<Column> cols = {{"e", "1", "normal coefficient of restitution"}, {"nu", "1", "volume fraction"}};
+  for (Method m : s.methods) {
+    cols.push_back({"a2_" + column_token(m), "1", std::string("a2 from ") + method_name(m)});
+    if (!is_theory(m)) cols.push_back({"a2_" + column_token(m) + "_se", "1", "standard error of the mean over snapshots"});
+  }
+  const bool md_dsmc = s.has(Method::Md) && s.has(Method::DsmcHs);
+  if (md_dsmc) {
+    cols.push_back({"md_minus_dsmc", "1", "a2(md) - a2(dsmc-hs)"});
+    cols.push_back({"md_minus_dsmc_pct", "%", "100 (a2(md) - a2(dsmc-hs)) / |a2(dsmc-hs)|"});
+    cols.push_back({"md_minus_dsmc_nse", "1", "(a2(md) - a2(dsmc-hs)) / sqrt(se_md^2 + se_dsmc^2)"});
+  }
+  if (s.has(Method::DsmcHs) && s.has(Method::TheoryHs))
+    cols.push_back({"dsmc_minus_theory_hs", "1", "a2(dsmc-hs) - a2(theory-hs)"});
+  if (s.has(Method::DsmcMm) && s.has(Method::TheoryMm))
+    cols.push_back({"dsmc_minus_theory_mm", "1", "a2(dsmc-mm) - a2(theory-mm)"});
+  if (s.has(Method::Md)) cols.push_back({"nu_coll_ratio_md", "1", "nu_coll(md) / Enskog nu_coll at md's T and a2"});
+  for (Method m : s.methods)
+    cols.push_back({"seconds_" + column_token(m), "s", std::string("wall seconds of ") + method_name(m)});
+
+  Table t("comparison", cols);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& p : scene_points(s)) {
+    if (!find(results, s.methods.front(), p.index)) continue;  // not in this shard
+    std::vector<Cell> row = {p.e, p.nu};
+    auto a2 = [&](Method m) {
+      const MethodResult* r = find(results, m, p.index);
+      return r ? r->a.at(0) : Estimate{nan, nan, 0};
+    };
+    for (Method m : s.methods) {
+      row.push_back(a2(m).value);
+      if (!is_theory(m)) row.push_back(a2(m).standard_error);
+    }
+    if (md_dsmc) {
+      const Estimate a = a2(Method::Md), b = a2(Method::DsmcHs);
+      const double d = a.value - b.value;
+      row.push_back(d);
+      row.push_back(100.0 * d / std::abs(b.value));
+      row.push_back(d / std::hypot(a.standard_error, b.standard_error));
+    }
+    if (s.has(Method::DsmcHs) && s.has(Method::TheoryHs)) row.push_back(a2(Method::DsmcHs).value - a2(Method::TheoryHs).value);
+    if (s.has(Method::DsmcMm) && s.has(Method::TheoryMm)) row.push_back(a2(Method::DsmcMm).value - a2(Method::TheoryMm).value);
+    if (s.has(Method::Md)) {
+      const MethodResult* r = find(results, Method::Md, p.index);
+      row.push_back(r ? r->collision_frequency.value / r->enskog_frequency : nan);
+    }
+    for (Method m : s.methods) {
+      const MethodResult* r = find(results, m, p.index);
+      row.push_back(r ? r->seconds : nan);
+    }
+    t.add_row(std::move(row));
+  }
+  return t;
+}
+
+Table sonine_table(const Scene& s, const std::vector<MethodResult>& results) {
+  std::vector<Column> cols = {{"method", "", "method"}, {"e", "1", "restitution"}, {"nu", "1", "volume fraction"},
+                              {"particles", "1", "particles (0: theory)"},
+                              {"T", "m sigma^2/t^2", "granular temperature"}, {"T_se", "m sigma^2/t^2", "standard error"},
+                              {"nu_coll", "1/t", "collision frequency per particle"},
+                              {"nu_coll_se", "1/t", "standard error"},
+                              {"nu_coll_enskog", "1/t", "Enskog nu_coll at the measured T and a2"}};
+  for (int k = 2; k <= s.max_order; ++k) {
+    cols.push_back({"a" + std::to_string(k), "1", "Sonine coefficient a_" + std::to_string(k)});
+    cols.push_back({"a" + std::to_string(k) + "_se", "1", "standard error"});
+  }
+  cols.push_back({"collisions", "1", "collisions in the run"});
+  cols.push_back({"seconds", "s", "wall seconds"});
+  cols.push_back({"seed", "", "seed of this point"});
+  Table t("sonine", cols);
+  for (const auto& r : results) {
+    std::vector<Cell> row = {std::string(method_name(r.method)), r.point.e, r.point.nu,
+                             static_cast<std::int64_t>(r.particles), r.temperature.value,
+                             r.temperature.standard_error, r.collision_frequency.value,
+                             r.collision_frequency.standard_error, r.enskog_frequency};
+    for (int k = 2; k <= s.max_order; ++k) {
+      const Estimate a = r.a.at(static_cast<std::size_t>(k - 2));
+      row.push_back(a.value);
+      row.push_back(a.standard_error);
+    }
+    row.push_back(static_cast<std::int64_t>(r.collisions));
+    row.push_back(r.seconds);
+    row.push_back(std::to_string(r.seed));
+    t.add_row(std::move(row));
+  }
+  return t;
+}
+
+Table distribution_table(const Scene&, const std::vector<MethodResult>& results) {
+  Table t("distribution", {{"method", "", ""}, {"e", "1", ""}, {"nu", "1", ""}, {"c", "1", "bin centre (scaled speed)"},
+                           {"f", "1", "speed density"}, {"f_se", "1", "standard error"},
+                           {"f_mb", "1", "Maxwell-Boltzmann bin mass / width"},
+                           {"g", "1", "fraction / Maxwell-Boltzmann fraction - 1"}, {"g_se", "1", "standard error"},
+                           {"tail", "1", "pi^{3/2} f~(c), Maxwell-Boltzmann: exp(-c^2)"},
+                           {"tail_mb", "1", "Maxwell-Boltzmann value of tail"}});
+  for (const auto& r : results)
+    for (const auto& b : r.distribution)
+      t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, b.c_mid, b.f, b.f_se, b.f_mb, b.g,
+                 b.g_se, b.tail, b.tail_mb});
+  return t;
+}
+
+void write_outputs(const Scene& s, const std::vector<MethodResult>& results, const std::string& dir) {
+  write_file_atomic((fs::path(dir) / "comparison.csv").string(), comparison_table(s, results).to_csv());
+  write_file_atomic((fs::path(dir) / "sonine.csv").string(), sonine_table(s, results).to_csv());
+  const Table dist = distribution_table(s, results);
+  if (!dist.rows().empty()) write_file_atomic((fs::path(dir) / "distribution.csv").string(), dist.to_csv());
+  json meta;
+  meta["scene"] = json::parse(scene_to_json(s));
+  meta["version"] = GRANULAR_GIT_DESCRIBE;
+  utsname u{};
+  if (uname(&u) == 0)
+    meta["machine"] = {{"system", u.sysname}, {"release", u.release}, {"host", u.nodename}, {"arch", u.machine},
+                       {"hardware_threads", std::thread::hardware_concurrency()}};
+  std::ifstream cpu("/proc/cpuinfo");
+  for (std::string line; std::getline(cpu, line);)
+    if (line.rfind("model name", 0) == 0) {
+      meta["machine"]["cpu"] = line.substr(line.find(':') + 2);
+      break;
+    }
+  auto& runs = meta["runs"] = json::array();
+  double total = 0;
+  for (const auto& r : results) {
+    runs.push_back({{"method", method_name(r.method)}, {"e", r.point.e}, {"nu", r.point.nu}, {"seed", r.seed},
+                    {"seconds", r.seconds}, {"collisions", r.collisions}, {"note", r.note}});
+    total += r.seconds;
+  }
+  meta["total_task_seconds"] = total;
+  write_file_atomic((fs::path(dir) / "run.json").string(), meta.dump(2) + "\n");
+}
+
+}  // namespace granular::compare

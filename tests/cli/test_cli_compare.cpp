@@ -1,0 +1,124 @@
+// End-to-end tests of granular scenes / compare / sweep / merge.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+#include "run_command.hpp"
+
+using granular::test::count_lines;
+using granular::test::run_command;
+using granular::test::slurp;
+using Catch::Matchers::Contains;
+namespace fs = std::filesystem;
+
+namespace {
+const std::string exe = GRANULAR_EXE;
+
+fs::path fresh_dir(const std::string& tag) {
+  const fs::path d = fs::temp_directory_path() / ("granular_cli_" + tag + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+// Methods whose results are exactly reproducible and quick; the shard test
+// uses the same mechanism for every method (seeds depend on the point only).
+const std::string fast = " --set scene.methods=theory-hs,theory-mm --set scene.e=0.1:0.9:0.1 --set scene.nu=0.05,0.2";
+}  // namespace
+
+TEST_CASE("granular scenes lists the built-in scenes and documents keys", "[cli][scene]") {
+  const auto r = run_command(exe + " scenes");
+  REQUIRE(r.exit_code == 0);
+  for (const char* s : {"quick", "fig-a2-vs-e", "fig-density", "fig-distribution", "reference-full"})
+    CHECK_THAT(r.out, Contains(s));
+  const auto k = run_command(exe + " scenes --help-keys --format csv");
+  REQUIRE(k.exit_code == 0);
+  CHECK_THAT(k.out, Contains("md.particles") && Contains("sampling.interval") && Contains("collision times"));
+}
+
+TEST_CASE("Scene errors: message, exit code 2, nothing written", "[cli][scene][errors]") {
+  const fs::path dir = fresh_dir("errors");
+  const fs::path bad = fs::temp_directory_path() / ("granular_bad_" + std::to_string(::getpid()) + ".ini");
+  {
+    std::ofstream f(bad);
+    f << "[scene]\nmethods = theory-hs\ne = 0.5\n[md]\nparticles = 10\nbox = 30\n";
+  }
+  const std::string cases[] = {
+      " compare no-such-scene --out " + dir.string(),
+      " compare quick --set md.bogus=1 --out " + dir.string(),
+      " compare quick --set sampling.snapshots=x --out " + dir.string(),
+      " compare quick --set scene.e=1.5 --out " + dir.string(),
+      " compare " + bad.string() + " --out " + dir.string(),
+      " sweep quick --shard 4/3 --out " + dir.string(),
+      " sweep quick --shard x --out " + dir.string(),
+      " compare quick --jobs -2 --out " + dir.string(),
+  };
+  for (const auto& c : cases) {
+    const auto r = run_command(exe + c);
+    INFO("granular" << c << " -> " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(r.out.empty());
+    CHECK(count_lines(r.err) == 1);
+    CHECK(!fs::exists(dir));
+  }
+  const auto conflict = run_command(exe + " compare " + bad.string());
+  CHECK_THAT(conflict.err, Contains(bad.string() + ":6") && Contains("md.box") && Contains("conflicts"));
+  fs::remove(bad);
+}
+
+TEST_CASE("compare writes tables and metadata, and a rerun skips finished points", "[cli][compare]") {
+  const fs::path dir = fresh_dir("compare");
+  const auto r = run_command(exe + " compare quick" + fast + " --out " + dir.string() + " --format csv");
+  REQUIRE(r.exit_code == 0);
+  CHECK(fs::exists(dir / "comparison.csv"));
+  CHECK(fs::exists(dir / "sonine.csv"));
+  CHECK(fs::exists(dir / "run.json"));
+  CHECK_THAT(slurp((dir / "run.json").string()), Contains("\"version\"") && Contains("\"machine\"") && Contains("\"seed\""));
+  const auto first_point = dir / "points" / "theory-hs_e0p3_nu0p05.json";
+  REQUIRE(fs::exists(first_point));
+  const auto stamp = fs::last_write_time(first_point);
+  const auto again = run_command(exe + " compare quick" + fast + " --out " + dir.string() + " --format csv");
+  REQUIRE(again.exit_code == 0);
+  CHECK(again.out == r.out);
+  CHECK(fs::last_write_time(first_point) == stamp);
+  // No temporary files are left behind.
+  for (const auto& f : fs::recursive_directory_iterator(dir)) CHECK(f.path().filename().string().rfind(".tmp-", 0) != 0);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("Three shards in parallel processes merge to exactly the single-process numbers", "[cli][sweep]") {
+  const fs::path dir = fresh_dir("sweep");
+  const auto single = run_command(exe + " compare quick" + fast + " --format csv");
+  REQUIRE(single.exit_code == 0);
+  std::string cmd = "(";
+  for (int i = 1; i <= 3; ++i)
+    cmd += exe + " sweep quick" + fast + " --shard " + std::to_string(i) + "/3 --out " + (dir / std::to_string(i)).string() +
+           " >/dev/null & ";
+  cmd += "wait)";
+  REQUIRE(run_command(cmd).exit_code == 0);
+  const auto merged = run_command(exe + " merge " + (dir / "1").string() + " " + (dir / "2").string() + " " +
+                                  (dir / "3").string() + " --format csv");
+  REQUIRE(merged.exit_code == 0);
+  // The seconds columns differ run to run; every other column must match exactly.
+  auto strip_seconds = [](const std::string& csv) {
+    std::string out, line;
+    std::istringstream is(csv);
+    while (std::getline(is, line)) {
+      std::string kept, cell;
+      std::istringstream ls(line);
+      int col = 0;
+      while (std::getline(ls, cell, ',')) {
+        if (col++ < 4) kept += cell + ",";  // e, nu, a2_theory_hs, a2_theory_mm
+      }
+      out += kept + "\n";
+    }
+    return out;
+  };
+  CHECK(strip_seconds(merged.out) == strip_seconds(single.out));
+  const auto incomplete = run_command(exe + " merge " + (dir / "1").string() + " " + (dir / "2").string());
+  CHECK(incomplete.exit_code == 2);
+  CHECK_THAT(incomplete.err, Contains("missing"));
+  fs::remove_all(dir);
+}
