@@ -1,6 +1,7 @@
 add_library(granular_compare
   src/batch_means.cpp
   src/distribution.cpp
+  src/figures.cpp
   src/io.cpp
   src/observables.cpp
   src/run_dsmc.cpp

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "granular/compare/figures.hpp"
 #include "granular/compare/io.hpp"
 #include "granular/compare/runner.hpp"
 #include "granular/compare/scene.hpp"
@@ -41,6 +42,14 @@ void add_common(po::options_description& desc, CommonOptions& o, bool out_requir
       ("jobs,j", po::value(&o.jobs)->default_value(0)->value_name("J"),
        "tasks run in parallel (0: one per hardware thread)")
       ("format", po::value(&o.format)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
+  if (!out_required)
+    desc.add_options()("figures", "also draw every table as SVG and PNG into DIR/figures (needs --out; gnuplot)");
+}
+
+void maybe_figures(const po::variables_map& vm, const std::string& dir) {
+  if (!vm.count("figures")) return;
+  if (dir.empty()) throw compare::UsageError("--figures needs --out DIR");
+  compare::render_figures(dir);
 }
 
 int jobs_or_default(int jobs) {
@@ -74,11 +83,13 @@ int run_compare(const std::vector<std::string>& args, std::ostream& out) {
     return 0;
   }
   const compare::Format format = compare::parse_format(o.format);
+  if (vm.count("figures") && o.out.empty()) throw compare::UsageError("--figures needs --out DIR");
   const compare::Scene scene = compare::load_scene(o.scene, o.sets);
   const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
   compare::RunOptions ro{o.out, jobs_or_default(o.jobs), static_cast<bool>(::isatty(2))};
   const auto results = compare::run_tasks(scene, tasks, ro);
   if (!o.out.empty()) compare::write_outputs(scene, results, o.out);
+  maybe_figures(vm, o.out);
   out << compare::comparison_table(scene, results).render(format);
   return 0;
 }
@@ -129,7 +140,8 @@ int run_merge(const std::vector<std::string>& args, std::ostream& out) {
       ("help,h", "print this help and exit")
       ("dirs", po::value(&dirs)->value_name("DIR"), "sweep directories (positional)")
       ("out", po::value(&out_dir)->value_name("DIR"), "write comparison.csv, sonine.csv, run.json there")
-      ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
+      ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json")
+      ("figures", "also draw the tables as SVG and PNG into OUT/figures (needs --out; gnuplot)");
   po::positional_options_description pos;
   pos.add("dirs", -1);
   po::variables_map vm;
@@ -156,7 +168,29 @@ int run_merge(const std::vector<std::string>& args, std::ostream& out) {
   const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
   const auto results = compare::load_results(scene, tasks, dirs);
   if (!out_dir.empty()) compare::write_outputs(scene, results, out_dir);
+  maybe_figures(vm, out_dir);
   out << compare::comparison_table(scene, results).render(format);
+  return 0;
+}
+
+int run_plot(const std::vector<std::string>& args, std::ostream& out) {
+  std::string dir;
+  po::options_description desc(
+      "usage: granular plot DIR\n\n"
+      "Draws every table of a result directory (written by compare --out or merge --out) as SVG and\n"
+      "PNG into DIR/figures with gnuplot. Each figure's script DIR/figures/NAME.gp reads only the CSV\n"
+      "files of DIR, so a figure can be redrawn or restyled from the data alone.\n\noptions");
+  desc.add_options()("help,h", "print this help and exit")("dir", po::value(&dir)->value_name("DIR"), "result directory (positional)");
+  po::positional_options_description pos;
+  pos.add("dir", 1);
+  po::variables_map vm;
+  if (parse_options(args, desc, vm, &pos)) {
+    out << desc << '\n';
+    return 0;
+  }
+  if (dir.empty()) throw compare::UsageError("give the result directory");
+  if (!fs::exists(fs::path(dir) / "sonine.csv")) throw compare::UsageError(dir + ": no sonine.csv (not a result directory)");
+  for (const auto& name : compare::render_figures(dir)) out << (fs::path(dir) / "figures" / (name + ".svg")).string() << '\n';
   return 0;
 }
 

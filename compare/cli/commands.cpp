@@ -14,6 +14,7 @@ std::span<const Command> commands() {
        &run_compare},
       {"sweep", "run one shard of a scene's points (for job arrays across machines)", &run_sweep},
       {"merge", "check and combine sweep shards into the comparison tables", &run_merge},
+      {"plot", "draw the tables of a result directory as SVG and PNG (gnuplot)", &run_plot},
   };
   return table;
 }

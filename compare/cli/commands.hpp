@@ -35,5 +35,6 @@ int run_scenes(const std::vector<std::string>& args, std::ostream& out);
 int run_compare(const std::vector<std::string>& args, std::ostream& out);
 int run_sweep(const std::vector<std::string>& args, std::ostream& out);
 int run_merge(const std::vector<std::string>& args, std::ostream& out);
+int run_plot(const std::vector<std::string>& args, std::ostream& out);
 
 }  // namespace granular::cli

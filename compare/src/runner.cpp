@@ -17,6 +17,7 @@
 
 #include "engines.hpp"
 #include "granular/compare/io.hpp"
+#include "granular/theory/closed_forms.hpp"
 
 namespace granular::compare {
 
@@ -456,6 +457,16 @@ Table distribution_table(const Scene&, const std::vector<MethodResult>& results)
 void write_outputs(const Scene& s, const std::vector<MethodResult>& results, const std::string& dir) {
   write_file_atomic((fs::path(dir) / "comparison.csv").string(), comparison_table(s, results).to_csv());
   write_file_atomic((fs::path(dir) / "sonine.csv").string(), sonine_table(s, results).to_csv());
+  {
+    // Theory curves for the figures: closed forms on a fine grid of e.
+    Table curves("theory_curves", {{"e", "1", ""}, {"a2_hs_first_sonine", "1", "a2^HS(3, e)"},
+                                   {"a2_mm_small_inelasticity", "1", "(1-e^2)^2/4"}});
+    for (int i = 0; i <= 100; ++i) {
+      const double e = i / 100.0;
+      curves.add_row({e, theory::a2_hard_spheres(3, e), theory::a2_pseudo_maxwell(e)});
+    }
+    write_file_atomic((fs::path(dir) / "theory_curves.csv").string(), curves.to_csv());
+  }
   const Table dist = distribution_table(s, results);
   if (!dist.rows().empty()) write_file_atomic((fs::path(dir) / "distribution.csv").string(), dist.to_csv());
   json meta;

@@ -88,6 +88,25 @@ TEST_CASE("compare writes tables and metadata, and a rerun skips finished points
   fs::remove_all(dir);
 }
 
+TEST_CASE("--figures draws every table as SVG and PNG from scripts that read the CSV", "[cli][figures]") {
+  const fs::path dir = fresh_dir("figures");
+  const auto r = run_command(exe + " compare quick" + fast + " --out " + dir.string() + " --figures");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  for (const char* name : {"a2_vs_e", "a_vs_nu"}) {
+    INFO(name);
+    CHECK(fs::file_size(dir / "figures" / (std::string(name) + ".svg")) > 1000);
+    CHECK(fs::file_size(dir / "figures" / (std::string(name) + ".png")) > 1000);
+    CHECK_THAT(slurp((dir / "figures" / (std::string(name) + ".gp")).string()), Contains("'../") && Contains(".csv'"));
+  }
+  const auto replot = run_command(exe + " plot " + dir.string());
+  CHECK(replot.exit_code == 0);
+  CHECK_THAT(replot.out, Contains("a2_vs_e.svg"));
+  const auto no_dir = run_command(exe + " compare quick" + fast + " --figures");
+  CHECK(no_dir.exit_code == 2);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("Three shards in parallel processes merge to exactly the single-process numbers", "[cli][sweep]") {
   const fs::path dir = fresh_dir("sweep");
   const auto single = run_command(exe + " compare quick" + fast + " --format csv");

@@ -1,0 +1,214 @@
+#include "granular/compare/figures.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "granular/compare/io.hpp"
+
+namespace granular::compare {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Minimal CSV reader for our own tables (comment line, header, no quoted commas
+// in the columns used here).
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int col(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+Csv read_csv(const fs::path& p) {
+  Csv c;
+  std::istringstream is(read_file(p.string()));
+  std::string line;
+  while (std::getline(is, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) cells.push_back(cell);
+    if (c.header.empty())
+      c.header = cells;
+    else
+      c.rows.push_back(cells);
+  }
+  return c;
+}
+
+std::string preamble(const std::string& name, const std::string& title, const std::string& xlabel,
+                     const std::string& ylabel) {
+  std::ostringstream os;
+  os << "# Redraw with: cd " << "figures && gnuplot " << name << ".gp\n"
+     << "set datafile separator ','\nset datafile columnheaders\nset datafile missing 'nan'\n"
+     << "set title '" << title << "' noenhanced\nset xlabel '" << xlabel << "'\nset ylabel '" << ylabel << "'\n"
+     << "set key outside right top noenhanced\nset grid\n";
+  return os.str();
+}
+
+// The same plot commands are rendered twice: SVG and PNG.
+std::string both_terminals(const std::string& name, const std::string& setup, const std::string& plot) {
+  std::ostringstream os;
+  os << setup << "set terminal svg size 900,600 dynamic background rgb 'white'\nset output '" << name
+     << ".svg'\n"
+     << plot << "\nset terminal pngcairo size 900,600\nset output '" << name << ".png'\nreplot\nset output\n";
+  return os.str();
+}
+
+std::string num_eq(const std::string& column, const std::string& value) {
+  return "(abs(column('" + column + "') - " + value + ") < 1e-9)";
+}
+
+}  // namespace
+
+std::vector<std::string> render_figures(const std::string& dir_text) {
+  const fs::path dir(dir_text);
+  const fs::path figs = dir / "figures";
+  std::map<std::string, std::string> scripts;
+
+  if (fs::exists(dir / "sonine.csv")) {
+    const Csv s = read_csv(dir / "sonine.csv");
+    std::set<std::string> methods, es, nus;
+    const int cm = s.col("method"), ce = s.col("e"), cn = s.col("nu");
+    for (const auto& r : s.rows) {
+      methods.insert(r[cm]);
+      es.insert(r[ce]);
+      nus.insert(r[cn]);
+    }
+    int kmax = 2;
+    while (s.col("a" + std::to_string(kmax + 1)) >= 0) ++kmax;
+
+    // a2 versus e: every method with its error bars, theory curves as lines.
+    {
+      std::ostringstream p;
+      p << "plot ";
+      bool first = true;
+      if (fs::exists(dir / "theory_curves.csv")) {
+        p << "'../theory_curves.csv' using 'e':'a2_hs_first_sonine' with lines lw 2 title 'a2^{HS} first Sonine', "
+          << "'../theory_curves.csv' using 'e':'a2_mm_small_inelasticity' with lines lw 2 dt 2 title 'a2^{MM} (1-e^2)^2/4'";
+        first = false;
+      }
+      for (const auto& m : methods) {
+        if (m.rfind("theory", 0) == 0) continue;
+        for (const auto& nu : nus) {
+          p << (first ? "" : ", \\\n     ") << "'../sonine.csv' using (strcol('method') eq '" << m << "' && "
+            << num_eq("nu", nu) << " ? column('e') : NaN):'a2':'a2_se' with yerrorbars pt 7 title '" << m
+            << " nu=" << nu << "'";
+          first = false;
+        }
+      }
+      scripts["a2_vs_e"] = both_terminals(
+          "a2_vs_e", preamble("a2_vs_e", "a2 versus restitution", "e [1]", "a2 [1]") + "set xrange [0:1]\n", p.str());
+    }
+    // a_2..a_K versus e for each simulation method.
+    {
+      std::ostringstream p;
+      p << "plot ";
+      bool first = true;
+      for (const auto& m : methods) {
+        if (m.rfind("theory", 0) == 0) continue;
+        for (int k = 2; k <= kmax; ++k) {
+          const std::string a = "a" + std::to_string(k);
+          p << (first ? "" : ", \\\n     ") << "'../sonine.csv' using (strcol('method') eq '" << m
+            << "' ? column('e') : NaN):'" << a << "':'" << a << "_se' with yerrorbars title '" << m << " " << a << "'";
+          first = false;
+        }
+      }
+      if (!first)
+        scripts["ak_vs_e"] = both_terminals(
+            "ak_vs_e", preamble("ak_vs_e", "Sonine coefficients versus restitution", "e [1]", "a_k [1]"), p.str());
+    }
+    // a2 and a4 versus nu, per e and simulation method.
+    if (nus.size() > 1) {
+      std::ostringstream p;
+      p << "plot ";
+      bool first = true;
+      for (const auto& m : methods)
+        for (const auto& e : es)
+          for (const char* a : {"a2", "a4"}) {
+            if (s.col(a) < 0) continue;
+            p << (first ? "" : ", \\\n     ") << "'../sonine.csv' using (strcol('method') eq '" << m << "' && "
+              << num_eq("e", e) << " ? column('nu') : NaN):'" << a << "':'" << a << "_se' with yerrorlines title '"
+              << m << " e=" << e << " " << a << "'";
+            first = false;
+          }
+      scripts["a_vs_nu"] = both_terminals(
+          "a_vs_nu", preamble("a_vs_nu", "a2 and a4 versus volume fraction", "nu [1]", "a_k [1]"), p.str());
+    }
+  }
+
+  if (fs::exists(dir / "distribution.csv")) {
+    const Csv d = read_csv(dir / "distribution.csv");
+    std::set<std::pair<std::string, std::pair<std::string, std::string>>> series;
+    for (const auto& r : d.rows) series.insert({r[d.col("method")], {r[d.col("e")], r[d.col("nu")]}});
+    std::ostringstream g, t;
+    g << "plot ";
+    t << "plot x**2 with lines dt 2 lc 'black' title 'Maxwell-Boltzmann: c^2', "
+      << "1.5*x**1.5 with lines dt 3 lc 'gray' title 'slope 3/2 (scale arbitrary)'";
+    bool first = true;
+    for (const auto& [m, en] : series) {
+      const std::string sel = "strcol('method') eq '" + m + "' && " + num_eq("e", en.first) + " && " +
+                              num_eq("nu", en.second);
+      const std::string label = m + " e=" + en.first + " nu=" + en.second;
+      g << (first ? "" : ", \\\n     ") << "'../distribution.csv' using (" << sel
+        << " ? column('c') : NaN):'g':'g_se' with yerrorbars title '" << label << "'";
+      t << ", \\\n     '../distribution.csv' using (" << sel
+        << " && column('tail') > 0 ? column('c') : NaN):(-log(column('tail'))) with points title '" << label << "'";
+      first = false;
+    }
+    scripts["g_of_c"] = both_terminals(
+        "g_of_c",
+        preamble("g_of_c", "deviation from Maxwell-Boltzmann g(c) = f/f_MB - 1", "c [1]", "g [1]") +
+            "set xrange [0:4]\nset yrange [-1:3]\n",
+        g.str());
+    scripts["tail"] = both_terminals(
+        "tail",
+        preamble("tail", "high-energy tail: -ln(pi^{3/2} f~(c)) versus c", "c [1]", "-ln(pi^{3/2} f~) [1]") +
+            "set logscale xy\nset xrange [0.5:6]\n",
+        t.str());
+  }
+
+  if (fs::exists(dir / "convergence.csv")) {
+    const Csv c = read_csv(dir / "convergence.csv");
+    std::set<std::string> methods;
+    for (const auto& r : c.rows) methods.insert(r[c.col("method")]);
+    std::ostringstream p;
+    p << "plot ";
+    bool first = true;
+    for (const auto& m : methods) {
+      p << (first ? "" : ", \\\n     ") << "'../convergence.csv' using (strcol('method') eq '" << m
+        << "' ? column('seconds') : NaN):'error' with linespoints title '" << m << "'";
+      first = false;
+    }
+    scripts["convergence"] = both_terminals(
+        "convergence",
+        preamble("convergence", "error of a2 versus run time", "CPU seconds [s]", "error of a2 [1]") +
+            "set logscale xy\n",
+        p.str());
+  }
+
+  std::vector<std::string> names;
+  if (scripts.empty()) return names;
+  fs::create_directories(figs);
+  for (const auto& [name, script] : scripts) {
+    write_file_atomic((figs / (name + ".gp")).string(), script);
+    const std::string cmd = "cd '" + figs.string() + "' && gnuplot '" + name + ".gp' >'" + name + ".log' 2>&1";
+    if (std::system(cmd.c_str()) != 0)
+      throw std::runtime_error("gnuplot failed on " + (figs / (name + ".gp")).string() + " (see " +
+                               (figs / (name + ".log")).string() + "; is gnuplot-nox installed?)");
+    fs::remove(figs / (name + ".log"));
+    names.push_back(name);
+  }
+  return names;
+}
+
+}  // namespace granular::compare
