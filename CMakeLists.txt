@@ -13,6 +13,7 @@ option(GRANULAR_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(GRANULAR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GRANULAR_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(GRANULAR_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+option(GRANULAR_FUZZ "Build the libFuzzer targets (clang; everything instrumented)" OFF)
 
 # Warning and sanitizer flags live on one interface target that every project
 # target links privately, so they never leak to consumers.
@@ -29,6 +30,14 @@ target_compile_options(granular_warnings INTERFACE -Wall -Wextra -Wpedantic
 if(GRANULAR_SANITIZE)
   target_compile_options(granular_warnings INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(granular_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+if(GRANULAR_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GRANULAR_FUZZ needs clang (cmake --preset fuzz)")
+  endif()
+  target_compile_options(granular_warnings INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(granular_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
@@ -65,4 +74,7 @@ add_subdirectory(compare)
 if(GRANULAR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(GRANULAR_FUZZ)
+  add_subdirectory(fuzz)
 endif()

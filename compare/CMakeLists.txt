@@ -30,15 +30,19 @@ target_compile_definitions(granular_compare PRIVATE
   GRANULAR_GIT_DESCRIBE="${GRANULAR_GIT_DESCRIBE}")
 
 # The command-line front end. Each subcommand lives in its own file and is
-# listed once in cli/commands.cpp.
-add_executable(granular
-  cli/main.cpp
+# listed once in cli/commands.cpp; everything but main() is a static library
+# so that the command-line fuzzer (fuzz/) can call the dispatcher in-process.
+add_library(granular_cli STATIC
   cli/commands.cpp
+  cli/dispatch.cpp
   cli/cmd_theory.cpp
   cli/cmd_scenes.cpp
   cli/cmd_compare.cpp
 )
-target_include_directories(granular PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(granular PRIVATE granular::compare granular_warnings Boost::program_options
-  nlohmann_json::nlohmann_json)
-target_compile_definitions(granular PRIVATE GRANULAR_VERSION="${PROJECT_VERSION}")
+target_include_directories(granular_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(granular_cli PUBLIC granular::compare Boost::program_options
+  PRIVATE granular_warnings nlohmann_json::nlohmann_json)
+target_compile_definitions(granular_cli PRIVATE GRANULAR_VERSION="${PROJECT_VERSION}")
+
+add_executable(granular cli/main.cpp)
+target_link_libraries(granular PRIVATE granular_cli granular_warnings)

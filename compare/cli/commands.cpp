@@ -1,5 +1,7 @@
 #include "commands.hpp"
 
+#include "granular/compare/values.hpp"
+
 namespace granular::cli {
 
 namespace po = boost::program_options;
@@ -21,6 +23,14 @@ std::span<const Command> commands() {
 
 bool parse_options(const std::vector<std::string>& args, const po::options_description& desc,
                    po::variables_map& vm, const po::positional_options_description* positional) {
+  // Boost.Program_options 1.74 formats its error messages by substituting
+  // these placeholders until none is left; an argument that contains one makes
+  // what() loop forever (found by fuzz/fuzz_cli). No real option or value
+  // needs them.
+  for (const auto& a : args)
+    for (const char* token : {"%canonical_option%", "%option%", "%value%", "%prefix%", "%original_token%"})
+      if (a.find(token) != std::string::npos)
+        throw compare::UsageError(std::string("argument contains the reserved text ") + token);
   po::command_line_parser parser(args);
   parser.options(desc).style(po::command_line_style::default_style &
                              ~po::command_line_style::allow_guessing);

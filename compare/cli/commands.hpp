@@ -13,6 +13,10 @@
 
 namespace granular::cli {
 
+/// Runs `granular ARGS...`: the command's output goes to `out` only when it
+/// succeeds; errors are one line on `err`. Returns the exit code (0, 1 or 2).
+int dispatch(std::vector<std::string> args, std::ostream& out, std::ostream& err);
+
 struct Command {
   const char* name;
   const char* summary;

@@ -74,6 +74,9 @@ TEST_CASE("Bad input: one line on stderr, exit code 2, nothing on stdout", "[cli
       " theory --e 1.5",          " theory --e -0.1",     " theory --e nan",     " theory --e abc",
       " theory --format xml",     " theory --d 0",        " theory --bogus",     " theory --e",
       " theory stray_positional", " nosuchcommand",       " theory --d 2.5",     " theory --e 0:1:0",
+      // Boost.Program_options 1.74 loops forever formatting errors that contain
+      // its own placeholders (found by fuzz/fuzz_cli); they must be refused.
+      " theory -J%original_token%", " theory --e %value%",
   };
   for (const char* args : bad) {
     const auto r = run_command(exe + args);

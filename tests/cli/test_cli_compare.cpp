@@ -88,7 +88,7 @@ TEST_CASE("compare writes tables and metadata, and a rerun skips finished points
   fs::remove_all(dir);
 }
 
-TEST_CASE("--figures draws every table as SVG and PNG from scripts that read the CSV", "[cli][figures]") {
+TEST_CASE("Figures: every table is drawn as SVG and PNG from scripts that read the CSV", "[cli][figures]") {
   const fs::path dir = fresh_dir("figures");
   const auto r = run_command(exe + " compare quick" + fast + " --out " + dir.string() + " --figures");
   INFO(r.err);

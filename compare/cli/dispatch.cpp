@@ -1,0 +1,76 @@
+// Command dispatch of the `granular` front end (main.cpp calls it; the
+// command-line fuzzer calls it in-process).
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+
+namespace {
+
+void print_usage(std::ostream& os) {
+  os << "granular: DSMC-versus-MD workbench for the white-noise heated granular gas\n"
+        "(smooth inelastic hard spheres, sigma = m = 1).\n\n"
+        "usage: granular COMMAND [OPTIONS]\n"
+        "       granular COMMAND --help     options of one command, with units and defaults\n"
+        "       granular --version\n\n"
+        "commands:\n";
+  for (const auto& c : granular::cli::commands()) {
+    std::string name = c.name;
+    name.resize(12, ' ');
+    os << "  " << name << c.summary << '\n';
+  }
+  os << "\nExit codes: 0 success, 2 bad command line or input, 1 any other failure.\n";
+}
+
+}  // namespace
+
+namespace granular::cli {
+
+int dispatch(std::vector<std::string> args, std::ostream& stdout_, std::ostream& stderr_) {
+  if (args.empty()) {
+    print_usage(stderr_);
+    return 2;
+  }
+  const std::string name = args.front();
+  if (name == "--help" || name == "-h" || name == "help") {
+    if (name == "help" && args.size() > 1) {
+      args = {args[1], "--help"};
+    } else {
+      print_usage(stdout_);
+      return 0;
+    }
+  }
+  if (name == "--version") {
+    stdout_ << "granular " << GRANULAR_VERSION << '\n';
+    return 0;
+  }
+  const std::string cmd_name = args.front();
+  for (const auto& c : granular::cli::commands()) {
+    if (cmd_name != c.name) continue;
+    std::ostringstream out;
+    const std::vector<std::string> rest(args.begin() + 1, args.end());
+    int code = 1;
+    try {
+      code = c.run(rest, out);
+    } catch (const boost::program_options::error& e) {
+      stderr_ << "granular " << c.name << ": error: " << e.what() << " (see granular " << c.name << " --help)\n";
+      return 2;
+    } catch (const std::invalid_argument& e) {
+      stderr_ << "granular " << c.name << ": error: " << e.what() << '\n';
+      return 2;
+    } catch (const std::exception& e) {
+      stderr_ << "granular " << c.name << ": failed: " << e.what() << '\n';
+      return 1;
+    }
+    stdout_ << out.str() << std::flush;
+    return stdout_ ? code : 1;
+  }
+  stderr_ << "granular: error: unknown command '" << cmd_name << "' (see granular --help)\n";
+  return 2;
+}
+
+}  // namespace granular::cli
