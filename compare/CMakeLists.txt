@@ -1,5 +1,6 @@
 add_library(granular_compare
   src/batch_means.cpp
+  src/correlations.cpp
   src/distribution.cpp
   src/figures.cpp
   src/io.cpp
@@ -17,7 +18,7 @@ add_library(granular::compare ALIAS granular_compare)
 target_include_directories(granular_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(granular_compare
   PUBLIC granular::theory granular::dsmc granular::md
-  PRIVATE granular_warnings nlohmann_json::nlohmann_json Boost::program_options)
+  PRIVATE granular_warnings nlohmann_json::nlohmann_json Boost::program_options Eigen3::Eigen)
 # The version recorded in every run.json: git describe at configure time.
 execute_process(COMMAND git describe --always --dirty --tags
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE GRANULAR_GIT_DESCRIBE
@@ -46,3 +47,8 @@ target_compile_definitions(granular_cli PRIVATE GRANULAR_VERSION="${PROJECT_VERS
 
 add_executable(granular cli/main.cpp)
 target_link_libraries(granular PRIVATE granular_cli granular_warnings)
+
+if(GRANULAR_BUILD_BENCHMARKS)
+  add_executable(bench_correlations bench/bench_correlations.cpp)
+  target_link_libraries(bench_correlations PRIVATE granular::compare granular_warnings)
+endif()
