@@ -103,6 +103,33 @@ void for_cells_near(const CellGrid& g, const std::vector<std::array<int, 3>>& of
   }
 }
 
+// Calls f(j, k, a, b) for every particle j != i (j > i when `upper`) within
+// r_cut of particle i, with k its shell index (shells of width dr from
+// contact, k < bins) and a = c_i.r^, b = c_j.r^ the velocity components along
+// r^ = (r_i - r_j)/|r_i - r_j| (minimum image).
+template <class F>
+void for_pairs_of(const CellGrid& g, const std::vector<std::array<int, 3>>& offsets, int i, bool upper, double L,
+                  double r_cut, double dr, std::size_t bins, F&& f) {
+  const double half = 0.5 * L, r2max = r_cut * r_cut, inv_dr = 1.0 / dr;
+  const double xi = g.x[i], yi = g.y[i], zi = g.z[i];
+  for_cells_near(g, offsets, xi, yi, zi, [&](int j) {
+    if (upper ? j <= i : j == i) return;
+    const double dx = min_image(xi - g.x[j], L, half), dy = min_image(yi - g.y[j], L, half),
+                 dz = min_image(zi - g.z[j], L, half);
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    if (r2 >= r2max) return;
+    const double r = std::sqrt(r2);
+    // Overlapping pairs (r < sigma) do not exist in a hard-sphere state;
+    // pairs at contact within rounding go to the first shell.
+    if (r < 1.0 - 1e-9) return;
+    const auto k = static_cast<std::size_t>(std::max(0.0, (r - 1.0) * inv_dr));
+    if (k >= bins) return;
+    const double a = (g.cx[i] * dx + g.cy[i] * dy + g.cz[i] * dz) / r;
+    const double b = (g.cx[j] * dx + g.cy[j] * dy + g.cz[j] * dz) / r;
+    f(k, a, b);
+  });
+}
+
 void add_bins(std::vector<BatchMeans>& acc, std::vector<double>& mean_pairs, const std::vector<double>& sum,
               const std::vector<double>& count, std::size_t snapshot) {
   for (std::size_t k = 0; k < acc.size(); ++k) {
@@ -136,7 +163,7 @@ CorrelationAccumulator::CorrelationAccumulator(const CorrelationOptions& o) : o_
 void CorrelationAccumulator::add(const PositionView& p, const VelocityView& v) {
   if (p.size() != v.size() || p.size() < 2) throw std::invalid_argument("correlations: need N >= 2 positions and velocities");
   const std::size_t n = p.size();
-  const double L = o_.box, half = 0.5 * L;
+  const double L = o_.box;
   const MeanAndTemperature mt = mean_and_temperature(v);
   ++snapshots_;
 
@@ -155,29 +182,12 @@ void CorrelationAccumulator::add(const PositionView& p, const VelocityView& v) {
       }
     }
     std::vector<double> sum(long_bins_, 0.0), count(long_bins_, 0.0);
-    const double r2max = o_.r_max * o_.r_max, inv_dr = 1.0 / o_.shell;
-    for (std::size_t q = 0; q < m; ++q) {
-      const auto i = static_cast<int>(refs[q]);
-      const double xi = g.x[i], yi = g.y[i], zi = g.z[i];
-      const double ci[3] = {g.cx[i], g.cy[i], g.cz[i]};
-      for_cells_near(g, offsets, xi, yi, zi, [&](int j) {
-        if (j == i) return;
-        const double dx = min_image(xi - g.x[j], L, half), dy = min_image(yi - g.y[j], L, half),
-                     dz = min_image(zi - g.z[j], L, half);
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 >= r2max) return;
-        const double r = std::sqrt(r2);
-        // Overlapping pairs (r < sigma) do not exist in a hard-sphere state;
-        // pairs at contact within rounding go to the first shell.
-        if (r < 1.0 - 1e-9) return;
-        const auto k = static_cast<std::size_t>(std::max(0.0, (r - 1.0) * inv_dr));
-        if (k >= long_bins_) return;
-        const double a = (ci[0] * dx + ci[1] * dy + ci[2] * dz) / r;
-        const double b = (g.cx[j] * dx + g.cy[j] * dy + g.cz[j] * dz) / r;
-        sum[k] += a * b;
-        count[k] += 1.0;
-      });
-    }
+    for (std::size_t q = 0; q < m; ++q)
+      for_pairs_of(g, offsets, static_cast<int>(refs[q]), false, L, o_.r_max, o_.shell, long_bins_,
+                   [&](std::size_t k, double a, double b) {
+                     sum[k] += a * b;
+                     count[k] += 1.0;
+                   });
     add_bins(par_, par_pairs_, sum, count, snapshots_);
   }
 
@@ -186,23 +196,8 @@ void CorrelationAccumulator::add(const PositionView& p, const VelocityView& v) {
     const CellGrid g(p, v, L, o_.r_short, mt);
     const auto offsets = cell_offsets(g, o_.r_short);
     std::vector<double> sa(short_bins_, 0.0), na(short_bins_, 0.0), ss(short_bins_, 0.0), ns(short_bins_, 0.0);
-    const double r2max = o_.r_short * o_.r_short, inv_dr = 1.0 / o_.shell;
-    for (int i = 0; i < static_cast<int>(n); ++i) {
-      const double xi = g.x[i], yi = g.y[i], zi = g.z[i];
-      for_cells_near(g, offsets, xi, yi, zi, [&](int j) {
-        if (j <= i) return;
-        const double dx = min_image(xi - g.x[j], L, half), dy = min_image(yi - g.y[j], L, half),
-                     dz = min_image(zi - g.z[j], L, half);
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 >= r2max) return;
-        const double r = std::sqrt(r2);
-        // Overlapping pairs (r < sigma) do not exist in a hard-sphere state;
-        // pairs at contact within rounding go to the first shell.
-        if (r < 1.0 - 1e-9) return;
-        const auto k = static_cast<std::size_t>(std::max(0.0, (r - 1.0) * inv_dr));
-        if (k >= short_bins_) return;
-        const double a = (g.cx[i] * dx + g.cy[i] * dy + g.cz[i] * dz) / r;
-        const double b = (g.cx[j] * dx + g.cy[j] * dy + g.cz[j] * dz) / r;
+    for (int i = 0; i < static_cast<int>(n); ++i)
+      for_pairs_of(g, offsets, i, true, L, o_.r_short, o_.shell, short_bins_, [&](std::size_t k, double a, double b) {
         // r12 . c12 = r (a - b): negative when the pair approaches.
         if (a - b < 0) {
           sa[k] += a * b;
@@ -212,7 +207,6 @@ void CorrelationAccumulator::add(const PositionView& p, const VelocityView& v) {
           ns[k] += 1.0;
         }
       });
-    }
     add_bins(app_, app_pairs_, sa, na, snapshots_);
     add_bins(sep_, sep_pairs_, ss, ns, snapshots_);
     // g(r): pairs in the shell over the ideal-gas expectation N(N-1)/2 * V_shell / L^3.
