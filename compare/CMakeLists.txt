@@ -1,5 +1,6 @@
 add_library(granular_compare
   src/batch_means.cpp
+  src/collision_stats.cpp
   src/correlations.cpp
   src/distribution.cpp
   src/figures.cpp
