@@ -1,0 +1,68 @@
+#pragma once
+// Collisional moments of the inelastic Enskog-Boltzmann operator for an
+// isotropic distribution truncated at Sonine order K, for two kernels:
+// inelastic hard spheres and pseudo-Maxwell molecules (theory/README.md states
+// both kernels and the normalisation exactly).
+//
+// For f(c) = f_MB(c) [1 + sum_{k=2..K} a_k S_k(c^2)] (scaled velocity
+// c = v / sqrt(2T), f normalised to 1) the dimensionless collisional moment
+//   mu_{2p} = - int dc1 dc2 f(c1) f(c2) int_{S^2} dn W(g, n) [c1'^{2p} - c1^{2p}]
+// (W = Theta(-g.n)|g.n| for hard spheres) is a quadratic form in (1, a_2..a_K):
+//   mu_{2p} = sum_{k,l = 0..K} C^{(p)}_{kl} a_k a_l,   a_0 = 1, a_1 = 0,
+// whose constant, linear and bilinear coefficients this class holds. With it
+// the moment equations read d<v^{2p}>/dt|_coll = - n chi (2T)^{p+1/2} mu_{2p}.
+// Normalisation: mu_2 = sqrt(2 pi)(1-e^2)(1 + 3a_2/16 + ...) for hard spheres
+// (van Noije & Ernst, Granular Matter 1, 57 (1998)).
+#include <span>
+#include <string_view>
+#include <vector>
+
+namespace granular::theory {
+
+enum class Model {
+  HardSpheres,    ///< kernel Theta(-g.n) |g.n|
+  PseudoMaxwell,  ///< kernel Theta(-g.n) |ghat.n| gbar(T), gbar = 4 sqrt(T/pi)
+};
+
+/// "hs" | "mm"; throws ParameterError-like std::invalid_argument otherwise.
+Model parse_model(std::string_view name);
+const char* model_name(Model m);
+
+/// Highest Sonine order accepted (hard-sphere quadrature degree grows as 6K).
+inline constexpr int max_sonine_order = 12;
+
+class CollisionalMoments {
+public:
+  /// order K in [2, max_sonine_order], e in [0, 1]. Hard spheres: the
+  /// e-independent polynomial coefficients (in 1-e) are computed once per K
+  /// by exact quadrature and cached (thread-safe); this constructor then only
+  /// evaluates polynomials. Pseudo-Maxwell: built from the closed moment
+  /// hierarchy, O(K^4) per e.
+  CollisionalMoments(Model model, int order, double e);
+
+  Model model() const noexcept { return model_; }
+  int order() const noexcept { return K_; }
+  double e() const noexcept { return e_; }
+
+  /// C^{(p)}_{kl}: coefficient of a_k a_l in mu_{2p}; p in 1..K, k, l in 0..K.
+  /// (The bilinear coefficient of a_i a_j, i != j, is C_ij + C_ji.)
+  double coefficient(int p, int k, int l) const;
+
+  /// mu_{2p} at a = (a_2, ..., a_K) (size K-1). nonlinear = false keeps only
+  /// the constant and linear terms.
+  double mu(int p, std::span<const double> a, bool nonlinear) const;
+
+  /// d mu_{2p} / d a_j for j = 2..K into grad (size K-1).
+  void mu_gradient(int p, std::span<const double> a, bool nonlinear, std::span<double> grad) const;
+
+private:
+  std::size_t index(int p, int k, int l) const {
+    return (static_cast<std::size_t>(p - 1) * (K_ + 1) + k) * (K_ + 1) + l;
+  }
+  Model model_;
+  int K_;
+  double e_;
+  std::vector<double> c_;  // K x (K+1) x (K+1)
+};
+
+}  // namespace granular::theory

@@ -1,0 +1,17 @@
+#pragma once
+// Helpers shared by the moment-equation sources (private).
+#include <span>
+
+#include "granular/theory/moment_equations.hpp"
+
+namespace granular::theory::detail {
+
+/// Throws ParameterError for any out-of-range field.
+void validate(const MomentParams& p);
+double binomial(int n, int k);
+/// d<c^{2p}>/da_j (zero unless 2 <= j <= p).
+double dmoment(int p, int j);
+/// <c^{2p}>, p = 0..K, from a = (a_2..a_K) into m (size K+1).
+void scaled_moments(int K, std::span<const double> a, std::span<double> m);
+
+}  // namespace granular::theory::detail
