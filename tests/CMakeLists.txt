@@ -32,3 +32,9 @@ granular_add_test(test_theory_moments
   LIBS granular::theory GSL::gsl)
 # The exactness test reads the private e-independent hard-sphere table.
 target_include_directories(test_theory_moments PRIVATE ${PROJECT_SOURCE_DIR}/theory/src)
+
+granular_add_test(test_cli_theory
+  SOURCES cli/test_cli_theory.cpp
+  LIBS granular::compare)
+target_compile_definitions(test_cli_theory PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli_theory granular)

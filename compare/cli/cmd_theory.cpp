@@ -1,4 +1,9 @@
-// granular theory: closed-form first-Sonine a2 versus the restitution e.
+// granular theory: closed-form first-Sonine a2 versus the restitution e, and
+// (with --model or --work-precision) the Sonine-moment equations of theory/:
+// steady states, time evolution, and a work-precision table of the integrators.
+#include <chrono>
+#include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -6,43 +11,257 @@
 #include "granular/compare/table.hpp"
 #include "granular/compare/values.hpp"
 #include "granular/theory/closed_forms.hpp"
+#include "granular/theory/enskog.hpp"
+#include "granular/theory/error.hpp"
+#include "granular/theory/moment_equations.hpp"
 
 namespace granular::cli {
 
 namespace po = boost::program_options;
 
+namespace {
+
+std::vector<compare::Column> a_columns(int K) {
+  std::vector<compare::Column> cols;
+  for (int k = 2; k <= K; ++k) {
+    const std::string index = std::to_string(k);
+    std::string name = "a", description = "Sonine coefficient a_";
+    name += index, description += index;
+    cols.push_back({name, "1", description});
+  }
+  return cols;
+}
+
+compare::Table steady_table(const theory::MomentParams& base, const std::vector<double>& es,
+                            const std::string& method, const theory::EvolveOptions& opt, bool T0_given) {
+  std::vector<compare::Column> cols = {{"e", "1", "normal coefficient of restitution"}};
+  for (auto& c : a_columns(base.order)) cols.push_back(c);
+  cols.push_back({"T", "m sigma^2/t^2", "steady granular temperature (per degree of freedom)"});
+  cols.push_back({"status", "-", "steady, or why there is none"});
+  compare::Table table("theory_moments_steady", cols);
+  for (double e : es) {
+    theory::MomentParams p = base;
+    p.e = e;
+    // Cells are filled in place: appending std::string alternatives to a
+    // vector of variants trips a GCC 12 -Wmaybe-uninitialized false positive.
+    std::vector<compare::Cell> row(p.order + 2, 0.0);
+    row[0] = e;
+    std::string status = "steady";
+    try {
+      theory::SteadyState s;
+      if (method == "newton") {
+        s = theory::solve_steady(p);
+      } else {
+        theory::EvolveOptions o = opt;
+        o.integrator = method == "cvode" ? theory::Integrator::Cvode : theory::Integrator::Explicit;
+        if (!T0_given) o.T0 = theory::energy_balance_temperature(p, std::vector<double>(p.order - 1, 0.0));
+        s = theory::steady_by_relaxation(p, o);
+      }
+      for (std::size_t k = 0; k < s.a.size(); ++k) row[k + 1] = s.a[k];
+      row[p.order] = s.T;
+    } catch (const theory::NoSteadyState&) {
+      // The scaled state tends to the Maxwellian (a_k = 0) while T grows as 2Ft.
+      row[p.order] = std::numeric_limits<double>::infinity();
+      status = "none: e = 1, T grows as 2Ft";
+    }
+    row[p.order + 1] = std::move(status);
+    table.add_row(std::move(row));
+  }
+  return table;
+}
+
+compare::Table evolve_table(const theory::MomentParams& base, const std::vector<double>& es,
+                            const theory::EvolveOptions& opt, bool T0_given, double t_end, int samples) {
+  std::vector<compare::Column> cols = {{"e", "1", "normal coefficient of restitution"},
+                                       {"t", "t", "time (sigma = m = 1, unit set by F)"},
+                                       {"T", "m sigma^2/t^2", "granular temperature"}};
+  for (auto& c : a_columns(base.order)) cols.push_back(c);
+  compare::Table table("theory_moments_evolve", cols);
+  std::vector<double> times;
+  for (int i = 0; i < samples; ++i) times.push_back(t_end * i / (samples - 1));
+  for (double e : es) {
+    theory::MomentParams p = base;
+    p.e = e;
+    theory::EvolveOptions o = opt;
+    if (!T0_given) {
+      if (e == 1.0) throw compare::UsageError("--evolve at e = 1 has no steady temperature to start from: give --T0");
+      o.T0 = theory::solve_steady(p).T;
+    }
+    const theory::Trajectory tr = theory::evolve(p, o, times);
+    for (const auto& s : tr.states) {
+      std::vector<compare::Cell> row = {e, s.t, s.T};
+      for (double a : s.a) row.push_back(a);
+      table.add_row(std::move(row));
+    }
+  }
+  return table;
+}
+
+// Error of the steady a2 reached by integration (Maxwellian start at half the
+// steady T, run to t = 60/zeta so that the transient is below e^-90) against
+// the Newton solution, and the wall time per run (repeated for >= 20 ms).
+compare::Table work_precision_table(const theory::MomentParams& base, const std::vector<double>& es,
+                                    const theory::EvolveOptions& opt) {
+  compare::Table table("theory_work_precision",
+                       {{"e", "1", "normal coefficient of restitution"},
+                        {"integrator", "-", "cvode (BDF, Newton, dense) or explicit (ARKODE ERK, Dormand-Prince 5(4))"},
+                        {"rtol", "1", "relative tolerance (atol = 1e-3 rtol)"},
+                        {"error", "1", "|a2(t_end) - a2(Newton)|"},
+                        {"seconds", "s", "wall time of one run"},
+                        {"steps", "1", "internal steps"},
+                        {"rhs_evals", "1", "right-hand-side evaluations"},
+                        {"jac_evals", "1", "Jacobian evaluations"}});
+  for (double e : es) {
+    theory::MomentParams p = base;
+    p.e = e;
+    if (e == 1.0) throw compare::UsageError("--work-precision needs e < 1 (at e = 1 there is no steady state)");
+    const theory::SteadyState ref = theory::solve_steady(p);
+    const double t_end = 60.0 / (2.0 * p.F / ref.T);
+    const std::vector<double> times = {t_end};
+    for (theory::Integrator integ : {theory::Integrator::Cvode, theory::Integrator::Explicit})
+      for (int k = 3; k <= 12; ++k) {
+        theory::EvolveOptions o = opt;
+        o.integrator = integ;
+        o.rtol = std::pow(10.0, -k);
+        o.atol = 1e-3 * o.rtol;
+        o.T0 = 0.5 * ref.T;
+        o.a0.clear();
+        theory::Trajectory tr;
+        int reps = 0;
+        const auto start = std::chrono::steady_clock::now();
+        double elapsed = 0.0;
+        do {
+          tr = theory::evolve(p, o, times);
+          ++reps;
+          elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        } while (elapsed < 0.02 && reps < 1000);
+        table.add_row({e, std::string(theory::integrator_name(integ)), o.rtol, std::abs(tr.states.back().a[0] - ref.a[0]),
+                       elapsed / reps, static_cast<std::int64_t>(tr.stats.steps),
+                       static_cast<std::int64_t>(tr.stats.rhs_evals), static_cast<std::int64_t>(tr.stats.jac_evals)});
+      }
+  }
+  return table;
+}
+
+}  // namespace
+
 int run_theory(const std::vector<std::string>& args, std::ostream& out) {
-  std::string e_text, format_text;
-  int d = 3;
+  std::string e_text, format_text, model_text, integrator_text, a0_text;
+  int d = 3, order = 2, samples = 11;
+  double F = 1.0, nu = 0.2145, rtol = 1e-10, atol = 1e-14, T0 = 0.0, t_end = 10.0;
+  long max_steps = 2'000'000;
   po::options_description desc(
-      "usage: granular theory [--e LIST] [--d D] [--format table|csv|json]\n\n"
-      "Steady-state a2 of the white-noise heated gas in the first Sonine approximation:\n"
+      "usage: granular theory [--e LIST] [--d D] [--format table|csv|json]\n"
+      "       granular theory --model hs|mm [--order K] [--nonlinear] [--e LIST]\n"
+      "                       [--evolve [--t-end X] [--samples N] [--T0 X] [--a0 LIST]]\n"
+      "                       [--integrator newton|cvode|explicit] [--format ...]\n"
+      "       granular theory --work-precision [--model hs|mm] [--order K] [--nonlinear] [--e LIST]\n\n"
+      "Without --model (and without --work-precision): closed-form steady a2 of the white-noise\n"
+      "heated gas in the first Sonine approximation, columns e, a2_hs, a2_mm:\n"
       "  a2_hs  inelastic hard spheres, linear in a2 (van Noije & Ernst 1998),\n"
       "         16(1-e)(1-2e^2) / (73 + 56d - 24de - 105e + 30(1-e)e^2)\n"
       "  a2_mm  pseudo-Maxwell molecules, small inelasticity: (1-e^2)^2/4 (d = 3 model)\n"
-      "All quantities are dimensionless. Defaults are shown as (=value).\n\noptions");
+      "With --model: the Sonine-moment equations truncated at order K (d = 3), columns e, a2..aK,\n"
+      "T, status; with --evolve the relaxation e, t, T, a2..aK from a Maxwellian (or --a0);\n"
+      "with --work-precision the error of the steady a2 against run time for rtol = 1e-3..1e-12,\n"
+      "columns e, integrator, rtol, error, seconds, steps, rhs_evals, jac_evals (e defaults to 0.5).\n"
+      "Units: sigma = m = 1, the time unit is the one F is given in. Defaults are shown as (=value).\n\n"
+      "options");
   desc.add_options()
       ("help,h", "print this help and exit")
       ("e", po::value(&e_text)->default_value("0:1:0.1")->value_name("LIST"),
        "normal coefficient of restitution [1], each in [0, 1]: a list 0.1,0.5,0.9, "
        "a range start:stop:step (inclusive), or both mixed")
-      ("d", po::value(&d)->default_value(3)->value_name("D"), "spatial dimension [1], integer >= 1 (a2_mm is the d = 3 model)")
-      ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
+      ("d", po::value(&d)->default_value(3)->value_name("D"), "spatial dimension [1], integer >= 1 (a2_mm is the d = 3 model; moment equations: 3 only)")
+      ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json")
+      ("model", po::value(&model_text)->value_name("M"), "moment equations of hs (inelastic hard spheres) or mm (pseudo-Maxwell molecules)")
+      ("order", po::value(&order)->default_value(2)->value_name("K"), "Sonine truncation order K [1], integer in [2, 12]")
+      ("nonlinear", po::bool_switch(), "keep the bilinear a_i a_j terms of the collisional moments (default: linear)")
+      ("F", po::value(&F)->default_value(1.0)->value_name("X"), "white-noise strength F [sigma^2/t^3], <Gamma Gamma> = 2F delta, > 0")
+      ("nu", po::value(&nu)->default_value(0.2145)->value_name("X"),
+       "volume fraction [1] in (0, 0.74): n = 6 nu/pi, chi Carnahan-Starling (only time and T scales depend on it)")
+      ("integrator", po::value(&integrator_text)->value_name("I"),
+       "newton (steady state by direct solve; default for steady states), cvode (BDF, Newton, dense; default for "
+       "--evolve) or explicit (ARKODE ERK Dormand-Prince 5(4)); for steady states cvode|explicit integrate to the long-time limit")
+      ("rtol", po::value(&rtol)->default_value(1e-10)->value_name("X"), "integrator relative tolerance [1], > 0")
+      ("atol", po::value(&atol)->default_value(1e-14)->value_name("X"), "integrator absolute tolerance on ln T and a_k [1], > 0")
+      ("fd-jacobian", po::bool_switch(), "CVODE: difference-quotient Jacobian instead of the analytic one")
+      ("max-steps", po::value(&max_steps)->default_value(2'000'000)->value_name("N"), "cap on integrator steps [1]; reaching it is an error")
+      ("evolve", po::bool_switch(), "print the time evolution instead of the steady state")
+      ("t-end", po::value(&t_end)->default_value(10.0)->value_name("X"), "--evolve: end time [t], > 0")
+      ("samples", po::value(&samples)->default_value(11)->value_name("N"), "--evolve: output times, evenly spaced in [0, t-end] [1], >= 2")
+      ("T0", po::value(&T0)->value_name("X"), "initial temperature [m sigma^2/t^2], > 0 (default: the steady T; for long-time steady states the balance with a = 0)")
+      ("a0", po::value(&a0_text)->value_name("LIST"), "initial a_2..a_K [1] (default: 0, a Maxwellian)")
+      ("work-precision", po::bool_switch(), "print the work-precision table of both integrators");
   po::variables_map vm;
   if (parse_options(args, desc, vm)) {
     out << desc << '\n';
     return 0;
   }
   const compare::Format format = compare::parse_format(format_text);
-  const std::vector<double> es = compare::parse_values(e_text, "--e");
+  const bool work_precision = vm["work-precision"].as<bool>();
+  const bool moments = vm.count("model") || work_precision;
 
-  compare::Table table("theory_closed_forms",
-                       {{"e", "1", "normal coefficient of restitution"},
-                        {"a2_hs", "1", "a2 of inelastic hard spheres, first Sonine approximation"},
-                        {"a2_mm", "1", "a2 of pseudo-Maxwell molecules, (1-e^2)^2/4"}});
-  for (double e : es)
-    table.add_row({e, theory::a2_hard_spheres(d, e), theory::a2_pseudo_maxwell(e)});
-  out << table.render(format);
+  if (!moments) {
+    for (const char* only : {"order", "nonlinear", "F", "nu", "integrator", "rtol", "atol", "fd-jacobian", "max-steps", "evolve",
+                             "t-end", "samples", "T0", "a0"})
+      if (vm.count(only) && !vm[only].defaulted())
+        throw compare::UsageError(std::string("--") + only + " belongs to the moment equations: give --model hs|mm");
+    const std::vector<double> es = compare::parse_values(e_text, "--e");
+    compare::Table table("theory_closed_forms",
+                         {{"e", "1", "normal coefficient of restitution"},
+                          {"a2_hs", "1", "a2 of inelastic hard spheres, first Sonine approximation"},
+                          {"a2_mm", "1", "a2 of pseudo-Maxwell molecules, (1-e^2)^2/4"}});
+    for (double e : es) table.add_row({e, theory::a2_hard_spheres(d, e), theory::a2_pseudo_maxwell(e)});
+    out << table.render(format);
+    return 0;
+  }
+
+  if (!vm["d"].defaulted() && d != 3) throw compare::UsageError("--d: the moment equations are for d = 3 only");
+  theory::MomentParams p;
+  p.model = vm.count("model") ? theory::parse_model(model_text) : theory::Model::HardSpheres;
+  p.order = order;
+  p.nonlinear = vm["nonlinear"].as<bool>();
+  p.F = F;
+  theory::require_positive("nu", nu);
+  p.n = theory::number_density(nu);
+  p.chi = theory::chi_carnahan_starling(nu);
+  const bool evolve = vm["evolve"].as<bool>();
+  if (evolve && work_precision) throw compare::UsageError("--evolve and --work-precision exclude each other");
+  const std::string method = vm.count("integrator") ? integrator_text : (evolve ? "cvode" : "newton");
+  if (method != "newton" && method != "cvode" && method != "explicit")
+    throw compare::UsageError("--integrator: '" + method + "' is not one of newton, cvode, explicit");
+  if (evolve && method == "newton") throw compare::UsageError("--integrator newton solves steady states only, not --evolve");
+  if (work_precision && vm.count("integrator")) throw compare::UsageError("--work-precision runs both integrators: drop --integrator");
+
+  theory::EvolveOptions opt;
+  opt.rtol = rtol, opt.atol = atol, opt.max_steps = max_steps;
+  opt.analytic_jacobian = !vm["fd-jacobian"].as<bool>();
+  opt.integrator = method == "explicit" ? theory::Integrator::Explicit : theory::Integrator::Cvode;
+  const bool T0_given = vm.count("T0") > 0;
+  if (T0_given) {
+    theory::require_positive("T0", T0);
+    opt.T0 = T0;
+  }
+  if (vm.count("a0")) {
+    opt.a0 = compare::parse_values(a0_text, "--a0");
+    if (static_cast<int>(opt.a0.size()) != order - 1)
+      throw compare::UsageError("--a0: give a_2..a_K, " + std::to_string(order - 1) + " values for --order " + std::to_string(order));
+  }
+  if (!(t_end > 0)) throw compare::UsageError("--t-end: " + compare::format_double(t_end) + " is not > 0");
+  if (samples < 2) throw compare::UsageError("--samples: " + std::to_string(samples) + " is not >= 2");
+
+  const std::vector<double> es = compare::parse_values(work_precision && vm["e"].defaulted() ? "0.5" : e_text, "--e");
+  for (double e : es) theory::require_in_closed("e", e, 0.0, 1.0);
+  const theory::MomentSystem validated(p);  // checks order, F, n, chi before any output
+  (void)validated;
+
+  if (work_precision)
+    out << work_precision_table(p, es, opt).render(format);
+  else if (evolve)
+    out << evolve_table(p, es, opt, T0_given, t_end, samples).render(format);
+  else
+    out << steady_table(p, es, method, opt, T0_given).render(format);
   return 0;
 }
 

@@ -8,36 +8,23 @@
 #include <vector>
 
 #include "granular/theory/closed_forms.hpp"
+#include "csv_rows.hpp"
 #include "run_command.hpp"
 
 using granular::test::count_lines;
+using granular::test::csv_rows;
 using granular::test::run_command;
 using Catch::Matchers::Contains;
 
 namespace {
 const std::string exe = GRANULAR_EXE;
-
-std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream is(text);
-  std::string line;
-  while (std::getline(is, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> cells;
-    std::stringstream ls(line);
-    std::string cell;
-    while (std::getline(ls, cell, ',')) cells.push_back(cell);
-    rows.push_back(cells);
-  }
-  return rows;
-}
 }  // namespace
 
 TEST_CASE("granular theory CSV for e = 0.1, 0.5, 0.9 matches the library exactly", "[cli]") {
   const auto r = run_command(exe + " theory --e 0.1,0.5,0.9 --format csv");
   REQUIRE(r.exit_code == 0);
   CHECK(r.err.empty());
-  const auto rows = parse_csv(r.out);
+  const auto rows = csv_rows(r.out);
   REQUIRE(rows.size() == 4);
   CHECK(rows[0] == std::vector<std::string>{"e", "a2_hs", "a2_mm"});
   const double es[] = {0.1, 0.5, 0.9};

@@ -1,0 +1,137 @@
+// End-to-end tests of `granular theory` in its moment-equation modes
+// (--model, --evolve, --work-precision): output equals the library's,
+// column names as documented, bad input exits 2 with one line on stderr.
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "granular/theory/closed_forms.hpp"
+#include "granular/theory/enskog.hpp"
+#include "granular/theory/moment_equations.hpp"
+#include "csv_rows.hpp"
+#include "run_command.hpp"
+
+using granular::test::count_lines;
+using granular::test::csv_rows;
+using granular::test::run_command;
+using Catch::Matchers::Contains;
+namespace th = granular::theory;
+
+namespace {
+const std::string exe = GRANULAR_EXE;
+
+th::MomentParams cli_defaults(th::Model m, int K, bool nl, double e) {
+  th::MomentParams p;
+  p.model = m, p.order = K, p.nonlinear = nl, p.e = e, p.F = 1.0;
+  p.n = th::number_density(0.2145), p.chi = th::chi_carnahan_starling(0.2145);
+  return p;
+}
+}  // namespace
+
+TEST_CASE("theory --model hs --order 2: linear steady a2 is a2^HS, T the brief's balance", "[cli][theory]") {
+  const auto r = run_command(exe + " theory --model hs --order 2 --e 0:0.9:0.3 --format csv");
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.err.empty());
+  const auto rows = csv_rows(r.out);
+  REQUIRE(rows.size() == 5);
+  CHECK(rows[0] == std::vector<std::string>{"e", "a2", "T", "status"});
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const double e = std::stod(rows[i][0]);
+    const double a2 = std::stod(rows[i][1]);
+    CHECK(std::abs(a2 - th::a2_hard_spheres(3, e)) <= 1e-12);
+    const auto p = cli_defaults(th::Model::HardSpheres, 2, false, e);
+    CHECK(std::stod(rows[i][2]) == Approx(th::steady_temperature(p.F, e, p.n, p.chi, a2)).epsilon(1e-13));
+    CHECK(rows[i][3] == "steady");
+  }
+}
+
+TEST_CASE("theory --model hs --order 6 --nonlinear prints a2..a6 equal to solve_steady", "[cli][theory]") {
+  const auto r = run_command(exe + " theory --model hs --order 6 --nonlinear --e 0.2,1 --format csv");
+  REQUIRE(r.exit_code == 0);
+  const auto rows = csv_rows(r.out);
+  REQUIRE(rows.size() == 3);
+  CHECK(rows[0] == std::vector<std::string>{"e", "a2", "a3", "a4", "a5", "a6", "T", "status"});
+  const th::SteadyState s = th::solve_steady(cli_defaults(th::Model::HardSpheres, 6, true, 0.2));
+  for (int k = 0; k < 5; ++k) CHECK(std::stod(rows[1][k + 1]) == s.a[k]);
+  CHECK(std::stod(rows[1][6]) == s.T);
+  // e = 1 has no steady state: reported in the row, not an endless run.
+  CHECK(rows[2][6] == "inf");
+  CHECK_THAT(rows[2][7], Contains("none"));
+}
+
+TEST_CASE("theory --model mm with a long-time integrator agrees with Newton", "[cli][theory]") {
+  const auto r = run_command(exe + " theory --model mm --order 3 --nonlinear --e 0.5 --integrator cvode --format json");
+  REQUIRE(r.exit_code == 0);
+  const auto doc = nlohmann::json::parse(r.out);
+  const th::SteadyState s = th::solve_steady(cli_defaults(th::Model::PseudoMaxwell, 3, true, 0.5));
+  // CVODE at rtol = 1e-10 over ~1e3 steps: agreement to 1e-8.
+  CHECK(std::abs(doc["rows"][0]["a2"].get<double>() - s.a[0]) < 1e-8);
+  CHECK(std::abs(doc["rows"][0]["a3"].get<double>() - s.a[1]) < 1e-8);
+}
+
+TEST_CASE("theory --evolve prints T(t), a_k(t) from a Maxwellian at the steady T", "[cli][theory]") {
+  const auto r = run_command(exe + " theory --model hs --order 3 --nonlinear --e 0.5 --evolve --t-end 5 --samples 6 --format csv");
+  REQUIRE(r.exit_code == 0);
+  const auto rows = csv_rows(r.out);
+  REQUIRE(rows.size() == 7);
+  CHECK(rows[0] == std::vector<std::string>{"e", "t", "T", "a2", "a3"});
+  const auto p = cli_defaults(th::Model::HardSpheres, 3, true, 0.5);
+  const th::SteadyState s = th::solve_steady(p);
+  CHECK(std::stod(rows[1][2]) == s.T);
+  CHECK(std::stod(rows[1][3]) == 0.0);
+  th::EvolveOptions o;
+  o.T0 = s.T;
+  const std::vector<double> times = {0, 1, 2, 3, 4, 5};
+  const th::Trajectory tr = th::evolve(p, o, times);
+  for (int i = 0; i < 6; ++i) {
+    CHECK(std::stod(rows[i + 1][1]) == times[i]);
+    CHECK(std::stod(rows[i + 1][3]) == tr.states[i].a[0]);
+  }
+}
+
+TEST_CASE("theory --work-precision: both integrators, rtol 1e-3..1e-12, documented columns", "[cli][theory]") {
+  const auto r = run_command(exe + " theory --work-precision --order 3 --format json");
+  REQUIRE(r.exit_code == 0);
+  const auto doc = nlohmann::json::parse(r.out);
+  const auto& rows = doc["rows"];
+  REQUIRE(rows.size() == 20);
+  for (const char* c : {"integrator", "rtol", "error", "seconds", "steps"}) CHECK(rows[0].contains(c));
+  for (const auto& row : rows) {
+    CHECK(row["seconds"].get<double>() > 0);
+    CHECK(row["steps"].get<long>() > 0);
+    // The tightest tolerance reaches the Newton a2 to well below 1e-9.
+    if (row["rtol"].get<double>() == 1e-12) CHECK(row["error"].get<double>() < 1e-9);
+  }
+  CHECK(rows[0]["integrator"] == "cvode");
+  CHECK(rows[10]["integrator"] == "explicit");
+}
+
+TEST_CASE("theory --help documents the moment modes", "[cli][theory]") {
+  const auto h = run_command(exe + " theory --help");
+  CHECK(h.exit_code == 0);
+  CHECK_THAT(h.out, Contains("--model") && Contains("--order") && Contains("--nonlinear") && Contains("--evolve") &&
+                        Contains("--t-end") && Contains("--integrator") && Contains("--work-precision") && Contains("(=2)"));
+}
+
+TEST_CASE("theory moment modes: bad input is one line on stderr, exit code 2", "[cli][theory][errors]") {
+  const char* bad[] = {
+      " theory --order 3",                         " theory --model lj",
+      " theory --model hs --order 1",              " theory --model hs --order 13",
+      " theory --model hs --evolve --integrator newton", " theory --model hs --order 3 --a0 0.1",
+      " theory --model hs --nu 0.8",               " theory --model hs --F 0",
+      " theory --model hs --T0 -1 --evolve",       " theory --model hs --integrator rk4",
+      " theory --work-precision --e 1",            " theory --model hs --d 2",
+      " theory --model hs --evolve --e 1",         " theory --model hs --e 1.2",
+  };
+  for (const char* args : bad) {
+    const auto r = run_command(exe + args);
+    INFO("granular" << args << " -> stderr: " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(r.out.empty());
+    CHECK(count_lines(r.err) == 1);
+  }
+}
