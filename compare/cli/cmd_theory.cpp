@@ -100,13 +100,18 @@ compare::Table evolve_table(const theory::MomentParams& base, const std::vector<
 // Error of the steady a2 reached by integration (Maxwellian start at half the
 // steady T, run to t = 60/zeta so that the transient is below e^-90) against
 // the Newton solution, and the wall time per run (repeated for >= 20 ms).
+// The steady state is a fixed point of every consistent scheme, so that error
+// mostly measures the distance from the fixed point; the error of a2 during
+// the transient (t = 1/zeta) against a CVODE run at rtol = 1e-13 measures the
+// truncation error.
 compare::Table work_precision_table(const theory::MomentParams& base, const std::vector<double>& es,
                                     const theory::EvolveOptions& opt) {
   compare::Table table("theory_work_precision",
                        {{"e", "1", "normal coefficient of restitution"},
                         {"integrator", "-", "cvode (BDF, Newton, dense) or explicit (ARKODE ERK, Dormand-Prince 5(4))"},
                         {"rtol", "1", "relative tolerance (atol = 1e-3 rtol)"},
-                        {"error", "1", "|a2(t_end) - a2(Newton)|"},
+                        {"error", "1", "|a2(t_end) - a2(Newton)|, t_end = 60/zeta"},
+                        {"error_transient", "1", "|a2(1/zeta) - reference|, reference: CVODE at rtol 1e-13, atol 1e-16"},
                         {"seconds", "s", "wall time of one run"},
                         {"steps", "1", "internal steps"},
                         {"rhs_evals", "1", "right-hand-side evaluations"},
@@ -116,8 +121,12 @@ compare::Table work_precision_table(const theory::MomentParams& base, const std:
     p.e = e;
     if (e == 1.0) throw compare::UsageError("--work-precision needs e < 1 (at e = 1 there is no steady state)");
     const theory::SteadyState ref = theory::solve_steady(p);
-    const double t_end = 60.0 / (2.0 * p.F / ref.T);
-    const std::vector<double> times = {t_end};
+    const double zeta = 2.0 * p.F / ref.T;
+    const std::vector<double> times = {1.0 / zeta, 60.0 / zeta};
+    theory::EvolveOptions tight = opt;
+    tight.integrator = theory::Integrator::Cvode, tight.rtol = 1e-13, tight.atol = 1e-16, tight.T0 = 0.5 * ref.T;
+    tight.a0.clear();
+    const double a2_mid = theory::evolve(p, tight, times).states[0].a[0];
     for (theory::Integrator integ : {theory::Integrator::Cvode, theory::Integrator::Explicit})
       for (int k = 3; k <= 12; ++k) {
         theory::EvolveOptions o = opt;
@@ -136,7 +145,7 @@ compare::Table work_precision_table(const theory::MomentParams& base, const std:
           elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         } while (elapsed < 0.02 && reps < 1000);
         table.add_row({e, std::string(theory::integrator_name(integ)), o.rtol, std::abs(tr.states.back().a[0] - ref.a[0]),
-                       elapsed / reps, static_cast<std::int64_t>(tr.stats.steps),
+                       std::abs(tr.states[0].a[0] - a2_mid), elapsed / reps, static_cast<std::int64_t>(tr.stats.steps),
                        static_cast<std::int64_t>(tr.stats.rhs_evals), static_cast<std::int64_t>(tr.stats.jac_evals)});
       }
   }
@@ -164,7 +173,8 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
       "With --model: the Sonine-moment equations truncated at order K (d = 3), columns e, a2..aK,\n"
       "T, status; with --evolve the relaxation e, t, T, a2..aK from a Maxwellian (or --a0);\n"
       "with --work-precision the error of the steady a2 against run time for rtol = 1e-3..1e-12,\n"
-      "columns e, integrator, rtol, error, seconds, steps, rhs_evals, jac_evals (e defaults to 0.5).\n"
+      "columns e, integrator, rtol, error, error_transient, seconds, steps, rhs_evals, jac_evals\n"
+      "(e defaults to 0.5).\n"
       "Units: sigma = m = 1, the time unit is the one F is given in. Defaults are shown as (=value).\n\n"
       "options");
   desc.add_options()
