@@ -37,6 +37,13 @@ compare::Table steady_table(const theory::MomentParams& base, const std::vector<
   std::vector<compare::Column> cols = {{"e", "1", "normal coefficient of restitution"}};
   for (auto& c : a_columns(base.order)) cols.push_back(c);
   cols.push_back({"T", "m sigma^2/t^2", "steady granular temperature (per degree of freedom)"});
+  const bool hs = base.model == theory::Model::HardSpheres;
+  // The closed form next to the computed a2: first Sonine approximation for
+  // hard spheres, small-inelasticity result for pseudo-Maxwell molecules.
+  if (hs)
+    cols.push_back({"a2_hs", "1", "a2 of the first Sonine approximation, linear (van Noije & Ernst 1998)"});
+  else
+    cols.push_back({"a2_mm", "1", "a2 at small inelasticity, (1-e^2)^2/4 (Carrillo, Cercignani & Gamba 2000)"});
   cols.push_back({"status", "-", "steady, or why there is none"});
   compare::Table table("theory_moments_steady", cols);
   for (double e : es) {
@@ -44,7 +51,7 @@ compare::Table steady_table(const theory::MomentParams& base, const std::vector<
     p.e = e;
     // Cells are filled in place: appending std::string alternatives to a
     // vector of variants trips a GCC 12 -Wmaybe-uninitialized false positive.
-    std::vector<compare::Cell> row(p.order + 2, 0.0);
+    std::vector<compare::Cell> row(p.order + 3, 0.0);
     row[0] = e;
     std::string status = "steady";
     try {
@@ -64,7 +71,8 @@ compare::Table steady_table(const theory::MomentParams& base, const std::vector<
       row[p.order] = std::numeric_limits<double>::infinity();
       status = "none: e = 1, T grows as 2Ft";
     }
-    row[p.order + 1] = std::move(status);
+    row[p.order + 1] = hs ? theory::a2_hard_spheres(3, e) : theory::a2_pseudo_maxwell(e);
+    row[p.order + 2] = std::move(status);
     table.add_row(std::move(row));
   }
   return table;
@@ -171,7 +179,7 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
       "         16(1-e)(1-2e^2) / (73 + 56d - 24de - 105e + 30(1-e)e^2)\n"
       "  a2_mm  pseudo-Maxwell molecules, small inelasticity: (1-e^2)^2/4 (d = 3 model)\n"
       "With --model: the Sonine-moment equations truncated at order K (d = 3), columns e, a2..aK,\n"
-      "T, status; with --evolve the relaxation e, t, T, a2..aK from a Maxwellian (or --a0);\n"
+      "T, a2_hs or a2_mm (the closed form above, for comparison), status; with --evolve the relaxation e, t, T, a2..aK from a Maxwellian (or --a0);\n"
       "with --work-precision the error of the steady a2 against run time for rtol = 1e-3..1e-12,\n"
       "columns e, integrator, rtol, error, error_transient, seconds, steps, rhs_evals, jac_evals\n"
       "(e defaults to 0.5).\n"
@@ -243,6 +251,8 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
     throw compare::UsageError("--integrator: '" + method + "' is not one of newton, cvode, explicit");
   if (evolve && method == "newton") throw compare::UsageError("--integrator newton solves steady states only, not --evolve");
   if (work_precision && vm.count("integrator")) throw compare::UsageError("--work-precision runs both integrators: drop --integrator");
+  if (method == "newton" && (vm.count("T0") || vm.count("a0")))
+    throw compare::UsageError("--T0 and --a0 set an initial state: use them with --evolve or --integrator cvode|explicit");
 
   theory::EvolveOptions opt;
   opt.rtol = rtol, opt.atol = atol, opt.max_steps = max_steps;

@@ -38,14 +38,15 @@ TEST_CASE("theory --model hs --order 2: linear steady a2 is a2^HS, T the brief's
   CHECK(r.err.empty());
   const auto rows = csv_rows(r.out);
   REQUIRE(rows.size() == 5);
-  CHECK(rows[0] == std::vector<std::string>{"e", "a2", "T", "status"});
+  CHECK(rows[0] == std::vector<std::string>{"e", "a2", "T", "a2_hs", "status"});
   for (std::size_t i = 1; i < rows.size(); ++i) {
     const double e = std::stod(rows[i][0]);
     const double a2 = std::stod(rows[i][1]);
     CHECK(std::abs(a2 - th::a2_hard_spheres(3, e)) <= 1e-12);
     const auto p = cli_defaults(th::Model::HardSpheres, 2, false, e);
     CHECK(std::stod(rows[i][2]) == Approx(th::steady_temperature(p.F, e, p.n, p.chi, a2)).epsilon(1e-13));
-    CHECK(rows[i][3] == "steady");
+    CHECK(std::stod(rows[i][3]) == th::a2_hard_spheres(3, e));
+    CHECK(rows[i][4] == "steady");
   }
 }
 
@@ -54,13 +55,13 @@ TEST_CASE("theory --model hs --order 6 --nonlinear prints a2..a6 equal to solve_
   REQUIRE(r.exit_code == 0);
   const auto rows = csv_rows(r.out);
   REQUIRE(rows.size() == 3);
-  CHECK(rows[0] == std::vector<std::string>{"e", "a2", "a3", "a4", "a5", "a6", "T", "status"});
+  CHECK(rows[0] == std::vector<std::string>{"e", "a2", "a3", "a4", "a5", "a6", "T", "a2_hs", "status"});
   const th::SteadyState s = th::solve_steady(cli_defaults(th::Model::HardSpheres, 6, true, 0.2));
   for (int k = 0; k < 5; ++k) CHECK(std::stod(rows[1][k + 1]) == s.a[k]);
   CHECK(std::stod(rows[1][6]) == s.T);
   // e = 1 has no steady state: reported in the row, not an endless run.
   CHECK(rows[2][6] == "inf");
-  CHECK_THAT(rows[2][7], Contains("none"));
+  CHECK_THAT(rows[2][8], Contains("none"));
 }
 
 TEST_CASE("theory --model mm with a long-time integrator agrees with Newton", "[cli][theory]") {
@@ -71,6 +72,7 @@ TEST_CASE("theory --model mm with a long-time integrator agrees with Newton", "[
   // CVODE at rtol = 1e-10 over ~1e3 steps: agreement to 1e-8.
   CHECK(std::abs(doc["rows"][0]["a2"].get<double>() - s.a[0]) < 1e-8);
   CHECK(std::abs(doc["rows"][0]["a3"].get<double>() - s.a[1]) < 1e-8);
+  CHECK(doc["rows"][0]["a2_mm"].get<double>() == th::a2_pseudo_maxwell(0.5));
 }
 
 TEST_CASE("theory --evolve prints T(t), a_k(t) from a Maxwellian at the steady T", "[cli][theory]") {
@@ -126,6 +128,7 @@ TEST_CASE("theory moment modes: bad input is one line on stderr, exit code 2", "
       " theory --model hs --T0 -1 --evolve",       " theory --model hs --integrator rk4",
       " theory --work-precision --e 1",            " theory --model hs --d 2",
       " theory --model hs --evolve --e 1",         " theory --model hs --e 1.2",
+      " theory --model hs --T0 2",
   };
   for (const char* args : bad) {
     const auto r = run_command(exe + args);

@@ -82,6 +82,18 @@ TEST_CASE("Newton agrees with the long-time limit of CVODE and of the explicit m
         }
 }
 
+TEST_CASE("CVODE with difference-quotient Jacobians reaches the same steady state", "[theory][ode]") {
+  const MomentParams p = params(Model::HardSpheres, 5, true, 0.6);
+  const SteadyState s = solve_steady(p);
+  EvolveOptions o;
+  o.analytic_jacobian = false, o.rtol = 1e-11, o.atol = 1e-14, o.T0 = 2 * s.T;
+  const SteadyState r = steady_by_relaxation(p, o);
+  // Same tolerance argument as for the analytic Jacobian above.
+  for (int k = 0; k < 4; ++k) CHECK(std::abs(r.a[k] - s.a[k]) <= 1e-9);
+  CHECK(r.stats.jac_evals > 0);
+  CHECK(r.stats.rhs_evals > r.stats.steps);
+}
+
 TEST_CASE("Pseudo-Maxwell: the hierarchy closes and a2 -> 4 eps^2 as e -> 1", "[theory][ode]") {
   // Closure: a_k of a truncation K is exact, so it cannot change with K.
   for (double e : {0.0, 0.5, 0.9}) {
