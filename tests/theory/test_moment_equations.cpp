@@ -21,7 +21,7 @@ MomentParams params(Model model, int K, bool nonlinear, double e, double F = 1.0
 }
 }  // namespace
 
-TEST_CASE("Hard spheres, K = 2, linear: steady a2 is a2^HS(3, e) to 1e-12 for e in [0, 1)", "[theory][ode]") {
+TEST_CASE("Hard spheres, K = 2, linear: steady a2 is a2^HS(3, e) to 1e-12 for e = 0 .. 0.99", "[theory][ode]") {
   for (int i = 0; i < 100; ++i) {
     const double e = i / 100.0;
     const SteadyState s = solve_steady(params(Model::HardSpheres, 2, false, e));
@@ -155,7 +155,7 @@ TEST_CASE("e = 1: no steady state is reported, and T grows as T0 + 2Ft", "[theor
   }
 }
 
-TEST_CASE("Stiff and extreme starts converge with CVODE; the step cap stops the explicit method", "[theory][ode]") {
+TEST_CASE("Stiff and extreme starts converge with CVODE, and the step cap stops the explicit method", "[theory][ode]") {
   const MomentParams p = params(Model::HardSpheres, 10, true, 0.0);
   const SteadyState s = solve_steady(p);
   struct Case {
