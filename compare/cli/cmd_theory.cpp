@@ -43,7 +43,8 @@ compare::Table steady_table(const theory::MomentParams& base, const std::vector<
   if (hs)
     cols.push_back({"a2_hs", "1", "a2 of the first Sonine approximation, linear (van Noije & Ernst 1998)"});
   else
-    cols.push_back({"a2_mm", "1", "a2 at small inelasticity, (1-e^2)^2/4 (Carrillo, Cercignani & Gamba 2000)"});
+    cols.push_back(
+        {"a2_mm", "1", "a2 at small inelasticity, (1-e^2)^2/4 (Carrillo, Cercignani & Gamba 2000)"});
   cols.push_back({"status", "-", "steady, or why there is none"});
   compare::Table table("theory_moments_steady", cols);
   for (double e : es) {
@@ -92,7 +93,8 @@ compare::Table evolve_table(const theory::MomentParams& base, const std::vector<
     p.e = e;
     theory::EvolveOptions o = opt;
     if (!T0_given) {
-      if (e == 1.0) throw compare::UsageError("--evolve at e = 1 has no steady temperature to start from: give --T0");
+      if (e == 1.0)
+        throw compare::UsageError("--evolve at e = 1 has no steady temperature to start from: give --T0");
       o.T0 = theory::solve_steady(p).T;
     }
     const theory::Trajectory tr = theory::evolve(p, o, times);
@@ -114,25 +116,28 @@ compare::Table evolve_table(const theory::MomentParams& base, const std::vector<
 // truncation error.
 compare::Table work_precision_table(const theory::MomentParams& base, const std::vector<double>& es,
                                     const theory::EvolveOptions& opt) {
-  compare::Table table("theory_work_precision",
-                       {{"e", "1", "normal coefficient of restitution"},
-                        {"integrator", "-", "cvode (BDF, Newton, dense) or explicit (ARKODE ERK, Dormand-Prince 5(4))"},
-                        {"rtol", "1", "relative tolerance (atol = 1e-3 rtol)"},
-                        {"error", "1", "|a2(t_end) - a2(Newton)|, t_end = 60/zeta"},
-                        {"error_transient", "1", "|a2(1/zeta) - reference|, reference: CVODE at rtol 1e-13, atol 1e-16"},
-                        {"seconds", "s", "wall time of one run"},
-                        {"steps", "1", "internal steps"},
-                        {"rhs_evals", "1", "right-hand-side evaluations"},
-                        {"jac_evals", "1", "Jacobian evaluations"}});
+  compare::Table table(
+      "theory_work_precision",
+      {{"e", "1", "normal coefficient of restitution"},
+       {"integrator", "-", "cvode (BDF, Newton, dense) or explicit (ARKODE ERK, Dormand-Prince 5(4))"},
+       {"rtol", "1", "relative tolerance (atol = 1e-3 rtol)"},
+       {"error", "1", "|a2(t_end) - a2(Newton)|, t_end = 60/zeta"},
+       {"error_transient", "1", "|a2(1/zeta) - reference|, reference: CVODE at rtol 1e-13, atol 1e-16"},
+       {"seconds", "s", "wall time of one run"},
+       {"steps", "1", "internal steps"},
+       {"rhs_evals", "1", "right-hand-side evaluations"},
+       {"jac_evals", "1", "Jacobian evaluations"}});
   for (double e : es) {
     theory::MomentParams p = base;
     p.e = e;
-    if (e == 1.0) throw compare::UsageError("--work-precision needs e < 1 (at e = 1 there is no steady state)");
+    if (e == 1.0)
+      throw compare::UsageError("--work-precision needs e < 1 (at e = 1 there is no steady state)");
     const theory::SteadyState ref = theory::solve_steady(p);
     const double zeta = 2.0 * p.F / ref.T;
     const std::vector<double> times = {1.0 / zeta, 60.0 / zeta};
     theory::EvolveOptions tight = opt;
-    tight.integrator = theory::Integrator::Cvode, tight.rtol = 1e-13, tight.atol = 1e-16, tight.T0 = 0.5 * ref.T;
+    tight.integrator = theory::Integrator::Cvode, tight.rtol = 1e-13, tight.atol = 1e-16,
+    tight.T0 = 0.5 * ref.T;
     tight.a0.clear();
     const double a2_mid = theory::evolve(p, tight, times).states[0].a[0];
     for (theory::Integrator integ : {theory::Integrator::Cvode, theory::Integrator::Explicit})
@@ -152,9 +157,11 @@ compare::Table work_precision_table(const theory::MomentParams& base, const std:
           ++reps;
           elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         } while (elapsed < 0.02 && reps < 1000);
-        table.add_row({e, std::string(theory::integrator_name(integ)), o.rtol, std::abs(tr.states.back().a[0] - ref.a[0]),
-                       std::abs(tr.states[0].a[0] - a2_mid), elapsed / reps, static_cast<std::int64_t>(tr.stats.steps),
-                       static_cast<std::int64_t>(tr.stats.rhs_evals), static_cast<std::int64_t>(tr.stats.jac_evals)});
+        table.add_row({e, std::string(theory::integrator_name(integ)), o.rtol,
+                       std::abs(tr.states.back().a[0] - ref.a[0]), std::abs(tr.states[0].a[0] - a2_mid),
+                       elapsed / reps, static_cast<std::int64_t>(tr.stats.steps),
+                       static_cast<std::int64_t>(tr.stats.rhs_evals),
+                       static_cast<std::int64_t>(tr.stats.jac_evals)});
       }
   }
   return table;
@@ -179,12 +186,14 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
       "         16(1-e)(1-2e^2) / (73 + 56d - 24de - 105e + 30(1-e)e^2)\n"
       "  a2_mm  pseudo-Maxwell molecules, small inelasticity: (1-e^2)^2/4 (d = 3 model)\n"
       "With --model: the Sonine-moment equations truncated at order K (d = 3), columns e, a2..aK,\n"
-      "T, a2_hs or a2_mm (the closed form above, for comparison), status; with --evolve the relaxation e, t, T, a2..aK from a Maxwellian (or --a0);\n"
+      "T, a2_hs or a2_mm (the closed form above, for comparison), status; with --evolve the\n"
+      "relaxation e, t, T, a2..aK from a Maxwellian (or --a0);\n"
       "with --work-precision the error of the steady a2 against run time for rtol = 1e-3..1e-12,\n"
       "columns e, integrator, rtol, error, error_transient, seconds, steps, rhs_evals, jac_evals\n"
       "(e defaults to 0.5).\n"
       "Units: sigma = m = 1, the time unit is the one F is given in. Defaults are shown as (=value).\n\n"
       "options");
+  // clang-format off
   desc.add_options()
       ("help,h", "print this help and exit")
       ("e", po::value(&e_text)->default_value("0:1:0.1")->value_name("LIST"),
@@ -211,6 +220,7 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
       ("T0", po::value(&T0)->value_name("X"), "initial temperature [m sigma^2/t^2], > 0 (default: the steady T; for long-time steady states the balance with a = 0)")
       ("a0", po::value(&a0_text)->value_name("LIST"), "initial a_2..a_K [1] (default: 0, a Maxwellian)")
       ("work-precision", po::bool_switch(), "print the work-precision table of both integrators");
+  // clang-format on
   po::variables_map vm;
   if (parse_options(args, desc, vm)) {
     out << desc << '\n';
@@ -221,10 +231,11 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
   const bool moments = vm.count("model") || work_precision;
 
   if (!moments) {
-    for (const char* only : {"order", "nonlinear", "F", "nu", "integrator", "rtol", "atol", "fd-jacobian", "max-steps", "evolve",
-                             "t-end", "samples", "T0", "a0"})
+    for (const char* only : {"order", "nonlinear", "F", "nu", "integrator", "rtol", "atol", "fd-jacobian",
+                             "max-steps", "evolve", "t-end", "samples", "T0", "a0"})
       if (vm.count(only) && !vm[only].defaulted())
-        throw compare::UsageError(std::string("--") + only + " belongs to the moment equations: give --model hs|mm");
+        throw compare::UsageError(std::string("--") + only +
+                                  " belongs to the moment equations: give --model hs|mm");
     const std::vector<double> es = compare::parse_values(e_text, "--e");
     compare::Table table("theory_closed_forms",
                          {{"e", "1", "normal coefficient of restitution"},
@@ -235,7 +246,8 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
     return 0;
   }
 
-  if (!vm["d"].defaulted() && d != 3) throw compare::UsageError("--d: the moment equations are for d = 3 only");
+  if (!vm["d"].defaulted() && d != 3)
+    throw compare::UsageError("--d: the moment equations are for d = 3 only");
   theory::MomentParams p;
   p.model = vm.count("model") ? theory::parse_model(model_text) : theory::Model::HardSpheres;
   p.order = order;
@@ -249,10 +261,13 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
   const std::string method = vm.count("integrator") ? integrator_text : (evolve ? "cvode" : "newton");
   if (method != "newton" && method != "cvode" && method != "explicit")
     throw compare::UsageError("--integrator: '" + method + "' is not one of newton, cvode, explicit");
-  if (evolve && method == "newton") throw compare::UsageError("--integrator newton solves steady states only, not --evolve");
-  if (work_precision && vm.count("integrator")) throw compare::UsageError("--work-precision runs both integrators: drop --integrator");
+  if (evolve && method == "newton")
+    throw compare::UsageError("--integrator newton solves steady states only, not --evolve");
+  if (work_precision && vm.count("integrator"))
+    throw compare::UsageError("--work-precision runs both integrators: drop --integrator");
   if (method == "newton" && (vm.count("T0") || vm.count("a0")))
-    throw compare::UsageError("--T0 and --a0 set an initial state: use them with --evolve or --integrator cvode|explicit");
+    throw compare::UsageError(
+        "--T0 and --a0 set an initial state: use them with --evolve or --integrator cvode|explicit");
 
   theory::EvolveOptions opt;
   opt.rtol = rtol, opt.atol = atol, opt.max_steps = max_steps;
@@ -266,12 +281,14 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
   if (vm.count("a0")) {
     opt.a0 = compare::parse_values(a0_text, "--a0");
     if (static_cast<int>(opt.a0.size()) != order - 1)
-      throw compare::UsageError("--a0: give a_2..a_K, " + std::to_string(order - 1) + " values for --order " + std::to_string(order));
+      throw compare::UsageError("--a0: give a_2..a_K, " + std::to_string(order - 1) + " values for --order " +
+                                std::to_string(order));
   }
   if (!(t_end > 0)) throw compare::UsageError("--t-end: " + compare::format_double(t_end) + " is not > 0");
   if (samples < 2) throw compare::UsageError("--samples: " + std::to_string(samples) + " is not >= 2");
 
-  const std::vector<double> es = compare::parse_values(work_precision && vm["e"].defaulted() ? "0.5" : e_text, "--e");
+  const std::vector<double> es =
+      compare::parse_values(work_precision && vm["e"].defaulted() ? "0.5" : e_text, "--e");
   for (double e : es) theory::require_in_closed("e", e, 0.0, 1.0);
   const theory::MomentSystem validated(p);  // checks order, F, n, chi before any output
   (void)validated;

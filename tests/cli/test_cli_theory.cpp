@@ -9,16 +9,16 @@
 #include <string>
 #include <vector>
 
+#include "csv_rows.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/enskog.hpp"
 #include "granular/theory/moment_equations.hpp"
-#include "csv_rows.hpp"
 #include "run_command.hpp"
 
+using Catch::Matchers::Contains;
 using granular::test::count_lines;
 using granular::test::csv_rows;
 using granular::test::run_command;
-using Catch::Matchers::Contains;
 namespace th = granular::theory;
 
 namespace {
@@ -65,7 +65,8 @@ TEST_CASE("theory --model hs --order 6 --nonlinear prints a2..a6 equal to solve_
 }
 
 TEST_CASE("theory --model mm with a long-time integrator agrees with Newton", "[cli][theory]") {
-  const auto r = run_command(exe + " theory --model mm --order 3 --nonlinear --e 0.5 --integrator cvode --format json");
+  const auto r =
+      run_command(exe + " theory --model mm --order 3 --nonlinear --e 0.5 --integrator cvode --format json");
   REQUIRE(r.exit_code == 0);
   const auto doc = nlohmann::json::parse(r.out);
   const th::SteadyState s = th::solve_steady(cli_defaults(th::Model::PseudoMaxwell, 3, true, 0.5));
@@ -76,7 +77,8 @@ TEST_CASE("theory --model mm with a long-time integrator agrees with Newton", "[
 }
 
 TEST_CASE("theory --evolve prints T(t), a_k(t) from a Maxwellian at the steady T", "[cli][theory]") {
-  const auto r = run_command(exe + " theory --model hs --order 3 --nonlinear --e 0.5 --evolve --t-end 5 --samples 6 --format csv");
+  const auto r = run_command(
+      exe + " theory --model hs --order 3 --nonlinear --e 0.5 --evolve --t-end 5 --samples 6 --format csv");
   REQUIRE(r.exit_code == 0);
   const auto rows = csv_rows(r.out);
   REQUIRE(rows.size() == 7);
@@ -95,7 +97,8 @@ TEST_CASE("theory --evolve prints T(t), a_k(t) from a Maxwellian at the steady T
   }
 }
 
-TEST_CASE("theory --work-precision: both integrators, rtol 1e-3..1e-12, documented columns", "[cli][theory]") {
+TEST_CASE("theory --work-precision: both integrators, rtol 1e-3..1e-12, documented columns",
+          "[cli][theory]") {
   const auto r = run_command(exe + " theory --work-precision --order 3 --format json");
   REQUIRE(r.exit_code == 0);
   const auto doc = nlohmann::json::parse(r.out);
@@ -115,19 +118,27 @@ TEST_CASE("theory --work-precision: both integrators, rtol 1e-3..1e-12, document
 TEST_CASE("theory --help documents the moment modes", "[cli][theory]") {
   const auto h = run_command(exe + " theory --help");
   CHECK(h.exit_code == 0);
-  CHECK_THAT(h.out, Contains("--model") && Contains("--order") && Contains("--nonlinear") && Contains("--evolve") &&
-                        Contains("--t-end") && Contains("--integrator") && Contains("--work-precision") && Contains("(=2)"));
+  CHECK_THAT(h.out, Contains("--model") && Contains("--order") && Contains("--nonlinear") &&
+                        Contains("--evolve") && Contains("--t-end") && Contains("--integrator") &&
+                        Contains("--work-precision") && Contains("(=2)"));
 }
 
 TEST_CASE("theory moment modes: bad input is one line on stderr, exit code 2", "[cli][theory][errors]") {
   const char* bad[] = {
-      " theory --order 3",                         " theory --model lj",
-      " theory --model hs --order 1",              " theory --model hs --order 13",
-      " theory --model hs --evolve --integrator newton", " theory --model hs --order 3 --a0 0.1",
-      " theory --model hs --nu 0.8",               " theory --model hs --F 0",
-      " theory --model hs --T0 -1 --evolve",       " theory --model hs --integrator rk4",
-      " theory --work-precision --e 1",            " theory --model hs --d 2",
-      " theory --model hs --evolve --e 1",         " theory --model hs --e 1.2",
+      " theory --order 3",
+      " theory --model lj",
+      " theory --model hs --order 1",
+      " theory --model hs --order 13",
+      " theory --model hs --evolve --integrator newton",
+      " theory --model hs --order 3 --a0 0.1",
+      " theory --model hs --nu 0.8",
+      " theory --model hs --F 0",
+      " theory --model hs --T0 -1 --evolve",
+      " theory --model hs --integrator rk4",
+      " theory --work-precision --e 1",
+      " theory --model hs --d 2",
+      " theory --model hs --evolve --e 1",
+      " theory --model hs --e 1.2",
       " theory --model hs --T0 2",
   };
   for (const char* args : bad) {

@@ -1,8 +1,8 @@
 // Collisional moments: the brief's closed forms, exactness of the quadrature,
 // an independent quadrature in centre-of-mass / relative coordinates (both
 // kernels), literature coefficients and the pseudo-Maxwell closure.
-#include <catch2/catch.hpp>
 #include <gsl/gsl_integration.h>
+#include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -45,7 +45,8 @@ double reference_coefficient(Model model, int p, int k, int l, double e) {
   const Rule lg = gsl_rule(gsl_integration_fixed_laguerre, deg / 2 + 2, 0.0, 1.0, hs ? 1.0 : 0.5);
   const Rule lx = gsl_rule(gsl_integration_fixed_legendre, deg / 2 + 2, 0.0, 1.0, 0.0);
   const double alpha = 0.5 * (1.0 + e);
-  const double kernel_const = hs ? 2.0 : std::numbers::sqrt2 * 2.0 * std::numbers::sqrt2 / std::sqrt(std::numbers::pi);
+  const double kernel_const =
+      hs ? 2.0 : std::numbers::sqrt2 * 2.0 * std::numbers::sqrt2 / std::sqrt(std::numbers::pi);
   double sum = 0.0;
   for (std::size_t a = 0; a < h.x.size(); ++a)
     for (std::size_t b = 0; b < h.x.size(); ++b)
@@ -70,7 +71,8 @@ double reference_coefficient(Model model, int p, int k, int l, double e) {
         }
       }
   // HS: g^2 dg times the kernel's g is 2 s ds; MM: g^2 dg = sqrt2 s^{1/2} ds, times gbar/sqrt(2T).
-  return -std::pow(std::numbers::pi, -3) * 4.0 * std::numbers::pi * 2.0 * std::numbers::pi * kernel_const * sum;
+  return -std::pow(std::numbers::pi, -3) * 4.0 * std::numbers::pi * 2.0 * std::numbers::pi * kernel_const *
+         sum;
 }
 }  // namespace
 
@@ -85,14 +87,17 @@ TEST_CASE("Hard spheres: linear mu_2, mu_4 equal the brief's closed forms to 1e-
         a[0] = a2;
         const auto ref = first_sonine_moments(3, e, a2);
         INFO("e = " << e << ", K = " << K << ", a2 = " << a2);
-        CHECK(std::abs(mu.mu(1, a, false) - sqrt_2pi * ref.mu2) <= 1e-12 * sqrt_2pi * std::max(1.0, std::abs(ref.mu2)));
-        CHECK(std::abs(mu.mu(2, a, false) - sqrt_2pi * ref.mu4) <= 1e-12 * sqrt_2pi * std::max(1.0, std::abs(ref.mu4)));
+        CHECK(std::abs(mu.mu(1, a, false) - sqrt_2pi * ref.mu2) <=
+              1e-12 * sqrt_2pi * std::max(1.0, std::abs(ref.mu2)));
+        CHECK(std::abs(mu.mu(2, a, false) - sqrt_2pi * ref.mu4) <=
+              1e-12 * sqrt_2pi * std::max(1.0, std::abs(ref.mu4)));
       }
     }
   }
 }
 
-TEST_CASE("Hard spheres: the a2^2 term of mu_2 is 9/1024 (Brilliantov & Poeschel 2000)", "[theory][moments]") {
+TEST_CASE("Hard spheres: the a2^2 term of mu_2 is 9/1024 (Brilliantov & Poeschel 2000)",
+          "[theory][moments]") {
   // Brilliantov & Poeschel, Phys. Rev. E 61, 5573 (2000): zeta ~ 1 + 3a2/16 + 9a2^2/1024.
   for (double e : {0.0, 0.4, 0.8, 0.95}) {
     const CollisionalMoments mu(Model::HardSpheres, 2, e);
@@ -114,7 +119,8 @@ TEST_CASE("Hard-sphere quadrature is exact: more nodes change nothing beyond rou
   }
 }
 
-TEST_CASE("Both kernels agree with an independent quadrature in centre-of-mass coordinates", "[theory][moments]") {
+TEST_CASE("Both kernels agree with an independent quadrature in centre-of-mass coordinates",
+          "[theory][moments]") {
   // Exact rules on both sides, so the agreement is at rounding level; the
   // bound 1e-11 of each p-block's largest coefficient leaves room for the
   // accumulated rounding of ~1e5 terms.

@@ -14,14 +14,16 @@
 using namespace granular::theory;
 
 namespace {
-MomentParams params(Model model, int K, bool nonlinear, double e, double F = 1.0, double n = 0.4, double chi = 1.7) {
+MomentParams params(Model model, int K, bool nonlinear, double e, double F = 1.0, double n = 0.4,
+                    double chi = 1.7) {
   MomentParams p;
   p.model = model, p.order = K, p.nonlinear = nonlinear, p.e = e, p.F = F, p.n = n, p.chi = chi;
   return p;
 }
 }  // namespace
 
-TEST_CASE("Hard spheres, K = 2, linear: steady a2 is a2^HS(3, e) to 1e-12 for e = 0 .. 0.99", "[theory][ode]") {
+TEST_CASE("Hard spheres, K = 2, linear: steady a2 is a2^HS(3, e) to 1e-12 for e = 0 .. 0.99",
+          "[theory][ode]") {
   for (int i = 0; i < 100; ++i) {
     const double e = i / 100.0;
     const SteadyState s = solve_steady(params(Model::HardSpheres, 2, false, e));
@@ -59,7 +61,8 @@ TEST_CASE("Steady T obeys the energy balance of the brief (K = 2 linear) and of 
   // Pseudo-Maxwell: zeta = (3/4) zeta_HS(a2 = 0), independent of a.
   const MomentParams mm = params(Model::PseudoMaxwell, 3, true, 0.5);
   const SteadyState s = solve_steady(mm);
-  CHECK(std::pow(s.T, 1.5) == Approx((4.0 / 3.0) * std::pow(steady_temperature(1.0, 0.5, 0.4, 1.7, 0.0), 1.5)).epsilon(1e-13));
+  CHECK(std::pow(s.T, 1.5) ==
+        Approx((4.0 / 3.0) * std::pow(steady_temperature(1.0, 0.5, 0.4, 1.7, 0.0), 1.5)).epsilon(1e-13));
 }
 
 TEST_CASE("Newton agrees with the long-time limit of CVODE and of the explicit method", "[theory][ode]") {
@@ -73,7 +76,8 @@ TEST_CASE("Newton agrees with the long-time limit of CVODE and of the explicit m
             EvolveOptions o;
             o.integrator = integ, o.rtol = 1e-11, o.atol = 1e-14, o.T0 = 0.2 * s.T;
             const SteadyState r = steady_by_relaxation(p, o);
-            INFO(model_name(m) << " K = " << K << " nonlinear = " << nl << " e = " << e << " " << integrator_name(integ));
+            INFO(model_name(m) << " K = " << K << " nonlinear = " << nl << " e = " << e << " "
+                               << integrator_name(integ));
             // Tolerance: the integrators' relative tolerance 1e-11 times the
             // number of steps' worth of error growth (~1e2), on O(1) variables.
             for (int k = 0; k < K - 1; ++k) CHECK(std::abs(r.a[k] - s.a[k]) <= 1e-9);
@@ -155,7 +159,8 @@ TEST_CASE("e = 1: no steady state is reported, and T grows as T0 + 2Ft", "[theor
   }
 }
 
-TEST_CASE("Stiff and extreme starts converge with CVODE, and the step cap stops the explicit method", "[theory][ode]") {
+TEST_CASE("Stiff and extreme starts converge with CVODE, and the step cap stops the explicit method",
+          "[theory][ode]") {
   const MomentParams p = params(Model::HardSpheres, 10, true, 0.0);
   const SteadyState s = solve_steady(p);
   struct Case {

@@ -69,11 +69,13 @@ int main(int argc, char** argv) {
       {"T0=1e6Ts,e=.5", 10, 0.5, 1e6, {}},
       {"large a_k", 6, 0.5, 1.0, {0.5, -0.3, 0.2, -0.1, 0.05}},
   };
-  std::printf("\n# stiff and extreme cases: hard spheres, nonlinear, nu = %g, F = 1, rtol = 1e-10, atol = 1e-13,\n"
-              "# long-time limit (steady_by_relaxation), step cap %ld; error = max(|a2 - a2_Newton|, |T/T_Newton - 1|)\n",
-              nu, max_steps);
-  std::printf("%-16s %3s %-9s %9s %9s %6s %10s %10s  %s\n", "case", "K", "method", "steps", "rhs", "jacs", "seconds",
-              "error", "outcome");
+  std::printf(
+      "\n# stiff and extreme cases: hard spheres, nonlinear, nu = %g, F = 1, rtol = 1e-10, atol = 1e-13,\n"
+      "# long-time limit (steady_by_relaxation), step cap %ld; error = max(|a2 - a2_Newton|, |T/T_Newton - "
+      "1|)\n",
+      nu, max_steps);
+  std::printf("%-16s %3s %-9s %9s %9s %6s %10s %10s  %s\n", "case", "K", "method", "steps", "rhs", "jacs",
+              "seconds", "error", "outcome");
   for (const Case& c : cases) {
     MomentParams p;
     p.order = c.K, p.nonlinear = true, p.e = c.e;
@@ -94,11 +96,13 @@ int main(int argc, char** argv) {
       try {
         const SteadyState r = steady_by_relaxation(p, o);
         const double err = std::max(std::abs(r.a[0] - a2s), std::abs(r.T / Ts - 1));
-        std::printf("%-16s %3d %-9s %9ld %9ld %6ld %10.4f %10.2e  %s\n", c.name.c_str(), c.K, integrator_name(integ),
-                    r.stats.steps, r.stats.rhs_evals, r.stats.jac_evals, r.stats.seconds, err, "steady");
+        std::printf("%-16s %3d %-9s %9ld %9ld %6ld %10.4f %10.2e  %s\n", c.name.c_str(), c.K,
+                    integrator_name(integ), r.stats.steps, r.stats.rhs_evals, r.stats.jac_evals,
+                    r.stats.seconds, err, "steady");
       } catch (const std::exception& ex) {
-        std::printf("%-16s %3d %-9s %9s %9s %6s %10.4f %10s  %s%s\n", c.name.c_str(), c.K, integrator_name(integ), "-", "-",
-                    "-", seconds_since(start), "-", steady ? "failed: " : "reported: ", ex.what());
+        std::printf("%-16s %3d %-9s %9s %9s %6s %10.4f %10s  %s%s\n", c.name.c_str(), c.K,
+                    integrator_name(integ), "-", "-", "-", seconds_since(start), "-",
+                    steady ? "failed: " : "reported: ", ex.what());
       }
     }
   }

@@ -222,13 +222,14 @@ std::vector<double> pseudo_maxwell_coefficients(int K, double e) {
   const double pref = -2.0 * std::sqrt(2.0 * std::numbers::pi);
   for (int p = 1; p <= K; ++p) {
     double* cp = &c[static_cast<std::size_t>(p - 1) * n1 * n1];
-    double c00_rest = 0.0;         // delta^{>=1} part of the Maxwellian coefficient
+    double c00_rest = 0.0;  // delta^{>=1} part of the Maxwellian coefficient
     for (int i = 0; i <= p; ++i) {
       const int j = p - i;
       const double ratio = factorial(2 * p + 1) / (factorial(2 * i + 1) * factorial(2 * j + 1));
       const double g0 = beta_fn(i + 1, j + 1);  // g_ij at delta = 0
       double gij = 0.0;
-      for (int r = 0; r <= i; ++r) gij += binomial(i, r) * std::pow(0.25 * delta * delta, r) * beta_fn(i - r + 1, r + j + 1);
+      for (int r = 0; r <= i; ++r)
+        gij += binomial(i, r) * std::pow(0.25 * delta * delta, r) * beta_fn(i - r + 1, r + j + 1);
       const double a2j = std::pow(1.0 - 0.5 * delta, 2 * j);
       gij *= a2j;
       for (int k = 0; k <= K; ++k)
@@ -238,7 +239,8 @@ std::vector<double> pseudo_maxwell_coefficients(int K, double e) {
         }
       // Maxwellian coefficient split as g_ij - g_ij(0) (exact differences) + g_ij(0).
       double dg = 0.0;
-      for (int r = 1; r <= i; ++r) dg += binomial(i, r) * std::pow(0.25 * delta * delta, r) * beta_fn(i - r + 1, r + j + 1);
+      for (int r = 1; r <= i; ++r)
+        dg += binomial(i, r) * std::pow(0.25 * delta * delta, r) * beta_fn(i - r + 1, r + j + 1);
       // (1 - delta/2)^{2j} - 1 without cancellation.
       const double a2j_m1 = std::expm1(2.0 * j * std::log1p(-0.5 * delta));
       const double gij_minus_g0 = dg * a2j + g0 * a2j_m1;
@@ -299,7 +301,8 @@ double CollisionalMoments::mu(int p, std::span<const double> a, bool nonlinear) 
   return v;
 }
 
-void CollisionalMoments::mu_gradient(int p, std::span<const double> a, bool nonlinear, std::span<double> grad) const {
+void CollisionalMoments::mu_gradient(int p, std::span<const double> a, bool nonlinear,
+                                     std::span<double> grad) const {
   check_size(a, K_, "CollisionalMoments::mu_gradient");
   const double* c = &c_[index(p, 0, 0)];
   const int n1 = K_ + 1;

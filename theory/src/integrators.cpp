@@ -46,7 +46,8 @@ int rhs_callback(realtype, N_Vector y, N_Vector ydot, void* data) {
   auto* p = static_cast<Problem*>(data);
   const int n = p->system->size();
   try {
-    p->system->rhs(std::span<const double>(N_VGetArrayPointer(y), n), std::span<double>(N_VGetArrayPointer(ydot), n));
+    p->system->rhs(std::span<const double>(N_VGetArrayPointer(y), n),
+                   std::span<double>(N_VGetArrayPointer(ydot), n));
   } catch (const std::exception& e) {
     p->last_error = e.what();
     return -1;
@@ -98,7 +99,7 @@ using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSol
 
 // One integrator run: owns the SUNDIALS objects, advances y to requested times.
 class Stepper {
-public:
+ public:
   Stepper(const MomentSystem& system, const EvolveOptions& opt, std::span<const double> y0)
       : opt_(opt), n_(system.size()) {
     problem_.system = &system;
@@ -125,7 +126,8 @@ public:
       erk_.reset(ERKStepCreate(&rhs_callback, 0.0, y_.get(), ctx_.get()));
       if (!erk_) throw SolverError("ARKODE: ERKStepCreate failed");
       void* m = erk_.get();
-      check(ERKStepSetErrHandlerFn(m, &error_handler, &problem_), "ARKODE", "ERKStepSetErrHandlerFn", problem_);
+      check(ERKStepSetErrHandlerFn(m, &error_handler, &problem_), "ARKODE", "ERKStepSetErrHandlerFn",
+            problem_);
       check(ERKStepSetUserData(m, &problem_), "ARKODE", "ERKStepSetUserData", problem_);
       check(ERKStepSStolerances(m, opt.rtol, opt.atol), "ARKODE", "ERKStepSStolerances", problem_);
       check(ERKStepSetTableNum(m, ARKODE_DORMAND_PRINCE_7_4_5), "ARKODE", "ERKStepSetTableNum", problem_);
@@ -181,10 +183,10 @@ public:
     return st;
   }
 
-private:
+ private:
   [[noreturn]] void throw_cap(double tout) const {
-    throw SolverError(std::string(integrator_name(opt_.integrator)) + ": step cap of " + std::to_string(opt_.max_steps) +
-                      " steps reached before t = " + std::to_string(tout));
+    throw SolverError(std::string(integrator_name(opt_.integrator)) + ": step cap of " +
+                      std::to_string(opt_.max_steps) + " steps reached before t = " + std::to_string(tout));
   }
 
   EvolveOptions opt_;
@@ -203,7 +205,8 @@ std::vector<double> initial_state(const MomentParams& params, const EvolveOption
   require_positive("T0", opt.T0);
   require_positive("rtol", opt.rtol);
   require_positive("atol", opt.atol);
-  if (opt.max_steps < 1) throw ParameterError("max_steps", static_cast<double>(opt.max_steps), "[1, inf) (integer)");
+  if (opt.max_steps < 1)
+    throw ParameterError("max_steps", static_cast<double>(opt.max_steps), "[1, inf) (integer)");
   const std::size_t na = static_cast<std::size_t>(params.order) - 1;
   if (!opt.a0.empty() && opt.a0.size() != na)
     throw std::invalid_argument("initial a_k: expected a_2..a_K, " + std::to_string(na) + " values, got " +
@@ -254,7 +257,8 @@ Trajectory evolve(const MomentParams& params, const EvolveOptions& options, std:
 // its tolerance rtol |y| + atol.
 SteadyState steady_by_relaxation(const MomentParams& params, const EvolveOptions& options) {
   detail::validate(params);
-  if (params.e == 1.0) throw NoSteadyState("e = 1: no steady state (collisions conserve energy, T grows as 2Ft)");
+  if (params.e == 1.0)
+    throw NoSteadyState("e = 1: no steady state (collisions conserve energy, T grows as 2Ft)");
   const MomentSystem system(params);
   const std::vector<double> y0 = initial_state(params, options);
   const std::vector<double> zero(params.order - 1, 0.0);

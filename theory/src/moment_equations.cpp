@@ -111,7 +111,8 @@ void MomentSystem::jacobian(std::span<const double> y, std::span<double> jac) co
 
 double energy_balance_temperature(const MomentParams& params, std::span<const double> a) {
   detail::validate(params);
-  if (params.e == 1.0) throw NoSteadyState("e = 1: no steady state (collisions conserve energy, T grows as 2Ft)");
+  if (params.e == 1.0)
+    throw NoSteadyState("e = 1: no steady state (collisions conserve energy, T grows as 2Ft)");
   const CollisionalMoments mu(params.model, params.order, params.e);
   const double mu2 = mu.mu(1, a, params.nonlinear);
   if (!(mu2 > 0.0)) throw SolverError("energy balance: mu_2 = " + std::to_string(mu2) + " is not positive");
@@ -129,7 +130,8 @@ double collision_frequency(const MomentParams& params, double T) {
 // p = 2..K: dm_p/dt = 0 with d ln T/dt = 0, i.e. F/T = nu mu_2 / 3.
 SteadyState solve_steady(const MomentParams& params) {
   detail::validate(params);
-  if (params.e == 1.0) throw NoSteadyState("e = 1: no steady state (collisions conserve energy, T grows as 2Ft)");
+  if (params.e == 1.0)
+    throw NoSteadyState("e = 1: no steady state (collisions conserve energy, T grows as 2Ft)");
   const auto start = std::chrono::steady_clock::now();
   const int K = params.order, na = K - 1;
   const CollisionalMoments mu(params.model, K, params.e);
@@ -155,7 +157,8 @@ SteadyState solve_steady(const MomentParams& params) {
     for (int p = 2; p <= K; ++p) {
       mu.mu_gradient(p, xs, nl, std::span<double>(gp, na));
       const double c = p * (2.0 * p + 1.0) / 3.0;
-      for (int j = 2; j <= K; ++j) J(p - 2, j - 2) = gp[j - 2] - c * (dmoment(p - 1, j) * mu2 + m[p - 1] * g1[j - 2]);
+      for (int j = 2; j <= K; ++j)
+        J(p - 2, j - 2) = gp[j - 2] - c * (dmoment(p - 1, j) * mu2 + m[p - 1] * g1[j - 2]);
     }
     ++out.stats.jac_evals;
     const Eigen::VectorXd step = -J.partialPivLu().solve(r);
@@ -166,14 +169,16 @@ SteadyState solve_steady(const MomentParams& params) {
     for (int h = 0; h < 30; ++h) {
       trial = a + lambda * step;
       mu2_trial = residual(trial, rt);
-      if (rt.allFinite() && rt.lpNorm<Eigen::Infinity>() <= r.lpNorm<Eigen::Infinity>() * (1.0 + 1e-12)) break;
+      if (rt.allFinite() && rt.lpNorm<Eigen::Infinity>() <= r.lpNorm<Eigen::Infinity>() * (1.0 + 1e-12))
+        break;
       lambda *= 0.5;
     }
     const double change = (lambda * step).lpNorm<Eigen::Infinity>();
     a = trial, r = rt, mu2 = mu2_trial;
     // Quadratic convergence: once an update is below 1e-13 |a| the remaining
     // error is at rounding level.
-    converged = change <= 1e-13 * std::max(a.lpNorm<Eigen::Infinity>(), 1e-300) || r.lpNorm<Eigen::Infinity>() == 0.0;
+    converged =
+        change <= 1e-13 * std::max(a.lpNorm<Eigen::Infinity>(), 1e-300) || r.lpNorm<Eigen::Infinity>() == 0.0;
   }
   if (!converged)
     throw SolverError("steady state (Newton): no convergence after " + std::to_string(out.stats.steps) +

@@ -14,7 +14,8 @@ GaussRule make(const gsl_integration_fixed_type* type, int n, double a, double b
   std::unique_ptr<gsl_integration_fixed_workspace, decltype(&gsl_integration_fixed_free)> ws(
       gsl_integration_fixed_alloc(type, static_cast<std::size_t>(n), a, b, alpha, beta),
       &gsl_integration_fixed_free);
-  if (!ws) throw std::runtime_error("Gauss rule: GSL could not build a rule of " + std::to_string(n) + " nodes");
+  if (!ws)
+    throw std::runtime_error("Gauss rule: GSL could not build a rule of " + std::to_string(n) + " nodes");
   const double* x = gsl_integration_fixed_nodes(ws.get());
   const double* w = gsl_integration_fixed_weights(ws.get());
   return GaussRule{std::vector<double>(x, x + n), std::vector<double>(w, w + n)};

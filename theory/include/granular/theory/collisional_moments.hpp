@@ -32,7 +32,7 @@ const char* model_name(Model m);
 inline constexpr int max_sonine_order = 12;
 
 class CollisionalMoments {
-public:
+ public:
   /// order K in [2, max_sonine_order], e in [0, 1]. Hard spheres: the
   /// e-independent polynomial coefficients (in 1-e) are computed once per K
   /// by exact quadrature and cached (thread-safe); this constructor then only
@@ -55,7 +55,7 @@ public:
   /// d mu_{2p} / d a_j for j = 2..K into grad (size K-1).
   void mu_gradient(int p, std::span<const double> a, bool nonlinear, std::span<double> grad) const;
 
-private:
+ private:
   std::size_t index(int p, int k, int l) const {
     return (static_cast<std::size_t>(p - 1) * (K_ + 1) + k) * (K_ + 1) + l;
   }

@@ -52,14 +52,14 @@ struct SteadyState {
 /// No steady state exists (e = 1 with F > 0: collisions conserve energy and
 /// T grows as 2Ft without bound).
 class NoSteadyState : public std::domain_error {
-public:
+ public:
   using std::domain_error::domain_error;
 };
 
 /// A solver failed (step cap reached, Newton not converging, SUNDIALS error);
 /// the message says which solver, why, and where.
 class SolverError : public std::runtime_error {
-public:
+ public:
   using std::runtime_error::runtime_error;
 };
 
@@ -123,7 +123,7 @@ SteadyState steady_by_relaxation(const MomentParams& params, const EvolveOptions
 /// Right-hand side and Jacobian of the ODE system in the variables
 /// y = (ln T, a_2, ..., a_K), exposed for tests and for other integrators.
 class MomentSystem {
-public:
+ public:
   explicit MomentSystem(const MomentParams& params);
   int size() const noexcept { return K_; }  ///< 1 + (K-1)
   const MomentParams& params() const noexcept { return p_; }
@@ -132,7 +132,7 @@ public:
   /// Dense Jacobian d(dy_i/dt)/dy_j, row-major size()*size().
   void jacobian(std::span<const double> y, std::span<double> jac) const;
 
-private:
+ private:
   MomentParams p_;
   int K_;
   CollisionalMoments mu_;
