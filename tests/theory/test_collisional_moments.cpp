@@ -98,7 +98,8 @@ TEST_CASE("Hard spheres: linear mu_2, mu_4 equal the brief's closed forms to 1e-
 
 TEST_CASE("Hard spheres: the a2^2 term of mu_2 is 9/1024 (Brilliantov & Poeschel 2000)",
           "[theory][moments]") {
-  // Brilliantov & Poeschel, Phys. Rev. E 61, 5573 (2000): zeta ~ 1 + 3a2/16 + 9a2^2/1024.
+  // Brilliantov & Poeschel, Phys. Rev. E 61, 5573 (2000): zeta ~ 1 + 3a2/16 + 9a2^2/1024
+  // (the coefficient as quoted from that paper; computed here independently).
   for (double e : {0.0, 0.4, 0.8, 0.95}) {
     const CollisionalMoments mu(Model::HardSpheres, 2, e);
     CHECK(mu.coefficient(1, 2, 2) == Approx(sqrt_2pi * (1 - e * e) * 9.0 / 1024.0).epsilon(1e-12));
