@@ -94,7 +94,9 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
       bool first = true;
       if (fs::exists(dir / "theory_curves.csv")) {
         p << "'../theory_curves.csv' using 'e':'a2_hs_first_sonine' with lines lw 2 title 'a2^{HS} first Sonine', "
-          << "'../theory_curves.csv' using 'e':'a2_mm_small_inelasticity' with lines lw 2 dt 2 title 'a2^{MM} (1-e^2)^2/4'";
+          << "'../theory_curves.csv' using 'e':'a2_mm_small_inelasticity' with lines lw 2 dt 2 title 'a2^{MM} (1-e^2)^2/4', "
+          << "'../theory_curves.csv' using 'e':'a2_hs_moments' with lines lw 2 dt 4 title 'hard spheres, moment equations', "
+          << "'../theory_curves.csv' using 'e':'a2_mm_moments' with lines lw 2 dt 5 title 'pseudo-Maxwell, exact moments'";
         first = false;
       }
       for (const auto& m : methods) {

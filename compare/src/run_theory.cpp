@@ -1,43 +1,46 @@
-// Theory adaptor: the kinetic-theory values of a point.
+// Theory adaptor: the steady state of the Sonine moment equations at a point
+// (theory/moment_equations.hpp), truncated at the scene's theory.order and
+// with or without the bilinear terms.
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "engines.hpp"
-#include "granular/theory/closed_forms.hpp"
 #include "granular/theory/enskog.hpp"
+#include "granular/theory/moment_equations.hpp"
 
 namespace granular::compare::detail {
 
 MethodResult run_theory(const Scene& s, const Task& t) {
   const auto start = std::chrono::steady_clock::now();
   MethodResult r;
-  r.method = t.method;
-  r.point = t.point;
-  const double e = t.point.e;
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  theory::MomentParams p;
+  p.model = t.method == Method::TheoryHs ? theory::Model::HardSpheres : theory::Model::PseudoMaxwell;
+  p.order = s.theory.order;
+  p.nonlinear = s.theory.nonlinear;
+  p.e = t.point.e;
+  p.F = s.forcing;
+  // The scaled steady state does not depend on n and chi; they set T.
+  const bool physical = t.point.nu > 0;
+  p.n = physical ? theory::number_density(t.point.nu) : 1.0;
+  p.chi = physical ? theory::chi_carnahan_starling(t.point.nu) : 1.0;
+  const theory::SteadyState st = theory::solve_steady(p);
+  // a_k beyond the truncation order are not computed (not zero): NaN.
   r.a.assign(static_cast<std::size_t>(s.max_order - 1), Estimate{nan, nan, 0});
-  double a2 = 0;
-  if (t.method == Method::TheoryHs) {
-    a2 = theory::a2_hard_spheres(3, e);
-    r.note = "first Sonine approximation, linear in a2 (van Noije & Ernst 1998)";
-  } else {
-    a2 = theory::a2_pseudo_maxwell(e);
-    r.note = "small-inelasticity result (1-e^2)^2/4 (Carrillo, Cercignani & Gamba 2000)";
-  }
-  r.a[0] = {a2, 0.0, 1};
-  if (t.point.nu > 0) {
-    const double n = theory::number_density(t.point.nu);
-    const double chi = theory::chi_carnahan_starling(t.point.nu);
-    const double T = theory::steady_temperature(s.forcing, e, n, chi, a2);
-    r.temperature = {T, 0.0, 1};
-    r.enskog_frequency = theory::enskog_collision_frequency(n, chi, T, a2);
+  for (std::size_t k = 0; k < r.a.size() && k < st.a.size(); ++k) r.a[k] = {st.a[k], 0.0, 1};
+  if (physical) {
+    r.temperature = {st.T, 0.0, 1};
+    r.enskog_frequency = theory::enskog_collision_frequency(p.n, p.chi, st.T, st.a[0]);
     r.collision_frequency = {r.enskog_frequency, 0.0, 1};
   } else {
-    r.temperature = {nan, nan, 0};
-    r.collision_frequency = {nan, nan, 0};
+    r.temperature = r.collision_frequency = {nan, nan, 0};
     r.enskog_frequency = nan;
   }
+  r.note = std::string(t.method == Method::TheoryHs ? "hard spheres" : "pseudo-Maxwell") +
+           ", Sonine order K = " + std::to_string(p.order) + (p.nonlinear ? ", nonlinear" : ", linear") +
+           ", Newton steady state (residual " + format_double(st.residual) + ")";
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

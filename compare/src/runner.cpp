@@ -18,6 +18,7 @@
 #include "engines.hpp"
 #include "granular/compare/io.hpp"
 #include "granular/theory/closed_forms.hpp"
+#include "granular/theory/moment_equations.hpp"
 
 namespace granular::compare {
 
@@ -458,12 +459,27 @@ void write_outputs(const Scene& s, const std::vector<MethodResult>& results, con
   write_file_atomic((fs::path(dir) / "comparison.csv").string(), comparison_table(s, results).to_csv());
   write_file_atomic((fs::path(dir) / "sonine.csv").string(), sonine_table(s, results).to_csv());
   {
-    // Theory curves for the figures: closed forms on a fine grid of e.
-    Table curves("theory_curves", {{"e", "1", ""}, {"a2_hs_first_sonine", "1", "a2^HS(3, e)"},
-                                   {"a2_mm_small_inelasticity", "1", "(1-e^2)^2/4"}});
+    // Theory curves for the figures on a fine grid of e: closed forms and the
+    // steady state of the moment equations at the scene's order (e = 1 has no
+    // steady state: left empty).
+    Table curves("theory_curves",
+                 {{"e", "1", ""}, {"a2_hs_first_sonine", "1", "a2^HS(3, e), first Sonine"},
+                  {"a2_mm_small_inelasticity", "1", "(1-e^2)^2/4"},
+                  {"a2_hs_moments", "1", "hard spheres, moment equations at theory.order"},
+                  {"a2_mm_moments", "1", "pseudo-Maxwell, moment equations (exact for this model)"}});
     for (int i = 0; i <= 100; ++i) {
       const double e = i / 100.0;
-      curves.add_row({e, theory::a2_hard_spheres(3, e), theory::a2_pseudo_maxwell(e)});
+      double hs = std::numeric_limits<double>::quiet_NaN(), mm = hs;
+      if (i < 100) {
+        theory::MomentParams p;
+        p.order = s.theory.order;
+        p.nonlinear = s.theory.nonlinear;
+        p.e = e;
+        hs = theory::solve_steady(p).a.at(0);
+        p.model = theory::Model::PseudoMaxwell;
+        mm = theory::solve_steady(p).a.at(0);
+      }
+      curves.add_row({e, theory::a2_hard_spheres(3, e), theory::a2_pseudo_maxwell(e), hs, mm});
     }
     write_file_atomic((fs::path(dir) / "theory_curves.csv").string(), curves.to_csv());
   }
