@@ -1,5 +1,13 @@
-# The dsmc engine arrives with its own issue; until then the target exists so
-# that the dependency graph (compare -> md, dsmc, theory) is in place.
-add_library(granular_dsmc INTERFACE)
+add_library(granular_dsmc
+  src/gas.cpp
+  src/params.cpp
+  src/random.cpp
+)
 add_library(granular::dsmc ALIAS granular_dsmc)
-target_include_directories(granular_dsmc INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(granular_dsmc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(granular_dsmc PRIVATE granular_warnings)
+
+if(GRANULAR_BUILD_BENCHMARKS)
+  add_executable(bench_dsmc bench/bench_dsmc.cpp)
+  target_link_libraries(bench_dsmc PRIVATE granular::dsmc granular::compare granular_warnings)
+endif()

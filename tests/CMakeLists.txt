@@ -26,3 +26,9 @@ granular_add_test(test_cli
   LIBS granular::compare)
 target_compile_definitions(test_cli PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli granular)
+
+granular_add_test(test_dsmc
+  SOURCES dsmc/test_random.cpp dsmc/test_gas.cpp
+  LIBS granular::dsmc granular::compare granular::theory)
+# The engine's private random-number header is tested directly.
+target_include_directories(test_dsmc PRIVATE ${PROJECT_SOURCE_DIR}/dsmc/src)

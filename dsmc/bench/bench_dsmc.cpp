@@ -1,0 +1,114 @@
+// Benchmark of the DSMC engine (printed figures, not a test):
+//  1. accepted collisions per second on one core at N = 1e5 and 1e6, hard
+//     spheres and pseudo-Maxwell, steady heated gas at e = 0.1, nu = 0.2145;
+//  2. memory per particle;
+//  3. wall and CPU time to reach SE(a2) = 1e-4 at e = 0.1 (hard spheres).
+// Usage: bench_dsmc [--quick]   (--quick: N = 1e5 only, shorter runs)
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <vector>
+
+#include "granular/compare/batch_means.hpp"
+#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/velocity_view.hpp"
+#include "granular/dsmc/gas.hpp"
+
+namespace {
+
+using granular::dsmc::Gas;
+using granular::dsmc::Kernel;
+using granular::dsmc::Params;
+
+double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
+double wall_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void throughput(std::size_t N, Kernel kernel, double collisions_per_particle) {
+  Params p;
+  p.particles = N;
+  p.restitution = 0.1;
+  p.kernel = kernel;
+  p.seed = 7;
+  Gas gas(p);
+  const double tau = gas.collision_time();
+  gas.advance_to(2.0 * tau);  // warm-up: caches, majorant, leave the initial Maxwellian
+  const auto s0 = gas.snapshot();
+  const double c0 = cpu_seconds(), w0 = wall_seconds();
+  gas.advance_to(gas.time() + collisions_per_particle * tau);
+  const double c1 = cpu_seconds(), w1 = wall_seconds();
+  const auto s1 = gas.snapshot();
+  const double acc = double(s1.collisions - s0.collisions), cand = double(s1.candidates - s0.candidates);
+  std::printf("%-3s N = %8zu  collisions %10.0f  accepted/s %.3e  candidates/s %.3e  acceptance %.3f  "
+              "ns/collision %.1f  (cpu %.2f s, wall %.2f s)\n",
+              granular::dsmc::kernel_name(kernel), N, acc, acc / (c1 - c0), cand / (c1 - c0), acc / cand,
+              1e9 * (c1 - c0) / acc, c1 - c0, w1 - w0);
+}
+
+void time_to_se(std::size_t N, double interval, double target) {
+  Params p;
+  p.particles = N;
+  p.restitution = 0.1;
+  p.kernel = Kernel::HardSpheres;
+  p.seed = 11;
+  p.transient = 10;
+  p.interval = interval;
+  p.snapshots = 100000;  // stopped by the target below
+  Gas gas(p);
+  const double tau = gas.collision_time();
+  const double c0 = cpu_seconds(), w0 = wall_seconds();
+  gas.advance_to(p.transient * tau);
+  granular::compare::BatchMeans per_snapshot, per_batch, batch;
+  std::vector<double> series;
+  const int batch_len = 10;
+  double se = INFINITY;
+  std::size_t k = 0;
+  granular::dsmc::Snapshot s;
+  while (se > target) {
+    gas.advance_to((p.transient + double(k) * interval) * tau);
+    s = gas.snapshot(k);
+    const auto st = granular::compare::sonine_statistics(
+        granular::compare::VelocityView(s.vx, s.vy, s.vz, s.count, s.stride), {.max_order = 2});
+    const double a2 = st.a_projection[1];
+    series.push_back(a2);
+    per_snapshot.add(a2);
+    batch.add(a2);
+    if (batch.count() == batch_len) {
+      per_batch.add(batch.mean());
+      batch = {};
+    }
+    ++k;
+    // Stop on the batch-means SE (10 snapshots per batch), which stays honest
+    // if consecutive snapshots are correlated; at least 20 batches.
+    if (per_batch.count() >= 20) se = per_batch.estimate().standard_error;
+  }
+  const double c1 = cpu_seconds(), w1 = wall_seconds();
+  double m = per_snapshot.mean(), c01 = 0, c00 = 0;
+  for (std::size_t i = 0; i + 1 < series.size(); ++i) c01 += (series[i] - m) * (series[i + 1] - m);
+  for (double x : series) c00 += (x - m) * (x - m);
+  std::printf("e = 0.1 hs N = %zu interval %.2f tau: a2 = %.5f  SE(batch of %d) = %.2e  SE(per snapshot) = %.2e  "
+              "lag-1 autocorrelation %.3f\n  snapshots %zu  collisions %llu  cpu %.1f s  wall %.1f s  "
+              "violations %llu\n",
+              N, interval, per_batch.mean(), batch_len, se, per_snapshot.estimate().standard_error, c01 / c00,
+              series.size(), static_cast<unsigned long long>(s.collisions), c1 - c0, w1 - w0,
+              static_cast<unsigned long long>(s.majorant_violations));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  std::printf("granular dsmc benchmark (one core; timings depend on machine load)\n");
+  std::printf("memory: %zu bytes per particle (particle store)\n", Gas::bytes_per_particle());
+  const double cpp = quick ? 5 : 20;  // collision times per particle measured
+  for (Kernel k : {Kernel::HardSpheres, Kernel::PseudoMaxwell}) {
+    throughput(100000, k, cpp);
+    if (!quick) throughput(1000000, k, cpp / 4);
+  }
+  time_to_se(100000, 1.0, quick ? 4e-4 : 1e-4);
+  return 0;
+}

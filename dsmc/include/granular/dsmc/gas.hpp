@@ -1,0 +1,71 @@
+#pragma once
+// DSMC of the homogeneous heated inelastic Enskog-Boltzmann equation: N
+// velocities, no positions. The scheme (exact event-driven majorant process,
+// exact Brownian forcing, no time step) is described in dsmc/README.md.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+
+#include "granular/dsmc/params.hpp"
+
+namespace granular::dsmc {
+
+/// State of the gas at one instant, all pending forcing applied. The
+/// velocity pointers view the engine's own storage (valid during the callback
+/// or until the Gas advances): component c of particle i is vx/vy/vz[i * stride],
+/// ready for compare::VelocityView(vx, vy, vz, count, stride) without a copy.
+struct Snapshot {
+  std::size_t index = 0;               ///< 0-based snapshot number (after the transient).
+  double time = 0;                     ///< t [time units of Params] since the start.
+  double collision_time = 0;           ///< reference collision time tau_ref [t] (unit of interval).
+  std::uint64_t collisions = 0;        ///< accepted collisions since t = 0 (cumulative).
+  std::uint64_t candidates = 0;        ///< candidate pairs drawn since t = 0.
+  std::uint64_t kicks = 0;             ///< exact forcing increments applied (one per particle update).
+  std::uint64_t majorant_violations = 0;  ///< candidates whose acceptance ratio exceeded 1 (see README).
+  double kinetic_energy = 0;           ///< E = (1/2) sum |v|^2 [m sigma^2/t^2], summed afresh.
+  double initial_kinetic_energy = 0;   ///< E at t = 0.
+  double energy_injected = 0;          ///< work of the forcing since t = 0 (compensated sum).
+  double energy_dissipated = 0;        ///< collisional loss (1/4)(1-e^2)(g.n)^2 summed since t = 0.
+  double temperature = 0;              ///< (1/3N) sum |v - <v>|^2, divisor N.
+  std::array<double, 3> momentum{};    ///< sum v (zero up to rounding).
+  std::size_t count = 0;               ///< N.
+  std::size_t stride = 0;              ///< distance between consecutive particles, in doubles.
+  const double* vx = nullptr;
+  const double* vy = nullptr;
+  const double* vz = nullptr;
+};
+
+class Gas {
+public:
+  /// Validates p (throws ParameterError) and draws the initial Maxwellian
+  /// (zero total momentum, temperature exactly T0).
+  explicit Gas(const Params& p);
+  ~Gas();
+  Gas(Gas&&) noexcept;
+  Gas& operator=(Gas&&) noexcept;
+  Gas(const Gas&) = delete;
+  Gas& operator=(const Gas&) = delete;
+
+  /// Runs the transient, then delivers p.snapshots snapshots p.interval
+  /// reference collision times apart (the first one at the end of the transient).
+  void run(const std::function<void(const Snapshot&)>& callback);
+
+  /// Advances to time t >= time() (exact: no time step).
+  void advance_to(double t);
+  /// Applies all pending forcing and returns the current state.
+  Snapshot snapshot(std::size_t index = 0);
+
+  double time() const noexcept;
+  const Params& params() const noexcept;
+  double collision_time() const noexcept;  ///< reference collision time tau_ref
+  /// Memory of the particle store divided by N [bytes].
+  static constexpr std::size_t bytes_per_particle() noexcept { return 32; }
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace granular::dsmc

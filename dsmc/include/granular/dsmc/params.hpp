@@ -1,0 +1,69 @@
+#pragma once
+// Parameters of one DSMC run of the homogeneous, white-noise heated inelastic
+// Enskog-Boltzmann equation. Units: sigma = m = 1; time in the unit set by F
+// (the forcing strength) or, when F = 0, by the initial temperature.
+// Source of every relation: docs/physics.md.
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace granular::dsmc {
+
+/// Collision kernel (docs/physics.md, "Closed forms to check against").
+enum class Kernel {
+  /// Inelastic hard spheres: rate per pair proportional to chi n sigma^2 |g.n| Theta(-g.n).
+  HardSpheres,
+  /// Pseudo-Maxwell molecules: |g| replaced by gbar(T) = 4 sqrt(T/pi), T the gas's
+  /// current temperature; hard-sphere angular weight |g^.n| Theta(-g^.n) kept.
+  PseudoMaxwell,
+};
+
+/// "hs" | "mm" (throws ParameterError otherwise) and back.
+Kernel parse_kernel(const std::string& name);
+const char* kernel_name(Kernel k) noexcept;
+
+struct Params {
+  std::size_t particles = 10000;        ///< N >= 2 simulated velocities.
+  double restitution = 0.5;             ///< e in [0, 1], normal coefficient of restitution.
+  double volume_fraction = 0.2145;      ///< nu in (0, 0.74): n = 6 nu/pi, chi = (1 - nu/2)/(1 - nu)^3.
+  Kernel kernel = Kernel::HardSpheres;
+  double forcing = 1.0;                 ///< F >= 0 [sigma^2/t^3]: <Gamma_i Gamma_j> = 2F delta_ij delta(t-t').
+                                        ///< F > 0 needs e < 1 (e = 1 has no steady state).
+  double initial_temperature = 0.0;     ///< T0 > 0 [m sigma^2/t^2] of the initial Maxwellian; 0 selects the
+                                        ///< reference temperature (below).
+  double transient = 20.0;              ///< >= 0, in reference collision times, before the first snapshot.
+  double interval = 10.0;               ///< > 0, reference collision times between snapshots.
+  std::size_t snapshots = 50;           ///< >= 1 snapshots delivered by Gas::run.
+  std::uint64_t seed = 1;               ///< seed of the run.
+  std::uint64_t stream = 0;             ///< replica id: independent stream of the same seed.
+  double majorant = 6.0;                ///< initial hard-sphere majorant g_max in units of sqrt(2T), >= 3
+                                        ///< (raised automatically when a pair exceeds it).
+};
+
+/// Thrown for a parameter outside its accepted range (or NaN); the message
+/// names the parameter, its value and the range, e.g. "e = 1.5 is outside [0, 1]".
+class ParameterError : public std::invalid_argument {
+public:
+  ParameterError(const std::string& parameter, double value, const std::string& range);
+  ParameterError(const std::string& parameter, const std::string& value, const std::string& range);
+};
+
+/// Throws ParameterError for any invalid field (see the field comments).
+void validate(const Params& p);
+
+/// Pair correlation at contact, Carnahan-Starling (docs/physics.md, "Enskog theory").
+double chi_carnahan_starling(double nu) noexcept;
+
+/// Reference temperature. F > 0: the steady state of the energy balance with a2 = 0,
+///   hard spheres    T^{3/2} = 3F / (2 sqrt(pi)(1 - e^2) n chi) (docs/physics.md, "Energy balance"),
+///   pseudo-Maxwell  T^{3/2} = 2F / (sqrt(pi)(1 - e^2) n chi)   (exact for this kernel, N -> inf;
+///                   derivation in dsmc/README.md).
+/// F = 0: the initial temperature (1 when unset).
+double reference_temperature(const Params& p);
+
+/// Reference mean collision time 1/nu_coll with nu_coll = 4 sqrt(pi) n chi sqrt(T_ref)
+/// (Maxwellian value at the reference temperature; the unit of transient and interval).
+double reference_collision_time(const Params& p);
+
+}  // namespace granular::dsmc

@@ -1,0 +1,382 @@
+// The DSMC event loop. Scheme (dsmc/README.md, "Scheme"):
+//
+// * Collisions: a Poisson process over unordered pairs. The kernel's rate for
+//   pair (i, j), integrated over impact directions, is
+//     w_ij = (n chi pi / (N-1)) |g_ij|        (hard spheres)
+//     w_ij = (n chi pi / (N-1)) gbar(T)       (pseudo-Maxwell),
+//   since int dn Theta(-g.n)|g.n| = pi|g| (sigma = 1); the 1/(N-1) makes the
+//   rate per particle exactly n chi pi <|g|>, i.e. 4 sqrt(pi) n chi sqrt(T) for
+//   a Maxwellian (docs/physics.md, "Enskog theory"). Candidates arrive at the
+//   majorant rate R = (N/2) n chi pi g_max with exponential waiting times, a
+//   uniform pair, and acceptance w_ij / (n chi pi g_max / (N-1)) (thinning:
+//   exact, no time step).
+// * Impact direction: n with density proportional to |g^.n| on the approaching
+//   hemisphere. For this weight the elastic post-collision relative velocity
+//   |g| u is isotropic (hard-sphere scattering is isotropic in the centre of
+//   mass frame), and (g.n) n = (g - |g| u)/2 with u uniform on the sphere, so
+//     v1' = v1 - (1+e)/4 (g - |g|u),  v2' = v2 + (1+e)/4 (g - |g|u),
+//   which is the brief's rule v1' = v1 - (1+e)/2 (g.n) n without building n.
+//   Energy lost: (1/4)(1-e^2)(g.n)^2 = (1-e^2)/8 (|g|^2 - |g| g.u).
+// * Forcing: between its updates a particle's velocity is Brownian motion
+//   (docs/physics.md, "Forcing"); when a particle is touched at time t its
+//   velocity receives the exact increment sqrt(2F (t - t_i)) G per component.
+//   Total momentum: the increment delta given to particle i is taken from all
+//   N particles equally (delta/N each) through a global offset C, true velocity
+//   v_k = u_k - C, so sum v stays zero and relative velocities are untouched.
+//   This is white noise projected on the zero-momentum subspace: each particle
+//   feels F(1 - 1/N) in the centre-of-mass frame.
+#include "granular/dsmc/gas.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "random.hpp"
+
+namespace granular::dsmc {
+
+namespace {
+
+/// Neumaier's compensated sum: bookkeeping of ~1e9 terms closes to rounding.
+struct CompensatedSum {
+  double sum = 0, c = 0;
+  void add(double x) noexcept {
+    const double t = sum + x;
+    c += (std::fabs(sum) >= std::fabs(x)) ? (sum - t) + x : (x - t) + sum;
+    sum = t;
+  }
+  double value() const noexcept { return sum + c; }
+};
+
+struct alignas(32) Particle {
+  double v[3];  ///< stored velocity u; true velocity u - C
+  double t;     ///< time up to which the forcing has been applied
+};
+static_assert(sizeof(Particle) == Gas::bytes_per_particle());
+
+constexpr int ring_size = 8;  // candidate pairs drawn ahead so their particles can be prefetched
+
+}  // namespace
+
+struct Gas::Impl {
+  Params p;
+  std::size_t N;
+  double e, F;
+  double invN;
+  double rate_prefactor;  ///< n chi pi
+  double tau_ref;
+  std::vector<Particle> parts;
+  detail::Xoshiro256pp rng;
+  const detail::ZigguratTables& zn = detail::normal_tables();
+  const detail::ZigguratTables& ze = detail::exponential_tables();
+
+  double t = 0;
+  double C[3] = {0, 0, 0};
+  double energy = 0;   ///< running E of the stored state (pending forcing excluded)
+  double sum_t = 0;    ///< sum of the particles' t_i (pending forcing time = N t - sum_t)
+  double E0 = 0;
+  CompensatedSum injected, dissipated;
+  // Plain partial sums of up to `partial_len` terms, folded into the compensated
+  // sums (a branch per term in the hot loop costs more than the forcing itself).
+  double injected_partial = 0, dissipated_partial = 0;
+  unsigned partial_terms = 0;
+  static constexpr unsigned partial_len = 256;
+  std::uint64_t collisions = 0, candidates = 0, kicks = 0, violations = 0;
+  double g_max = 0;    ///< majorant: relative speed (hs) or gbar (mm)
+  double kappa;        ///< hs: g_max / sqrt(2 T)
+  std::uint32_t ring[ring_size][2];
+  // Normal variates are generated in blocks: the tight generation loop runs
+  // several times faster than one ziggurat call per use inside the event loop.
+  static constexpr int normal_block = 1024;
+  alignas(64) double normals[normal_block];
+  int normal_pos = normal_block;
+
+  double next_normal() noexcept {
+    if (normal_pos == normal_block) {
+      for (double& x : normals) x = detail::normal(rng, zn);
+      normal_pos = 0;
+    }
+    return normals[normal_pos++];
+  }
+  int ring_pos = 0;
+
+  static constexpr double mm_margin = 1.2;  ///< pseudo-Maxwell majorant gbar_max = 1.2 gbar(T)
+
+  explicit Impl(const Params& params)
+      : p(params), N(params.particles), e(params.restitution), F(params.forcing),
+        invN(1.0 / double(params.particles)), rng(params.seed, params.stream), kappa(params.majorant) {
+    const double n = 6.0 * p.volume_fraction / std::numbers::pi;
+    rate_prefactor = n * chi_carnahan_starling(p.volume_fraction) * std::numbers::pi;
+    tau_ref = reference_collision_time(p);
+    const double T0 = p.initial_temperature > 0.0 ? p.initial_temperature : reference_temperature(p);
+    parts.resize(N);
+    double mean[3] = {0, 0, 0};
+    for (auto& q : parts) {
+      for (int c = 0; c < 3; ++c) {
+        q.v[c] = detail::normal(rng, zn);
+        mean[c] += q.v[c];
+      }
+      q.t = 0;
+    }
+    for (double& m : mean) m /= double(N);
+    double s2 = 0;
+    for (auto& q : parts)
+      for (int c = 0; c < 3; ++c) {
+        q.v[c] -= mean[c];
+        s2 += q.v[c] * q.v[c];
+      }
+    const double scale = std::sqrt(3.0 * double(N) * T0 / s2);
+    for (auto& q : parts)
+      for (double& x : q.v) x *= scale;
+    energy = kinetic_energy();
+    E0 = energy;
+    for (auto& r : ring) draw_pair(r);
+    refresh_majorant();
+  }
+
+  double kinetic_energy() const noexcept {
+    double s = 0;
+    for (const auto& q : parts)
+      for (int c = 0; c < 3; ++c) {
+        const double v = q.v[c] - C[c];
+        s += v * v;
+      }
+    return 0.5 * s;
+  }
+
+  /// Temperature with the pending forcing replaced by its mean,
+  /// E_pending = 3F(1 - 1/N) * sum_i (t - t_i).
+  double current_temperature() const noexcept {
+    const double pending = 3.0 * F * (1.0 - 1.0 / double(N)) * (double(N) * t - sum_t);
+    return (energy + pending) / (1.5 * double(N));
+  }
+
+  static double gbar(double T) noexcept { return 4.0 * std::sqrt(T / std::numbers::pi); }
+
+  void refresh_majorant() noexcept {
+    const double T = current_temperature();
+    if (p.kernel == Kernel::HardSpheres)
+      g_max = kappa * std::sqrt(2.0 * T);
+    else
+      g_max = mm_margin * gbar(T);
+  }
+
+  double majorant_rate() const noexcept { return 0.5 * double(N) * rate_prefactor * g_max; }
+
+  void draw_pair(std::uint32_t* r) noexcept {
+    const auto i = detail::uniform_index(rng(), N);
+    auto j = detail::uniform_index(rng(), N - 1);
+    j += (j >= i);
+    r[0] = static_cast<std::uint32_t>(i);
+    r[1] = static_cast<std::uint32_t>(j);
+  }
+
+  /// Exact white-noise increment of particle q up to the current time.
+  void kick(Particle& __restrict q) noexcept {
+    const double dt = t - q.t;
+    q.t = t;
+    sum_t += dt;
+    const double s = std::sqrt(2.0 * F * dt);
+    double dE = 0, d2 = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double d = s * next_normal();
+      dE += (q.v[c] - C[c]) * d;
+      d2 += d * d;
+      q.v[c] += d;
+      C[c] += d * invN;
+    }
+    // Work on the whole gas (particle i gains delta(1-1/N), every other particle
+    // loses delta/N, and sum v = 0): dE = v_i.delta + |delta|^2 (1 - 1/N)/2.
+    dE += 0.5 * d2 * (1.0 - invN);
+    injected_partial += dE;
+    energy += dE;
+    count_term();
+    ++kicks;
+  }
+
+  void count_term() noexcept {
+    if (++partial_terms == partial_len) fold_partials();
+  }
+  void fold_partials() noexcept {
+    injected.add(injected_partial);
+    dissipated.add(dissipated_partial);
+    injected_partial = dissipated_partial = 0;
+    partial_terms = 0;
+  }
+
+  void collide(Particle& __restrict a, Particle& __restrict b, const double* __restrict g, double g2) noexcept {
+    const double gn = std::sqrt(g2);
+    double u[3];
+    for (;;) {  // uniform direction on the sphere (Marsaglia 1972)
+      const double x1 = 2.0 * detail::uniform01(rng()) - 1.0;
+      const double x2 = 2.0 * detail::uniform01(rng()) - 1.0;
+      const double s = x1 * x1 + x2 * x2;
+      if (s >= 1.0) continue;
+      const double r = 2.0 * std::sqrt(1.0 - s);
+      u[0] = x1 * r;
+      u[1] = x2 * r;
+      u[2] = 1.0 - 2.0 * s;
+      break;
+    }
+    const double k = 0.25 * (1.0 + e);
+    double gu = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double d = k * (g[c] - gn * u[c]);
+      gu += g[c] * u[c];
+      a.v[c] -= d;
+      b.v[c] += d;
+    }
+    const double loss = 0.125 * (1.0 - e * e) * (g2 - gn * gu);
+    dissipated_partial += loss;
+    energy -= loss;
+    count_term();
+    ++collisions;
+  }
+
+  template <bool HardSpheres, bool Forced>
+  void loop(double t_stop) {
+    // The majorant is refreshed from the current temperature every N/8
+    // candidates (it follows T during transients and cooling).
+    const std::uint64_t refresh_every = std::max<std::uint64_t>(8, N / 8);
+    std::uint64_t until_refresh = refresh_every;
+    double inv_R = 1.0 / majorant_rate();
+    for (;;) {
+      const double dt = detail::exponential(rng, ze) * inv_R;
+      if (t + dt > t_stop) {
+        // Memoryless: the process restarts afresh at t_stop.
+        t = t_stop;
+        return;
+      }
+      t += dt;
+      ++candidates;
+      std::uint32_t* slot = ring[ring_pos];
+      const std::uint32_t i = slot[0], j = slot[1];
+      draw_pair(slot);
+      __builtin_prefetch(&parts[slot[0]]);
+      __builtin_prefetch(&parts[slot[1]]);
+      ring_pos = (ring_pos + 1) & (ring_size - 1);
+      Particle& a = parts[i];
+      Particle& b = parts[j];
+      const double U = detail::uniform01(rng());
+      if constexpr (HardSpheres) {
+        if constexpr (Forced) {
+          kick(a);
+          kick(b);
+        }
+        const double g[3] = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
+        const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+        const double ug = U * g_max;
+        if (g2 > ug * ug) {  // accept with probability |g| / g_max
+          if (g2 > g_max * g_max) {
+            // The pair exceeded the majorant: accepted with probability 1
+            // instead of |g|/g_max > 1; raise the bound (README, "Bias").
+            ++violations;
+            kappa *= 1.1 * std::sqrt(g2) / g_max;
+            g_max = 1.1 * std::sqrt(g2);
+            inv_R = 1.0 / majorant_rate();
+          }
+          collide(a, b, g, g2);
+        }
+      } else {
+        const double gb = gbar(current_temperature());
+        if (U * g_max < gb) {  // accept with probability gbar(T) / gbar_max
+          if (gb > g_max) {
+            ++violations;
+            g_max = mm_margin * gb;
+            inv_R = 1.0 / majorant_rate();
+          }
+          if constexpr (Forced) {
+            kick(a);
+            kick(b);
+          }
+          const double g[3] = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
+          collide(a, b, g, g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+        }
+      }
+      if (--until_refresh == 0) {
+        until_refresh = refresh_every;
+        refresh_majorant();
+        inv_R = 1.0 / majorant_rate();
+      }
+    }
+  }
+
+  void advance_to(double t_stop) {
+    if (!(t_stop >= t)) throw ParameterError("t", t_stop, "[current time, inf)");
+    const bool hs = p.kernel == Kernel::HardSpheres;
+    const bool forced = F > 0.0;
+    if (hs && forced) loop<true, true>(t_stop);
+    else if (hs) loop<true, false>(t_stop);
+    else if (forced) loop<false, true>(t_stop);
+    else loop<false, false>(t_stop);
+  }
+
+  Snapshot snapshot(std::size_t index) {
+    if (F > 0.0)
+      for (auto& q : parts) kick(q);
+    // Fold the momentum offset into the stored velocities so that they are the
+    // true velocities, and resynchronise the running energy.
+    for (auto& q : parts)
+      for (int c = 0; c < 3; ++c) q.v[c] -= C[c];
+    C[0] = C[1] = C[2] = 0;
+    energy = kinetic_energy();
+    fold_partials();
+    sum_t = double(N) * t;
+
+    Snapshot s;
+    s.index = index;
+    s.time = t;
+    s.collision_time = tau_ref;
+    s.collisions = collisions;
+    s.candidates = candidates;
+    s.kicks = kicks;
+    s.majorant_violations = violations;
+    s.kinetic_energy = energy;
+    s.initial_kinetic_energy = E0;
+    s.energy_injected = injected.value();
+    s.energy_dissipated = dissipated.value();
+    double P[3] = {0, 0, 0};
+    for (const auto& q : parts)
+      for (int c = 0; c < 3; ++c) P[c] += q.v[c];
+    double s2 = 0;
+    for (const auto& q : parts)
+      for (int c = 0; c < 3; ++c) {
+        const double d = q.v[c] - P[c] / double(N);
+        s2 += d * d;
+      }
+    s.momentum = {P[0], P[1], P[2]};
+    s.temperature = s2 / (3.0 * double(N));
+    s.count = N;
+    s.stride = sizeof(Particle) / sizeof(double);
+    s.vx = &parts[0].v[0];
+    s.vy = &parts[0].v[1];
+    s.vz = &parts[0].v[2];
+    return s;
+  }
+};
+
+Gas::Gas(const Params& p) {
+  validate(p);
+  impl_ = std::make_unique<Impl>(p);
+}
+Gas::~Gas() = default;
+Gas::Gas(Gas&&) noexcept = default;
+Gas& Gas::operator=(Gas&&) noexcept = default;
+
+void Gas::run(const std::function<void(const Snapshot&)>& callback) {
+  const double tau = impl_->tau_ref;
+  const double t0 = impl_->t;
+  for (std::size_t k = 0; k < impl_->p.snapshots; ++k) {
+    // Times from the index (no accumulated rounding of the interval).
+    impl_->advance_to(t0 + (impl_->p.transient + double(k) * impl_->p.interval) * tau);
+    callback(impl_->snapshot(k));
+  }
+}
+
+void Gas::advance_to(double t) { impl_->advance_to(t); }
+Snapshot Gas::snapshot(std::size_t index) { return impl_->snapshot(index); }
+double Gas::time() const noexcept { return impl_->t; }
+const Params& Gas::params() const noexcept { return impl_->p; }
+double Gas::collision_time() const noexcept { return impl_->tau_ref; }
+
+}  // namespace granular::dsmc

@@ -1,0 +1,142 @@
+#pragma once
+// Random numbers of the DSMC engine: one xoshiro256++ generator per Gas
+// (Blackman & Vigna, "Scrambled linear pseudorandom number generators", ACM
+// TOMS 47 (2021)), seeded by splitmix64 and moved to its replica's stream by
+// the generator's jump function (2^128 steps per stream, so replicas never
+// overlap). Normal and exponential variates by the ziggurat method (Marsaglia
+// & Tsang, J. Stat. Softw. 5 (2000)) with 256 layers and 53-bit uniforms;
+// the tables are computed once at start-up from the layer recurrence.
+//
+// Every stream the engine uses is listed here:
+//   Xoshiro256pp(seed, stream): the only generator of one Gas; `stream` is the
+//   replica id. Within a Gas the draws are consumed in a fixed order (initial
+//   velocities, then the event loop), so a seed and a stream fix every number.
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+namespace granular::dsmc::detail {
+
+inline std::uint64_t splitmix64(std::uint64_t& state) noexcept {
+  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+class Xoshiro256pp {
+public:
+  /// State from splitmix64(seed), then `stream` jumps of 2^128 steps.
+  Xoshiro256pp(std::uint64_t seed, std::uint64_t stream) noexcept {
+    std::uint64_t sm = seed;
+    for (auto& x : s_) x = splitmix64(sm);
+    for (std::uint64_t k = 0; k < stream; ++k) jump();
+  }
+
+  std::uint64_t operator()() noexcept {
+    const std::uint64_t result = rotl(s_[0] + s_[3], 23) + s_[0];
+    const std::uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = rotl(s_[3], 45);
+    return result;
+  }
+
+  /// Advances the state by 2^128 draws (reference jump polynomial).
+  void jump() noexcept {
+    static constexpr std::uint64_t J[] = {0x180ec6d33cfd0abaULL, 0xd5a61266f0c9392cULL,
+                                          0xa9582618e03fc9aaULL, 0x39abdc4529b1661cULL};
+    std::array<std::uint64_t, 4> t{};
+    for (std::uint64_t j : J)
+      for (int b = 0; b < 64; ++b) {
+        if (j & (std::uint64_t{1} << b))
+          for (int k = 0; k < 4; ++k) t[k] ^= s_[k];
+        (*this)();
+      }
+    s_ = t;
+  }
+
+private:
+  static std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
+  std::array<std::uint64_t, 4> s_{};
+};
+
+/// Uniform double in [0, 1) from the top 53 bits. (Converted through a signed
+/// integer: x86-64 has a single instruction for int64 -> double only.)
+inline double uniform01(std::uint64_t bits) noexcept {
+  return double(static_cast<std::int64_t>(bits >> 11)) * 0x1.0p-53;
+}
+/// Uniform double in (0, 1]: safe argument of log.
+inline double uniform01_open0(std::uint64_t bits) noexcept {
+  return double(static_cast<std::int64_t>((bits >> 11) + 1)) * 0x1.0p-53;
+}
+
+/// Uniform integer in [0, n): the high word of a 64x64-bit product. Its
+/// non-uniformity is at most n / 2^64 (below 1e-13 for n <= 1e6).
+__extension__ typedef unsigned __int128 uint128;  // GCC/Clang extension (x86-64 MUL gives the high word)
+inline std::uint64_t uniform_index(std::uint64_t bits, std::uint64_t n) noexcept {
+  return static_cast<std::uint64_t>((static_cast<uint128>(bits) * n) >> 64);
+}
+
+/// Ziggurat tables for a monotone density f on [0, inf) with 256 layers of
+/// equal area: x[0] = v/f(r) (the base layer's width including the tail),
+/// x[1] = r, x[i+1] = f^{-1}(f(x[i]) + v/x[i]), x[256] = 0.
+struct ZigguratTables {
+  std::array<double, 257> x{};
+  std::array<double, 257> f{};  ///< f(x[i])
+};
+const ZigguratTables& normal_tables();       ///< f(x) = exp(-x^2/2), r = 3.6541528853610088
+const ZigguratTables& exponential_tables();  ///< f(x) = exp(-x),     r = 7.69711747013104972
+
+/// Standard normal variate. About 98.8% of calls take one draw and no
+/// transcendental function.
+/// `z` must be normal_tables() (passed in so the hot loop holds it in a register).
+template <class Rng>
+inline double normal(Rng& rng, const ZigguratTables& z) noexcept {
+  for (;;) {
+    const std::uint64_t bits = rng();
+    const unsigned i = bits & 0xFF;
+    // Signed uniform in [-1, 1) from the top 53 bits (bits 11..63), disjoint
+    // from the layer bits: no data-dependent branch for the sign.
+    const double x = double(static_cast<std::int64_t>(bits) >> 11) * 0x1.0p-52 * z.x[i];
+    if (std::fabs(x) < z.x[i + 1]) return x;
+    const double sign = x < 0.0 ? -1.0 : 1.0;
+    const double ax = std::fabs(x);
+    if (i == 0) {
+      // Tail beyond r (Marsaglia 1964): x = -ln(U1)/r, accept if -2 ln(U2) > x^2.
+      const double r = z.x[1];
+      for (;;) {
+        const double xt = -std::log(uniform01_open0(rng())) / r;
+        const double yt = -std::log(uniform01_open0(rng()));
+        if (2.0 * yt > xt * xt) return sign * (r + xt);
+      }
+    }
+    // Wedge between layers i and i+1.
+    const double y = z.f[i] + uniform01(rng()) * (z.f[i + 1] - z.f[i]);
+    if (y < std::exp(-0.5 * ax * ax)) return x;
+  }
+}
+
+/// `z` must be exponential_tables().
+template <class Rng>
+inline double exponential(Rng& rng, const ZigguratTables& z) noexcept {
+  double offset = 0.0;
+  for (;;) {
+    const std::uint64_t bits = rng();
+    const unsigned i = bits & 0xFF;
+    const double x = uniform01(bits) * z.x[i];
+    if (x < z.x[i + 1]) return offset + x;
+    if (i == 0) {
+      // Memoryless tail: beyond r the excess is again exponential.
+      offset += z.x[1];
+      continue;
+    }
+    const double y = z.f[i] + uniform01(rng()) * (z.f[i + 1] - z.f[i]);
+    if (y < std::exp(-x)) return offset + x;
+  }
+}
+
+}  // namespace granular::dsmc::detail

@@ -1,0 +1,313 @@
+// Physics checks of the DSMC engine (issue checks, docs/physics.md). Every
+// statistical tolerance is k = 4 standard errors of the mean, the standard
+// error from batch means over consecutive snapshots (compare::BatchMeans fed
+// with the means of `batch` consecutive snapshots, so that residual
+// correlation between neighbouring snapshots does not shrink the error bar),
+// plus, where stated, a documented bound on a systematic difference that the
+// check is not about (finite N, Sonine truncation).
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "granular/compare/batch_means.hpp"
+#include "granular/compare/sonine_stats.hpp"
+#include "granular/dsmc/gas.hpp"
+#include "granular/theory/closed_forms.hpp"
+#include "granular/theory/enskog.hpp"
+
+using granular::compare::BatchMeans;
+using granular::compare::Estimate;
+using granular::compare::VelocityView;
+namespace dsmc = granular::dsmc;
+namespace theory = granular::theory;
+
+namespace {
+
+struct RunStats {
+  Estimate a2, a3, T;
+  Estimate nu_ratio;  ///< measured collisions per particle per time / (4 sqrt(pi) n chi sqrt(T))
+  double max_momentum = 0;         ///< max over snapshots of |P| / (N sqrt(T))
+  double max_energy_mismatch = 0;  ///< max |E - E0 - in + out| / (E0 + in + out)
+  double injection_z = 0;          ///< (in - 3F(1-1/N) N t) / sd, last snapshot
+  dsmc::Snapshot last;
+};
+
+VelocityView view(const dsmc::Snapshot& s) { return VelocityView(s.vx, s.vy, s.vz, s.count, s.stride); }
+
+RunStats sample(const dsmc::Params& p, std::size_t batch) {
+  dsmc::Gas gas(p);
+  const double n = theory::number_density(p.volume_fraction);
+  const double chi = theory::chi_carnahan_starling(p.volume_fraction);
+  BatchMeans a2, a3, T, nu, ba2, ba3, bT, bnu;
+  RunStats r;
+  double t_prev = 0, T_prev = 0, T_max = 0;
+  std::uint64_t k_prev = 0;
+  auto flush = [&](BatchMeans& b, BatchMeans& to) {
+    if (b.count() == batch) {
+      to.add(b.mean());
+      b = {};
+    }
+  };
+  gas.run([&](const dsmc::Snapshot& s) {
+    const auto st = granular::compare::sonine_statistics(view(s), {.max_order = 3});
+    ba2.add(st.a_projection[1]);
+    ba3.add(st.a_projection[2]);
+    bT.add(s.temperature);
+    if (s.index > 0) {
+      const double rate = 2.0 * double(s.collisions - k_prev) / (double(s.count) * (s.time - t_prev));
+      const double sqrtT = 0.5 * (std::sqrt(s.temperature) + std::sqrt(T_prev));
+      bnu.add(rate / (4.0 * std::sqrt(std::numbers::pi) * n * chi * sqrtT));
+      flush(bnu, nu);
+    }
+    flush(ba2, a2);
+    flush(ba3, a3);
+    flush(bT, T);
+    const double P = std::hypot(s.momentum[0], s.momentum[1], s.momentum[2]);
+    r.max_momentum = std::max(r.max_momentum, P / (double(s.count) * std::sqrt(s.temperature)));
+    const double scale = s.initial_kinetic_energy + s.energy_injected + s.energy_dissipated;
+    r.max_energy_mismatch = std::max(
+        r.max_energy_mismatch,
+        std::fabs(s.kinetic_energy - s.initial_kinetic_energy - s.energy_injected + s.energy_dissipated) / scale);
+    T_max = std::max({T_max, s.temperature, p.initial_temperature});
+    t_prev = s.time;
+    T_prev = s.temperature;
+    k_prev = s.collisions;
+    r.last = s;
+  });
+  r.a2 = a2.estimate();
+  r.a3 = a3.estimate();
+  r.T = T.estimate();
+  r.nu_ratio = nu.estimate();
+  if (p.forcing > 0) {
+    // The forcing injects 3F(1-1/N) per particle per unit time on average
+    // (white noise in the zero-momentum frame); the martingale part
+    // sum v.delta has variance ~ 6 F N T t (T bounded by its maximum).
+    const double N = double(p.particles), t = r.last.time;
+    const double mean = 3.0 * p.forcing * (1.0 - 1.0 / N) * N * t;
+    r.injection_z = (r.last.energy_injected - mean) / std::sqrt(6.0 * p.forcing * N * T_max * t);
+  }
+  return r;
+}
+
+void check_conservation(const RunStats& r) {
+  // Rounding only: |P| is a sum of N terms of size sqrt(T), each changed by
+  // ~1e9 operations of relative error 1e-16 at most.
+  CHECK(r.max_momentum < 1e-13);
+  CHECK(r.max_energy_mismatch < 1e-12);
+}
+
+// Snapshots one reference collision time apart are correlated (lag-1
+// autocorrelation of a2 measured 0.33 for hard spheres and 0.61 for
+// pseudo-Maxwell at e = 0.5; negligible beyond 10 lags): batches of 20
+// snapshots make the batch means independent, 400 snapshots give 20 batches.
+constexpr std::size_t heated_batch = 20;
+
+dsmc::Params heated(dsmc::Kernel kernel, double e, double nu, std::uint64_t seed) {
+  dsmc::Params p;
+  p.kernel = kernel;
+  p.restitution = e;
+  p.volume_fraction = nu;
+  p.particles = 10000;
+  p.forcing = 1.0;
+  p.transient = 30;
+  p.interval = 1;
+  p.snapshots = 400;
+  p.seed = seed;
+  // Start at twice the reference temperature so that the check of the steady
+  // T is a check of relaxation, not of the initial condition.
+  p.initial_temperature = 2.0 * dsmc::reference_temperature(p);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("Elastic unforced hard spheres stay Maxwellian and collide at 4 sqrt(pi) n chi sqrt(T)",
+          "[dsmc][physics]") {
+  dsmc::Params p;
+  p.particles = 2000;
+  p.restitution = 1.0;
+  p.forcing = 0.0;
+  p.initial_temperature = 1.0;
+  p.volume_fraction = 0.1;
+  p.transient = 1;
+  p.interval = 2;
+  p.snapshots = 150;
+  p.seed = 2024;
+  const RunStats r = sample(p, 3);
+  INFO("a2 = " << r.a2.value << " +- " << r.a2.standard_error << ", a3 = " << r.a3.value << " +- "
+               << r.a3.standard_error << ", nu/nu_E = " << r.nu_ratio.value << " +- " << r.nu_ratio.standard_error);
+  // Finite-N bias of the estimators with the sample's own T at fixed total
+  // energy: E[a2] ~ -(2/3)/N; bounded by 1/N.
+  const double finite_n = 1.0 / double(p.particles);
+  CHECK(std::fabs(r.a2.value) < 4 * r.a2.standard_error + finite_n);
+  CHECK(std::fabs(r.a3.value) < 4 * r.a3.standard_error + finite_n);
+  // Zero total momentum makes <g^2> over pairs 6T N/(N-1): nu is higher by
+  // ~1/(2N), bounded by 1/N.
+  CHECK(std::fabs(r.nu_ratio.value - 1.0) < 4 * r.nu_ratio.standard_error + finite_n);
+  // Elastic collisions and no forcing: energy is conserved to rounding.
+  CHECK(r.last.energy_dissipated == 0.0);
+  CHECK(r.last.energy_injected == 0.0);
+  CHECK(std::fabs(r.last.kinetic_energy - r.last.initial_kinetic_energy) < 1e-12 * r.last.initial_kinetic_energy);
+  CHECK(r.last.kicks == 0);
+  check_conservation(r);
+}
+
+TEST_CASE("Heated hard spheres: steady T of the energy balance, first-Sonine a2, no nu dependence",
+          "[dsmc][physics]") {
+  const double e = 0.5;
+  const double a2_theory = theory::a2_hard_spheres(3, e);
+  std::vector<RunStats> runs;
+  for (auto [nu, seed] : {std::pair{0.05, 11ULL}, std::pair{0.3, 12ULL}}) {
+    const dsmc::Params p = heated(dsmc::Kernel::HardSpheres, e, nu, seed);
+    const RunStats r = sample(p, heated_batch);
+    const double N = double(p.particles);
+    INFO("nu = " << nu << ": a2 = " << r.a2.value << " +- " << r.a2.standard_error << " (first Sonine "
+                 << a2_theory << "), T = " << r.T.value << " +- " << r.T.standard_error
+                 << ", violations = " << r.last.majorant_violations);
+    // TODO(theory moment solver): when the theory library's best hard-sphere a2
+    // (beyond the first Sonine approximation) lands, compare with it within
+    // 4 SE and drop the truncation allowance below.
+    // Sonine-truncation allowance: 10% of |a2^HS|. DSMC of the white-noise
+    // heated gas (Montanero & Santos, Granular Matter 2, 53 (2000); Brilliantov
+    // & Poeschel, Kinetic Theory of Granular Gases (2004), ch. on the heated
+    // gas) finds the first-Sonine a2 accurate to a few percent of its value
+    // for e >= 0.5 (it degrades only as e -> 0); the neglected terms are
+    // O(a2^2) and a3, both a few percent of a2 at e = 0.5.
+    CHECK(std::fabs(r.a2.value - a2_theory) < 4 * r.a2.standard_error + 0.1 * std::fabs(a2_theory));
+    // Energy balance with the measured a2 and the forcing felt in the
+    // zero-momentum frame, F(1 - 1/N). Allowances: 2/N for the zero-momentum
+    // pair statistics (<|g|^3> over pairs larger by ~3/(2N), T lower by
+    // ~(5/3)/N in all), 5e-4 for the cooling-rate terms beyond first order
+    // in a2 (a2^2, a3 < 1e-3 here). SE of T_theory from SE(a2): dT/da2 = -T/8.
+    const double n = theory::number_density(nu), chi = theory::chi_carnahan_starling(nu);
+    const double T_theory = theory::steady_temperature(1.0 * (1.0 - 1.0 / N), e, n, chi, r.a2.value);
+    const double se = std::hypot(r.T.standard_error, T_theory / 8.0 * r.a2.standard_error);
+    CHECK(std::fabs(r.T.value / T_theory - 1.0) < 4 * se / T_theory + 2.0 / N + 5e-4);
+    CHECK(std::fabs(r.injection_z) < 4.0);
+    check_conservation(r);
+    runs.push_back(r);
+  }
+  // The scaled distribution of the homogeneous gas depends on e alone
+  // (docs/physics.md, "Enskog theory"): independent runs at two densities agree.
+  CHECK(std::fabs(runs[0].a2.value - runs[1].a2.value) <
+        4 * std::hypot(runs[0].a2.standard_error, runs[1].a2.standard_error));
+}
+
+TEST_CASE("Heated pseudo-Maxwell molecules: a2 near e = 1 and the exact degree-4 moment balance",
+          "[dsmc][physics]") {
+  // TODO(theory moment solver): replace both checks by the exact pseudo-Maxwell
+  // moment solution of the theory library (a2 and a3 within 4 SE) when it
+  // lands; add the a3 check then.
+  SECTION("e = 0.9 against the small-inelasticity result (1 - e^2)^2/4") {
+    const double e = 0.9;
+    const RunStats r = sample(heated(dsmc::Kernel::PseudoMaxwell, e, 0.2, 21), heated_batch);
+    // Next order of the small-eps series of the exact degree-4 balance
+    // (dsmc/README.md): a2 = 4 eps^2 - 16 eps^3 + O(eps^4), eps = (1-e^2)/4.
+    // At e = 0.9 the exact value is 0.007629, the leading order 0.009025: the
+    // difference 0.0014 is within |16 eps^3| = 0.0017, the allowance used.
+    const double eps = (1.0 - e * e) / 4.0;
+    INFO("a2 = " << r.a2.value << " +- " << r.a2.standard_error << ", leading order "
+                 << theory::a2_pseudo_maxwell(e));
+    CHECK(std::fabs(r.a2.value - theory::a2_pseudo_maxwell(e)) < 4 * r.a2.standard_error + 16 * eps * eps * eps);
+    check_conservation(r);
+  }
+  SECTION("e = 0.5 against the exact degree-4 moment balance of this kernel") {
+    // For a rate independent of g the equation for <v^4> closes on <v^4> and
+    // <v^2>^2 (dsmc/README.md); with white noise its steady state is
+    //   a2 = 2(1-e)^2(1+e) / (13 - 9e + e^2 - e^3)   (0.08696 at e = 0.5;
+    // the small-eps value (1-e^2)^2/4 = 0.1406 is far off here),
+    // and the energy balance is exact: T^{3/2} = 2F/(sqrt(pi)(1-e^2) n chi)
+    // (times (1-1/N)^2 for the zero-momentum forcing and pair statistics).
+    const double e = 0.5, nu = 0.2;
+    dsmc::Params p = heated(dsmc::Kernel::PseudoMaxwell, e, nu, 22);
+    p.snapshots = 800;  // pseudo-Maxwell collisions are cheap: halve the SE of the exact check
+    const RunStats r = sample(p, heated_batch);
+    const double a2_exact = 2 * (1 - e) * (1 - e) * (1 + e) / (13 - 9 * e + e * e - e * e * e);
+    INFO("a2 = " << r.a2.value << " +- " << r.a2.standard_error << ", exact " << a2_exact);
+    CHECK(std::fabs(r.a2.value - a2_exact) < 4 * r.a2.standard_error);
+    const double N = double(p.particles);
+    const double n = theory::number_density(nu), chi = theory::chi_carnahan_starling(nu);
+    const double T_exact = std::pow(2.0 / (std::sqrt(std::numbers::pi) * (1 - e * e) * n * chi), 2.0 / 3.0) *
+                           std::pow(1.0 - 1.0 / N, 4.0 / 3.0);
+    INFO("T = " << r.T.value << " +- " << r.T.standard_error << ", exact " << T_exact);
+    CHECK(std::fabs(r.T.value - T_exact) < 4 * r.T.standard_error + T_exact / N);
+    CHECK(r.T.value / dsmc::reference_temperature(p) == Approx(1.0).epsilon(0.01));
+    CHECK(std::fabs(r.injection_z) < 4.0);
+    CHECK(r.last.majorant_violations == 0);
+    check_conservation(r);
+  }
+}
+
+TEST_CASE("Momentum and energy bookkeeping close to rounding in a small forced gas", "[dsmc][conservation]") {
+  for (auto kernel : {dsmc::Kernel::HardSpheres, dsmc::Kernel::PseudoMaxwell}) {
+    dsmc::Params p;
+    p.kernel = kernel;
+    p.particles = 50;
+    p.restitution = 0.3;
+    p.volume_fraction = 0.4;
+    p.transient = 0;
+    p.interval = 5;
+    p.snapshots = 200;
+    p.seed = 5;
+    const RunStats r = sample(p, 1);
+    INFO("kernel " << dsmc::kernel_name(kernel));
+    CHECK(r.last.energy_injected > 0.0);
+    CHECK(r.last.energy_dissipated > 0.0);
+    check_conservation(r);
+    CHECK(std::fabs(r.injection_z) < 4.0);
+  }
+}
+
+TEST_CASE("Runs are deterministic for a seed; replicas have independent streams", "[dsmc]") {
+  dsmc::Params p;
+  p.particles = 500;
+  p.restitution = 0.7;
+  p.transient = 2;
+  p.interval = 1;
+  p.snapshots = 3;
+  auto run = [](const dsmc::Params& q) {
+    std::vector<double> v;
+    std::vector<double> times;
+    dsmc::Gas gas(q);
+    gas.run([&](const dsmc::Snapshot& s) {
+      times.push_back(s.time / s.collision_time);
+      for (std::size_t i = 0; i < s.count; ++i) v.push_back(s.vx[i * s.stride] + 3 * s.vz[i * s.stride]);
+      v.push_back(double(s.collisions));
+    });
+    return std::pair{v, times};
+  };
+  const auto a = run(p), b = run(p);
+  CHECK(a.first == b.first);  // bit for bit
+  REQUIRE(a.second.size() == 3);
+  for (std::size_t k = 0; k < 3; ++k) CHECK(a.second[k] == Approx(2.0 + double(k)).epsilon(1e-12));
+  p.stream = 1;
+  const auto c = run(p);
+  CHECK(a.first != c.first);
+}
+
+TEST_CASE("Invalid parameters throw ParameterError naming the parameter and range", "[dsmc][errors]") {
+  auto bad = [](auto modify, const char* needle) {
+    dsmc::Params p;
+    modify(p);
+    CHECK_THROWS_AS(dsmc::validate(p), dsmc::ParameterError);
+    CHECK_THROWS_WITH(dsmc::Gas(p), Catch::Contains(needle));
+  };
+  bad([](dsmc::Params& p) { p.particles = 1; }, "N = 1");
+  bad([](dsmc::Params& p) { p.restitution = 1.5; }, "e = 1.5 is outside [0, 1]");
+  bad([](dsmc::Params& p) { p.restitution = std::nan(""); }, "e = nan");
+  bad([](dsmc::Params& p) { p.volume_fraction = 0.74; }, "nu = 0.74 is outside (0, 0.74)");
+  bad([](dsmc::Params& p) { p.volume_fraction = 0.0; }, "nu = 0");
+  bad([](dsmc::Params& p) { p.restitution = 1.0; }, "no steady state");
+  bad([](dsmc::Params& p) { p.interval = 0.0; }, "interval = 0");
+  bad([](dsmc::Params& p) { p.interval = -1.0; }, "interval = -1");
+  bad([](dsmc::Params& p) { p.transient = std::nan(""); }, "transient = nan");
+  bad([](dsmc::Params& p) { p.forcing = -1.0; }, "F = -1");
+  bad([](dsmc::Params& p) { p.snapshots = 0; }, "snapshots = 0");
+  dsmc::Params ok;
+  ok.restitution = 1.0;
+  ok.forcing = 0.0;
+  CHECK_NOTHROW(dsmc::validate(ok));
+  CHECK(dsmc::parse_kernel("mm") == dsmc::Kernel::PseudoMaxwell);
+  CHECK_THROWS_AS(dsmc::parse_kernel("xx"), dsmc::ParameterError);
+}

@@ -1,0 +1,87 @@
+// The engine's private random numbers: ziggurat normal and exponential
+// variates have the right moments and tails, streams are reproducible and
+// distinct. Tolerances: 4 standard errors of the sample estimators.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <vector>
+
+#include "random.hpp"
+
+using namespace granular::dsmc::detail;
+
+namespace {
+constexpr int n_samples = 2'000'000;
+}
+
+TEST_CASE("Ziggurat normal variates: moments and tail beyond r", "[dsmc][random]") {
+  Xoshiro256pp rng(12345, 0);
+  const auto& z = normal_tables();
+  double s1 = 0, s2 = 0, s4 = 0;
+  long tail = 0, wedge_region = 0;
+  for (int k = 0; k < n_samples; ++k) {
+    const double x = normal(rng, z);
+    s1 += x;
+    s2 += x * x;
+    s4 += x * x * x * x;
+    tail += std::fabs(x) > z.x[1];
+    wedge_region += std::fabs(x) > 1.0 && std::fabs(x) < 1.1;
+  }
+  const double n = n_samples;
+  // SE of the mean 1/sqrt(n), of <x^2> sqrt(2/n), of <x^4> sqrt(96/n) for N(0,1).
+  CHECK(std::fabs(s1 / n) < 4.0 / std::sqrt(n));
+  CHECK(std::fabs(s2 / n - 1.0) < 4.0 * std::sqrt(2.0 / n));
+  CHECK(std::fabs(s4 / n - 3.0) < 4.0 * std::sqrt(96.0 / n));
+  // Tail |x| > r handled by Marsaglia's tail algorithm: P = erfc(r/sqrt 2);
+  // binomial SE sqrt(n p (1-p)).
+  const double p_tail = std::erfc(z.x[1] / std::sqrt(2.0));
+  CHECK(std::fabs(double(tail) - n * p_tail) < 4.0 * std::sqrt(n * p_tail));
+  const double p_band = std::erf(1.1 / std::sqrt(2.0)) - std::erf(1.0 / std::sqrt(2.0));
+  CHECK(std::fabs(double(wedge_region) - n * p_band) < 4.0 * std::sqrt(n * p_band * (1 - p_band)));
+}
+
+TEST_CASE("Ziggurat exponential variates: moments and tail beyond r", "[dsmc][random]") {
+  Xoshiro256pp rng(777, 3);
+  const auto& z = exponential_tables();
+  double s1 = 0, s2 = 0;
+  long tail = 0;
+  for (int k = 0; k < n_samples; ++k) {
+    const double x = exponential(rng, z);
+    REQUIRE(x >= 0.0);
+    s1 += x;
+    s2 += x * x;
+    tail += x > z.x[1];
+  }
+  const double n = n_samples;
+  // Exp(1): Var x = 1, Var x^2 = 20.
+  CHECK(std::fabs(s1 / n - 1.0) < 4.0 / std::sqrt(n));
+  CHECK(std::fabs(s2 / n - 2.0) < 4.0 * std::sqrt(20.0 / n));
+  const double p_tail = std::exp(-z.x[1]);
+  CHECK(std::fabs(double(tail) - n * p_tail) < 4.0 * std::sqrt(n * p_tail));
+}
+
+TEST_CASE("Streams: same seed and stream repeat bit for bit, other streams differ", "[dsmc][random]") {
+  Xoshiro256pp a(42, 5), b(42, 5), c(42, 6), d(43, 5);
+  int same_c = 0, same_d = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const auto x = a();
+    REQUIRE(x == b());
+    same_c += (x == c());
+    same_d += (x == d());
+  }
+  CHECK(same_c == 0);
+  CHECK(same_d == 0);
+}
+
+TEST_CASE("uniform_index covers [0, n) uniformly", "[dsmc][random]") {
+  Xoshiro256pp rng(9, 0);
+  const std::uint64_t n = 7;
+  std::vector<long> counts(n, 0);
+  const int m = 700000;
+  for (int k = 0; k < m; ++k) {
+    const auto i = uniform_index(rng(), n);
+    REQUIRE(i < n);
+    ++counts[i];
+  }
+  const double p = 1.0 / double(n);
+  for (long c : counts) CHECK(std::fabs(double(c) - m * p) < 4.0 * std::sqrt(m * p * (1 - p)));
+}
