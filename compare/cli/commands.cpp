@@ -8,6 +8,7 @@ std::span<const Command> commands() {
   static const Command table[] = {
       {"theory", "closed-form kinetic theory: a2 of hard spheres and pseudo-Maxwell molecules versus e",
        &run_theory},
+      {"dsmc", "DSMC of the heated Enskog-Boltzmann equation: T, nu_coll, a2..a5 with standard errors", &run_dsmc},
   };
   return table;
 }

@@ -1,0 +1,217 @@
+// granular dsmc: steady state of the heated gas by DSMC (dsmc/), with the
+// Sonine statistics and standard errors computed here in compare/.
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <ctime>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "commands.hpp"
+#include "granular/compare/batch_means.hpp"
+#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/table.hpp"
+#include "granular/compare/values.hpp"
+#include "granular/dsmc/gas.hpp"
+
+namespace granular::cli {
+
+namespace po = boost::program_options;
+
+namespace {
+
+std::uint64_t parse_unsigned(const std::string& text, const char* option) {
+  std::uint64_t v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size())
+    throw compare::UsageError(std::string(option) + " = '" + text + "' is not a non-negative integer");
+  return v;
+}
+
+double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
+
+/// Per-snapshot observables, kept so that run-length prefixes can be analysed.
+struct Record {
+  std::vector<double> a;  ///< a_2 .. a_5 (projection estimator, the sample's own T)
+  double temperature;
+  double nu_coll;         ///< collisions per particle per time since the previous snapshot (NaN for the first)
+  std::uint64_t collisions, violations;
+  double cpu;             ///< CPU seconds since the start of the run
+};
+
+/// Estimates over the first m records, `batch` consecutive snapshots per batch mean.
+std::vector<compare::Estimate> estimate(const std::vector<Record>& rec, std::size_t m, std::size_t batch,
+                                        std::size_t n_values) {
+  std::vector<compare::BatchMeans> acc(n_values), part(n_values);
+  for (std::size_t k = 0; k < m; ++k) {
+    std::vector<double> x = rec[k].a;
+    x.push_back(rec[k].temperature);
+    x.push_back(rec[k].nu_coll);
+    for (std::size_t c = 0; c < n_values; ++c) {
+      if (std::isnan(x[c])) continue;
+      part[c].add(x[c]);
+      if (part[c].count() == batch) {
+        acc[c].add(part[c].mean());
+        part[c] = {};
+      }
+    }
+  }
+  std::vector<compare::Estimate> out;
+  for (auto& a : acc) out.push_back(a.estimate());
+  return out;
+}
+
+}  // namespace
+
+int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
+  std::string e_text, nu_text, F_text, T0_text, transient_text, interval_text, majorant_text;
+  std::string n_text, snapshots_text, seed_text, stream_text, batch_text, kernel_text, format_text;
+  po::options_description desc(
+      "usage: granular dsmc [--e E] [--nu NU] [--particles N] [--kernel hs|mm] [--snapshots S]\n"
+      "                     [--interval X] [--seed S] [--format table|csv|json] [--work-precision] ...\n\n"
+      "Steady state of the white-noise heated granular gas from DSMC of the homogeneous inelastic\n"
+      "Enskog-Boltzmann equation (molecular chaos, no positions). The scheme is exact in time: collisions\n"
+      "are an event-driven Poisson majorant process and the forcing is exact Brownian motion, so there is\n"
+      "no time step and no time-step bias (see dsmc/README.md). Prints T, the collision frequency and\n"
+      "a2..a5 (projection estimator, each snapshot scaled with its own temperature) with standard errors\n"
+      "of the mean over batches of snapshots. Units: sigma = m = 1; times in the unit fixed by F.\n"
+      "Defaults are shown as (=value).\n\noptions");
+  desc.add_options()
+      ("help,h", "print this help and exit")
+      ("e", po::value(&e_text)->default_value("0.5")->value_name("E"), "normal coefficient of restitution [1], in [0, 1] (1 only with --forcing 0)")
+      ("nu", po::value(&nu_text)->default_value("0.2145")->value_name("NU"), "volume fraction [1], in (0, 0.74); enters through n = 6nu/pi and chi(nu) only (time scale)")
+      ("particles", po::value(&n_text)->default_value("10000")->value_name("N"), "number of simulated particles [1], >= 2")
+      ("kernel", po::value(&kernel_text)->default_value("hs")->value_name("K"), "collision kernel: hs (hard spheres, rate ~ |g.n|) or mm (pseudo-Maxwell, |g| -> 4 sqrt(T/pi))")
+      ("forcing", po::value(&F_text)->default_value("1")->value_name("F"), "white-noise strength F [sigma^2/t^3], >= 0: <Gamma_i Gamma_j> = 2F delta_ij delta(t-t')")
+      ("T0", po::value(&T0_text)->default_value("0")->value_name("T"), "initial temperature [m sigma^2/t^2], >= 0; 0: the reference (steady, a2 = 0) temperature, or 1 when F = 0")
+      ("transient", po::value(&transient_text)->default_value("20")->value_name("X"), "time before the first snapshot [reference collision times], >= 0")
+      ("snapshots", po::value(&snapshots_text)->default_value("50")->value_name("S"), "number of snapshots [1], >= 1")
+      ("interval", po::value(&interval_text)->default_value("10")->value_name("X"), "time between snapshots [reference collision times], > 0")
+      ("batch", po::value(&batch_text)->default_value("1")->value_name("B"), "consecutive snapshots per batch mean for the standard errors [1], >= 1 (raise it when --interval is below ~5)")
+      ("seed", po::value(&seed_text)->default_value("1")->value_name("S"), "random seed [1], integer >= 0")
+      ("stream", po::value(&stream_text)->default_value("0")->value_name("R"), "replica id [1]: independent stream of the same seed")
+      ("majorant", po::value(&majorant_text)->default_value("6")->value_name("K"), "initial hard-sphere majorant relative speed [sqrt(2T)], in [2, 20] (raised when exceeded)")
+      ("work-precision", "print a ladder of run lengths (S/16, S/8, S/4, S/2, S snapshots of one run) with a2, its "
+                         "standard error and CPU seconds, instead of the summary row")
+      ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
+  po::variables_map vm;
+  if (parse_options(args, desc, vm)) {
+    out << desc << '\n';
+    return 0;
+  }
+  const compare::Format format = compare::parse_format(format_text);
+  dsmc::Params p;
+  p.restitution = compare::parse_double(e_text, "--e");
+  p.volume_fraction = compare::parse_double(nu_text, "--nu");
+  p.particles = parse_unsigned(n_text, "--particles");
+  p.kernel = dsmc::parse_kernel(kernel_text);
+  p.forcing = compare::parse_double(F_text, "--forcing");
+  p.initial_temperature = compare::parse_double(T0_text, "--T0");
+  p.transient = compare::parse_double(transient_text, "--transient");
+  p.snapshots = parse_unsigned(snapshots_text, "--snapshots");
+  p.interval = compare::parse_double(interval_text, "--interval");
+  p.seed = parse_unsigned(seed_text, "--seed");
+  p.stream = parse_unsigned(stream_text, "--stream");
+  p.majorant = compare::parse_double(majorant_text, "--majorant");
+  const std::uint64_t batch = parse_unsigned(batch_text, "--batch");
+  if (batch < 1) throw compare::UsageError("--batch = 0 is outside [1, inf)");
+  const bool ladder = vm.count("work-precision") > 0;
+  dsmc::validate(p);
+
+  const bool progress = ::isatty(STDERR_FILENO);
+  std::vector<Record> rec;
+  rec.reserve(p.snapshots);
+  const double c0 = cpu_seconds();
+  double t_prev = 0;
+  std::uint64_t k_prev = 0;
+  dsmc::Gas gas(p);
+  gas.run([&](const dsmc::Snapshot& s) {
+    const auto st = compare::sonine_statistics(compare::VelocityView(s.vx, s.vy, s.vz, s.count, s.stride),
+                                               {.max_order = 5});
+    Record r;
+    r.a.assign(st.a_projection.begin() + 1, st.a_projection.end());
+    r.temperature = s.temperature;
+    r.nu_coll = s.index == 0 ? std::nan("")
+                             : 2.0 * double(s.collisions - k_prev) / (double(s.count) * (s.time - t_prev));
+    r.collisions = s.collisions;
+    r.violations = s.majorant_violations;
+    r.cpu = cpu_seconds() - c0;
+    rec.push_back(r);
+    t_prev = s.time;
+    k_prev = s.collisions;
+    if (progress) {
+      const double eta = r.cpu / double(rec.size()) * double(p.snapshots - rec.size());
+      std::cerr << "\rgranular dsmc: snapshot " << rec.size() << "/" << p.snapshots << ", ETA " << std::lround(eta)
+                << " s   " << std::flush;
+    }
+  });
+  if (progress) std::cerr << "\r\033[K" << std::flush;
+
+  const std::size_t n_values = 6;  // a2..a5, T, nu_coll
+  if (!ladder) {
+    const auto est = estimate(rec, rec.size(), batch, n_values);
+    std::vector<compare::Column> cols = {
+        {"e", "1", "normal coefficient of restitution"},
+        {"nu", "1", "volume fraction"},
+        {"kernel", "-", "hs: hard spheres, mm: pseudo-Maxwell"},
+        {"N", "1", "simulated particles"},
+        {"T", "m sigma^2/t^2", "mean granular temperature over snapshots"},
+        {"T_se", "m sigma^2/t^2", "standard error of T"},
+        {"nu_coll", "1/t", "measured collisions per particle per unit time"},
+        {"nu_coll_se", "1/t", "standard error of nu_coll"}};
+    for (const char* a : {"a2", "a3", "a4", "a5"}) {
+      const std::string name(a);
+      cols.push_back({name, "1", "Sonine coefficient " + name + " (projection)"});
+      cols.push_back({name + "_se", "1", "standard error of " + name});
+    }
+    cols.push_back({"snapshots", "1", "snapshots sampled"});
+    cols.push_back({"collisions", "1", "accepted collisions, transient included"});
+    cols.push_back({"violations", "1", "candidates that exceeded the majorant (see dsmc/README.md)"});
+    cols.push_back({"seed", "1", "random seed"});
+    cols.push_back({"seconds", "s", "CPU seconds of the run"});
+    compare::Table table("dsmc_steady_state", cols);
+    std::vector<compare::Cell> row = {p.restitution, p.volume_fraction, std::string(dsmc::kernel_name(p.kernel)),
+                                      std::int64_t(p.particles), est[4].value, est[4].standard_error,
+                                      est[5].value, est[5].standard_error};
+    for (int k = 0; k < 4; ++k) {
+      row.push_back(est[k].value);
+      row.push_back(est[k].standard_error);
+    }
+    row.push_back(std::int64_t(rec.size()));
+    row.push_back(std::int64_t(rec.back().collisions));
+    row.push_back(std::int64_t(rec.back().violations));
+    row.push_back(std::int64_t(p.seed));
+    row.push_back(rec.back().cpu);
+    table.add_row(row);
+    out << table.render(format);
+    return 0;
+  }
+
+  compare::Table table(
+      "dsmc_work_precision",
+      {{"snapshots", "1", "snapshots in the prefix of the run"},
+       {"run_time", "tau_ref", "sampled time, reference collision times"},
+       {"collisions", "1", "accepted collisions up to the last snapshot, transient included"},
+       {"a2", "1", "Sonine coefficient a2 (projection)"},
+       {"a2_se", "1", "standard error of a2 (batch means)"},
+       {"seconds", "s", "CPU seconds up to the last snapshot, transient included"},
+       {"se2_seconds", "s", "a2_se^2 * seconds: CPU seconds needed for a wanted SE s is about se2_seconds/s^2"},
+       {"violations", "1", "majorant violations up to the last snapshot"},
+       {"time_step", "tau_ref", "collision / forcing time step: 0, the scheme is exact in time (no bias to extrapolate)"}});
+  for (int j = 4; j >= 0; --j) {
+    const std::size_t m = rec.size() >> j;
+    if (m < 2 * batch || (j > 0 && m == (rec.size() >> (j - 1)))) continue;
+    const auto est = estimate(rec, m, batch, n_values);
+    const Record& last = rec[m - 1];
+    table.add_row({std::int64_t(m), double(m) * p.interval, std::int64_t(last.collisions), est[0].value,
+                   est[0].standard_error, last.cpu, est[0].standard_error * est[0].standard_error * last.cpu,
+                   std::int64_t(last.violations), 0.0});
+  }
+  out << table.render(format);
+  return 0;
+}
+
+}  // namespace granular::cli

@@ -1,0 +1,141 @@
+// End-to-end tests of `granular dsmc`: the printed statistics equal those
+// computed here from the library with the same seed (bit for bit, CSV prints
+// shortest round-trip doubles), the work-precision ladder has its shape, and
+// bad input exits 2 with one line on stderr and nothing on stdout.
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "granular/compare/batch_means.hpp"
+#include "granular/compare/sonine_stats.hpp"
+#include "granular/dsmc/gas.hpp"
+#include "run_command.hpp"
+
+using granular::test::count_lines;
+using granular::test::run_command;
+using Catch::Matchers::Contains;
+
+namespace {
+const std::string exe = GRANULAR_EXE;
+
+std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream is(text);
+  std::string line;
+  while (std::getline(is, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+std::string cell(const std::vector<std::vector<std::string>>& rows, std::size_t r, const std::string& column) {
+  for (std::size_t c = 0; c < rows[0].size(); ++c)
+    if (rows[0][c] == column) return rows.at(r).at(c);
+  FAIL("no column " << column);
+  return {};
+}
+}  // namespace
+
+TEST_CASE("granular dsmc CSV equals the library's run with the same seed", "[cli][dsmc]") {
+  const auto r = run_command(exe + " dsmc --e 0.3 --nu 0.1 --particles 400 --kernel mm --snapshots 6 --interval 1 "
+                                   "--transient 2 --seed 9 --format csv");
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.err.empty());
+  const auto rows = csv_rows(r.out);
+  REQUIRE(rows.size() == 2);
+  for (const char* c : {"T", "nu_coll", "a2", "a2_se", "a3", "a3_se", "a4", "a4_se", "a5", "a5_se", "collisions",
+                        "seconds"})
+    CHECK(std::find(rows[0].begin(), rows[0].end(), c) != rows[0].end());
+
+  granular::dsmc::Params p;
+  p.restitution = 0.3;
+  p.volume_fraction = 0.1;
+  p.particles = 400;
+  p.kernel = granular::dsmc::Kernel::PseudoMaxwell;
+  p.snapshots = 6;
+  p.interval = 1;
+  p.transient = 2;
+  p.seed = 9;
+  granular::compare::BatchMeans a2, a5, T;
+  std::uint64_t collisions = 0;
+  granular::dsmc::Gas gas(p);
+  gas.run([&](const granular::dsmc::Snapshot& s) {
+    const auto st = granular::compare::sonine_statistics(
+        granular::compare::VelocityView(s.vx, s.vy, s.vz, s.count, s.stride), {.max_order = 5});
+    a2.add(st.a_projection[1]);
+    a5.add(st.a_projection[4]);
+    T.add(s.temperature);
+    collisions = s.collisions;
+  });
+  CHECK(std::stod(cell(rows, 1, "a2")) == a2.estimate().value);
+  CHECK(std::stod(cell(rows, 1, "a2_se")) == a2.estimate().standard_error);
+  CHECK(std::stod(cell(rows, 1, "a5")) == a5.estimate().value);
+  CHECK(std::stod(cell(rows, 1, "T")) == T.estimate().value);
+  CHECK(std::stoull(cell(rows, 1, "collisions")) == collisions);
+  CHECK(cell(rows, 1, "kernel") == "mm");
+}
+
+TEST_CASE("granular dsmc JSON, table and the work-precision ladder", "[cli][dsmc]") {
+  const auto j = run_command(exe + " dsmc --particles 300 --snapshots 4 --interval 1 --format json");
+  REQUIRE(j.exit_code == 0);
+  const auto doc = nlohmann::json::parse(j.out);
+  CHECK(doc["rows"].size() == 1);
+  CHECK(doc["rows"][0]["N"].get<int>() == 300);
+  CHECK(doc["rows"][0]["a2_se"].get<double>() > 0.0);
+  const auto t = run_command(exe + " dsmc --particles 300 --snapshots 4 --interval 1");
+  REQUIRE(t.exit_code == 0);
+  CHECK(count_lines(t.out) == 3);  // header, units, one row
+  CHECK_THAT(t.out, Contains("a2_se") && Contains("nu_coll"));
+
+  const auto w = run_command(exe + " dsmc --particles 300 --snapshots 32 --interval 1 --work-precision --format csv");
+  REQUIRE(w.exit_code == 0);
+  const auto rows = csv_rows(w.out);
+  REQUIRE(rows.size() == 1 + 5);  // 2, 4, 8, 16, 32 snapshots
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    CHECK(std::stoi(cell(rows, r, "snapshots")) == (2 << (r - 1)));
+    CHECK(std::stod(cell(rows, r, "time_step")) == 0.0);
+    if (r > 1) {
+      CHECK(std::stod(cell(rows, r, "seconds")) >= std::stod(cell(rows, r - 1, "seconds")));
+      CHECK(std::stoull(cell(rows, r, "collisions")) > std::stoull(cell(rows, r - 1, "collisions")));
+    }
+  }
+}
+
+TEST_CASE("granular dsmc help lists every option with units and defaults", "[cli][dsmc]") {
+  const auto h = run_command(exe + " dsmc --help");
+  CHECK(h.exit_code == 0);
+  for (const char* s : {"--e", "--nu", "--particles", "--kernel", "--snapshots", "--interval", "--seed", "--format",
+                        "--work-precision", "--forcing", "(=10000)", "[sigma^2/t^3]", "no time step"})
+    CHECK_THAT(h.out, Contains(s));
+  const auto top = run_command(exe + " --help");
+  CHECK_THAT(top.out, Contains("dsmc"));
+}
+
+TEST_CASE("granular dsmc bad input: one line on stderr, exit code 2, nothing on stdout", "[cli][dsmc][errors]") {
+  const char* bad[] = {
+      " dsmc --particles 1",   " dsmc --particles 0",   " dsmc --particles abc",  " dsmc --particles 2.5",
+      " dsmc --e 1.5",         " dsmc --e -0.1",        " dsmc --e nan",          " dsmc --e 1",
+      " dsmc --nu 0.74",       " dsmc --nu -0.1",       " dsmc --nu nan",         " dsmc --interval 0",
+      " dsmc --interval -1",   " dsmc --interval nan",  " dsmc --transient -1",   " dsmc --snapshots 0",
+      " dsmc --kernel xx",     " dsmc --format xml",    " dsmc --batch 0",        " dsmc --forcing -1",
+      " dsmc stray",           " dsmc --bogus",         " dsmc --seed -3",        " dsmc --majorant 1",
+  };
+  for (const char* args : bad) {
+    const auto r = run_command(exe + args);
+    INFO("granular" << args << " -> stderr: " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(r.out.empty());
+    CHECK(count_lines(r.err) == 1);
+  }
+  CHECK_THAT(run_command(exe + " dsmc --e 1").err, Contains("no steady state"));
+  CHECK_THAT(run_command(exe + " dsmc --particles 1").err, Contains("N = 1") && Contains("[2, inf)"));
+  // Elastic without forcing is a valid (equilibrium) run.
+  CHECK(run_command(exe + " dsmc --e 1 --forcing 0 --particles 200 --snapshots 2 --interval 1").exit_code == 0);
+}
