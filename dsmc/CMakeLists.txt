@@ -6,6 +6,10 @@ add_library(granular_dsmc
 add_library(granular::dsmc ALIAS granular_dsmc)
 target_include_directories(granular_dsmc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(granular_dsmc PRIVATE granular_warnings)
+# The event loop is compiled with optimisation in every build type, so that the
+# sanitizer (Debug) build runs the statistical physics tests in tens of seconds
+# rather than minutes; ASan and UBSan still instrument all of it.
+target_compile_options(granular_dsmc PRIVATE $<$<CONFIG:Debug>:-O2>)
 
 if(GRANULAR_BUILD_BENCHMARKS)
   add_executable(bench_dsmc bench/bench_dsmc.cpp)

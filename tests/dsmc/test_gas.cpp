@@ -259,7 +259,7 @@ TEST_CASE("Momentum and energy bookkeeping close to rounding in a small forced g
   }
 }
 
-TEST_CASE("Runs are deterministic for a seed; replicas have independent streams", "[dsmc]") {
+TEST_CASE("Runs are deterministic for a seed, and replicas have independent streams", "[dsmc]") {
   dsmc::Params p;
   p.particles = 500;
   p.restitution = 0.7;

@@ -72,7 +72,7 @@ TEST_CASE("Streams: same seed and stream repeat bit for bit, other streams diffe
   CHECK(same_d == 0);
 }
 
-TEST_CASE("uniform_index covers [0, n) uniformly", "[dsmc][random]") {
+TEST_CASE("uniform_index covers 0 .. n-1 uniformly", "[dsmc][random]") {
   Xoshiro256pp rng(9, 0);
   const std::uint64_t n = 7;
   std::vector<long> counts(n, 0);
