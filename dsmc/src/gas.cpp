@@ -271,8 +271,8 @@ struct Gas::Impl {
             // The pair exceeded the majorant: accepted with probability 1
             // instead of |g|/g_max > 1; raise the bound (README, "Bias").
             ++violations;
-            kappa *= 1.1 * std::sqrt(g2) / g_max;
-            g_max = 1.1 * std::sqrt(g2);
+            kappa *= 1.05 * std::sqrt(g2) / g_max;
+            g_max = 1.05 * std::sqrt(g2);
             inv_R = 1.0 / majorant_rate();
           }
           collide(a, b, g, g2);

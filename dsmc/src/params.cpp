@@ -36,7 +36,8 @@ Kernel parse_kernel(const std::string& name) {
 const char* kernel_name(Kernel k) noexcept { return k == Kernel::HardSpheres ? "hs" : "mm"; }
 
 void validate(const Params& p) {
-  require(p.particles >= 2, "N", double(p.particles), "[2, inf)");
+  // Pair indices are stored in 32 bits.
+  require(p.particles >= 2 && p.particles <= (std::size_t{1} << 31), "N", double(p.particles), "[2, 2^31]");
   const double e = p.restitution, nu = p.volume_fraction, F = p.forcing;
   require(e >= 0.0 && e <= 1.0, "e", e, "[0, 1]");
   // nu = 0 would mean no collisions at all (the collision time is infinite).

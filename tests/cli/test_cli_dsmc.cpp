@@ -135,7 +135,7 @@ TEST_CASE("granular dsmc bad input: one line on stderr, exit code 2, nothing on 
     CHECK(count_lines(r.err) == 1);
   }
   CHECK_THAT(run_command(exe + " dsmc --e 1").err, Contains("no steady state"));
-  CHECK_THAT(run_command(exe + " dsmc --particles 1").err, Contains("N = 1") && Contains("[2, inf)"));
+  CHECK_THAT(run_command(exe + " dsmc --particles 1").err, Contains("N = 1") && Contains("[2, 2^31]"));
   // Elastic without forcing is a valid (equilibrium) run.
   CHECK(run_command(exe + " dsmc --e 1 --forcing 0 --particles 200 --snapshots 2 --interval 1").exit_code == 0);
 }

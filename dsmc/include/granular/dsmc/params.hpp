@@ -24,7 +24,7 @@ Kernel parse_kernel(const std::string& name);
 const char* kernel_name(Kernel k) noexcept;
 
 struct Params {
-  std::size_t particles = 10000;        ///< N >= 2 simulated velocities.
+  std::size_t particles = 10000;        ///< N in [2, 2^31] simulated velocities.
   double restitution = 0.5;             ///< e in [0, 1], normal coefficient of restitution.
   double volume_fraction = 0.2145;      ///< nu in (0, 0.74): n = 6 nu/pi, chi = (1 - nu/2)/(1 - nu)^3.
   Kernel kernel = Kernel::HardSpheres;
