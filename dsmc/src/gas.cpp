@@ -77,7 +77,8 @@ struct Gas::Impl {
   double E0 = 0;
   CompensatedSum injected, dissipated;
   // Plain partial sums of up to `partial_len` terms, folded into the compensated
-  // sums (a branch per term in the hot loop costs more than the forcing itself).
+  // sums: keeps Neumaier's data-dependent branch out of the hot loop while the
+  // rounding error stays that of 256-term sums.
   double injected_partial = 0, dissipated_partial = 0;
   unsigned partial_terms = 0;
   static constexpr unsigned partial_len = 256;
@@ -85,8 +86,8 @@ struct Gas::Impl {
   double g_max = 0;    ///< majorant: relative speed (hs) or gbar (mm)
   double kappa;        ///< hs: g_max / sqrt(2 T)
   std::uint32_t ring[ring_size][2];
-  // Normal variates are generated in blocks: the tight generation loop runs
-  // several times faster than one ziggurat call per use inside the event loop.
+  // Normal variates are generated in blocks of 1024, which keeps the ziggurat's
+  // rare slow paths (wedges, tail) out of the event loop.
   static constexpr int normal_block = 1024;
   alignas(64) double normals[normal_block];
   int normal_pos = normal_block;
