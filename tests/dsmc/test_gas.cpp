@@ -196,10 +196,16 @@ TEST_CASE("Heated hard spheres: steady T of the energy balance, first-Sonine a2,
 
 TEST_CASE("Heated pseudo-Maxwell molecules: a2 near e = 1 and the exact degree-4 moment balance",
           "[dsmc][physics]") {
-  // TODO(theory moment solver): replace both checks by the exact pseudo-Maxwell
-  // moment solution of the theory library (a2 and a3 within 4 SE) when it
-  // lands; add the a3 check then.
-  SECTION("e = 0.9 against the small-inelasticity result (1 - e^2)^2/4") {
+  // TODO(theory moment solver): replace the closed forms below (derived in
+  // dsmc/README.md from the degree-4 and degree-6 moment equations of this
+  // kernel) and the small-eps check by the exact pseudo-Maxwell moment
+  // solution of the theory library when it lands (a2 and a3 within 4 SE).
+  auto a3_exact = [](double e) {
+    return -8 * std::pow(e - 1, 3) * (e + 1) * (e + 1) * (e * e * e - e * e + 8 * e - 10) /
+           ((e * e * e - e * e + 9 * e - 13) *
+            (std::pow(e, 5) - std::pow(e, 4) + 18 * e * e * e - 26 * e * e + 61 * e - 85));
+  };
+  SECTION("e = 0.9 against the small-inelasticity result (1 - e^2)^2/4, a3 against the exact balance") {
     const double e = 0.9;
     const RunStats r = sample(heated(dsmc::Kernel::PseudoMaxwell, e, 0.2, 21), heated_batch);
     // Next order of the small-eps series of the exact degree-4 balance
@@ -210,15 +216,18 @@ TEST_CASE("Heated pseudo-Maxwell molecules: a2 near e = 1 and the exact degree-4
     INFO("a2 = " << r.a2.value << " +- " << r.a2.standard_error << ", leading order "
                  << theory::a2_pseudo_maxwell(e));
     CHECK(std::fabs(r.a2.value - theory::a2_pseudo_maxwell(e)) < 4 * r.a2.standard_error + 16 * eps * eps * eps);
+    INFO("a3 = " << r.a3.value << " +- " << r.a3.standard_error << ", exact " << a3_exact(e));
+    CHECK(std::fabs(r.a3.value - a3_exact(e)) < 4 * r.a3.standard_error);
     check_conservation(r);
   }
-  SECTION("e = 0.5 against the exact degree-4 moment balance of this kernel") {
+  SECTION("e = 0.5 against the exact degree-4 and degree-6 moment balances of this kernel") {
     // For a rate independent of g the equation for <v^4> closes on <v^4> and
     // <v^2>^2 (dsmc/README.md); with white noise its steady state is
     //   a2 = 2(1-e)^2(1+e) / (13 - 9e + e^2 - e^3)   (0.08696 at e = 0.5;
     // the small-eps value (1-e^2)^2/4 = 0.1406 is far off here),
-    // and the energy balance is exact: T^{3/2} = 2F/(sqrt(pi)(1-e^2) n chi)
-    // (times (1-1/N)^2 for the zero-momentum forcing and pair statistics).
+    // a3 from the degree-6 equation (-0.02718 at e = 0.5), and the energy
+    // balance is exact: T^{3/2} = 2F/(sqrt(pi)(1-e^2) n chi) (times (1-1/N)^2
+    // for the zero-momentum forcing and pair statistics).
     const double e = 0.5, nu = 0.2;
     dsmc::Params p = heated(dsmc::Kernel::PseudoMaxwell, e, nu, 22);
     p.snapshots = 800;  // pseudo-Maxwell collisions are cheap: halve the SE of the exact check
@@ -226,6 +235,8 @@ TEST_CASE("Heated pseudo-Maxwell molecules: a2 near e = 1 and the exact degree-4
     const double a2_exact = 2 * (1 - e) * (1 - e) * (1 + e) / (13 - 9 * e + e * e - e * e * e);
     INFO("a2 = " << r.a2.value << " +- " << r.a2.standard_error << ", exact " << a2_exact);
     CHECK(std::fabs(r.a2.value - a2_exact) < 4 * r.a2.standard_error);
+    INFO("a3 = " << r.a3.value << " +- " << r.a3.standard_error << ", exact " << a3_exact(e));
+    CHECK(std::fabs(r.a3.value - a3_exact(e)) < 4 * r.a3.standard_error);
     const double N = double(p.particles);
     const double n = theory::number_density(nu), chi = theory::chi_carnahan_starling(nu);
     const double T_exact = std::pow(2.0 / (std::sqrt(std::numbers::pi) * (1 - e * e) * n * chi), 2.0 / 3.0) *
