@@ -120,6 +120,9 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
   if (batch < 1) throw compare::UsageError("--batch = 0 is outside [1, inf)");
   const bool ladder = vm.count("work-precision") > 0;
   dsmc::validate(p);
+  if (ladder && p.snapshots < 2 * batch)
+    throw compare::UsageError("--snapshots = " + std::to_string(p.snapshots) +
+                              " is too few for --work-precision: at least 2 batches (2 * --batch) are needed");
 
   const bool progress = ::isatty(STDERR_FILENO);
   std::vector<Record> rec;
@@ -152,7 +155,8 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
 
   const std::size_t n_values = 6;  // a2..a5, T, nu_coll
   if (!ladder) {
-    const auto est = estimate(rec, rec.size(), batch, n_values);
+    auto est = estimate(rec, rec.size(), batch, n_values);
+    if (est[5].samples == 0) est[5] = {std::nan(""), std::nan(""), 0};  // one snapshot: no interval to count over
     std::vector<compare::Column> cols = {
         {"e", "1", "normal coefficient of restitution"},
         {"nu", "1", "volume fraction"},

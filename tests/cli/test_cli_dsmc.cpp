@@ -126,6 +126,7 @@ TEST_CASE("granular dsmc bad input: one line on stderr, exit code 2, nothing on 
       " dsmc --interval -1",   " dsmc --interval nan",  " dsmc --transient -1",   " dsmc --snapshots 0",
       " dsmc --kernel xx",     " dsmc --format xml",    " dsmc --batch 0",        " dsmc --forcing -1",
       " dsmc stray",           " dsmc --bogus",         " dsmc --seed -3",        " dsmc --majorant 1",
+      " dsmc --work-precision --snapshots 1",
   };
   for (const char* args : bad) {
     const auto r = run_command(exe + args);
@@ -136,6 +137,10 @@ TEST_CASE("granular dsmc bad input: one line on stderr, exit code 2, nothing on 
   }
   CHECK_THAT(run_command(exe + " dsmc --e 1").err, Contains("no steady state"));
   CHECK_THAT(run_command(exe + " dsmc --particles 1").err, Contains("N = 1") && Contains("[2, 2^31]"));
+  // One snapshot: no interval to measure the collision frequency over.
+  const auto one = run_command(exe + " dsmc --particles 200 --snapshots 1 --interval 1 --format csv");
+  REQUIRE(one.exit_code == 0);
+  CHECK(cell(csv_rows(one.out), 1, "nu_coll") == "nan");
   // Elastic without forcing is a valid (equilibrium) run.
   CHECK(run_command(exe + " dsmc --e 1 --forcing 0 --particles 200 --snapshots 2 --interval 1").exit_code == 0);
 }
