@@ -1,10 +1,60 @@
-// dsmc adaptor (engine integration pending).
+// DSMC adaptor: a scene point -> dsmc::Params, snapshots -> the shared
+// observables (compare/observables.hpp), exactly as for MD.
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <string>
+
 #include "engines.hpp"
+#include "granular/compare/observables.hpp"
+#include "granular/dsmc/gas.hpp"
+#include "granular/dsmc/params.hpp"
+#include "granular/theory/enskog.hpp"
 
 namespace granular::compare::detail {
 
-MethodResult run_dsmc(const Scene&, const Task&) {
-  throw UsageError("the dsmc engine is not part of this build yet");
+MethodResult run_dsmc(const Scene& s, const Task& t) {
+  const auto start = std::chrono::steady_clock::now();
+  dsmc::Params p;
+  p.particles = s.dsmc.particles;
+  p.restitution = t.point.e;
+  p.volume_fraction = t.point.nu;
+  p.kernel = t.method == Method::DsmcHs ? dsmc::Kernel::HardSpheres : dsmc::Kernel::PseudoMaxwell;
+  p.forcing = s.forcing;
+  p.transient = s.sampling.transient;
+  p.interval = s.sampling.interval;
+  p.snapshots = static_cast<std::size_t>(s.sampling.snapshots);
+  p.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
+  p.stream = 0;
+
+  SnapshotObservables obs(s.max_order, s.wants("distribution") || s.wants("tail"));
+  BatchMeans frequency;  // collisions per particle per unit time, per interval between snapshots
+  double last_time = 0;
+  std::uint64_t last_collisions = 0, collisions = 0, violations = 0;
+  dsmc::Gas gas(p);
+  gas.run([&](const dsmc::Snapshot& snap) {
+    obs.add(VelocityView(snap.vx, snap.vy, snap.vz, snap.count, snap.stride));
+    if (snap.index > 0)
+      frequency.add(2.0 * static_cast<double>(snap.collisions - last_collisions) /
+                    (static_cast<double>(snap.count) * (snap.time - last_time)));
+    last_time = snap.time;
+    last_collisions = collisions = snap.collisions;
+    violations = snap.majorant_violations;
+  });
+
+  MethodResult r;
+  r.particles = p.particles;
+  r.temperature = obs.temperature();
+  r.collision_frequency = frequency.estimate();
+  r.a = obs.a();
+  const double n = theory::number_density(t.point.nu), chi = theory::chi_carnahan_starling(t.point.nu);
+  r.enskog_frequency = theory::enskog_collision_frequency(n, chi, r.temperature.value, r.a.at(0).value);
+  r.collisions = collisions;
+  if (const SpeedHistogram* h = obs.histogram()) r.distribution = compare::distribution_table(*h);
+  r.note = std::string("event-driven DSMC, ") + dsmc::kernel_name(p.kernel) + " kernel, N = " +
+           std::to_string(p.particles) + ", majorant violations " + std::to_string(violations);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
 }
 
 }  // namespace granular::compare::detail
