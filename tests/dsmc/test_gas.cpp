@@ -15,6 +15,7 @@
 #include "granular/dsmc/gas.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/enskog.hpp"
+#include "granular/theory/moment_equations.hpp"
 
 using granular::compare::BatchMeans;
 using granular::compare::Estimate;
@@ -153,28 +154,34 @@ TEST_CASE("Elastic unforced hard spheres stay Maxwellian and collide at 4 sqrt(p
   check_conservation(r);
 }
 
-TEST_CASE("Heated hard spheres: steady T of the energy balance, first-Sonine a2, no nu dependence",
+namespace {
+// Steady a_k of the theory library's moment equations (K = order, nonlinear).
+std::vector<double> theory_steady(theory::Model model, double e, int order) {
+  theory::MomentParams mp;
+  mp.model = model;
+  mp.order = order;
+  mp.nonlinear = true;
+  mp.e = e;
+  return theory::solve_steady(mp).a;
+}
+}  // namespace
+
+TEST_CASE("Heated hard spheres: steady T of the energy balance, best theory a2, no nu dependence",
           "[dsmc][physics]") {
   const double e = 0.5;
-  const double a2_theory = theory::a2_hard_spheres(3, e);
+  // The theory's best hard-sphere a2 (K = 6, nonlinear); its Sonine
+  // truncation uncertainty is taken as the change from K = 5 to K = 6.
+  const double a2_theory = theory_steady(theory::Model::HardSpheres, e, 6).at(0);
+  const double truncation = std::fabs(a2_theory - theory_steady(theory::Model::HardSpheres, e, 5).at(0));
   std::vector<RunStats> runs;
   for (auto [nu, seed] : {std::pair{0.05, 11ULL}, std::pair{0.3, 12ULL}}) {
     const dsmc::Params p = heated(dsmc::Kernel::HardSpheres, e, nu, seed);
     const RunStats r = sample(p, heated_batch);
     const double N = double(p.particles);
-    INFO("nu = " << nu << ": a2 = " << r.a2.value << " +- " << r.a2.standard_error << " (first Sonine "
-                 << a2_theory << "), T = " << r.T.value << " +- " << r.T.standard_error
+    INFO("nu = " << nu << ": a2 = " << r.a2.value << " +- " << r.a2.standard_error << " (theory K = 6 "
+                 << a2_theory << " +- " << truncation << "), T = " << r.T.value << " +- " << r.T.standard_error
                  << ", violations = " << r.last.majorant_violations);
-    // TODO(theory moment solver): when the theory library's best hard-sphere a2
-    // (beyond the first Sonine approximation) lands, compare with it within
-    // 4 SE and drop the truncation allowance below.
-    // Sonine-truncation allowance: 10% of |a2^HS|. DSMC of the white-noise
-    // heated gas (Montanero & Santos, Granular Matter 2, 53 (2000); Brilliantov
-    // & Poeschel, Kinetic Theory of Granular Gases (2004), ch. on the heated
-    // gas) finds the first-Sonine a2 accurate to a few percent of its value
-    // for e >= 0.5 (it degrades only as e -> 0); the neglected terms are
-    // O(a2^2) and a3, both a few percent of a2 at e = 0.5.
-    CHECK(std::fabs(r.a2.value - a2_theory) < 4 * r.a2.standard_error + 0.1 * std::fabs(a2_theory));
+    CHECK(std::fabs(r.a2.value - a2_theory) < 4 * r.a2.standard_error + truncation);
     // Energy balance with the measured a2 and the forcing felt in the
     // zero-momentum frame, F(1 - 1/N). Allowances: 2/N for the zero-momentum
     // pair statistics (<|g|^3> over pairs larger by ~3/(2N), T lower by
@@ -196,10 +203,13 @@ TEST_CASE("Heated hard spheres: steady T of the energy balance, first-Sonine a2,
 
 TEST_CASE("Heated pseudo-Maxwell molecules: a2 near e = 1 and the exact degree-4 moment balance",
           "[dsmc][physics]") {
-  // TODO(theory moment solver): replace the closed forms below (derived in
-  // dsmc/README.md from the degree-4 and degree-6 moment equations of this
-  // kernel) and the small-eps check by the exact pseudo-Maxwell moment
-  // solution of the theory library when it lands (a2 and a3 within 4 SE).
+  // The closed forms below (derived in dsmc/README.md from the degree-4 and
+  // degree-6 moment equations of this kernel) are checked against the theory
+  // library's exact pseudo-Maxwell hierarchy, an independent derivation.
+  for (double e : {0.0, 0.3, 0.5, 0.9}) {
+    const auto a = theory_steady(theory::Model::PseudoMaxwell, e, 3);
+    CHECK(a.at(0) == Approx(2 * (1 - e) * (1 - e) * (1 + e) / (13 - 9 * e + e * e - e * e * e)).epsilon(1e-12));
+  }
   auto a3_exact = [](double e) {
     return -8 * std::pow(e - 1, 3) * (e + 1) * (e + 1) * (e * e * e - e * e + 8 * e - 10) /
            ((e * e * e - e * e + 9 * e - 13) *
@@ -233,6 +243,8 @@ TEST_CASE("Heated pseudo-Maxwell molecules: a2 near e = 1 and the exact degree-4
     p.snapshots = 800;  // pseudo-Maxwell collisions are cheap: halve the SE of the exact check
     const RunStats r = sample(p, heated_batch);
     const double a2_exact = 2 * (1 - e) * (1 - e) * (1 + e) / (13 - 9 * e + e * e - e * e * e);
+    const auto a_theory = theory_steady(theory::Model::PseudoMaxwell, e, 3);
+    CHECK(a_theory.at(1) == Approx(a3_exact(e)).epsilon(1e-12));
     INFO("a2 = " << r.a2.value << " +- " << r.a2.standard_error << ", exact " << a2_exact);
     CHECK(std::fabs(r.a2.value - a2_exact) < 4 * r.a2.standard_error);
     INFO("a3 = " << r.a3.value << " +- " << r.a3.standard_error << ", exact " << a3_exact(e));
