@@ -40,6 +40,7 @@ add_library(granular_cli STATIC
   cli/cmd_theory.cpp
   cli/cmd_scenes.cpp
   cli/cmd_compare.cpp
+  cli/cmd_convergence.cpp
   cli/cmd_dsmc.cpp
 )
 target_include_directories(granular_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)

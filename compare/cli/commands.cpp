@@ -17,6 +17,7 @@ std::span<const Command> commands() {
       {"sweep", "run one shard of a scene's points (for job arrays across machines)", &run_sweep},
       {"merge", "check and combine sweep shards into the comparison tables", &run_merge},
       {"plot", "draw the tables of a result directory as SVG and PNG (gnuplot)", &run_plot},
+      {"convergence", "error of a2 against run time for every method of a scene", &run_convergence},
       {"dsmc", "DSMC of the heated Enskog-Boltzmann equation: T, nu_coll, a2..a5 with standard errors", &run_dsmc},
   };
   return table;

@@ -40,6 +40,7 @@ int run_compare(const std::vector<std::string>& args, std::ostream& out);
 int run_sweep(const std::vector<std::string>& args, std::ostream& out);
 int run_merge(const std::vector<std::string>& args, std::ostream& out);
 int run_plot(const std::vector<std::string>& args, std::ostream& out);
+int run_convergence(const std::vector<std::string>& args, std::ostream& out);
 int run_dsmc(const std::vector<std::string>& args, std::ostream& out);
 
 }  // namespace granular::cli
