@@ -87,6 +87,7 @@ int run_compare(const std::vector<std::string>& args, std::ostream& out) {
   const compare::Scene scene = compare::load_scene(o.scene, o.sets);
   const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
   compare::RunOptions ro{o.out, jobs_or_default(o.jobs), static_cast<bool>(::isatty(2))};
+  compare::install_stop_handlers();
   const auto results = compare::run_tasks(scene, tasks, ro);
   if (!o.out.empty()) compare::write_outputs(scene, results, o.out);
   maybe_figures(vm, o.out);
@@ -124,6 +125,7 @@ int run_sweep(const std::vector<std::string>& args, std::ostream& out) {
   const auto tasks = compare::scene_tasks(scene, points);
   compare::write_file_atomic((fs::path(o.out) / "sweep.json").string(), sweep_record(src, o.sets, shard_text).dump(2) + "\n");
   compare::RunOptions ro{o.out, jobs_or_default(o.jobs), static_cast<bool>(::isatty(2))};
+  compare::install_stop_handlers();
   const auto results = compare::run_tasks(scene, tasks, ro);
   out << compare::comparison_table(scene, results).render(format);
   return 0;

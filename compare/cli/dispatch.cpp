@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "granular/compare/runner.hpp"
 
 namespace {
 
@@ -23,7 +24,8 @@ void print_usage(std::ostream& os) {
     name.resize(12, ' ');
     os << "  " << name << c.summary << '\n';
   }
-  os << "\nExit codes: 0 success, 2 bad command line or input, 1 any other failure.\n";
+  os << "\nExit codes: 0 success, 2 bad command line or input, 130 interrupted (SIGINT/SIGTERM),\n"
+        "1 any other failure.\n";
 }
 
 }  // namespace
@@ -59,6 +61,9 @@ int dispatch(std::vector<std::string> args, std::ostream& stdout_, std::ostream&
     } catch (const boost::program_options::error& e) {
       stderr_ << "granular " << c.name << ": error: " << e.what() << " (see granular " << c.name << " --help)\n";
       return 2;
+    } catch (const granular::compare::Interrupted& e) {
+      stderr_ << "granular " << c.name << ": " << e.what() << '\n';
+      return 130;
     } catch (const std::invalid_argument& e) {
       stderr_ << "granular " << c.name << ": error: " << e.what() << '\n';
       return 2;

@@ -225,6 +225,18 @@ std::string scene_to_json(const Scene& s) {
 // ---------------------------------------------------------------------------
 
 namespace {
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_stop_signal(int) { g_stop = 1; }
+}  // namespace
+
+void install_stop_handlers() {
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+}
+const volatile std::sig_atomic_t* stop_flag() { return &g_stop; }
+bool stop_requested() { return g_stop != 0; }
+
+namespace {
 
 class Progress {
 public:
@@ -275,9 +287,18 @@ std::vector<MethodResult> run_tasks(const Scene& s, const std::vector<Task>& tas
   Progress progress(tasks, o.progress);
   std::atomic<std::size_t> next{0};
   const fs::path points_dir = o.out_dir.empty() ? fs::path() : fs::path(o.out_dir) / "points";
+  // Temporary files of an earlier run that was killed outright are removed.
+  if (!o.out_dir.empty() && fs::exists(points_dir))
+    for (const auto& f : fs::directory_iterator(points_dir))
+      if (f.path().filename().string().rfind(".tmp-", 0) == 0) fs::remove(f.path());
+  std::atomic<std::size_t> skipped_by_stop{0};
   auto worker = [&]() {
     for (std::size_t k = next++; k < tasks.size(); k = next++) {
       const Task& t = tasks[k];
+      if (stop_requested()) {
+        ++skipped_by_stop;
+        continue;
+      }
       try {
         if (!o.out_dir.empty()) {
           const fs::path file = points_dir / result_file_name(t);
@@ -287,6 +308,10 @@ std::vector<MethodResult> run_tasks(const Scene& s, const std::vector<Task>& tas
           }
         }
         results[k] = run_task(s, t);
+        if (stop_requested()) {  // the engine may have returned early: not a result
+          ++skipped_by_stop;
+          continue;
+        }
         if (!o.out_dir.empty())
           write_file_atomic((points_dir / result_file_name(t)).string(), result_to_json(s, results[k]));
         progress.done(t, results[k].seconds, false, o.jobs);
@@ -301,6 +326,10 @@ std::vector<MethodResult> run_tasks(const Scene& s, const std::vector<Task>& tas
   for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
   worker();
   for (auto& th : threads) th.join();
+  if (stop_requested())
+    throw Interrupted("interrupted: " + std::to_string(tasks.size() - skipped_by_stop) + " of " +
+                      std::to_string(tasks.size()) + " tasks finished" +
+                      (o.out_dir.empty() ? std::string() : "; they are kept in " + o.out_dir + "/points, rerun to continue"));
   for (const auto& e : errors)
     if (!e.empty()) throw std::runtime_error(e);
   return results;

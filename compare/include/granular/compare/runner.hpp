@@ -2,7 +2,9 @@
 // The comparison runner: a scene's (method, e, nu) tasks, run in parallel,
 // each result stored in its own file so that reruns skip finished work and
 // shards of one scene can run on different machines and be merged.
+#include <csignal>
 #include <cstdint>
+#include <stdexcept>
 #include <functional>
 #include <string>
 #include <vector>
@@ -65,6 +67,19 @@ std::string result_file_name(const Task& t);
 
 /// JSON description of the resolved scene (every key's value).
 std::string scene_to_json(const Scene& s);
+
+/// Stop requests (SIGINT/SIGTERM): install_stop_handlers() makes both set a
+/// flag; run_tasks starts no new task once it is set, engines that can stop
+/// mid-run (MD) return early, unfinished tasks write nothing, and run_tasks
+/// throws Interrupted after the running tasks have ended.
+class Interrupted : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+void install_stop_handlers();
+/// The flag itself (for engines that poll it); non-zero once a stop was asked.
+const volatile std::sig_atomic_t* stop_flag();
+bool stop_requested();
 
 struct RunOptions {
   std::string out_dir;  ///< "" = keep nothing on disk
