@@ -179,6 +179,38 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
         t.str());
   }
 
+  if (fs::exists(dir / "correlations.csv")) {
+    const Csv c = read_csv(dir / "correlations.csv");
+    std::set<std::pair<std::string, std::string>> series;  // (e, nu)
+    for (const auto& r : c.rows) series.insert({r[c.col("e")], r[c.col("nu")]});
+    std::ostringstream lr, sr;
+    lr << "plot ";
+    sr << "plot 0 with lines lc 'black' dt 2 notitle";
+    bool first = true;
+    for (const auto& [e, nu] : series) {
+      const std::string sel = num_eq("e", e) + " && " + num_eq("nu", nu);
+      const std::string label = "e=" + e + " nu=" + nu;
+      lr << (first ? "" : ", \\\n     ") << "'../correlations.csv' using (" << sel
+         << " && column('parallel') > 0 ? column('r') : NaN):'parallel' with points title '" << label << "'";
+      sr << ", \\\n     '../correlations.csv' using (" << sel
+         << " ? column('r') : NaN):'approaching':'approaching_se' with yerrorlines title 'approaching " << label
+         << "', \\\n     '../correlations.csv' using (" << sel
+         << " ? column('r') : NaN):'separating':'separating_se' with yerrorlines title 'separating " << label << "'";
+      first = false;
+    }
+    scripts["correlation_long"] = both_terminals(
+        "correlation_long",
+        preamble("correlation_long", "parallel velocity correlation <c1|| c2||>(r)", "r [sigma]", "<c1|| c2||> [1]") +
+            "set logscale xy\n",
+        lr.str());
+    scripts["correlation_short"] = both_terminals(
+        "correlation_short",
+        preamble("correlation_short", "short range: approaching (pre-collisional) and separating pairs", "r [sigma]",
+                 "<c1|| c2||> [1]") +
+            "set xrange [1:2]\n",
+        sr.str());
+  }
+
   if (fs::exists(dir / "convergence.csv")) {
     const Csv c = read_csv(dir / "convergence.csv");
     std::set<std::string> methods;

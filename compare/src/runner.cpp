@@ -159,6 +159,24 @@ std::string result_to_json(const Scene& s, const MethodResult& r) {
   auto& d = j["distribution"] = json::array();
   for (const auto& b : r.distribution)
     d.push_back({b.c_lo, b.c_mid, b.c_hi, b.fraction, b.f, b.f_se, b.f_mb, number(b.g), number(b.g_se), b.tail, b.tail_mb});
+  if (r.chaos.measured) {
+    const ChaosSummary& c = r.chaos;
+    j["chaos"] = {{"pre_first_shell", estimate_json(c.pre_first_shell)},
+                  {"post_first_shell", estimate_json(c.post_first_shell)},
+                  {"pre_contact", estimate_json(c.pre_contact)},
+                  {"post_contact", estimate_json(c.post_contact)},
+                  {"decay_exponent", number(c.decay_exponent)},
+                  {"decay_exponent_se", number(c.decay_exponent_se)},
+                  {"fit_from", c.fit_from},
+                  {"fit_to", c.fit_to},
+                  {"g_contact", estimate_json(c.g_contact)},
+                  {"chi", c.chi},
+                  {"mean_normal_speed", estimate_json(c.mean_normal_speed)}};
+  }
+  auto& corr = j["correlations"] = json::array();
+  for (const auto& c : r.correlations)
+    corr.push_back({c.r, estimate_json(c.parallel), estimate_json(c.approaching), estimate_json(c.separating),
+                    estimate_json(c.g)});
   j["note"] = r.note;
   return j.dump(1) + "\n";
 }
@@ -190,6 +208,26 @@ bool result_from_json(const Scene& s, const std::string& text, MethodResult& r) 
     r.distribution.push_back({b[0].get<double>(), b[1].get<double>(), b[2].get<double>(), b[3].get<double>(),
                               b[4].get<double>(), b[5].get<double>(), b[6].get<double>(), to_number(b[7]),
                               to_number(b[8]), b[9].get<double>(), b[10].get<double>()});
+  r.chaos = {};
+  if (j.contains("chaos")) {
+    const json& c = j.at("chaos");
+    r.chaos.measured = true;
+    r.chaos.pre_first_shell = estimate_from(c.at("pre_first_shell"));
+    r.chaos.post_first_shell = estimate_from(c.at("post_first_shell"));
+    r.chaos.pre_contact = estimate_from(c.at("pre_contact"));
+    r.chaos.post_contact = estimate_from(c.at("post_contact"));
+    r.chaos.decay_exponent = to_number(c.at("decay_exponent"));
+    r.chaos.decay_exponent_se = to_number(c.at("decay_exponent_se"));
+    r.chaos.fit_from = c.at("fit_from").get<double>();
+    r.chaos.fit_to = c.at("fit_to").get<double>();
+    r.chaos.g_contact = estimate_from(c.at("g_contact"));
+    r.chaos.chi = c.at("chi").get<double>();
+    r.chaos.mean_normal_speed = estimate_from(c.at("mean_normal_speed"));
+  }
+  r.correlations.clear();
+  for (const auto& c : j.at("correlations"))
+    r.correlations.push_back({c[0].get<double>(), estimate_from(c[1]), estimate_from(c[2]), estimate_from(c[3]),
+                              estimate_from(c[4])});
   r.note = j.at("note").get<std::string>();
   return true;
 }
@@ -399,6 +437,16 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results)
   if (s.has(Method::DsmcMm) && s.has(Method::TheoryMm))
     cols.push_back({"dsmc_minus_theory_mm", "1", "a2(dsmc-mm) - a2(theory-mm)"});
   if (s.has(Method::Md)) cols.push_back({"nu_coll_ratio_md", "1", "nu_coll(md) / Enskog nu_coll at md's T and a2"});
+  const bool chaos = s.has(Method::Md) && s.wants("correlations");
+  if (chaos) {
+    cols.push_back({"pre_contact", "1", "approaching-pair <c1|| c2||> extrapolated to contact (molecular chaos: 0)"});
+    cols.push_back({"pre_contact_se", "1", "standard error (noise only)"});
+    cols.push_back({"post_contact", "1", "separating-pair <c1|| c2||> extrapolated to contact"});
+    cols.push_back({"post_contact_se", "1", "standard error (noise only)"});
+    cols.push_back({"decay_exponent", "1", "alpha of <c1|| c2||>(r) ~ r^-alpha"});
+    cols.push_back({"decay_exponent_se", "1", "standard error"});
+    cols.push_back({"g_sigma_over_chi", "1", "g(r -> sigma) / chi_CS(nu)"});
+  }
   for (Method m : s.methods)
     cols.push_back({"seconds_" + column_token(m), "s", std::string("wall seconds of ") + method_name(m)});
 
@@ -427,6 +475,17 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results)
     if (s.has(Method::Md)) {
       const MethodResult* r = find(results, Method::Md, p.index);
       row.push_back(r ? r->collision_frequency.value / r->enskog_frequency : nan);
+      if (chaos) {
+        const bool ok = r && r->chaos.measured;
+        const ChaosSummary c = ok ? r->chaos : ChaosSummary{};
+        row.push_back(ok ? c.pre_contact.value : nan);
+        row.push_back(ok ? c.pre_contact.standard_error : nan);
+        row.push_back(ok ? c.post_contact.value : nan);
+        row.push_back(ok ? c.post_contact.standard_error : nan);
+        row.push_back(ok ? c.decay_exponent : nan);
+        row.push_back(ok ? c.decay_exponent_se : nan);
+        row.push_back(ok ? c.g_contact.value / c.chi : nan);
+      }
     }
     for (Method m : s.methods) {
       const MethodResult* r = find(results, m, p.index);
@@ -484,6 +543,21 @@ Table distribution_table(const Scene&, const std::vector<MethodResult>& results)
   return t;
 }
 
+Table correlation_table(const Scene&, const std::vector<MethodResult>& results) {
+  Table t("correlations",
+          {{"method", "", ""}, {"e", "1", ""}, {"nu", "1", ""}, {"r", "sigma", "shell centre"},
+           {"parallel", "1", "<c1|| c2||>(r), all pairs"}, {"parallel_se", "1", "standard error"},
+           {"approaching", "1", "approaching pairs (r < 2)"}, {"approaching_se", "1", ""},
+           {"separating", "1", "separating pairs (r < 2)"}, {"separating_se", "1", ""},
+           {"g", "1", "radial distribution function (r < 2)"}, {"g_se", "1", ""}});
+  for (const auto& r : results)
+    for (const auto& c : r.correlations)
+      t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, c.r, c.parallel.value,
+                 c.parallel.standard_error, c.approaching.value, c.approaching.standard_error, c.separating.value,
+                 c.separating.standard_error, c.g.value, c.g.standard_error});
+  return t;
+}
+
 void write_outputs(const Scene& s, const std::vector<MethodResult>& results, const std::string& dir) {
   write_file_atomic((fs::path(dir) / "comparison.csv").string(), comparison_table(s, results).to_csv());
   write_file_atomic((fs::path(dir) / "sonine.csv").string(), sonine_table(s, results).to_csv());
@@ -514,6 +588,8 @@ void write_outputs(const Scene& s, const std::vector<MethodResult>& results, con
   }
   const Table dist = distribution_table(s, results);
   if (!dist.rows().empty()) write_file_atomic((fs::path(dir) / "distribution.csv").string(), dist.to_csv());
+  const Table corr = correlation_table(s, results);
+  if (!corr.rows().empty()) write_file_atomic((fs::path(dir) / "correlations.csv").string(), corr.to_csv());
   json meta;
   meta["scene"] = json::parse(scene_to_json(s));
   meta["version"] = GRANULAR_GIT_DESCRIBE;

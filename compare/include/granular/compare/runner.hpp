@@ -38,6 +38,28 @@ struct Task {
 };
 std::vector<Task> scene_tasks(const Scene& s, const std::vector<Point>& points);
 
+/// What molecular chaos predicts directly, measured in MD (scene observable
+/// "correlations"; docs/physics.md items 6, 7 and "Beyond the reference").
+struct ChaosSummary {
+  bool measured = false;
+  Estimate pre_first_shell;    ///< approaching-pair <c1|| c2||> in the first shell (r = 1.053)
+  Estimate post_first_shell;   ///< separating pairs, same shell
+  Estimate pre_contact;        ///< approaching pairs, degree-5 least squares over 1 < r < 2 at r = 1
+  Estimate post_contact;       ///< separating pairs, same
+  double decay_exponent = 0;   ///< C(r) ~ r^{-alpha}
+  double decay_exponent_se = 0;
+  double fit_from = 0, fit_to = 0;  ///< range of the power-law fit [sigma]
+  Estimate g_contact;          ///< g(r) extrapolated to r = 1 (degree 5 over 1 < r < 2)
+  double chi = 0;              ///< Carnahan-Starling chi(nu)
+  Estimate mean_normal_speed;  ///< <|g.n|> / (2 sqrt(T)) at collision; molecular chaos: sqrt(pi)/2
+};
+
+/// One shell of the correlation tables.
+struct CorrelationRow {
+  double r;  ///< shell centre [sigma]
+  Estimate parallel, approaching, separating, g;
+};
+
 /// The result of one method at one point.
 struct MethodResult {
   Method method{};
@@ -51,6 +73,8 @@ struct MethodResult {
   std::uint64_t collisions = 0;
   double seconds = 0;            ///< wall-clock seconds of this task
   std::vector<DistributionBin> distribution;  ///< when the scene asks for it
+  ChaosSummary chaos;                         ///< MD with the "correlations" observable
+  std::vector<CorrelationRow> correlations;   ///< same; approaching/separating/g only for r < 2
   std::string note;              ///< e.g. the solver or scheme used
 };
 
@@ -102,6 +126,8 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results)
 Table sonine_table(const Scene& s, const std::vector<MethodResult>& results);
 /// g(c) per bin, one row per (method, e, nu, bin); empty if no distribution.
 Table distribution_table(const Scene& s, const std::vector<MethodResult>& results);
+/// Correlations per shell, one row per (method, e, nu, shell); empty unless measured.
+Table correlation_table(const Scene& s, const std::vector<MethodResult>& results);
 
 /// Writes DIR/comparison.csv, DIR/sonine.csv, DIR/distribution.csv (if any),
 /// and DIR/run.json (scene, seeds, version, machine, timings), atomically.
