@@ -1,5 +1,12 @@
-# The md engine arrives with its own issue; until then the target exists so
-# that the dependency graph (compare -> md, dsmc, theory) is in place.
-add_library(granular_md INTERFACE)
+add_library(granular_md
+  src/params.cpp
+  src/simulation.cpp
+)
 add_library(granular::md ALIAS granular_md)
-target_include_directories(granular_md INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(granular_md PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(granular_md PRIVATE granular_warnings)
+
+if(GRANULAR_BUILD_BENCHMARKS)
+  add_executable(md_bench bench/md_bench.cpp)
+  target_link_libraries(md_bench PRIVATE granular::md granular_warnings)
+endif()

@@ -1,0 +1,147 @@
+// Benchmark of the MD engine: collisions per second on one core, the share
+// of cell crossings, kicks and stale events, and memory per particle.
+//
+//   md_bench [--particles N] [--nu NU | --box L] [--e E] [--forcing F]
+//            [--scheme pairs|sync] [--kick-ratio R] [--cell C]
+//            [--collisions C] [--warmup W] [--seed S]
+//   md_bench --suite     the sizes of the issue (reference box 105.3), briefly
+//
+// Figures are wall-clock on whatever machine runs it; a shared machine
+// drifts by tens of percent between runs.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "granular/md/simulation.hpp"
+
+using namespace granular::md;
+
+namespace {
+
+// A "VmHWM:" (peak) or "VmRSS:" (current) line of /proc/self/status, in kB.
+long status_kb(const char* key) {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind(key, 0) == 0) return std::atol(line.c_str() + 6);
+  return -1;
+}
+
+struct Case {
+  std::uint64_t n = 20000;
+  double nu = 0.214, box = 0, e = 1, forcing = 0, kick_ratio = 10, cell = 1;
+  KickScheme scheme = KickScheme::RandomPairs;
+  std::uint64_t collisions = 2000000, warmup = 0, seed = 1;
+};
+
+void header() {
+  std::printf("%9s %7s %8s %5s %5s %5s %10s %12s %8s %8s %8s %8s %9s %9s\n", "N", "nu", "L", "e", "F", "kick",
+              "collisions", "coll/s", "ns/coll", "cross/c", "kicks/c", "stale/c", "B/part", "rssB/part");
+}
+
+void run(const Case& c) {
+  const long rss0 = status_kb("VmRSS:");
+  Params p;
+  p.particles = c.n;
+  p.box = c.box;
+  p.volume_fraction = c.box > 0 ? 0 : c.nu;
+  p.restitution = c.e;
+  p.forcing = c.forcing;
+  p.kick_scheme = c.scheme;
+  p.kick_frequency_ratio = c.kick_ratio;
+  p.min_cell_size = c.cell;
+  p.seed = c.seed;
+  p.fixed_run_time = true;
+  p.check_every_event = false;
+  Simulation sim(p);
+  const std::uint64_t warm = c.warmup ? c.warmup : 2 * c.n;  // leave the lattice: ~4 collisions per particle
+  sim.run_collisions(warm);
+  const Counters a = sim.counters();
+  const auto t0 = std::chrono::steady_clock::now();
+  sim.run_collisions(c.collisions);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const Counters b = sim.counters();
+  const double coll = static_cast<double>(b.collisions - a.collisions);
+  const long rss = status_kb("VmHWM:") - rss0;
+  std::printf("%9llu %7.4f %8.2f %5.2f %5.2f %5s %10.0f %12.4g %8.1f %8.3f %8.3f %8.3f %9.1f %9.1f\n",
+              static_cast<unsigned long long>(c.n), sim.geometry().volume_fraction, sim.geometry().box, c.e,
+              c.forcing, c.forcing > 0 ? (c.scheme == KickScheme::Synchronous ? "sync" : "pairs") : "-", coll,
+              coll / secs, 1e9 * secs / coll, static_cast<double>(b.cell_crossings - a.cell_crossings) / coll,
+              static_cast<double>(b.kick_events - a.kick_events) / coll,
+              static_cast<double>(b.invalid_events - a.invalid_events) / coll,
+              static_cast<double>(sim.memory_bytes()) / static_cast<double>(c.n),
+              rss > 0 ? 1024.0 * static_cast<double>(rss) / static_cast<double>(c.n) : -1.0);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Case c;
+  bool suite = false;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    auto val = [&]() -> const char* {
+      if (k + 1 >= argc) {
+        std::fprintf(stderr, "md_bench: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++k];
+    };
+    if (a == "--suite") suite = true;
+    else if (a == "--particles") c.n = std::strtoull(val(), nullptr, 10);
+    else if (a == "--nu") c.nu = std::atof(val());
+    else if (a == "--box") c.box = std::atof(val());
+    else if (a == "--e") c.e = std::atof(val());
+    else if (a == "--forcing") c.forcing = std::atof(val());
+    else if (a == "--kick-ratio") c.kick_ratio = std::atof(val());
+    else if (a == "--cell") c.cell = std::atof(val());
+    else if (a == "--collisions") c.collisions = std::strtoull(val(), nullptr, 10);
+    else if (a == "--warmup") c.warmup = std::strtoull(val(), nullptr, 10);
+    else if (a == "--seed") c.seed = std::strtoull(val(), nullptr, 10);
+    else if (a == "--scheme") c.scheme = std::strcmp(val(), "sync") == 0 ? KickScheme::Synchronous : KickScheme::RandomPairs;
+    else {
+      std::fprintf(stderr, "md_bench: unknown option %s\n", a.c_str());
+      return 2;
+    }
+  }
+  try {
+    header();
+    if (!suite) {
+      run(c);
+      return 0;
+    }
+    // The issue's sizes: reference box L = 105.3 at nu0 = 0.0429 (N = 95,495)
+    // and 5 nu0 = 0.214 (N = 477,500), elastic and forced (e = 0.9, both kick
+    // schemes), and N = 1e4 and 1e6 at nu = 0.214 for the flatness of the cost.
+    std::vector<Case> cases;
+    for (std::uint64_t n : {95495ull, 477500ull}) {
+      Case r = c;
+      r.n = n;
+      r.box = 105.3;
+      cases.push_back(r);
+      r.e = 0.9;
+      r.forcing = 1;
+      r.scheme = KickScheme::RandomPairs;
+      cases.push_back(r);
+      r.scheme = KickScheme::Synchronous;
+      cases.push_back(r);
+    }
+    for (std::uint64_t n : {10000ull, 1000000ull}) {
+      Case r = c;
+      r.n = n;
+      r.box = 0;
+      r.nu = 0.214;
+      cases.push_back(r);
+    }
+    for (const Case& r : cases) run(r);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "md_bench: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,95 @@
+#pragma once
+// Parameters and errors of the event-driven MD engine (smooth inelastic hard
+// spheres, sigma = m = 1, cubic periodic box, white-noise forcing).
+// Source of the model: docs/physics.md, sections "System" and "Forcing".
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace granular::md {
+
+/// A parameter outside its accepted range. The message names the parameter,
+/// the value and the accepted range, e.g. "restitution = 1.5 is outside [0, 1]".
+class ParameterError : public std::invalid_argument {
+public:
+  ParameterError(const std::string& parameter, double value, const std::string& range);
+  explicit ParameterError(const std::string& message) : std::invalid_argument(message) {}
+};
+
+/// A physical or numerical failure during a run: overlap, an event in the
+/// past, inelastic collapse, a corrupt checkpoint. The message names the
+/// particles and the time involved.
+class SimulationError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Lattice { Fcc, SimpleCubic };
+
+enum class KickScheme {
+  /// Random pairs (i, j) kicked +w / -w at Poisson times; each particle is
+  /// kicked on average once per kick interval (the reference study's scheme).
+  RandomPairs,
+  /// Every particle kicked at the same instants, kick_interval apart, with
+  /// the mean kick removed (momentum conserved), then one re-prediction sweep.
+  Synchronous,
+};
+
+struct Params {
+  std::uint64_t particles = 0;  ///< N, >= 2
+  double box = 0;               ///< box side L [sigma]; 0: from volume_fraction
+  double volume_fraction = 0;   ///< nu = N pi / (6 L^3), used when box == 0
+  double restitution = 1;       ///< normal coefficient of restitution e, [0, 1]
+  double forcing = 0;           ///< white-noise strength F [sigma^2/t^3]; 0: unforced
+  KickScheme kick_scheme = KickScheme::RandomPairs;
+  /// Mean kick interval per particle [t]; 0: automatic,
+  /// 1 / (kick_frequency_ratio * nu_coll), re-estimated from the measured
+  /// collision rate every N collisions (Enskog's nu_coll at the start).
+  double kick_interval = 0;
+  double kick_frequency_ratio = 10;  ///< kicks per collision time in automatic mode, > 0
+  /// Initial temperature [sigma^2/t^2]; 0: the energy-balance steady value
+  /// (a2 = 0) when forced with e < 1, else 1.
+  double initial_temperature = 0;
+  /// TC model (Luding & McNamara, Granular Matter 1, 113 (1998)): a collision
+  /// is elastic when either particle collided less than tc ago [t]; 0: off.
+  double tc = 0;
+  /// Inelastic-collapse detector: the run stops with SimulationError when the
+  /// collision rate over a window of N collisions exceeds this multiple of
+  /// Enskog's rate at the current temperature. 0: off.
+  double collapse_ratio = 100;
+  /// e = 1 with forcing has no steady state (T grows as 2 F t); it is refused
+  /// unless the caller declares a fixed run time.
+  bool fixed_run_time = false;
+  Lattice lattice = Lattice::Fcc;
+  double min_cell_size = 1.0;  ///< smallest cell side [sigma], >= 1
+  std::uint64_t seed = 1;
+  /// Check the two particles of every event against their neighbours for
+  /// overlap (costly; on by default in builds without NDEBUG).
+#ifdef NDEBUG
+  bool check_every_event = false;
+#else
+  bool check_every_event = true;
+#endif
+};
+
+/// Derived geometry of validated parameters.
+struct Geometry {
+  double box = 0;              ///< L [sigma]
+  double volume_fraction = 0;  ///< nu
+  double number_density = 0;   ///< n = N / L^3
+  double chi = 0;              ///< Carnahan-Starling chi(nu)
+};
+
+/// Validates p (throws ParameterError) and returns its geometry.
+Geometry validate(const Params& p);
+
+/// Carnahan-Starling pair correlation at contact, chi = (1 - nu/2)/(1 - nu)^3
+/// (N. F. Carnahan & K. E. Starling, J. Chem. Phys. 51, 635 (1969); the brief,
+/// "Enskog theory"). Kept here because md/ may not use theory/.
+double chi_carnahan_starling(double nu);
+
+/// Enskog collision frequency per particle, 4 sqrt(pi) n chi sqrt(T)
+/// (docs/physics.md, "Enskog theory", with a2 = 0).
+double enskog_collision_frequency(double n, double chi, double T);
+
+}  // namespace granular::md

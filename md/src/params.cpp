@@ -1,0 +1,74 @@
+#include <charconv>
+#include <cmath>
+#include <numbers>
+
+#include "granular/md/params.hpp"
+
+namespace granular::md {
+
+namespace {
+std::string shortest(double x) {
+  if (std::isnan(x)) return "nan";
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+void require(bool ok, const char* name, double value, const char* range) {
+  if (!ok) throw ParameterError(name, value, range);
+}
+}  // namespace
+
+ParameterError::ParameterError(const std::string& parameter, double value, const std::string& range)
+    : std::invalid_argument(parameter + " = " + shortest(value) + " is outside " + range) {}
+
+double chi_carnahan_starling(double nu) {
+  const double d = 1.0 - nu;
+  return (1.0 - 0.5 * nu) / (d * d * d);
+}
+
+double enskog_collision_frequency(double n, double chi, double T) {
+  return 4.0 * std::sqrt(std::numbers::pi) * n * chi * std::sqrt(T);
+}
+
+Geometry validate(const Params& p) {
+  require(p.particles >= 2 && p.particles <= (1ull << 31), "particles", static_cast<double>(p.particles),
+          "[2, 2^31]");
+  require(p.restitution >= 0 && p.restitution <= 1, "restitution", p.restitution, "[0, 1]");
+  require(p.forcing >= 0 && std::isfinite(p.forcing), "forcing", p.forcing, "[0, inf)");
+  require(p.kick_interval >= 0 && std::isfinite(p.kick_interval), "kick_interval", p.kick_interval,
+          "[0, inf) (0: automatic)");
+  require(p.kick_frequency_ratio > 0 && std::isfinite(p.kick_frequency_ratio), "kick_frequency_ratio",
+          p.kick_frequency_ratio, "(0, inf)");
+  require(p.initial_temperature >= 0 && std::isfinite(p.initial_temperature), "initial_temperature",
+          p.initial_temperature, "[0, inf) (0: automatic)");
+  require(p.tc >= 0 && std::isfinite(p.tc), "tc", p.tc, "[0, inf) (0: TC model off)");
+  require(p.collapse_ratio >= 0 && std::isfinite(p.collapse_ratio), "collapse_ratio", p.collapse_ratio,
+          "[0, inf) (0: off)");
+  require(p.min_cell_size >= 1 && std::isfinite(p.min_cell_size), "min_cell_size", p.min_cell_size,
+          "[1, inf) sigma");
+  if (p.forcing > 0 && p.restitution == 1 && !p.fixed_run_time)
+    throw ParameterError(
+        "restitution = 1 with forcing > 0 has no steady state (T grows as 2 F t): give a fixed run time "
+        "(Params::fixed_run_time) or use e < 1");
+  Geometry g;
+  const double N = static_cast<double>(p.particles);
+  if (p.box > 0) {
+    require(std::isfinite(p.box), "box", p.box, "(0, inf)");
+    g.box = p.box;
+    g.volume_fraction = N * std::numbers::pi / (6.0 * p.box * p.box * p.box);
+  } else {
+    require(p.box == 0, "box", p.box, "(0, inf) (0: from volume_fraction)");
+    require(p.volume_fraction > 0 && p.volume_fraction < 0.74, "volume_fraction", p.volume_fraction,
+            "(0, 0.74) (give box or volume_fraction)");
+    g.volume_fraction = p.volume_fraction;
+    g.box = std::cbrt(N * std::numbers::pi / (6.0 * p.volume_fraction));
+  }
+  require(g.volume_fraction < 0.74, "volume_fraction", g.volume_fraction, "(0, 0.74)");
+  require(g.box >= 3.0 * p.min_cell_size, "box", g.box,
+          "[3 min_cell_size, inf): the cell list needs at least 3 cells per side");
+  g.number_density = N / (g.box * g.box * g.box);
+  g.chi = chi_carnahan_starling(g.volume_fraction);
+  return g;
+}
+
+}  // namespace granular::md

@@ -1,0 +1,931 @@
+// Event-driven MD of smooth inelastic hard spheres (docs/physics.md).
+//
+// Scheme (why it is shaped this way):
+// - Lazy clocks: each particle stores its position at its own time t_i; only
+//   the particles of an event are moved. Neighbour positions are
+//   extrapolated on the fly during predictions.
+// - One event per particle: the earliest of (its best predicted collision,
+//   its next cell crossing). A collision event stores the partner's velocity
+//   change counter at prediction time; when it fires and the counter has
+//   moved, the event is stale and the particle is simply re-predicted
+//   (lazy invalidation, no search through other particles' events).
+// - Cell list with cells of side >= sigma; a cell crossing scans only the 9
+//   cells that enter the neighbourhood (velocity unchanged, earlier finds
+//   stay valid), which makes crossings about a third of a full prediction.
+// - Calendar: an indexed binary min-heap over particles (one node each,
+//   key = event time), O(log N) per update, updated in place.
+// - Particle data is one 64-byte record (position, velocity, clock, counter,
+//   cell): a neighbour costs one cache line, which is what dominates at
+//   large N (the snapshot exposes it as a strided array).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <vector>
+
+#include "granular/md/simulation.hpp"
+#include "rng.hpp"
+
+namespace granular::md {
+
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+// Overlap accepted as rounding at contact: |r|^2 - sigma^2 down to -1e-9
+// (relative 5e-10 in distance). Deeper is an error, never silently fixed.
+constexpr double overlap_tolerance = 1e-9;
+constexpr std::uint32_t no_partner = 0xffffffffu;
+
+struct alignas(64) Particle {
+  double x, y, z;     ///< position at time t
+  double vx, vy, vz;  ///< velocity
+  double t;           ///< the particle's own clock
+  std::uint32_t count;  ///< velocity changes so far (collision or kick)
+  std::int32_t cell;
+};
+static_assert(sizeof(Particle) == 64);
+
+struct Event {
+  double coll_time;         ///< best predicted collision (inf: none)
+  double cross_time;        ///< next cell crossing
+  std::uint32_t partner;    ///< collision partner (no_partner: none)
+  std::uint32_t partner_count;
+  std::int32_t cross_dir;   ///< 2*dim + (1 if towards +)
+};
+
+struct HeapNode {
+  double key;
+  std::uint32_t id;
+};
+
+constexpr char checkpoint_magic[8] = {'G', 'R', 'M', 'D', 'C', 'K', 'P', '1'};
+
+}  // namespace
+
+struct Simulation::Impl {
+  Params p;
+  Geometry g;
+  double L = 0, half_L = 0, w = 0, inv_w = 0;
+  int nc = 0;
+  std::uint32_t N = 0;
+
+  std::vector<Particle> part;
+  std::vector<Event> ev;
+  std::vector<std::int32_t> head, next, prev;
+  std::vector<HeapNode> heap;
+  std::vector<std::uint32_t> heap_pos;
+  std::vector<double> last_collision;  ///< only with the TC model
+
+  double now = 0;
+  Counters cnt;
+  detail::Rng rng_forcing{1, detail::stream_forcing};
+  double kick_dt = 0;       ///< mean kick interval per particle
+  double next_kick = inf;
+  double kinetic = 0;       ///< running (1/2) sum v^2
+  // Window accumulators (since the last snapshot).
+  double win_t0 = 0, ke_integral = 0, ke_t = 0, virial = 0;
+  std::uint64_t win_coll0 = 0, win_kick0 = 0;
+  // Re-estimation of the kick interval / collapse detector.
+  double est_t0 = 0;
+  std::uint64_t est_coll0 = 0;
+
+  CollisionHook hook;
+  const volatile std::sig_atomic_t* stop_flag = nullptr;
+  bool was_interrupted = false;
+
+  // ---------------------------------------------------------------- setup
+  void init_geometry() {
+    g = md::validate(p);
+    N = static_cast<std::uint32_t>(p.particles);
+    L = g.box;
+    half_L = 0.5 * L;
+    nc = static_cast<int>(std::floor(L / p.min_cell_size));
+    w = L / nc;
+    inv_w = 1.0 / w;
+  }
+
+  void allocate() {
+    part.assign(N, Particle{});
+    ev.assign(N, Event{});
+    next.assign(N, -1);
+    prev.assign(N, -1);
+    head.assign(static_cast<std::size_t>(nc) * nc * nc, -1);
+    heap.assign(N, HeapNode{});
+    heap_pos.assign(N, 0);
+    if (p.tc > 0) last_collision.assign(N, -inf);
+  }
+
+  void place_on_lattice() {
+    detail::Rng rng(p.seed, detail::stream_initial);
+    const bool fcc = p.lattice == Lattice::Fcc;
+    const int basis = fcc ? 4 : 1;
+    int k = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(N) / basis)));
+    while (static_cast<std::uint64_t>(basis) * k * k * k < N) ++k;
+    const double a = L / k;
+    const double nearest = fcc ? a / std::numbers::sqrt2 : a;
+    if (!(nearest > 1.0 + 1e-9)) {
+      const double sites = static_cast<double>(basis) * k * k * k;
+      // Largest nu this lattice holds for this N: nearest-neighbour distance 1.
+      const double a_min = fcc ? std::numbers::sqrt2 : 1.0;
+      const double nu_max = static_cast<double>(N) * std::numbers::pi / (6.0 * std::pow(a_min * k, 3));
+      char msg[400];
+      std::snprintf(msg, sizeof msg,
+                    "volume_fraction = %.6g: the %s lattice needed for %u particles (%.0f sites, %d cells per "
+                    "side) overlaps; this N holds at most nu = %.6g on it",
+                    g.volume_fraction, fcc ? "FCC" : "simple cubic", N, sites, k, nu_max);
+      throw ParameterError(std::string(msg));
+    }
+    static const double fcc_basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+    const std::uint64_t sites = static_cast<std::uint64_t>(basis) * k * k * k;
+    std::vector<std::uint32_t> order(sites);
+    for (std::uint64_t s = 0; s < sites; ++s) order[s] = static_cast<std::uint32_t>(s);
+    // Random subset of the sites (partial Fisher-Yates) so that a partly
+    // filled lattice is still homogeneous.
+    for (std::uint32_t i = 0; i < N; ++i) std::swap(order[i], order[i + rng.below(sites - i)]);
+    for (std::uint32_t i = 0; i < N; ++i) {
+      const std::uint64_t s = order[i];
+      const int b = static_cast<int>(s % basis);
+      const std::uint64_t c = s / basis;
+      const int ix = static_cast<int>(c % k), iy = static_cast<int>((c / k) % k), iz = static_cast<int>(c / k / k);
+      const double off = 0.25;  // keep sites off cell boundaries
+      Particle& q = part[i];
+      q.x = (ix + off + (fcc ? fcc_basis[b][0] : 0)) * a;
+      q.y = (iy + off + (fcc ? fcc_basis[b][1] : 0)) * a;
+      q.z = (iz + off + (fcc ? fcc_basis[b][2] : 0)) * a;
+      q.t = 0;
+      q.count = 0;
+    }
+    double T0 = p.initial_temperature;
+    if (T0 == 0) {
+      if (p.forcing > 0 && p.restitution < 1)
+        // Energy balance of the brief with a2 = 0: T^{3/2} = 3F / (2 sqrt(pi)(1-e^2) n chi).
+        T0 = std::pow(3.0 * p.forcing / (2.0 * std::sqrt(std::numbers::pi) * (1.0 - p.restitution * p.restitution) *
+                                          g.number_density * g.chi),
+                      2.0 / 3.0);
+      else
+        T0 = 1.0;
+    }
+    double m[3] = {0, 0, 0};
+    for (auto& q : part) {
+      q.vx = rng.normal();
+      q.vy = rng.normal();
+      q.vz = rng.normal();
+      m[0] += q.vx, m[1] += q.vy, m[2] += q.vz;
+    }
+    for (double& c : m) c /= N;
+    double s2 = 0;
+    for (auto& q : part) {
+      q.vx -= m[0], q.vy -= m[1], q.vz -= m[2];
+      s2 += q.vx * q.vx + q.vy * q.vy + q.vz * q.vz;
+    }
+    const double scale = std::sqrt(3.0 * N * T0 / s2);
+    for (auto& q : part) q.vx *= scale, q.vy *= scale, q.vz *= scale;
+  }
+
+  void start() {
+    rebuild_cells();
+    kinetic = recompute_kinetic();
+    ke_t = win_t0 = est_t0 = now;
+    if (p.forcing > 0) {
+      const double T = 2.0 * kinetic / (3.0 * N);
+      kick_dt = p.kick_interval > 0
+                    ? p.kick_interval
+                    : 1.0 / (p.kick_frequency_ratio * enskog_collision_frequency(g.number_density, g.chi, T));
+      schedule_first_kick();
+    }
+    predict_all();
+  }
+
+  void schedule_first_kick() {
+    next_kick = p.kick_scheme == KickScheme::Synchronous ? now + kick_dt : now + pair_kick_wait();
+  }
+  // Pair kicks form a Poisson process of rate N / (2 kick_dt): each kicks two
+  // particles, so each particle is kicked once per kick_dt on average.
+  double pair_kick_wait() { return rng_forcing.exponential() * 2.0 * kick_dt / N; }
+
+  // ---------------------------------------------------------------- cells
+  int cell_coord(double x) const {
+    int c = static_cast<int>(x * inv_w);
+    return c < 0 ? 0 : (c >= nc ? nc - 1 : c);
+  }
+  int cell_index(int cx, int cy, int cz) const { return (cz * nc + cy) * nc + cx; }
+  void cell_insert(std::uint32_t i, int c) {
+    part[i].cell = c;
+    prev[i] = -1;
+    next[i] = head[c];
+    if (head[c] >= 0) prev[head[c]] = static_cast<std::int32_t>(i);
+    head[c] = static_cast<std::int32_t>(i);
+  }
+  void cell_remove(std::uint32_t i) {
+    const int c = part[i].cell;
+    if (prev[i] >= 0)
+      next[prev[i]] = next[i];
+    else
+      head[c] = next[i];
+    if (next[i] >= 0) prev[next[i]] = prev[i];
+  }
+  void rebuild_cells() {
+    std::fill(head.begin(), head.end(), -1);
+    for (std::uint32_t i = N; i-- > 0;) {
+      Particle& q = part[i];
+      for (double* x : {&q.x, &q.y, &q.z}) {
+        if (*x >= L) *x -= L;
+        if (*x < 0) *x += L;
+      }
+      cell_insert(i, cell_index(cell_coord(q.x), cell_coord(q.y), cell_coord(q.z)));
+    }
+  }
+
+  // ----------------------------------------------------------------- heap
+  void heap_sift_up(std::size_t k) {
+    const HeapNode n = heap[k];
+    while (k > 0) {
+      const std::size_t parent = (k - 1) / 2;
+      if (heap[parent].key <= n.key) break;
+      heap[k] = heap[parent];
+      heap_pos[heap[k].id] = static_cast<std::uint32_t>(k);
+      k = parent;
+    }
+    heap[k] = n;
+    heap_pos[n.id] = static_cast<std::uint32_t>(k);
+  }
+  void heap_sift_down(std::size_t k) {
+    const HeapNode n = heap[k];
+    const std::size_t size = heap.size();
+    for (;;) {
+      std::size_t c = 2 * k + 1;
+      if (c >= size) break;
+      if (c + 1 < size && heap[c + 1].key < heap[c].key) ++c;
+      if (n.key <= heap[c].key) break;
+      heap[k] = heap[c];
+      heap_pos[heap[k].id] = static_cast<std::uint32_t>(k);
+      k = c;
+    }
+    heap[k] = n;
+    heap_pos[n.id] = static_cast<std::uint32_t>(k);
+  }
+  void heap_update(std::uint32_t id, double key) {
+    const std::size_t k = heap_pos[id];
+    const double old = heap[k].key;
+    heap[k].key = key;
+    if (key < old)
+      heap_sift_up(k);
+    else
+      heap_sift_down(k);
+  }
+  void heap_build() {
+    for (std::uint32_t i = 0; i < N; ++i) {
+      heap[i] = {std::min(ev[i].coll_time, ev[i].cross_time), i};
+      heap_pos[i] = i;
+    }
+    for (std::size_t k = N / 2; k-- > 0;) heap_sift_down(k);
+  }
+
+  // ------------------------------------------------------------ prediction
+  void advance(Particle& q) const {
+    const double dt = now - q.t;
+    q.x += q.vx * dt;
+    q.y += q.vy * dt;
+    q.z += q.vz * dt;
+    q.t = now;
+  }
+  double min_image(double d) const { return d > half_L ? d - L : (d < -half_L ? d + L : d); }
+
+  [[noreturn]] void overlap_error(std::uint32_t i, std::uint32_t j, double r2) const {
+    char msg[300];
+    std::snprintf(msg, sizeof msg,
+                  "overlap of particles %u and %u at t = %.17g: distance %.17g < sigma = 1 (state corrupt)", i, j,
+                  now, std::sqrt(std::max(r2, 0.0)));
+    throw SimulationError(msg);
+  }
+
+  /// Earliest collision of i (at time now) with the particles of cell c.
+  void scan_cell(std::uint32_t i, const Particle& a, int c, double& best, std::uint32_t& best_j) const {
+    for (std::int32_t jj = head[c]; jj >= 0; jj = next[jj]) {
+      const std::uint32_t j = static_cast<std::uint32_t>(jj);
+      if (j == i) continue;
+      const Particle& b = part[j];
+      const double dtj = now - b.t;
+      const double rx = min_image(a.x - (b.x + b.vx * dtj));
+      const double ry = min_image(a.y - (b.y + b.vy * dtj));
+      const double rz = min_image(a.z - (b.z + b.vz * dtj));
+      const double vx = a.vx - b.vx, vy = a.vy - b.vy, vz = a.vz - b.vz;
+      const double bb = rx * vx + ry * vy + rz * vz;
+      if (bb >= 0) continue;  // separating
+      const double r2 = rx * rx + ry * ry + rz * rz;
+      const double c2 = r2 - 1.0;
+      const double v2 = vx * vx + vy * vy + vz * vz;
+      const double disc = bb * bb - v2 * c2;
+      if (disc < 0) continue;  // miss
+      double t;
+      if (c2 <= 0) {
+        if (c2 < -overlap_tolerance) overlap_error(i, j, r2);
+        t = now;  // touching and approaching: collide now
+      } else {
+        // Smaller root of v2 t^2 + 2 b t + c2 = 0 in the cancellation-free form.
+        t = now + c2 / (-bb + std::sqrt(disc));
+      }
+      if (t < best) {
+        best = t;
+        best_j = j;
+      }
+    }
+  }
+
+  double crossing(const Particle& a, std::int32_t& dir) const {
+    const int c = a.cell;
+    const int ci[3] = {c % nc, (c / nc) % nc, c / (nc * nc)};
+    const double x[3] = {a.x, a.y, a.z}, v[3] = {a.vx, a.vy, a.vz};
+    double best = inf;
+    dir = 0;
+    for (int d = 0; d < 3; ++d) {
+      double t;
+      if (v[d] > 0) {
+        const double hi = ci[d] + 1 == nc ? L : (ci[d] + 1) * w;
+        t = (hi - x[d]) / v[d];
+      } else if (v[d] < 0) {
+        const double lo = ci[d] == 0 ? 0.0 : ci[d] * w;
+        t = (lo - x[d]) / v[d];
+      } else {
+        continue;
+      }
+      if (t < best) {
+        best = t;
+        dir = 2 * d + (v[d] > 0 ? 1 : 0);
+      }
+    }
+    return now + std::max(best, 0.0);
+  }
+
+  int wrap(int c) const { return c < 0 ? c + nc : (c >= nc ? c - nc : c); }
+
+  void set_event(std::uint32_t i, double coll, std::uint32_t partner) {
+    Event& e = ev[i];
+    e.coll_time = coll;
+    e.partner = partner;
+    e.partner_count = partner == no_partner ? 0 : part[partner].count;
+  }
+
+  /// Full prediction for i, which must be at time now. Does not touch the heap.
+  void predict_core(std::uint32_t i) {
+    const Particle& a = part[i];
+    const int c = a.cell;
+    const int cx = c % nc, cy = (c / nc) % nc, cz = c / (nc * nc);
+    double best = inf;
+    std::uint32_t best_j = no_partner;
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int z = wrap(cz + dz);
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int y = wrap(cy + dy);
+        const int base = (z * nc + y) * nc;
+        scan_cell(i, a, base + wrap(cx - 1), best, best_j);
+        scan_cell(i, a, base + cx, best, best_j);
+        scan_cell(i, a, base + wrap(cx + 1), best, best_j);
+      }
+    }
+    set_event(i, best, best_j);
+    ev[i].cross_time = crossing(a, ev[i].cross_dir);
+  }
+  void predict(std::uint32_t i) {
+    predict_core(i);
+    heap_update(i, std::min(ev[i].coll_time, ev[i].cross_time));
+  }
+  void predict_all() {
+    for (std::uint32_t i = 0; i < N; ++i) predict_core(i);
+    heap_build();
+  }
+
+  // ---------------------------------------------------------------- events
+  void note_kinetic_change(double delta) {
+    ke_integral += kinetic * (now - ke_t);
+    ke_t = now;
+    kinetic += delta;
+  }
+
+  void collide(std::uint32_t i, std::uint32_t j) {
+    Particle& a = part[i];
+    Particle& b = part[j];
+    advance(a);
+    advance(b);
+    const double rx = min_image(a.x - b.x), ry = min_image(a.y - b.y), rz = min_image(a.z - b.z);
+    const double r = std::sqrt(rx * rx + ry * ry + rz * rz);
+    const double nx = rx / r, ny = ry / r, nz = rz / r;
+    const double gx = a.vx - b.vx, gy = a.vy - b.vy, gz = a.vz - b.vz;
+    const double gn = gx * nx + gy * ny + gz * nz;
+    if (!(gn < 0)) {
+      // Predicted as approaching but separating at contact by rounding
+      // (grazing): no impulse, re-predict both.
+      ++cnt.invalid_events;
+      predict(i);
+      predict(j);
+      return;
+    }
+    double e = p.restitution;
+    if (p.tc > 0) {
+      if (now - last_collision[i] < p.tc || now - last_collision[j] < p.tc) {
+        e = 1.0;
+        ++cnt.elastic_by_tc;
+      }
+      last_collision[i] = last_collision[j] = now;
+    }
+    // docs/physics.md, "System": v1' = v1 - (1+e)/2 (g.n) n, v2' = v2 + (1+e)/2 (g.n) n.
+    const double s = 0.5 * (1.0 + e) * gn;
+    a.vx -= s * nx, a.vy -= s * ny, a.vz -= s * nz;
+    b.vx += s * nx, b.vy += s * ny, b.vz += s * nz;
+    ++a.count;
+    ++b.count;
+    // Energy lost: (1/4)(1 - e^2)(g.n)^2; virial r_ij . Delta p_i = r |s|.
+    note_kinetic_change(-0.25 * (1.0 - e * e) * gn * gn);
+    virial -= r * s;
+    ++cnt.collisions;
+    if (hook.function) {
+      CollisionRecord rec;
+      rec.time = now;
+      rec.i = i;
+      rec.j = j;
+      rec.normal[0] = nx, rec.normal[1] = ny, rec.normal[2] = nz;
+      rec.g_before[0] = gx, rec.g_before[1] = gy, rec.g_before[2] = gz;
+      rec.g_after[0] = a.vx - b.vx, rec.g_after[1] = a.vy - b.vy, rec.g_after[2] = a.vz - b.vz;
+      rec.restitution = e;
+      hook.function(hook.context, rec);
+    }
+    predict(i);
+    predict(j);
+    if (p.check_every_event) {
+      check_local(i);
+      check_local(j);
+    }
+  }
+
+  void cross(std::uint32_t i) {
+    Particle& a = part[i];
+    advance(a);
+    const int dir = ev[i].cross_dir;
+    const int d = dir / 2;
+    const bool up = dir & 1;
+    int ci[3] = {a.cell % nc, (a.cell / nc) % nc, a.cell / (nc * nc)};
+    double* x = d == 0 ? &a.x : (d == 1 ? &a.y : &a.z);
+    if (up) {
+      ++ci[d];
+      *x = ci[d] * w;
+      if (ci[d] == nc) ci[d] = 0, *x = 0.0;
+    } else {
+      *x = ci[d] == 0 ? L : ci[d] * w;
+      ci[d] = ci[d] == 0 ? nc - 1 : ci[d] - 1;
+    }
+    cell_remove(i);
+    cell_insert(i, cell_index(ci[0], ci[1], ci[2]));
+    ++cnt.cell_crossings;
+    // Only the 9 cells of the far layer are new neighbours; the stored
+    // collision (even if its partner has changed since: then it fires early
+    // and re-predicts) stays a lower bound for the old neighbourhood.
+    const double old_best = ev[i].coll_time;
+    double best = old_best;
+    std::uint32_t best_j = ev[i].partner;
+    const int layer = wrap(ci[d] + (up ? 1 : -1));
+    const int d1 = (d + 1) % 3, d2 = (d + 2) % 3;
+    int cc[3];
+    cc[d] = layer;
+    for (int o1 = -1; o1 <= 1; ++o1) {
+      cc[d1] = wrap(ci[d1] + o1);
+      for (int o2 = -1; o2 <= 1; ++o2) {
+        cc[d2] = wrap(ci[d2] + o2);
+        scan_cell(i, a, cell_index(cc[0], cc[1], cc[2]), best, best_j);
+      }
+    }
+    if (best < old_best) set_event(i, best, best_j);  // also when the same partner is found earlier
+    ev[i].cross_time = crossing(a, ev[i].cross_dir);
+    heap_update(i, std::min(ev[i].coll_time, ev[i].cross_time));
+    if (p.check_every_event) check_local(i);
+  }
+
+  void kick_vector(double sd, double& wx, double& wy, double& wz) {
+    wx = sd * rng_forcing.normal();
+    wy = sd * rng_forcing.normal();
+    wz = sd * rng_forcing.normal();
+  }
+
+  void pair_kick() {
+    // docs/physics.md, "Forcing": a random pair kicked +w / -w, w with
+    // variance 2 F kick_dt per component.
+    const std::uint32_t i = static_cast<std::uint32_t>(rng_forcing.below(N));
+    std::uint32_t j = static_cast<std::uint32_t>(rng_forcing.below(N - 1));
+    if (j >= i) ++j;
+    double wx, wy, wz;
+    kick_vector(std::sqrt(2.0 * p.forcing * kick_dt), wx, wy, wz);
+    Particle& a = part[i];
+    Particle& b = part[j];
+    advance(a);
+    advance(b);
+    const double before = a.vx * a.vx + a.vy * a.vy + a.vz * a.vz + b.vx * b.vx + b.vy * b.vy + b.vz * b.vz;
+    a.vx += wx, a.vy += wy, a.vz += wz;
+    b.vx -= wx, b.vy -= wy, b.vz -= wz;
+    const double after = a.vx * a.vx + a.vy * a.vy + a.vz * a.vz + b.vx * b.vx + b.vy * b.vy + b.vz * b.vz;
+    note_kinetic_change(0.5 * (after - before));
+    ++a.count;
+    ++b.count;
+    cnt.kicks += 2;
+    ++cnt.kick_events;
+    predict(i);
+    predict(j);
+    if (p.check_every_event) {
+      check_local(i);
+      check_local(j);
+    }
+    next_kick = now + pair_kick_wait();
+  }
+
+  void synchronous_kick() {
+    // Every particle kicked at once with w_i of variance 2 F kick_dt per
+    // component; the mean kick is removed (momentum conserved) and the
+    // kicks scaled by sqrt(N/(N-1)) so that each still has that variance.
+    sync_all();
+    const double sd = std::sqrt(2.0 * p.forcing * kick_dt * N / (N - 1.0));
+    double m[3] = {0, 0, 0};
+    for (auto& q : part) {
+      double wx, wy, wz;
+      kick_vector(sd, wx, wy, wz);
+      q.vx += wx, q.vy += wy, q.vz += wz;
+      m[0] += wx, m[1] += wy, m[2] += wz;
+      ++q.count;
+    }
+    for (double& c : m) c /= N;
+    for (auto& q : part) q.vx -= m[0], q.vy -= m[1], q.vz -= m[2];
+    note_kinetic_change(recompute_kinetic() - kinetic);
+    cnt.kicks += N;
+    ++cnt.kick_events;
+    predict_all();
+    next_kick = now + kick_dt;
+  }
+
+  void sync_all() {
+    for (auto& q : part) advance(q);
+  }
+
+  double recompute_kinetic() const {
+    double s = 0;
+    for (const auto& q : part) s += q.vx * q.vx + q.vy * q.vy + q.vz * q.vz;
+    return 0.5 * s;
+  }
+
+  /// Every N collisions: re-estimate the automatic kick interval from the
+  /// measured collision rate and watch for inelastic collapse.
+  void window_check() {
+    const double dt = now - est_t0;
+    const double coll = static_cast<double>(cnt.collisions - est_coll0);
+    est_t0 = now;
+    est_coll0 = cnt.collisions;
+    if (!(dt > 0)) {
+      if (p.collapse_ratio > 0) collapse_error(inf);
+      return;
+    }
+    const double rate = 2.0 * coll / (N * dt);
+    const double T = 2.0 * kinetic / (3.0 * N);
+    const double enskog = enskog_collision_frequency(g.number_density, g.chi, T);
+    if (p.collapse_ratio > 0 && rate > p.collapse_ratio * enskog) collapse_error(rate / enskog);
+    if (p.forcing > 0 && p.kick_interval == 0) kick_dt = 1.0 / (p.kick_frequency_ratio * rate);
+  }
+  [[noreturn]] void collapse_error(double ratio) const {
+    char msg[400];
+    std::snprintf(msg, sizeof msg,
+                  "inelastic collapse at t = %.17g: the last %u collisions ran at %.3g times Enskog's rate "
+                  "(limit collapse_ratio = %g); use the TC model (tc > 0) or a larger restitution",
+                  now, N, ratio, p.collapse_ratio);
+    throw SimulationError(msg);
+  }
+
+  /// Processes events up to t_stop (exclusive of later ones) or until
+  /// `target` collisions in total. Returns with now = time of the last event.
+  void loop(double t_stop, std::uint64_t target) {
+    was_interrupted = false;
+    while (cnt.collisions < target) {
+      const double te = heap[0].key;
+      const double tn = std::min(te, next_kick);
+      if (tn > t_stop) break;
+      if (tn < now) {
+        char msg[300];
+        std::snprintf(msg, sizeof msg,
+                      "event in the past: t = %.17g < now = %.17g (particle %u); the calendar is corrupt", tn, now,
+                      heap[0].id);
+        throw SimulationError(msg);
+      }
+      now = tn;
+      if (next_kick < te) {
+        if (p.kick_scheme == KickScheme::Synchronous)
+          synchronous_kick();
+        else
+          pair_kick();
+      } else {
+        const std::uint32_t i = heap[0].id;
+        const Event& e = ev[i];
+        if (e.coll_time <= e.cross_time) {
+          const std::uint32_t j = e.partner;
+          if (part[j].count != e.partner_count) {
+            ++cnt.invalid_events;
+            advance(part[i]);
+            predict(i);
+          } else {
+            collide(i, j);
+            if (cnt.collisions - est_coll0 >= N) window_check();
+          }
+        } else {
+          cross(i);
+        }
+      }
+      if (stop_flag && *stop_flag) {
+        was_interrupted = true;
+        break;
+      }
+    }
+  }
+
+  // ------------------------------------------------------------ validation
+  void check_local(std::uint32_t i) const {
+    const Particle& a = part[i];
+    const int c = a.cell;
+    const int cx = c % nc, cy = (c / nc) % nc, cz = c / (nc * nc);
+    const double dti = now - a.t;
+    const double ax = a.x + a.vx * dti, ay = a.y + a.vy * dti, az = a.z + a.vz * dti;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          for (std::int32_t jj = head[cell_index(wrap(cx + dx), wrap(cy + dy), wrap(cz + dz))]; jj >= 0;
+               jj = next[jj]) {
+            const std::uint32_t j = static_cast<std::uint32_t>(jj);
+            if (j == i) continue;
+            const Particle& b = part[j];
+            const double dtj = now - b.t;
+            const double rx = min_image(ax - (b.x + b.vx * dtj));
+            const double ry = min_image(ay - (b.y + b.vy * dtj));
+            const double rz = min_image(az - (b.z + b.vz * dtj));
+            const double r2 = rx * rx + ry * ry + rz * rz;
+            if (r2 - 1.0 < -overlap_tolerance) overlap_error(i, j, r2);
+          }
+  }
+
+  void validate() const {
+    auto fail = [&](const char* what, std::uint32_t i) {
+      char msg[300];
+      std::snprintf(msg, sizeof msg, "validate_state at t = %.17g: %s (particle %u)", now, what, i);
+      throw SimulationError(msg);
+    };
+    std::vector<std::uint32_t> seen(N, 0);
+    for (std::size_t c = 0; c < head.size(); ++c)
+      for (std::int32_t jj = head[c]; jj >= 0; jj = next[jj]) {
+        if (part[jj].cell != static_cast<int>(c)) fail("cell list and particle cell disagree", jj);
+        if (++seen[jj] > 1) fail("particle listed twice in the cell lists", jj);
+      }
+    const double tol = 1e-9 * std::max(1.0, L);
+    for (std::uint32_t i = 0; i < N; ++i) {
+      if (seen[i] != 1) fail("particle missing from the cell lists", i);
+      const Particle& a = part[i];
+      if (a.t > now) fail("particle clock ahead of the simulation time", i);
+      const double dt = now - a.t;
+      const double x[3] = {a.x + a.vx * dt, a.y + a.vy * dt, a.z + a.vz * dt};
+      const int ci[3] = {a.cell % nc, (a.cell / nc) % nc, a.cell / (nc * nc)};
+      for (int d = 0; d < 3; ++d)
+        if (x[d] < ci[d] * w - tol || x[d] > (ci[d] + 1) * w + tol) fail("particle outside its cell", i);
+      check_local(i);
+      const double key = std::min(ev[i].coll_time, ev[i].cross_time);
+      if (heap[heap_pos[i]].id != i || heap[heap_pos[i]].key != key) fail("calendar entry inconsistent", i);
+      if (key < now) fail("event in the past", i);
+    }
+    for (std::size_t k = 1; k < heap.size(); ++k)
+      if (heap[(k - 1) / 2].key > heap[k].key) fail("calendar heap order broken", heap[k].id);
+    const double ke = recompute_kinetic();
+    if (std::abs(ke - kinetic) > 1e-9 * ke) fail("kinetic energy bookkeeping drifted", 0);
+  }
+
+  // ---------------------------------------------------------- checkpoints
+  template <class T>
+  static void put(std::string& s, const T& x) {
+    s.append(reinterpret_cast<const char*>(&x), sizeof x);
+  }
+  template <class T>
+  static void put_vec(std::string& s, const std::vector<T>& v) {
+    put(s, static_cast<std::uint64_t>(v.size()));
+    s.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  struct Reader {
+    const std::string& s;
+    std::size_t pos = 0;
+    void raw(void* out, std::size_t n) {
+      if (pos + n > s.size()) throw SimulationError("checkpoint truncated");
+      std::memcpy(out, s.data() + pos, n);
+      pos += n;
+    }
+    template <class T>
+    void get(T& x) {
+      raw(&x, sizeof x);
+    }
+    template <class T>
+    void get_vec(std::vector<T>& v) {
+      std::uint64_t n;
+      get(n);
+      if (n > (s.size() - pos) / sizeof(T)) throw SimulationError("checkpoint truncated");
+      v.resize(n);
+      raw(v.data(), n * sizeof(T));
+    }
+  };
+  static std::uint64_t fnv1a(const char* d, std::size_t n) {
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    for (std::size_t k = 0; k < n; ++k) h = (h ^ static_cast<unsigned char>(d[k])) * 0x100000001b3ull;
+    return h;
+  }
+
+  std::string serialize(const std::string& extra) const {
+    std::string s;
+    s.append(checkpoint_magic, sizeof checkpoint_magic);
+    put(s, static_cast<std::uint64_t>(sizeof(Params)));
+    put(s, p);
+    put_vec(s, part);
+    put_vec(s, ev);
+    put_vec(s, head);
+    put_vec(s, next);
+    put_vec(s, prev);
+    put_vec(s, heap);
+    put_vec(s, heap_pos);
+    put_vec(s, last_collision);
+    put(s, now);
+    put(s, cnt);
+    put(s, rng_forcing);
+    put(s, kick_dt);
+    put(s, next_kick);
+    put(s, kinetic);
+    put(s, win_t0);
+    put(s, ke_integral);
+    put(s, ke_t);
+    put(s, virial);
+    put(s, win_coll0);
+    put(s, win_kick0);
+    put(s, est_t0);
+    put(s, est_coll0);
+    put(s, static_cast<std::uint64_t>(extra.size()));
+    s += extra;
+    put(s, fnv1a(s.data(), s.size()));
+    return s;
+  }
+
+  void deserialize(const std::string& s, std::string* extra) {
+    if (s.size() < sizeof checkpoint_magic + 8 || std::memcmp(s.data(), checkpoint_magic, sizeof checkpoint_magic))
+      throw SimulationError("not an MD checkpoint (bad magic)");
+    std::uint64_t sum;
+    std::memcpy(&sum, s.data() + s.size() - 8, 8);
+    if (sum != fnv1a(s.data(), s.size() - 8)) throw SimulationError("checkpoint corrupt (checksum mismatch)");
+    Reader r{s, sizeof checkpoint_magic};
+    std::uint64_t psize;
+    r.get(psize);
+    if (psize != sizeof(Params)) throw SimulationError("checkpoint written by a different build");
+    r.get(p);
+    init_geometry();
+    r.get_vec(part);
+    r.get_vec(ev);
+    r.get_vec(head);
+    r.get_vec(next);
+    r.get_vec(prev);
+    r.get_vec(heap);
+    r.get_vec(heap_pos);
+    r.get_vec(last_collision);
+    if (part.size() != N || ev.size() != N || head.size() != static_cast<std::size_t>(nc) * nc * nc)
+      throw SimulationError("checkpoint inconsistent with its parameters");
+    r.get(now);
+    r.get(cnt);
+    r.get(rng_forcing);
+    r.get(kick_dt);
+    r.get(next_kick);
+    r.get(kinetic);
+    r.get(win_t0);
+    r.get(ke_integral);
+    r.get(ke_t);
+    r.get(virial);
+    r.get(win_coll0);
+    r.get(win_kick0);
+    r.get(est_t0);
+    r.get(est_coll0);
+    std::uint64_t n;
+    r.get(n);
+    if (n > s.size() - r.pos - 8) throw SimulationError("checkpoint truncated");
+    if (extra) *extra = s.substr(r.pos, n);
+  }
+};
+
+Simulation::Simulation(const Params& p) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.p = p;
+  m.init_geometry();
+  m.allocate();
+  m.rng_forcing = detail::Rng(p.seed, detail::stream_forcing);
+  m.place_on_lattice();
+  m.start();
+}
+Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+void Simulation::run_until(double t) {
+  Impl& m = *impl_;
+  if (!(t >= m.now)) throw ParameterError("run_until time", t, "[now, inf)");
+  m.loop(t, std::numeric_limits<std::uint64_t>::max());
+  if (m.was_interrupted) return;
+  m.now = t;
+  m.sync_all();
+}
+
+void Simulation::run_collisions(std::uint64_t count) {
+  Impl& m = *impl_;
+  m.loop(inf, m.cnt.collisions + count);
+  m.sync_all();
+}
+
+Snapshot Simulation::snapshot() {
+  Impl& m = *impl_;
+  m.sync_all();
+  Snapshot s;
+  s.time = m.now;
+  s.particles = m.N;
+  s.box = m.L;
+  s.counters = m.cnt;
+  s.window = m.now - m.win_t0;
+  s.window_collisions = m.cnt.collisions - m.win_coll0;
+  s.window_kicks = m.cnt.kicks - m.win_kick0;
+  double mom[3] = {0, 0, 0}, v2 = 0;
+  for (const auto& q : m.part) {
+    mom[0] += q.vx, mom[1] += q.vy, mom[2] += q.vz;
+    v2 += q.vx * q.vx + q.vy * q.vy + q.vz * q.vz;
+  }
+  s.momentum = {mom[0], mom[1], mom[2]};
+  const double N = m.N;
+  s.temperature = (v2 - (mom[0] * mom[0] + mom[1] * mom[1] + mom[2] * mom[2]) / N) / (3.0 * N);
+  const double V = m.L * m.L * m.L;
+  if (s.window > 0) {
+    const double ke_int = m.ke_integral + m.kinetic * (m.now - m.ke_t);
+    s.mean_temperature = 2.0 * ke_int / (3.0 * N * s.window);
+    s.collision_frequency = 2.0 * static_cast<double>(s.window_collisions) / (N * s.window);
+    s.collisional_pressure = m.virial / (3.0 * V * s.window);
+    s.pressure = m.g.number_density * s.mean_temperature + s.collisional_pressure;
+  } else {
+    s.mean_temperature = s.temperature;
+  }
+  s.kick_interval = m.p.forcing > 0 ? m.kick_dt : 0.0;
+  s.tc = m.p.tc;
+  s.x = &m.part[0].x;
+  s.y = &m.part[0].y;
+  s.z = &m.part[0].z;
+  s.vx = &m.part[0].vx;
+  s.vy = &m.part[0].vy;
+  s.vz = &m.part[0].vz;
+  s.stride = sizeof(Particle) / sizeof(double);
+  m.win_t0 = m.ke_t = m.now;
+  m.ke_integral = 0;
+  m.virial = 0;
+  m.win_coll0 = m.cnt.collisions;
+  m.win_kick0 = m.cnt.kicks;
+  return s;
+}
+
+void Simulation::validate_state() const { impl_->validate(); }
+double Simulation::time() const noexcept { return impl_->now; }
+const Params& Simulation::params() const noexcept { return impl_->p; }
+const Geometry& Simulation::geometry() const noexcept { return impl_->g; }
+Counters Simulation::counters() const noexcept { return impl_->cnt; }
+double Simulation::kick_interval() const noexcept { return impl_->p.forcing > 0 ? impl_->kick_dt : 0.0; }
+int Simulation::cells_per_side() const noexcept { return impl_->nc; }
+std::size_t Simulation::memory_bytes() const noexcept {
+  const Impl& m = *impl_;
+  return m.part.capacity() * sizeof(Particle) + m.ev.capacity() * sizeof(Event) +
+         (m.head.capacity() + m.next.capacity() + m.prev.capacity()) * sizeof(std::int32_t) +
+         m.heap.capacity() * sizeof(HeapNode) + m.heap_pos.capacity() * sizeof(std::uint32_t) +
+         m.last_collision.capacity() * sizeof(double) + sizeof(Impl);
+}
+void Simulation::set_collision_hook(CollisionHook hook) noexcept { impl_->hook = hook; }
+void Simulation::set_stop_flag(const volatile std::sig_atomic_t* flag) noexcept { impl_->stop_flag = flag; }
+bool Simulation::interrupted() const noexcept { return impl_->was_interrupted; }
+
+void Simulation::save_checkpoint(const std::string& path, const std::string& extra) const {
+  const std::string data = impl_->serialize(extra);
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f.write(data.data(), static_cast<std::streamsize>(data.size()));
+    f.flush();
+    if (!f) throw SimulationError("cannot write checkpoint " + tmp);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw SimulationError("cannot rename checkpoint to " + path);
+}
+
+Simulation Simulation::load_checkpoint(const std::string& path, std::string* extra) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw SimulationError("cannot open checkpoint " + path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  auto impl = std::make_unique<Impl>();
+  impl->deserialize(ss.str(), extra);
+  return Simulation(std::move(impl));
+}
+
+}  // namespace granular::md
