@@ -26,3 +26,7 @@ granular_add_test(test_cli
   LIBS granular::compare)
 target_compile_definitions(test_cli PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli granular)
+
+granular_add_test(test_md
+  SOURCES md/test_md_physics.cpp md/test_md_engine.cpp
+  LIBS granular::md granular::theory granular::compare)

@@ -38,6 +38,8 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 // Overlap accepted as rounding at contact: |r|^2 - sigma^2 down to -1e-9
 // (relative 5e-10 in distance). Deeper is an error, never silently fixed.
 constexpr double overlap_tolerance = 1e-9;
+constexpr double contact_band = 1e-9;
+constexpr double grazing_ratio2 = 1e-20;
 constexpr std::uint32_t no_partner = 0xffffffffu;
 
 struct alignas(64) Particle {
@@ -90,7 +92,7 @@ struct Simulation::Impl {
   double win_t0 = 0, ke_integral = 0, ke_t = 0, virial = 0;
   std::uint64_t win_coll0 = 0, win_kick0 = 0;
   // Re-estimation of the kick interval / collapse detector.
-  double est_t0 = 0;
+  double est_t0 = 0, est_ke_integral = 0;
   std::uint64_t est_coll0 = 0;
 
   CollisionHook hook;
@@ -319,6 +321,11 @@ struct Simulation::Impl {
       const double r2 = rx * rx + ry * ry + rz * rz;
       const double c2 = r2 - 1.0;
       const double v2 = vx * vx + vy * vy + vz * vz;
+      // At contact (within rounding) a normal approach speed below 1e-10 of
+      // |g| is rounding noise of a grazing or stuck pair (e -> 0): treating
+      // it as a collision "now" would repeat forever, as collide() may see
+      // the same pair separating.
+      if (c2 < contact_band && bb * bb < grazing_ratio2 * v2) continue;
       const double disc = bb * bb - v2 * c2;
       if (disc < 0) continue;  // miss
       double t;
@@ -401,7 +408,9 @@ struct Simulation::Impl {
 
   // ---------------------------------------------------------------- events
   void note_kinetic_change(double delta) {
-    ke_integral += kinetic * (now - ke_t);
+    const double area = kinetic * (now - ke_t);
+    ke_integral += area;
+    est_ke_integral += area;
     ke_t = now;
     kinetic += delta;
   }
@@ -584,7 +593,10 @@ struct Simulation::Impl {
       return;
     }
     const double rate = 2.0 * coll / (N * dt);
-    const double T = 2.0 * kinetic / (3.0 * N);
+    // Enskog's rate at the window's time-averaged temperature, so that fast
+    // cooling alone does not look like a runaway.
+    const double T = 2.0 * (est_ke_integral + kinetic * (now - ke_t)) / (3.0 * N * dt);
+    est_ke_integral = -kinetic * (now - ke_t);  // the next window starts now
     const double enskog = enskog_collision_frequency(g.number_density, g.chi, T);
     if (p.collapse_ratio > 0 && rate > p.collapse_ratio * enskog) collapse_error(rate / enskog);
     if (p.forcing > 0 && p.kick_interval == 0) kick_dt = 1.0 / (p.kick_frequency_ratio * rate);
@@ -764,6 +776,7 @@ struct Simulation::Impl {
     put(s, win_kick0);
     put(s, est_t0);
     put(s, est_coll0);
+    put(s, est_ke_integral);
     put(s, static_cast<std::uint64_t>(extra.size()));
     s += extra;
     put(s, fnv1a(s.data(), s.size()));
@@ -806,6 +819,7 @@ struct Simulation::Impl {
     r.get(win_kick0);
     r.get(est_t0);
     r.get(est_coll0);
+    r.get(est_ke_integral);
     std::uint64_t n;
     r.get(n);
     if (n > s.size() - r.pos - 8) throw SimulationError("checkpoint truncated");
@@ -880,6 +894,7 @@ Snapshot Simulation::snapshot() {
   s.vy = &m.part[0].vy;
   s.vz = &m.part[0].vz;
   s.stride = sizeof(Particle) / sizeof(double);
+  m.est_ke_integral += m.kinetic * (m.now - m.ke_t);
   m.win_t0 = m.ke_t = m.now;
   m.ke_integral = 0;
   m.virial = 0;

@@ -1,0 +1,147 @@
+// Engine checks: input validation, determinism, checkpoint/resume bit for
+// bit (also after an interruption in the middle of a run), invariants.
+#include <catch2/catch.hpp>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "granular/md/simulation.hpp"
+
+using namespace granular;
+
+namespace {
+
+std::vector<double> state(const md::Snapshot& s) {
+  std::vector<double> v;
+  for (std::size_t i = 0; i < s.particles; ++i)
+    for (const double* a : {s.x, s.y, s.z, s.vx, s.vy, s.vz}) v.push_back(a[i * s.stride]);
+  v.push_back(s.time);
+  v.push_back(s.pressure);
+  v.push_back(s.mean_temperature);
+  v.push_back(static_cast<double>(s.counters.collisions));
+  v.push_back(static_cast<double>(s.counters.kicks));
+  return v;
+}
+
+md::Params forced_params() {
+  return md::Params{.particles = 800, .volume_fraction = 0.2, .restitution = 0.7, .forcing = 1.0, .tc = 1e-5,
+                    .seed = 42};
+}
+
+std::string temp_path(const char* tag) {
+  return "/tmp/granular_md_test_" + std::to_string(::getpid()) + "_" + tag + ".ckpt";
+}
+
+}  // namespace
+
+TEST_CASE("Invalid parameters are rejected with the parameter named", "[md][errors]") {
+  using Catch::Contains;
+  md::Params p{.particles = 100, .volume_fraction = 0.1};
+  p.restitution = 1.5;
+  CHECK_THROWS_AS(md::Simulation(p), md::ParameterError);
+  CHECK_THROWS_WITH(md::Simulation(p), Contains("restitution = 1.5") && Contains("[0, 1]"));
+  p.restitution = 0.5;
+  p.volume_fraction = 0.8;
+  CHECK_THROWS_WITH(md::Simulation(p), Contains("volume_fraction"));
+  // nu = 0.55 exceeds what a simple cubic lattice holds (pi/6 = 0.524).
+  p.volume_fraction = 0.55;
+  p.lattice = md::Lattice::SimpleCubic;
+  CHECK_THROWS_WITH(md::Simulation(p), Contains("simple cubic") && Contains("overlaps"));
+  p.lattice = md::Lattice::Fcc;
+  CHECK_NOTHROW(md::Simulation(p));
+  // e = 1 with forcing has no steady state.
+  md::Params q{.particles = 100, .volume_fraction = 0.1, .restitution = 1.0, .forcing = 1.0};
+  CHECK_THROWS_WITH(md::Simulation(q), Contains("no steady state"));
+  q.fixed_run_time = true;
+  CHECK_NOTHROW(md::Simulation(q));
+  md::Params tiny{.particles = 2, .box = 2.0};
+  CHECK_THROWS_WITH(md::Simulation(tiny), Contains("box = 2"));
+}
+
+TEST_CASE("Same seed, same numbers bit for bit; another seed differs", "[md][determinism]") {
+  md::Simulation a(forced_params()), b(forced_params());
+  a.run_until(2.0);
+  b.run_until(2.0);
+  CHECK(state(a.snapshot()) == state(b.snapshot()));
+  md::Params p = forced_params();
+  p.seed = 43;
+  md::Simulation c(p);
+  c.run_until(2.0);
+  CHECK(state(a.snapshot()) != state(c.snapshot()));
+}
+
+TEST_CASE("Checkpoint and resume reproduce the uninterrupted run bit for bit", "[md][checkpoint]") {
+  for (md::KickScheme scheme : {md::KickScheme::RandomPairs, md::KickScheme::Synchronous}) {
+    md::Params p = forced_params();
+    p.kick_scheme = scheme;
+    md::Simulation reference(p);
+    reference.run_until(1.0);
+    (void)reference.snapshot();
+    reference.run_until(3.0);
+    const auto want = state(reference.snapshot());
+
+    // Interrupted in the middle of an event sequence by the stop flag (as
+    // the signal handler does), checkpointed there, resumed in a new object.
+    volatile std::sig_atomic_t flag = 0;
+    struct StopAfter {
+      volatile std::sig_atomic_t* flag;
+      std::uint64_t left;
+      void on_collision(const md::CollisionRecord&) {
+        if (--left == 0) *flag = 1;
+      }
+    } stopper{&flag, 3000};
+    md::Simulation first(p);
+    first.run_until(1.0);
+    (void)first.snapshot();
+    first.set_stop_flag(&flag);
+    first.set_collision_hook(md::collision_hook(stopper));
+    first.run_until(3.0);
+    REQUIRE(first.interrupted());
+    REQUIRE(first.time() < 3.0);
+    const std::string path = temp_path("resume");
+    first.save_checkpoint(path, "caller data");
+    std::string extra;
+    md::Simulation resumed = md::Simulation::load_checkpoint(path, &extra);
+    std::remove(path.c_str());
+    CHECK(extra == "caller data");
+    resumed.validate_state();
+    resumed.run_until(3.0);
+    CHECK_FALSE(resumed.interrupted());
+    CHECK(state(resumed.snapshot()) == want);
+  }
+}
+
+TEST_CASE("A corrupt checkpoint is refused", "[md][checkpoint][errors]") {
+  md::Simulation sim(forced_params());
+  const std::string path = temp_path("corrupt");
+  sim.save_checkpoint(path);
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(200);
+    f.put('\x7f');
+  }
+  CHECK_THROWS_AS(md::Simulation::load_checkpoint(path), md::SimulationError);
+  std::remove(path.c_str());
+  CHECK_THROWS_AS(md::Simulation::load_checkpoint(path), md::SimulationError);
+}
+
+TEST_CASE("validate_state holds through a forced run and snapshot arrays are consistent", "[md][invariants]") {
+  md::Simulation sim(forced_params());
+  for (int k = 1; k <= 5; ++k) {
+    sim.run_until(0.5 * k);
+    sim.validate_state();
+  }
+  const md::Snapshot s = sim.snapshot();
+  CHECK(s.time == 2.5);
+  CHECK(s.particles == 800);
+  for (std::size_t i = 0; i < s.particles; ++i) {
+    CHECK(s.x[i * s.stride] >= -1e-9);
+    CHECK(s.x[i * s.stride] <= s.box + 1e-9);
+  }
+  CHECK(s.counters.collisions > 0);
+  CHECK(s.kick_interval > 0);
+  CHECK(sim.memory_bytes() / 800 < 250);  // the memory budget per particle
+}
