@@ -17,6 +17,7 @@ add_executable(granular
   cli/main.cpp
   cli/commands.cpp
   cli/cmd_theory.cpp
+  cli/cmd_md.cpp
 )
 target_include_directories(granular PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(granular PRIVATE granular::compare granular_warnings Boost::program_options)

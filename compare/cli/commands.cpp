@@ -8,6 +8,7 @@ std::span<const Command> commands() {
   static const Command table[] = {
       {"theory", "closed-form kinetic theory: a2 of hard spheres and pseudo-Maxwell molecules versus e",
        &run_theory},
+      {"md", "event-driven MD of the heated granular gas: T, nu_coll, pressure, a2..a5 over snapshots", &run_md},
   };
   return table;
 }

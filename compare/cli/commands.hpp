@@ -31,5 +31,6 @@ bool parse_options(const std::vector<std::string>& args,
                    const boost::program_options::positional_options_description* positional = nullptr);
 
 int run_theory(const std::vector<std::string>& args, std::ostream& out);
+int run_md(const std::vector<std::string>& args, std::ostream& out);
 
 }  // namespace granular::cli
