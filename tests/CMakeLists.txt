@@ -30,3 +30,9 @@ add_dependencies(test_cli granular)
 granular_add_test(test_md
   SOURCES md/test_md_physics.cpp md/test_md_engine.cpp
   LIBS granular::md granular::theory granular::compare)
+
+granular_add_test(test_cli_md
+  SOURCES cli/test_cli_md.cpp
+  LIBS granular::compare nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_md PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli_md granular)

@@ -1,0 +1,113 @@
+// End-to-end tests of `granular md`: the output columns, resume after an
+// interruption giving the uninterrupted numbers bit for bit, extended XYZ,
+// and bad input (exit 2, one line on stderr, nothing on stdout).
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "run_command.hpp"
+
+using granular::test::count_lines;
+using granular::test::run_command;
+using granular::test::slurp;
+using Catch::Matchers::Contains;
+
+namespace {
+const std::string exe = GRANULAR_EXE;
+const std::string small = " md --particles 500 --nu 0.1 --e 0.7 --snapshots 4 --interval 2 --transient 5 --seed 3";
+
+std::string tmp(const char* tag) { return "/tmp/granular_cli_md_" + std::to_string(::getpid()) + "_" + tag; }
+
+nlohmann::json first_row(const std::string& json_text) { return nlohmann::json::parse(json_text)["rows"][0]; }
+}  // namespace
+
+TEST_CASE("granular md prints the DSMC columns plus kicks and pressure", "[cli][md]") {
+  const auto r = run_command(exe + small + " --format json");
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.err.empty());
+  const auto row = first_row(r.out);
+  for (const char* c : {"T", "T_se", "nu_coll", "nu_coll_se", "a2", "a2_se", "a3", "a3_se", "a4", "a4_se", "a5", "a5_se",
+                        "collisions", "seconds", "kicks", "pressure", "pressure_se", "tc"})
+    CHECK(row.contains(c));
+  CHECK(row["particles"].get<int>() == 500);
+  CHECK(row["kicks"].get<double>() > row["collisions"].get<double>());
+  CHECK(row["T"].get<double>() > 0);
+  CHECK(row["T_se"].get<double>() > 0);
+  // Same seed, same numbers.
+  const auto again = run_command(exe + small + " --format json");
+  auto a = first_row(again.out), b = row;
+  a.erase("seconds"), b.erase("seconds");
+  CHECK(a == b);
+}
+
+TEST_CASE("granular md --resume after a stop gives the uninterrupted numbers bit for bit", "[cli][md][checkpoint]") {
+  const std::string ck = tmp("ck");
+  const auto full = run_command(exe + small + " --format json");
+  REQUIRE(full.exit_code == 0);
+  // Stop in the middle of the sampling (the transient is ~1250 collisions).
+  const auto part = run_command(exe + small + " --format json --checkpoint " + ck + " --max-collisions 2200");
+  CHECK(part.exit_code == 3);
+  CHECK(part.out.empty());
+  CHECK_THAT(part.err, Contains("--resume"));
+  const auto rest = run_command(exe + small + " --format json --checkpoint " + ck + " --resume");
+  REQUIRE(rest.exit_code == 0);
+  auto a = first_row(full.out), b = first_row(rest.out);
+  a.erase("seconds"), b.erase("seconds");
+  CHECK(a == b);
+  std::remove(ck.c_str());
+}
+
+TEST_CASE("granular md --xyz writes extended XYZ frames", "[cli][md][xyz]") {
+  const std::string path = tmp("frames.xyz");
+  const auto r = run_command(exe + small + " --xyz " + path);
+  REQUIRE(r.exit_code == 0);
+  const std::string text = slurp(path);
+  std::remove(path.c_str());
+  CHECK(count_lines(text) == 4 * (500 + 2));
+  std::istringstream is(text);
+  std::string n, comment, atom;
+  std::getline(is, n);
+  std::getline(is, comment);
+  std::getline(is, atom);
+  CHECK(n == "500");
+  CHECK_THAT(comment, Contains("Lattice=\"") && Contains("Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1") &&
+                          Contains("pbc=\"T T T\""));
+  std::istringstream as(atom);
+  std::string species;
+  double v[7];
+  as >> species >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5] >> v[6];
+  CHECK(species == "A");
+  CHECK(v[6] == 0.5);
+}
+
+TEST_CASE("granular md: bad input gives one line on stderr and exit code 2", "[cli][md][errors]") {
+  const char* bad[] = {
+      " md --particles 500 --nu 0.1 --e 1.5",
+      " md --particles 500 --nu 0.9",
+      " md --particles 500",
+      " md --nu 0.1",
+      " md --particles 500 --nu 0.1 --box 20",
+      " md --particles 500 --nu 0.1 --e 1",
+      " md --particles 500 --nu 0.1 --forcing 0 --e 0.5",
+      " md --particles 500 --nu 0.55 --lattice sc",
+      " md --particles 500 --nu 0.1 --kick-scheme bogus",
+      " md --particles 500 --nu 0.1 --snapshots 1",
+      " md --particles 500 --nu 0.1 --resume",
+      " md --particles 500 --nu 0.1 --format xml",
+  };
+  for (const char* args : bad) {
+    const auto r = run_command(exe + args);
+    INFO("granular" << args << " -> stderr: " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(r.out.empty());
+    CHECK(count_lines(r.err) == 1);
+  }
+  CHECK_THAT(run_command(exe + " md --particles 500 --nu 0.1 --e 1").err, Contains("no steady state"));
+  const auto h = run_command(exe + " md --help");
+  CHECK(h.exit_code == 0);
+  CHECK_THAT(h.out, Contains("--kick-interval") && Contains("--checkpoint") && Contains("--xyz") && Contains("[t]"));
+}
