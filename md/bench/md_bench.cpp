@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <algorithm>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -39,7 +40,7 @@ struct Case {
 };
 
 void header() {
-  std::printf("%9s %7s %8s %5s %5s %5s %10s %12s %8s %8s %8s %8s %9s %9s\n", "N", "nu", "L", "e", "F", "kick",
+  std::printf("%9s %7s %8s %4s %5s %5s %5s %10s %12s %8s %8s %8s %8s %9s %9s\n", "N", "nu", "L", "cell", "e", "F", "kick",
               "collisions", "coll/s", "ns/coll", "cross/c", "kicks/c", "stale/c", "B/part", "rssB/part");
 }
 
@@ -67,8 +68,8 @@ void run(const Case& c) {
   const Counters b = sim.counters();
   const double coll = static_cast<double>(b.collisions - a.collisions);
   const long rss = status_kb("VmHWM:") - rss0;
-  std::printf("%9llu %7.4f %8.2f %5.2f %5.2f %5s %10.0f %12.4g %8.1f %8.3f %8.3f %8.3f %9.1f %9.1f\n",
-              static_cast<unsigned long long>(c.n), sim.geometry().volume_fraction, sim.geometry().box, c.e,
+  std::printf("%9llu %7.4f %8.2f %4.2g %5.2f %5.2f %5s %10.0f %12.4g %8.1f %8.3f %8.3f %8.3f %9.1f %9.1f\n",
+              static_cast<unsigned long long>(c.n), sim.geometry().volume_fraction, sim.geometry().box, sim.geometry().box / sim.cells_per_side(), c.e,
               c.forcing, c.forcing > 0 ? (c.scheme == KickScheme::Synchronous ? "sync" : "pairs") : "-", coll,
               coll / secs, 1e9 * secs / coll, static_cast<double>(b.cell_crossings - a.cell_crossings) / coll,
               static_cast<double>(b.kick_events - a.kick_events) / coll,
@@ -115,29 +116,38 @@ int main(int argc, char** argv) {
       run(c);
       return 0;
     }
-    // The sizes: reference box L = 105.3 at nu0 = 0.0429 (N = 95,495)
-    // and 5 nu0 = 0.214 (N = 477,500), elastic and forced (e = 0.9, both kick
-    // schemes), and N = 1e4 and 1e6 at nu = 0.214 for the flatness of the cost.
+    // The sizes, in increasing N so that the peak-RSS column is that
+    // of each case: N = 1e4 and 1e6 at nu = 0.214 (flatness of the cost),
+    // and the reference box L = 105.3 at nu0 = 0.0429 (N = 95,495) and
+    // 5 nu0 = 0.214 (N = 477,500), elastic and forced (e = 0.9, both kick schemes).
     std::vector<Case> cases;
+    auto at_nu = [&](std::uint64_t n) {
+      Case r = c;
+      r.n = n;
+      r.box = 0;
+      r.nu = 0.214;
+      return r;
+    };
+    cases.push_back(at_nu(10000));
     for (std::uint64_t n : {95495ull, 477500ull}) {
       Case r = c;
       r.n = n;
       r.box = 105.3;
       cases.push_back(r);
+      if (n == 95495) {  // larger cells: fewer crossings at low density
+        Case big = r;
+        big.cell = 1.5;
+        cases.push_back(big);
+      }
       r.e = 0.9;
       r.forcing = 1;
+      r.collisions = std::max<std::uint64_t>(c.collisions / 5, 1);  // kicks make these ~10x slower
       r.scheme = KickScheme::RandomPairs;
       cases.push_back(r);
       r.scheme = KickScheme::Synchronous;
       cases.push_back(r);
     }
-    for (std::uint64_t n : {10000ull, 1000000ull}) {
-      Case r = c;
-      r.n = n;
-      r.box = 0;
-      r.nu = 0.214;
-      cases.push_back(r);
-    }
+    cases.push_back(at_nu(1000000));
     for (const Case& r : cases) run(r);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "md_bench: %s\n", e.what());

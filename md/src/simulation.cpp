@@ -190,6 +190,7 @@ struct Simulation::Impl {
 
   void start() {
     rebuild_cells();
+    if (p.spatial_sort) spatial_sort();
     kinetic = recompute_kinetic();
     ke_t = win_t0 = est_t0 = now;
     if (p.forcing > 0) {
@@ -581,6 +582,45 @@ struct Simulation::Impl {
     return 0.5 * s;
   }
 
+  /// Renumbers the particles in cell order (z, y, x) so that neighbours
+  /// are close in memory: at large N the neighbour scans are bound by cache
+  /// misses, and particles drift apart from their initial numbering.
+  void spatial_sort() {
+    std::vector<std::uint32_t> new_id(N), order;
+    order.reserve(N);
+    for (std::size_t c = 0; c < head.size(); ++c)
+      for (std::int32_t jj = head[c]; jj >= 0; jj = next[jj]) order.push_back(static_cast<std::uint32_t>(jj));
+    for (std::uint32_t k = 0; k < N; ++k) new_id[order[k]] = k;
+    // In-place gather a[k] <- a[order[k]] along the permutation's cycles,
+    // so the sort needs no second copy of the particle data (memory budget).
+    std::vector<std::uint8_t> done(N, 0);
+    auto gather = [&](auto& a) {
+      std::fill(done.begin(), done.end(), 0);
+      for (std::uint32_t start = 0; start < N; ++start) {
+        if (done[start]) continue;
+        auto tmp = a[start];
+        std::uint32_t k = start;
+        for (;;) {
+          done[k] = 1;
+          const std::uint32_t src = order[k];
+          if (src == start) break;
+          a[k] = a[src];
+          k = src;
+        }
+        a[k] = tmp;
+      }
+    };
+    gather(part);
+    gather(ev);
+    if (!last_collision.empty()) gather(last_collision);
+    for (auto& e : ev)
+      if (e.partner != no_partner) e.partner = new_id[e.partner];
+    for (auto& h : heap) h.id = new_id[h.id];
+    for (std::size_t k = 0; k < heap.size(); ++k) heap_pos[heap[k].id] = static_cast<std::uint32_t>(k);
+    std::fill(head.begin(), head.end(), -1);
+    for (std::uint32_t i = N; i-- > 0;) cell_insert(i, part[i].cell);
+  }
+
   /// Every N collisions: re-estimate the automatic kick interval from the
   /// measured collision rate and watch for inelastic collapse.
   void window_check() {
@@ -642,7 +682,10 @@ struct Simulation::Impl {
             predict(i);
           } else {
             collide(i, j);
-            if (cnt.collisions - est_coll0 >= N) window_check();
+            if (cnt.collisions - est_coll0 >= N) {
+              window_check();
+              if (p.spatial_sort && cnt.collisions % (4ull * N) < N) spatial_sort();
+            }
           }
         } else {
           cross(i);

@@ -62,6 +62,10 @@ struct Params {
   bool fixed_run_time = false;
   Lattice lattice = Lattice::Fcc;
   double min_cell_size = 1.0;  ///< smallest cell side [sigma], >= 1
+  /// Renumber particles in cell order every ~4 N collisions (memory
+  /// locality at large N). Particle indices are then not stable over a run:
+  /// observables that follow one particle need this off.
+  bool spatial_sort = true;
   std::uint64_t seed = 1;
   /// Check the two particles of every event against their neighbours for
   /// overlap (costly; on by default in builds without NDEBUG).
