@@ -152,9 +152,10 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
        "mean kick interval per particle [t], >= 0 (0: automatic, 1/(R nu_coll), re-estimated as nu_coll changes)")
       ("kick-ratio", po::value(&kick_ratio)->default_value(10.0)->value_name("R"),
        "automatic kick interval: R kicks per mean collision time [1], > 0")
-      ("kick-scheme", po::value(&scheme_text)->default_value("pairs")->value_name("S"),
-       "pairs: random pairs kicked +w/-w at Poisson times (reference scheme); sync: every particle at once, "
-       "kick-interval apart, mean kick removed")
+      ("kick-scheme", po::value(&scheme_text)->default_value("sync")->value_name("S"),
+       "sync: every particle kicked at once, kick-interval apart, mean kick removed (unbiased a2 down to "
+       "R = 1); pairs: random pairs kicked +w/-w at Poisson times (the reference study's scheme; a2 biased "
+       "upwards ~ 1/R)")
       ("tc", po::value(&tc)->default_value(0.0)->value_name("X"),
        "TC model [t], >= 0: a collision is elastic when either particle collided less than tc ago (0: off)")
       ("run-time", po::value(&run_time)->default_value(0.0)->value_name("X"),

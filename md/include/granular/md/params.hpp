@@ -29,9 +29,15 @@ enum class Lattice { Fcc, SimpleCubic };
 enum class KickScheme {
   /// Random pairs (i, j) kicked +w / -w at Poisson times; each particle is
   /// kicked on average once per kick interval (the reference study's scheme).
+  /// The number of kicks a particle gets in a collision time is Poisson, so
+  /// its velocity increment has excess kurtosis ~ 3/(kicks per collision
+  /// time): a2 is biased upwards unless kicks are much more frequent than
+  /// collisions (measured: md/README.md).
   RandomPairs,
   /// Every particle kicked at the same instants, kick_interval apart, with
-  /// the mean kick removed (momentum conserved), then one re-prediction sweep.
+  /// the mean kick removed (momentum conserved), then one re-prediction
+  /// sweep. Each increment is exactly Gaussian: no a2 bias measured down to
+  /// one kick per collision time. The default.
   Synchronous,
 };
 
@@ -41,7 +47,7 @@ struct Params {
   double volume_fraction = 0;   ///< nu = N pi / (6 L^3), used when box == 0
   double restitution = 1;       ///< normal coefficient of restitution e, [0, 1]
   double forcing = 0;           ///< white-noise strength F [sigma^2/t^3]; 0: unforced
-  KickScheme kick_scheme = KickScheme::RandomPairs;
+  KickScheme kick_scheme = KickScheme::Synchronous;
   /// Mean kick interval per particle [t]; 0: automatic,
   /// 1 / (kick_frequency_ratio * nu_coll), re-estimated from the measured
   /// collision rate every N collisions (Enskog's nu_coll at the start).
