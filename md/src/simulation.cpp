@@ -763,13 +763,14 @@ struct Simulation::Impl {
   template <class T>
   static void put_vec(std::string& s, const std::vector<T>& v) {
     put(s, static_cast<std::uint64_t>(v.size()));
-    s.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    if (!v.empty()) s.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
   struct Reader {
     const std::string& s;
     std::size_t pos = 0;
     void raw(void* out, std::size_t n) {
       if (pos + n > s.size()) throw SimulationError("checkpoint truncated");
+      if (n == 0) return;  // an empty vector's data() may be null
       std::memcpy(out, s.data() + pos, n);
       pos += n;
     }
