@@ -47,7 +47,8 @@ struct alignas(64) Particle {
   double vx, vy, vz;  ///< velocity
   double t;           ///< the particle's own clock
   std::uint32_t count;  ///< velocity changes so far (collision or kick)
-  std::int32_t cell;
+  std::int32_t next;    ///< next particle in the same cell (-1: none); here
+                        ///< so that walking a cell costs one cache line per particle
 };
 static_assert(sizeof(Particle) == 64);
 
@@ -57,7 +58,9 @@ struct Event {
   std::uint32_t partner;    ///< collision partner (no_partner: none)
   std::uint32_t partner_count;
   std::int32_t cross_dir;   ///< 2*dim + (1 if towards +)
+  std::int32_t cell;        ///< the particle's cell
 };
+static_assert(sizeof(Event) == 32);
 
 struct HeapNode {
   double key;
@@ -77,7 +80,7 @@ struct Simulation::Impl {
 
   std::vector<Particle> part;
   std::vector<Event> ev;
-  std::vector<std::int32_t> head, next, prev;
+  std::vector<std::int32_t> head;  ///< first particle of each cell (-1: empty)
   std::vector<HeapNode> heap;
   std::vector<std::uint32_t> heap_pos;
   std::vector<double> last_collision;  ///< only with the TC model
@@ -113,8 +116,6 @@ struct Simulation::Impl {
   void allocate() {
     part.assign(N, Particle{});
     ev.assign(N, Event{});
-    next.assign(N, -1);
-    prev.assign(N, -1);
     head.assign(static_cast<std::size_t>(nc) * nc * nc, -1);
     heap.assign(N, HeapNode{});
     heap_pos.assign(N, 0);
@@ -217,19 +218,16 @@ struct Simulation::Impl {
   }
   int cell_index(int cx, int cy, int cz) const { return (cz * nc + cy) * nc + cx; }
   void cell_insert(std::uint32_t i, int c) {
-    part[i].cell = c;
-    prev[i] = -1;
-    next[i] = head[c];
-    if (head[c] >= 0) prev[head[c]] = static_cast<std::int32_t>(i);
+    ev[i].cell = c;
+    part[i].next = head[c];
     head[c] = static_cast<std::int32_t>(i);
   }
+  // Singly linked: cells hold about one particle (cell side ~ sigma), so
+  // finding the predecessor is cheaper than keeping a prev array in memory.
   void cell_remove(std::uint32_t i) {
-    const int c = part[i].cell;
-    if (prev[i] >= 0)
-      next[prev[i]] = next[i];
-    else
-      head[c] = next[i];
-    if (next[i] >= 0) prev[next[i]] = prev[i];
+    std::int32_t* link = &head[ev[i].cell];
+    while (*link != static_cast<std::int32_t>(i)) link = &part[*link].next;
+    *link = part[i].next;
   }
   void rebuild_cells() {
     std::fill(head.begin(), head.end(), -1);
@@ -308,7 +306,7 @@ struct Simulation::Impl {
 
   /// Earliest collision of i (at time now) with the particles of cell c.
   void scan_cell(std::uint32_t i, const Particle& a, int c, double& best, std::uint32_t& best_j) const {
-    for (std::int32_t jj = head[c]; jj >= 0; jj = next[jj]) {
+    for (std::int32_t jj = head[c]; jj >= 0; jj = part[jj].next) {
       const std::uint32_t j = static_cast<std::uint32_t>(jj);
       if (j == i) continue;
       const Particle& b = part[j];
@@ -344,8 +342,7 @@ struct Simulation::Impl {
     }
   }
 
-  double crossing(const Particle& a, std::int32_t& dir) const {
-    const int c = a.cell;
+  double crossing(const Particle& a, int c, std::int32_t& dir) const {
     const int ci[3] = {c % nc, (c / nc) % nc, c / (nc * nc)};
     const double x[3] = {a.x, a.y, a.z}, v[3] = {a.vx, a.vy, a.vz};
     double best = inf;
@@ -381,7 +378,7 @@ struct Simulation::Impl {
   /// Full prediction for i, which must be at time now. Does not touch the heap.
   void predict_core(std::uint32_t i) {
     const Particle& a = part[i];
-    const int c = a.cell;
+    const int c = ev[i].cell;
     const int cx = c % nc, cy = (c / nc) % nc, cz = c / (nc * nc);
     double best = inf;
     std::uint32_t best_j = no_partner;
@@ -396,7 +393,7 @@ struct Simulation::Impl {
       }
     }
     set_event(i, best, best_j);
-    ev[i].cross_time = crossing(a, ev[i].cross_dir);
+    ev[i].cross_time = crossing(a, ev[i].cell, ev[i].cross_dir);
   }
   void predict(std::uint32_t i) {
     predict_core(i);
@@ -477,7 +474,8 @@ struct Simulation::Impl {
     const int dir = ev[i].cross_dir;
     const int d = dir / 2;
     const bool up = dir & 1;
-    int ci[3] = {a.cell % nc, (a.cell / nc) % nc, a.cell / (nc * nc)};
+    const int cell = ev[i].cell;
+    int ci[3] = {cell % nc, (cell / nc) % nc, cell / (nc * nc)};
     double* x = d == 0 ? &a.x : (d == 1 ? &a.y : &a.z);
     if (up) {
       ++ci[d];
@@ -508,7 +506,7 @@ struct Simulation::Impl {
       }
     }
     if (best < old_best) set_event(i, best, best_j);  // also when the same partner is found earlier
-    ev[i].cross_time = crossing(a, ev[i].cross_dir);
+    ev[i].cross_time = crossing(a, ev[i].cell, ev[i].cross_dir);
     heap_update(i, std::min(ev[i].coll_time, ev[i].cross_time));
     if (p.check_every_event) check_local(i);
   }
@@ -589,7 +587,7 @@ struct Simulation::Impl {
     std::vector<std::uint32_t> new_id(N), order;
     order.reserve(N);
     for (std::size_t c = 0; c < head.size(); ++c)
-      for (std::int32_t jj = head[c]; jj >= 0; jj = next[jj]) order.push_back(static_cast<std::uint32_t>(jj));
+      for (std::int32_t jj = head[c]; jj >= 0; jj = part[jj].next) order.push_back(static_cast<std::uint32_t>(jj));
     for (std::uint32_t k = 0; k < N; ++k) new_id[order[k]] = k;
     // In-place gather a[k] <- a[order[k]] along the permutation's cycles,
     // so the sort needs no second copy of the particle data (memory budget).
@@ -618,7 +616,7 @@ struct Simulation::Impl {
     for (auto& h : heap) h.id = new_id[h.id];
     for (std::size_t k = 0; k < heap.size(); ++k) heap_pos[heap[k].id] = static_cast<std::uint32_t>(k);
     std::fill(head.begin(), head.end(), -1);
-    for (std::uint32_t i = N; i-- > 0;) cell_insert(i, part[i].cell);
+    for (std::uint32_t i = N; i-- > 0;) cell_insert(i, ev[i].cell);
   }
 
   /// Every N collisions: re-estimate the automatic kick interval from the
@@ -701,7 +699,7 @@ struct Simulation::Impl {
   // ------------------------------------------------------------ validation
   void check_local(std::uint32_t i) const {
     const Particle& a = part[i];
-    const int c = a.cell;
+    const int c = ev[i].cell;
     const int cx = c % nc, cy = (c / nc) % nc, cz = c / (nc * nc);
     const double dti = now - a.t;
     const double ax = a.x + a.vx * dti, ay = a.y + a.vy * dti, az = a.z + a.vz * dti;
@@ -709,7 +707,7 @@ struct Simulation::Impl {
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
           for (std::int32_t jj = head[cell_index(wrap(cx + dx), wrap(cy + dy), wrap(cz + dz))]; jj >= 0;
-               jj = next[jj]) {
+               jj = part[jj].next) {
             const std::uint32_t j = static_cast<std::uint32_t>(jj);
             if (j == i) continue;
             const Particle& b = part[j];
@@ -730,8 +728,8 @@ struct Simulation::Impl {
     };
     std::vector<std::uint32_t> seen(N, 0);
     for (std::size_t c = 0; c < head.size(); ++c)
-      for (std::int32_t jj = head[c]; jj >= 0; jj = next[jj]) {
-        if (part[jj].cell != static_cast<int>(c)) fail("cell list and particle cell disagree", jj);
+      for (std::int32_t jj = head[c]; jj >= 0; jj = part[jj].next) {
+        if (ev[jj].cell != static_cast<int>(c)) fail("cell list and particle cell disagree", jj);
         if (++seen[jj] > 1) fail("particle listed twice in the cell lists", jj);
       }
     const double tol = 1e-9 * std::max(1.0, L);
@@ -741,7 +739,7 @@ struct Simulation::Impl {
       if (a.t > now) fail("particle clock ahead of the simulation time", i);
       const double dt = now - a.t;
       const double x[3] = {a.x + a.vx * dt, a.y + a.vy * dt, a.z + a.vz * dt};
-      const int ci[3] = {a.cell % nc, (a.cell / nc) % nc, a.cell / (nc * nc)};
+      const int ci[3] = {ev[i].cell % nc, (ev[i].cell / nc) % nc, ev[i].cell / (nc * nc)};
       for (int d = 0; d < 3; ++d)
         if (x[d] < ci[d] * w - tol || x[d] > (ci[d] + 1) * w + tol) fail("particle outside its cell", i);
       check_local(i);
@@ -801,8 +799,6 @@ struct Simulation::Impl {
     put_vec(s, part);
     put_vec(s, ev);
     put_vec(s, head);
-    put_vec(s, next);
-    put_vec(s, prev);
     put_vec(s, heap);
     put_vec(s, heap_pos);
     put_vec(s, last_collision);
@@ -842,8 +838,6 @@ struct Simulation::Impl {
     r.get_vec(part);
     r.get_vec(ev);
     r.get_vec(head);
-    r.get_vec(next);
-    r.get_vec(prev);
     r.get_vec(heap);
     r.get_vec(heap_pos);
     r.get_vec(last_collision);
@@ -957,7 +951,7 @@ int Simulation::cells_per_side() const noexcept { return impl_->nc; }
 std::size_t Simulation::memory_bytes() const noexcept {
   const Impl& m = *impl_;
   return m.part.capacity() * sizeof(Particle) + m.ev.capacity() * sizeof(Event) +
-         (m.head.capacity() + m.next.capacity() + m.prev.capacity()) * sizeof(std::int32_t) +
+         m.head.capacity() * sizeof(std::int32_t) +
          m.heap.capacity() * sizeof(HeapNode) + m.heap_pos.capacity() * sizeof(std::uint32_t) +
          m.last_collision.capacity() * sizeof(double) + sizeof(Impl);
 }
