@@ -27,6 +27,8 @@
 #include <sstream>
 #include <vector>
 
+#include <sys/mman.h>
+
 #include "granular/md/simulation.hpp"
 #include "rng.hpp"
 
@@ -66,6 +68,30 @@ struct HeapNode {
   double key;
   std::uint32_t id;
 };
+
+// Transparent huge pages for the big arrays: at N ~ 1e6 every event touches
+// a few random cache lines in ~100 MB, and 4 kB pages add a TLB miss to most
+// of them. Advice only: without THP nothing changes.
+void advise_huge_pages(const void* data, std::size_t bytes) {
+#ifdef MADV_HUGEPAGE
+  constexpr std::uintptr_t huge = std::uintptr_t{2} << 20;
+  const std::uintptr_t a = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t lo = (a + huge - 1) & ~(huge - 1), hi = (a + bytes) & ~(huge - 1);
+  if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+#else
+  (void)data, (void)bytes;
+#endif
+}
+
+/// Fills v with n copies of x in fresh memory advised for huge pages before
+/// it is first touched.
+template <class T>
+void assign_huge(std::vector<T>& v, std::size_t n, const T& x) {
+  std::vector<T>().swap(v);
+  v.reserve(n);
+  advise_huge_pages(v.data(), n * sizeof(T));
+  v.assign(n, x);
+}
 
 constexpr char checkpoint_magic[8] = {'G', 'R', 'M', 'D', 'C', 'K', 'P', '1'};
 
@@ -114,11 +140,11 @@ struct Simulation::Impl {
   }
 
   void allocate() {
-    part.assign(N, Particle{});
-    ev.assign(N, Event{});
-    head.assign(static_cast<std::size_t>(nc) * nc * nc, -1);
-    heap.assign(N, HeapNode{});
-    heap_pos.assign(N, 0);
+    assign_huge(part, N, Particle{});
+    assign_huge(ev, N, Event{});
+    assign_huge(head, static_cast<std::size_t>(nc) * nc * nc, std::int32_t{-1});
+    assign_huge(heap, N, HeapNode{});
+    assign_huge(heap_pos, N, std::uint32_t{0});
     if (p.tc > 0) last_collision.assign(N, -inf);
   }
 
