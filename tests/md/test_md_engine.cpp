@@ -61,7 +61,7 @@ TEST_CASE("Invalid parameters are rejected with the parameter named", "[md][erro
   CHECK_THROWS_WITH(md::Simulation(tiny), Contains("box = 2"));
 }
 
-TEST_CASE("Same seed, same numbers bit for bit; another seed differs", "[md][determinism]") {
+TEST_CASE("Same seed gives the same numbers bit for bit, another seed differs", "[md][determinism]") {
   md::Simulation a(forced_params()), b(forced_params());
   a.run_until(2.0);
   b.run_until(2.0);
