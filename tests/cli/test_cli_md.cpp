@@ -111,3 +111,23 @@ TEST_CASE("granular md: bad input gives one line on stderr and exit code 2", "[c
   CHECK(h.exit_code == 0);
   CHECK_THAT(h.out, Contains("--kick-interval") && Contains("--checkpoint") && Contains("--xyz") && Contains("[t]"));
 }
+
+TEST_CASE("granular md stops on SIGINT with a checkpoint that resumes", "[cli][md][checkpoint]") {
+  const std::string ck = tmp("sigint");
+  // A transient far longer than the test: the signal always arrives mid-run.
+  const std::string args = " md --particles 2000 --nu 0.1 --e 0.7 --transient 1000000 --snapshots 2 --seed 4 --checkpoint " + ck;
+  const auto r = run_command("sh -c '" + exe + args + " & pid=$!; sleep 1; kill -INT $pid; wait $pid; echo code=$?'");
+  CHECK_THAT(r.out, Contains("code=3"));
+  CHECK_THAT(r.err, Contains("stopped at t =") && Contains("--resume"));
+  // The checkpoint is whole and loads; resuming with a signal again stops cleanly.
+  const auto again = run_command("sh -c '" + exe + args + " --resume & pid=$!; sleep 1; kill -TERM $pid; wait $pid; echo code=$?'");
+  CHECK_THAT(again.out, Contains("code=3"));
+  // It continued from the checkpoint: more collisions than at the first stop.
+  auto collisions = [](const std::string& err) {
+    const auto at = err.find(" after ");
+    return at == std::string::npos ? 0.0 : std::stod(err.substr(at + 7));
+  };
+  CHECK(collisions(r.err) > 0);
+  CHECK(collisions(again.err) > collisions(r.err));
+  std::remove(ck.c_str());
+}
