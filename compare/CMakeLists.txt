@@ -42,6 +42,7 @@ add_library(granular_cli STATIC
   cli/cmd_compare.cpp
   cli/cmd_convergence.cpp
   cli/cmd_dsmc.cpp
+  cli/cmd_md.cpp
 )
 target_include_directories(granular_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(granular_cli PUBLIC granular::compare Boost::program_options

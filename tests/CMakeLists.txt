@@ -40,6 +40,7 @@ granular_add_test(test_cli_theory
   LIBS granular::compare)
 target_compile_definitions(test_cli_theory PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_theory granular)
+
 granular_add_test(test_dsmc
   SOURCES dsmc/test_random.cpp dsmc/test_gas.cpp
   LIBS granular::dsmc granular::compare granular::theory)
@@ -51,3 +52,12 @@ granular_add_test(test_cli_dsmc
   LIBS granular::compare granular::dsmc nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_dsmc PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_dsmc granular)
+granular_add_test(test_md
+  SOURCES md/test_md_physics.cpp md/test_md_engine.cpp
+  LIBS granular::md granular::theory granular::compare)
+
+granular_add_test(test_cli_md
+  SOURCES cli/test_cli_md.cpp
+  LIBS granular::compare nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_md PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli_md granular)

@@ -19,6 +19,7 @@ std::span<const Command> commands() {
       {"plot", "draw the tables of a result directory as SVG and PNG (gnuplot)", &run_plot},
       {"convergence", "error of a2 against run time for every method of a scene", &run_convergence},
       {"dsmc", "DSMC of the heated Enskog-Boltzmann equation: T, nu_coll, a2..a5 with standard errors", &run_dsmc},
+      {"md", "event-driven MD of the heated granular gas: T, nu_coll, pressure, a2..a5 over snapshots", &run_md},
   };
   return table;
 }

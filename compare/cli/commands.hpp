@@ -42,5 +42,6 @@ int run_merge(const std::vector<std::string>& args, std::ostream& out);
 int run_plot(const std::vector<std::string>& args, std::ostream& out);
 int run_convergence(const std::vector<std::string>& args, std::ostream& out);
 int run_dsmc(const std::vector<std::string>& args, std::ostream& out);
+int run_md(const std::vector<std::string>& args, std::ostream& out);
 
 }  // namespace granular::cli
