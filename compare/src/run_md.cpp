@@ -1,16 +1,42 @@
 // MD adaptor: a scene point -> md::Params, snapshots -> the shared
 // observables (compare/observables.hpp), exactly as for DSMC.
 #include <chrono>
+#include <optional>
 #include <cmath>
 #include <string>
 
 #include "engines.hpp"
+#include "granular/compare/collision_stats.hpp"
+#include "granular/compare/correlations.hpp"
 #include "granular/compare/observables.hpp"
 #include "granular/md/params.hpp"
 #include "granular/md/simulation.hpp"
 #include "granular/theory/enskog.hpp"
 
 namespace granular::compare::detail {
+
+namespace {
+// Collision hook: the normal relative speed before each collision, scaled
+// with the temperature of the latest snapshot.
+struct CollisionRecorder {
+  CollisionStatistics stats;
+  double temperature = 0;
+  bool active = false;
+  void on_collision(const md::CollisionRecord& c) {
+    if (!active) return;
+    const double gn = c.g_before[0] * c.normal[0] + c.g_before[1] * c.normal[1] + c.g_before[2] * c.normal[2];
+    stats.add(std::abs(gn), temperature);
+  }
+};
+
+Estimate safe_extrapolation(const std::vector<CorrelationBin>& bins) {
+  try {
+    return extrapolate_polynomial(bins, 1.0, 5, 1.0, 2.0).value;
+  } catch (const std::invalid_argument&) {
+    return {std::nan(""), std::nan(""), 0};
+  }
+}
+}  // namespace
 
 MethodResult run_md(const Scene& s, const Task& t) {
   const auto start = std::chrono::steady_clock::now();
@@ -42,13 +68,31 @@ MethodResult run_md(const Scene& s, const Task& t) {
   const double t0 = sim.time();
 
   SnapshotObservables obs(s.max_order, s.wants("distribution") || s.wants("tail"));
+  const bool chaos = s.wants("correlations");
+  const double L = sim.geometry().box;
+  std::optional<CorrelationAccumulator> corr;
+  CollisionRecorder recorder;
+  if (chaos) {
+    // r < 30 sigma as in the reference study, or L/2 in smaller boxes; the
+    // long range from 2000 random reference particles per snapshot.
+    corr.emplace(CorrelationOptions{.box = L, .r_max = std::min(30.0, 0.5 * L), .shell = 0.1053, .r_short = 2.0,
+                                    .reference_particles = 2000, .seed = p.seed});
+    recorder.temperature = first.temperature;
+    recorder.active = true;
+    sim.set_collision_hook(md::collision_hook(recorder));
+  }
   BatchMeans frequency, pressure;
   std::uint64_t collisions = 0, kicks = 0;
   double kick_interval = 0;
   for (int k = 1; k <= s.sampling.snapshots; ++k) {
     sim.run_until(t0 + k * dt);
     const md::Snapshot snap = sim.snapshot();
-    obs.add(VelocityView(snap.vx, snap.vy, snap.vz, snap.particles, snap.stride));
+    const VelocityView v(snap.vx, snap.vy, snap.vz, snap.particles, snap.stride);
+    obs.add(v);
+    if (corr) {
+      corr->add(PositionView(snap.x, snap.y, snap.z, snap.particles, snap.stride), v);
+      recorder.temperature = snap.temperature;
+    }
     frequency.add(snap.collision_frequency);
     pressure.add(snap.pressure);
     collisions = snap.counters.collisions;
@@ -65,6 +109,37 @@ MethodResult run_md(const Scene& s, const Task& t) {
   r.enskog_frequency = theory::enskog_collision_frequency(n, chi, r.temperature.value, r.a.at(0).value);
   r.collisions = collisions;
   if (const SpeedHistogram* h = obs.histogram()) r.distribution = compare::distribution_table(*h);
+  if (corr) {
+    const auto par = corr->parallel(), app = corr->approaching(), sep = corr->separating(),
+               rdf = corr->radial_distribution();
+    for (std::size_t k = 0; k < par.size(); ++k) {
+      const Estimate none{std::nan(""), std::nan(""), 0};
+      r.correlations.push_back({par[k].r_mid, par[k].value, k < app.size() ? app[k].value : none,
+                                k < sep.size() ? sep[k].value : none, k < rdf.size() ? rdf[k].value : none});
+    }
+    ChaosSummary& c = r.chaos;
+    c.measured = true;
+    c.pre_first_shell = app.at(0).value;
+    c.post_first_shell = sep.at(0).value;
+    c.pre_contact = safe_extrapolation(app);
+    c.post_contact = safe_extrapolation(sep);
+    c.g_contact = safe_extrapolation(rdf);
+    c.chi = chi;
+    // Power law away from contact (r >= 2.5) and from the finite-size region (r <= L/4).
+    c.fit_from = 2.5;
+    c.fit_to = std::min(30.0, 0.25 * L);
+    c.decay_exponent = c.decay_exponent_se = std::nan("");
+    try {
+      const PowerLawFit f = fit_power_law(par, c.fit_from, c.fit_to);
+      c.decay_exponent = f.alpha;
+      c.decay_exponent_se = f.alpha_se;
+      c.fit_from = f.r_from;
+      c.fit_to = f.r_to;
+    } catch (const std::invalid_argument&) {
+      // too few resolved shells in the range: reported as NaN
+    }
+    c.mean_normal_speed = recorder.stats.mean_scaled_speed();
+  }
   const Estimate P = pressure.estimate();
   r.note = "event-driven MD, N = " + std::to_string(N) + ", L = " + format_double(sim.geometry().box) +
            ", synchronous kicks every " + format_double(kick_interval) + " t, " + std::to_string(kicks) +
