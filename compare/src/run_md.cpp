@@ -58,11 +58,13 @@ MethodResult run_md(const Scene& s, const Task& t) {
   p.tc = s.md.tc;
   p.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
   md::Simulation sim(p);
+  sim.set_stop_flag(stop_flag());  // SIGINT/SIGTERM end the run after the current event
 
   // Transient in collisions per particle; then the snapshot interval in mean
   // collision times, the collision time measured over the transient.
   const std::uint64_t N = p.particles;
   sim.run_collisions(static_cast<std::uint64_t>(s.sampling.transient * static_cast<double>(N) / 2.0));
+  if (sim.interrupted()) throw Interrupted("interrupted");
   const md::Snapshot first = sim.snapshot();
   const double dt = s.sampling.interval / first.collision_frequency;
   const double t0 = sim.time();
@@ -86,6 +88,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
   double kick_interval = 0;
   for (int k = 1; k <= s.sampling.snapshots; ++k) {
     sim.run_until(t0 + k * dt);
+    if (sim.interrupted()) throw Interrupted("interrupted");
     const md::Snapshot snap = sim.snapshot();
     const VelocityView v(snap.vx, snap.vy, snap.vz, snap.particles, snap.stride);
     obs.add(v);

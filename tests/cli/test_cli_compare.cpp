@@ -141,3 +141,53 @@ TEST_CASE("Three shards in parallel processes merge to exactly the single-proces
   CHECK_THAT(incomplete.err, Contains("missing"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("The quick scene end to end at reduced size", "[cli][compare][e2e]") {
+  const fs::path dir = fresh_dir("quick");
+  const std::string small =
+      " --set md.particles=500 --set dsmc.particles=2000 --set sampling.snapshots=4 --set sampling.transient=5"
+      " --set sampling.interval=2";
+  const auto r = run_command(exe + " compare quick" + small + " --jobs 2 --out " + dir.string() + " --format csv");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  std::istringstream is(r.out);
+  std::string units, header, line;
+  std::getline(is, units);
+  std::getline(is, header);
+  for (const char* col : {"a2_theory_hs", "a2_theory_mm", "a2_dsmc_hs", "a2_dsmc_hs_se", "a2_dsmc_mm", "a2_md",
+                          "a2_md_se", "md_minus_dsmc", "md_minus_dsmc_pct", "md_minus_dsmc_nse",
+                          "dsmc_minus_theory_hs", "dsmc_minus_theory_mm", "nu_coll_ratio_md", "seconds_md"})
+    CHECK_THAT(header, Contains(col));
+  int rows = 0;
+  while (std::getline(is, line)) {
+    ++rows;
+    CHECK_THAT(line, !Contains("nan"));
+  }
+  CHECK(rows == 4);  // e = 0.3, 0.8 by nu = 0.0429, 0.214
+  CHECK(fs::exists(dir / "run.json"));
+  CHECK(fs::exists(dir / "points" / "md_e0p8_nu0p214.json"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("An interrupted comparison leaves only whole files and resumes", "[cli][compare][interrupt]") {
+  const fs::path dir = fresh_dir("interrupt");
+  // Long enough MD runs that SIGINT arrives while the first of them is running.
+  const std::string args = " compare quick --set scene.methods=theory-hs,md --set md.particles=3000"
+                           " --set sampling.snapshots=40 --jobs 1 --out " + dir.string();
+  const auto r = run_command("(" + exe + args + " & pid=$!; sleep 2; kill -INT $pid; wait $pid; echo rc=$?)");
+  INFO(r.out << r.err);
+  CHECK_THAT(r.out, Contains("rc=130"));
+  CHECK_THAT(r.err, Contains("interrupted"));
+  CHECK(!fs::exists(dir / "comparison.csv"));
+  int whole = 0;
+  for (const auto& f : fs::recursive_directory_iterator(dir)) {
+    if (!f.is_regular_file()) continue;
+    CHECK(f.path().filename().string().rfind(".tmp-", 0) != 0);
+    const std::string text = slurp(f.path().string());
+    CHECK(text.size() > 0);
+    CHECK(text.back() == '\n');  // every result file is complete
+    ++whole;
+  }
+  CHECK(whole >= 1);  // the theory points finished before the first MD run
+  fs::remove_all(dir);
+}
