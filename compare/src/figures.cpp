@@ -1,5 +1,7 @@
 #include "granular/compare/figures.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -177,6 +179,39 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
         preamble("tail", "high-energy tail: -ln(pi^{3/2} f~(c)) versus c", "c [1]", "-ln(pi^{3/2} f~) [1]") +
             "set logscale xy\nset xrange [0.5:6]\n",
         t.str());
+  }
+
+  // Heat maps over the (e, nu) grid of the comparison table.
+  if (fs::exists(dir / "comparison.csv")) {
+    const Csv c = read_csv(dir / "comparison.csv");
+    std::set<std::string> es, nus;
+    for (const auto& r : c.rows) {
+      es.insert(r[c.col("e")]);
+      nus.insert(r[c.col("nu")]);
+    }
+    if (es.size() > 1 && nus.size() > 1)
+      for (const char* column : {"md_minus_dsmc", "md_minus_dsmc_nse", "pre_contact"}) {
+        if (c.col(column) < 0) continue;
+        const std::string name = std::string("chaos_map_") + column;
+        // Symmetric colour range: white is zero, the molecular-chaos value.
+        double m = 0;
+        for (const auto& r : c.rows) {
+          const double x = std::strtod(r[c.col(column)].c_str(), nullptr);
+          if (std::isfinite(x)) m = std::max(m, std::abs(x));
+        }
+        if (!(m > 0)) m = 1;
+        std::ostringstream range;
+        range << "set cbrange [" << -m << ":" << m << "]\n";
+        std::ostringstream p;
+        p << "plot '../comparison.csv' using 'e':'nu':'" << column << "' with points pt 5 ps 6 palette title '"
+          << column << "'";
+        scripts[name] = both_terminals(
+            name,
+            preamble(name, std::string("molecular-chaos map: ") + column, "e [1]", "nu [1]") +
+                "set palette defined (-1 'blue', 0 'white', 1 'red')\nset offsets 0.05, 0.05, 0.02, 0.02\n" +
+                range.str() + "set key off\n",
+            p.str());
+      }
   }
 
   if (fs::exists(dir / "correlations.csv")) {

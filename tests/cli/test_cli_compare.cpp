@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 #include "run_command.hpp"
@@ -109,33 +110,43 @@ TEST_CASE("Figures: every table is drawn as SVG and PNG from scripts that read t
 
 TEST_CASE("Three shards in parallel processes merge to exactly the single-process numbers", "[cli][sweep]") {
   const fs::path dir = fresh_dir("sweep");
-  const auto single = run_command(exe + " compare quick" + fast + " --format csv");
+  // Theory and a small stochastic method: DSMC's numbers depend on the seed of
+  // each point, which must not depend on how the points are split.
+  const std::string scene =
+      " quick --set scene.methods=theory-hs,dsmc-hs --set scene.e=0.1:0.9:0.2 --set scene.nu=0.05,0.2"
+      " --set dsmc.particles=300 --set sampling.snapshots=3 --set sampling.transient=2 --set sampling.interval=2";
+  const auto single = run_command(exe + " compare" + scene + " --format csv");
   REQUIRE(single.exit_code == 0);
   std::string cmd = "(";
   for (int i = 1; i <= 3; ++i)
-    cmd += exe + " sweep quick" + fast + " --shard " + std::to_string(i) + "/3 --out " + (dir / std::to_string(i)).string() +
+    cmd += exe + " sweep" + scene + " --shard " + std::to_string(i) + "/3 --out " + (dir / std::to_string(i)).string() +
            " >/dev/null & ";
   cmd += "wait)";
   REQUIRE(run_command(cmd).exit_code == 0);
   const auto merged = run_command(exe + " merge " + (dir / "1").string() + " " + (dir / "2").string() + " " +
                                   (dir / "3").string() + " --format csv");
   REQUIRE(merged.exit_code == 0);
-  // The seconds columns differ run to run; every other column must match exactly.
+  // Wall seconds differ from run to run; every other column must match exactly.
   auto strip_seconds = [](const std::string& csv) {
     std::string out, line;
     std::istringstream is(csv);
+    std::vector<bool> keep;
     while (std::getline(is, line)) {
-      std::string kept, cell;
+      if (line.rfind("#", 0) == 0) continue;
+      std::vector<std::string> cells;
       std::istringstream ls(line);
-      int col = 0;
-      while (std::getline(ls, cell, ',')) {
-        if (col++ < 4) kept += cell + ",";  // e, nu, a2_theory_hs, a2_theory_mm
-      }
-      out += kept + "\n";
+      for (std::string cell; std::getline(ls, cell, ',');) cells.push_back(cell);
+      if (keep.empty())
+        for (const auto& c : cells) keep.push_back(c.rfind("seconds_", 0) != 0);
+      for (std::size_t k = 0; k < cells.size(); ++k)
+        if (keep.at(k)) out += cells[k] + ",";
+      out += "\n";
     }
     return out;
   };
   CHECK(strip_seconds(merged.out) == strip_seconds(single.out));
+  CHECK_THAT(strip_seconds(single.out), Contains("a2_dsmc_hs"));
+  CHECK(count_lines(strip_seconds(single.out)) == 1 + 10);
   const auto incomplete = run_command(exe + " merge " + (dir / "1").string() + " " + (dir / "2").string());
   CHECK(incomplete.exit_code == 2);
   CHECK_THAT(incomplete.err, Contains("missing"));

@@ -8,7 +8,8 @@ using Catch::Matchers::Contains;
 
 TEST_CASE("Every built-in scene parses", "[compare][scene]") {
   const auto names = builtin_scenes();
-  for (const char* required : {"quick", "fig-a2-vs-e", "fig-density", "fig-distribution", "reference-full"})
+  for (const char* required : {"quick", "fig-a2-vs-e", "fig-density", "fig-distribution", "fig-correlations",
+                               "chaos-map", "reference-full"})
     CHECK(std::find(names.begin(), names.end(), required) != names.end());
   for (const auto& n : names) {
     INFO(n);
