@@ -41,6 +41,7 @@ add_library(granular_cli STATIC
   cli/cmd_scenes.cpp
   cli/cmd_compare.cpp
   cli/cmd_convergence.cpp
+  cli/cmd_reproduce.cpp
   cli/cmd_dsmc.cpp
   cli/cmd_md.cpp
 )

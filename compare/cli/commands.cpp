@@ -18,6 +18,7 @@ std::span<const Command> commands() {
       {"merge", "check and combine sweep shards into the comparison tables", &run_merge},
       {"plot", "draw the tables of a result directory as SVG and PNG (gnuplot)", &run_plot},
       {"convergence", "error of a2 against run time for every method of a scene", &run_convergence},
+      {"reproduce", "run the reference study's observables and write tables, figures and report.md", &run_reproduce},
       {"dsmc", "DSMC of the heated Enskog-Boltzmann equation: T, nu_coll, a2..a5 with standard errors", &run_dsmc},
       {"md", "event-driven MD of the heated granular gas: T, nu_coll, pressure, a2..a5 over snapshots", &run_md},
   };

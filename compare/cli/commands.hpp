@@ -41,6 +41,7 @@ int run_sweep(const std::vector<std::string>& args, std::ostream& out);
 int run_merge(const std::vector<std::string>& args, std::ostream& out);
 int run_plot(const std::vector<std::string>& args, std::ostream& out);
 int run_convergence(const std::vector<std::string>& args, std::ostream& out);
+int run_reproduce(const std::vector<std::string>& args, std::ostream& out);
 int run_dsmc(const std::vector<std::string>& args, std::ostream& out);
 int run_md(const std::vector<std::string>& args, std::ostream& out);
 

@@ -66,8 +66,9 @@ const std::vector<SceneKey>& scene_keys() {
       {"theory.order", "int", "6", "", "[2, 10]", "Sonine truncation order K of the moment equations"},
       {"theory.nonlinear", "bool", "true", "", "true false", "keep the bilinear a_i a_j terms"},
       {"dsmc.particles", "int", "100000", "", "[2, 1e8]", "DSMC particles"},
-      {"md.particles", "int", "", "", "[2, 1e8]", "MD particles (the box side follows from nu); excludes md.box"},
-      {"md.box", "real", "", "sigma", "(0, inf)", "MD box side L (N follows from nu); excludes md.particles"},
+      {"md.particles", "int", "", "", "[2, 1e8]",
+       "MD particles (the box side follows from nu); excludes md.box; empty: unset (default 10000 without md.box)"},
+      {"md.box", "real", "", "sigma", "(0, inf)", "MD box side L (N follows from nu); excludes md.particles; empty: unset"},
       {"md.kick_interval", "real", "0.1", "collision times", "(0, inf)", "mean kick interval per particle"},
       {"md.tc", "real", "0", "t", "[0, inf)", "TC-model collision interval (0: off)"},
   };
@@ -132,7 +133,12 @@ class Reader {
 public:
   Reader(std::map<std::string, Entry> entries) : entries_(std::move(entries)) {}
 
-  bool given(const std::string& key) const { return entries_.count(key) != 0; }
+  // An empty value ("md.box =" or --set md.box=) leaves an optional key unset,
+  // so that an override can switch from a fixed box to a particle number.
+  bool given(const std::string& key) const {
+    const auto it = entries_.find(key);
+    return it != entries_.end() && !it->second.value.empty();
+  }
   std::string text(const std::string& key) const {
     if (auto it = entries_.find(key); it != entries_.end()) return it->second.value;
     return find_key(key)->default_text;

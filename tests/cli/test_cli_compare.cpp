@@ -202,3 +202,27 @@ TEST_CASE("An interrupted comparison leaves only whole files and resumes", "[cli
   CHECK(whole >= 1);  // the theory points finished before the first MD run
   fs::remove_all(dir);
 }
+
+TEST_CASE("granular reproduce writes every part's tables, figures and a report (cut-down)", "[cli][reproduce]") {
+  const fs::path dir = fresh_dir("reproduce");
+  const std::string tiny =
+      " --set md.particles=300 --set dsmc.particles=500 --set sampling.snapshots=3 --set sampling.transient=3"
+      " --set sampling.interval=2 --set scene.e=0.5,0.9 --set scene.nu=0.1,0.2";
+  const auto r = run_command(exe + " reproduce --jobs 2 --out " + dir.string() + tiny);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const std::string report = slurp((dir / "report.md").string());
+  for (const char* part : {"fig-distribution", "fig-a2-vs-e", "fig-density", "fig-correlations"}) {
+    INFO(part);
+    CHECK_THAT(report, Contains(std::string("Scene `") + part + "`"));
+    CHECK(fs::exists(dir / part / "comparison.csv"));
+    CHECK(fs::exists(dir / part / "figures" / "a2_vs_e.svg"));
+  }
+  CHECK(fs::exists(dir / "fig-distribution" / "figures" / "g_of_c.png"));
+  CHECK(fs::exists(dir / "fig-correlations" / "correlations.csv"));
+  CHECK_THAT(report, Contains("pre at contact") && Contains("Total wall time") && Contains("a2 theory (K = 6)"));
+  const auto bad = run_command(exe + " reproduce --scale huge --out " + (dir / "x").string());
+  CHECK(bad.exit_code == 2);
+  CHECK(!fs::exists(dir / "x"));
+  fs::remove_all(dir);
+}

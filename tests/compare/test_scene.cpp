@@ -40,6 +40,10 @@ TEST_CASE("Scene values, defaults and --set overrides", "[compare][scene]") {
   CHECK(s.sampling.interval == 10.0);  // default
   CHECK(s.theory.nonlinear);
   CHECK(s.has(Method::DsmcHs));
+  // An empty value unsets an optional key: a fixed box can give way to a particle number.
+  const Scene t = parse_scene("[md]\nbox = 105.3\n", "y.ini", {"md.box=", "md.particles=2000"});
+  CHECK(!t.md.box);
+  CHECK(*t.md.particles == 2000);
   CHECK(!s.has(Method::Md));
 }
 

@@ -1,0 +1,218 @@
+// granular reproduce: the observables of the reference study (Moon, Shattuck
+// & Swift, PRE 64, 031303 (2001); docs/physics.md items 1-8), each scene's
+// tables and figures, and a Markdown report that sets every measured number
+// beside its theory value.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "commands.hpp"
+#include "granular/compare/figures.hpp"
+#include "granular/compare/io.hpp"
+#include "granular/compare/runner.hpp"
+#include "granular/compare/scene.hpp"
+#include "granular/theory/closed_forms.hpp"
+
+namespace granular::cli {
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Part {
+  const char* scene;
+  const char* items;  // observables of the brief
+  const char* title;
+};
+constexpr Part parts[] = {
+    {"fig-distribution", "1, 5", "Speed distribution f(c), g(c) and the high-energy tail"},
+    {"fig-a2-vs-e", "2, 3", "a2 (and a3..a5) versus e at nu = 0.214"},
+    {"fig-density", "4", "a2 and a4 versus nu"},
+    {"fig-correlations", "6, 7", "Velocity correlations: long range and at contact"},
+};
+
+// Reduced sizes for --scale small (every scene, before the user's --set).
+const std::vector<std::string> small_scale = {"md.box=", "md.particles=2000", "dsmc.particles=20000",
+                                              "sampling.snapshots=10", "sampling.transient=20"};
+
+std::string fmt(double x, int prec = 4) {
+  if (!std::isfinite(x)) return "–";
+  std::ostringstream os;
+  os.precision(prec);
+  os << x;
+  return os.str();
+}
+std::string pm(const compare::Estimate& e) {
+  if (!std::isfinite(e.value)) return "–";
+  if (!(e.standard_error > 0)) return fmt(e.value);
+  return fmt(e.value) + " ± " + fmt(e.standard_error, 2);
+}
+const compare::MethodResult* find(const std::vector<compare::MethodResult>& rs, compare::Method m, std::size_t i) {
+  for (const auto& r : rs)
+    if (r.method == m && r.point.index == i) return &r;
+  return nullptr;
+}
+
+// The report section of one part.
+std::string section(const Part& part, const compare::Scene& s, const std::vector<compare::MethodResult>& rs,
+                    double wall, const std::string& command) {
+  using compare::Method;
+  std::ostringstream md;
+  md << "## " << part.title << " (brief items " << part.items << ")\n\n"
+     << "Scene `" << s.name << "`, seed " << s.seed << ", " << s.sampling.snapshots << " snapshots "
+     << fmt(s.sampling.interval) << " collision times apart after " << fmt(s.sampling.transient)
+     << "; wall time " << fmt(wall, 3) << " s. Tables and figures: `" << s.name << "/`. Command: `" << command
+     << "`.\n\n"
+     << "Errors are standard errors of the mean over snapshots.\n\n";
+  int significant = 0, compared = 0, pre_nonzero = 0, pre_measured = 0;
+  md << "| e | nu | a2 first Sonine | a2 theory (K = " << s.theory.order << ") |";
+  for (Method m : s.methods)
+    if (m != Method::TheoryHs && m != Method::TheoryMm) md << " a2 " << compare::method_name(m) << " |";
+  const bool md_dsmc = s.has(Method::Md) && s.has(Method::DsmcHs);
+  if (md_dsmc) md << " MD − DSMC [SE] |";
+  if (s.has(Method::Md)) md << " ν_coll MD/Enskog |";
+  md << "\n|---|---|---|---|";
+  for (Method m : s.methods)
+    if (m != Method::TheoryHs && m != Method::TheoryMm) md << "---|";
+  if (md_dsmc) md << "---|";
+  if (s.has(Method::Md)) md << "---|";
+  md << "\n";
+  for (const auto& p : compare::scene_points(s)) {
+    md << "| " << fmt(p.e) << " | " << fmt(p.nu) << " | " << fmt(theory::a2_hard_spheres(3, p.e)) << " | ";
+    const auto* th = find(rs, Method::TheoryHs, p.index);
+    md << (th ? fmt(th->a.at(0).value) : "–") << " |";
+    for (Method m : s.methods) {
+      if (m == Method::TheoryHs || m == Method::TheoryMm) continue;
+      const auto* r = find(rs, m, p.index);
+      md << " " << (r ? pm(r->a.at(0)) : "–") << " |";
+    }
+    if (md_dsmc) {
+      const auto *a = find(rs, Method::Md, p.index), *b = find(rs, Method::DsmcHs, p.index);
+      if (a && b) {
+        const double nse =
+            (a->a[0].value - b->a[0].value) / std::hypot(a->a[0].standard_error, b->a[0].standard_error);
+        md << " " << fmt(nse, 2) << " |";
+        ++compared;
+        if (std::abs(nse) > 3) ++significant;
+      } else {
+        md << " – |";
+      }
+    }
+    if (s.has(Method::Md)) {
+      const auto* r = find(rs, Method::Md, p.index);
+      md << " " << (r ? fmt(r->collision_frequency.value / r->enskog_frequency) : "–") << " |";
+    }
+    md << "\n";
+  }
+  md << "\n";
+  // Sonine coefficients a_2..a_K of the simulations (brief items 3, 4).
+  md << "| method | e | nu |";
+  for (int k = 2; k <= s.max_order; ++k) md << " a" << k << " |";
+  md << "\n|---|---|---|";
+  for (int k = 2; k <= s.max_order; ++k) md << "---|";
+  md << "\n";
+  for (const auto& r : rs) {
+    if (r.method == Method::TheoryHs || r.method == Method::TheoryMm) continue;
+    md << "| " << compare::method_name(r.method) << " | " << fmt(r.point.e) << " | " << fmt(r.point.nu) << " |";
+    for (const auto& a : r.a) md << " " << pm(a) << " |";
+    md << "\n";
+  }
+  md << "\n";
+  if (s.wants("correlations")) {
+    md << "| e | nu | pre-collisional at r = 1.053 | pre at contact | post at contact | decay exponent (fit range) | "
+          "g(σ)/χ | <|g·n|>/(2√T) (chaos: 0.8862) |\n|---|---|---|---|---|---|---|---|\n";
+    for (const auto& p : compare::scene_points(s)) {
+      const auto* r = find(rs, Method::Md, p.index);
+      if (!r || !r->chaos.measured) continue;
+      const auto& c = r->chaos;
+      ++pre_measured;
+      if (std::abs(c.pre_first_shell.value) > 3 * c.pre_first_shell.standard_error) ++pre_nonzero;
+      md << "| " << fmt(p.e) << " | " << fmt(p.nu) << " | " << pm(c.pre_first_shell) << " | " << pm(c.pre_contact)
+         << " | " << pm(c.post_contact) << " | " << fmt(c.decay_exponent, 3) << " ± " << fmt(c.decay_exponent_se, 2)
+         << " (" << fmt(c.fit_from, 3) << "–" << fmt(c.fit_to, 3) << ") | "
+         << fmt(c.g_contact.value / c.chi) << " | " << pm(c.mean_normal_speed) << " |\n";
+    }
+    md << "\nThe contact values are least-squares fifth-order polynomials over 1 < r/σ < 2 extrapolated to r = σ; "
+          "their error bars cover the noise only, not the model error of the extrapolation.\n\n";
+  }
+  md << "**Findings.** ";
+  if (md_dsmc)
+    md << "a2(MD) differs from a2(DSMC) by more than 3 standard errors at " << significant << " of " << compared
+       << " points. ";
+  if (s.wants("correlations"))
+    md << "The pre-collisional correlation in the first shell is non-zero beyond 3 standard errors at "
+       << pre_nonzero << " of " << pre_measured << " points (molecular chaos says it is zero). ";
+  if (s.wants("distribution")) md << "g(c) and the tail are in the figures `g_of_c` and `tail`. ";
+  md << "\n\n";
+  return md.str();
+}
+
+}  // namespace
+
+int run_reproduce(const std::vector<std::string>& args, std::ostream& out) {
+  std::string scale = "small", out_dir;
+  std::vector<std::string> sets;
+  int jobs = 0;
+  po::options_description desc(
+      "usage: granular reproduce [--scale small|full] --out DIR [--jobs J] [--set KEY=VALUE]...\n\n"
+      "Runs the scenes of the reference study's observables (fig-distribution, fig-a2-vs-e, fig-density,\n"
+      "fig-correlations), writes each one's tables and figures into DIR/<scene>/ and a Markdown report\n"
+      "DIR/report.md that sets each measured number beside its theory value, with the run time of every\n"
+      "part. --scale full uses the scenes as they are (the reference box L = 105.3 where they say so);\n"
+      "small replaces the sizes by md.particles=2000, dsmc.particles=20000, 10 snapshots, a transient of 20\n"
+      "collision times. --set applies to every scene after the scale. Defaults are shown as (=value).\n\noptions");
+  desc.add_options()
+      ("help,h", "print this help and exit")
+      ("scale", po::value(&scale)->default_value("small")->value_name("S"), "small or full")
+      ("out", po::value(&out_dir)->value_name("DIR"), "output directory (required)")
+      ("jobs,j", po::value(&jobs)->default_value(0)->value_name("J"), "tasks in parallel (0: one per hardware thread)")
+      ("set", po::value(&sets)->value_name("KEY=VALUE")->composing(), "override a key of every scene (repeatable)");
+  po::variables_map vm;
+  if (parse_options(args, desc, vm)) {
+    out << desc << '\n';
+    return 0;
+  }
+  if (scale != "small" && scale != "full") throw compare::UsageError("--scale: '" + scale + "' is not small or full");
+  if (out_dir.empty()) throw compare::UsageError("--out DIR is required");
+  if (jobs < 0) throw compare::UsageError("--jobs: " + std::to_string(jobs) + " is outside [0, inf)");
+  std::vector<std::string> overrides = scale == "small" ? small_scale : std::vector<std::string>{};
+  overrides.insert(overrides.end(), sets.begin(), sets.end());
+  // Every scene is parsed before anything runs, so bad input writes nothing.
+  std::vector<compare::Scene> scenes;
+  for (const auto& part : parts) scenes.push_back(compare::load_scene(part.scene, overrides));
+
+  compare::install_stop_handlers();
+  std::ostringstream report;
+  report << "# Reproduction of the reference study's observables\n\n"
+         << "Moon, Shattuck & Swift, Phys. Rev. E 64, 031303 (2001): white-noise heated inelastic hard spheres; "
+         << "observables as numbered in docs/physics.md. Scale: " << scale << ". Version: see each `run.json`.\n\n";
+  double total = 0;
+  for (std::size_t k = 0; k < scenes.size(); ++k) {
+    const compare::Scene& s = scenes[k];
+    const std::string dir = (fs::path(out_dir) / s.name).string();
+    const auto start = std::chrono::steady_clock::now();
+    const auto tasks = compare::scene_tasks(s, compare::scene_points(s));
+    const int j = jobs == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : jobs;
+    const auto results = compare::run_tasks(s, tasks, {dir, j, static_cast<bool>(::isatty(2))});
+    compare::write_outputs(s, results, dir);
+    compare::render_figures(dir);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    total += wall;
+    std::string command = "granular compare " + std::string(parts[k].scene);
+    for (const auto& o : overrides) command += " --set " + o;
+    report << section(parts[k], s, results, wall, command);
+  }
+  report << "Total wall time: " << fmt(total, 4) << " s.\n";
+  compare::write_file_atomic((fs::path(out_dir) / "report.md").string(), report.str());
+  out << (fs::path(out_dir) / "report.md").string() << '\n';
+  return 0;
+}
+
+}  // namespace granular::cli
