@@ -142,7 +142,11 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
     md << "\nThe contact values are least-squares fifth-order polynomials over 1 < r/σ < 2 extrapolated to r = σ; "
           "their error bars cover the noise only, not the model error of the extrapolation.\n\n";
   }
-  md << "**Findings.** ";
+  for (const auto& r : rs)
+    if (r.failed)
+      md << "- " << compare::method_name(r.method) << " at e = " << fmt(r.point.e) << ", nu = " << fmt(r.point.nu)
+         << ": " << r.note << "\n";
+  md << "\n**Findings.** ";
   if (md_dsmc)
     md << "a2(MD) differs from a2(DSMC) by more than 3 standard errors at " << significant << " of " << compared
        << " points. ";
@@ -200,7 +204,8 @@ int run_reproduce(const std::vector<std::string>& args, std::ostream& out) {
     const auto start = std::chrono::steady_clock::now();
     const auto tasks = compare::scene_tasks(s, compare::scene_points(s));
     const int j = jobs == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : jobs;
-    const auto results = compare::run_tasks(s, tasks, {dir, j, static_cast<bool>(::isatty(2))});
+    // A point that fails (e.g. inelastic collapse in MD) is reported, not fatal.
+    const auto results = compare::run_tasks(s, tasks, {dir, j, static_cast<bool>(::isatty(2)), true});
     compare::write_outputs(s, results, dir);
     compare::render_figures(dir);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

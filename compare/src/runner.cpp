@@ -356,6 +356,21 @@ std::vector<MethodResult> run_tasks(const Scene& s, const std::vector<Task>& tas
       } catch (const std::exception& e) {
         errors[k] = std::string(method_name(t.method)) + " at e = " + format_double(t.point.e) +
                     ", nu = " + format_double(t.point.nu) + ": " + e.what();
+        if (o.keep_going) {
+          const double nan = std::numeric_limits<double>::quiet_NaN();
+          MethodResult& r = results[k];
+          r = MethodResult{};
+          r.method = t.method;
+          r.point = t.point;
+          r.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
+          r.temperature = r.collision_frequency = {nan, nan, 0};
+          r.enskog_frequency = nan;
+          r.a.assign(static_cast<std::size_t>(s.max_order - 1), Estimate{nan, nan, 0});
+          r.failed = true;
+          r.note = std::string("failed: ") + e.what();
+          if (o.progress) std::cerr << "granular: " << errors[k] << std::endl;
+          errors[k].clear();
+        }
       }
     }
   };

@@ -75,7 +75,8 @@ struct MethodResult {
   std::vector<DistributionBin> distribution;  ///< when the scene asks for it
   ChaosSummary chaos;                         ///< MD with the "correlations" observable
   std::vector<CorrelationRow> correlations;   ///< same; approaching/separating/g only for r < 2
-  std::string note;              ///< e.g. the solver or scheme used
+  std::string note;              ///< e.g. the solver or scheme used; the error when failed
+  bool failed = false;           ///< the task threw (RunOptions::keep_going)
 };
 
 /// Runs one task (builds only the engine that task needs).
@@ -109,6 +110,10 @@ struct RunOptions {
   std::string out_dir;  ///< "" = keep nothing on disk
   int jobs = 1;
   bool progress = false;  ///< progress and ETA lines on stderr
+  /// false: the first failed task makes run_tasks throw (after the others
+  /// ended). true: a failed task gives a result with NaN values and
+  /// `failed` set (nothing stored, so a rerun tries it again).
+  bool keep_going = false;
 };
 
 /// Runs the tasks (skipping those with a valid result file in out_dir/points),
