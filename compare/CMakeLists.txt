@@ -20,16 +20,17 @@ target_include_directories(granular_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(granular_compare
   PUBLIC granular::theory granular::dsmc granular::md
   PRIVATE granular_warnings nlohmann_json::nlohmann_json Boost::program_options Eigen3::Eigen)
-# The version recorded in every run.json: git describe at configure time.
-execute_process(COMMAND git describe --always --dirty --tags
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE GRANULAR_GIT_DESCRIBE
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT GRANULAR_GIT_DESCRIBE)
-  set(GRANULAR_GIT_DESCRIBE "${PROJECT_VERSION}")
-endif()
+# The version recorded in every run.json: git describe, refreshed at every build.
+set(GRANULAR_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/granular_version.hpp)
+add_custom_target(granular_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${GRANULAR_VERSION_HEADER}
+          -DFALLBACK=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${GRANULAR_VERSION_HEADER}
+  COMMENT "granular version from git describe")
+add_dependencies(granular_compare granular_version)
+target_include_directories(granular_compare PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(granular_compare PRIVATE
-  GRANULAR_SOURCE_SCENES="${PROJECT_SOURCE_DIR}/data/scenes"
-  GRANULAR_GIT_DESCRIBE="${GRANULAR_GIT_DESCRIBE}")
+  GRANULAR_SOURCE_SCENES="${PROJECT_SOURCE_DIR}/data/scenes")
 
 # The command-line front end. Each subcommand lives in its own file and is
 # listed once in cli/commands.cpp; everything but main() is a static library

@@ -17,6 +17,7 @@
 
 #include "engines.hpp"
 #include "granular/compare/io.hpp"
+#include "granular_version.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/moment_equations.hpp"
 
