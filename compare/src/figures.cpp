@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "granular/compare/io.hpp"
+#include "granular/compare/table.hpp"
 
 namespace granular::compare {
 
@@ -31,18 +32,10 @@ struct Csv {
 
 Csv read_csv(const fs::path& p) {
   Csv c;
-  std::istringstream is(read_file(p.string()));
-  std::string line;
-  while (std::getline(is, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> cells;
-    std::stringstream ls(line);
-    std::string cell;
-    while (std::getline(ls, cell, ',')) cells.push_back(cell);
-    if (c.header.empty())
-      c.header = cells;
-    else
-      c.rows.push_back(cells);
+  auto rows = split_csv(read_file(p.string()));
+  if (!rows.empty()) {
+    c.header = rows.front();
+    c.rows.assign(rows.begin() + 1, rows.end());
   }
   return c;
 }

@@ -144,6 +144,21 @@ std::string Table::to_json() const {
   return j.dump(2) + "\n";
 }
 
+std::vector<std::vector<std::string>> split_csv(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream is(text);
+  std::string line;
+  while (std::getline(is, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
 std::string Table::render(Format f) const {
   switch (f) {
     case Format::Table: return to_text();

@@ -11,29 +11,16 @@
 #include "granular/compare/batch_means.hpp"
 #include "granular/compare/sonine_stats.hpp"
 #include "granular/dsmc/gas.hpp"
+#include "csv_rows.hpp"
 #include "run_command.hpp"
 
 using granular::test::count_lines;
+using granular::test::csv_rows;
 using granular::test::run_command;
 using Catch::Matchers::Contains;
 
 namespace {
 const std::string exe = GRANULAR_EXE;
-
-std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream is(text);
-  std::string line;
-  while (std::getline(is, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> cells;
-    std::stringstream ls(line);
-    std::string cell;
-    while (std::getline(ls, cell, ',')) cells.push_back(cell);
-    rows.push_back(cells);
-  }
-  return rows;
-}
 
 std::string cell(const std::vector<std::vector<std::string>>& rows, std::size_t r, const std::string& column) {
   for (std::size_t c = 0; c < rows[0].size(); ++c)

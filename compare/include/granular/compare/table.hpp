@@ -45,6 +45,10 @@ private:
   std::vector<std::vector<Cell>> rows_;
 };
 
+/// Rows of cells of a CSV written by Table::to_csv (the "# units:" comment
+/// and blank lines skipped; no quoted commas in the cells read this way).
+std::vector<std::vector<std::string>> split_csv(const std::string& text);
+
 /// Shortest round-trip decimal form of x ("nan", "inf", "-inf" for non-finite).
 std::string format_double(double x);
 
