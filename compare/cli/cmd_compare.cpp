@@ -78,10 +78,7 @@ int run_compare(const std::vector<std::string>& args, std::ostream& out) {
   po::positional_options_description pos;
   pos.add("scene", 1);
   po::variables_map vm;
-  if (parse_options(args, desc, vm, &pos)) {
-    out << desc << '\n';
-    return 0;
-  }
+  if (parse_options(args, desc, vm, out, &pos)) return 0;
   const compare::Format format = compare::parse_format(o.format);
   if (vm.count("figures") && o.out.empty()) throw compare::UsageError("--figures needs --out DIR");
   const compare::Scene scene = compare::load_scene(o.scene, o.sets);
@@ -112,10 +109,7 @@ int run_sweep(const std::vector<std::string>& args, std::ostream& out) {
   po::positional_options_description pos;
   pos.add("scene", 1);
   po::variables_map vm;
-  if (parse_options(args, desc, vm, &pos)) {
-    out << desc << '\n';
-    return 0;
-  }
+  if (parse_options(args, desc, vm, out, &pos)) return 0;
   if (o.out.empty()) throw compare::UsageError("--out DIR is required");
   const compare::Format format = compare::parse_format(o.format);
   const auto [i, n] = compare::parse_shard(shard_text);
@@ -147,10 +141,7 @@ int run_merge(const std::vector<std::string>& args, std::ostream& out) {
   po::positional_options_description pos;
   pos.add("dirs", -1);
   po::variables_map vm;
-  if (parse_options(args, desc, vm, &pos)) {
-    out << desc << '\n';
-    return 0;
-  }
+  if (parse_options(args, desc, vm, out, &pos)) return 0;
   if (dirs.empty()) throw compare::UsageError("give at least one sweep directory");
   const compare::Format format = compare::parse_format(format_text);
   json first;
@@ -186,10 +177,7 @@ int run_plot(const std::vector<std::string>& args, std::ostream& out) {
   po::positional_options_description pos;
   pos.add("dir", 1);
   po::variables_map vm;
-  if (parse_options(args, desc, vm, &pos)) {
-    out << desc << '\n';
-    return 0;
-  }
+  if (parse_options(args, desc, vm, out, &pos)) return 0;
   if (dir.empty()) throw compare::UsageError("give the result directory");
   if (!fs::exists(fs::path(dir) / "sonine.csv")) throw compare::UsageError(dir + ": no sonine.csv (not a result directory)");
   for (const auto& name : compare::render_figures(dir)) out << (fs::path(dir) / "figures" / (name + ".svg")).string() << '\n';

@@ -55,10 +55,7 @@ int run_convergence(const std::vector<std::string>& args, std::ostream& out) {
   po::positional_options_description pos;
   pos.add("scene", 1);
   po::variables_map vm;
-  if (parse_options(args, desc, vm, &pos)) {
-    out << desc << '\n';
-    return 0;
-  }
+  if (parse_options(args, desc, vm, out, &pos)) return 0;
   const compare::Format format = compare::parse_format(format_text);
   const compare::Scene scene = compare::load_scene(scene_name, sets);
   const auto points = compare::scene_points(scene);

@@ -98,10 +98,7 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
                          "standard error and CPU seconds, instead of the summary row")
       ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
   po::variables_map vm;
-  if (parse_options(args, desc, vm)) {
-    out << desc << '\n';
-    return 0;
-  }
+  if (parse_options(args, desc, vm, out)) return 0;
   const compare::Format format = compare::parse_format(format_text);
   dsmc::Params p;
   p.restitution = compare::parse_double(e_text, "--e");

@@ -171,10 +171,7 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
       ("xyz", po::value(&xyz)->value_name("FILE"), "write every snapshot to FILE as extended XYZ (OVITO)")
       ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
   po::variables_map vm;
-  if (parse_options(args, desc, vm)) {
-    out << desc << '\n';
-    return 0;
-  }
+  if (parse_options(args, desc, vm, out)) return 0;
   const compare::Format format = compare::parse_format(format_text);
   const bool resume = vm.count("resume") > 0;
   if (resume && checkpoint.empty()) throw compare::UsageError("--resume needs --checkpoint FILE");

@@ -179,10 +179,7 @@ int run_reproduce(const std::vector<std::string>& args, std::ostream& out) {
       ("jobs,j", po::value(&jobs)->default_value(0)->value_name("J"), "tasks in parallel (0: one per hardware thread)")
       ("set", po::value(&sets)->value_name("KEY=VALUE")->composing(), "override a key of every scene (repeatable)");
   po::variables_map vm;
-  if (parse_options(args, desc, vm)) {
-    out << desc << '\n';
-    return 0;
-  }
+  if (parse_options(args, desc, vm, out)) return 0;
   if (scale != "small" && scale != "full") throw compare::UsageError("--scale: '" + scale + "' is not small or full");
   if (out_dir.empty()) throw compare::UsageError("--out DIR is required");
   if (jobs < 0) throw compare::UsageError("--jobs: " + std::to_string(jobs) + " is outside [0, inf)");

@@ -36,10 +36,7 @@ int run_scenes(const std::vector<std::string>& args, std::ostream& out) {
       ("set", po::value(&sets)->value_name("KEY=VALUE")->composing(), "override a key of --show's scene, e.g. md.particles=20000 (repeatable)")
       ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
   po::variables_map vm;
-  if (parse_options(args, desc, vm)) {
-    out << desc << '\n';
-    return 0;
-  }
+  if (parse_options(args, desc, vm, out)) return 0;
   const compare::Format format = compare::parse_format(format_text);
   if (!sets.empty() && show.empty()) throw compare::UsageError("--set needs --show SCENE");
   if (vm.count("help-keys")) {

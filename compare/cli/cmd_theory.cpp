@@ -222,10 +222,7 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
       ("work-precision", po::bool_switch(), "print the work-precision table of both integrators");
   // clang-format on
   po::variables_map vm;
-  if (parse_options(args, desc, vm)) {
-    out << desc << '\n';
-    return 0;
-  }
+  if (parse_options(args, desc, vm, out)) return 0;
   const compare::Format format = compare::parse_format(format_text);
   const bool work_precision = vm["work-precision"].as<bool>();
   const bool moments = vm.count("model") || work_precision;

@@ -26,7 +26,7 @@ std::span<const Command> commands() {
 }
 
 bool parse_options(const std::vector<std::string>& args, const po::options_description& desc,
-                   po::variables_map& vm, const po::positional_options_description* positional) {
+                   po::variables_map& vm, std::ostream& out, const po::positional_options_description* positional) {
   // Boost.Program_options 1.74 formats its error messages by substituting
   // these placeholders until none is left; an argument that contains one makes
   // what() loop forever (found by fuzz/fuzz_cli). No real option or value
@@ -43,7 +43,10 @@ bool parse_options(const std::vector<std::string>& args, const po::options_descr
   else
     parser.positional(po::positional_options_description());
   po::store(parser.run(), vm);
-  if (vm.count("help")) return true;
+  if (vm.count("help")) {
+    out << desc << '\n';
+    return true;
+  }
   po::notify(vm);
   return false;
 }

@@ -27,11 +27,12 @@ struct Command {
 std::span<const Command> commands();
 
 /// Parses args against desc (no positional arguments unless `positional` is
-/// given), rejecting unknown options. Returns true when --help was asked:
-/// the caller then prints `usage` and desc to out and returns 0.
+/// given), rejecting unknown options. Returns true when --help was asked,
+/// after printing desc (the usage and every option) to out: the caller then
+/// returns 0.
 bool parse_options(const std::vector<std::string>& args,
                    const boost::program_options::options_description& desc,
-                   boost::program_options::variables_map& vm,
+                   boost::program_options::variables_map& vm, std::ostream& out,
                    const boost::program_options::positional_options_description* positional = nullptr);
 
 int run_theory(const std::vector<std::string>& args, std::ostream& out);
