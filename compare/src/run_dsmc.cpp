@@ -42,18 +42,24 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
     violations = snap.majorant_violations;
   });
 
+  MethodResult r = simulation_result(t, obs, frequency.estimate(), p.particles, collisions);
+  r.note = std::string("event-driven DSMC, ") + dsmc::kernel_name(p.kernel) + " kernel, N = " +
+           std::to_string(p.particles) + ", majorant violations " + std::to_string(violations);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+MethodResult simulation_result(const Task& t, const SnapshotObservables& obs, const Estimate& collision_frequency,
+                               std::uint64_t particles, std::uint64_t collisions) {
   MethodResult r;
-  r.particles = p.particles;
+  r.particles = particles;
   r.temperature = obs.temperature();
-  r.collision_frequency = frequency.estimate();
+  r.collision_frequency = collision_frequency;
   r.a = obs.a();
   const double n = theory::number_density(t.point.nu), chi = theory::chi_carnahan_starling(t.point.nu);
   r.enskog_frequency = theory::enskog_collision_frequency(n, chi, r.temperature.value, r.a.at(0).value);
   r.collisions = collisions;
   if (const SpeedHistogram* h = obs.histogram()) r.distribution = compare::distribution_table(*h);
-  r.note = std::string("event-driven DSMC, ") + dsmc::kernel_name(p.kernel) + " kernel, N = " +
-           std::to_string(p.particles) + ", majorant violations " + std::to_string(violations);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
 

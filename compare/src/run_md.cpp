@@ -103,15 +103,8 @@ MethodResult run_md(const Scene& s, const Task& t) {
     kick_interval = snap.kick_interval;
   }
 
-  MethodResult r;
-  r.particles = N;
-  r.temperature = obs.temperature();
-  r.collision_frequency = frequency.estimate();
-  r.a = obs.a();
-  const double n = theory::number_density(t.point.nu), chi = theory::chi_carnahan_starling(t.point.nu);
-  r.enskog_frequency = theory::enskog_collision_frequency(n, chi, r.temperature.value, r.a.at(0).value);
-  r.collisions = collisions;
-  if (const SpeedHistogram* h = obs.histogram()) r.distribution = compare::distribution_table(*h);
+  MethodResult r = simulation_result(t, obs, frequency.estimate(), N, collisions);
+  const double chi = theory::chi_carnahan_starling(t.point.nu);
   if (corr) {
     const auto par = corr->parallel(), app = corr->approaching(), sep = corr->separating(),
                rdf = corr->radial_distribution();

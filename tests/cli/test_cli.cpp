@@ -65,13 +65,7 @@ TEST_CASE("Bad input: one line on stderr, exit code 2, nothing on stdout", "[cli
       // its own placeholders (found by fuzz/fuzz_cli); they must be refused.
       " theory -J%original_token%", " theory --e %value%",
   };
-  for (const char* args : bad) {
-    const auto r = run_command(exe + args);
-    INFO("granular" << args << " -> stderr: " << r.err);
-    CHECK(r.exit_code == 2);
-    CHECK(r.out.empty());
-    CHECK(count_lines(r.err) == 1);
-  }
+  for (const auto& args : bad) GRANULAR_CHECK_USAGE_ERROR(exe + args);
   const auto r = run_command(exe + " theory --e 1.5");
   CHECK_THAT(r.err, Contains("e = 1.5") && Contains("[0, 1]"));
   const auto none = run_command(exe);

@@ -115,13 +115,7 @@ TEST_CASE("granular dsmc bad input: one line on stderr, exit code 2, nothing on 
       " dsmc stray",           " dsmc --bogus",         " dsmc --seed -3",        " dsmc --majorant 1",
       " dsmc --work-precision --snapshots 1",
   };
-  for (const char* args : bad) {
-    const auto r = run_command(exe + args);
-    INFO("granular" << args << " -> stderr: " << r.err);
-    CHECK(r.exit_code == 2);
-    CHECK(r.out.empty());
-    CHECK(count_lines(r.err) == 1);
-  }
+  for (const auto& args : bad) GRANULAR_CHECK_USAGE_ERROR(exe + args);
   CHECK_THAT(run_command(exe + " dsmc --e 1").err, Contains("no steady state"));
   CHECK_THAT(run_command(exe + " dsmc --particles 1").err, Contains("N = 1") && Contains("[2, 2^31]"));
   // One snapshot: no interval to measure the collision frequency over.

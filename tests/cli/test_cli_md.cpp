@@ -99,13 +99,7 @@ TEST_CASE("granular md: bad input gives one line on stderr and exit code 2", "[c
       " md --particles 500 --nu 0.1 --resume",
       " md --particles 500 --nu 0.1 --format xml",
   };
-  for (const char* args : bad) {
-    const auto r = run_command(exe + args);
-    INFO("granular" << args << " -> stderr: " << r.err);
-    CHECK(r.exit_code == 2);
-    CHECK(r.out.empty());
-    CHECK(count_lines(r.err) == 1);
-  }
+  for (const auto& args : bad) GRANULAR_CHECK_USAGE_ERROR(exe + args);
   CHECK_THAT(run_command(exe + " md --particles 500 --nu 0.1 --e 1").err, Contains("no steady state"));
   const auto h = run_command(exe + " md --help");
   CHECK(h.exit_code == 0);

@@ -141,11 +141,5 @@ TEST_CASE("theory moment modes: bad input is one line on stderr, exit code 2", "
       " theory --model hs --e 1.2",
       " theory --model hs --T0 2",
   };
-  for (const char* args : bad) {
-    const auto r = run_command(exe + args);
-    INFO("granular" << args << " -> stderr: " << r.err);
-    CHECK(r.exit_code == 2);
-    CHECK(r.out.empty());
-    CHECK(count_lines(r.err) == 1);
-  }
+  for (const auto& args : bad) GRANULAR_CHECK_USAGE_ERROR(exe + args);
 }

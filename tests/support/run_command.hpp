@@ -46,4 +46,16 @@ inline int count_lines(const std::string& s) {
   return n;
 }
 
+/// The CLI's bad-input contract: exit code 2, nothing on stdout, one line on
+/// stderr. Returns the result for further checks.
+#define GRANULAR_CHECK_USAGE_ERROR(command)                        \
+  [&]() {                                                          \
+    const auto r_ = ::granular::test::run_command(command);        \
+    INFO((command) << " -> stderr: " << r_.err);                   \
+    CHECK(r_.exit_code == 2);                                      \
+    CHECK(r_.out.empty());                                         \
+    CHECK(::granular::test::count_lines(r_.err) == 1);             \
+    return r_;                                                     \
+  }()
+
 }  // namespace granular::test
