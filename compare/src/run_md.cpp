@@ -95,6 +95,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
     if (corr) {
       corr->add(PositionView(snap.x, snap.y, snap.z, snap.particles, snap.stride), v);
       recorder.temperature = snap.temperature;
+      recorder.stats.end_window();  // one window per snapshot interval (standard errors)
     }
     frequency.add(snap.collision_frequency);
     pressure.add(snap.pressure);
@@ -135,6 +136,9 @@ MethodResult run_md(const Scene& s, const Task& t) {
       // too few resolved shells in the range: reported as NaN
     }
     c.mean_normal_speed = recorder.stats.mean_scaled_speed();
+    const double a2 = r.a.empty() ? 0.0 : r.a[0].value;
+    c.mean_normal_speed_chaos = chaos_mean_scaled_speed(a2);
+    r.collision_speeds = recorder.stats.table(a2);
   }
   const Estimate P = pressure.estimate();
   r.note = "event-driven MD, N = " + std::to_string(N) + ", L = " + format_double(sim.geometry().box) +

@@ -172,12 +172,16 @@ std::string result_to_json(const Scene& s, const MethodResult& r) {
                   {"fit_to", c.fit_to},
                   {"g_contact", estimate_json(c.g_contact)},
                   {"chi", c.chi},
-                  {"mean_normal_speed", estimate_json(c.mean_normal_speed)}};
+                  {"mean_normal_speed", estimate_json(c.mean_normal_speed)},
+                  {"mean_normal_speed_chaos", number(c.mean_normal_speed_chaos)}};
   }
   auto& corr = j["correlations"] = json::array();
   for (const auto& c : r.correlations)
     corr.push_back({c.r, estimate_json(c.parallel), estimate_json(c.approaching), estimate_json(c.separating),
                     estimate_json(c.g)});
+  auto& speeds = j["collision_speeds"] = json::array();
+  for (const auto& b : r.collision_speeds)
+    speeds.push_back({b.x_lo, b.x_mid, b.x_hi, number(b.fraction), number(b.fraction_se), b.chaos, b.chaos_a2});
   j["note"] = r.note;
   return j.dump(1) + "\n";
 }
@@ -224,11 +228,16 @@ bool result_from_json(const Scene& s, const std::string& text, MethodResult& r) 
     r.chaos.g_contact = estimate_from(c.at("g_contact"));
     r.chaos.chi = c.at("chi").get<double>();
     r.chaos.mean_normal_speed = estimate_from(c.at("mean_normal_speed"));
+    r.chaos.mean_normal_speed_chaos = to_number(c.at("mean_normal_speed_chaos"));
   }
   r.correlations.clear();
   for (const auto& c : j.at("correlations"))
     r.correlations.push_back({c[0].get<double>(), estimate_from(c[1]), estimate_from(c[2]), estimate_from(c[3]),
                               estimate_from(c[4])});
+  r.collision_speeds.clear();
+  for (const auto& b : j.at("collision_speeds"))
+    r.collision_speeds.push_back({b[0].get<double>(), b[1].get<double>(), b[2].get<double>(), to_number(b[3]),
+                                  to_number(b[4]), b[5].get<double>(), b[6].get<double>()});
   r.note = j.at("note").get<std::string>();
   return true;
 }
@@ -574,6 +583,23 @@ Table correlation_table(const Scene&, const std::vector<MethodResult>& results) 
   return t;
 }
 
+Table collision_speed_table(const Scene&, const std::vector<MethodResult>& results) {
+  Table t("collision_speeds",
+          {{"method", "", ""}, {"e", "1", ""}, {"nu", "1", ""},
+           {"x", "1", "bin centre, x = |g.n|/(2 sqrt(T)) before the collision"},
+           {"x_lo", "1", "bin edge"}, {"x_hi", "1", "bin edge"},
+           {"fraction", "1", "measured fraction of collisions in the bin"},
+           {"fraction_se", "1", "standard error over snapshot windows"},
+           {"chaos", "1", "molecular chaos, Maxwellian: exp(-x_lo^2) - exp(-x_hi^2)"},
+           {"chaos_a2", "1", "molecular chaos with the measured a2 (first Sonine order)"},
+           {"ratio", "1", "fraction / chaos_a2"}});
+  for (const auto& r : results)
+    for (const auto& b : r.collision_speeds)
+      t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, b.x_mid, b.x_lo, b.x_hi, b.fraction,
+                 b.fraction_se, b.chaos, b.chaos_a2, b.fraction / b.chaos_a2});
+  return t;
+}
+
 void write_outputs(const Scene& s, const std::vector<MethodResult>& results, const std::string& dir) {
   write_file_atomic((fs::path(dir) / "comparison.csv").string(), comparison_table(s, results).to_csv());
   write_file_atomic((fs::path(dir) / "sonine.csv").string(), sonine_table(s, results).to_csv());
@@ -606,6 +632,9 @@ void write_outputs(const Scene& s, const std::vector<MethodResult>& results, con
   if (!dist.rows().empty()) write_file_atomic((fs::path(dir) / "distribution.csv").string(), dist.to_csv());
   const Table corr = correlation_table(s, results);
   if (!corr.rows().empty()) write_file_atomic((fs::path(dir) / "correlations.csv").string(), corr.to_csv());
+  const Table speeds = collision_speed_table(s, results);
+  if (!speeds.rows().empty())
+    write_file_atomic((fs::path(dir) / "collision_speeds.csv").string(), speeds.to_csv());
   json meta;
   meta["scene"] = json::parse(scene_to_json(s));
   meta["version"] = GRANULAR_GIT_DESCRIBE;

@@ -1,12 +1,15 @@
 // End-to-end tests of granular scenes / compare / sweep / merge.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 #include <unistd.h>
 
+#include "csv_rows.hpp"
 #include "run_command.hpp"
 
 using granular::test::count_lines;
@@ -220,6 +223,29 @@ TEST_CASE("granular reproduce writes every part's tables, figures and a report (
   }
   CHECK(fs::exists(dir / "fig-distribution" / "figures" / "g_of_c.png"));
   CHECK(fs::exists(dir / "fig-correlations" / "correlations.csv"));
+  CHECK(fs::exists(dir / "fig-correlations" / "figures" / "collision_speeds.svg"));
+  {
+    // The collision-speed table: per MD point, the measured fractions are a
+    // distribution (sum <= 1, the rest beyond the last bin) and the
+    // molecular-chaos masses of the bins sum to 1 - exp(-16) (x < 4).
+    const auto rows = granular::test::csv_rows(slurp((dir / "fig-correlations" / "collision_speeds.csv").string()));
+    REQUIRE(rows.size() > 1);
+    const auto& h = rows[0];
+    const auto col = [&](const char* name) { return std::find(h.begin(), h.end(), name) - h.begin(); };
+    std::map<std::string, std::pair<double, double>> sums;  // (e, nu) -> (measured, chaos)
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+      auto& [m, c] = sums[rows[i][col("e")] + "," + rows[i][col("nu")]];
+      m += std::stod(rows[i][col("fraction")]);
+      c += std::stod(rows[i][col("chaos_a2")]);
+    }
+    CHECK(sums.size() == 4);
+    for (const auto& [point, sum] : sums) {
+      INFO(point);
+      CHECK(sum.first <= 1.0 + 1e-12);
+      CHECK(sum.first > 0.99);
+      CHECK(sum.second == Approx(1.0).margin(1e-6));
+    }
+  }
   CHECK_THAT(report, Contains("pre at contact") && Contains("Total wall time") && Contains("a2 theory (K = 6)"));
   const auto bad = run_command(exe + " reproduce --scale huge --out " + (dir / "x").string());
   CHECK(bad.exit_code == 2);

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "granular/compare/collision_stats.hpp"
+#include "sampling.hpp"
 
 using namespace granular::compare;
 
@@ -40,4 +41,85 @@ TEST_CASE("Molecular-chaos collisions reproduce P(x) = 2x exp(-x^2)", "[compare]
   const auto m = stats.mean_scaled_speed();
   CHECK(std::abs(m.value - std::sqrt(std::numbers::pi) / 2) <= 4.0 * m.standard_error);
   CHECK_THROWS_AS(stats.add(-1.0, T), std::invalid_argument);
+}
+
+// The first-Sonine molecular-chaos prediction: its bin masses integrate the
+// stated density (quadrature), sum to one, reduce to the Maxwellian ones at
+// a2 = 0, and give the stated mean.
+TEST_CASE("Molecular-chaos normal-speed law with a2: masses and mean are consistent", "[compare][collisions]") {
+  for (double a2 : {0.0, 0.05, -0.03, 0.2}) {
+    const double A = 0.25 * a2;
+    const auto density = [&](double x) {
+      return 2 * x * std::exp(-x * x) * (1 + A * (x * x * x * x - 3 * x * x + 0.75)) / (1 - A / 4);
+    };
+    // Simpson on [0, 8] with 4000 intervals (error ~1e-13 for this integrand).
+    const int n = 4000;
+    const double h = 8.0 / n;
+    double mass = 0, mean = 0, first_bin = 0;
+    for (int i = 0; i <= n; ++i) {
+      const double x = i * h, w = (i == 0 || i == n) ? 1 : (i % 2 ? 4 : 2);
+      mass += w * density(x);
+      mean += w * x * density(x);
+    }
+    mass *= h / 3;
+    mean *= h / 3;
+    for (int i = 0; i <= 100; ++i) {
+      const double x = 0.5 + i * 0.001, w = (i == 0 || i == 100) ? 1 : (i % 2 ? 4 : 2);
+      first_bin += w * density(x);
+    }
+    first_bin *= 0.001 / 3;
+    CHECK(mass == Approx(1.0).margin(1e-10));
+    CHECK(chaos_collision_fraction(0, 1e3, a2) == Approx(1.0).margin(1e-14));
+    CHECK(mean == Approx(chaos_mean_scaled_speed(a2)).epsilon(1e-10));
+    CHECK(first_bin == Approx(chaos_collision_fraction(0.5, 0.6, a2)).epsilon(1e-10));
+  }
+  CHECK(chaos_collision_fraction(0.3, 0.4, 0.0) == Approx(std::exp(-0.09) - std::exp(-0.16)).epsilon(1e-14));
+}
+
+// Collisions drawn the way molecular chaos says they happen, from velocities
+// with f = f_MB (1 + a2 S_2) (rejection sampler, tests/support): a pair is a
+// collision with probability |g|/g_bound (g_bound = 12 sqrt(2T) bounds |g|,
+// since the sampler keeps c < 6), and its impact direction has cos(theta) =
+// sqrt(U), the density of |g.n| over the hemisphere, so |g.n| = |g| sqrt(U).
+// Fresh velocities for every candidate make the collisions independent, so
+// the windowed standard errors are those of independent counts. Every bin
+// expecting at least 10 collisions, and the mean, agree with the first-Sonine
+// prediction within 4 SE, and the mean is more than 4 SE away from the
+// Maxwellian sqrt(pi)/2: the a2 part of the deviation is resolved. The terms
+// of second order in a2 neglected by the prediction are of relative size
+// ~a2^2/10^2 = 1e-4 here, 5x below the standard error of the mean (5e-4 relative).
+TEST_CASE("Molecular-chaos collisions of a non-Maxwellian gas follow the first-Sonine law",
+          "[compare][collisions]") {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double T = 1.3, a2 = 0.1;
+  const double g_bound = 8.0 * std::sqrt(2.0 * T);
+  CollisionStatistics stats;
+  const std::uint64_t wanted = 600000;
+  while (stats.count() < wanted) {
+    const auto v = granular::test::sonine2_sample(20000, T, a2, rng);
+    for (std::size_t i = 0; i + 1 < v.size(); i += 2) {
+      const double g = std::sqrt(std::pow(v[i][0] - v[i + 1][0], 2) + std::pow(v[i][1] - v[i + 1][1], 2) +
+                                 std::pow(v[i][2] - v[i + 1][2], 2));
+      REQUIRE(g < g_bound);
+      if (u(rng) * g_bound > g) continue;
+      stats.add(g * std::sqrt(u(rng)), T);
+      if (stats.count() % 20000 == 0) stats.end_window();
+    }
+  }
+  stats.end_window();
+  const auto m = stats.mean_scaled_speed();
+  CHECK(m.samples >= 30);
+  INFO("mean " << m.value << " +- " << m.standard_error << " vs " << chaos_mean_scaled_speed(a2));
+  CHECK(std::abs(m.value - chaos_mean_scaled_speed(a2)) <= 4.0 * m.standard_error);
+  CHECK(std::abs(m.value - chaos_mean_scaled_speed(0)) > 4.0 * m.standard_error);
+  const double n = static_cast<double>(stats.count());
+  int checked = 0;
+  for (const auto& b : stats.table(a2)) {
+    if (b.chaos_a2 * n < 10) continue;
+    INFO("x = " << b.x_mid << ": " << b.fraction << " +- " << b.fraction_se << " vs " << b.chaos_a2);
+    CHECK(std::abs(b.fraction - b.chaos_a2) <= 4.0 * b.fraction_se);
+    ++checked;
+  }
+  CHECK(checked >= 30);
 }

@@ -7,8 +7,29 @@
 // a collision happens at rate proportional to |g.n| for approaching pairs, so
 // the normal relative speed u = |g.n| at collision has the density
 //   P(u) = u/(2T) exp(-u^2/(4T)),  i.e.  x = u/(2 sqrt(T)):  P(x) = 2x exp(-x^2),
-// mean <x> = sqrt(pi)/2. Deviations measure pre-collisional correlations (and,
-// at the level of a2, the non-Gaussian one-particle distribution).
+// mean <x> = sqrt(pi)/2.
+//
+// The one-particle distribution of the heated gas is not Maxwellian, so the
+// molecular-chaos prediction for the measured gas carries its a2. For
+// f = f_MB (1 + a2 S_2(c^2)) the relative velocity y = g/(2 sqrt(T)) has, to
+// first order in a2, the density pi^{-3/2} e^{-y^2} (1 + (a2/2) S_2(y^2))
+// (its fourth moment fixes the coefficient: <y^4> = (15/4)(1 + a2/2)); the
+// 1-d marginal along n is e^{-x^2}/sqrt(pi) (1 + A (x^4 - 3x^2 + 3/4)) with
+// A = a2/4 (the polynomial is orthogonal to 1 and x^2, and isotropy gives
+// <x^4> = <y^4>/5 = (3/4)(1 + a2/2)); weighting by x gives
+//   P(x) = 2x e^{-x^2} [1 + A (x^4 - 3x^2 + 3/4)] / (1 - A/4),
+//   <x>  = (sqrt(pi)/2) / (1 - a2/16),
+// and the bin masses follow from the antiderivative
+//   -e^{-x^2} [1 + A (x^4 - x^2 - 1/4)] / (1 - A/4).
+// (Check: the same steps give the known <|g|> factor 1 - a2/16.) Deviations
+// of MD from this prediction measure pre-collisional velocity correlations;
+// the a2 part of the deviation from 2x e^{-x^2} is not a correlation.
+//
+// Standard errors: collisions close in time are correlated, so the counts are
+// kept per window (one window per snapshot interval, closed by end_window())
+// and the standard errors are those of the ratio estimator over windows,
+// sqrt(sum_w (n_w/nbar)^2 (p_w - p)^2 / (W (W - 1))). With fewer than two
+// windows the binomial error sqrt(p (1 - p)/n) is given instead.
 #include <cstdint>
 #include <vector>
 
@@ -19,9 +40,16 @@ namespace granular::compare {
 struct CollisionBin {
   double x_lo, x_mid, x_hi;  ///< scaled normal speed x = u / (2 sqrt(T))
   double fraction;           ///< measured fraction of collisions in the bin
-  double fraction_se;        ///< binomial standard error
-  double chaos;              ///< molecular-chaos fraction exp(-x_lo^2) - exp(-x_hi^2)
+  double fraction_se;        ///< standard error (over windows; see above)
+  double chaos;              ///< molecular chaos, Maxwellian: exp(-x_lo^2) - exp(-x_hi^2)
+  double chaos_a2;           ///< molecular chaos with the measured a2 (first Sonine order)
 };
+
+/// Molecular-chaos fraction of collisions with x in [lo, hi) for
+/// f = f_MB (1 + a2 S_2) (header comment; a2 = 0: Maxwellian).
+double chaos_collision_fraction(double lo, double hi, double a2);
+/// Molecular-chaos mean of x = |g.n|/(2 sqrt(T)) at collision for the same f.
+double chaos_mean_scaled_speed(double a2);
 
 class CollisionStatistics {
 public:
@@ -29,16 +57,28 @@ public:
   /// One collision: normal relative speed u = |g.n| before it, and the
   /// temperature T at that time.
   void add(double normal_speed, double temperature);
+  /// Closes the current window (call once per snapshot interval); empty
+  /// windows are ignored.
+  void end_window();
   std::uint64_t count() const noexcept { return total_; }
-  /// Mean of x over collisions; molecular chaos: sqrt(pi)/2.
-  Estimate mean_scaled_speed() const { return mean_.estimate(); }
-  std::vector<CollisionBin> table() const;
+  /// Mean of x over collisions; molecular chaos: chaos_mean_scaled_speed(a2).
+  Estimate mean_scaled_speed() const;
+  /// Bins of width bin_width up to x_max (collisions beyond are counted in
+  /// the total only), with the molecular-chaos fractions for the given a2.
+  std::vector<CollisionBin> table(double a2 = 0) const;
 
 private:
+  struct Window {
+    std::uint64_t n = 0;
+    double sum = 0;
+    std::vector<std::uint64_t> counts;
+  };
   double width_;
   std::vector<std::uint64_t> counts_;
   std::uint64_t total_ = 0;
-  BatchMeans mean_;
+  BatchMeans mean_;               ///< per collision (fallback error with < 2 windows)
+  Window open_;                   ///< the window being filled
+  std::vector<Window> windows_;   ///< closed windows
 };
 
 }  // namespace granular::compare

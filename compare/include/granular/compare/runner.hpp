@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "granular/compare/batch_means.hpp"
+#include "granular/compare/collision_stats.hpp"
 #include "granular/compare/distribution.hpp"
 #include "granular/compare/scene.hpp"
 #include "granular/compare/table.hpp"
@@ -51,7 +52,9 @@ struct ChaosSummary {
   double fit_from = 0, fit_to = 0;  ///< range of the power-law fit [sigma]
   Estimate g_contact;          ///< g(r) extrapolated to r = 1 (degree 5 over 1 < r < 2)
   double chi = 0;              ///< Carnahan-Starling chi(nu)
-  Estimate mean_normal_speed;  ///< <|g.n|> / (2 sqrt(T)) at collision; molecular chaos: sqrt(pi)/2
+  Estimate mean_normal_speed;  ///< <|g.n|> / (2 sqrt(T)) at collision
+  /// Molecular chaos with the measured a2: (sqrt(pi)/2)/(1 - a2/16) (collision_stats.hpp).
+  double mean_normal_speed_chaos = 0;
 };
 
 /// One shell of the correlation tables.
@@ -75,6 +78,7 @@ struct MethodResult {
   std::vector<DistributionBin> distribution;  ///< when the scene asks for it
   ChaosSummary chaos;                         ///< MD with the "correlations" observable
   std::vector<CorrelationRow> correlations;   ///< same; approaching/separating/g only for r < 2
+  std::vector<CollisionBin> collision_speeds; ///< same: normal relative speed at collision
   std::string note;              ///< e.g. the solver or scheme used; the error when failed
   bool failed = false;           ///< the task threw (RunOptions::keep_going)
 };
@@ -133,6 +137,9 @@ Table sonine_table(const Scene& s, const std::vector<MethodResult>& results);
 Table distribution_table(const Scene& s, const std::vector<MethodResult>& results);
 /// Correlations per shell, one row per (method, e, nu, shell); empty unless measured.
 Table correlation_table(const Scene& s, const std::vector<MethodResult>& results);
+/// Normal relative speed at collision per bin against molecular chaos, one
+/// row per (method, e, nu, bin); empty unless measured.
+Table collision_speed_table(const Scene& s, const std::vector<MethodResult>& results);
 
 /// Writes DIR/comparison.csv, DIR/sonine.csv, DIR/distribution.csv (if any),
 /// and DIR/run.json (scene, seeds, version, machine, timings), atomically.
