@@ -127,8 +127,8 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
   md << "\n";
   if (s.wants("correlations")) {
     md << "| e | nu | pre-collisional at r = 1.053 | pre at contact | post at contact | decay exponent (fit range) | "
-          "g(σ)/χ | <|g·n|>/(2√T) at collision | molecular chaos with measured a2 |\n"
-          "|---|---|---|---|---|---|---|---|---|\n";
+          "g(σ)/χ | <|g·n|>/(2√T) at collision | molecular chaos, measured f | molecular chaos, first Sonine |\n"
+          "|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& p : compare::scene_points(s)) {
       const auto* r = find(rs, Method::Md, p.index);
       if (!r || !r->chaos.measured) continue;
@@ -139,11 +139,12 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
          << " | " << pm(c.post_contact) << " | " << fmt(c.decay_exponent, 3) << " ± " << fmt(c.decay_exponent_se, 2)
          << " (" << fmt(c.fit_from, 3) << "–" << fmt(c.fit_to, 3) << ") | "
          << fmt(c.g_contact.value / c.chi) << " | " << pm(c.mean_normal_speed) << " | "
-         << fmt(c.mean_normal_speed_chaos, 4) << " |\n";
+         << pm(c.mean_normal_speed_reference) << " | " << fmt(c.mean_normal_speed_chaos, 4) << " |\n";
     }
     md << "\nThe contact values are least-squares fifth-order polynomials over 1 < r/σ < 2 extrapolated to r = σ; "
           "their error bars cover the noise only, not the model error of the extrapolation. The molecular-chaos "
-          "mean normal speed at collision is (√π/2)/(1 − a2/16) for f = f_MB(1 + a2 S2) (Maxwellian: 0.8862); "
+          "mean normal speed at collision is measured for the simulated f (random pairs of the snapshots weighted by "
+          "|g|) and given to first Sonine order, (√π/2)/(1 − a2/16) (Maxwellian: 0.8862); "
           "the distribution bin by bin is in `collision_speeds.csv` and the figure `collision_speeds`.\n\n";
   }
   for (const auto& r : rs)

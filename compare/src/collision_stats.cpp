@@ -1,5 +1,6 @@
 #include "granular/compare/collision_stats.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -43,7 +44,36 @@ double chaos_mean_scaled_speed(double a2) { return 0.5 * std::sqrt(std::numbers:
 CollisionStatistics::CollisionStatistics(double bin_width, double x_max) : width_(bin_width) {
   if (!(bin_width > 0) || !(x_max > bin_width)) throw std::invalid_argument("collision statistics: bad binning");
   counts_.assign(static_cast<std::size_t>(std::ceil(x_max / bin_width - 1e-9)), 0);
+  open_window();
+}
+
+void CollisionStatistics::open_window() {
+  open_ = {};
   open_.counts.assign(counts_.size(), 0);
+  open_.ref_mass.assign(counts_.size(), 0.0);
+}
+
+void CollisionStatistics::add_reference(const VelocityView& v, double T, std::size_t pairs, std::mt19937_64& rng) {
+  if (v.size() < 2 || !(T > 0)) throw std::invalid_argument("collision statistics: reference needs N >= 2 and T > 0");
+  std::uniform_int_distribution<std::size_t> pick(0, v.size() - 1);
+  const double scale = 1.0 / (2.0 * std::sqrt(T));
+  for (std::size_t p = 0; p < pairs; ++p) {
+    const std::size_t i = pick(rng);
+    std::size_t j = pick(rng);
+    while (j == i) j = pick(rng);
+    const double gx = v(i, 0) - v(j, 0), gy = v(i, 1) - v(j, 1), gz = v(i, 2) - v(j, 2);
+    const double g = std::sqrt(gx * gx + gy * gy + gz * gz);
+    if (!(g > 0)) continue;
+    const double X = g * scale, invX2 = 1.0 / (X * X);
+    open_.ref_weight += g;
+    open_.ref_sum += g * (2.0 / 3.0) * X;  // E[X mu] with density 2 mu
+    // Bins below X: mass (hi^2 - lo^2)/X^2; the bin holding X: (X^2 - lo^2)/X^2.
+    const std::size_t top = std::min(counts_.size(), static_cast<std::size_t>(X / width_) + 1);
+    for (std::size_t k = 0; k < top; ++k) {
+      const double lo = static_cast<double>(k) * width_, hi = std::min(lo + width_, X);
+      open_.ref_mass[k] += g * (hi * hi - lo * lo) * invX2;
+    }
+  }
 }
 
 void CollisionStatistics::add(double u, double T) {
@@ -63,8 +93,15 @@ void CollisionStatistics::add(double u, double T) {
 void CollisionStatistics::end_window() {
   if (open_.n == 0) return;
   windows_.push_back(std::move(open_));
-  open_ = {};
-  open_.counts.assign(counts_.size(), 0);
+  open_window();
+}
+
+Estimate CollisionStatistics::reference_mean_scaled_speed() const {
+  std::vector<double> w;
+  for (const auto& x : windows_) w.push_back(x.ref_weight);
+  if (w.empty() || !(w[0] > 0)) return {std::nan(""), std::nan(""), 0};
+  if (w.size() < 2) return {windows_[0].ref_sum / w[0], std::nan(""), 1};
+  return ratio_estimate(w, [&](std::size_t k) { return windows_[k].ref_sum; });
 }
 
 Estimate CollisionStatistics::mean_scaled_speed() const {
@@ -80,7 +117,11 @@ std::vector<CollisionBin> CollisionStatistics::table(double a2) const {
   std::vector<CollisionBin> out;
   const bool windowed = windows_.size() >= 2;
   std::vector<double> n;
-  for (const auto& w : windows_) n.push_back(static_cast<double>(w.n));
+  std::vector<double> ref;
+  for (const auto& w : windows_) {
+    n.push_back(static_cast<double>(w.n));
+    ref.push_back(w.ref_weight);
+  }
   const double total = static_cast<double>(total_);
   for (std::size_t k = 0; k < counts_.size(); ++k) {
     const double lo = static_cast<double>(k) * width_, hi = lo + width_;
@@ -94,8 +135,13 @@ std::vector<CollisionBin> CollisionStatistics::table(double a2) const {
       p = static_cast<double>(counts_[k]) / total;
       se = std::sqrt(p * (1 - p) / total);
     }
+    Estimate f{std::nan(""), std::nan(""), 0};
+    if (!ref.empty() && ref[0] > 0) {
+      f = ref.size() < 2 ? Estimate{windows_[0].ref_mass[k] / ref[0], std::nan(""), 1}
+                         : ratio_estimate(ref, [&](std::size_t w) { return windows_[w].ref_mass[k]; });
+    }
     out.push_back({lo, lo + 0.5 * width_, hi, p, se, chaos_collision_fraction(lo, hi, 0.0),
-                   chaos_collision_fraction(lo, hi, a2)});
+                   chaos_collision_fraction(lo, hi, a2), f.value, f.standard_error});
   }
   return out;
 }

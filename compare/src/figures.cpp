@@ -240,8 +240,8 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
   }
 
   if (fs::exists(dir / "collision_speeds.csv")) {
-    // Measured collision fractions over the molecular-chaos ones (with the
-    // measured a2): 1 everywhere if the colliding pairs are uncorrelated.
+    // Measured collision fractions over the molecular-chaos ones for the
+    // measured f: 1 everywhere if the colliding pairs are uncorrelated.
     const Csv c = read_csv(dir / "collision_speeds.csv");
     std::set<std::pair<std::string, std::string>> series;  // (e, nu)
     for (const auto& r : c.rows) series.insert({r[c.col("e")], r[c.col("nu")]});
@@ -249,11 +249,11 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
     p << "plot 1 with lines lc 'black' dt 2 title 'molecular chaos'";
     for (const auto& [e, nu] : series)
       p << ", \\\n     '../collision_speeds.csv' using (" << num_eq("e", e) << " && " << num_eq("nu", nu)
-        << " && column('chaos_a2') > 1e-5 ? column('x') : NaN):'ratio':(column('fraction_se')/column('chaos_a2'))"
+        << " && column('chaos_a2') > 1e-5 ? column('x') : NaN):'ratio':'ratio_se'"
         << " with yerrorlines title 'e=" << e << " nu=" << nu << "'";
     scripts["collision_speeds"] = both_terminals(
         "collision_speeds",
-        preamble("collision_speeds", "normal relative speed at collision over molecular chaos (with measured a2)",
+        preamble("collision_speeds", "normal relative speed at collision over molecular chaos (measured f)",
                  "x = |g.n|/(2 sqrt(T)) [1]", "P(x) / P_{chaos}(x) [1]") +
             "set xrange [0:3.5]\nset yrange [0:4]\n",
         p.str());

@@ -2,6 +2,7 @@
 // observables (compare/observables.hpp), exactly as for DSMC.
 #include <chrono>
 #include <optional>
+#include <random>
 #include <cmath>
 #include <string>
 
@@ -74,6 +75,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
   const double L = sim.geometry().box;
   std::optional<CorrelationAccumulator> corr;
   CollisionRecorder recorder;
+  std::mt19937_64 reference_rng(p.seed ^ 0x636f6c6c6973696fULL);  // reference pairs of the collision statistics
   if (chaos) {
     // r < 30 sigma as in the reference study, or L/2 in smaller boxes; the
     // long range from 2000 random reference particles per snapshot.
@@ -95,6 +97,8 @@ MethodResult run_md(const Scene& s, const Task& t) {
     if (corr) {
       corr->add(PositionView(snap.x, snap.y, snap.z, snap.particles, snap.stride), v);
       recorder.temperature = snap.temperature;
+      // Molecular chaos for this snapshot's f: 2e5 random pairs (about 20 ms at N = 5e5).
+      recorder.stats.add_reference(v, snap.temperature, 200000, reference_rng);
       recorder.stats.end_window();  // one window per snapshot interval (standard errors)
     }
     frequency.add(snap.collision_frequency);
@@ -138,6 +142,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
     c.mean_normal_speed = recorder.stats.mean_scaled_speed();
     const double a2 = r.a.empty() ? 0.0 : r.a[0].value;
     c.mean_normal_speed_chaos = chaos_mean_scaled_speed(a2);
+    c.mean_normal_speed_reference = recorder.stats.reference_mean_scaled_speed();
     r.collision_speeds = recorder.stats.table(a2);
   }
   const Estimate P = pressure.estimate();

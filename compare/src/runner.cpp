@@ -173,7 +173,8 @@ std::string result_to_json(const Scene& s, const MethodResult& r) {
                   {"g_contact", estimate_json(c.g_contact)},
                   {"chi", c.chi},
                   {"mean_normal_speed", estimate_json(c.mean_normal_speed)},
-                  {"mean_normal_speed_chaos", number(c.mean_normal_speed_chaos)}};
+                  {"mean_normal_speed_chaos", number(c.mean_normal_speed_chaos)},
+                  {"mean_normal_speed_reference", estimate_json(c.mean_normal_speed_reference)}};
   }
   auto& corr = j["correlations"] = json::array();
   for (const auto& c : r.correlations)
@@ -181,7 +182,8 @@ std::string result_to_json(const Scene& s, const MethodResult& r) {
                     estimate_json(c.g)});
   auto& speeds = j["collision_speeds"] = json::array();
   for (const auto& b : r.collision_speeds)
-    speeds.push_back({b.x_lo, b.x_mid, b.x_hi, number(b.fraction), number(b.fraction_se), b.chaos, b.chaos_a2});
+    speeds.push_back({b.x_lo, b.x_mid, b.x_hi, number(b.fraction), number(b.fraction_se), b.chaos, b.chaos_a2,
+                      number(b.chaos_f), number(b.chaos_f_se)});
   j["note"] = r.note;
   return j.dump(1) + "\n";
 }
@@ -229,6 +231,7 @@ bool result_from_json(const Scene& s, const std::string& text, MethodResult& r) 
     r.chaos.chi = c.at("chi").get<double>();
     r.chaos.mean_normal_speed = estimate_from(c.at("mean_normal_speed"));
     r.chaos.mean_normal_speed_chaos = to_number(c.at("mean_normal_speed_chaos"));
+    r.chaos.mean_normal_speed_reference = estimate_from(c.at("mean_normal_speed_reference"));
   }
   r.correlations.clear();
   for (const auto& c : j.at("correlations"))
@@ -237,7 +240,8 @@ bool result_from_json(const Scene& s, const std::string& text, MethodResult& r) 
   r.collision_speeds.clear();
   for (const auto& b : j.at("collision_speeds"))
     r.collision_speeds.push_back({b[0].get<double>(), b[1].get<double>(), b[2].get<double>(), to_number(b[3]),
-                                  to_number(b[4]), b[5].get<double>(), b[6].get<double>()});
+                                  to_number(b[4]), b[5].get<double>(), b[6].get<double>(), to_number(b[7]),
+                                  to_number(b[8])});
   r.note = j.at("note").get<std::string>();
   return true;
 }
@@ -592,11 +596,16 @@ Table collision_speed_table(const Scene&, const std::vector<MethodResult>& resul
            {"fraction_se", "1", "standard error over snapshot windows"},
            {"chaos", "1", "molecular chaos, Maxwellian: exp(-x_lo^2) - exp(-x_hi^2)"},
            {"chaos_a2", "1", "molecular chaos with the measured a2 (first Sonine order)"},
-           {"ratio", "1", "fraction / chaos_a2"}});
+           {"chaos_f", "1", "molecular chaos for the measured f (random pairs of the snapshots)"},
+           {"chaos_f_se", "1", "standard error over snapshot windows"},
+           {"ratio", "1", "fraction / chaos_f"}, {"ratio_se", "1", "standard error (both errors)"}});
   for (const auto& r : results)
-    for (const auto& b : r.collision_speeds)
+    for (const auto& b : r.collision_speeds) {
+      const double ratio = b.fraction / b.chaos_f;
+      const double ratio_se = std::abs(ratio) * std::hypot(b.fraction_se / b.fraction, b.chaos_f_se / b.chaos_f);
       t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, b.x_mid, b.x_lo, b.x_hi, b.fraction,
-                 b.fraction_se, b.chaos, b.chaos_a2, b.fraction / b.chaos_a2});
+                 b.fraction_se, b.chaos, b.chaos_a2, b.chaos_f, b.chaos_f_se, ratio, ratio_se});
+    }
   return t;
 }
 

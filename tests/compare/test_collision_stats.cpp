@@ -85,9 +85,15 @@ TEST_CASE("Molecular-chaos normal-speed law with a2: masses and mean are consist
 // the windowed standard errors are those of independent counts. Every bin
 // expecting at least 10 collisions, and the mean, agree with the first-Sonine
 // prediction within 4 SE, and the mean is more than 4 SE away from the
-// Maxwellian sqrt(pi)/2: the a2 part of the deviation is resolved. The terms
-// of second order in a2 neglected by the prediction are of relative size
-// ~a2^2/10^2 = 1e-4 here, 5x below the standard error of the mean (5e-4 relative).
+// Maxwellian sqrt(pi)/2: the a2 part of the deviation is resolved. The
+// first-Sonine law neglects terms of second order in a2: at a2 = 0.1 they
+// shift bin masses by up to 1.1e-4 (measured against the reference below),
+// less than the collisions' per-bin standard error (2-5e-4), and the mean by
+// about 2e-4, below its standard error (5e-4). The reference for the
+// measured f (add_reference, from the same velocity samples) is exact: the
+// collisions agree with it within 4 combined standard errors (the shared
+// samples correlate the two errors positively, so the combined error
+// sqrt(se^2 + se_f^2) is conservative).
 TEST_CASE("Molecular-chaos collisions of a non-Maxwellian gas follow the first-Sonine law",
           "[compare][collisions]") {
   std::mt19937_64 rng(11);
@@ -98,6 +104,7 @@ TEST_CASE("Molecular-chaos collisions of a non-Maxwellian gas follow the first-S
   const std::uint64_t wanted = 600000;
   while (stats.count() < wanted) {
     const auto v = granular::test::sonine2_sample(20000, T, a2, rng);
+    stats.add_reference(v, T, 20000, rng);
     for (std::size_t i = 0; i + 1 < v.size(); i += 2) {
       const double g = std::sqrt(std::pow(v[i][0] - v[i + 1][0], 2) + std::pow(v[i][1] - v[i + 1][1], 2) +
                                  std::pow(v[i][2] - v[i + 1][2], 2));
@@ -113,13 +120,51 @@ TEST_CASE("Molecular-chaos collisions of a non-Maxwellian gas follow the first-S
   INFO("mean " << m.value << " +- " << m.standard_error << " vs " << chaos_mean_scaled_speed(a2));
   CHECK(std::abs(m.value - chaos_mean_scaled_speed(a2)) <= 4.0 * m.standard_error);
   CHECK(std::abs(m.value - chaos_mean_scaled_speed(0)) > 4.0 * m.standard_error);
+  const auto mf = stats.reference_mean_scaled_speed();
+  INFO("reference mean " << mf.value << " +- " << mf.standard_error);
+  CHECK(std::abs(mf.value - m.value) <= 4.0 * std::hypot(mf.standard_error, m.standard_error));
   const double n = static_cast<double>(stats.count());
   int checked = 0;
   for (const auto& b : stats.table(a2)) {
     if (b.chaos_a2 * n < 10) continue;
     INFO("x = " << b.x_mid << ": " << b.fraction << " +- " << b.fraction_se << " vs " << b.chaos_a2);
     CHECK(std::abs(b.fraction - b.chaos_a2) <= 4.0 * b.fraction_se);
+    INFO("reference " << b.chaos_f << " +- " << b.chaos_f_se);
+    CHECK(std::abs(b.fraction - b.chaos_f) <= 4.0 * std::hypot(b.fraction_se, b.chaos_f_se));
     ++checked;
   }
   CHECK(checked >= 30);
+}
+
+// The reference for the measured f against the first-Sonine law, where the
+// neglected second-order terms (~1e-4 at a2 = 0.1, so ~1e-5 at a2 = 0.03)
+// are below the reference's per-bin standard error (~2e-5 with 40 windows of
+// 5e4 pairs): every bin within 4 SE of the first-Sonine mass, while the
+// first-order a2 effect (A |x^4 - 3x^2 + 3/4| with A = a2/4: up to 1% of a
+// bin's mass, ~5e-4) is resolved against the Maxwellian law in at least 10
+// bins.
+TEST_CASE("The molecular-chaos reference from velocity snapshots matches the first-Sonine law",
+          "[compare][collisions]") {
+  std::mt19937_64 rng(5);
+  const double T = 0.8, a2 = 0.03;
+  CollisionStatistics stats;
+  for (int w = 0; w < 40; ++w) {
+    const auto v = granular::test::sonine2_sample(50000, T, a2, rng);
+    stats.add(1.0, T);  // a window needs a collision to be kept
+    stats.add_reference(v, T, 50000, rng);
+    stats.end_window();
+  }
+  int resolved = 0, checked = 0;
+  for (const auto& b : stats.table(a2)) {
+    if (b.chaos_a2 < 1e-3) continue;
+    INFO("x = " << b.x_mid << ": " << b.chaos_f << " +- " << b.chaos_f_se << " vs " << b.chaos_a2);
+    CHECK(std::abs(b.chaos_f - b.chaos_a2) <= 4.0 * b.chaos_f_se);
+    if (std::abs(b.chaos_f - b.chaos) > 4.0 * b.chaos_f_se) ++resolved;
+    ++checked;
+  }
+  CHECK(checked >= 25);
+  CHECK(resolved >= 10);
+  const auto m = stats.reference_mean_scaled_speed();
+  CHECK(std::abs(m.value - chaos_mean_scaled_speed(a2)) <= 4.0 * m.standard_error);
+  CHECK(std::abs(m.value - chaos_mean_scaled_speed(0)) > 4.0 * m.standard_error);
 }

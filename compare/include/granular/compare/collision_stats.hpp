@@ -25,15 +25,26 @@
 // of MD from this prediction measure pre-collisional velocity correlations;
 // the a2 part of the deviation from 2x e^{-x^2} is not a correlation.
 //
+// The first-Sonine law is itself an approximation of the measured f. The
+// exact molecular-chaos law for the measured one-particle distribution is
+// estimated from the snapshots (add_reference): random pairs of velocities,
+// each weighted by its collision rate |g|, with the conditional law of
+// |g.n| given g over the hemisphere of approach (density of mu = cos theta
+// 2 mu on [0, 1], so x = X mu has bin mass (min(hi, X)^2 - min(lo, X)^2)/X^2,
+// X = |g|/(2 sqrt(T))). MD against this reference isolates what the
+// pre-collisional correlations do, whatever the shape of f.
+//
 // Standard errors: collisions close in time are correlated, so the counts are
 // kept per window (one window per snapshot interval, closed by end_window())
 // and the standard errors are those of the ratio estimator over windows,
 // sqrt(sum_w (n_w/nbar)^2 (p_w - p)^2 / (W (W - 1))). With fewer than two
 // windows the binomial error sqrt(p (1 - p)/n) is given instead.
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include "granular/compare/batch_means.hpp"
+#include "granular/compare/velocity_view.hpp"
 
 namespace granular::compare {
 
@@ -43,6 +54,8 @@ struct CollisionBin {
   double fraction_se;        ///< standard error (over windows; see above)
   double chaos;              ///< molecular chaos, Maxwellian: exp(-x_lo^2) - exp(-x_hi^2)
   double chaos_a2;           ///< molecular chaos with the measured a2 (first Sonine order)
+  double chaos_f;            ///< molecular chaos for the measured f (add_reference); NaN if none
+  double chaos_f_se;         ///< its standard error (over windows)
 };
 
 /// Molecular-chaos fraction of collisions with x in [lo, hi) for
@@ -57,6 +70,9 @@ public:
   /// One collision: normal relative speed u = |g.n| before it, and the
   /// temperature T at that time.
   void add(double normal_speed, double temperature);
+  /// Adds `pairs` random pairs (i != j) of one snapshot's velocities to the
+  /// molecular-chaos reference for the measured f (header comment).
+  void add_reference(const VelocityView& v, double temperature, std::size_t pairs, std::mt19937_64& rng);
   /// Closes the current window (call once per snapshot interval); empty
   /// windows are ignored.
   void end_window();
@@ -66,13 +82,18 @@ public:
   /// Bins of width bin_width up to x_max (collisions beyond are counted in
   /// the total only), with the molecular-chaos fractions for the given a2.
   std::vector<CollisionBin> table(double a2 = 0) const;
+  /// Mean of x in the reference for the measured f (NaN without reference).
+  Estimate reference_mean_scaled_speed() const;
 
 private:
   struct Window {
     std::uint64_t n = 0;
     double sum = 0;
     std::vector<std::uint64_t> counts;
+    double ref_weight = 0, ref_sum = 0;  ///< reference: sum of |g|, of |g| E[x | g]
+    std::vector<double> ref_mass;        ///< reference: sum of |g| P(bin | g)
   };
+  void open_window();
   double width_;
   std::vector<std::uint64_t> counts_;
   std::uint64_t total_ = 0;

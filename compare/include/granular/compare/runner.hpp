@@ -55,6 +55,8 @@ struct ChaosSummary {
   Estimate mean_normal_speed;  ///< <|g.n|> / (2 sqrt(T)) at collision
   /// Molecular chaos with the measured a2: (sqrt(pi)/2)/(1 - a2/16) (collision_stats.hpp).
   double mean_normal_speed_chaos = 0;
+  /// Molecular chaos for the measured f (random pairs of the snapshots, collision_stats.hpp).
+  Estimate mean_normal_speed_reference;
 };
 
 /// One shell of the correlation tables.
