@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -65,11 +66,22 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
                     double wall, const std::string& command) {
   using compare::Method;
   std::ostringstream md;
+  // Tasks finished by an earlier invocation are reused: their own run times
+  // and program versions, as recorded when they ran, are reported too.
+  double task_seconds = 0;
+  std::set<std::string> versions;
+  for (const auto& r : rs) {
+    task_seconds += r.seconds;
+    versions.insert(r.version);
+  }
+  std::string version_list;
+  for (const auto& v : versions) version_list += (version_list.empty() ? "" : ", ") + v;
   md << "## " << part.title << " (brief items " << part.items << ")\n\n"
      << "Scene `" << s.name << "`, seed " << s.seed << ", " << s.sampling.snapshots << " snapshots "
      << fmt(s.sampling.interval) << " collision times apart after " << fmt(s.sampling.transient)
-     << "; wall time " << fmt(wall, 3) << " s. Tables and figures: `" << s.name << "/`. Command: `" << command
-     << "`.\n\n"
+     << "; wall time " << fmt(wall, 3) << " s, task time " << fmt(task_seconds, 4)
+     << " s (sum over tasks as each ran; version " << version_list << "). Tables and figures: `" << s.name
+     << "/`. Command: `" << command << "`.\n\n"
      << "Errors are standard errors of the mean over snapshots.\n\n";
   int significant = 0, compared = 0, pre_nonzero = 0, pre_measured = 0;
   md << "| e | nu | a2 first Sonine | a2 theory (K = " << s.theory.order << ") |";

@@ -78,6 +78,7 @@ MethodResult run_task(const Scene& s, const Task& t) {
   r.method = t.method;
   r.point = t.point;
   r.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
+  r.version = GRANULAR_GIT_DESCRIBE;
   return r;
 }
 
@@ -141,8 +142,17 @@ std::string result_file_name(const Task& t) {
   return std::string(method_name(t.method)) + "_e" + token(t.point.e) + "_nu" + token(t.point.nu) + ".json";
 }
 
+namespace {
+bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r);
+// Version of the result-file layout: files of another version (or unreadable
+// ones) are stale, so their task runs again instead of failing the run.
+constexpr int result_format = 2;
+}  // namespace
+
 std::string result_to_json(const Scene& s, const MethodResult& r) {
   json j;
+  j["format"] = result_format;
+  j["version"] = r.version;
   j["method"] = method_name(r.method);
   j["e"] = r.point.e;
   j["nu"] = r.point.nu;
@@ -189,7 +199,17 @@ std::string result_to_json(const Scene& s, const MethodResult& r) {
 }
 
 bool result_from_json(const Scene& s, const std::string& text, MethodResult& r) {
-  const json j = json::parse(text);
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || j.value("format", 0) != result_format) return false;
+  try {
+    return result_from_json_unchecked(s, j, r);
+  } catch (const json::exception&) {
+    return false;  // a key missing or of the wrong type: stale
+  }
+}
+
+namespace {
+bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r) {
   Method m{};
   bool found = false;
   for (Method c : {Method::TheoryHs, Method::TheoryMm, Method::DsmcHs, Method::DsmcMm, Method::Md})
@@ -243,8 +263,11 @@ bool result_from_json(const Scene& s, const std::string& text, MethodResult& r) 
                                   to_number(b[4]), b[5].get<double>(), b[6].get<double>(), to_number(b[7]),
                                   to_number(b[8])});
   r.note = j.at("note").get<std::string>();
+  r.version = j.at("version").get<std::string>();
   return true;
 }
+
+}  // namespace
 
 std::string scene_to_json(const Scene& s) {
   json j;
@@ -661,7 +684,8 @@ void write_outputs(const Scene& s, const std::vector<MethodResult>& results, con
   double total = 0;
   for (const auto& r : results) {
     runs.push_back({{"method", method_name(r.method)}, {"e", r.point.e}, {"nu", r.point.nu}, {"seed", r.seed},
-                    {"seconds", r.seconds}, {"collisions", r.collisions}, {"note", r.note}});
+                    {"seconds", r.seconds}, {"collisions", r.collisions}, {"note", r.note},
+                    {"version", r.version}});
     total += r.seconds;
   }
   meta["total_task_seconds"] = total;

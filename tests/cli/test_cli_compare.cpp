@@ -89,6 +89,32 @@ TEST_CASE("compare writes tables and metadata, and a rerun skips finished points
   CHECK(fs::last_write_time(first_point) == stamp);
   // No temporary files are left behind.
   for (const auto& f : fs::recursive_directory_iterator(dir)) CHECK(f.path().filename().string().rfind(".tmp-", 0) != 0);
+  // A damaged result file and one of an older layout are stale: their tasks
+  // run again and give the same numbers (run times aside).
+  const auto second_point = dir / "points" / "theory-mm_e0p3_nu0p05.json";
+  REQUIRE(fs::exists(second_point));
+  {
+    std::ofstream(first_point) << "{\"method\": \"theory-hs\",";
+    std::string old = slurp(second_point.string());
+    const auto at = old.find("\"format\": 2");
+    REQUIRE(at != std::string::npos);
+    old.replace(at, 12, "\"format\": 1");
+    std::ofstream(second_point) << old;
+  }
+  const auto redone = run_command(exe + " compare quick" + fast + " --out " + dir.string() + " --format csv");
+  INFO(redone.err);
+  REQUIRE(redone.exit_code == 0);
+  const auto without_seconds = [](const std::string& csv) {
+    auto rows = granular::test::csv_rows(csv);
+    std::vector<std::vector<std::string>> kept(rows.size());
+    for (std::size_t c = 0; c < rows.at(0).size(); ++c)
+      if (rows[0][c].rfind("seconds", 0) != 0)
+        for (std::size_t i = 0; i < rows.size(); ++i) kept[i].push_back(rows[i].at(c));
+    return kept;
+  };
+  CHECK(without_seconds(redone.out) == without_seconds(r.out));
+  CHECK_THAT(slurp(first_point.string()), Contains("\"format\": 2"));
+  CHECK_THAT(slurp(second_point.string()), Contains("\"format\": 2"));
   fs::remove_all(dir);
 }
 

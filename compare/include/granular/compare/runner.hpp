@@ -82,6 +82,7 @@ struct MethodResult {
   std::vector<CorrelationRow> correlations;   ///< same; approaching/separating/g only for r < 2
   std::vector<CollisionBin> collision_speeds; ///< same: normal relative speed at collision
   std::string note;              ///< e.g. the solver or scheme used; the error when failed
+  std::string version;           ///< version of the program that computed it (git describe)
   bool failed = false;           ///< the task threw (RunOptions::keep_going)
 };
 
