@@ -83,7 +83,7 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
      << " s (sum over tasks as each ran; version " << version_list << "). Tables and figures: `" << s.name
      << "/`. Command: `" << command << "`.\n\n"
      << "Errors are standard errors of the mean over snapshots.\n\n";
-  int significant = 0, compared = 0, pre_nonzero = 0, pre_measured = 0;
+  int significant = 0, compared = 0, pre_nonzero = 0, pre_measured = 0, slow = 0;
   md << "| e | nu | a2 first Sonine | a2 theory (K = " << s.theory.order << ") |";
   for (Method m : s.methods)
     if (m != Method::TheoryHs && m != Method::TheoryMm) md << " a2 " << compare::method_name(m) << " |";
@@ -147,6 +147,9 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
       const auto& c = r->chaos;
       ++pre_measured;
       if (std::abs(c.pre_first_shell.value) > 3 * c.pre_first_shell.standard_error) ++pre_nonzero;
+      if (c.mean_normal_speed_reference.value - c.mean_normal_speed.value >
+          3 * std::hypot(c.mean_normal_speed.standard_error, c.mean_normal_speed_reference.standard_error))
+        ++slow;
       md << "| " << fmt(p.e) << " | " << fmt(p.nu) << " | " << pm(c.pre_first_shell) << " | " << pm(c.pre_contact)
          << " | " << pm(c.post_contact) << " | " << fmt(c.decay_exponent, 3) << " ± " << fmt(c.decay_exponent_se, 2)
          << " (" << fmt(c.fit_from, 3) << "–" << fmt(c.fit_to, 3) << ") | "
@@ -169,7 +172,9 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
        << " points. ";
   if (s.wants("correlations"))
     md << "The pre-collisional correlation in the first shell is non-zero beyond 3 standard errors at "
-       << pre_nonzero << " of " << pre_measured << " points (molecular chaos says it is zero). ";
+       << pre_nonzero << " of " << pre_measured << " points (molecular chaos says it is zero), and the mean normal "
+       << "speed at collision is below the molecular-chaos value for the measured f by more than 3 standard errors "
+       << "at " << slow << " of " << pre_measured << " points. ";
   if (s.wants("distribution")) md << "g(c) and the tail are in the figures `g_of_c` and `tail`. ";
   md << "\n\n";
   return md.str();
