@@ -86,26 +86,51 @@ struct Gas::Impl {
   double g_max = 0;    ///< majorant: relative speed (hs) or gbar (mm)
   double kappa;        ///< hs: g_max / sqrt(2 T)
   std::uint32_t ring[ring_size][2];
-  // Normal variates are generated in blocks of 1024, which keeps the ziggurat's
-  // rare slow paths (wedges, tail) out of the event loop.
-  static constexpr int normal_block = 1024;
-  alignas(64) double normals[normal_block];
-  int normal_pos = normal_block;
+  int ring_pos = 0;
+  // Random numbers in blocks (src/random.hpp): raw words (pair indices,
+  // uniforms), normal and exponential variates, each refilled from the bulk
+  // lanes when used up. Blocks keep the ziggurat's rare slow paths (wedges,
+  // tail) and the generator's state out of the event loop.
+  detail::Xoshiro256ppX4 bulk;
+  static constexpr int block = 1024;
+  alignas(64) std::uint64_t words[block];
+  alignas(64) double normals[block];
+  alignas(64) double exponentials[block];
+  alignas(64) std::uint64_t scratch[block];
+  int word_pos = block, normal_pos = block, exponential_pos = block;
 
+  [[gnu::noinline]] void refill_words() noexcept {
+    bulk.fill(words, block);
+    word_pos = 0;
+  }
+  [[gnu::noinline]] void refill_normals() noexcept {
+    bulk.fill(scratch, block);
+    detail::fill_normals(normals, scratch, block, rng, zn);
+    normal_pos = 0;
+  }
+  [[gnu::noinline]] void refill_exponentials() noexcept {
+    bulk.fill(scratch, block);
+    detail::fill_exponentials(exponentials, scratch, block, rng, ze);
+    exponential_pos = 0;
+  }
+  std::uint64_t next_word() noexcept {
+    if (word_pos == block) [[unlikely]] refill_words();
+    return words[word_pos++];
+  }
   double next_normal() noexcept {
-    if (normal_pos == normal_block) {
-      for (double& x : normals) x = detail::normal(rng, zn);
-      normal_pos = 0;
-    }
+    if (normal_pos == block) [[unlikely]] refill_normals();
     return normals[normal_pos++];
   }
-  int ring_pos = 0;
+  double next_exponential() noexcept {
+    if (exponential_pos == block) [[unlikely]] refill_exponentials();
+    return exponentials[exponential_pos++];
+  }
 
   static constexpr double mm_margin = 1.2;  ///< pseudo-Maxwell majorant gbar_max = 1.2 gbar(T)
 
   explicit Impl(const Params& params)
       : p(params), N(params.particles), e(params.restitution), F(params.forcing),
-        invN(1.0 / double(params.particles)), rng(params.seed, params.stream), kappa(params.majorant) {
+        invN(1.0 / double(params.particles)), rng(params.seed, params.stream), kappa(params.majorant), bulk(rng) {
     const double n = 6.0 * p.volume_fraction / std::numbers::pi;
     rate_prefactor = n * chi_carnahan_starling(p.volume_fraction) * std::numbers::pi;
     tau_ref = reference_collision_time(p);
@@ -165,38 +190,60 @@ struct Gas::Impl {
   double majorant_rate() const noexcept { return 0.5 * double(N) * rate_prefactor * g_max; }
 
   void draw_pair(std::uint32_t* r) noexcept {
-    const auto i = detail::uniform_index(rng(), N);
-    auto j = detail::uniform_index(rng(), N - 1);
+    const auto i = detail::uniform_index(next_word(), N);
+    auto j = detail::uniform_index(next_word(), N - 1);
     j += (j >= i);
     r[0] = static_cast<std::uint32_t>(i);
     r[1] = static_cast<std::uint32_t>(j);
   }
 
-  /// Exact white-noise increment of particle q up to the current time.
-  void kick(Particle& __restrict q) noexcept {
-    const double dt = t - q.t;
-    q.t = t;
-    sum_t += dt;
+  /// The floating-point state the event loop updates, held in locals of the
+  /// loop (registers) and written back to the members at its exits and
+  /// before the rare calls that read them.
+  struct Hot {
+    double t, C[3], energy, sum_t, injected, dissipated;
+  };
+  Hot load_hot() const noexcept {
+    return {t, {C[0], C[1], C[2]}, energy, sum_t, injected_partial, dissipated_partial};
+  }
+  void store_hot(const Hot& h) noexcept {
+    t = h.t;
+    C[0] = h.C[0], C[1] = h.C[1], C[2] = h.C[2];
+    energy = h.energy;
+    sum_t = h.sum_t;
+    injected_partial = h.injected;
+    dissipated_partial = h.dissipated;
+  }
+
+  /// Exact white-noise increment of particle q up to the time h.t.
+  void kick(Particle& __restrict q, Hot& h) noexcept {
+    const double dt = h.t - q.t;
+    q.t = h.t;
+    h.sum_t += dt;
     const double s = std::sqrt(2.0 * F * dt);
     double dE = 0, d2 = 0;
     for (int c = 0; c < 3; ++c) {
       const double d = s * next_normal();
-      dE += (q.v[c] - C[c]) * d;
+      dE += (q.v[c] - h.C[c]) * d;
       d2 += d * d;
       q.v[c] += d;
-      C[c] += d * invN;
+      h.C[c] += d * invN;
     }
     // Work on the whole gas (particle i gains delta(1-1/N), every other particle
     // loses delta/N, and sum v = 0): dE = v_i.delta + |delta|^2 (1 - 1/N)/2.
     dE += 0.5 * d2 * (1.0 - invN);
-    injected_partial += dE;
-    energy += dE;
-    count_term();
+    h.injected += dE;
+    h.energy += dE;
+    count_term(h);
     ++kicks;
   }
 
-  void count_term() noexcept {
-    if (++partial_terms == partial_len) fold_partials();
+  void count_term(Hot& h) noexcept {
+    if (++partial_terms == partial_len) [[unlikely]] {
+      store_hot(h);
+      fold_partials();
+      h.injected = h.dissipated = 0;
+    }
   }
   void fold_partials() noexcept {
     injected.add(injected_partial);
@@ -205,12 +252,13 @@ struct Gas::Impl {
     partial_terms = 0;
   }
 
-  void collide(Particle& __restrict a, Particle& __restrict b, const double* __restrict g, double g2) noexcept {
+  void collide(Particle& __restrict a, Particle& __restrict b, const double* __restrict g, double g2,
+               Hot& h) noexcept {
     const double gn = std::sqrt(g2);
     double u[3];
     for (;;) {  // uniform direction on the sphere (Marsaglia 1972)
-      const double x1 = 2.0 * detail::uniform01(rng()) - 1.0;
-      const double x2 = 2.0 * detail::uniform01(rng()) - 1.0;
+      const double x1 = 2.0 * detail::uniform01(next_word()) - 1.0;
+      const double x2 = 2.0 * detail::uniform01(next_word()) - 1.0;
       const double s = x1 * x1 + x2 * x2;
       if (s >= 1.0) continue;
       const double r = 2.0 * std::sqrt(1.0 - s);
@@ -228,9 +276,9 @@ struct Gas::Impl {
       b.v[c] += d;
     }
     const double loss = 0.125 * (1.0 - e * e) * (g2 - gn * gu);
-    dissipated_partial += loss;
-    energy -= loss;
-    count_term();
+    h.dissipated += loss;
+    h.energy -= loss;
+    count_term(h);
     ++collisions;
   }
 
@@ -240,66 +288,73 @@ struct Gas::Impl {
     // candidates (it follows T during transients and cooling).
     const std::uint64_t refresh_every = std::max<std::uint64_t>(8, N / 8);
     std::uint64_t until_refresh = refresh_every;
+    Particle* const __restrict P = parts.data();
+    Hot h = load_hot();
+    double gm = g_max;
     double inv_R = 1.0 / majorant_rate();
     for (;;) {
-      const double dt = detail::exponential(rng, ze) * inv_R;
-      if (t + dt > t_stop) {
+      const double dt = next_exponential() * inv_R;
+      if (h.t + dt > t_stop) {
         // Memoryless: the process restarts afresh at t_stop.
-        t = t_stop;
-        return;
+        h.t = t_stop;
+        break;
       }
-      t += dt;
+      h.t += dt;
       ++candidates;
       std::uint32_t* slot = ring[ring_pos];
       const std::uint32_t i = slot[0], j = slot[1];
       draw_pair(slot);
-      __builtin_prefetch(&parts[slot[0]]);
-      __builtin_prefetch(&parts[slot[1]]);
+      __builtin_prefetch(&P[slot[0]]);
+      __builtin_prefetch(&P[slot[1]]);
       ring_pos = (ring_pos + 1) & (ring_size - 1);
-      Particle& a = parts[i];
-      Particle& b = parts[j];
-      const double U = detail::uniform01(rng());
+      Particle& a = P[i];
+      Particle& b = P[j];
+      const double U = detail::uniform01(next_word());
       if constexpr (HardSpheres) {
         if constexpr (Forced) {
-          kick(a);
-          kick(b);
+          kick(a, h);
+          kick(b, h);
         }
         const double g[3] = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
         const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-        const double ug = U * g_max;
+        const double ug = U * gm;
         if (g2 > ug * ug) {  // accept with probability |g| / g_max
-          if (g2 > g_max * g_max) {
+          if (g2 > gm * gm) [[unlikely]] {
             // The pair exceeded the majorant: accepted with probability 1
             // instead of |g|/g_max > 1; raise the bound (README, "Bias").
             ++violations;
-            kappa *= 1.05 * std::sqrt(g2) / g_max;
-            g_max = 1.05 * std::sqrt(g2);
+            kappa *= 1.05 * std::sqrt(g2) / gm;
+            g_max = gm = 1.05 * std::sqrt(g2);
             inv_R = 1.0 / majorant_rate();
           }
-          collide(a, b, g, g2);
+          collide(a, b, g, g2, h);
         }
       } else {
-        const double gb = gbar(current_temperature());
-        if (U * g_max < gb) {  // accept with probability gbar(T) / gbar_max
-          if (gb > g_max) {
+        const double pending = 3.0 * F * (1.0 - invN) * (double(N) * h.t - h.sum_t);
+        const double gb = gbar((h.energy + pending) / (1.5 * double(N)));
+        if (U * gm < gb) {  // accept with probability gbar(T) / gbar_max
+          if (gb > gm) [[unlikely]] {
             ++violations;
-            g_max = mm_margin * gb;
+            g_max = gm = mm_margin * gb;
             inv_R = 1.0 / majorant_rate();
           }
           if constexpr (Forced) {
-            kick(a);
-            kick(b);
+            kick(a, h);
+            kick(b, h);
           }
           const double g[3] = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
-          collide(a, b, g, g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+          collide(a, b, g, g[0] * g[0] + g[1] * g[1] + g[2] * g[2], h);
         }
       }
-      if (--until_refresh == 0) {
+      if (--until_refresh == 0) [[unlikely]] {
         until_refresh = refresh_every;
+        store_hot(h);
         refresh_majorant();
+        gm = g_max;
         inv_R = 1.0 / majorant_rate();
       }
     }
+    store_hot(h);
   }
 
   void advance_to(double t_stop) {
@@ -313,14 +368,23 @@ struct Gas::Impl {
   }
 
   Snapshot snapshot(std::size_t index) {
-    if (F > 0.0)
-      for (auto& q : parts) kick(q);
+    if (F > 0.0) {
+      Hot h = load_hot();
+      for (auto& q : parts) kick(q, h);
+      store_hot(h);
+    }
     // Fold the momentum offset into the stored velocities so that they are the
-    // true velocities, and resynchronise the running energy.
+    // true velocities, and resynchronise the running energy (one pass).
+    double P[3] = {0, 0, 0}, v2 = 0;
     for (auto& q : parts)
-      for (int c = 0; c < 3; ++c) q.v[c] -= C[c];
+      for (int c = 0; c < 3; ++c) {
+        const double v = q.v[c] - C[c];
+        q.v[c] = v;
+        P[c] += v;
+        v2 += v * v;
+      }
     C[0] = C[1] = C[2] = 0;
-    energy = kinetic_energy();
+    energy = 0.5 * v2;
     fold_partials();
     sum_t = double(N) * t;
 
@@ -336,15 +400,9 @@ struct Gas::Impl {
     s.initial_kinetic_energy = E0;
     s.energy_injected = injected.value();
     s.energy_dissipated = dissipated.value();
-    double P[3] = {0, 0, 0};
-    for (const auto& q : parts)
-      for (int c = 0; c < 3; ++c) P[c] += q.v[c];
-    double s2 = 0;
-    for (const auto& q : parts)
-      for (int c = 0; c < 3; ++c) {
-        const double d = q.v[c] - P[c] / double(N);
-        s2 += d * d;
-      }
+    // About the mean velocity: sum |v - P/N|^2 = sum |v|^2 - |P|^2/N (P is
+    // zero to rounding, so there is no cancellation).
+    const double s2 = v2 - (P[0] * P[0] + P[1] * P[1] + P[2] * P[2]) / double(N);
     s.momentum = {P[0], P[1], P[2]};
     s.temperature = s2 / (3.0 * double(N));
     s.count = N;

@@ -8,11 +8,18 @@
 // the tables are computed once at start-up from the layer recurrence.
 //
 // Every stream the engine uses is listed here:
-//   Xoshiro256pp(seed, stream): the only generator of one Gas; `stream` is the
-//   replica id. Within a Gas the draws are consumed in a fixed order (initial
-//   velocities, then the event loop), so a seed and a stream fix every number.
+//   Xoshiro256pp(seed, stream): the scalar generator of one Gas; `stream` is
+//   the replica id (stream jumps of 2^128 from splitmix64(seed)).
+//   Xoshiro256ppX4(base): four lanes for bulk draws, lane L = base moved by
+//   L + 1 long jumps of 2^192. A replica's scalar stream starts at
+//   stream * 2^128 < 2^192 and its lanes at (L + 1) 2^192 + stream * 2^128, so
+//   no two sequences of any replica overlap within 2^128 draws.
+//   Within a Gas the draws are consumed in a fixed order (initial velocities,
+//   then buffers refilled at fixed points of the event loop), so a seed and a
+//   stream fix every number.
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 namespace granular::dsmc::detail {
@@ -49,6 +56,18 @@ public:
   void jump() noexcept {
     static constexpr std::uint64_t J[] = {0x180ec6d33cfd0abaULL, 0xd5a61266f0c9392cULL,
                                           0xa9582618e03fc9aaULL, 0x39abdc4529b1661cULL};
+    jump_by(J);
+  }
+  /// Advances the state by 2^192 draws (reference long-jump polynomial).
+  void long_jump() noexcept {
+    static constexpr std::uint64_t J[] = {0x76e15d3efefdcbbfULL, 0xc5004e441c522fb3ULL,
+                                          0x77710069854ee241ULL, 0x39109bb02acbe635ULL};
+    jump_by(J);
+  }
+  const std::array<std::uint64_t, 4>& state() const noexcept { return s_; }
+
+private:
+  void jump_by(const std::uint64_t (&J)[4]) noexcept {
     std::array<std::uint64_t, 4> t{};
     for (std::uint64_t j : J)
       for (int b = 0; b < 64; ++b) {
@@ -58,10 +77,43 @@ public:
       }
     s_ = t;
   }
-
-private:
   static std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
   std::array<std::uint64_t, 4> s_{};
+};
+
+/// Four xoshiro256++ generators in lock step, state laid out lane-innermost so
+/// that fill() compiles to SIMD integer code. Lane L starts from `base` moved
+/// by L + 1 long jumps (see the stream list at the top).
+class Xoshiro256ppX4 {
+public:
+  explicit Xoshiro256ppX4(Xoshiro256pp base) noexcept {
+    for (int L = 0; L < 4; ++L) {
+      base.long_jump();
+      for (int w = 0; w < 4; ++w) s_[w][L] = base.state()[w];
+    }
+  }
+  /// out[4k + L] = k-th output of lane L, for 4k + L < n; n a multiple of 4.
+  /// (Four independent dependency chains: the core overlaps them.)
+  void fill(std::uint64_t* __restrict out, std::size_t n) noexcept {
+    std::uint64_t a[4], b[4], c[4], d[4];
+    for (int L = 0; L < 4; ++L) a[L] = s_[0][L], b[L] = s_[1][L], c[L] = s_[2][L], d[L] = s_[3][L];
+    for (std::size_t k = 0; k < n; k += 4)
+      for (int L = 0; L < 4; ++L) {
+        const std::uint64_t x = a[L] + d[L];
+        out[k + L] = ((x << 23) | (x >> 41)) + a[L];
+        const std::uint64_t t = b[L] << 17;
+        c[L] ^= a[L];
+        d[L] ^= b[L];
+        b[L] ^= c[L];
+        a[L] ^= d[L];
+        c[L] ^= t;
+        d[L] = (d[L] << 45) | (d[L] >> 19);
+      }
+    for (int L = 0; L < 4; ++L) s_[0][L] = a[L], s_[1][L] = b[L], s_[2][L] = c[L], s_[3][L] = d[L];
+  }
+
+private:
+  alignas(32) std::uint64_t s_[4][4];  ///< s_[word][lane]
 };
 
 /// Uniform double in [0, 1) from the top 53 bits. (Converted through a signed
@@ -91,13 +143,14 @@ struct ZigguratTables {
 const ZigguratTables& normal_tables();       ///< f(x) = exp(-x^2/2), r = 3.6541528853610088
 const ZigguratTables& exponential_tables();  ///< f(x) = exp(-x),     r = 7.69711747013104972
 
-/// Standard normal variate. About 98.8% of calls take one draw and no
-/// transcendental function.
+/// Standard normal variate whose first ziggurat attempt uses `bits`; the rare
+/// further attempts (wedges, tail, rejections) draw from `rng`. About 98.8% of
+/// variates take the first attempt and no transcendental function.
 /// `z` must be normal_tables() (passed in so the hot loop holds it in a register).
 template <class Rng>
-inline double normal(Rng& rng, const ZigguratTables& z) noexcept {
-  for (;;) {
-    const std::uint64_t bits = rng();
+inline double normal_from(std::uint64_t bits, Rng& rng, const ZigguratTables& z) noexcept {
+  for (bool first = true;; first = false) {
+    if (!first) bits = rng();
     const unsigned i = bits & 0xFF;
     // Signed uniform in [-1, 1) from the top 53 bits (bits 11..63), disjoint
     // from the layer bits: no data-dependent branch for the sign.
@@ -120,12 +173,13 @@ inline double normal(Rng& rng, const ZigguratTables& z) noexcept {
   }
 }
 
+/// Exp(1) variate whose first ziggurat attempt uses `bits` (as normal_from).
 /// `z` must be exponential_tables().
 template <class Rng>
-inline double exponential(Rng& rng, const ZigguratTables& z) noexcept {
+inline double exponential_from(std::uint64_t bits, Rng& rng, const ZigguratTables& z) noexcept {
   double offset = 0.0;
-  for (;;) {
-    const std::uint64_t bits = rng();
+  for (bool first = true;; first = false) {
+    if (!first) bits = rng();
     const unsigned i = bits & 0xFF;
     const double x = uniform01(bits) * z.x[i];
     if (x < z.x[i + 1]) return offset + x;
@@ -136,6 +190,42 @@ inline double exponential(Rng& rng, const ZigguratTables& z) noexcept {
     }
     const double y = z.f[i] + uniform01(rng()) * (z.f[i + 1] - z.f[i]);
     if (y < std::exp(-x)) return offset + x;
+  }
+}
+
+/// `z` must be normal_tables().
+template <class Rng>
+inline double normal(Rng& rng, const ZigguratTables& z) noexcept {
+  return normal_from(rng(), rng, z);
+}
+
+/// `z` must be exponential_tables().
+template <class Rng>
+inline double exponential(Rng& rng, const ZigguratTables& z) noexcept {
+  return exponential_from(rng(), rng, z);
+}
+
+/// Bulk variates: out[k] takes its first ziggurat attempt from words[k] (bulk
+/// lanes); the ~1% of further attempts draw from `rng`. The loop has no call
+/// on its common path, so it runs several times faster than n calls.
+template <class Rng>
+inline void fill_normals(double* __restrict out, const std::uint64_t* __restrict words, std::size_t n, Rng& rng,
+                         const ZigguratTables& z) noexcept {
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint64_t bits = words[k];
+    const unsigned i = bits & 0xFF;
+    const double x = double(static_cast<std::int64_t>(bits) >> 11) * 0x1.0p-52 * z.x[i];
+    out[k] = std::fabs(x) < z.x[i + 1] ? x : normal_from(bits, rng, z);
+  }
+}
+template <class Rng>
+inline void fill_exponentials(double* __restrict out, const std::uint64_t* __restrict words, std::size_t n, Rng& rng,
+                              const ZigguratTables& z) noexcept {
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint64_t bits = words[k];
+    const unsigned i = bits & 0xFF;
+    const double x = uniform01(bits) * z.x[i];
+    out[k] = x < z.x[i + 1] ? x : exponential_from(bits, rng, z);
   }
 }
 

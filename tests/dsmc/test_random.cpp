@@ -85,3 +85,55 @@ TEST_CASE("uniform_index covers 0 .. n-1 uniformly", "[dsmc][random]") {
   const double p = 1.0 / double(n);
   for (long c : counts) CHECK(std::fabs(double(c) - m * p) < 4.0 * std::sqrt(m * p * (1 - p)));
 }
+
+TEST_CASE("Bulk lanes and bulk normal/exponential blocks: moments, tails, reproducible", "[dsmc][random]") {
+  Xoshiro256pp base(2718, 1), rng(2718, 1);
+  Xoshiro256ppX4 bulk(base), again(base);
+  const auto& zn = normal_tables();
+  const auto& ze = exponential_tables();
+  constexpr std::size_t block = 1024;
+  std::vector<std::uint64_t> w(block), w2(block);
+  std::vector<double> x(block);
+  double s1 = 0, s2 = 0, s4 = 0, e1 = 0, e2 = 0;
+  long tail = 0;
+  const int blocks = n_samples / int(block);
+  for (int b = 0; b < blocks; ++b) {
+    bulk.fill(w.data(), block);
+    again.fill(w2.data(), block);
+    REQUIRE(w == w2);
+    fill_normals(x.data(), w.data(), block, rng, zn);
+    for (double v : x) {
+      s1 += v;
+      s2 += v * v;
+      s4 += v * v * v * v;
+      tail += std::fabs(v) > zn.x[1];
+    }
+    bulk.fill(w.data(), block);
+    again.fill(w2.data(), block);
+    fill_exponentials(x.data(), w.data(), block, rng, ze);
+    for (double v : x) {
+      REQUIRE(v >= 0.0);
+      e1 += v;
+      e2 += v * v;
+    }
+  }
+  const double n = double(blocks) * double(block);
+  CHECK(std::fabs(s1 / n) < 4.0 / std::sqrt(n));
+  CHECK(std::fabs(s2 / n - 1.0) < 4.0 * std::sqrt(2.0 / n));
+  CHECK(std::fabs(s4 / n - 3.0) < 4.0 * std::sqrt(96.0 / n));
+  const double p_tail = std::erfc(zn.x[1] / std::sqrt(2.0));
+  CHECK(std::fabs(double(tail) - n * p_tail) < 4.0 * std::sqrt(n * p_tail));
+  CHECK(std::fabs(e1 / n - 1.0) < 4.0 / std::sqrt(n));
+  CHECK(std::fabs(e2 / n - 2.0) < 4.0 * std::sqrt(20.0 / n));
+  // The four lanes and the scalar stream they were split from are distinct sequences.
+  Xoshiro256pp scalar(2718, 1);
+  Xoshiro256ppX4 fresh(scalar);
+  fresh.fill(w.data(), block);
+  int same = 0;
+  for (std::size_t k = 0; k < block; k += 4) {
+    const auto s = scalar();
+    for (int L = 0; L < 4; ++L) same += (w[k + L] == s);
+    same += (w[k] == w[k + 1]) + (w[k + 1] == w[k + 2]) + (w[k + 2] == w[k + 3]);
+  }
+  CHECK(same == 0);
+}
