@@ -96,30 +96,37 @@ struct Gas::Impl {
   alignas(64) std::uint64_t words[block];
   alignas(64) double normals[block];
   alignas(64) double exponentials[block];
-  alignas(64) std::uint64_t scratch[block];
   int word_pos = block, normal_pos = block, exponential_pos = block;
 
   [[gnu::noinline]] void refill_words() noexcept {
-    bulk.fill(words, block);
+    detail::fill_words(bulk, words, block);
     word_pos = 0;
   }
   [[gnu::noinline]] void refill_normals() noexcept {
-    bulk.fill(scratch, block);
-    detail::fill_normals(normals, scratch, block, rng, zn);
+    detail::fill_normals(bulk, rng, zn, normals, block);
     normal_pos = 0;
   }
   [[gnu::noinline]] void refill_exponentials() noexcept {
-    bulk.fill(scratch, block);
-    detail::fill_exponentials(exponentials, scratch, block, rng, ze);
+    detail::fill_exponentials(bulk, rng, ze, exponentials, block);
     exponential_pos = 0;
   }
   std::uint64_t next_word() noexcept {
     if (word_pos == block) [[unlikely]] refill_words();
     return words[word_pos++];
   }
-  double next_normal() noexcept {
-    if (normal_pos == block) [[unlikely]] refill_normals();
-    return normals[normal_pos++];
+  /// m consecutive words / normals (one bound check; a block's last < m
+  /// values are skipped, the same way in every run).
+  const std::uint64_t* take_words(int m) noexcept {
+    if (word_pos > block - m) [[unlikely]] refill_words();
+    const std::uint64_t* r = words + word_pos;
+    word_pos += m;
+    return r;
+  }
+  const double* take_normals(int m) noexcept {
+    if (normal_pos > block - m) [[unlikely]] refill_normals();
+    const double* r = normals + normal_pos;
+    normal_pos += m;
+    return r;
   }
   double next_exponential() noexcept {
     if (exponential_pos == block) [[unlikely]] refill_exponentials();
@@ -189,9 +196,10 @@ struct Gas::Impl {
 
   double majorant_rate() const noexcept { return 0.5 * double(N) * rate_prefactor * g_max; }
 
-  void draw_pair(std::uint32_t* r) noexcept {
-    const auto i = detail::uniform_index(next_word(), N);
-    auto j = detail::uniform_index(next_word(), N - 1);
+  void draw_pair(std::uint32_t* r) noexcept { draw_pair(r, take_words(2)); }
+  void draw_pair(std::uint32_t* r, const std::uint64_t* w) noexcept {
+    const auto i = detail::uniform_index(w[0], N);
+    auto j = detail::uniform_index(w[1], N - 1);
     j += (j >= i);
     r[0] = static_cast<std::uint32_t>(i);
     r[1] = static_cast<std::uint32_t>(j);
@@ -216,14 +224,15 @@ struct Gas::Impl {
   }
 
   /// Exact white-noise increment of particle q up to the time h.t.
-  void kick(Particle& __restrict q, Hot& h) noexcept {
+  /// z: three standard normal variates.
+  void kick(Particle& __restrict q, Hot& h, const double* __restrict z) noexcept {
     const double dt = h.t - q.t;
     q.t = h.t;
     h.sum_t += dt;
     const double s = std::sqrt(2.0 * F * dt);
     double dE = 0, d2 = 0;
     for (int c = 0; c < 3; ++c) {
-      const double d = s * next_normal();
+      const double d = s * z[c];
       dE += (q.v[c] - h.C[c]) * d;
       d2 += d * d;
       q.v[c] += d;
@@ -303,17 +312,19 @@ struct Gas::Impl {
       ++candidates;
       std::uint32_t* slot = ring[ring_pos];
       const std::uint32_t i = slot[0], j = slot[1];
-      draw_pair(slot);
+      const std::uint64_t* w = take_words(3);
+      draw_pair(slot, w);
       __builtin_prefetch(&P[slot[0]]);
       __builtin_prefetch(&P[slot[1]]);
       ring_pos = (ring_pos + 1) & (ring_size - 1);
       Particle& a = P[i];
       Particle& b = P[j];
-      const double U = detail::uniform01(next_word());
+      const double U = detail::uniform01(w[2]);
       if constexpr (HardSpheres) {
         if constexpr (Forced) {
-          kick(a, h);
-          kick(b, h);
+          const double* z = take_normals(6);
+          kick(a, h, z);
+          kick(b, h, z + 3);
         }
         const double g[3] = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
         const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
@@ -339,8 +350,9 @@ struct Gas::Impl {
             inv_R = 1.0 / majorant_rate();
           }
           if constexpr (Forced) {
-            kick(a, h);
-            kick(b, h);
+            const double* z = take_normals(6);
+            kick(a, h, z);
+            kick(b, h, z + 3);
           }
           const double g[3] = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
           collide(a, b, g, g[0] * g[0] + g[1] * g[1] + g[2] * g[2], h);
@@ -370,7 +382,7 @@ struct Gas::Impl {
   Snapshot snapshot(std::size_t index) {
     if (F > 0.0) {
       Hot h = load_hot();
-      for (auto& q : parts) kick(q, h);
+      for (auto& q : parts) kick(q, h, take_normals(3));
       store_hot(h);
     }
     // Fold the momentum offset into the stored velocities so that they are the

@@ -39,4 +39,100 @@ const ZigguratTables& exponential_tables() {
   return t;
 }
 
+namespace {
+
+// Four lanes in one 256-bit vector (GCC/Clang vector extensions; two SSE2
+// registers when AVX2 is not enabled). Only used inside always-inlined
+// bodies, never passed across a call.
+typedef std::uint64_t u64x4 __attribute__((vector_size(32)));
+typedef std::int64_t i64x4 __attribute__((vector_size(32)));
+typedef double f64x4 __attribute__((vector_size(32)));
+
+enum class Kind { Words, Normal, Exponential };
+
+template <Kind kind>
+[[gnu::always_inline]] inline void bulk_body(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables* z,
+                                             void* out_raw, std::size_t n) noexcept {
+  auto& s = bulk.lanes();
+  u64x4 a, b, c, d;
+  __builtin_memcpy(&a, s[0], sizeof a);
+  __builtin_memcpy(&b, s[1], sizeof b);
+  __builtin_memcpy(&c, s[2], sizeof c);
+  __builtin_memcpy(&d, s[3], sizeof d);
+  for (std::size_t k = 0; k < n; k += 4) {
+    // xoshiro256++ on four lanes (Xoshiro256ppX4::fill).
+    const u64x4 x0 = a + d;
+    const u64x4 w = ((x0 << 23) | (x0 >> 41)) + a;
+    const u64x4 t = b << 17;
+    c ^= a;
+    d ^= b;
+    b ^= c;
+    a ^= d;
+    c ^= t;
+    d = (d << 45) | (d >> 19);
+    if constexpr (kind == Kind::Words) {
+      __builtin_memcpy(static_cast<std::uint64_t*>(out_raw) + k, &w, sizeof w);
+    } else {
+      double* out = static_cast<double*>(out_raw) + k;
+      // one_to_two(), unit52() and signed_unit52() of random.hpp, lane-wise.
+      const u64x4 m = (w >> 12) | 0x3FF0000000000000ULL;
+      f64x4 one_two;
+      __builtin_memcpy(&one_two, &m, sizeof m);
+      const f64x4 u = kind == Kind::Normal ? 2.0 * one_two - 3.0 : one_two - 1.0;
+      const u64x4 layer = w & 0xFF;
+      const f64x4 xi = {z->x[layer[0]], z->x[layer[1]], z->x[layer[2]], z->x[layer[3]]};
+      const f64x4 xn = {z->x[layer[0] + 1], z->x[layer[1] + 1], z->x[layer[2] + 1], z->x[layer[3] + 1]};
+      const f64x4 x = u * xi;
+      f64x4 ax = x;
+      if constexpr (kind == Kind::Normal) ax = x < 0.0 ? -x : x;
+      const i64x4 ok = ax < xn;
+      __builtin_memcpy(out, &x, sizeof x);
+      if (!(ok[0] & ok[1] & ok[2] & ok[3])) [[unlikely]] {
+        for (int L = 0; L < 4; ++L)
+          if (!ok[L])
+            out[L] = kind == Kind::Normal ? normal_from(w[L], rng, *z) : exponential_from(w[L], rng, *z);
+      }
+    }
+  }
+  __builtin_memcpy(s[0], &a, sizeof a);
+  __builtin_memcpy(s[1], &b, sizeof b);
+  __builtin_memcpy(s[2], &c, sizeof c);
+  __builtin_memcpy(s[3], &d, sizeof d);
+}
+
+template <Kind kind>
+[[gnu::target("avx2")]] void bulk_avx2(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables* z,
+                                       void* out, std::size_t n) noexcept {
+  bulk_body<kind>(bulk, rng, z, out, n);
+}
+template <Kind kind>
+void bulk_generic(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables* z, void* out,
+                  std::size_t n) noexcept {
+  bulk_body<kind>(bulk, rng, z, out, n);
+}
+
+template <Kind kind>
+void bulk(Xoshiro256ppX4& lanes, Xoshiro256pp& rng, const ZigguratTables* z, void* out, std::size_t n) noexcept {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2)
+    bulk_avx2<kind>(lanes, rng, z, out, n);
+  else
+    bulk_generic<kind>(lanes, rng, z, out, n);
+}
+
+}  // namespace
+
+void fill_words(Xoshiro256ppX4& lanes, std::uint64_t* out, std::size_t n) noexcept {
+  Xoshiro256pp unused(0, 0);
+  bulk<Kind::Words>(lanes, unused, nullptr, out, n);
+}
+void fill_normals(Xoshiro256ppX4& lanes, Xoshiro256pp& rng, const ZigguratTables& z, double* out,
+                  std::size_t n) noexcept {
+  bulk<Kind::Normal>(lanes, rng, &z, out, n);
+}
+void fill_exponentials(Xoshiro256ppX4& lanes, Xoshiro256pp& rng, const ZigguratTables& z, double* out,
+                       std::size_t n) noexcept {
+  bulk<Kind::Exponential>(lanes, rng, &z, out, n);
+}
+
 }  // namespace granular::dsmc::detail

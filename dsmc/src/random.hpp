@@ -112,6 +112,9 @@ public:
     for (int L = 0; L < 4; ++L) s_[0][L] = a[L], s_[1][L] = b[L], s_[2][L] = c[L], s_[3][L] = d[L];
   }
 
+  /// State s[word][lane], for the bulk variate generators in random.cpp.
+  std::uint64_t (&lanes() noexcept)[4][4] { return s_; }
+
 private:
   alignas(32) std::uint64_t s_[4][4];  ///< s_[word][lane]
 };
@@ -121,6 +124,17 @@ private:
 inline double uniform01(std::uint64_t bits) noexcept {
   return double(static_cast<std::int64_t>(bits >> 11)) * 0x1.0p-53;
 }
+/// The ziggurats' uniforms, from bits 12..63 (disjoint from the layer bits
+/// 0..7) by the exponent trick: the same values come out of the SIMD code in
+/// random.cpp. unit52 is in [0, 1), signed_unit52 in [-1, 1), both exact.
+inline double one_to_two(std::uint64_t bits) noexcept {
+  const std::uint64_t u = (bits >> 12) | 0x3FF0000000000000ULL;
+  double d;
+  __builtin_memcpy(&d, &u, sizeof d);
+  return d;  // in [1, 2)
+}
+inline double unit52(std::uint64_t bits) noexcept { return one_to_two(bits) - 1.0; }
+inline double signed_unit52(std::uint64_t bits) noexcept { return 2.0 * one_to_two(bits) - 3.0; }
 /// Uniform double in (0, 1]: safe argument of log.
 inline double uniform01_open0(std::uint64_t bits) noexcept {
   return double(static_cast<std::int64_t>((bits >> 11) + 1)) * 0x1.0p-53;
@@ -152,9 +166,9 @@ inline double normal_from(std::uint64_t bits, Rng& rng, const ZigguratTables& z)
   for (bool first = true;; first = false) {
     if (!first) bits = rng();
     const unsigned i = bits & 0xFF;
-    // Signed uniform in [-1, 1) from the top 53 bits (bits 11..63), disjoint
-    // from the layer bits: no data-dependent branch for the sign.
-    const double x = double(static_cast<std::int64_t>(bits) >> 11) * 0x1.0p-52 * z.x[i];
+    // Signed uniform in [-1, 1) from bits 12..63, disjoint from the layer
+    // bits: no data-dependent branch for the sign.
+    const double x = signed_unit52(bits) * z.x[i];
     if (std::fabs(x) < z.x[i + 1]) return x;
     const double sign = x < 0.0 ? -1.0 : 1.0;
     const double ax = std::fabs(x);
@@ -181,7 +195,7 @@ inline double exponential_from(std::uint64_t bits, Rng& rng, const ZigguratTable
   for (bool first = true;; first = false) {
     if (!first) bits = rng();
     const unsigned i = bits & 0xFF;
-    const double x = uniform01(bits) * z.x[i];
+    const double x = unit52(bits) * z.x[i];
     if (x < z.x[i + 1]) return offset + x;
     if (i == 0) {
       // Memoryless tail: beyond r the excess is again exponential.
@@ -205,28 +219,15 @@ inline double exponential(Rng& rng, const ZigguratTables& z) noexcept {
   return exponential_from(rng(), rng, z);
 }
 
-/// Bulk variates: out[k] takes its first ziggurat attempt from words[k] (bulk
-/// lanes); the ~1% of further attempts draw from `rng`. The loop has no call
-/// on its common path, so it runs several times faster than n calls.
-template <class Rng>
-inline void fill_normals(double* __restrict out, const std::uint64_t* __restrict words, std::size_t n, Rng& rng,
-                         const ZigguratTables& z) noexcept {
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint64_t bits = words[k];
-    const unsigned i = bits & 0xFF;
-    const double x = double(static_cast<std::int64_t>(bits) >> 11) * 0x1.0p-52 * z.x[i];
-    out[k] = std::fabs(x) < z.x[i + 1] ? x : normal_from(bits, rng, z);
-  }
-}
-template <class Rng>
-inline void fill_exponentials(double* __restrict out, const std::uint64_t* __restrict words, std::size_t n, Rng& rng,
-                              const ZigguratTables& z) noexcept {
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint64_t bits = words[k];
-    const unsigned i = bits & 0xFF;
-    const double x = uniform01(bits) * z.x[i];
-    out[k] = x < z.x[i + 1] ? x : exponential_from(bits, rng, z);
-  }
-}
+/// Bulk variates (random.cpp): out[0..n), n a multiple of 4. Each variate's
+/// first ziggurat attempt takes a word of the four bulk lanes; the ~1% of
+/// further attempts draw from `rng`. The common path is SIMD code (AVX2 when
+/// the processor has it, the same operations on SSE2 otherwise: the values
+/// do not depend on the instruction set).
+void fill_words(Xoshiro256ppX4& bulk, std::uint64_t* out, std::size_t n) noexcept;
+void fill_normals(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables& z, double* out,
+                  std::size_t n) noexcept;
+void fill_exponentials(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables& z, double* out,
+                       std::size_t n) noexcept;
 
 }  // namespace granular::dsmc::detail

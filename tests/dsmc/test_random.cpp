@@ -86,35 +86,62 @@ TEST_CASE("uniform_index covers 0 .. n-1 uniformly", "[dsmc][random]") {
   for (long c : counts) CHECK(std::fabs(double(c) - m * p) < 4.0 * std::sqrt(m * p * (1 - p)));
 }
 
-TEST_CASE("Bulk lanes and bulk normal/exponential blocks: moments, tails, reproducible", "[dsmc][random]") {
-  Xoshiro256pp base(2718, 1), rng(2718, 1);
-  Xoshiro256ppX4 bulk(base), again(base);
+TEST_CASE("Bulk blocks: the SIMD code gives the scalar algorithm's values bit for bit", "[dsmc][random]") {
+  Xoshiro256pp base(2718, 1), rng_a(99, 0), rng_b(99, 0);
+  Xoshiro256ppX4 simd(base), scalar(base);
   const auto& zn = normal_tables();
   const auto& ze = exponential_tables();
   constexpr std::size_t block = 1024;
-  std::vector<std::uint64_t> w(block), w2(block);
+  std::vector<std::uint64_t> w(block), w_ref(block);
+  std::vector<double> x(block);
+  for (int rep = 0; rep < 50; ++rep) {
+    fill_words(simd, w.data(), block);
+    scalar.fill(w_ref.data(), block);
+    REQUIRE(w == w_ref);
+    fill_normals(simd, rng_a, zn, x.data(), block);
+    scalar.fill(w_ref.data(), block);
+    for (std::size_t k = 0; k < block; ++k) REQUIRE(x[k] == normal_from(w_ref[k], rng_b, zn));
+    fill_exponentials(simd, rng_a, ze, x.data(), block);
+    scalar.fill(w_ref.data(), block);
+    for (std::size_t k = 0; k < block; ++k) REQUIRE(x[k] == exponential_from(w_ref[k], rng_b, ze));
+  }
+  // The four lanes and the scalar stream they were split from are distinct sequences.
+  Xoshiro256pp s(2718, 1);
+  Xoshiro256ppX4 fresh(s);
+  fresh.fill(w.data(), block);
+  int same = 0;
+  for (std::size_t k = 0; k < block; k += 4) {
+    const auto v = s();
+    for (int L = 0; L < 4; ++L) same += (w[k + L] == v);
+    same += (w[k] == w[k + 1]) + (w[k + 1] == w[k + 2]) + (w[k + 2] == w[k + 3]);
+  }
+  CHECK(same == 0);
+}
+
+TEST_CASE("Bulk normal and exponential blocks: moments and tails", "[dsmc][random]") {
+  Xoshiro256pp rng(31415, 2);
+  Xoshiro256ppX4 bulk(rng);
+  const auto& zn = normal_tables();
+  const auto& ze = exponential_tables();
+  constexpr std::size_t block = 1024;
   std::vector<double> x(block);
   double s1 = 0, s2 = 0, s4 = 0, e1 = 0, e2 = 0;
-  long tail = 0;
+  long tail = 0, etail = 0;
   const int blocks = n_samples / int(block);
   for (int b = 0; b < blocks; ++b) {
-    bulk.fill(w.data(), block);
-    again.fill(w2.data(), block);
-    REQUIRE(w == w2);
-    fill_normals(x.data(), w.data(), block, rng, zn);
+    fill_normals(bulk, rng, zn, x.data(), block);
     for (double v : x) {
       s1 += v;
       s2 += v * v;
       s4 += v * v * v * v;
       tail += std::fabs(v) > zn.x[1];
     }
-    bulk.fill(w.data(), block);
-    again.fill(w2.data(), block);
-    fill_exponentials(x.data(), w.data(), block, rng, ze);
+    fill_exponentials(bulk, rng, ze, x.data(), block);
     for (double v : x) {
       REQUIRE(v >= 0.0);
       e1 += v;
       e2 += v * v;
+      etail += v > ze.x[1];
     }
   }
   const double n = double(blocks) * double(block);
@@ -125,15 +152,6 @@ TEST_CASE("Bulk lanes and bulk normal/exponential blocks: moments, tails, reprod
   CHECK(std::fabs(double(tail) - n * p_tail) < 4.0 * std::sqrt(n * p_tail));
   CHECK(std::fabs(e1 / n - 1.0) < 4.0 / std::sqrt(n));
   CHECK(std::fabs(e2 / n - 2.0) < 4.0 * std::sqrt(20.0 / n));
-  // The four lanes and the scalar stream they were split from are distinct sequences.
-  Xoshiro256pp scalar(2718, 1);
-  Xoshiro256ppX4 fresh(scalar);
-  fresh.fill(w.data(), block);
-  int same = 0;
-  for (std::size_t k = 0; k < block; k += 4) {
-    const auto s = scalar();
-    for (int L = 0; L < 4; ++L) same += (w[k + L] == s);
-    same += (w[k] == w[k + 1]) + (w[k + 1] == w[k + 2]) + (w[k + 2] == w[k + 3]);
-  }
-  CHECK(same == 0);
+  const double pe_tail = std::exp(-ze.x[1]);
+  CHECK(std::fabs(double(etail) - n * pe_tail) < 4.0 * std::sqrt(n * pe_tail));
 }
