@@ -3,11 +3,14 @@
 //     spheres and pseudo-Maxwell, steady heated gas at e = 0.1, nu = 0.2145;
 //  2. memory per particle;
 //  3. wall and CPU time to reach SE(a2) = 1e-4 at e = 0.1 (hard spheres).
-// Usage: bench_dsmc [--quick]   (--quick: N = 1e5 only, shorter runs)
+// Usage: bench_dsmc [--quick] [--majorant K] [--se-only] [--throughput-only]
+//   --quick: N = 1e5 only, shorter runs; --majorant K: hard-sphere kappa
+//   (default Params::majorant); --se-only / --throughput-only: one part only.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <vector>
@@ -28,8 +31,11 @@ double wall_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+double kappa = Params{}.majorant;
+
 void throughput(std::size_t N, Kernel kernel, double collisions_per_particle) {
   Params p;
+  p.majorant = kappa;
   p.particles = N;
   p.restitution = 0.1;
   p.kernel = kernel;
@@ -44,13 +50,15 @@ void throughput(std::size_t N, Kernel kernel, double collisions_per_particle) {
   const auto s1 = gas.snapshot();
   const double acc = double(s1.collisions - s0.collisions), cand = double(s1.candidates - s0.candidates);
   std::printf("%-3s N = %8zu  collisions %10.0f  accepted/s %.3e  candidates/s %.3e  acceptance %.3f  "
-              "ns/collision %.1f  (cpu %.2f s, wall %.2f s)\n",
+              "ns/collision %.1f  (cpu %.2f s, wall %.2f s)  violations %llu\n",
               granular::dsmc::kernel_name(kernel), N, acc, acc / (c1 - c0), cand / (c1 - c0), acc / cand,
-              1e9 * (c1 - c0) / acc, c1 - c0, w1 - w0);
+              1e9 * (c1 - c0) / acc, c1 - c0, w1 - w0,
+              static_cast<unsigned long long>(s1.majorant_violations - s0.majorant_violations));
 }
 
 void time_to_se(std::size_t N, double interval, double target) {
   Params p;
+  p.majorant = kappa;
   p.particles = N;
   p.restitution = 0.1;
   p.kernel = Kernel::HardSpheres;
@@ -90,25 +98,39 @@ void time_to_se(std::size_t N, double interval, double target) {
   double m = per_snapshot.mean(), c01 = 0, c00 = 0;
   for (std::size_t i = 0; i + 1 < series.size(); ++i) c01 += (series[i] - m) * (series[i + 1] - m);
   for (double x : series) c00 += (x - m) * (x - m);
-  std::printf("e = 0.1 hs N = %zu interval %.2f tau: a2 = %.5f  SE(batch of %d) = %.2e  SE(per snapshot) = %.2e  "
-              "lag-1 autocorrelation %.3f\n  snapshots %zu  collisions %llu  cpu %.1f s  wall %.1f s  "
-              "violations %llu\n",
-              N, interval, per_batch.mean(), batch_len, se, per_snapshot.estimate().standard_error, c01 / c00,
+  std::printf("e = 0.1 hs N = %zu kappa %.2f interval %.2f tau: a2 = %.5f  SE(batch of %d) = %.2e  "
+              "SE(per snapshot) = %.2e  lag-1 autocorrelation %.3f\n  snapshots %zu  collisions %llu  cpu %.1f s  "
+              "wall %.1f s  violations %llu  missed collisions (excess) %.3g = %.2e of all\n",
+              N, kappa, interval, per_batch.mean(), batch_len, se, per_snapshot.estimate().standard_error, c01 / c00,
               series.size(), static_cast<unsigned long long>(s.collisions), c1 - c0, w1 - w0,
-              static_cast<unsigned long long>(s.majorant_violations));
+              static_cast<unsigned long long>(s.majorant_violations), s.majorant_excess,
+              s.majorant_excess / double(s.collisions));
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  bool quick = false, se = true, thr = true;
+  double target = 1e-4;
+  for (int a = 1; a < argc; ++a) {
+    if (std::strcmp(argv[a], "--quick") == 0) quick = true;
+    else if (std::strcmp(argv[a], "--se-only") == 0) thr = false;
+    else if (std::strcmp(argv[a], "--throughput-only") == 0) se = false;
+    else if (std::strcmp(argv[a], "--majorant") == 0 && a + 1 < argc) kappa = std::atof(argv[++a]);
+    else if (std::strcmp(argv[a], "--se") == 0 && a + 1 < argc) target = std::atof(argv[++a]);
+    else {
+      std::fprintf(stderr, "usage: bench_dsmc [--quick] [--majorant K] [--se TARGET] [--se-only] [--throughput-only]\n");
+      return 2;
+    }
+  }
   std::printf("granular dsmc benchmark (one core; timings depend on machine load)\n");
   std::printf("memory: %zu bytes per particle (particle store)\n", Gas::bytes_per_particle());
   const double cpp = quick ? 5 : 20;  // collision times per particle measured
-  for (Kernel k : {Kernel::HardSpheres, Kernel::PseudoMaxwell}) {
-    throughput(100000, k, cpp);
-    if (!quick) throughput(1000000, k, cpp / 4);
-  }
-  time_to_se(100000, 1.0, quick ? 4e-4 : 1e-4);
+  if (thr)
+    for (Kernel k : {Kernel::HardSpheres, Kernel::PseudoMaxwell}) {
+      throughput(100000, k, cpp);
+      if (!quick) throughput(1000000, k, cpp / 4);
+    }
+  if (se) time_to_se(100000, 1.0, quick ? 4e-4 : target);
   return 0;
 }

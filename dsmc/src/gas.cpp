@@ -84,7 +84,8 @@ struct Gas::Impl {
   static constexpr unsigned partial_len = 256;
   std::uint64_t collisions = 0, candidates = 0, kicks = 0, violations = 0;
   double g_max = 0;    ///< majorant: relative speed (hs) or gbar (mm)
-  double kappa;        ///< hs: g_max / sqrt(2 T)
+  double kappa;        ///< hs: g_max / sqrt(2 T) at each refresh (Params::majorant)
+  double excess = 0;   ///< sum over violations of (ratio - 1): the acceptance probability not applied
   std::uint32_t ring[ring_size][2];
   int ring_pos = 0;
   // Random numbers in blocks (src/random.hpp): raw words (pair indices,
@@ -332,11 +333,10 @@ struct Gas::Impl {
         if (g2 > ug * ug) {  // accept with probability |g| / g_max
           if (g2 > gm * gm) [[unlikely]] {
             // The pair exceeded the majorant: accepted with probability 1
-            // instead of |g|/g_max > 1; raise the bound (README, "Bias").
+            // instead of |g|/g_max > 1, i.e. |g|/g_max - 1 collisions missed
+            // in expectation (README, "Bias"). The majorant stays kappa sqrt(2T).
             ++violations;
-            kappa *= 1.05 * std::sqrt(g2) / gm;
-            g_max = gm = 1.05 * std::sqrt(g2);
-            inv_R = 1.0 / majorant_rate();
+            excess += std::sqrt(g2) / gm - 1.0;
           }
           collide(a, b, g, g2, h);
         }
@@ -346,6 +346,7 @@ struct Gas::Impl {
         if (U * gm < gb) {  // accept with probability gbar(T) / gbar_max
           if (gb > gm) [[unlikely]] {
             ++violations;
+            excess += gb / gm - 1.0;
             g_max = gm = mm_margin * gb;
             inv_R = 1.0 / majorant_rate();
           }
@@ -408,6 +409,7 @@ struct Gas::Impl {
     s.candidates = candidates;
     s.kicks = kicks;
     s.majorant_violations = violations;
+    s.majorant_excess = excess;
     s.kinetic_energy = energy;
     s.initial_kinetic_energy = E0;
     s.energy_injected = injected.value();

@@ -180,7 +180,8 @@ TEST_CASE("Heated hard spheres: steady T of the energy balance, best theory a2, 
     const double N = double(p.particles);
     INFO("nu = " << nu << ": a2 = " << r.a2.value << " +- " << r.a2.standard_error << " (theory K = 6 "
                  << a2_theory << " +- " << truncation << "), T = " << r.T.value << " +- " << r.T.standard_error
-                 << ", violations = " << r.last.majorant_violations);
+                 << ", violations = " << r.last.majorant_violations << ", missed collisions "
+                 << r.last.majorant_excess);
     CHECK(std::fabs(r.a2.value - a2_theory) < 4 * r.a2.standard_error + truncation);
     // Energy balance with the measured a2 and the forcing felt in the
     // zero-momentum frame, F(1 - 1/N). Allowances: 2/N for the zero-momentum
@@ -192,6 +193,9 @@ TEST_CASE("Heated hard spheres: steady T of the energy balance, best theory a2, 
     const double se = std::hypot(r.T.standard_error, T_theory / 8.0 * r.a2.standard_error);
     CHECK(std::fabs(r.T.value / T_theory - 1.0) < 4 * se / T_theory + 2.0 / N + 5e-4);
     CHECK(std::fabs(r.injection_z) < 4.0);
+    // Majorant bias (dsmc/README.md, "Bias"): the expected number of collisions
+    // missed by violations, as a fraction of all, is below 1e-6 at kappa = 6.
+    CHECK(r.last.majorant_excess < 1e-6 * double(r.last.collisions));
     check_conservation(r);
     runs.push_back(r);
   }

@@ -24,6 +24,7 @@ struct Snapshot {
   std::uint64_t candidates = 0;        ///< candidate pairs drawn since t = 0.
   std::uint64_t kicks = 0;             ///< exact forcing increments applied (one per particle update).
   std::uint64_t majorant_violations = 0;  ///< candidates whose acceptance ratio exceeded 1 (see README).
+  double majorant_excess = 0;          ///< sum over violations of (ratio - 1): collisions missed, in expectation.
   double kinetic_energy = 0;           ///< E = (1/2) sum |v|^2 [m sigma^2/t^2], summed afresh.
   double initial_kinetic_energy = 0;   ///< E at t = 0.
   double energy_injected = 0;          ///< work of the forcing since t = 0 (compensated sum).

@@ -37,7 +37,7 @@ struct Params {
   std::size_t snapshots = 50;           ///< >= 1 snapshots delivered by Gas::run.
   std::uint64_t seed = 1;               ///< seed of the run.
   std::uint64_t stream = 0;             ///< replica id: independent stream of the same seed.
-  double majorant = 6.0;                ///< initial hard-sphere majorant g_max in units of sqrt(2T), >= 3
+  double majorant = 6.0;                ///< hard-sphere majorant kappa: g_max = kappa sqrt(2T), in [2, 20] (see README, "Bias")
                                         ///< (raised automatically when a pair exceeds it).
 };
 
