@@ -28,8 +28,14 @@
 #include "granular/dsmc/gas.hpp"
 
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <numbers>
-#include <vector>
+#include <type_traits>
+
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 
 #include "random.hpp"
 
@@ -54,6 +60,37 @@ struct alignas(32) Particle {
 };
 static_assert(sizeof(Particle) == Gas::bytes_per_particle());
 
+/// The particle store: N records in one block aligned to 2 MiB and, on Linux,
+/// marked for transparent huge pages. At N = 1e6 (32 MB) random access with
+/// 4 KiB pages misses the TLB on most candidates; with 2 MiB pages it does not.
+class ParticleStore {
+public:
+  explicit ParticleStore(std::size_t n) : n_(n) {
+    constexpr std::size_t huge = std::size_t{1} << 21;
+    const std::size_t bytes = (n * sizeof(Particle) + huge - 1) / huge * huge;
+    p_ = static_cast<Particle*>(std::aligned_alloc(huge, bytes));
+    if (!p_) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+    madvise(p_, bytes, MADV_HUGEPAGE);  // advice only: failure leaves 4 KiB pages
+#endif
+    for (std::size_t i = 0; i < n; ++i) new (p_ + i) Particle{};
+  }
+  ~ParticleStore() { std::free(p_); }
+  ParticleStore(const ParticleStore&) = delete;
+  ParticleStore& operator=(const ParticleStore&) = delete;
+  Particle* data() noexcept { return p_; }
+  Particle* begin() noexcept { return p_; }
+  Particle* end() noexcept { return p_ + n_; }
+  const Particle* begin() const noexcept { return p_; }
+  const Particle* end() const noexcept { return p_ + n_; }
+  Particle& operator[](std::size_t i) noexcept { return p_[i]; }
+
+private:
+  Particle* p_ = nullptr;
+  std::size_t n_;
+};
+static_assert(std::is_trivially_destructible_v<Particle>);
+
 constexpr int ring_size = 8;  // candidate pairs drawn ahead so their particles can be prefetched
 
 }  // namespace
@@ -65,7 +102,7 @@ struct Gas::Impl {
   double invN;
   double rate_prefactor;  ///< n chi pi
   double tau_ref;
-  std::vector<Particle> parts;
+  ParticleStore parts;
   detail::Xoshiro256pp rng;
   const detail::ZigguratTables& zn = detail::normal_tables();
   const detail::ZigguratTables& ze = detail::exponential_tables();
@@ -138,12 +175,11 @@ struct Gas::Impl {
 
   explicit Impl(const Params& params)
       : p(params), N(params.particles), e(params.restitution), F(params.forcing),
-        invN(1.0 / double(params.particles)), rng(params.seed, params.stream), kappa(params.majorant), bulk(rng) {
+        invN(1.0 / double(params.particles)), parts(params.particles), rng(params.seed, params.stream), kappa(params.majorant), bulk(rng) {
     const double n = 6.0 * p.volume_fraction / std::numbers::pi;
     rate_prefactor = n * chi_carnahan_starling(p.volume_fraction) * std::numbers::pi;
     tau_ref = reference_collision_time(p);
     const double T0 = p.initial_temperature > 0.0 ? p.initial_temperature : reference_temperature(p);
-    parts.resize(N);
     double mean[3] = {0, 0, 0};
     for (auto& q : parts) {
       for (int c = 0; c < 3; ++c) {
