@@ -36,6 +36,9 @@
 #ifdef __linux__
 #include <sys/mman.h>
 #endif
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "random.hpp"
 
@@ -99,6 +102,7 @@ struct Gas::Impl {
   Params p;
   std::size_t N;
   double e, F;
+  double sqrt_2F;
   double invN;
   double rate_prefactor;  ///< n chi pi
   double tau_ref;
@@ -109,7 +113,7 @@ struct Gas::Impl {
 
   double t = 0;
   double C[3] = {0, 0, 0};
-  double energy = 0;   ///< running E of the stored state (pending forcing excluded)
+  double energy = 0;   ///< E of the stored state up to the unfolded partial sums (pending forcing excluded)
   double sum_t = 0;    ///< sum of the particles' t_i (pending forcing time = N t - sum_t)
   double E0 = 0;
   CompensatedSum injected, dissipated;
@@ -175,7 +179,8 @@ struct Gas::Impl {
 
   explicit Impl(const Params& params)
       : p(params), N(params.particles), e(params.restitution), F(params.forcing),
-        invN(1.0 / double(params.particles)), parts(params.particles), rng(params.seed, params.stream), kappa(params.majorant), bulk(rng) {
+        sqrt_2F(std::sqrt(2.0 * params.forcing)), invN(1.0 / double(params.particles)), parts(params.particles),
+        rng(params.seed, params.stream), kappa(params.majorant), bulk(rng) {
     const double n = 6.0 * p.volume_fraction / std::numbers::pi;
     rate_prefactor = n * chi_carnahan_starling(p.volume_fraction) * std::numbers::pi;
     tau_ref = reference_collision_time(p);
@@ -218,7 +223,7 @@ struct Gas::Impl {
   /// E_pending = 3F(1 - 1/N) * sum_i (t - t_i).
   double current_temperature() const noexcept {
     const double pending = 3.0 * F * (1.0 - 1.0 / double(N)) * (double(N) * t - sum_t);
-    return (energy + pending) / (1.5 * double(N));
+    return (energy + injected_partial - dissipated_partial + pending) / (1.5 * double(N));
   }
 
   static double gbar(double T) noexcept { return 4.0 * std::sqrt(T / std::numbers::pi); }
@@ -246,27 +251,22 @@ struct Gas::Impl {
   /// loop (registers) and written back to the members at its exits and
   /// before the rare calls that read them.
   struct Hot {
-    double t, C[3], energy, sum_t, injected, dissipated;
+    double t, C[3], sum_t, injected, dissipated;
   };
   Hot load_hot() const noexcept {
-    return {t, {C[0], C[1], C[2]}, energy, sum_t, injected_partial, dissipated_partial};
+    return {t, {C[0], C[1], C[2]}, sum_t, injected_partial, dissipated_partial};
   }
   void store_hot(const Hot& h) noexcept {
     t = h.t;
     C[0] = h.C[0], C[1] = h.C[1], C[2] = h.C[2];
-    energy = h.energy;
     sum_t = h.sum_t;
     injected_partial = h.injected;
     dissipated_partial = h.dissipated;
   }
 
   /// Exact white-noise increment of particle q up to the time h.t.
-  /// z: three standard normal variates.
-  void kick(Particle& __restrict q, Hot& h, const double* __restrict z) noexcept {
-    const double dt = h.t - q.t;
-    q.t = h.t;
-    h.sum_t += dt;
-    const double s = std::sqrt(2.0 * F * dt);
+  /// z: three standard normal variates. Returns the work on the gas.
+  double increment(Particle& __restrict q, double s, const double* __restrict z, Hot& h) noexcept {
     double dE = 0, d2 = 0;
     for (int c = 0; c < 3; ++c) {
       const double d = s * z[c];
@@ -277,21 +277,46 @@ struct Gas::Impl {
     }
     // Work on the whole gas (particle i gains delta(1-1/N), every other particle
     // loses delta/N, and sum v = 0): dE = v_i.delta + |delta|^2 (1 - 1/N)/2.
-    dE += 0.5 * d2 * (1.0 - invN);
-    h.injected += dE;
-    h.energy += dE;
+    return dE + 0.5 * d2 * (1.0 - invN);
+  }
+  /// Exact white-noise increment of particle q up to the time h.t.
+  void kick(Particle& __restrict q, Hot& h, const double* __restrict z) noexcept {
+    const double dt = h.t - q.t;
+    q.t = h.t;
+    h.sum_t += dt;
+    h.injected += increment(q, sqrt_2F * std::sqrt(dt), z, h);
     count_term(h);
     ++kicks;
   }
+  /// The same for both particles of a candidate (z: six normal variates); the
+  /// two square roots in one SSE2 instruction.
+  void kick_pair(Particle& __restrict a, Particle& __restrict b, Hot& h, const double* __restrict z) noexcept {
+    const double dta = h.t - a.t, dtb = h.t - b.t;
+    a.t = b.t = h.t;
+    h.sum_t += dta + dtb;
+#ifdef __SSE2__
+    double r[2];
+    _mm_storeu_pd(r, _mm_sqrt_pd(_mm_set_pd(dtb, dta)));
+    const double sa = sqrt_2F * r[0], sb = sqrt_2F * r[1];
+#else
+    const double sa = sqrt_2F * std::sqrt(dta), sb = sqrt_2F * std::sqrt(dtb);
+#endif
+    const double dE = increment(a, sa, z, h);
+    h.injected += dE + increment(b, sb, z + 3, h);
+    count_term(h, 2);
+    kicks += 2;
+  }
 
-  void count_term(Hot& h) noexcept {
-    if (++partial_terms == partial_len) [[unlikely]] {
+  void count_term(Hot& h, unsigned terms = 1) noexcept {
+    partial_terms += terms;
+    if (partial_terms >= partial_len) [[unlikely]] {
       store_hot(h);
       fold_partials();
       h.injected = h.dissipated = 0;
     }
   }
   void fold_partials() noexcept {
+    energy += injected_partial - dissipated_partial;
     injected.add(injected_partial);
     dissipated.add(dissipated_partial);
     injected_partial = dissipated_partial = 0;
@@ -323,7 +348,6 @@ struct Gas::Impl {
     }
     const double loss = 0.125 * (1.0 - e * e) * (g2 - gn * gu);
     h.dissipated += loss;
-    h.energy -= loss;
     count_term(h);
     ++collisions;
   }
@@ -359,9 +383,7 @@ struct Gas::Impl {
       const double U = detail::uniform01(w[2]);
       if constexpr (HardSpheres) {
         if constexpr (Forced) {
-          const double* z = take_normals(6);
-          kick(a, h, z);
-          kick(b, h, z + 3);
+          kick_pair(a, b, h, take_normals(6));
         }
         const double g[3] = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
         const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
@@ -378,7 +400,7 @@ struct Gas::Impl {
         }
       } else {
         const double pending = 3.0 * F * (1.0 - invN) * (double(N) * h.t - h.sum_t);
-        const double gb = gbar((h.energy + pending) / (1.5 * double(N)));
+        const double gb = gbar((energy + h.injected - h.dissipated + pending) / (1.5 * double(N)));
         if (U * gm < gb) {  // accept with probability gbar(T) / gbar_max
           if (gb > gm) [[unlikely]] {
             ++violations;
@@ -387,9 +409,7 @@ struct Gas::Impl {
             inv_R = 1.0 / majorant_rate();
           }
           if constexpr (Forced) {
-            const double* z = take_normals(6);
-            kick(a, h, z);
-            kick(b, h, z + 3);
+            kick_pair(a, b, h, take_normals(6));
           }
           const double g[3] = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
           collide(a, b, g, g[0] * g[0] + g[1] * g[1] + g[2] * g[2], h);
@@ -422,6 +442,7 @@ struct Gas::Impl {
       for (auto& q : parts) kick(q, h, take_normals(3));
       store_hot(h);
     }
+    fold_partials();
     // Fold the momentum offset into the stored velocities so that they are the
     // true velocities, and resynchronise the running energy (one pass).
     double P[3] = {0, 0, 0}, v2 = 0;
@@ -434,7 +455,6 @@ struct Gas::Impl {
       }
     C[0] = C[1] = C[2] = 0;
     energy = 0.5 * v2;
-    fold_partials();
     sum_t = double(N) * t;
 
     Snapshot s;

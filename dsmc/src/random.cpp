@@ -100,11 +100,13 @@ template <Kind kind>
   __builtin_memcpy(s[3], &d, sizeof d);
 }
 
+#if defined(__x86_64__) || defined(__i386__)
 template <Kind kind>
 [[gnu::target("avx2")]] void bulk_avx2(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables* z,
                                        void* out, std::size_t n) noexcept {
   bulk_body<kind>(bulk, rng, z, out, n);
 }
+#endif
 template <Kind kind>
 void bulk_generic(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables* z, void* out,
                   std::size_t n) noexcept {
@@ -113,11 +115,14 @@ void bulk_generic(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables*
 
 template <Kind kind>
 void bulk(Xoshiro256ppX4& lanes, Xoshiro256pp& rng, const ZigguratTables* z, void* out, std::size_t n) noexcept {
+#if defined(__x86_64__) || defined(__i386__)
   static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2)
+  if (avx2) {
     bulk_avx2<kind>(lanes, rng, z, out, n);
-  else
-    bulk_generic<kind>(lanes, rng, z, out, n);
+    return;
+  }
+#endif
+  bulk_generic<kind>(lanes, rng, z, out, n);
 }
 
 }  // namespace
