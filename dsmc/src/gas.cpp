@@ -326,18 +326,12 @@ struct Gas::Impl {
   void collide(Particle& __restrict a, Particle& __restrict b, const double* __restrict g, double g2,
                Hot& h) noexcept {
     const double gn = std::sqrt(g2);
-    double u[3];
-    for (;;) {  // uniform direction on the sphere (Marsaglia 1972)
-      const double x1 = 2.0 * detail::uniform01(next_word()) - 1.0;
-      const double x2 = 2.0 * detail::uniform01(next_word()) - 1.0;
-      const double s = x1 * x1 + x2 * x2;
-      if (s >= 1.0) continue;
-      const double r = 2.0 * std::sqrt(1.0 - s);
-      u[0] = x1 * r;
-      u[1] = x2 * r;
-      u[2] = 1.0 - 2.0 * s;
-      break;
-    }
+    // Uniform direction on the sphere: a standard normal 3-vector divided by
+    // its length (the Gaussian is rotation invariant). No rejection branch.
+    const double* z = take_normals(3);
+    const double zz = z[0] * z[0] + z[1] * z[1] + z[2] * z[2];
+    const double rz = zz > 0.0 ? 1.0 / std::sqrt(zz) : 0.0;  // zz = 0 has probability ~2^-156
+    const double u[3] = {z[0] * rz, z[1] * rz, zz > 0.0 ? z[2] * rz : 1.0};
     const double k = 0.25 * (1.0 + e);
     double gu = 0;
     for (int c = 0; c < 3; ++c) {

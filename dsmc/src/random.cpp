@@ -50,6 +50,22 @@ typedef double f64x4 __attribute__((vector_size(32)));
 
 enum class Kind { Words, Normal, Exponential };
 
+/// The lanes of the listed groups that failed the first attempt, redone by the
+/// scalar algorithm from the same word (it repeats the first attempt's test).
+template <Kind kind>
+[[gnu::always_inline]] inline void finish(const std::size_t* redo, const u64x4* words, std::size_t n_redo,
+                                          Xoshiro256pp& rng, const ZigguratTables* z, double* out) noexcept {
+  for (std::size_t r = 0; r < n_redo; ++r)
+    for (int L = 0; L < 4; ++L) {
+      const std::uint64_t w = words[r][L];
+      double& x = out[redo[r] + std::size_t(L)];
+      const unsigned i = w & 0xFF;
+      const double u = kind == Kind::Normal ? signed_unit52(w) : unit52(w);
+      if (!(std::fabs(u * z->x[i]) < z->x[i + 1]))
+        x = kind == Kind::Normal ? normal_from(w, rng, *z) : exponential_from(w, rng, *z);
+    }
+}
+
 template <Kind kind>
 [[gnu::always_inline]] inline void bulk_body(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables* z,
                                              void* out_raw, std::size_t n) noexcept {
@@ -59,7 +75,17 @@ template <Kind kind>
   __builtin_memcpy(&b, s[1], sizeof b);
   __builtin_memcpy(&c, s[2], sizeof c);
   __builtin_memcpy(&d, s[3], sizeof d);
+  // Groups of four with a lane that failed the first attempt, appended without
+  // a branch and finished after the loop (in order: the values do not change).
+  std::size_t redo[256], n_redo = 0;
+  u64x4 redo_words[256];
+  static_assert(sizeof(redo) / sizeof(redo[0]) * 4 >= 1024);
   for (std::size_t k = 0; k < n; k += 4) {
+    if constexpr (kind != Kind::Words)
+      if (n_redo == 256) [[unlikely]] {  // only for blocks longer than 1024
+        finish<kind>(redo, redo_words, n_redo, rng, z, static_cast<double*>(out_raw));
+        n_redo = 0;
+      }
     // xoshiro256++ on four lanes (Xoshiro256ppX4::fill).
     const u64x4 x0 = a + d;
     const u64x4 w = ((x0 << 23) | (x0 >> 41)) + a;
@@ -87,13 +113,12 @@ template <Kind kind>
       if constexpr (kind == Kind::Normal) ax = x < 0.0 ? -x : x;
       const i64x4 ok = ax < xn;
       __builtin_memcpy(out, &x, sizeof x);
-      if (!(ok[0] & ok[1] & ok[2] & ok[3])) [[unlikely]] {
-        for (int L = 0; L < 4; ++L)
-          if (!ok[L])
-            out[L] = kind == Kind::Normal ? normal_from(w[L], rng, *z) : exponential_from(w[L], rng, *z);
-      }
+      redo[n_redo] = k;
+      redo_words[n_redo] = w;
+      n_redo += (ok[0] & ok[1] & ok[2] & ok[3]) == 0;
     }
   }
+  if constexpr (kind != Kind::Words) finish<kind>(redo, redo_words, n_redo, rng, z, static_cast<double*>(out_raw));
   __builtin_memcpy(s[0], &a, sizeof a);
   __builtin_memcpy(s[1], &b, sizeof b);
   __builtin_memcpy(s[2], &c, sizeof c);
