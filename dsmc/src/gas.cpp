@@ -94,7 +94,7 @@ private:
 };
 static_assert(std::is_trivially_destructible_v<Particle>);
 
-constexpr int ring_size = 8;  // candidate pairs drawn ahead so their particles can be prefetched
+constexpr int ring_size = 16;  // candidate pairs drawn ahead so their particles can be prefetched
 
 }  // namespace
 
