@@ -327,7 +327,8 @@ struct Gas::Impl {
                Hot& h) noexcept {
     const double gn = std::sqrt(g2);
     // Uniform direction on the sphere: a standard normal 3-vector divided by
-    // its length (the Gaussian is rotation invariant). No rejection branch.
+    // its length (the Gaussian is rotation invariant; Muller, Commun. ACM 2
+    // (1959) 19). No rejection branch.
     const double* z = take_normals(3);
     const double zz = z[0] * z[0] + z[1] * z[1] + z[2] * z[2];
     const double rz = zz > 0.0 ? 1.0 / std::sqrt(zz) : 0.0;  // zz = 0 has probability ~2^-156
