@@ -81,9 +81,11 @@ private:
   std::array<std::uint64_t, 4> s_{};
 };
 
-/// Four xoshiro256++ generators in lock step, state laid out lane-innermost so
-/// that fill() compiles to SIMD integer code. Lane L starts from `base` moved
-/// by L + 1 long jumps (see the stream list at the top).
+/// Four xoshiro256++ generators in lock step, state laid out lane-innermost.
+/// Lane L starts from `base` moved by L + 1 long jumps (see the stream list at
+/// the top). The engine draws from it through fill_words / fill_normals /
+/// fill_exponentials below (SIMD code in random.cpp); fill() is the plain
+/// scalar reference the tests compare them with.
 class Xoshiro256ppX4 {
 public:
   explicit Xoshiro256ppX4(Xoshiro256pp base) noexcept {
@@ -93,7 +95,6 @@ public:
     }
   }
   /// out[4k + L] = k-th output of lane L, for 4k + L < n; n a multiple of 4.
-  /// (Four independent dependency chains: the core overlaps them.)
   void fill(std::uint64_t* __restrict out, std::size_t n) noexcept {
     std::uint64_t a[4], b[4], c[4], d[4];
     for (int L = 0; L < 4; ++L) a[L] = s_[0][L], b[L] = s_[1][L], c[L] = s_[2][L], d[L] = s_[3][L];
