@@ -28,8 +28,17 @@
 #include "granular/dsmc/gas.hpp"
 
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <numbers>
-#include <vector>
+#include <type_traits>
+
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "random.hpp"
 
@@ -54,7 +63,38 @@ struct alignas(32) Particle {
 };
 static_assert(sizeof(Particle) == Gas::bytes_per_particle());
 
-constexpr int ring_size = 8;  // candidate pairs drawn ahead so their particles can be prefetched
+/// The particle store: N records in one block aligned to 2 MiB and, on Linux,
+/// marked for transparent huge pages. At N = 1e6 (32 MB) random access with
+/// 4 KiB pages misses the TLB on most candidates; with 2 MiB pages it does not.
+class ParticleStore {
+public:
+  explicit ParticleStore(std::size_t n) : n_(n) {
+    constexpr std::size_t huge = std::size_t{1} << 21;
+    const std::size_t bytes = (n * sizeof(Particle) + huge - 1) / huge * huge;
+    p_ = static_cast<Particle*>(std::aligned_alloc(huge, bytes));
+    if (!p_) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+    madvise(p_, bytes, MADV_HUGEPAGE);  // advice only: failure leaves 4 KiB pages
+#endif
+    for (std::size_t i = 0; i < n; ++i) new (p_ + i) Particle{};
+  }
+  ~ParticleStore() { std::free(p_); }
+  ParticleStore(const ParticleStore&) = delete;
+  ParticleStore& operator=(const ParticleStore&) = delete;
+  Particle* data() noexcept { return p_; }
+  Particle* begin() noexcept { return p_; }
+  Particle* end() noexcept { return p_ + n_; }
+  const Particle* begin() const noexcept { return p_; }
+  const Particle* end() const noexcept { return p_ + n_; }
+  Particle& operator[](std::size_t i) noexcept { return p_[i]; }
+
+private:
+  Particle* p_ = nullptr;
+  std::size_t n_;
+};
+static_assert(std::is_trivially_destructible_v<Particle>);
+
+constexpr int ring_size = 16;  // candidate pairs drawn ahead so their particles can be prefetched
 
 }  // namespace
 
@@ -62,17 +102,18 @@ struct Gas::Impl {
   Params p;
   std::size_t N;
   double e, F;
+  double sqrt_2F;
   double invN;
   double rate_prefactor;  ///< n chi pi
   double tau_ref;
-  std::vector<Particle> parts;
+  ParticleStore parts;
   detail::Xoshiro256pp rng;
   const detail::ZigguratTables& zn = detail::normal_tables();
   const detail::ZigguratTables& ze = detail::exponential_tables();
 
   double t = 0;
   double C[3] = {0, 0, 0};
-  double energy = 0;   ///< running E of the stored state (pending forcing excluded)
+  double energy = 0;   ///< E of the stored state up to the unfolded partial sums (pending forcing excluded)
   double sum_t = 0;    ///< sum of the particles' t_i (pending forcing time = N t - sum_t)
   double E0 = 0;
   CompensatedSum injected, dissipated;
@@ -84,33 +125,66 @@ struct Gas::Impl {
   static constexpr unsigned partial_len = 256;
   std::uint64_t collisions = 0, candidates = 0, kicks = 0, violations = 0;
   double g_max = 0;    ///< majorant: relative speed (hs) or gbar (mm)
-  double kappa;        ///< hs: g_max / sqrt(2 T)
+  double kappa;        ///< hs: g_max / sqrt(2 T) at each refresh (Params::majorant)
+  double excess = 0;   ///< sum over violations of (ratio - 1): the acceptance probability not applied
   std::uint32_t ring[ring_size][2];
-  // Normal variates are generated in blocks of 1024, which keeps the ziggurat's
-  // rare slow paths (wedges, tail) out of the event loop.
-  static constexpr int normal_block = 1024;
-  alignas(64) double normals[normal_block];
-  int normal_pos = normal_block;
-
-  double next_normal() noexcept {
-    if (normal_pos == normal_block) {
-      for (double& x : normals) x = detail::normal(rng, zn);
-      normal_pos = 0;
-    }
-    return normals[normal_pos++];
-  }
   int ring_pos = 0;
+  // Random numbers in blocks (src/random.hpp): raw words (pair indices,
+  // uniforms), normal and exponential variates, each refilled from the bulk
+  // lanes when used up. Blocks keep the ziggurat's rare slow paths (wedges,
+  // tail) and the generator's state out of the event loop.
+  detail::Xoshiro256ppX4 bulk;
+  static constexpr int block = 1024;
+  alignas(64) std::uint64_t words[block];
+  alignas(64) double normals[block];
+  alignas(64) double exponentials[block];
+  int word_pos = block, normal_pos = block, exponential_pos = block;
+
+  [[gnu::noinline]] void refill_words() noexcept {
+    detail::fill_words(bulk, words, block);
+    word_pos = 0;
+  }
+  [[gnu::noinline]] void refill_normals() noexcept {
+    detail::fill_normals(bulk, rng, zn, normals, block);
+    normal_pos = 0;
+  }
+  [[gnu::noinline]] void refill_exponentials() noexcept {
+    detail::fill_exponentials(bulk, rng, ze, exponentials, block);
+    exponential_pos = 0;
+  }
+  std::uint64_t next_word() noexcept {
+    if (word_pos == block) [[unlikely]] refill_words();
+    return words[word_pos++];
+  }
+  /// m consecutive words / normals (one bound check; a block's last < m
+  /// values are skipped, the same way in every run).
+  const std::uint64_t* take_words(int m) noexcept {
+    if (word_pos > block - m) [[unlikely]] refill_words();
+    const std::uint64_t* r = words + word_pos;
+    word_pos += m;
+    return r;
+  }
+  const double* take_normals(int m) noexcept {
+    if (normal_pos > block - m) [[unlikely]] refill_normals();
+    const double* r = normals + normal_pos;
+    normal_pos += m;
+    return r;
+  }
+  double next_exponential() noexcept {
+    if (exponential_pos == block) [[unlikely]] refill_exponentials();
+    return exponentials[exponential_pos++];
+  }
 
   static constexpr double mm_margin = 1.2;  ///< pseudo-Maxwell majorant gbar_max = 1.2 gbar(T)
 
   explicit Impl(const Params& params)
       : p(params), N(params.particles), e(params.restitution), F(params.forcing),
-        invN(1.0 / double(params.particles)), rng(params.seed, params.stream), kappa(params.majorant) {
+        sqrt_2F(std::sqrt(2.0 * params.forcing)), invN(1.0 / double(params.particles)), parts(params.particles),
+        rng(params.seed, params.stream), kappa(params.majorant), bulk(rng) {
     const double n = 6.0 * p.volume_fraction / std::numbers::pi;
     rate_prefactor = n * chi_carnahan_starling(p.volume_fraction) * std::numbers::pi;
     tau_ref = reference_collision_time(p);
     const double T0 = p.initial_temperature > 0.0 ? p.initial_temperature : reference_temperature(p);
-    parts.resize(N);
     double mean[3] = {0, 0, 0};
     for (auto& q : parts) {
       for (int c = 0; c < 3; ++c) {
@@ -149,7 +223,7 @@ struct Gas::Impl {
   /// E_pending = 3F(1 - 1/N) * sum_i (t - t_i).
   double current_temperature() const noexcept {
     const double pending = 3.0 * F * (1.0 - 1.0 / double(N)) * (double(N) * t - sum_t);
-    return (energy + pending) / (1.5 * double(N));
+    return (energy + injected_partial - dissipated_partial + pending) / (1.5 * double(N));
   }
 
   static double gbar(double T) noexcept { return 4.0 * std::sqrt(T / std::numbers::pi); }
@@ -164,61 +238,101 @@ struct Gas::Impl {
 
   double majorant_rate() const noexcept { return 0.5 * double(N) * rate_prefactor * g_max; }
 
-  void draw_pair(std::uint32_t* r) noexcept {
-    const auto i = detail::uniform_index(rng(), N);
-    auto j = detail::uniform_index(rng(), N - 1);
+  void draw_pair(std::uint32_t* r) noexcept { draw_pair(r, take_words(2)); }
+  void draw_pair(std::uint32_t* r, const std::uint64_t* w) noexcept {
+    const auto i = detail::uniform_index(w[0], N);
+    auto j = detail::uniform_index(w[1], N - 1);
     j += (j >= i);
     r[0] = static_cast<std::uint32_t>(i);
     r[1] = static_cast<std::uint32_t>(j);
   }
 
-  /// Exact white-noise increment of particle q up to the current time.
-  void kick(Particle& __restrict q) noexcept {
-    const double dt = t - q.t;
-    q.t = t;
-    sum_t += dt;
-    const double s = std::sqrt(2.0 * F * dt);
+  /// The floating-point state the event loop updates, held in locals of the
+  /// loop (registers) and written back to the members at its exits and
+  /// before the rare calls that read them.
+  struct Hot {
+    double t, C[3], sum_t, injected, dissipated;
+  };
+  Hot load_hot() const noexcept {
+    return {t, {C[0], C[1], C[2]}, sum_t, injected_partial, dissipated_partial};
+  }
+  void store_hot(const Hot& h) noexcept {
+    t = h.t;
+    C[0] = h.C[0], C[1] = h.C[1], C[2] = h.C[2];
+    sum_t = h.sum_t;
+    injected_partial = h.injected;
+    dissipated_partial = h.dissipated;
+  }
+
+  /// Exact white-noise increment of particle q up to the time h.t.
+  /// z: three standard normal variates. Returns the work on the gas.
+  double increment(Particle& __restrict q, double s, const double* __restrict z, Hot& h) noexcept {
     double dE = 0, d2 = 0;
     for (int c = 0; c < 3; ++c) {
-      const double d = s * next_normal();
-      dE += (q.v[c] - C[c]) * d;
+      const double d = s * z[c];
+      dE += (q.v[c] - h.C[c]) * d;
       d2 += d * d;
       q.v[c] += d;
-      C[c] += d * invN;
+      h.C[c] += d * invN;
     }
     // Work on the whole gas (particle i gains delta(1-1/N), every other particle
     // loses delta/N, and sum v = 0): dE = v_i.delta + |delta|^2 (1 - 1/N)/2.
-    dE += 0.5 * d2 * (1.0 - invN);
-    injected_partial += dE;
-    energy += dE;
-    count_term();
+    return dE + 0.5 * d2 * (1.0 - invN);
+  }
+  /// Exact white-noise increment of particle q up to the time h.t.
+  void kick(Particle& __restrict q, Hot& h, const double* __restrict z) noexcept {
+    const double dt = h.t - q.t;
+    q.t = h.t;
+    h.sum_t += dt;
+    h.injected += increment(q, sqrt_2F * std::sqrt(dt), z, h);
+    count_term(h);
     ++kicks;
   }
+  /// The same for both particles of a candidate (z: six normal variates); the
+  /// two square roots in one SSE2 instruction.
+  void kick_pair(Particle& __restrict a, Particle& __restrict b, Hot& h, const double* __restrict z) noexcept {
+    const double dta = h.t - a.t, dtb = h.t - b.t;
+    a.t = b.t = h.t;
+    h.sum_t += dta + dtb;
+#ifdef __SSE2__
+    double r[2];
+    _mm_storeu_pd(r, _mm_sqrt_pd(_mm_set_pd(dtb, dta)));
+    const double sa = sqrt_2F * r[0], sb = sqrt_2F * r[1];
+#else
+    const double sa = sqrt_2F * std::sqrt(dta), sb = sqrt_2F * std::sqrt(dtb);
+#endif
+    const double dE = increment(a, sa, z, h);
+    h.injected += dE + increment(b, sb, z + 3, h);
+    count_term(h, 2);
+    kicks += 2;
+  }
 
-  void count_term() noexcept {
-    if (++partial_terms == partial_len) fold_partials();
+  void count_term(Hot& h, unsigned terms = 1) noexcept {
+    partial_terms += terms;
+    if (partial_terms >= partial_len) [[unlikely]] {
+      store_hot(h);
+      fold_partials();
+      h.injected = h.dissipated = 0;
+    }
   }
   void fold_partials() noexcept {
+    energy += injected_partial - dissipated_partial;
     injected.add(injected_partial);
     dissipated.add(dissipated_partial);
     injected_partial = dissipated_partial = 0;
     partial_terms = 0;
   }
 
-  void collide(Particle& __restrict a, Particle& __restrict b, const double* __restrict g, double g2) noexcept {
+  void collide(Particle& __restrict a, Particle& __restrict b, const double* __restrict g, double g2,
+               Hot& h) noexcept {
     const double gn = std::sqrt(g2);
-    double u[3];
-    for (;;) {  // uniform direction on the sphere (Marsaglia 1972)
-      const double x1 = 2.0 * detail::uniform01(rng()) - 1.0;
-      const double x2 = 2.0 * detail::uniform01(rng()) - 1.0;
-      const double s = x1 * x1 + x2 * x2;
-      if (s >= 1.0) continue;
-      const double r = 2.0 * std::sqrt(1.0 - s);
-      u[0] = x1 * r;
-      u[1] = x2 * r;
-      u[2] = 1.0 - 2.0 * s;
-      break;
-    }
+    // Uniform direction on the sphere: a standard normal 3-vector divided by
+    // its length (the Gaussian is rotation invariant; Muller, Commun. ACM 2
+    // (1959) 19). No rejection branch.
+    const double* z = take_normals(3);
+    const double zz = z[0] * z[0] + z[1] * z[1] + z[2] * z[2];
+    const double rz = zz > 0.0 ? 1.0 / std::sqrt(zz) : 0.0;  // zz = 0 has probability ~2^-156
+    const double u[3] = {z[0] * rz, z[1] * rz, zz > 0.0 ? z[2] * rz : 1.0};
     const double k = 0.25 * (1.0 + e);
     double gu = 0;
     for (int c = 0; c < 3; ++c) {
@@ -228,9 +342,8 @@ struct Gas::Impl {
       b.v[c] += d;
     }
     const double loss = 0.125 * (1.0 - e * e) * (g2 - gn * gu);
-    dissipated_partial += loss;
-    energy -= loss;
-    count_term();
+    h.dissipated += loss;
+    count_term(h);
     ++collisions;
   }
 
@@ -240,66 +353,72 @@ struct Gas::Impl {
     // candidates (it follows T during transients and cooling).
     const std::uint64_t refresh_every = std::max<std::uint64_t>(8, N / 8);
     std::uint64_t until_refresh = refresh_every;
+    Particle* const __restrict P = parts.data();
+    Hot h = load_hot();
+    double gm = g_max;
     double inv_R = 1.0 / majorant_rate();
     for (;;) {
-      const double dt = detail::exponential(rng, ze) * inv_R;
-      if (t + dt > t_stop) {
+      const double dt = next_exponential() * inv_R;
+      if (h.t + dt > t_stop) {
         // Memoryless: the process restarts afresh at t_stop.
-        t = t_stop;
-        return;
+        h.t = t_stop;
+        break;
       }
-      t += dt;
+      h.t += dt;
       ++candidates;
       std::uint32_t* slot = ring[ring_pos];
       const std::uint32_t i = slot[0], j = slot[1];
-      draw_pair(slot);
-      __builtin_prefetch(&parts[slot[0]]);
-      __builtin_prefetch(&parts[slot[1]]);
+      const std::uint64_t* w = take_words(3);
+      draw_pair(slot, w);
+      __builtin_prefetch(&P[slot[0]]);
+      __builtin_prefetch(&P[slot[1]]);
       ring_pos = (ring_pos + 1) & (ring_size - 1);
-      Particle& a = parts[i];
-      Particle& b = parts[j];
-      const double U = detail::uniform01(rng());
+      Particle& a = P[i];
+      Particle& b = P[j];
+      const double U = detail::uniform01(w[2]);
       if constexpr (HardSpheres) {
         if constexpr (Forced) {
-          kick(a);
-          kick(b);
+          kick_pair(a, b, h, take_normals(6));
         }
         const double g[3] = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
         const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-        const double ug = U * g_max;
+        const double ug = U * gm;
         if (g2 > ug * ug) {  // accept with probability |g| / g_max
-          if (g2 > g_max * g_max) {
+          if (g2 > gm * gm) [[unlikely]] {
             // The pair exceeded the majorant: accepted with probability 1
-            // instead of |g|/g_max > 1; raise the bound (README, "Bias").
+            // instead of |g|/g_max > 1, i.e. |g|/g_max - 1 collisions missed
+            // in expectation (README, "Bias"). The majorant stays kappa sqrt(2T).
             ++violations;
-            kappa *= 1.05 * std::sqrt(g2) / g_max;
-            g_max = 1.05 * std::sqrt(g2);
-            inv_R = 1.0 / majorant_rate();
+            excess += std::sqrt(g2) / gm - 1.0;
           }
-          collide(a, b, g, g2);
+          collide(a, b, g, g2, h);
         }
       } else {
-        const double gb = gbar(current_temperature());
-        if (U * g_max < gb) {  // accept with probability gbar(T) / gbar_max
-          if (gb > g_max) {
+        const double pending = 3.0 * F * (1.0 - invN) * (double(N) * h.t - h.sum_t);
+        const double gb = gbar((energy + h.injected - h.dissipated + pending) / (1.5 * double(N)));
+        if (U * gm < gb) {  // accept with probability gbar(T) / gbar_max
+          if (gb > gm) [[unlikely]] {
             ++violations;
-            g_max = mm_margin * gb;
+            excess += gb / gm - 1.0;
+            g_max = gm = mm_margin * gb;
             inv_R = 1.0 / majorant_rate();
           }
           if constexpr (Forced) {
-            kick(a);
-            kick(b);
+            kick_pair(a, b, h, take_normals(6));
           }
           const double g[3] = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
-          collide(a, b, g, g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+          collide(a, b, g, g[0] * g[0] + g[1] * g[1] + g[2] * g[2], h);
         }
       }
-      if (--until_refresh == 0) {
+      if (--until_refresh == 0) [[unlikely]] {
         until_refresh = refresh_every;
+        store_hot(h);
         refresh_majorant();
+        gm = g_max;
         inv_R = 1.0 / majorant_rate();
       }
     }
+    store_hot(h);
   }
 
   void advance_to(double t_stop) {
@@ -313,15 +432,24 @@ struct Gas::Impl {
   }
 
   Snapshot snapshot(std::size_t index) {
-    if (F > 0.0)
-      for (auto& q : parts) kick(q);
-    // Fold the momentum offset into the stored velocities so that they are the
-    // true velocities, and resynchronise the running energy.
-    for (auto& q : parts)
-      for (int c = 0; c < 3; ++c) q.v[c] -= C[c];
-    C[0] = C[1] = C[2] = 0;
-    energy = kinetic_energy();
+    if (F > 0.0) {
+      Hot h = load_hot();
+      for (auto& q : parts) kick(q, h, take_normals(3));
+      store_hot(h);
+    }
     fold_partials();
+    // Fold the momentum offset into the stored velocities so that they are the
+    // true velocities, and resynchronise the running energy (one pass).
+    double P[3] = {0, 0, 0}, v2 = 0;
+    for (auto& q : parts)
+      for (int c = 0; c < 3; ++c) {
+        const double v = q.v[c] - C[c];
+        q.v[c] = v;
+        P[c] += v;
+        v2 += v * v;
+      }
+    C[0] = C[1] = C[2] = 0;
+    energy = 0.5 * v2;
     sum_t = double(N) * t;
 
     Snapshot s;
@@ -332,19 +460,14 @@ struct Gas::Impl {
     s.candidates = candidates;
     s.kicks = kicks;
     s.majorant_violations = violations;
+    s.majorant_excess = excess;
     s.kinetic_energy = energy;
     s.initial_kinetic_energy = E0;
     s.energy_injected = injected.value();
     s.energy_dissipated = dissipated.value();
-    double P[3] = {0, 0, 0};
-    for (const auto& q : parts)
-      for (int c = 0; c < 3; ++c) P[c] += q.v[c];
-    double s2 = 0;
-    for (const auto& q : parts)
-      for (int c = 0; c < 3; ++c) {
-        const double d = q.v[c] - P[c] / double(N);
-        s2 += d * d;
-      }
+    // About the mean velocity: sum |v - P/N|^2 = sum |v|^2 - |P|^2/N (P is
+    // zero to rounding, so there is no cancellation).
+    const double s2 = v2 - (P[0] * P[0] + P[1] * P[1] + P[2] * P[2]) / double(N);
     s.momentum = {P[0], P[1], P[2]};
     s.temperature = s2 / (3.0 * double(N));
     s.count = N;
