@@ -39,6 +39,7 @@ struct Record {
   double temperature;
   double nu_coll;         ///< collisions per particle per time since the previous snapshot (NaN for the first)
   std::uint64_t collisions, violations;
+  double missed;          ///< expected collisions missed by majorant violations
   double cpu;             ///< CPU seconds since the start of the run
 };
 
@@ -93,7 +94,7 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
       ("batch", po::value(&batch_text)->default_value("1")->value_name("B"), "consecutive snapshots per batch mean for the standard errors [1], >= 1 (raise it when --interval is below ~5)")
       ("seed", po::value(&seed_text)->default_value("1")->value_name("S"), "random seed [1], integer >= 0")
       ("stream", po::value(&stream_text)->default_value("0")->value_name("R"), "replica id [1]: independent stream of the same seed")
-      ("majorant", po::value(&majorant_text)->default_value("6")->value_name("K"), "initial hard-sphere majorant relative speed [sqrt(2T)], in [2, 20] (raised when exceeded)")
+      ("majorant", po::value(&majorant_text)->default_value("6")->value_name("K"), "hard-sphere majorant relative speed [sqrt(2T)], in [2, 20]; lower is faster but misses the collisions of pairs above it (column missed; dsmc/README.md, Bias)")
       ("work-precision", "print a ladder of run lengths (S/16, S/8, S/4, S/2, S snapshots of one run) with a2, its "
                          "standard error and CPU seconds, instead of the summary row")
       ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
@@ -138,6 +139,7 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
                              : 2.0 * double(s.collisions - k_prev) / (double(s.count) * (s.time - t_prev));
     r.collisions = s.collisions;
     r.violations = s.majorant_violations;
+    r.missed = s.majorant_excess;
     r.cpu = cpu_seconds() - c0;
     rec.push_back(r);
     t_prev = s.time;
@@ -171,6 +173,7 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
     cols.push_back({"snapshots", "1", "snapshots sampled"});
     cols.push_back({"collisions", "1", "accepted collisions, transient included"});
     cols.push_back({"violations", "1", "candidates that exceeded the majorant (see dsmc/README.md)"});
+    cols.push_back({"missed", "1", "collisions missed by violations, in expectation (sum of ratio - 1)"});
     cols.push_back({"seed", "1", "random seed"});
     cols.push_back({"seconds", "s", "CPU seconds of the run"});
     compare::Table table("dsmc_steady_state", cols);
@@ -184,6 +187,7 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
     row.push_back(std::int64_t(rec.size()));
     row.push_back(std::int64_t(rec.back().collisions));
     row.push_back(std::int64_t(rec.back().violations));
+    row.push_back(rec.back().missed);
     row.push_back(std::int64_t(p.seed));
     row.push_back(rec.back().cpu);
     table.add_row(row);
