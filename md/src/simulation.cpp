@@ -330,9 +330,10 @@ struct Simulation::Impl {
     throw SimulationError(msg);
   }
 
-  /// Earliest collision of i (at time now) with the particles of cell c.
-  void scan_cell(std::uint32_t i, const Particle& a, int c, double& best, std::uint32_t& best_j) const {
-    for (std::int32_t jj = head[c]; jj >= 0; jj = part[jj].next) {
+  /// Earliest collision of i (at time now) with the particles of the cell
+  /// list starting at particle jj.
+  void scan_list(std::uint32_t i, const Particle& a, std::int32_t jj, double& best, std::uint32_t& best_j) const {
+    for (; jj >= 0; jj = part[jj].next) {
       const std::uint32_t j = static_cast<std::uint32_t>(jj);
       if (j == i) continue;
       const Particle& b = part[j];
@@ -402,22 +403,38 @@ struct Simulation::Impl {
   }
 
   /// Full prediction for i, which must be at time now. Does not touch the heap.
+  /// The 27 cell heads and the first particle of each non-empty cell are
+  /// fetched before the scan: at large N these are cache misses, and issuing
+  /// them together overlaps their latencies instead of paying them one by
+  /// one inside the branchy scan (measured: md/README.md).
   void predict_core(std::uint32_t i) {
     const Particle& a = part[i];
     const int c = ev[i].cell;
     const int cx = c % nc, cy = (c / nc) % nc, cz = c / (nc * nc);
-    double best = inf;
-    std::uint32_t best_j = no_partner;
+    const int xm = wrap(cx - 1), xp = wrap(cx + 1);
+    int cells[27];
+    int k = 0;
     for (int dz = -1; dz <= 1; ++dz) {
       const int z = wrap(cz + dz);
       for (int dy = -1; dy <= 1; ++dy) {
-        const int y = wrap(cy + dy);
-        const int base = (z * nc + y) * nc;
-        scan_cell(i, a, base + wrap(cx - 1), best, best_j);
-        scan_cell(i, a, base + cx, best, best_j);
-        scan_cell(i, a, base + wrap(cx + 1), best, best_j);
+        const int base = (z * nc + wrap(cy + dy)) * nc;
+        cells[k] = base + xm;
+        cells[k + 1] = base + cx;
+        cells[k + 2] = base + xp;
+        __builtin_prefetch(&head[cells[k]]);
+        __builtin_prefetch(&head[cells[k + 2]]);
+        k += 3;
       }
     }
+    std::int32_t first[27];
+    for (k = 0; k < 27; ++k) {
+      first[k] = head[cells[k]];
+      if (first[k] >= 0) __builtin_prefetch(&part[static_cast<std::uint32_t>(first[k])]);
+    }
+    double best = inf;
+    std::uint32_t best_j = no_partner;
+    for (k = 0; k < 27; ++k)
+      if (first[k] >= 0) scan_list(i, a, first[k], best, best_j);
     set_event(i, best, best_j);
     ev[i].cross_time = crossing(a, ev[i].cell, ev[i].cross_dir);
   }
@@ -524,13 +541,24 @@ struct Simulation::Impl {
     const int d1 = (d + 1) % 3, d2 = (d + 2) % 3;
     int cc[3];
     cc[d] = layer;
+    int cells[9];
+    int k = 0;
     for (int o1 = -1; o1 <= 1; ++o1) {
       cc[d1] = wrap(ci[d1] + o1);
       for (int o2 = -1; o2 <= 1; ++o2) {
         cc[d2] = wrap(ci[d2] + o2);
-        scan_cell(i, a, cell_index(cc[0], cc[1], cc[2]), best, best_j);
+        cells[k] = cell_index(cc[0], cc[1], cc[2]);
+        __builtin_prefetch(&head[cells[k]]);
+        ++k;
       }
     }
+    std::int32_t first[9];
+    for (k = 0; k < 9; ++k) {
+      first[k] = head[cells[k]];
+      if (first[k] >= 0) __builtin_prefetch(&part[static_cast<std::uint32_t>(first[k])]);
+    }
+    for (k = 0; k < 9; ++k)
+      if (first[k] >= 0) scan_list(i, a, first[k], best, best_j);
     if (best < old_best) set_event(i, best, best_j);  // also when the same partner is found earlier
     ev[i].cross_time = crossing(a, ev[i].cell, ev[i].cross_dir);
     heap_update(i, std::min(ev[i].coll_time, ev[i].cross_time));
