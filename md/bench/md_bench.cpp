@@ -9,6 +9,7 @@
 // Figures are wall-clock on whatever machine runs it; a shared machine
 // drifts by tens of percent between runs.
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -32,6 +33,14 @@ long status_kb(const char* key) {
   return -1;
 }
 
+// CPU time of this process [s]: on a shared machine it excludes the time
+// other jobs hold the core (not their effect on the caches).
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 struct Case {
   std::uint64_t n = 20000;
   double nu = 0.214, box = 0, e = 1, forcing = 0, kick_ratio = 10, cell = 1;
@@ -40,8 +49,8 @@ struct Case {
 };
 
 void header() {
-  std::printf("%9s %7s %8s %4s %5s %5s %5s %10s %12s %8s %8s %8s %8s %9s %9s\n", "N", "nu", "L", "cell", "e", "F", "kick",
-              "collisions", "coll/s", "ns/coll", "cross/c", "kicks/c", "stale/c", "B/part", "rssB/part");
+  std::printf("%9s %7s %8s %4s %5s %5s %5s %10s %12s %10s %8s %8s %8s %9s %9s\n", "N", "nu", "L", "cell", "e", "F", "kick",
+              "collisions", "coll/s", "cpu coll/s", "cross/c", "kicks/c", "stale/c", "B/part", "rssB/part");
 }
 
 void run(const Case& c) {
@@ -63,15 +72,17 @@ void run(const Case& c) {
   sim.run_collisions(warm);
   const Counters a = sim.counters();
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = cpu_seconds();
   sim.run_collisions(c.collisions);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = cpu_seconds() - cpu0;
   const Counters b = sim.counters();
   const double coll = static_cast<double>(b.collisions - a.collisions);
   const long rss = status_kb("VmHWM:") - rss0;
-  std::printf("%9llu %7.4f %8.2f %4.2g %5.2f %5.2f %5s %10.0f %12.4g %8.1f %8.3f %8.3f %8.3f %9.1f %9.1f\n",
+  std::printf("%9llu %7.4f %8.2f %4.2g %5.2f %5.2f %5s %10.0f %12.4g %10.4g %8.3f %8.3f %8.3f %9.1f %9.1f\n",
               static_cast<unsigned long long>(c.n), sim.geometry().volume_fraction, sim.geometry().box, sim.geometry().box / sim.cells_per_side(), c.e,
               c.forcing, c.forcing > 0 ? (c.scheme == KickScheme::Synchronous ? "sync" : "pairs") : "-", coll,
-              coll / secs, 1e9 * secs / coll, static_cast<double>(b.cell_crossings - a.cell_crossings) / coll,
+              coll / secs, coll / cpu, static_cast<double>(b.cell_crossings - a.cell_crossings) / coll,
               static_cast<double>(b.kick_events - a.kick_events) / coll,
               static_cast<double>(b.invalid_events - a.invalid_events) / coll,
               static_cast<double>(sim.memory_bytes()) / static_cast<double>(c.n),
