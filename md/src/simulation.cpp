@@ -12,8 +12,10 @@
 // - Cell list with cells of side >= sigma; a cell crossing scans only the 9
 //   cells that enter the neighbourhood (velocity unchanged, earlier finds
 //   stay valid), which makes crossings about a third of a full prediction.
-// - Calendar: an indexed binary min-heap over particles (one node each,
-//   key = event time), O(log N) per update, updated in place.
+// - Calendar: a bounded calendar queue (G. Paul, J. Comput. Phys. 221, 615
+//   (2007)): time buckets of ~2 events, doubly linked lists threaded through
+//   the event records, an overflow list beyond the current year; O(1) per
+//   update, against the binary heap's O(log N) cache misses at large N.
 // - Particle data is one 64-byte record (position, velocity, clock, counter,
 //   cell): a neighbour costs one cache line, which is what dominates at
 //   large N (the snapshot exposes it as a strided array).
@@ -54,20 +56,28 @@ struct alignas(64) Particle {
 };
 static_assert(sizeof(Particle) == 64);
 
-struct Event {
+constexpr std::uint32_t nil = 0xffffffffu;            ///< end of a calendar list
+constexpr std::uint32_t overflow_slot = 0xffffffffu;  ///< calendar slot of the overflow list
+
+// The particle's event and its calendar node in one cache line: an update
+// of the calendar touches the record that the prediction has just written.
+struct alignas(64) Event {
   double coll_time;         ///< best predicted collision (inf: none)
   double cross_time;        ///< next cell crossing
+  double key;               ///< calendar key, min(coll_time, cross_time)
   std::uint32_t partner;    ///< collision partner (no_partner: none)
   std::uint32_t partner_count;
   std::int32_t cross_dir;   ///< 2*dim + (1 if towards +)
   std::int32_t cell;        ///< the particle's cell
+  std::uint32_t cal_prev;   ///< neighbours in the calendar list (nil: none)
+  std::uint32_t cal_next;
+  std::uint32_t cal_slot;   ///< calendar bucket (ring slot) or overflow_slot
+  std::uint32_t pad[3];     ///< explicit, so that checkpoints hold no indeterminate bytes
 };
-static_assert(sizeof(Event) == 32);
+static_assert(sizeof(Event) == 64);
 
-struct HeapNode {
-  double key;
-  std::uint32_t id;
-};
+/// Events per calendar bucket the width is tuned for (measured: md/README.md).
+constexpr double events_per_bucket = 2.0;
 
 // Transparent huge pages for the big arrays: at N ~ 1e6 every event touches
 // a few random cache lines in ~100 MB, and 4 kB pages add a TLB miss to most
@@ -93,7 +103,7 @@ void assign_huge(std::vector<T>& v, std::size_t n, const T& x) {
   v.assign(n, x);
 }
 
-constexpr char checkpoint_magic[8] = {'G', 'R', 'M', 'D', 'C', 'K', 'P', '1'};
+constexpr char checkpoint_magic[8] = {'G', 'R', 'M', 'D', 'C', 'K', 'P', '2'};
 
 }  // namespace
 
@@ -107,8 +117,17 @@ struct Simulation::Impl {
   std::vector<Particle> part;
   std::vector<Event> ev;
   std::vector<std::int32_t> head;  ///< first particle of each cell (-1: empty)
-  std::vector<HeapNode> heap;
-  std::vector<std::uint32_t> heap_pos;
+  // Calendar queue (G. Paul, J. Comput. Phys. 221, 615 (2007)): a ring of
+  // cal_mask + 1 buckets of width cal_width holding the events of the
+  // current "year" [cal_cur, cal_year_end) (absolute bucket numbers counted
+  // from cal_origin), a doubly linked list per bucket, and one overflow list
+  // for the later events, redistributed when a year ends.
+  std::vector<std::uint32_t> cal_head;
+  std::uint32_t cal_mask = 0;
+  std::uint32_t cal_overflow = nil;
+  std::uint64_t cal_in_buckets = 0;  ///< events in the ring (not in the overflow list)
+  double cal_origin = 0, cal_width = 1, cal_inv_width = 1;
+  std::int64_t cal_cur = 0, cal_year_end = 0;
   std::vector<double> last_collision;  ///< only with the TC model
 
   double now = 0;
@@ -143,8 +162,10 @@ struct Simulation::Impl {
     assign_huge(part, N, Particle{});
     assign_huge(ev, N, Event{});
     assign_huge(head, static_cast<std::size_t>(nc) * nc * nc, std::int32_t{-1});
-    assign_huge(heap, N, HeapNode{});
-    assign_huge(heap_pos, N, std::uint32_t{0});
+    std::uint32_t nb = 1;
+    while (nb < N) nb *= 2;
+    assign_huge(cal_head, nb, nil);
+    cal_mask = nb - 1;
     if (p.tc > 0) last_collision.assign(N, -inf);
   }
 
@@ -267,49 +288,120 @@ struct Simulation::Impl {
     }
   }
 
-  // ----------------------------------------------------------------- heap
-  void heap_sift_up(std::size_t k) {
-    const HeapNode n = heap[k];
-    while (k > 0) {
-      const std::size_t parent = (k - 1) / 2;
-      if (heap[parent].key <= n.key) break;
-      heap[k] = heap[parent];
-      heap_pos[heap[k].id] = static_cast<std::uint32_t>(k);
-      k = parent;
-    }
-    heap[k] = n;
-    heap_pos[n.id] = static_cast<std::uint32_t>(k);
+  // ------------------------------------------------------------- calendar
+  // Each particle has one node (in its Event). Insert and delete are O(1);
+  // the minimum is found by scanning the current bucket (~events_per_bucket
+  // nodes) and skipping empty buckets. The minimum is taken in the total
+  // order (key, particle), so the event sequence does not depend on the
+  // order of the lists, and the calendar can be rebuilt at any time without
+  // changing the run (it is, every N collisions, to re-tune the width).
+
+  /// Position of time t on the calendar in buckets (absolute).
+  double cal_pos(double t) const { return (t - cal_origin) * cal_inv_width; }
+
+  /// The slot the key belongs to under the current year: overflow beyond
+  /// the year, the current bucket for keys before it (an event predicted at
+  /// a kick time earlier than the current bucket), else its own bucket.
+  std::uint32_t cal_slot_of(double key) const {
+    const double a = cal_pos(key);
+    if (!(a < static_cast<double>(cal_year_end))) return overflow_slot;
+    const std::int64_t b = a < static_cast<double>(cal_cur) ? cal_cur : static_cast<std::int64_t>(a);
+    return static_cast<std::uint32_t>(b) & cal_mask;
   }
-  void heap_sift_down(std::size_t k) {
-    const HeapNode n = heap[k];
-    const std::size_t size = heap.size();
-    for (;;) {
-      std::size_t c = 2 * k + 1;
-      if (c >= size) break;
-      if (c + 1 < size && heap[c + 1].key < heap[c].key) ++c;
-      if (n.key <= heap[c].key) break;
-      heap[k] = heap[c];
-      heap_pos[heap[k].id] = static_cast<std::uint32_t>(k);
-      k = c;
-    }
-    heap[k] = n;
-    heap_pos[n.id] = static_cast<std::uint32_t>(k);
+  std::uint32_t& cal_list(std::uint32_t slot) { return slot == overflow_slot ? cal_overflow : cal_head[slot]; }
+
+  void cal_link(std::uint32_t i, std::uint32_t slot) {
+    Event& e = ev[i];
+    std::uint32_t& h = cal_list(slot);
+    e.cal_slot = slot;
+    e.cal_prev = nil;
+    e.cal_next = h;
+    if (h != nil) ev[h].cal_prev = i;
+    h = i;
+    if (slot != overflow_slot) ++cal_in_buckets;
   }
-  void heap_update(std::uint32_t id, double key) {
-    const std::size_t k = heap_pos[id];
-    const double old = heap[k].key;
-    heap[k].key = key;
-    if (key < old)
-      heap_sift_up(k);
+  void cal_unlink(std::uint32_t i) {
+    const Event& e = ev[i];
+    if (e.cal_prev != nil)
+      ev[e.cal_prev].cal_next = e.cal_next;
     else
-      heap_sift_down(k);
+      cal_list(e.cal_slot) = e.cal_next;
+    if (e.cal_next != nil) ev[e.cal_next].cal_prev = e.cal_prev;
+    if (e.cal_slot != overflow_slot) --cal_in_buckets;
   }
-  void heap_build() {
-    for (std::uint32_t i = 0; i < N; ++i) {
-      heap[i] = {std::min(ev[i].coll_time, ev[i].cross_time), i};
-      heap_pos[i] = i;
+  /// Re-files i after its event changed.
+  void cal_update(std::uint32_t i) {
+    Event& e = ev[i];
+    e.key = std::min(e.coll_time, e.cross_time);
+    const std::uint32_t slot = cal_slot_of(e.key);
+    if (slot == e.cal_slot) return;
+    cal_unlink(i);
+    cal_link(i, slot);
+  }
+
+  /// Rebuilds the calendar from the events: origin now, width tuned so that
+  /// a bucket holds ~events_per_bucket events (the event rate estimated as
+  /// N / mean time to the next event), one year of as many buckets as the
+  /// ring has.
+  void cal_build() {
+    double sum = 0;
+    std::uint64_t finite = 0;
+    for (Event& e : ev) {
+      e.key = std::min(e.coll_time, e.cross_time);
+      if (e.key < inf) sum += e.key - now, ++finite;
     }
-    for (std::size_t k = N / 2; k-- > 0;) heap_sift_down(k);
+    const double mean = finite > 0 ? sum / static_cast<double>(finite) : 0.0;
+    if (mean > 0) {
+      cal_width = events_per_bucket * mean / N;
+      cal_inv_width = 1.0 / cal_width;
+    }
+    cal_origin = now;
+    cal_cur = 0;
+    cal_year_end = static_cast<std::int64_t>(cal_mask) + 1;
+    std::fill(cal_head.begin(), cal_head.end(), nil);
+    cal_overflow = nil;
+    cal_in_buckets = 0;
+    for (std::uint32_t i = N; i-- > 0;) cal_link(i, cal_slot_of(ev[i].key));
+  }
+
+  /// Starts the next year: the overflow events that fall into it move to
+  /// their buckets.
+  void cal_next_year() {
+    cal_year_end += static_cast<std::int64_t>(cal_mask) + 1;
+    for (std::uint32_t k = cal_overflow; k != nil;) {
+      const std::uint32_t next = ev[k].cal_next;
+      const std::uint32_t slot = cal_slot_of(ev[k].key);
+      if (slot != overflow_slot) {
+        cal_unlink(k);
+        cal_link(k, slot);
+      }
+      k = next;
+    }
+  }
+
+  /// The particle of the earliest event in the order (key, particle), or
+  /// nil when no event is finite.
+  std::uint32_t cal_top() {
+    for (;;) {
+      const std::uint32_t h = cal_head[static_cast<std::uint32_t>(cal_cur) & cal_mask];
+      if (h != nil) {
+        std::uint32_t best = h;
+        double bk = ev[h].key;
+        for (std::uint32_t k = ev[h].cal_next; k != nil; k = ev[k].cal_next) {
+          const double kk = ev[k].key;
+          if (kk < bk || (kk == bk && k < best)) best = k, bk = kk;
+        }
+        return best;
+      }
+      if (cal_in_buckets == 0) {
+        // Only overflow events left (a long quiet spell): rebuild around
+        // them; if none is finite there is no event.
+        cal_build();
+        if (cal_in_buckets == 0) return nil;
+        continue;
+      }
+      if (++cal_cur == cal_year_end) cal_next_year();
+    }
   }
 
   // ------------------------------------------------------------ prediction
@@ -402,7 +494,7 @@ struct Simulation::Impl {
     e.partner_count = partner == no_partner ? 0 : part[partner].count;
   }
 
-  /// Full prediction for i, which must be at time now. Does not touch the heap.
+  /// Full prediction for i, which must be at time now. Does not touch the calendar.
   /// The 27 cell heads and the first particle of each non-empty cell are
   /// fetched before the scan: at large N these are cache misses, and issuing
   /// them together overlaps their latencies instead of paying them one by
@@ -440,11 +532,11 @@ struct Simulation::Impl {
   }
   void predict(std::uint32_t i) {
     predict_core(i);
-    heap_update(i, std::min(ev[i].coll_time, ev[i].cross_time));
+    cal_update(i);
   }
   void predict_all() {
     for (std::uint32_t i = 0; i < N; ++i) predict_core(i);
-    heap_build();
+    cal_build();
   }
 
   // ---------------------------------------------------------------- events
@@ -561,7 +653,7 @@ struct Simulation::Impl {
       if (first[k] >= 0) scan_list(i, a, first[k], best, best_j);
     if (best < old_best) set_event(i, best, best_j);  // also when the same partner is found earlier
     ev[i].cross_time = crossing(a, ev[i].cell, ev[i].cross_dir);
-    heap_update(i, std::min(ev[i].coll_time, ev[i].cross_time));
+    cal_update(i);
     if (p.check_every_event) check_local(i);
   }
 
@@ -667,8 +759,7 @@ struct Simulation::Impl {
     if (!last_collision.empty()) gather(last_collision);
     for (auto& e : ev)
       if (e.partner != no_partner) e.partner = new_id[e.partner];
-    for (auto& h : heap) h.id = new_id[h.id];
-    for (std::size_t k = 0; k < heap.size(); ++k) heap_pos[heap[k].id] = static_cast<std::uint32_t>(k);
+    cal_build();  // the lists link the old numbers
     std::fill(head.begin(), head.end(), -1);
     for (std::uint32_t i = N; i-- > 0;) cell_insert(i, ev[i].cell);
   }
@@ -692,6 +783,7 @@ struct Simulation::Impl {
     const double enskog = enskog_collision_frequency(g.number_density, g.chi, T);
     if (p.collapse_ratio > 0 && rate > p.collapse_ratio * enskog) collapse_error(rate / enskog);
     if (p.forcing > 0 && p.kick_interval == 0) kick_dt = 1.0 / (p.kick_frequency_ratio * rate);
+    cal_build();  // re-tune the bucket width to the present event rate
   }
   [[noreturn]] void collapse_error(double ratio) const {
     char msg[400];
@@ -707,14 +799,15 @@ struct Simulation::Impl {
   void loop(double t_stop, std::uint64_t target) {
     was_interrupted = false;
     while (cnt.collisions < target) {
-      const double te = heap[0].key;
+      const std::uint32_t top = cal_top();
+      const double te = top == nil ? inf : ev[top].key;
       const double tn = std::min(te, next_kick);
       if (tn > t_stop) break;
       if (tn < now) {
         char msg[300];
         std::snprintf(msg, sizeof msg,
                       "event in the past: t = %.17g < now = %.17g (particle %u); the calendar is corrupt", tn, now,
-                      heap[0].id);
+                      top);
         throw SimulationError(msg);
       }
       now = tn;
@@ -724,7 +817,7 @@ struct Simulation::Impl {
         else
           pair_kick();
       } else {
-        const std::uint32_t i = heap[0].id;
+        const std::uint32_t i = top;
         const Event& e = ev[i];
         if (e.coll_time <= e.cross_time) {
           const std::uint32_t j = e.partner;
@@ -798,11 +891,30 @@ struct Simulation::Impl {
         if (x[d] < ci[d] * w - tol || x[d] > (ci[d] + 1) * w + tol) fail("particle outside its cell", i);
       check_local(i);
       const double key = std::min(ev[i].coll_time, ev[i].cross_time);
-      if (heap[heap_pos[i]].id != i || heap[heap_pos[i]].key != key) fail("calendar entry inconsistent", i);
+      if (ev[i].key != key) fail("calendar key differs from the event", i);
       if (key < now) fail("event in the past", i);
+      if (ev[i].cal_slot != cal_slot_of(key)) fail("calendar entry in the wrong bucket", i);
     }
-    for (std::size_t k = 1; k < heap.size(); ++k)
-      if (heap[(k - 1) / 2].key > heap[k].key) fail("calendar heap order broken", heap[k].id);
+    // Every list doubly linked, each node in the list of its slot, each
+    // particle once; the current bucket is within the year.
+    if (!(cal_cur < cal_year_end && cal_year_end - cal_cur <= static_cast<std::int64_t>(cal_mask) + 1))
+      fail("calendar year inconsistent", 0);
+    std::fill(seen.begin(), seen.end(), 0);
+    std::uint64_t in_buckets = 0;
+    auto walk = [&](std::uint32_t h, std::uint32_t slot) {
+      std::uint32_t prev = nil;
+      for (std::uint32_t k = h; k != nil; prev = k, k = ev[k].cal_next) {
+        if (k >= N) fail("calendar list holds a bad index", k);
+        if (ev[k].cal_slot != slot || ev[k].cal_prev != prev) fail("calendar list links inconsistent", k);
+        if (++seen[k] > 1) fail("particle twice in the calendar", k);
+        if (slot != overflow_slot) ++in_buckets;
+      }
+    };
+    for (std::uint32_t b = 0; b <= cal_mask; ++b) walk(cal_head[b], b);
+    walk(cal_overflow, overflow_slot);
+    for (std::uint32_t i = 0; i < N; ++i)
+      if (seen[i] != 1) fail("particle missing from the calendar", i);
+    if (in_buckets != cal_in_buckets) fail("calendar bucket count drifted", 0);
     const double ke = recompute_kinetic();
     if (std::abs(ke - kinetic) > 1e-9 * ke) fail("kinetic energy bookkeeping drifted", 0);
   }
@@ -853,8 +965,14 @@ struct Simulation::Impl {
     put_vec(s, part);
     put_vec(s, ev);
     put_vec(s, head);
-    put_vec(s, heap);
-    put_vec(s, heap_pos);
+    put_vec(s, cal_head);
+    put(s, cal_overflow);
+    put(s, cal_in_buckets);
+    put(s, cal_origin);
+    put(s, cal_width);
+    put(s, cal_inv_width);
+    put(s, cal_cur);
+    put(s, cal_year_end);
     put_vec(s, last_collision);
     put(s, now);
     put(s, cnt);
@@ -892,10 +1010,20 @@ struct Simulation::Impl {
     r.get_vec(part);
     r.get_vec(ev);
     r.get_vec(head);
-    r.get_vec(heap);
-    r.get_vec(heap_pos);
+    r.get_vec(cal_head);
+    r.get(cal_overflow);
+    r.get(cal_in_buckets);
+    r.get(cal_origin);
+    r.get(cal_width);
+    r.get(cal_inv_width);
+    r.get(cal_cur);
+    r.get(cal_year_end);
     r.get_vec(last_collision);
-    if (part.size() != N || ev.size() != N || head.size() != static_cast<std::size_t>(nc) * nc * nc)
+    std::uint32_t nb = 1;
+    while (nb < N) nb *= 2;
+    cal_mask = nb - 1;
+    if (part.size() != N || ev.size() != N || head.size() != static_cast<std::size_t>(nc) * nc * nc ||
+        cal_head.size() != nb)
       throw SimulationError("checkpoint inconsistent with its parameters");
     r.get(now);
     r.get(cnt);
@@ -1006,7 +1134,7 @@ std::size_t Simulation::memory_bytes() const noexcept {
   const Impl& m = *impl_;
   return m.part.capacity() * sizeof(Particle) + m.ev.capacity() * sizeof(Event) +
          m.head.capacity() * sizeof(std::int32_t) +
-         m.heap.capacity() * sizeof(HeapNode) + m.heap_pos.capacity() * sizeof(std::uint32_t) +
+         m.cal_head.capacity() * sizeof(std::uint32_t) +
          m.last_collision.capacity() * sizeof(double) + sizeof(Impl);
 }
 void Simulation::set_collision_hook(CollisionHook hook) noexcept { impl_->hook = hook; }

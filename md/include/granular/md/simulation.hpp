@@ -104,7 +104,8 @@ public:
   /// (all pairs within the cell neighbourhood, which is all pairs closer
   /// than a cell), every particle in the cell its position says, no particle
   /// clock ahead of the simulation time, no event in the past, the calendar
-  /// a valid heap, energy bookkeeping consistent. Throws SimulationError.
+  /// queue consistent (every event once, in the bucket its time says, lists
+  /// doubly linked), energy bookkeeping consistent. Throws SimulationError.
   void validate_state() const;
 
   double time() const noexcept;
