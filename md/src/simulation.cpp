@@ -76,8 +76,19 @@ struct alignas(64) Event {
 };
 static_assert(sizeof(Event) == 64);
 
-/// Events per calendar bucket the width is tuned for (measured: md/README.md).
+/// Events per calendar bucket the width is tuned for, and the length of a
+/// calendar year in mean times to the next event (sets the ring size)
+/// (measured: md/README.md).
 constexpr double events_per_bucket = 2.0;
+constexpr double year_in_mean_times = 1.0;
+
+/// Buckets in the calendar ring: a power of two >= year * N / events_per_bucket.
+std::uint32_t ring_size(std::uint32_t n) {
+  const double want = year_in_mean_times * n / events_per_bucket;
+  std::uint32_t nb = 1;
+  while (nb < want && nb < (1u << 31)) nb *= 2;
+  return nb;
+}
 
 // Transparent huge pages for the big arrays: at N ~ 1e6 every event touches
 // a few random cache lines in ~100 MB, and 4 kB pages add a TLB miss to most
@@ -162,8 +173,7 @@ struct Simulation::Impl {
     assign_huge(part, N, Particle{});
     assign_huge(ev, N, Event{});
     assign_huge(head, static_cast<std::size_t>(nc) * nc * nc, std::int32_t{-1});
-    std::uint32_t nb = 1;
-    while (nb < N) nb *= 2;
+    const std::uint32_t nb = ring_size(N);
     assign_huge(cal_head, nb, nil);
     cal_mask = nb - 1;
     if (p.tc > 0) last_collision.assign(N, -inf);
@@ -1019,8 +1029,7 @@ struct Simulation::Impl {
     r.get(cal_cur);
     r.get(cal_year_end);
     r.get_vec(last_collision);
-    std::uint32_t nb = 1;
-    while (nb < N) nb *= 2;
+    const std::uint32_t nb = ring_size(N);
     cal_mask = nb - 1;
     if (part.size() != N || ev.size() != N || head.size() != static_cast<std::size_t>(nc) * nc * nc ||
         cal_head.size() != nb)
