@@ -354,15 +354,19 @@ struct Simulation::Impl {
   /// N / mean time to the next event), one year of as many buckets as the
   /// ring has.
   void cal_build() {
-    double sum = 0;
+    double sum = 0, first = inf;
     std::uint64_t finite = 0;
     for (Event& e : ev) {
       e.key = std::min(e.coll_time, e.cross_time);
-      if (e.key < inf) sum += e.key - now, ++finite;
+      if (e.key < inf) sum += e.key - now, ++finite, first = std::min(first, e.key);
     }
     const double mean = finite > 0 ? sum / static_cast<double>(finite) : 0.0;
     if (mean > 0) {
-      cal_width = events_per_bucket * mean / N;
+      // Wide enough that the earliest event falls in the first half-year
+      // (few particles with similar event times would otherwise all land
+      // in the overflow list).
+      const double ring = static_cast<double>(cal_mask) + 1.0;
+      cal_width = std::max(events_per_bucket * mean / N, 2.0 * (first - now) / ring);
       cal_inv_width = 1.0 / cal_width;
     }
     cal_origin = now;
