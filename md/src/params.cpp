@@ -64,8 +64,13 @@ Geometry validate(const Params& p) {
     g.box = std::cbrt(N * std::numbers::pi / (6.0 * p.volume_fraction));
   }
   require(g.volume_fraction < 0.74, "volume_fraction", g.volume_fraction, "(0, 0.74)");
-  require(g.box >= 3.0 * p.min_cell_size, "box", g.box,
-          "[3 min_cell_size, inf): the cell list needs at least 3 cells per side");
+  // With 3 or 4 cells per side two cells can be neighbours across the box at
+  // a separation up to L/2 or beyond, where the minimum image need not be the
+  // image the cell list tracks: collisions were missed (overlaps found by the
+  // every-event check in boxes of 3 and 4 cells; none with 5 or more, where
+  // neighbour separations stay below 2L/5 < L/2).
+  require(g.box >= 5.0 * p.min_cell_size, "box", g.box,
+          "[5 min_cell_size, inf): the cell list needs at least 5 cells per side");
   g.number_density = N / (g.box * g.box * g.box);
   g.chi = chi_carnahan_starling(g.volume_fraction);
   return g;

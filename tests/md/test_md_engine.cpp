@@ -39,7 +39,7 @@ std::string temp_path(const char* tag) {
 
 TEST_CASE("Invalid parameters are rejected with the parameter named", "[md][errors]") {
   using Catch::Contains;
-  md::Params p{.particles = 100, .volume_fraction = 0.1};
+  md::Params p{.particles = 500, .volume_fraction = 0.1};
   p.restitution = 1.5;
   CHECK_THROWS_AS(md::Simulation(p), md::ParameterError);
   CHECK_THROWS_WITH(md::Simulation(p), Contains("restitution = 1.5") && Contains("[0, 1]"));
@@ -57,8 +57,32 @@ TEST_CASE("Invalid parameters are rejected with the parameter named", "[md][erro
   CHECK_THROWS_WITH(md::Simulation(q), Contains("no steady state"));
   q.fixed_run_time = true;
   CHECK_NOTHROW(md::Simulation(q));
-  md::Params tiny{.particles = 2, .box = 2.0};
-  CHECK_THROWS_WITH(md::Simulation(tiny), Contains("box = 2"));
+  md::Params tiny{.particles = 2, .box = 4.0};
+  CHECK_THROWS_WITH(md::Simulation(tiny), Contains("box = 4") && Contains("5 cells per side"));
+  tiny.box = 10.0;
+  tiny.min_cell_size = 2.5;
+  CHECK_THROWS_WITH(md::Simulation(tiny), Contains("5 cells per side"));
+}
+
+// Small boxes at the least number of cells per side (5), where every pair of
+// neighbour cells is within L/2 in each direction: no collision may be missed.
+// The every-event overlap check runs throughout; 3 and 4 cells per side
+// failed this within ~100 time units at most seeds. Also covers a calendar
+// with very few events (N = 2: all events can share a bucket).
+TEST_CASE("Small boxes at the least cell count never overlap", "[md][invariants]") {
+  for (std::uint64_t n : {2u, 8u, 64u})
+    for (double box : {5.0, 7.5})
+      for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+        md::Params p{.particles = n, .box = box, .restitution = 0.7, .forcing = 1.0, .seed = seed};
+        p.min_cell_size = box / 5.0;
+        p.check_every_event = true;
+        md::Simulation s(p);
+        REQUIRE(s.cells_per_side() == 5);
+        INFO("N = " << n << ", L = " << box << ", seed " << seed);
+        CHECK_NOTHROW(s.run_until(100.0));
+        CHECK_NOTHROW(s.validate_state());
+        CHECK(s.counters().collisions > 0);
+      }
 }
 
 TEST_CASE("Same seed gives the same numbers bit for bit, another seed differs", "[md][determinism]") {
