@@ -123,7 +123,7 @@ void write_xyz_frame(std::ostream& os, const md::Snapshot& s) {
 int run_md(const std::vector<std::string>& args, std::ostream& out) {
   double e = 0.9, nu = 0, box = 0, forcing = 1, interval = 10, transient = 50, kick_interval = 0, tc = 0,
          run_time = 0, kick_ratio = 10;
-  std::uint64_t particles = 0, seed = 1, max_collisions = 0;
+  std::uint64_t particles = 0, seed = 1, max_collisions = 0, kicked = 0;
   int snapshots = 50;
   std::string format_text, checkpoint, xyz, scheme_text, lattice_text;
   po::options_description desc(
@@ -156,6 +156,9 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
        "sync: every particle kicked at once, kick-interval apart, mean kick removed (unbiased a2 down to "
        "R = 1); pairs: random pairs kicked +w/-w at Poisson times (the reference study's scheme; a2 biased "
        "upwards ~ 1/R)")
+      ("kicked-particles", po::value(&kicked)->default_value(0)->value_name("NK"),
+       "sync only: kick NK random particles per step, steps kick-interval NK/N apart (the global time-stepped "
+       "scheme), NK in [2, N]; 0: all particles")
       ("tc", po::value(&tc)->default_value(0.0)->value_name("X"),
        "TC model [t], >= 0: a collision is elastic when either particle collided less than tc ago (0: off)")
       ("run-time", po::value(&run_time)->default_value(0.0)->value_name("X"),
@@ -197,6 +200,7 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
     if (scheme_text == "pairs") p.kick_scheme = md::KickScheme::RandomPairs;
     else if (scheme_text == "sync") p.kick_scheme = md::KickScheme::Synchronous;
     else throw compare::UsageError("--kick-scheme = " + scheme_text + " is not one of pairs, sync");
+    p.kicked_particles = kicked;
     if (lattice_text == "fcc") p.lattice = md::Lattice::Fcc;
     else if (lattice_text == "sc") p.lattice = md::Lattice::SimpleCubic;
     else throw compare::UsageError("--lattice = " + lattice_text + " is not one of fcc, sc");

@@ -39,6 +39,10 @@ Geometry validate(const Params& p) {
           "[0, inf) (0: automatic)");
   require(p.kick_frequency_ratio > 0 && std::isfinite(p.kick_frequency_ratio), "kick_frequency_ratio",
           p.kick_frequency_ratio, "(0, inf)");
+  require(p.kicked_particles == 0 || (p.kicked_particles >= 2 && p.kicked_particles <= p.particles),
+          "kicked_particles", static_cast<double>(p.kicked_particles), "[2, N] (0: all particles)");
+  require(p.kicked_particles == 0 || p.kick_scheme == KickScheme::Synchronous, "kicked_particles",
+          static_cast<double>(p.kicked_particles), "0 with random-pair kicks (a subset applies to the synchronous scheme)");
   require(p.initial_temperature >= 0 && std::isfinite(p.initial_temperature), "initial_temperature",
           p.initial_temperature, "[0, inf) (0: automatic)");
   require(p.tc >= 0 && std::isfinite(p.tc), "tc", p.tc, "[0, inf) (0: TC model off)");

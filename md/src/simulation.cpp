@@ -128,6 +128,10 @@ struct Simulation::Impl {
   std::vector<Particle> part;
   std::vector<Event> ev;
   std::vector<std::int32_t> head;  ///< first particle of each cell (-1: empty)
+  // Scratch of the subset kicks (Params::kicked_particles); not state.
+  std::vector<std::uint8_t> kick_mark;
+  std::vector<std::uint32_t> kick_drawn, kick_chosen;
+  std::vector<double> kick_w;
   // Calendar queue (G. Paul, J. Comput. Phys. 221, 615 (2007)): a ring of
   // cal_mask + 1 buckets of width cal_width holding the events of the
   // current "year" [cal_cur, cal_year_end) (absolute bucket numbers counted
@@ -262,7 +266,7 @@ struct Simulation::Impl {
   }
 
   void schedule_first_kick() {
-    next_kick = p.kick_scheme == KickScheme::Synchronous ? now + kick_dt : now + pair_kick_wait();
+    next_kick = p.kick_scheme == KickScheme::Synchronous ? now + kick_step() : now + pair_kick_wait();
   }
   // Pair kicks form a Poisson process of rate N / (2 kick_dt): each kicks two
   // particles, so each particle is kicked once per kick_dt on average.
@@ -707,7 +711,64 @@ struct Simulation::Impl {
     next_kick = now + pair_kick_wait();
   }
 
+  /// Interval between synchronous kick instants: kick_dt, or kick_dt N_k / N
+  /// when only N_k particles are kicked per step.
+  double kick_step() const {
+    return subset_kicks() ? kick_dt * static_cast<double>(p.kicked_particles) / N : kick_dt;
+  }
+  bool subset_kicks() const { return p.kicked_particles != 0 && p.kicked_particles < N; }
+
+  /// The global time-stepped scheme with N_k < N (Params::kicked_particles):
+  /// N_k distinct particles drawn uniformly (rejection against a marker, or
+  /// the complement when N_k > N/2), each kicked with variance 2 F kick_dt
+  /// per component; the subset's mean kick is removed and the variance
+  /// restored by N_k/(N_k - 1). Only the kicked particles are re-predicted,
+  /// as for a pair kick.
+  void subset_kick() {
+    const std::uint32_t nk = static_cast<std::uint32_t>(p.kicked_particles);
+    const bool complement = 2ull * nk > N;
+    const std::uint32_t draw = complement ? N - nk : nk;
+    if (kick_mark.size() != N) kick_mark.assign(N, 0);
+    kick_drawn.clear();
+    while (kick_drawn.size() < draw) {
+      const auto i = static_cast<std::uint32_t>(rng_forcing.below(N));
+      if (!kick_mark[i]) kick_mark[i] = 1, kick_drawn.push_back(i);
+    }
+    kick_chosen.clear();
+    if (complement) {
+      for (std::uint32_t i = 0; i < N; ++i)
+        if (!kick_mark[i]) kick_chosen.push_back(i);
+    } else {
+      kick_chosen = kick_drawn;
+    }
+    for (const std::uint32_t i : kick_drawn) kick_mark[i] = 0;  // O(draw), not O(N)
+    const double sd = std::sqrt(2.0 * p.forcing * kick_dt * nk / (nk - 1.0));
+    double m[3] = {0, 0, 0}, before = 0, after = 0;
+    kick_w.resize(3 * static_cast<std::size_t>(nk));
+    for (std::uint32_t k = 0; k < nk; ++k) {
+      kick_vector(sd, kick_w[3 * k], kick_w[3 * k + 1], kick_w[3 * k + 2]);
+      for (int c = 0; c < 3; ++c) m[c] += kick_w[3 * k + c];
+    }
+    for (double& c : m) c /= nk;
+    for (std::uint32_t k = 0; k < nk; ++k) {
+      Particle& q = part[kick_chosen[k]];
+      advance(q);
+      before += q.vx * q.vx + q.vy * q.vy + q.vz * q.vz;
+      q.vx += kick_w[3 * k] - m[0], q.vy += kick_w[3 * k + 1] - m[1], q.vz += kick_w[3 * k + 2] - m[2];
+      after += q.vx * q.vx + q.vy * q.vy + q.vz * q.vz;
+      ++q.count;
+    }
+    note_kinetic_change(0.5 * (after - before));
+    cnt.kicks += nk;
+    ++cnt.kick_events;
+    for (const std::uint32_t i : kick_chosen) predict(i);
+    if (p.check_every_event)
+      for (const std::uint32_t i : kick_chosen) check_local(i);
+    next_kick = now + kick_step();
+  }
+
   void synchronous_kick() {
+    if (subset_kicks()) return subset_kick();
     // Every particle kicked at once with w_i of variance 2 F kick_dt per
     // component; the mean kick is removed (momentum conserved) and the
     // kicks scaled by sqrt(N/(N-1)) so that each still has that variance.
@@ -1148,7 +1209,9 @@ std::size_t Simulation::memory_bytes() const noexcept {
   return m.part.capacity() * sizeof(Particle) + m.ev.capacity() * sizeof(Event) +
          m.head.capacity() * sizeof(std::int32_t) +
          m.cal_head.capacity() * sizeof(std::uint32_t) +
-         m.last_collision.capacity() * sizeof(double) + sizeof(Impl);
+         m.last_collision.capacity() * sizeof(double) + m.kick_mark.capacity() +
+         (m.kick_drawn.capacity() + m.kick_chosen.capacity()) * sizeof(std::uint32_t) +
+         m.kick_w.capacity() * sizeof(double) + sizeof(Impl);
 }
 void Simulation::set_collision_hook(CollisionHook hook) noexcept { impl_->hook = hook; }
 void Simulation::set_stop_flag(const volatile std::sig_atomic_t* flag) noexcept { impl_->stop_flag = flag; }

@@ -57,6 +57,14 @@ TEST_CASE("Invalid parameters are rejected with the parameter named", "[md][erro
   CHECK_THROWS_WITH(md::Simulation(q), Contains("no steady state"));
   q.fixed_run_time = true;
   CHECK_NOTHROW(md::Simulation(q));
+  md::Params subset{.particles = 500, .volume_fraction = 0.1, .restitution = 0.5, .forcing = 1.0};
+  subset.kicked_particles = 1;
+  CHECK_THROWS_WITH(md::Simulation(subset), Contains("kicked_particles = 1") && Contains("[2, N]"));
+  subset.kicked_particles = 501;
+  CHECK_THROWS_WITH(md::Simulation(subset), Contains("kicked_particles = 501"));
+  subset.kicked_particles = 100;
+  subset.kick_scheme = md::KickScheme::RandomPairs;
+  CHECK_THROWS_WITH(md::Simulation(subset), Contains("random-pair"));
   md::Params tiny{.particles = 2, .box = 4.0};
   CHECK_THROWS_WITH(md::Simulation(tiny), Contains("box = 4") && Contains("5 cells per side"));
   tiny.box = 10.0;
@@ -98,9 +106,13 @@ TEST_CASE("Same seed gives the same numbers bit for bit, another seed differs", 
 }
 
 TEST_CASE("Checkpoint and resume reproduce the uninterrupted run bit for bit", "[md][checkpoint]") {
-  for (md::KickScheme scheme : {md::KickScheme::RandomPairs, md::KickScheme::Synchronous}) {
+  // Random pairs, synchronous, and synchronous with a subset of N/4 per step.
+  const std::pair<md::KickScheme, std::uint64_t> schemes[] = {
+      {md::KickScheme::RandomPairs, 0}, {md::KickScheme::Synchronous, 0}, {md::KickScheme::Synchronous, 1}};
+  for (const auto& [scheme, quarter] : schemes) {
     md::Params p = forced_params();
     p.kick_scheme = scheme;
+    p.kicked_particles = quarter * p.particles / 4;
     md::Simulation reference(p);
     reference.run_until(1.0);
     (void)reference.snapshot();

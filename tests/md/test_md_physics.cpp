@@ -118,12 +118,17 @@ TEST_CASE("Elastic, unforced: Maxwellian a2, Carnahan-Starling pressure and Ensk
 
 TEST_CASE("Inelastic, forced: the energy-balance steady temperature at low density", "[md][forced]") {
   const double e = 0.8, F = 1.0, nu = 0.03;
-  for (md::KickScheme scheme : {md::KickScheme::RandomPairs, md::KickScheme::Synchronous}) {
+  // Random pairs, all particles synchronously, and the global time-stepped
+  // scheme with N_k = N/10 particles per step.
+  const std::pair<md::KickScheme, std::uint64_t> schemes[] = {
+      {md::KickScheme::RandomPairs, 0}, {md::KickScheme::Synchronous, 0}, {md::KickScheme::Synchronous, 150}};
+  for (const auto& [scheme, kicked] : schemes) {
     md::Params p{.particles = 1500,
                  .volume_fraction = nu,
                  .restitution = e,
                  .forcing = F,
                  .kick_scheme = scheme,
+                 .kicked_particles = kicked,
                  // Start away from the answer so that reaching it is tested.
                  .initial_temperature = 0.5,
                  .seed = 3};
@@ -133,7 +138,7 @@ TEST_CASE("Inelastic, forced: the energy-balance steady temperature at low densi
     // docs/physics.md, energy balance: T^{3/2} = 3F / (2 sqrt(pi)(1-e^2) n chi (1 + 3 a2/16)),
     // a2 the first-Sonine value of van Noije & Ernst.
     const double T_theory = theory::steady_temperature(F, e, n, chi, theory::a2_hard_spheres(3, e));
-    INFO("scheme " << static_cast<int>(scheme) << "  T = " << m.T.value << " +- " << m.T.standard_error
+    INFO("scheme " << static_cast<int>(scheme) << " N_k " << kicked << "  T = " << m.T.value << " +- " << m.T.standard_error
                    << "  theory " << T_theory);
     // "Within a few percent": 3 % for the finite kick interval (1/(10 nu_coll)),
     // the first-Sonine a2 and the residual correlations at nu = 0.03, plus 4 SE.

@@ -37,7 +37,10 @@ enum class KickScheme {
   /// Every particle kicked at the same instants, kick_interval apart, with
   /// the mean kick removed (momentum conserved), then one re-prediction
   /// sweep. Each increment is exactly Gaussian: no a2 bias measured down to
-  /// one kick per collision time. The default.
+  /// one kick per collision time. The default. With Params::kicked_particles
+  /// = N_k < N it becomes the global time-stepped scheme: every
+  /// kick_interval N_k / N a random set of N_k distinct particles is kicked
+  /// (each particle still once per kick_interval on average).
   Synchronous,
 };
 
@@ -53,6 +56,12 @@ struct Params {
   /// collision rate every N collisions (Enskog's nu_coll at the start).
   double kick_interval = 0;
   double kick_frequency_ratio = 10;  ///< kicks per collision time in automatic mode, > 0
+  /// Synchronous scheme only: particles kicked per step, N_k in [2, N]; 0 = all
+  /// N. Steps are kick_interval N_k / N apart and each kick has variance
+  /// 2 F kick_interval per component (the subset's mean kick removed, the
+  /// variance restored by N_k / (N_k - 1)), so the forcing per unit time is
+  /// that of the brief; only the kicked particles are re-predicted.
+  std::uint64_t kicked_particles = 0;
   /// Initial temperature [sigma^2/t^2]; 0: the energy-balance steady value
   /// (a2 = 0) when forced with e < 1, else 1.
   double initial_temperature = 0;
