@@ -41,7 +41,9 @@ void add_common(po::options_description& desc, CommonOptions& o, bool out_requir
                       "a rerun skips points already complete")
       ("jobs,j", po::value(&o.jobs)->default_value(0)->value_name("J"),
        "tasks run in parallel (0: one per hardware thread)")
-      ("format", po::value(&o.format)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
+      ("format", po::value(&o.format)->default_value("table")->value_name("FMT"), "output format: table, csv or json")
+      ("progress", "one line per finished task with an ETA on stderr even when it is not a terminal (for logs; "
+                   "on a terminal always)");
   if (!out_required)
     desc.add_options()("figures", "also draw every table as SVG and PNG into DIR/figures (needs --out; gnuplot)");
 }
@@ -83,7 +85,7 @@ int run_compare(const std::vector<std::string>& args, std::ostream& out) {
   if (vm.count("figures") && o.out.empty()) throw compare::UsageError("--figures needs --out DIR");
   const compare::Scene scene = compare::load_scene(o.scene, o.sets);
   const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
-  compare::RunOptions ro{o.out, jobs_or_default(o.jobs), static_cast<bool>(::isatty(2))};
+  compare::RunOptions ro{o.out, jobs_or_default(o.jobs), ::isatty(2) || vm.count("progress") > 0};
   compare::install_stop_handlers();
   const auto results = compare::run_tasks(scene, tasks, ro);
   if (!o.out.empty()) compare::write_outputs(scene, results, o.out);
@@ -118,7 +120,7 @@ int run_sweep(const std::vector<std::string>& args, std::ostream& out) {
   const auto points = compare::shard_points(compare::scene_points(scene), i, n);
   const auto tasks = compare::scene_tasks(scene, points);
   compare::write_file_atomic((fs::path(o.out) / "sweep.json").string(), sweep_record(src, o.sets, shard_text).dump(2) + "\n");
-  compare::RunOptions ro{o.out, jobs_or_default(o.jobs), static_cast<bool>(::isatty(2))};
+  compare::RunOptions ro{o.out, jobs_or_default(o.jobs), ::isatty(2) || vm.count("progress") > 0};
   compare::install_stop_handlers();
   const auto results = compare::run_tasks(scene, tasks, ro);
   out << compare::comparison_table(scene, results).render(format);

@@ -224,7 +224,7 @@ int run_reproduce(const std::vector<std::string>& args, std::ostream& out) {
     const auto tasks = compare::scene_tasks(s, compare::scene_points(s));
     const int j = jobs == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : jobs;
     // A point that fails (e.g. inelastic collapse in MD) is reported, not fatal.
-    const auto results = compare::run_tasks(s, tasks, {dir, j, static_cast<bool>(::isatty(2)), true});
+    const auto results = compare::run_tasks(s, tasks, {dir, j, true, true});
     compare::write_outputs(s, results, dir);
     compare::render_figures(dir);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

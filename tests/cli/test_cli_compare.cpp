@@ -278,3 +278,14 @@ TEST_CASE("granular reproduce writes every part's tables, figures and a report (
   CHECK(!fs::exists(dir / "x"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("Progress option writes one line per finished task to a non-terminal stderr", "[cli][compare]") {
+  const auto quiet = run_command(exe + " compare quick --set scene.methods=theory-hs --format csv");
+  REQUIRE(quiet.exit_code == 0);
+  CHECK(quiet.err.empty());  // not a terminal, no --progress: nothing
+  const auto r = run_command(exe + " compare quick --set scene.methods=theory-hs --format csv --progress");
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.err, Contains("granular: [1/4] theory-hs") && Contains("[4/4]"));
+  CHECK(r.out.substr(0, r.out.find('\n', r.out.find('\n') + 1)) ==
+        quiet.out.substr(0, quiet.out.find('\n', quiet.out.find('\n') + 1)));  // same table header
+}
