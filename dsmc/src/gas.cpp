@@ -275,6 +275,16 @@ struct Gas::Impl {
     injected_partial = h.injected;
     dissipated_partial = h.dissipated;
   }
+  /// The majorant refreshed from the current temperature inside an event
+  /// loop: the loop's hot state is stored first, the loop's copies of g_max
+  /// and 1/R are updated.
+  void refresh_in_loop(const Hot& h, double& gm, double& inv_R) noexcept {
+    store_hot(h);
+    refresh_majorant();
+    gm = g_max;
+    inv_R = 1.0 / majorant_rate();
+  }
+
 
   /// Exact white-noise increment of particle q up to the time h.t.
   /// z: three standard normal variates. Returns the work on the gas.
@@ -486,10 +496,7 @@ struct Gas::Impl {
       until_refresh -= B;
       if (until_refresh == 0) [[unlikely]] {
         until_refresh = refresh_every;
-        store_hot(h);
-        refresh_majorant();
-        gm = g_max;
-        inv_R = 1.0 / majorant_rate();
+        refresh_in_loop(h, gm, inv_R);
       }
     }
     store_hot(h);
@@ -644,10 +651,7 @@ struct Gas::Impl {
       }
       if (--until_refresh == 0) [[unlikely]] {
         until_refresh = refresh_every;
-        store_hot(h);
-        refresh_majorant();
-        gm = g_max;
-        inv_R = 1.0 / majorant_rate();
+        refresh_in_loop(h, gm, inv_R);
       }
     }
     store_hot(h);
