@@ -72,7 +72,7 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
   std::set<std::string> versions;
   for (const auto& r : rs) {
     task_seconds += r.seconds;
-    versions.insert(r.version);
+    if (!r.version.empty()) versions.insert(r.version);
   }
   std::string version_list;
   for (const auto& v : versions) version_list += (version_list.empty() ? "" : ", ") + v;
@@ -199,11 +199,16 @@ int run_reproduce(const std::vector<std::string>& args, std::ostream& out) {
       ("scale", po::value(&scale)->default_value("small")->value_name("S"), "small or full")
       ("out", po::value(&out_dir)->value_name("DIR"), "output directory (required)")
       ("jobs,j", po::value(&jobs)->default_value(0)->value_name("J"), "tasks in parallel (0: one per hardware thread)")
-      ("set", po::value(&sets)->value_name("KEY=VALUE")->composing(), "override a key of every scene (repeatable)");
+      ("set", po::value(&sets)->value_name("KEY=VALUE")->composing(), "override a key of every scene (repeatable)")
+      ("report-only", "run nothing: write the tables, figures and report from the results already in DIR "
+                      "(tasks without one are listed as not run), e.g. while a long reproduction is unfinished");
   po::variables_map vm;
   if (parse_options(args, desc, vm, out)) return 0;
   if (scale != "small" && scale != "full") throw compare::UsageError("--scale: '" + scale + "' is not small or full");
   if (out_dir.empty()) throw compare::UsageError("--out DIR is required");
+  const bool report_only = vm.count("report-only") > 0;
+  if (report_only && !fs::is_directory(out_dir))
+    throw compare::UsageError("--report-only: '" + out_dir + "' is not a directory of an earlier run");
   if (jobs < 0) throw compare::UsageError("--jobs: " + std::to_string(jobs) + " is outside [0, inf)");
   std::vector<std::string> overrides = scale == "small" ? small_scale : std::vector<std::string>{};
   overrides.insert(overrides.end(), sets.begin(), sets.end());
@@ -216,7 +221,7 @@ int run_reproduce(const std::vector<std::string>& args, std::ostream& out) {
   report << "# Reproduction of the reference study's observables\n\n"
          << "Moon, Shattuck & Swift, Phys. Rev. E 64, 031303 (2001): white-noise heated inelastic hard spheres; "
          << "observables as numbered in docs/physics.md. Scale: " << scale << ". Version: see each `run.json`.\n\n";
-  double total = 0;
+  double total = 0, task_total = 0;
   for (std::size_t k = 0; k < scenes.size(); ++k) {
     const compare::Scene& s = scenes[k];
     const std::string dir = (fs::path(out_dir) / s.name).string();
@@ -224,16 +229,23 @@ int run_reproduce(const std::vector<std::string>& args, std::ostream& out) {
     const auto tasks = compare::scene_tasks(s, compare::scene_points(s));
     const int j = jobs == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : jobs;
     // A point that fails (e.g. inelastic collapse in MD) is reported, not fatal.
-    const auto results = compare::run_tasks(s, tasks, {dir, j, true, true});
+    const auto results = report_only ? compare::available_results(s, tasks, dir)
+                                     : compare::run_tasks(s, tasks, {dir, j, true, true});
+    fs::create_directories(dir);
     compare::write_outputs(s, results, dir);
     compare::render_figures(dir);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // --report-only ran nothing: its wall time would say nothing (the task
+    // times in each section are those recorded when the tasks ran).
+    const double wall = report_only ? std::nan("")
+                                    : std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     total += wall;
+    for (const auto& r : results) task_total += r.failed ? 0.0 : r.seconds;
     std::string command = "granular compare " + std::string(parts[k].scene);
     for (const auto& o : overrides) command += " --set " + o;
     report << section(parts[k], s, results, wall, command);
   }
-  report << "Total wall time: " << fmt(total, 4) << " s.\n";
+  report << "Total wall time: " << fmt(total, 4) << " s; total task time " << fmt(task_total, 4)
+         << " s (sum over tasks of their own run times).\n";
   compare::write_file_atomic((fs::path(out_dir) / "report.md").string(), report.str());
   out << (fs::path(out_dir) / "report.md").string() << '\n';
   return 0;

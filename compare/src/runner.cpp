@@ -394,17 +394,7 @@ std::vector<MethodResult> run_tasks(const Scene& s, const std::vector<Task>& tas
         errors[k] = std::string(method_name(t.method)) + " at e = " + format_double(t.point.e) +
                     ", nu = " + format_double(t.point.nu) + ": " + e.what();
         if (o.keep_going) {
-          const double nan = std::numeric_limits<double>::quiet_NaN();
-          MethodResult& r = results[k];
-          r = MethodResult{};
-          r.method = t.method;
-          r.point = t.point;
-          r.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
-          r.temperature = r.collision_frequency = {nan, nan, 0};
-          r.enskog_frequency = nan;
-          r.a.assign(static_cast<std::size_t>(s.max_order - 1), Estimate{nan, nan, 0});
-          r.failed = true;
-          r.note = std::string("failed: ") + e.what();
+          results[k] = placeholder_result(s, t, std::string("failed: ") + e.what());
           if (o.progress) std::cerr << "granular: " << errors[k] << std::endl;
           errors[k].clear();
         }
@@ -422,6 +412,30 @@ std::vector<MethodResult> run_tasks(const Scene& s, const std::vector<Task>& tas
                       (o.out_dir.empty() ? std::string() : "; they are kept in " + o.out_dir + "/points, rerun to continue"));
   for (const auto& e : errors)
     if (!e.empty()) throw std::runtime_error(e);
+  return results;
+}
+
+MethodResult placeholder_result(const Scene& s, const Task& t, const std::string& note) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  MethodResult r;
+  r.method = t.method;
+  r.point = t.point;
+  r.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
+  r.temperature = r.collision_frequency = {nan, nan, 0};
+  r.enskog_frequency = nan;
+  r.a.assign(static_cast<std::size_t>(s.max_order - 1), Estimate{nan, nan, 0});
+  r.failed = true;
+  r.note = note;
+  return r;
+}
+
+std::vector<MethodResult> available_results(const Scene& s, const std::vector<Task>& tasks, const std::string& dir) {
+  std::vector<MethodResult> results(tasks.size());
+  for (std::size_t k = 0; k < tasks.size(); ++k) {
+    const fs::path file = fs::path(dir) / "points" / result_file_name(tasks[k]);
+    if (!(fs::exists(file) && result_from_json(s, read_file(file.string()), results[k])))
+      results[k] = placeholder_result(s, tasks[k], "not run: no current result in " + file.string());
+  }
   return results;
 }
 

@@ -273,6 +273,17 @@ TEST_CASE("granular reproduce writes every part's tables, figures and a report (
     }
   }
   CHECK_THAT(report, Contains("pre at contact") && Contains("Total wall time") && Contains("a2 theory (K = 6)"));
+  // --report-only runs nothing: a deleted point is listed as not run, the
+  // others are reported from their files.
+  const fs::path gone = dir / "fig-correlations" / "points" / "md_e0p5_nu0p1.json";
+  REQUIRE(fs::remove(gone));
+  const auto again = run_command(exe + " reproduce --report-only --out " + dir.string() + tiny);
+  INFO(again.err);
+  REQUIRE(again.exit_code == 0);
+  CHECK(!fs::exists(gone));
+  const std::string partial = slurp((dir / "report.md").string());
+  CHECK_THAT(partial, Contains("not run: no current result") && Contains("Scene `fig-correlations`"));
+  CHECK(run_command(exe + " reproduce --report-only --out " + (dir / "nowhere").string()).exit_code == 2);
   const auto bad = run_command(exe + " reproduce --scale huge --out " + (dir / "x").string());
   CHECK(bad.exit_code == 2);
   CHECK(!fs::exists(dir / "x"));

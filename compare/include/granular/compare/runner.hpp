@@ -144,6 +144,13 @@ Table correlation_table(const Scene& s, const std::vector<MethodResult>& results
 /// row per (method, e, nu, bin); empty unless measured.
 Table collision_speed_table(const Scene& s, const std::vector<MethodResult>& results);
 
+/// A result with NaN values, `failed` set and the given note, for a task
+/// that failed or has not run.
+MethodResult placeholder_result(const Scene& s, const Task& t, const std::string& note);
+/// The results stored in DIR/points for the tasks; a task without a current
+/// result file gets a placeholder_result ("not run: ..."). Runs nothing.
+std::vector<MethodResult> available_results(const Scene& s, const std::vector<Task>& tasks, const std::string& dir);
+
 /// Writes DIR/comparison.csv, DIR/sonine.csv, DIR/distribution.csv (if any),
 /// and DIR/run.json (scene, seeds, version, machine, timings), atomically.
 void write_outputs(const Scene& s, const std::vector<MethodResult>& results, const std::string& dir);
