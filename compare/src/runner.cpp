@@ -434,7 +434,7 @@ std::vector<MethodResult> available_results(const Scene& s, const std::vector<Ta
   for (std::size_t k = 0; k < tasks.size(); ++k) {
     const fs::path file = fs::path(dir) / "points" / result_file_name(tasks[k]);
     if (!(fs::exists(file) && result_from_json(s, read_file(file.string()), results[k])))
-      results[k] = placeholder_result(s, tasks[k], "not run: no current result in " + file.string());
+      results[k] = placeholder_result(s, tasks[k], "not run: no current result points/" + result_file_name(tasks[k]));
   }
   return results;
 }
