@@ -128,6 +128,13 @@ struct Simulation::Impl {
   std::vector<Particle> part;
   std::vector<Event> ev;
   std::vector<std::int32_t> head;  ///< first particle of each cell (-1: empty)
+  // Scratch of the re-prediction sweep (synchronous kicks of all particles
+  // only; empty otherwise); not state.
+  struct SweepRecord {
+    double x, y, z, vx, vy, vz;
+  };
+  std::vector<SweepRecord> sweep_rec;
+  std::vector<std::uint32_t> sweep_id;
   // Scratch of the subset kicks (Params::kicked_particles); not state.
   std::vector<std::uint8_t> kick_mark;
   std::vector<std::uint32_t> kick_drawn, kick_chosen;
@@ -181,6 +188,14 @@ struct Simulation::Impl {
     assign_huge(cal_head, nb, nil);
     cal_mask = nb - 1;
     if (p.tc > 0) last_collision.assign(N, -inf);
+    allocate_scratch();
+  }
+  /// Scratch that is not state (also after loading a checkpoint).
+  void allocate_scratch() {
+    if (p.forcing > 0 && p.kick_scheme == KickScheme::Synchronous && !subset_kicks()) {
+      assign_huge(sweep_rec, N, SweepRecord{});
+      assign_huge(sweep_id, N, 0u);
+    }
   }
 
   void place_on_lattice() {
@@ -440,6 +455,39 @@ struct Simulation::Impl {
     throw SimulationError(msg);
   }
 
+  /// Collision time of the pair (i, j) with separation r = r_i - r_j and
+  /// relative velocity v = v_i - v_j at time now (minimum image applied);
+  /// inf when they do not meet. Symmetric: (j, i) with -r, -v gives the same
+  /// time bit for bit.
+  double pair_time(std::uint32_t i, std::uint32_t j, double rx, double ry, double rz, double vx, double vy,
+                   double vz) const {
+    const double bb = rx * vx + ry * vy + rz * vz;
+    if (bb >= 0) return inf;  // separating
+    const double r2 = rx * rx + ry * ry + rz * rz;
+    const double c2 = r2 - 1.0;
+    const double v2 = vx * vx + vy * vy + vz * vz;
+    // At contact (within rounding) a normal approach speed below 1e-10 of
+    // |g| is rounding noise of a grazing or stuck pair (e -> 0): treating
+    // it as a collision "now" would repeat forever, as collide() may see
+    // the same pair separating.
+    if (c2 < contact_band && bb * bb < grazing_ratio2 * v2) return inf;
+    const double disc = bb * bb - v2 * c2;
+    if (disc < 0) return inf;  // miss
+    if (c2 <= 0) {
+      if (c2 < -overlap_tolerance) overlap_error(i, j, r2);
+      return now;  // touching and approaching: collide now
+    }
+    // Smaller root of v2 t^2 + 2 b t + c2 = 0 in the cancellation-free form.
+    return now + c2 / (-bb + std::sqrt(disc));
+  }
+
+  /// The order of candidate collisions: by time, ties (pairs touching now)
+  /// to the smaller partner index, so that a prediction does not depend on
+  /// the order of the cell lists or of the sweep.
+  static bool earlier(double t, std::uint32_t j, double best, std::uint32_t best_j) {
+    return t < best || (t == best && t < inf && j < best_j);
+  }
+
   /// Earliest collision of i (at time now) with the particles of the cell
   /// list starting at particle jj.
   void scan_list(std::uint32_t i, const Particle& a, std::int32_t jj, double& best, std::uint32_t& best_j) const {
@@ -448,31 +496,9 @@ struct Simulation::Impl {
       if (j == i) continue;
       const Particle& b = part[j];
       const double dtj = now - b.t;
-      const double rx = min_image(a.x - (b.x + b.vx * dtj));
-      const double ry = min_image(a.y - (b.y + b.vy * dtj));
-      const double rz = min_image(a.z - (b.z + b.vz * dtj));
-      const double vx = a.vx - b.vx, vy = a.vy - b.vy, vz = a.vz - b.vz;
-      const double bb = rx * vx + ry * vy + rz * vz;
-      if (bb >= 0) continue;  // separating
-      const double r2 = rx * rx + ry * ry + rz * rz;
-      const double c2 = r2 - 1.0;
-      const double v2 = vx * vx + vy * vy + vz * vz;
-      // At contact (within rounding) a normal approach speed below 1e-10 of
-      // |g| is rounding noise of a grazing or stuck pair (e -> 0): treating
-      // it as a collision "now" would repeat forever, as collide() may see
-      // the same pair separating.
-      if (c2 < contact_band && bb * bb < grazing_ratio2 * v2) continue;
-      const double disc = bb * bb - v2 * c2;
-      if (disc < 0) continue;  // miss
-      double t;
-      if (c2 <= 0) {
-        if (c2 < -overlap_tolerance) overlap_error(i, j, r2);
-        t = now;  // touching and approaching: collide now
-      } else {
-        // Smaller root of v2 t^2 + 2 b t + c2 = 0 in the cancellation-free form.
-        t = now + c2 / (-bb + std::sqrt(disc));
-      }
-      if (t < best) {
+      const double t = pair_time(i, j, min_image(a.x - (b.x + b.vx * dtj)), min_image(a.y - (b.y + b.vy * dtj)),
+                                 min_image(a.z - (b.z + b.vz * dtj)), a.vx - b.vx, a.vy - b.vy, a.vz - b.vz);
+      if (earlier(t, j, best, best_j)) {
         best = t;
         best_j = j;
       }
@@ -481,7 +507,13 @@ struct Simulation::Impl {
 
   double crossing(const Particle& a, int c, std::int32_t& dir) const {
     const int ci[3] = {c % nc, (c / nc) % nc, c / (nc * nc)};
-    const double x[3] = {a.x, a.y, a.z}, v[3] = {a.vx, a.vy, a.vz};
+    return crossing(a.x, a.y, a.z, a.vx, a.vy, a.vz, ci, dir);
+  }
+  /// Next crossing of a particle at (x, y, z) with velocity v in the cell of
+  /// coordinates ci.
+  double crossing(double px, double py, double pz, double pvx, double pvy, double pvz, const int ci[3],
+                  std::int32_t& dir) const {
+    const double x[3] = {px, py, pz}, v[3] = {pvx, pvy, pvz};
     double best = inf;
     dir = 0;
     for (int d = 0; d < 3; ++d) {
@@ -552,9 +584,141 @@ struct Simulation::Impl {
     predict_core(i);
     cal_update(i);
   }
+  /// Predicts every particle; all must be at time now (start, synchronous
+  /// kick). With the sweep scratch (synchronous forcing of all particles,
+  /// where this runs every kick interval and is the dominant cost of a
+  /// forced run) it is one cache-friendly sweep, else N predictions.
   void predict_all() {
-    for (std::uint32_t i = 0; i < N; ++i) predict_core(i);
+    if (sweep_id.empty()) {
+      for (std::uint32_t i = 0; i < N; ++i) predict_core(i);
+    } else {
+      predict_sweep();
+      if (p.check_every_event) check_sweep();
+    }
     cal_build();
+  }
+
+  /// The re-prediction sweep. The particles are copied in cell order into
+  /// contiguous scratch (a counting sort on the cell index, the cell heads
+  /// serving as the cell offsets meanwhile), and the cells are swept in
+  /// order: each particle meets the later particles of its own cell and
+  /// those of the 13 cells of the forward half of its neighbourhood, whose
+  /// rows of 3 cells are contiguous in the copy, and the pair's time updates
+  /// both particles. Half the pair computations of N predictions, on
+  /// streamed memory instead of linked lists (measured: md/README.md).
+  /// Ties go to the smaller partner index (earlier()), as in a particle's
+  /// own prediction, so the sweep gives the same events bit for bit. The
+  /// cell lists are rebuilt afterwards in particle order.
+  void predict_sweep() {
+    std::fill(head.begin(), head.end(), 0);
+    for (std::uint32_t i = 0; i < N; ++i) ++head[ev[i].cell];
+    std::int32_t sum = 0;
+    for (auto& h : head) {
+      const std::int32_t k = h;
+      h = sum;
+      sum += k;
+    }
+    for (std::uint32_t i = 0; i < N; ++i) {
+      const std::uint32_t k = static_cast<std::uint32_t>(head[ev[i].cell]++);
+      const Particle& q = part[i];
+      sweep_rec[k] = {q.x, q.y, q.z, q.vx, q.vy, q.vz};
+      sweep_id[k] = i;
+      ev[i].coll_time = inf;
+      ev[i].partner = no_partner;
+    }
+    // Now head[c] is the end of cell c in the copy and head[c - 1] its start.
+    auto first = [&](int c) { return c == 0 ? 0u : static_cast<std::uint32_t>(head[c - 1]); };
+    auto last = [&](int c) { return static_cast<std::uint32_t>(head[c]); };
+    int c = 0;
+    for (int cz = 0; cz < nc; ++cz)
+      for (int cy = 0; cy < nc; ++cy)
+        for (int cx = 0; cx < nc; ++cx, ++c) {
+          const std::uint32_t s = first(c), e = last(c);
+          if (s == e) continue;
+          // The forward half, (dz > 0) or (dz = 0, dy > 0) or (dz = dy = 0,
+          // dx > 0), as ranges of the copy: a row of 3 cells is one range
+          // unless it wraps in x. Each range carries the periodic image
+          // shift of its cells, which equals the minimum image (cells >= 5
+          // per side: unwrapped neighbours are < L/2 apart, wrapped ones
+          // > L/2), so the pair loop has no image branches.
+          struct Range {
+            std::uint32_t lo, hi;
+            double sx, sy, sz;
+          };
+          Range rg[14];
+          int nr = 0;
+          auto shift = [&](int c0, int d) { return c0 + d >= nc ? -L : (c0 + d < 0 ? L : 0.0); };
+          const int xm = wrap(cx - 1), xp = wrap(cx + 1);
+          rg[nr++] = {s, e, 0.0, 0.0, 0.0};  // own cell (from the next particle on)
+          rg[nr++] = {first(cell_index(xp, cy, cz)), last(cell_index(xp, cy, cz)), shift(cx, 1), 0.0, 0.0};
+          static constexpr int rows[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+          for (const auto& dr : rows) {
+            const double sy = shift(cy, dr[0]), sz = shift(cz, dr[1]);
+            const int row = (wrap(cz + dr[1]) * nc + wrap(cy + dr[0])) * nc;
+            if (cx > 0 && cx < nc - 1) {
+              rg[nr++] = {first(row + cx - 1), last(row + cx + 1), 0.0, sy, sz};
+            } else {
+              rg[nr++] = {first(row + xm), last(row + xm), shift(cx, -1), sy, sz};
+              rg[nr++] = {first(row + cx), last(row + cx), 0.0, sy, sz};
+              rg[nr++] = {first(row + xp), last(row + xp), shift(cx, 1), sy, sz};
+            }
+          }
+          const int ci[3] = {cx, cy, cz};
+          for (std::uint32_t k = s; k < e; ++k) {
+            const SweepRecord& a = sweep_rec[k];
+            Event& f = ev[sweep_id[k]];
+            double best = f.coll_time;
+            std::uint32_t best_j = f.partner;
+            rg[0].lo = k + 1;
+            for (int r = 0; r < nr; ++r) {
+              const Range& q = rg[r];
+              for (std::uint32_t m = q.lo; m < q.hi; ++m) {
+                const SweepRecord& b = sweep_rec[m];
+                // (a - b) + shift is min_image(a - b) bit for bit.
+                const double rx = (a.x - b.x) + q.sx, ry = (a.y - b.y) + q.sy, rz = (a.z - b.z) + q.sz;
+                const double vx = a.vx - b.vx, vy = a.vy - b.vy, vz = a.vz - b.vz;
+                // One branch for the common miss (separating, or passing
+                // by): pair_time decides the rest exactly.
+                const double bb = rx * vx + ry * vy + rz * vz;
+                const double disc = bb * bb - (vx * vx + vy * vy + vz * vz) * (rx * rx + ry * ry + rz * rz - 1.0);
+                if ((bb < 0) & (disc >= 0)) {
+                  const std::uint32_t i = sweep_id[k], j = sweep_id[m];
+                  const double t = pair_time(i, j, rx, ry, rz, vx, vy, vz);
+                  if (earlier(t, j, best, best_j)) best = t, best_j = j;
+                  Event& g = ev[j];
+                  if (earlier(t, i, g.coll_time, g.partner)) g.coll_time = t, g.partner = i;
+                }
+              }
+            }
+            f.coll_time = best;
+            f.partner = best_j;
+            f.cross_time = crossing(a.x, a.y, a.z, a.vx, a.vy, a.vz, ci, f.cross_dir);
+          }
+        }
+    std::fill(head.begin(), head.end(), -1);
+    for (std::uint32_t i = N; i-- > 0;) {
+      Event& f = ev[i];
+      f.partner_count = f.partner == no_partner ? 0 : part[f.partner].count;
+      cell_insert(i, f.cell);
+    }
+  }
+
+  /// Debug check of the sweep: each particle's collision time and partner
+  /// equal those of its own full prediction, bit for bit.
+  void check_sweep() {
+    for (std::uint32_t i = 0; i < N; ++i) {
+      const double t = ev[i].coll_time;
+      const std::uint32_t j = ev[i].partner;
+      predict_core(i);
+      if (!(ev[i].partner == j && (ev[i].coll_time == t || (std::isinf(t) && std::isinf(ev[i].coll_time))))) {
+        char msg[300];
+        std::snprintf(msg, sizeof msg,
+                      "re-prediction sweep disagrees at t = %.17g: particle %u, sweep %.17g (partner %u), own "
+                      "prediction %.17g (partner %u)",
+                      now, i, t, j, ev[i].coll_time, ev[i].partner);
+        throw SimulationError(msg);
+      }
+    }
   }
 
   // ---------------------------------------------------------------- events
@@ -1086,6 +1250,7 @@ struct Simulation::Impl {
     r.get_vec(ev);
     r.get_vec(head);
     r.get_vec(cal_head);
+    allocate_scratch();
     r.get(cal_overflow);
     r.get(cal_in_buckets);
     r.get(cal_origin);
@@ -1211,7 +1376,8 @@ std::size_t Simulation::memory_bytes() const noexcept {
          m.cal_head.capacity() * sizeof(std::uint32_t) +
          m.last_collision.capacity() * sizeof(double) + m.kick_mark.capacity() +
          (m.kick_drawn.capacity() + m.kick_chosen.capacity()) * sizeof(std::uint32_t) +
-         m.kick_w.capacity() * sizeof(double) + sizeof(Impl);
+         m.kick_w.capacity() * sizeof(double) + m.sweep_rec.capacity() * sizeof(Impl::SweepRecord) +
+         m.sweep_id.capacity() * sizeof(std::uint32_t) + sizeof(Impl);
 }
 void Simulation::set_collision_hook(CollisionHook hook) noexcept { impl_->hook = hook; }
 void Simulation::set_stop_flag(const volatile std::sig_atomic_t* flag) noexcept { impl_->stop_flag = flag; }

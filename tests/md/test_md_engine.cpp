@@ -181,3 +181,25 @@ TEST_CASE("validate_state holds through a forced run and snapshot arrays are con
   CHECK(s.kick_interval > 0);
   CHECK(sim.memory_bytes() / 800 < 250);  // the issue's memory budget per particle
 }
+
+// The re-prediction sweep after each synchronous kick computes each pair
+// once from a cell-ordered copy with precomputed image shifts; with the
+// every-event check on, each sweep is compared particle by particle with the
+// particle's own full prediction (bit for bit) and a mismatch throws. Boxes
+// of 5 cells per side (every row wraps) and larger ones, dilute and dense.
+TEST_CASE("The re-prediction sweep agrees with each particle's own prediction", "[md][invariants]") {
+  struct Case {
+    std::uint64_t n;
+    double nu;
+  };
+  for (const Case c : {Case{64, 0.05}, Case{500, 0.3}, Case{3000, 0.1}, Case{3000, 0.4}}) {
+    md::Params p{.particles = c.n, .volume_fraction = c.nu, .restitution = 0.3, .forcing = 1.0, .seed = 11};
+    p.kick_scheme = md::KickScheme::Synchronous;
+    p.check_every_event = true;
+    md::Simulation s(p);
+    INFO("N = " << c.n << ", nu = " << c.nu << ", " << s.cells_per_side() << " cells per side");
+    CHECK_NOTHROW(s.run_collisions(20 * c.n));
+    CHECK(s.counters().kick_events > 20);
+    CHECK_NOTHROW(s.validate_state());
+  }
+}
