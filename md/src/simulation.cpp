@@ -420,7 +420,11 @@ struct Simulation::Impl {
       if (h != nil) {
         std::uint32_t best = h;
         double bk = ev[h].key;
+        // The bucket's events come next: fetch their particle records now,
+        // which the event will read first (advance), so the misses overlap.
+        __builtin_prefetch(&part[h]);
         for (std::uint32_t k = ev[h].cal_next; k != nil; k = ev[k].cal_next) {
+          __builtin_prefetch(&part[k]);
           const double kk = ev[k].key;
           if (kk < bk || (kk == bk && k < best)) best = k, bk = kk;
         }
