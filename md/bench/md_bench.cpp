@@ -2,7 +2,7 @@
 // of cell crossings, kicks and stale events, and memory per particle.
 //
 //   md_bench [--particles N] [--nu NU | --box L] [--e E] [--forcing F]
-//            [--scheme pairs|sync] [--kick-ratio R] [--cell C]
+//            [--scheme pairs|sync] [--kick-ratio R] [--cell C (0: automatic)]
 //            [--collisions C] [--warmup W] [--seed S]
 //   md_bench --suite     the sizes of the issue (reference box 105.3), briefly
 //
@@ -43,7 +43,7 @@ double cpu_seconds() {
 
 struct Case {
   std::uint64_t n = 20000;
-  double nu = 0.214, box = 0, e = 1, forcing = 0, kick_ratio = 10, cell = 1;
+  double nu = 0.214, box = 0, e = 1, forcing = 0, kick_ratio = 10, cell = 0;  // cell 0: the engine's automatic side
   KickScheme scheme = KickScheme::RandomPairs;
   std::uint64_t collisions = 2000000, warmup = 0, seed = 1;
 };
@@ -145,10 +145,10 @@ int main(int argc, char** argv) {
       r.n = n;
       r.box = 105.3;
       cases.push_back(r);
-      if (n == 95495) {  // larger cells: fewer crossings at low density
-        Case big = r;
-        big.cell = 1.5;
-        cases.push_back(big);
+      if (n == 95495) {  // against the automatic (larger) cells: side 1
+        Case unit = r;
+        unit.cell = 1;
+        cases.push_back(unit);
       }
       r.e = 0.9;
       r.forcing = 1;

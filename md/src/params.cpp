@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <numbers>
@@ -48,8 +49,8 @@ Geometry validate(const Params& p) {
   require(p.tc >= 0 && std::isfinite(p.tc), "tc", p.tc, "[0, inf) (0: TC model off)");
   require(p.collapse_ratio >= 0 && std::isfinite(p.collapse_ratio), "collapse_ratio", p.collapse_ratio,
           "[0, inf) (0: off)");
-  require(p.min_cell_size >= 1 && std::isfinite(p.min_cell_size), "min_cell_size", p.min_cell_size,
-          "[1, inf) sigma");
+  require(p.min_cell_size == 0 || (p.min_cell_size >= 1 && std::isfinite(p.min_cell_size)), "min_cell_size",
+          p.min_cell_size, "[1, inf) sigma (0: automatic)");
   if (p.forcing > 0 && p.restitution == 1 && !p.fixed_run_time)
     throw ParameterError(
         "restitution = 1 with forcing > 0 has no steady state (T grows as 2 F t): give a fixed run time "
@@ -73,9 +74,16 @@ Geometry validate(const Params& p) {
   // image the cell list tracks: collisions were missed (overlaps found by the
   // every-event check in boxes of 3 and 4 cells; none with 5 or more, where
   // neighbour separations stay below 2L/5 < L/2).
-  require(g.box >= 5.0 * p.min_cell_size, "box", g.box,
-          "[5 min_cell_size, inf): the cell list needs at least 5 cells per side");
+  require(g.box >= 5.0 * std::max(p.min_cell_size, 1.0), "box", g.box,
+          p.min_cell_size > 0 ? "[5 min_cell_size, inf): the cell list needs at least 5 cells per side"
+                              : "[5, inf): the cell list needs at least 5 cells per side, each of side >= sigma");
   g.number_density = N / (g.box * g.box * g.box);
+  // Automatic cell side: cells of ~0.17 particles. Larger cells than sigma
+  // cut the cell crossings (7.4 per collision at nu = 0.0429 with side 1)
+  // at the price of more neighbours per prediction; the measured optimum
+  // (md/README.md) is a side of 1.25-1.35 at nu = 0.0429 and 1 at 0.214.
+  g.min_cell_size = p.min_cell_size > 0 ? p.min_cell_size
+                                        : std::max(1.0, std::min(0.55 / std::cbrt(g.number_density), g.box / 5.0));
   g.chi = chi_carnahan_starling(g.volume_fraction);
   return g;
 }

@@ -175,7 +175,8 @@ struct Simulation::Impl {
     N = static_cast<std::uint32_t>(p.particles);
     L = g.box;
     half_L = 0.5 * L;
-    nc = static_cast<int>(std::floor(L / p.min_cell_size));
+    // At least 5 (validate: L >= 5 min_cell_size; guards the rounding of L / (L / 5)).
+    nc = std::max(5, static_cast<int>(std::floor(L / g.min_cell_size)));
     w = L / nc;
     inv_w = 1.0 / w;
   }

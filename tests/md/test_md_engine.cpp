@@ -203,3 +203,28 @@ TEST_CASE("The re-prediction sweep agrees with each particle's own prediction", 
     CHECK_NOTHROW(s.validate_state());
   }
 }
+
+// Params::min_cell_size = 0 (the default) picks the cell side max(1, 0.55
+// n^{-1/3}) capped at L/5; an explicit side is a lower bound >= 1.
+TEST_CASE("The automatic cell side follows the density and keeps 5 cells per side", "[md][params]") {
+  using Catch::Contains;
+  struct Case {
+    std::uint64_t n;
+    double box;
+    int cells;
+  };
+  // n = 0.002 (side 4.37, 22 cells); n = 0.5 (0.69 -> side 1, 20 cells); the
+  // cap L/5 in a dilute small box (n = 8/216: 1.65 > 6/5, so 5 cells).
+  for (const Case c : {Case{2000, 100.0, 22}, Case{4000, 20.0, 20}, Case{8, 6.0, 5}}) {
+    md::Params p{.particles = c.n, .box = c.box, .restitution = 1.0};
+    md::Simulation s(p);
+    INFO("N = " << c.n << ", L = " << c.box);
+    CHECK(s.cells_per_side() == c.cells);
+    CHECK_NOTHROW(s.run_collisions(10 * c.n));
+  }
+  md::Params q{.particles = 2000, .box = 100.0, .restitution = 1.0};
+  q.min_cell_size = 1.0;
+  CHECK(md::Simulation(q).cells_per_side() == 100);
+  q.min_cell_size = 0.5;
+  CHECK_THROWS_WITH(md::Simulation(q), Contains("min_cell_size = 0.5") && Contains("0: automatic"));
+}

@@ -76,7 +76,10 @@ struct Params {
   /// unless the caller declares a fixed run time.
   bool fixed_run_time = false;
   Lattice lattice = Lattice::Fcc;
-  double min_cell_size = 1.0;  ///< smallest cell side [sigma], >= 1
+  /// Smallest cell side [sigma], >= 1; 0: automatic, max(1, 0.55 n^{-1/3})
+  /// (about 0.17 particles per cell, fewer cell crossings at low density;
+  /// measured: md/README.md), capped at L/5.
+  double min_cell_size = 0.0;
   /// Renumber particles in cell order every ~4 N collisions (memory
   /// locality at large N). Particle indices are then not stable over a run:
   /// observables that follow one particle need this off.
@@ -97,6 +100,7 @@ struct Geometry {
   double volume_fraction = 0;  ///< nu
   double number_density = 0;   ///< n = N / L^3
   double chi = 0;              ///< Carnahan-Starling chi(nu)
+  double min_cell_size = 1;    ///< smallest cell side in use (Params::min_cell_size, or automatic)
 };
 
 /// Validates p (throws ParameterError) and returns its geometry.
