@@ -63,7 +63,7 @@ const compare::MethodResult* find(const std::vector<compare::MethodResult>& rs, 
 
 // The report section of one part.
 std::string section(const Part& part, const compare::Scene& s, const std::vector<compare::MethodResult>& rs,
-                    double wall, const std::string& command) {
+                    double wall, std::size_t reused, const std::string& command) {
   using compare::Method;
   std::ostringstream md;
   // Tasks finished by an earlier invocation are reused: their own run times
@@ -79,7 +79,11 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
   md << "## " << part.title << " (brief items " << part.items << ")\n\n"
      << "Scene `" << s.name << "`, seed " << s.seed << ", " << s.sampling.snapshots << " snapshots "
      << fmt(s.sampling.interval) << " collision times apart after " << fmt(s.sampling.transient)
-     << "; wall time " << fmt(wall, 3) << " s, task time " << fmt(task_seconds, 4)
+     << "; wall time "
+     << (reused > 0 ? "– (" + std::to_string(reused) + " of " + std::to_string(rs.size()) +
+                          " tasks reused from an earlier invocation)"
+                    : fmt(wall, 3) + " s")
+     << ", task time " << fmt(task_seconds, 4)
      << " s (sum over tasks as each ran; version " << version_list << "). Tables and figures: `" << s.name
      << "/`. Command: `" << command << "`.\n\n"
      << "Errors are standard errors of the mean over snapshots.\n\n";
@@ -228,21 +232,28 @@ int run_reproduce(const std::vector<std::string>& args, std::ostream& out) {
     const auto start = std::chrono::steady_clock::now();
     const auto tasks = compare::scene_tasks(s, compare::scene_points(s));
     const int j = jobs == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : jobs;
+    // Tasks with a current result on disk are reused, not rerun: then this
+    // invocation's wall time is not the part's.
+    std::size_t reused = 0;
+    if (!report_only)
+      for (const auto& r : compare::available_results(s, tasks, dir)) reused += r.failed ? 0 : 1;
     // A point that fails (e.g. inelastic collapse in MD) is reported, not fatal.
     const auto results = report_only ? compare::available_results(s, tasks, dir)
                                      : compare::run_tasks(s, tasks, {dir, j, true, true});
     fs::create_directories(dir);
     compare::write_outputs(s, results, dir);
     compare::render_figures(dir);
-    // --report-only ran nothing: its wall time would say nothing (the task
-    // times in each section are those recorded when the tasks ran).
-    const double wall = report_only ? std::nan("")
-                                    : std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // --report-only ran nothing, and a resumed part ran only some tasks:
+    // their wall time would not be the part's (the task times in each
+    // section are those recorded when the tasks ran).
+    const double wall = report_only || reused > 0
+                            ? std::nan("")
+                            : std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     total += wall;
     for (const auto& r : results) task_total += r.failed ? 0.0 : r.seconds;
     std::string command = "granular compare " + std::string(parts[k].scene);
     for (const auto& o : overrides) command += " --set " + o;
-    report << section(parts[k], s, results, wall, command);
+    report << section(parts[k], s, results, wall, reused, command);
   }
   report << "Total wall time: " << fmt(total, 4) << " s; total task time " << fmt(task_total, 4)
          << " s (sum over tasks of their own run times).\n";

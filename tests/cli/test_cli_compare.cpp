@@ -283,6 +283,17 @@ TEST_CASE("granular reproduce writes every part's tables, figures and a report (
   CHECK(!fs::exists(gone));
   const std::string partial = slurp((dir / "report.md").string());
   CHECK_THAT(partial, Contains("not run: no current result") && Contains("Scene `fig-correlations`"));
+  CHECK_THAT(report, !Contains("reused from an earlier invocation"));
+  // Run again: only the deleted point runs; every part then reuses results,
+  // so no part claims this invocation's wall time as its own.
+  const auto resumed = run_command(exe + " reproduce --jobs 2 --out " + dir.string() + tiny);
+  INFO(resumed.err);
+  REQUIRE(resumed.exit_code == 0);
+  CHECK(fs::exists(gone));
+  CHECK_THAT(resumed.err, Contains("md e=0.5 nu=0.1 done in"));
+  const std::string rerun = slurp((dir / "report.md").string());
+  CHECK_THAT(rerun, Contains("wall time – (3 of 4 tasks reused from an earlier invocation)") &&
+                        !Contains("not run: no current result"));
   CHECK(run_command(exe + " reproduce --report-only --out " + (dir / "nowhere").string()).exit_code == 2);
   const auto bad = run_command(exe + " reproduce --scale huge --out " + (dir / "x").string());
   CHECK(bad.exit_code == 2);
