@@ -1,5 +1,9 @@
 #include "random.hpp"
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
 namespace granular::dsmc::detail {
 
 namespace {
@@ -131,6 +135,124 @@ template <Kind kind>
                                        void* out, std::size_t n) noexcept {
   bulk_body<kind>(bulk, rng, z, out, n);
 }
+
+/// One xoshiro256++ step of the four lanes with AVX-512VL's 64-bit rotates
+/// (the operations of Xoshiro256ppX4::fill).
+[[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline __m256i xoshiro_step(__m256i& a, __m256i& b,
+                                                                                     __m256i& c, __m256i& d) noexcept {
+  const __m256i w = _mm256_add_epi64(_mm256_rol_epi64(_mm256_add_epi64(a, d), 23), a);
+  const __m256i t = _mm256_slli_epi64(b, 17);
+  c = _mm256_xor_si256(c, a);
+  d = _mm256_xor_si256(d, b);
+  b = _mm256_xor_si256(b, c);
+  a = _mm256_xor_si256(a, d);
+  c = _mm256_xor_si256(c, t);
+  d = _mm256_rol_epi64(d, 45);
+  return w;
+}
+
+/// x[i_L] and x[i_L + 1] of the eight lanes L, i_L = words[L] & 0xFF (the
+/// layer): each lane's pair in one 16-byte load (cheaper than two gathers),
+/// then the x[i] and the x[i + 1] into one vector each.
+[[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline void layer_bounds(const double* x,
+                                                                                  const std::uint64_t* words,
+                                                                                  __m512d& xi, __m512d& xn) noexcept {
+  __m256d q[4];
+  for (int h = 0; h < 4; ++h)
+    q[h] = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(x + (words[2 * h] & 0xFF))),
+                                _mm_loadu_pd(x + (words[2 * h + 1] & 0xFF)), 1);
+  const __m512d lo = _mm512_insertf64x4(_mm512_castpd256_pd512(q[0]), q[1], 1);  // x[i_0], x[i_0 + 1], x[i_1], ...
+  const __m512d hi = _mm512_insertf64x4(_mm512_castpd256_pd512(q[2]), q[3], 1);
+  xi = _mm512_permutex2var_pd(lo, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), hi);
+  xn = _mm512_permutex2var_pd(lo, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), hi);
+}
+
+/// The variates of bulk_avx512 whose first attempt failed: group r's lanes
+/// in redo_mask[r], redone by the scalar algorithm from the same word (it
+/// repeats the first attempt, which fails again, then draws from rng), in
+/// output order. Out of line: the rare path stays out of the vector loop.
+template <Kind kind>
+[[gnu::noinline]] void finish_masked(const std::size_t* redo, const std::uint64_t (*words)[8], const unsigned* redo_mask,
+                                     std::size_t n_redo, Xoshiro256pp& rng, const ZigguratTables* z,
+                                     double* out) noexcept {
+  for (std::size_t r = 0; r < n_redo; ++r)
+    for (unsigned m = redo_mask[r]; m != 0; m &= m - 1) {
+      const int L = __builtin_ctz(m);
+      out[redo[r] + std::size_t(L)] =
+          kind == Kind::Normal ? normal_from(words[r][L], rng, *z) : exponential_from(words[r][L], rng, *z);
+    }
+}
+
+/// The bulk variates with AVX-512: the same four lanes and the same values as
+/// bulk_body, eight values (two steps of the four lanes, in output order) per
+/// iteration in one 512-bit vector, the first-attempt test into a mask
+/// register. The variates whose first attempt failed are recorded
+/// individually (the group's words and a mask of its failed lanes, appended
+/// without a branch) and redone after the loop by finish_masked, in output
+/// order, so `rng` is drawn from in the same order as by bulk_body. (Table
+/// lookups by two 8-lane gathers were 15% slower than layer_bounds on the
+/// AMD EPYC the figures in the README come from.)
+template <Kind kind>
+[[gnu::target("avx512f,avx512vl")]] void bulk_avx512(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables* z,
+                                                     void* out_raw, std::size_t n) noexcept {
+  auto& s = bulk.lanes();
+  __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s[0]));
+  __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s[1]));
+  __m256i c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s[2]));
+  __m256i d = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s[3]));
+  if constexpr (kind == Kind::Words) {
+    auto* o = static_cast<std::uint64_t*>(out_raw);
+    for (std::size_t k = 0; k < n; k += 4)
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(o + k), xoshiro_step(a, b, c, d));
+  } else {
+    double* const out = static_cast<double*>(out_raw);
+    constexpr std::size_t cap = 128;  // groups of eight in a block of 1024
+    std::size_t redo[cap], n_redo = 0;
+    alignas(64) std::uint64_t redo_words[cap][8];
+    unsigned redo_mask[cap];
+    const auto finish = [&] {
+      finish_masked<kind>(redo, redo_words, redo_mask, n_redo, rng, z, out);
+      n_redo = 0;
+    };
+    const __m512i mantissa_one = _mm512_set1_epi64(0x3FF0000000000000LL);
+    std::size_t k = 0;
+    for (; k < n; k += 8) {
+      if (n_redo == cap) [[unlikely]] finish();  // only for blocks longer than 1024
+      const __m256i w0 = xoshiro_step(a, b, c, d);
+      __m512i w;
+      if (k + 8 <= n) [[likely]] {
+        w = _mm512_inserti64x4(_mm512_castsi256_si512(w0), xoshiro_step(a, b, c, d), 1);
+      } else {
+        w = _mm512_zextsi256_si512(w0);  // n = 8q + 4: the last four values
+      }
+      // one_to_two(), unit52() and signed_unit52() of random.hpp, lane-wise.
+      const __m512d one_two = _mm512_castsi512_pd(_mm512_or_si512(_mm512_srli_epi64(w, 12), mantissa_one));
+      const __m512d u = kind == Kind::Normal
+                            ? _mm512_sub_pd(_mm512_mul_pd(_mm512_set1_pd(2.0), one_two), _mm512_set1_pd(3.0))
+                            : _mm512_sub_pd(one_two, _mm512_set1_pd(1.0));
+      std::uint64_t* const words = redo_words[n_redo];
+      _mm512_store_si512(words, w);
+      __m512d xi, xn;
+      layer_bounds(z->x.data(), words, xi, xn);
+      const __m512d x = _mm512_mul_pd(u, xi);
+      const __m512d ax = kind == Kind::Normal ? _mm512_abs_pd(x) : x;
+      const unsigned fail = 0xFFu & ~unsigned(_mm512_cmp_pd_mask(ax, xn, _CMP_LT_OQ));
+      if (k + 8 <= n) [[likely]] {
+        _mm512_storeu_pd(out + k, x);
+      } else {
+        _mm256_storeu_pd(out + k, _mm512_castpd512_pd256(x));
+      }
+      redo[n_redo] = k;
+      redo_mask[n_redo] = k + 8 <= n ? fail : fail & 0xFu;
+      n_redo += redo_mask[n_redo] != 0;
+    }
+    finish();
+  }
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(s[0]), a);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(s[1]), b);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(s[2]), c);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(s[3]), d);
+}
 #endif
 template <Kind kind>
 void bulk_generic(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables* z, void* out,
@@ -139,30 +261,48 @@ void bulk_generic(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables*
 }
 
 template <Kind kind>
-void bulk(Xoshiro256ppX4& lanes, Xoshiro256pp& rng, const ZigguratTables* z, void* out, std::size_t n) noexcept {
+void bulk(Xoshiro256ppX4& lanes, Xoshiro256pp& rng, const ZigguratTables* z, void* out, std::size_t n,
+          BulkIsa isa) noexcept {
 #if defined(__x86_64__) || defined(__i386__)
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) {
+  if (isa == BulkIsa::Avx512) {
+    bulk_avx512<kind>(lanes, rng, z, out, n);
+    return;
+  }
+  if (isa == BulkIsa::Avx2) {
     bulk_avx2<kind>(lanes, rng, z, out, n);
     return;
   }
+#else
+  (void)isa;
 #endif
   bulk_generic<kind>(lanes, rng, z, out, n);
 }
 
 }  // namespace
 
-void fill_words(Xoshiro256ppX4& lanes, std::uint64_t* out, std::size_t n) noexcept {
-  Xoshiro256pp unused(0, 0);
-  bulk<Kind::Words>(lanes, unused, nullptr, out, n);
+BulkIsa best_bulk_isa() noexcept {
+#if defined(__x86_64__) || defined(__i386__)
+  static const BulkIsa best = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl")
+                                  ? BulkIsa::Avx512
+                              : __builtin_cpu_supports("avx2") ? BulkIsa::Avx2
+                                                                : BulkIsa::Generic;
+  return best;
+#else
+  return BulkIsa::Generic;
+#endif
 }
-void fill_normals(Xoshiro256ppX4& lanes, Xoshiro256pp& rng, const ZigguratTables& z, double* out,
-                  std::size_t n) noexcept {
-  bulk<Kind::Normal>(lanes, rng, &z, out, n);
+
+void fill_words(Xoshiro256ppX4& lanes, std::uint64_t* out, std::size_t n, BulkIsa isa) noexcept {
+  Xoshiro256pp unused(0, 0);
+  bulk<Kind::Words>(lanes, unused, nullptr, out, n, isa);
+}
+void fill_normals(Xoshiro256ppX4& lanes, Xoshiro256pp& rng, const ZigguratTables& z, double* out, std::size_t n,
+                  BulkIsa isa) noexcept {
+  bulk<Kind::Normal>(lanes, rng, &z, out, n, isa);
 }
 void fill_exponentials(Xoshiro256ppX4& lanes, Xoshiro256pp& rng, const ZigguratTables& z, double* out,
-                       std::size_t n) noexcept {
-  bulk<Kind::Exponential>(lanes, rng, &z, out, n);
+                       std::size_t n, BulkIsa isa) noexcept {
+  bulk<Kind::Exponential>(lanes, rng, &z, out, n, isa);
 }
 
 }  // namespace granular::dsmc::detail

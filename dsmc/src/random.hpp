@@ -220,15 +220,23 @@ inline double exponential(Rng& rng, const ZigguratTables& z) noexcept {
   return exponential_from(rng(), rng, z);
 }
 
+/// Instruction sets of the bulk generators' common path (random.cpp), each
+/// needing the previous one's: AVX-512 (F and VL: 64-bit rotates, eight
+/// variates per 512-bit vector, mask registers), AVX2 (four per 256-bit
+/// vector), or the same operations as AVX2 on SSE2. The values do not depend
+/// on the instruction set.
+enum class BulkIsa { Generic, Avx2, Avx512 };
+/// The most capable instruction set the processor has: the engine's choice.
+BulkIsa best_bulk_isa() noexcept;
+
 /// Bulk variates (random.cpp): out[0..n), n a multiple of 4. Each variate's
 /// first ziggurat attempt takes a word of the four bulk lanes; the ~1% of
-/// further attempts draw from `rng`. The common path is SIMD code (AVX2 when
-/// the processor has it, the same operations on SSE2 otherwise: the values
-/// do not depend on the instruction set).
-void fill_words(Xoshiro256ppX4& bulk, std::uint64_t* out, std::size_t n) noexcept;
-void fill_normals(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables& z, double* out,
-                  std::size_t n) noexcept;
+/// further attempts draw from `rng`. `isa` (the tests compare them) must be
+/// supported by the processor.
+void fill_words(Xoshiro256ppX4& bulk, std::uint64_t* out, std::size_t n, BulkIsa isa = best_bulk_isa()) noexcept;
+void fill_normals(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables& z, double* out, std::size_t n,
+                  BulkIsa isa = best_bulk_isa()) noexcept;
 void fill_exponentials(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables& z, double* out,
-                       std::size_t n) noexcept;
+                       std::size_t n, BulkIsa isa = best_bulk_isa()) noexcept;
 
 }  // namespace granular::dsmc::detail

@@ -1,6 +1,7 @@
 // The engine's private random numbers: ziggurat normal and exponential
 // variates have the right moments and tails, streams are reproducible and
 // distinct. Tolerances: 4 standard errors of the sample estimators.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
@@ -87,24 +88,35 @@ TEST_CASE("uniform_index covers 0 .. n-1 uniformly", "[dsmc][random]") {
 }
 
 TEST_CASE("Bulk blocks: the SIMD code gives the scalar algorithm's values bit for bit", "[dsmc][random]") {
-  Xoshiro256pp base(2718, 1), rng_a(99, 0), rng_b(99, 0);
-  Xoshiro256ppX4 simd(base), scalar(base);
   const auto& zn = normal_tables();
   const auto& ze = exponential_tables();
+  // Every instruction set the processor has (the engine takes the last), at
+  // the engine's block length, at one that is not a multiple of 8 (AVX-512:
+  // four values left over) and at one long enough for the list of variates
+  // to redo to fill up and be finished early (its capacity covers a block of
+  // 1024 with certainty, ~5000 in expectation).
+  for (int isa = 0; isa <= int(best_bulk_isa()); ++isa)
+    for (std::size_t block : {std::size_t{1024}, std::size_t{1020}, std::size_t{32772}}) {
+      CAPTURE(isa, block);
+      Xoshiro256pp base(2718, 1), rng_a(99, 0), rng_b(99, 0);
+      Xoshiro256ppX4 simd(base), scalar(base);
+      std::vector<std::uint64_t> w(block), w_ref(block);
+      std::vector<double> x(block);
+      for (std::size_t rep = 0; rep < std::max<std::size_t>(4, 51200 / block); ++rep) {
+        fill_words(simd, w.data(), block, BulkIsa(isa));
+        scalar.fill(w_ref.data(), block);
+        REQUIRE(w == w_ref);
+        fill_normals(simd, rng_a, zn, x.data(), block, BulkIsa(isa));
+        scalar.fill(w_ref.data(), block);
+        for (std::size_t k = 0; k < block; ++k) REQUIRE(x[k] == normal_from(w_ref[k], rng_b, zn));
+        fill_exponentials(simd, rng_a, ze, x.data(), block, BulkIsa(isa));
+        scalar.fill(w_ref.data(), block);
+        for (std::size_t k = 0; k < block; ++k) REQUIRE(x[k] == exponential_from(w_ref[k], rng_b, ze));
+      }
+      REQUIRE(rng_a() == rng_b());  // the further attempts drew the same numbers in the same order
+    }
   constexpr std::size_t block = 1024;
-  std::vector<std::uint64_t> w(block), w_ref(block);
-  std::vector<double> x(block);
-  for (int rep = 0; rep < 50; ++rep) {
-    fill_words(simd, w.data(), block);
-    scalar.fill(w_ref.data(), block);
-    REQUIRE(w == w_ref);
-    fill_normals(simd, rng_a, zn, x.data(), block);
-    scalar.fill(w_ref.data(), block);
-    for (std::size_t k = 0; k < block; ++k) REQUIRE(x[k] == normal_from(w_ref[k], rng_b, zn));
-    fill_exponentials(simd, rng_a, ze, x.data(), block);
-    scalar.fill(w_ref.data(), block);
-    for (std::size_t k = 0; k < block; ++k) REQUIRE(x[k] == exponential_from(w_ref[k], rng_b, ze));
-  }
+  std::vector<std::uint64_t> w(block);
   // The four lanes and the scalar stream they were split from are distinct sequences.
   Xoshiro256pp s(2718, 1);
   Xoshiro256ppX4 fresh(s);
