@@ -39,6 +39,9 @@
 #ifdef __SSE2__
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
 
 #include "random.hpp"
 
@@ -393,6 +396,30 @@ struct Gas::Impl {
     return (all[0] | all[1] | all[2] | all[3]) == 0;
   }
 
+#if defined(__x86_64__) || defined(__i386__)
+  /// distinct() with AVX-512 conflict detection: vpconflictd gives, per lane,
+  /// the lanes before it holding the same index, within 16 lanes. The 32
+  /// indices are four groups of eight (A0 A1 B0 B1: the two 512-bit loads'
+  /// halves), and the six vectors A, B, A0B0, A0B1, A1B0, A1B1 hold every
+  /// pair of groups once, so every pair of indices is compared.
+  [[gnu::target("avx512f,avx512cd")]] static bool distinct_avx512(const std::uint32_t (&pr)[hs_block][2]) noexcept {
+    static_assert(2 * hs_block == 32);
+    // The shuffles in their zero-masked form with every lane kept: GCC 12's
+    // plain _mm512_shuffle_i64x2 reads an undefined vector (-Werror=uninitialized).
+    const __m512i a = _mm512_loadu_si512(pr[0]), b = _mm512_loadu_si512(pr[hs_block / 2]);
+    __m512i c = _mm512_or_si512(_mm512_conflict_epi32(a), _mm512_conflict_epi32(b));
+    c = _mm512_or_si512(c, _mm512_conflict_epi32(_mm512_maskz_shuffle_i64x2(0xFF, a, b, 0x44)));  // A0 B0
+    c = _mm512_or_si512(c, _mm512_conflict_epi32(_mm512_maskz_shuffle_i64x2(0xFF, a, b, 0xE4)));  // A0 B1
+    c = _mm512_or_si512(c, _mm512_conflict_epi32(_mm512_maskz_shuffle_i64x2(0xFF, a, b, 0x4E)));  // A1 B0
+    c = _mm512_or_si512(c, _mm512_conflict_epi32(_mm512_maskz_shuffle_i64x2(0xFF, a, b, 0xEE)));  // A1 B1
+    return _mm512_test_epi32_mask(c, c) == 0;
+  }
+  static bool has_avx512cd() noexcept {
+    static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd");
+    return has;
+  }
+#endif
+
   /// One hard-sphere candidate (pair i, j) at the time h.t, as the scheme
   /// states it: force both particles, accept with probability |g| / g_max,
   /// collide. z: six normal variates.
@@ -452,6 +479,15 @@ struct Gas::Impl {
     Hot h = load_hot();
     double gm = g_max;
     double inv_R = 1.0 / majorant_rate();
+#if defined(__x86_64__) || defined(__i386__)
+    const bool cd = has_avx512cd();
+#endif
+    const auto all_distinct = [&](const std::uint32_t(&pr)[B][2]) {
+#if defined(__x86_64__) || defined(__i386__)
+      if (cd) return distinct_avx512(pr);
+#endif
+      return distinct(pr);
+    };
     for (;;) {
       const double* ex = take_exponentials(B);
       alignas(64) double tk[B];
@@ -473,7 +509,7 @@ struct Gas::Impl {
       }
       const std::uint64_t* wu = w + 2 * B;
       const double* z = Forced ? take_normals(6 * B) : nullptr;
-      if (m == B && distinct(cur)) [[likely]] {
+      if (m == B && all_distinct(cur)) [[likely]] {
         block_hs<Forced>(cur, tk, wu, z, gm, h);
       } else {
         // One by one. The forcing normals are copied: a collision's take_normals
