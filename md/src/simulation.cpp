@@ -34,11 +34,34 @@
 #include "granular/md/simulation.hpp"
 #include "rng.hpp"
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 namespace granular::md {
 
 namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
+
+// Branch-free scalar helpers. GCC turns `c ? a : b` on doubles into a
+// branch, which costs a pipeline flush whenever c is a coin toss (as it is
+// for most tests on neighbours: md/README.md, "Scheme"); these are bit
+// operations on masks, and sqrtsd without the errno check of std::sqrt.
+#ifdef __SSE2__
+inline double select(bool c, double a, double b) {
+  const __m128d m = _mm_castsi128_pd(_mm_set1_epi64x(-static_cast<long long>(c)));
+  return _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(m, _mm_set_sd(a)), _mm_andnot_pd(m, _mm_set_sd(b))));
+}
+/// sqrt(max(x, 0)).
+inline double sqrt_nonneg(double x) {
+  const __m128d y = _mm_max_sd(_mm_set_sd(x), _mm_setzero_pd());
+  return _mm_cvtsd_f64(_mm_sqrt_sd(y, y));
+}
+#else
+inline double select(bool c, double a, double b) { return c ? a : b; }
+inline double sqrt_nonneg(double x) { return std::sqrt(x > 0 ? x : 0.0); }
+#endif
 // Overlap accepted as rounding at contact: |r|^2 - sigma^2 down to -1e-9
 // (relative 5e-10 in distance). Deeper is an error, never silently fixed.
 constexpr double overlap_tolerance = 1e-9;
@@ -464,33 +487,37 @@ struct Simulation::Impl {
   /// relative velocity v = v_i - v_j at time now (minimum image applied);
   /// inf when they do not meet. Symmetric: (j, i) with -r, -v gives the same
   /// time bit for bit.
+  ///
+  /// Without branches on the outcome: whether a neighbour separates, misses
+  /// or meets is a coin toss for the branch predictor (about half of the
+  /// pairs separate), and a prediction tests ~10 of them; the root is
+  /// computed for every pair and selected. i = j (r = v = 0) gives inf.
   double pair_time(std::uint32_t i, std::uint32_t j, double rx, double ry, double rz, double vx, double vy,
                    double vz) const {
     const double bb = rx * vx + ry * vy + rz * vz;
-    if (bb >= 0) return inf;  // separating
     const double r2 = rx * rx + ry * ry + rz * rz;
     const double c2 = r2 - 1.0;
     const double v2 = vx * vx + vy * vy + vz * vz;
-    // At contact (within rounding) a normal approach speed below 1e-10 of
-    // |g| is rounding noise of a grazing or stuck pair (e -> 0): treating
-    // it as a collision "now" would repeat forever, as collide() may see
-    // the same pair separating.
-    if (c2 < contact_band && bb * bb < grazing_ratio2 * v2) return inf;
     const double disc = bb * bb - v2 * c2;
-    if (disc < 0) return inf;  // miss
-    if (c2 <= 0) {
-      if (c2 < -overlap_tolerance) overlap_error(i, j, r2);
-      return now;  // touching and approaching: collide now
-    }
-    // Smaller root of v2 t^2 + 2 b t + c2 = 0 in the cancellation-free form.
-    return now + c2 / (-bb + std::sqrt(disc));
+    // Approaching (bb < 0) and not missing (disc >= 0). At contact (within
+    // rounding) a normal approach speed below 1e-10 of |g| is rounding
+    // noise of a grazing or stuck pair (e -> 0): treating it as a collision
+    // "now" would repeat forever, as collide() may see the same pair
+    // separating.
+    const bool grazing = (c2 < contact_band) & (bb * bb < grazing_ratio2 * v2);
+    const bool meet = (bb < 0) & (disc >= 0) & !grazing;
+    if (meet & (c2 < -overlap_tolerance)) [[unlikely]] overlap_error(i, j, r2);
+    // Smaller root of v2 t^2 + 2 b t + c2 = 0 in the cancellation-free form;
+    // touching and approaching (c2 <= 0): collide now.
+    const double root = c2 / (-bb + sqrt_nonneg(disc));
+    return select(meet, now + select(c2 > 0, root, 0.0), inf);
   }
 
   /// The order of candidate collisions: by time, ties (pairs touching now)
   /// to the smaller partner index, so that a prediction does not depend on
   /// the order of the cell lists or of the sweep.
   static bool earlier(double t, std::uint32_t j, double best, std::uint32_t best_j) {
-    return t < best || (t == best && t < inf && j < best_j);
+    return (t < best) | ((t == best) & (t < inf) & (j < best_j));
   }
 
   /// Earliest collision of i (at time now) with the particles of the cell
@@ -498,15 +525,13 @@ struct Simulation::Impl {
   void scan_list(std::uint32_t i, const Particle& a, std::int32_t jj, double& best, std::uint32_t& best_j) const {
     for (; jj >= 0; jj = part[jj].next) {
       const std::uint32_t j = static_cast<std::uint32_t>(jj);
-      if (j == i) continue;
       const Particle& b = part[j];
       const double dtj = now - b.t;
       const double t = pair_time(i, j, min_image(a.x - (b.x + b.vx * dtj)), min_image(a.y - (b.y + b.vy * dtj)),
                                  min_image(a.z - (b.z + b.vz * dtj)), a.vx - b.vx, a.vy - b.vy, a.vz - b.vz);
-      if (earlier(t, j, best, best_j)) {
-        best = t;
-        best_j = j;
-      }
+      const bool take = earlier(t, j, best, best_j);  // never for j = i (t = inf)
+      best = select(take, t, best);
+      best_j = take ? j : best_j;
     }
   }
 
@@ -515,27 +540,22 @@ struct Simulation::Impl {
     return crossing(a.x, a.y, a.z, a.vx, a.vy, a.vz, ci, dir);
   }
   /// Next crossing of a particle at (x, y, z) with velocity v in the cell of
-  /// coordinates ci.
+  /// coordinates ci. Selects instead of branches (the signs of v are coin
+  /// tosses for the branch predictor); v_d = 0 never crosses in d.
   double crossing(double px, double py, double pz, double pvx, double pvy, double pvz, const int ci[3],
                   std::int32_t& dir) const {
     const double x[3] = {px, py, pz}, v[3] = {pvx, pvy, pvz};
     double best = inf;
     dir = 0;
     for (int d = 0; d < 3; ++d) {
-      double t;
-      if (v[d] > 0) {
-        const double hi = ci[d] + 1 == nc ? L : (ci[d] + 1) * w;
-        t = (hi - x[d]) / v[d];
-      } else if (v[d] < 0) {
-        const double lo = ci[d] == 0 ? 0.0 : ci[d] * w;
-        t = (lo - x[d]) / v[d];
-      } else {
-        continue;
-      }
-      if (t < best) {
-        best = t;
-        dir = 2 * d + (v[d] > 0 ? 1 : 0);
-      }
+      const double hi = ci[d] + 1 == nc ? L : (ci[d] + 1) * w;
+      const double lo = ci[d] == 0 ? 0.0 : ci[d] * w;
+      const bool up = v[d] > 0;
+      const double q = (select(up, hi, lo) - x[d]) / v[d];
+      const double t = select(v[d] != 0, q, inf);
+      const bool take = t < best;
+      best = select(take, t, best);
+      dir = take ? 2 * d + (up ? 1 : 0) : dir;
     }
     return now + std::max(best, 0.0);
   }
@@ -573,15 +593,20 @@ struct Simulation::Impl {
         k += 3;
       }
     }
+    // The non-empty cells' first particles, compacted without branches (a
+    // cell is empty or not at random); an empty cell's prefetch goes to
+    // particle 0.
     std::int32_t first[27];
+    int n = 0;
     for (k = 0; k < 27; ++k) {
-      first[k] = head[cells[k]];
-      if (first[k] >= 0) __builtin_prefetch(&part[static_cast<std::uint32_t>(first[k])]);
+      const std::int32_t f = head[cells[k]];
+      __builtin_prefetch(&part[static_cast<std::uint32_t>(f < 0 ? 0 : f)]);
+      first[n] = f;
+      n += f >= 0;
     }
     double best = inf;
     std::uint32_t best_j = no_partner;
-    for (k = 0; k < 27; ++k)
-      if (first[k] >= 0) scan_list(i, a, first[k], best, best_j);
+    for (k = 0; k < n; ++k) scan_list(i, a, first[k], best, best_j);
     set_event(i, best, best_j);
     ev[i].cross_time = crossing(a, ev[i].cell, ev[i].cross_dir);
   }
@@ -831,13 +856,15 @@ struct Simulation::Impl {
         ++k;
       }
     }
-    std::int32_t first[9];
+    std::int32_t first[9];  // compacted as in predict_core
+    int n = 0;
     for (k = 0; k < 9; ++k) {
-      first[k] = head[cells[k]];
-      if (first[k] >= 0) __builtin_prefetch(&part[static_cast<std::uint32_t>(first[k])]);
+      const std::int32_t f = head[cells[k]];
+      __builtin_prefetch(&part[static_cast<std::uint32_t>(f < 0 ? 0 : f)]);
+      first[n] = f;
+      n += f >= 0;
     }
-    for (k = 0; k < 9; ++k)
-      if (first[k] >= 0) scan_list(i, a, first[k], best, best_j);
+    for (k = 0; k < n; ++k) scan_list(i, a, first[k], best, best_j);
     if (best < old_best) set_event(i, best, best_j);  // also when the same partner is found earlier
     ev[i].cross_time = crossing(a, ev[i].cell, ev[i].cross_dir);
     cal_update(i);
