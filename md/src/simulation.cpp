@@ -462,6 +462,12 @@ struct Simulation::Impl {
         continue;
       }
       if (++cal_cur == cal_year_end) cal_next_year();
+      // The first event records of the next two buckets, where their list
+      // walks start (without it each walk begins with a miss; measured:
+      // md/README.md).
+      for (std::int64_t ahead = 1; ahead <= 2; ++ahead)
+        if (const std::uint32_t n = cal_head[static_cast<std::uint32_t>(cal_cur + ahead) & cal_mask]; n != nil)
+          __builtin_prefetch(&ev[n]);
     }
   }
 
