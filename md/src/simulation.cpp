@@ -153,11 +153,14 @@ struct Simulation::Impl {
   std::vector<std::int32_t> head;  ///< first particle of each cell (-1: empty)
   // Scratch of the re-prediction sweep (synchronous kicks of all particles
   // only; empty otherwise); not state.
-  struct SweepRecord {
+  struct alignas(64) SweepRecord {
     double x, y, z, vx, vy, vz;
+    double best;          ///< earliest collision found so far
+    std::uint32_t partner;  ///< its partner (no_partner: none)
+    std::uint32_t id;     ///< the particle
   };
+  static_assert(sizeof(SweepRecord) == 64);
   std::vector<SweepRecord> sweep_rec;
-  std::vector<std::uint32_t> sweep_id;
   // Scratch of the subset kicks (Params::kicked_particles); not state.
   std::vector<std::uint8_t> kick_mark;
   std::vector<std::uint32_t> kick_drawn, kick_chosen;
@@ -218,7 +221,6 @@ struct Simulation::Impl {
   void allocate_scratch() {
     if (p.forcing > 0 && p.kick_scheme == KickScheme::Synchronous && !subset_kicks()) {
       assign_huge(sweep_rec, N, SweepRecord{});
-      assign_huge(sweep_id, N, 0u);
     }
   }
 
@@ -625,7 +627,7 @@ struct Simulation::Impl {
   /// where this runs every kick interval and is the dominant cost of a
   /// forced run) it is one cache-friendly sweep, else N predictions.
   void predict_all() {
-    if (sweep_id.empty()) {
+    if (sweep_rec.empty()) {
       for (std::uint32_t i = 0; i < N; ++i) predict_core(i);
     } else {
       predict_sweep();
@@ -657,10 +659,7 @@ struct Simulation::Impl {
     for (std::uint32_t i = 0; i < N; ++i) {
       const std::uint32_t k = static_cast<std::uint32_t>(head[ev[i].cell]++);
       const Particle& q = part[i];
-      sweep_rec[k] = {q.x, q.y, q.z, q.vx, q.vy, q.vz};
-      sweep_id[k] = i;
-      ev[i].coll_time = inf;
-      ev[i].partner = no_partner;
+      sweep_rec[k] = {q.x, q.y, q.z, q.vx, q.vy, q.vz, inf, no_partner, i};
     }
     // Now head[c] is the end of cell c in the copy and head[c - 1] its start.
     auto first = [&](int c) { return c == 0 ? 0u : static_cast<std::uint32_t>(head[c - 1]); };
@@ -701,36 +700,40 @@ struct Simulation::Impl {
           }
           const int ci[3] = {cx, cy, cz};
           for (std::uint32_t k = s; k < e; ++k) {
-            const SweepRecord& a = sweep_rec[k];
-            Event& f = ev[sweep_id[k]];
-            double best = f.coll_time;
-            std::uint32_t best_j = f.partner;
+            SweepRecord& a = sweep_rec[k];
+            const std::uint32_t i = a.id;
+            double best = a.best;
+            std::uint32_t best_j = a.partner;
             rg[0].lo = k + 1;
             for (int r = 0; r < nr; ++r) {
               const Range& q = rg[r];
               for (std::uint32_t m = q.lo; m < q.hi; ++m) {
-                const SweepRecord& b = sweep_rec[m];
+                SweepRecord& b = sweep_rec[m];
                 // (a - b) + shift is min_image(a - b) bit for bit.
                 const double rx = (a.x - b.x) + q.sx, ry = (a.y - b.y) + q.sy, rz = (a.z - b.z) + q.sz;
                 const double vx = a.vx - b.vx, vy = a.vy - b.vy, vz = a.vz - b.vz;
-                // One branch for the common miss (separating, or passing
-                // by): pair_time decides the rest exactly.
-                const double bb = rx * vx + ry * vy + rz * vz;
-                const double disc = bb * bb - (vx * vx + vy * vy + vz * vz) * (rx * rx + ry * ry + rz * rz - 1.0);
-                if ((bb < 0) & (disc >= 0)) {
-                  const std::uint32_t i = sweep_id[k], j = sweep_id[m];
-                  const double t = pair_time(i, j, rx, ry, rz, vx, vy, vz);
-                  if (earlier(t, j, best, best_j)) best = t, best_j = j;
-                  Event& g = ev[j];
-                  if (earlier(t, i, g.coll_time, g.partner)) g.coll_time = t, g.partner = i;
-                }
+                // Both particles' bests updated by selects (pair_time has
+                // no branches either: md/README.md, "Scheme").
+                const std::uint32_t j = b.id;
+                const double t = pair_time(i, j, rx, ry, rz, vx, vy, vz);
+                const bool take_a = earlier(t, j, best, best_j), take_b = earlier(t, i, b.best, b.partner);
+                best = select(take_a, t, best);
+                best_j = take_a ? j : best_j;
+                b.best = select(take_b, t, b.best);
+                b.partner = take_b ? i : b.partner;
               }
             }
-            f.coll_time = best;
-            f.partner = best_j;
-            f.cross_time = crossing(a.x, a.y, a.z, a.vx, a.vy, a.vz, ci, f.cross_dir);
+            a.best = best;
+            a.partner = best_j;
+            ev[i].cross_time = crossing(a.x, a.y, a.z, a.vx, a.vy, a.vz, ci, ev[i].cross_dir);
           }
         }
+    // Only now are the bests final: a cell's forward half wraps around the
+    // box to cells swept earlier, whose particles it still updates.
+    for (const SweepRecord& a : sweep_rec) {
+      ev[a.id].coll_time = a.best;
+      ev[a.id].partner = a.partner;
+    }
     std::fill(head.begin(), head.end(), -1);
     for (std::uint32_t i = N; i-- > 0;) {
       Event& f = ev[i];
@@ -1415,7 +1418,7 @@ std::size_t Simulation::memory_bytes() const noexcept {
          m.last_collision.capacity() * sizeof(double) + m.kick_mark.capacity() +
          (m.kick_drawn.capacity() + m.kick_chosen.capacity()) * sizeof(std::uint32_t) +
          m.kick_w.capacity() * sizeof(double) + m.sweep_rec.capacity() * sizeof(Impl::SweepRecord) +
-         m.sweep_id.capacity() * sizeof(std::uint32_t) + sizeof(Impl);
+         sizeof(Impl);
 }
 void Simulation::set_collision_hook(CollisionHook hook) noexcept { impl_->hook = hook; }
 void Simulation::set_stop_flag(const volatile std::sig_atomic_t* flag) noexcept { impl_->stop_flag = flag; }
