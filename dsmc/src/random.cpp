@@ -8,38 +8,73 @@ namespace granular::dsmc::detail {
 
 namespace {
 
-// Layer recurrence of Marsaglia & Tsang (2000), section 2, with their 256-layer
-// constants r (start of the tail) and v (area of every layer).
-template <class F, class Finv>
-ZigguratTables make_tables(double r, double v, F f, Finv finv) {
-  ZigguratTables t;
-  t.x[0] = v / f(r);
-  t.f[0] = 0.0;
-  t.x[1] = r;
-  t.f[1] = f(r);
-  for (int i = 1; i < 256; ++i) {
-    const double fnext = t.f[i] + v / t.x[i];
-    t.f[i + 1] = fnext < 1.0 ? fnext : 1.0;
-    t.x[i + 1] = fnext < 1.0 ? finv(fnext) : 0.0;
+// The ziggurat of n = ziggurat_layers layers for a decreasing density f on
+// [0, inf), f(0) = 1, with tail integral tail(r) = int_r^inf f (Marsaglia &
+// Tsang 2000, section 2; the same construction for a general number of
+// layers: Doornik, "An improved ziggurat method to generate normal random
+// samples", Nuffield College, Oxford, 2005). Layer 0 is the rectangle
+// [0, r] x [0, f(r)] with the tail beyond r, of area v = r f(r) + tail(r);
+// layer i >= 1 the rectangle [0, x_i] x [f(x_i), f(x_{i+1})] of area v, i.e.
+// f(x_{i+1}) = f(x_i) + v/x_i from x_1 = r, up to the top layer n - 1, which
+// ends at f = 1 (x_n = 0). Its area x_{n-1} (1 - f(x_{n-1})) is v for one r
+// only, found by bisection in r: the recurrence reaching f = 1 before layer
+// n - 1, or a top layer smaller than v, means r is too small. Computed in long
+// double (x86: 64-bit significand; the top layer then closes to ~1e-15
+// relative, in double only to ~3e-12) and rounded. With n = 256 this gives
+// Marsaglia & Tsang's r = 3.6541528853610088, v = 0.00492867323399 (normal)
+// and r = 7.69711747013104972 (exponential).
+template <class F, class Finv, class Tail>
+ZigguratTables make_tables(F f, Finv finv, Tail tail, long double r_lo, long double r_hi) {
+  constexpr unsigned n = ziggurat_layers;
+  std::array<long double, n + 1> x{}, fx{};
+  // The layers for the tail start r; returns the top layer's area minus v,
+  // or -1 if the recurrence reaches f = 1 before the top layer.
+  const auto layers = [&](long double r) -> long double {
+    const long double v = r * f(r) + tail(r);
+    x[0] = v / f(r);
+    fx[0] = 0;
+    x[1] = r;
+    fx[1] = f(r);
+    for (unsigned i = 1; i + 1 < n; ++i) {
+      fx[i + 1] = fx[i] + v / x[i];
+      if (fx[i + 1] >= 1) return -1;
+      x[i + 1] = finv(fx[i + 1]);
+    }
+    x[n] = 0;
+    fx[n] = 1;
+    return x[n - 1] * (1 - fx[n - 1]) - v;
+  };
+  for (;;) {
+    const long double mid = (r_lo + r_hi) / 2;
+    if (mid <= r_lo || mid >= r_hi) break;
+    (layers(mid) < 0 ? r_lo : r_hi) = mid;
   }
-  t.x[256] = 0.0;
-  t.f[256] = 1.0;
+  layers(r_hi);
+  ZigguratTables t;
+  for (unsigned i = 0; i <= n; ++i) {
+    t.x[i] = double(x[i]);
+    t.f[i] = double(fx[i]);
+  }
   return t;
 }
 
 }  // namespace
 
 const ZigguratTables& normal_tables() {
+  // Half-normal density exp(-x^2/2); tail sqrt(pi/2) erfc(r/sqrt 2).
   static const ZigguratTables t = make_tables(
-      3.6541528853610088, 0.00492867323399, [](double x) { return std::exp(-0.5 * x * x); },
-      [](double y) { return std::sqrt(-2.0 * std::log(y)); });
+      [](long double x) { return std::exp(-x * x / 2); },
+      [](long double y) { return std::sqrt(-2 * std::log(y)); },
+      [](long double r) { return std::sqrt(std::acos(-1.0L) / 2) * std::erfc(r / std::sqrt(2.0L)); }, 1.0L,
+      20.0L);
   return t;
 }
 
 const ZigguratTables& exponential_tables() {
-  static const ZigguratTables t = make_tables(
-      7.69711747013104972, 0.0039496598225815571993, [](double x) { return std::exp(-x); },
-      [](double y) { return -std::log(y); });
+  // exp(-x); tail exp(-r).
+  static const ZigguratTables t =
+      make_tables([](long double x) { return std::exp(-x); }, [](long double y) { return -std::log(y); },
+                  [](long double r) { return std::exp(-r); }, 1.0L, 40.0L);
   return t;
 }
 
@@ -63,7 +98,7 @@ template <Kind kind>
     for (int L = 0; L < 4; ++L) {
       const std::uint64_t w = words[r][L];
       double& x = out[redo[r] + std::size_t(L)];
-      const unsigned i = w & 0xFF;
+      const unsigned i = ziggurat_layer(w);
       const double u = kind == Kind::Normal ? signed_unit52(w) : unit52(w);
       if (!(std::fabs(u * z->x[i]) < z->x[i + 1]))
         x = kind == Kind::Normal ? normal_from(w, rng, *z) : exponential_from(w, rng, *z);
@@ -109,7 +144,7 @@ template <Kind kind>
       f64x4 one_two;
       __builtin_memcpy(&one_two, &m, sizeof m);
       const f64x4 u = kind == Kind::Normal ? 2.0 * one_two - 3.0 : one_two - 1.0;
-      const u64x4 layer = w & 0xFF;
+      const u64x4 layer = w & (ziggurat_layers - 1);  // ziggurat_layer()
       const f64x4 xi = {z->x[layer[0]], z->x[layer[1]], z->x[layer[2]], z->x[layer[3]]};
       const f64x4 xn = {z->x[layer[0] + 1], z->x[layer[1] + 1], z->x[layer[2] + 1], z->x[layer[3] + 1]};
       const f64x4 x = u * xi;
@@ -151,16 +186,17 @@ template <Kind kind>
   return w;
 }
 
-/// x[i_L] and x[i_L + 1] of the eight lanes L, i_L = words[L] & 0xFF (the
-/// layer): each lane's pair in one 16-byte load (cheaper than two gathers),
-/// then the x[i] and the x[i + 1] into one vector each.
+/// x[i_L] and x[i_L + 1] of the eight lanes L, i_L = ziggurat_layer(words[L])
+/// <= 1023 (x has 1025 entries): each lane's pair in one 16-byte load
+/// (cheaper than two gathers), then the x[i] and the x[i + 1] into one vector
+/// each.
 [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline void layer_bounds(const double* x,
                                                                                   const std::uint64_t* words,
                                                                                   __m512d& xi, __m512d& xn) noexcept {
   __m256d q[4];
   for (int h = 0; h < 4; ++h)
-    q[h] = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(x + (words[2 * h] & 0xFF))),
-                                _mm_loadu_pd(x + (words[2 * h + 1] & 0xFF)), 1);
+    q[h] = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(x + ziggurat_layer(words[2 * h]))),
+                                _mm_loadu_pd(x + ziggurat_layer(words[2 * h + 1])), 1);
   const __m512d lo = _mm512_insertf64x4(_mm512_castpd256_pd512(q[0]), q[1], 1);  // x[i_0], x[i_0 + 1], x[i_1], ...
   const __m512d hi = _mm512_insertf64x4(_mm512_castpd256_pd512(q[2]), q[3], 1);
   xi = _mm512_permutex2var_pd(lo, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), hi);

@@ -4,7 +4,7 @@
 // TOMS 47 (2021)), seeded by splitmix64 and moved to its replica's stream by
 // the generator's jump function (2^128 steps per stream, so replicas never
 // overlap). Normal and exponential variates by the ziggurat method (Marsaglia
-// & Tsang, J. Stat. Softw. 5 (2000)) with 256 layers and 53-bit uniforms;
+// & Tsang, J. Stat. Softw. 5 (2000)) with 1024 layers and 53-bit uniforms;
 // the tables are computed once at start-up from the layer recurrence.
 //
 // Every stream the engine uses is listed here:
@@ -126,7 +126,7 @@ inline double uniform01(std::uint64_t bits) noexcept {
   return double(static_cast<std::int64_t>(bits >> 11)) * 0x1.0p-53;
 }
 /// The ziggurats' uniforms, from bits 12..63 (disjoint from the layer bits
-/// 0..7) by the exponent trick: the same values come out of the SIMD code in
+/// 0..9, ziggurat_layer) by the exponent trick: the same values come out of the SIMD code in
 /// random.cpp. unit52 is in [0, 1), signed_unit52 in [-1, 1), both exact.
 inline double one_to_two(std::uint64_t bits) noexcept {
   const std::uint64_t u = (bits >> 12) | 0x3FF0000000000000ULL;
@@ -148,25 +148,31 @@ inline std::uint64_t uniform_index(std::uint64_t bits, std::uint64_t n) noexcept
   return static_cast<std::uint64_t>((static_cast<uint128>(bits) * n) >> 64);
 }
 
-/// Ziggurat tables for a monotone density f on [0, inf) with 256 layers of
-/// equal area: x[0] = v/f(r) (the base layer's width including the tail),
-/// x[1] = r, x[i+1] = f^{-1}(f(x[i]) + v/x[i]), x[256] = 0.
+/// Number of ziggurat layers: a word's bits 0..9 choose the layer.
+inline constexpr unsigned ziggurat_layers = 1024;
+inline unsigned ziggurat_layer(std::uint64_t bits) noexcept { return unsigned(bits) & (ziggurat_layers - 1); }
+
+/// Ziggurat tables for a decreasing density f on [0, inf), f(0) = 1, with
+/// ziggurat_layers layers of equal area v (construction in random.cpp):
+/// x[0] = v/f(r) (the base layer's width including the tail), x[1] = r,
+/// x[i+1] = f^{-1}(f(x[i]) + v/x[i]), x[1024] = 0.
 struct ZigguratTables {
-  std::array<double, 257> x{};
-  std::array<double, 257> f{};  ///< f(x[i])
+  std::array<double, ziggurat_layers + 1> x{};
+  std::array<double, ziggurat_layers + 1> f{};  ///< f(x[i]); f[0] = 0, f[1024] = 1
 };
-const ZigguratTables& normal_tables();       ///< f(x) = exp(-x^2/2), r = 3.6541528853610088
-const ZigguratTables& exponential_tables();  ///< f(x) = exp(-x),     r = 7.69711747013104972
+const ZigguratTables& normal_tables();       ///< f(x) = exp(-x^2/2), r = 4.038849846109505
+const ZigguratTables& exponential_tables();  ///< f(x) = exp(-x),     r = 9.256164544265544
 
 /// Standard normal variate whose first ziggurat attempt uses `bits`; the rare
-/// further attempts (wedges, tail, rejections) draw from `rng`. About 98.8% of
-/// variates take the first attempt and no transcendental function.
+/// further attempts (wedges, tail, rejections) draw from `rng`. 99.57% of
+/// variates take the first attempt and no transcendental function (the
+/// fraction 1 - sum_i x[i+1]/x[i] / 1024 of the tables).
 /// `z` must be normal_tables() (passed in so the hot loop holds it in a register).
 template <class Rng>
 inline double normal_from(std::uint64_t bits, Rng& rng, const ZigguratTables& z) noexcept {
   for (bool first = true;; first = false) {
     if (!first) bits = rng();
-    const unsigned i = bits & 0xFF;
+    const unsigned i = ziggurat_layer(bits);
     // Signed uniform in [-1, 1) from bits 12..63, disjoint from the layer
     // bits: no data-dependent branch for the sign.
     const double x = signed_unit52(bits) * z.x[i];
@@ -188,14 +194,15 @@ inline double normal_from(std::uint64_t bits, Rng& rng, const ZigguratTables& z)
   }
 }
 
-/// Exp(1) variate whose first ziggurat attempt uses `bits` (as normal_from).
+/// Exp(1) variate whose first ziggurat attempt uses `bits` (as normal_from;
+/// 99.36% take the first attempt).
 /// `z` must be exponential_tables().
 template <class Rng>
 inline double exponential_from(std::uint64_t bits, Rng& rng, const ZigguratTables& z) noexcept {
   double offset = 0.0;
   for (bool first = true;; first = false) {
     if (!first) bits = rng();
-    const unsigned i = bits & 0xFF;
+    const unsigned i = ziggurat_layer(bits);
     const double x = unit52(bits) * z.x[i];
     if (x < z.x[i + 1]) return offset + x;
     if (i == 0) {
@@ -230,7 +237,7 @@ enum class BulkIsa { Generic, Avx2, Avx512 };
 BulkIsa best_bulk_isa() noexcept;
 
 /// Bulk variates (random.cpp): out[0..n), n a multiple of 4. Each variate's
-/// first ziggurat attempt takes a word of the four bulk lanes; the ~1% of
+/// first ziggurat attempt takes a word of the four bulk lanes; the ~0.5% of
 /// further attempts draw from `rng`. `isa` (the tests compare them) must be
 /// supported by the processor.
 void fill_words(Xoshiro256ppX4& bulk, std::uint64_t* out, std::size_t n, BulkIsa isa = best_bulk_isa()) noexcept;
