@@ -470,6 +470,15 @@ struct Simulation::Impl {
       for (std::int64_t ahead = 1; ahead <= 2; ++ahead)
         if (const std::uint32_t n = cal_head[static_cast<std::uint32_t>(cal_cur + ahead) & cal_mask]; n != nil)
           __builtin_prefetch(&ev[n]);
+      // The next bucket's first event record was requested one bucket ago:
+      // now its successor's, and the particle records the first event reads
+      // (its own, and its partner's for the stale check).
+      if (const std::uint32_t n = cal_head[static_cast<std::uint32_t>(cal_cur + 1) & cal_mask]; n != nil) {
+        const Event& e = ev[n];
+        if (e.cal_next != nil) __builtin_prefetch(&ev[e.cal_next]);
+        __builtin_prefetch(&part[n]);
+        if (e.coll_time <= e.cross_time && e.partner != no_partner) __builtin_prefetch(&part[e.partner]);
+      }
     }
   }
 
