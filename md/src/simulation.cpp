@@ -536,6 +536,27 @@ struct Simulation::Impl {
   static bool earlier(double t, std::uint32_t j, double best, std::uint32_t best_j) {
     return (t < best) | ((t == best) & (t < inf) & (j < best_j));
   }
+  /// (best, best_j) <- (t, j) if earlier(), by selects.
+  static void keep_earlier(double t, std::uint32_t j, double& best, std::uint32_t& best_j) {
+    const bool take = earlier(t, j, best, best_j);
+    best = select(take, t, best);
+    best_j = take ? j : best_j;
+  }
+
+  /// The first particles of the non-empty cells among cells[0, n) into
+  /// first, compacted without branches (a cell is empty or not at random),
+  /// each prefetched (an empty cell's prefetch goes to particle 0); returns
+  /// their number.
+  int nonempty_heads(const int* cells, int n, std::int32_t* first) const {
+    int m = 0;
+    for (int k = 0; k < n; ++k) {
+      const std::int32_t f = head[cells[k]];
+      __builtin_prefetch(&part[static_cast<std::uint32_t>(f < 0 ? 0 : f)]);
+      first[m] = f;
+      m += f >= 0;
+    }
+    return m;
+  }
 
   /// Earliest collision of i (at time now) with the particles of the cell
   /// list starting at particle jj.
@@ -546,9 +567,7 @@ struct Simulation::Impl {
       const double dtj = now - b.t;
       const double t = pair_time(i, j, min_image(a.x - (b.x + b.vx * dtj)), min_image(a.y - (b.y + b.vy * dtj)),
                                  min_image(a.z - (b.z + b.vz * dtj)), a.vx - b.vx, a.vy - b.vy, a.vz - b.vz);
-      const bool take = earlier(t, j, best, best_j);  // never for j = i (t = inf)
-      best = select(take, t, best);
-      best_j = take ? j : best_j;
+      keep_earlier(t, j, best, best_j);  // never taken for j = i (t = inf)
     }
   }
 
@@ -610,17 +629,8 @@ struct Simulation::Impl {
         k += 3;
       }
     }
-    // The non-empty cells' first particles, compacted without branches (a
-    // cell is empty or not at random); an empty cell's prefetch goes to
-    // particle 0.
     std::int32_t first[27];
-    int n = 0;
-    for (k = 0; k < 27; ++k) {
-      const std::int32_t f = head[cells[k]];
-      __builtin_prefetch(&part[static_cast<std::uint32_t>(f < 0 ? 0 : f)]);
-      first[n] = f;
-      n += f >= 0;
-    }
+    const int n = nonempty_heads(cells, 27, first);
     double best = inf;
     std::uint32_t best_j = no_partner;
     for (k = 0; k < n; ++k) scan_list(i, a, first[k], best, best_j);
@@ -725,11 +735,8 @@ struct Simulation::Impl {
                 // no branches either: md/README.md, "Scheme").
                 const std::uint32_t j = b.id;
                 const double t = pair_time(i, j, rx, ry, rz, vx, vy, vz);
-                const bool take_a = earlier(t, j, best, best_j), take_b = earlier(t, i, b.best, b.partner);
-                best = select(take_a, t, best);
-                best_j = take_a ? j : best_j;
-                b.best = select(take_b, t, b.best);
-                b.partner = take_b ? i : b.partner;
+                keep_earlier(t, j, best, best_j);
+                keep_earlier(t, i, b.best, b.partner);
               }
             }
             a.best = best;
@@ -874,14 +881,8 @@ struct Simulation::Impl {
         ++k;
       }
     }
-    std::int32_t first[9];  // compacted as in predict_core
-    int n = 0;
-    for (k = 0; k < 9; ++k) {
-      const std::int32_t f = head[cells[k]];
-      __builtin_prefetch(&part[static_cast<std::uint32_t>(f < 0 ? 0 : f)]);
-      first[n] = f;
-      n += f >= 0;
-    }
+    std::int32_t first[9];
+    const int n = nonempty_heads(cells, 9, first);
     for (k = 0; k < n; ++k) scan_list(i, a, first[k], best, best_j);
     if (best < old_best) set_event(i, best, best_j);  // also when the same partner is found earlier
     ev[i].cross_time = crossing(a, ev[i].cell, ev[i].cross_dir);
