@@ -667,6 +667,7 @@ struct Simulation::Impl {
   /// own prediction, so the sweep gives the same events bit for bit. The
   /// cell lists are rebuilt afterwards in particle order.
   void predict_sweep() {
+    const double reach2 = 2.0 * sweep_reach();
     std::fill(head.begin(), head.end(), 0);
     for (std::uint32_t i = 0; i < N; ++i) ++head[ev[i].cell];
     std::int32_t sum = 0;
@@ -731,6 +732,9 @@ struct Simulation::Impl {
                 // (a - b) + shift is min_image(a - b) bit for bit.
                 const double rx = (a.x - b.x) + q.sx, ry = (a.y - b.y) + q.sy, rz = (a.z - b.z) + q.sz;
                 const double vx = a.vx - b.vx, vy = a.vy - b.vy, vz = a.vz - b.vz;
+                // Beyond the horizon (sweep_reach): most pairs, a branch
+                // that is rarely not taken.
+                if ((rx * rx + ry * ry + rz * rz) - 1.0 > -(rx * vx + ry * vy + rz * vz) * reach2) continue;
                 // Both particles' bests updated by selects (pair_time has
                 // no branches either: md/README.md, "Scheme").
                 const std::uint32_t j = b.id;
@@ -758,13 +762,32 @@ struct Simulation::Impl {
     }
   }
 
+  /// The sweep's horizon. The sweep runs at a synchronous kick, and every
+  /// event is predicted again at the next one (next_kick, already set):
+  /// a collision after it is never executed, and the sweep need not find
+  /// it. A pair at separation r, relative velocity v, b = r.v, c = r^2 - 1
+  /// meets at the smaller root t = c / (-b + sqrt(b^2 - v^2 c)) >= c / (-2 b)
+  /// (b < 0; separating pairs never meet), so c > -2 b R implies t > R. The
+  /// sweep skips such pairs with R this far ahead: 1e-6 relative and 1e-13
+  /// of the time itself beyond the next kick, far more than the rounding of
+  /// the root and of now + root, so that every skipped pair's time, as
+  /// pair_time would compute it, is later than next_kick. Every collision
+  /// up to the next kick is therefore found exactly as by the full sweep,
+  /// and the run is the same bit for bit; a particle whose earliest
+  /// collision lies beyond keeps a later one or none.
+  double sweep_reach() const {
+    return (next_kick - now) * (1.0 + 1e-6) + 1e-13 * std::abs(next_kick);
+  }
+
   /// Debug check of the sweep: each particle's collision time and partner
-  /// equal those of its own full prediction, bit for bit.
+  /// equal those of its own full prediction, bit for bit, up to the sweep's
+  /// horizon; beyond it both are later than the next kick.
   void check_sweep() {
     for (std::uint32_t i = 0; i < N; ++i) {
       const double t = ev[i].coll_time;
       const std::uint32_t j = ev[i].partner;
       predict_core(i);
+      if (t > next_kick && ev[i].coll_time > next_kick) continue;
       if (!(ev[i].partner == j && (ev[i].coll_time == t || (std::isinf(t) && std::isinf(ev[i].coll_time))))) {
         char msg[300];
         std::snprintf(msg, sizeof msg,
@@ -1002,8 +1025,8 @@ struct Simulation::Impl {
     note_kinetic_change(recompute_kinetic() - kinetic);
     cnt.kicks += N;
     ++cnt.kick_events;
+    next_kick = now + kick_dt;  // before the sweep, which looks no further
     predict_all();
-    next_kick = now + kick_dt;
   }
 
   void sync_all() {

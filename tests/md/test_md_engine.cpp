@@ -206,6 +206,33 @@ TEST_CASE("The re-prediction sweep agrees with each particle's own prediction", 
 
 // Params::min_cell_size = 0 (the default) picks the cell side max(1, 0.55
 // n^{-1/3}) capped at L/5; an explicit side is a lower bound >= 1.
+TEST_CASE("The sweep's horizon changes no executed event", "[md][invariants]") {
+  // The sweep skips pairs that cannot meet before the next kick. With
+  // check_every_event each sweep is followed by every particle's own full
+  // prediction (and compared with it up to the horizon), which restores the
+  // skipped, never executed, later collisions: both runs must execute the
+  // same events, bit for bit.
+  struct Case {
+    std::uint64_t n;
+    double nu, e;
+  };
+  for (const Case c : {Case{500, 0.05, 0.9}, Case{800, 0.3, 0.3}, Case{1000, 0.2, 0.1}}) {
+    md::Params p{.particles = c.n, .volume_fraction = c.nu, .restitution = c.e, .forcing = 1.0, .seed = 17};
+    p.kick_scheme = md::KickScheme::Synchronous;
+    p.check_every_event = false;
+    md::Simulation fast(p);
+    p.check_every_event = true;
+    md::Simulation full(p);
+    INFO("N = " << c.n << ", nu = " << c.nu << ", e = " << c.e);
+    fast.run_collisions(20 * c.n);
+    full.run_collisions(20 * c.n);
+    CHECK(fast.counters().kick_events > 20);
+    CHECK(state(fast.snapshot()) == state(full.snapshot()));
+    CHECK(fast.counters().cell_crossings == full.counters().cell_crossings);
+    CHECK(fast.counters().invalid_events == full.counters().invalid_events);
+  }
+}
+
 TEST_CASE("The automatic cell side follows the density and keeps 5 cells per side", "[md][params]") {
   using Catch::Contains;
   struct Case {
