@@ -684,32 +684,40 @@ struct Simulation::Impl {
     // Now head[c] is the end of cell c in the copy and head[c - 1] its start.
     auto first = [&](int c) { return c == 0 ? 0u : static_cast<std::uint32_t>(head[c - 1]); };
     auto last = [&](int c) { return static_cast<std::uint32_t>(head[c]); };
+    // The forward half, (dz > 0) or (dz = 0, dy > 0) or (dz = dy = 0,
+    // dx > 0), as ranges of the copy: a row of 3 cells is one range unless
+    // it wraps in x. Each range carries the periodic image shift of its
+    // cells, which equals the minimum image (cells >= 5 per side: unwrapped
+    // neighbours are < L/2 apart, wrapped ones > L/2), so the pair loop has
+    // no image branches.
+    struct Range {
+      std::uint32_t lo, hi;
+      double sx, sy, sz;
+    };
+    auto shift = [&](int c0, int d) { return c0 + d >= nc ? -L : (c0 + d < 0 ? L : 0.0); };
+    static constexpr int rows[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
     int c = 0;
     for (int cz = 0; cz < nc; ++cz)
-      for (int cy = 0; cy < nc; ++cy)
+      for (int cy = 0; cy < nc; ++cy) {
+        // The four forward rows of this row of cells: start and shifts.
+        int row_base[4];
+        double row_sy[4], row_sz[4];
+        for (int q = 0; q < 4; ++q) {
+          row_sy[q] = shift(cy, rows[q][0]);
+          row_sz[q] = shift(cz, rows[q][1]);
+          row_base[q] = (wrap(cz + rows[q][1]) * nc + wrap(cy + rows[q][0])) * nc;
+        }
         for (int cx = 0; cx < nc; ++cx, ++c) {
           const std::uint32_t s = first(c), e = last(c);
           if (s == e) continue;
-          // The forward half, (dz > 0) or (dz = 0, dy > 0) or (dz = dy = 0,
-          // dx > 0), as ranges of the copy: a row of 3 cells is one range
-          // unless it wraps in x. Each range carries the periodic image
-          // shift of its cells, which equals the minimum image (cells >= 5
-          // per side: unwrapped neighbours are < L/2 apart, wrapped ones
-          // > L/2), so the pair loop has no image branches.
-          struct Range {
-            std::uint32_t lo, hi;
-            double sx, sy, sz;
-          };
           Range rg[14];
           int nr = 0;
-          auto shift = [&](int c0, int d) { return c0 + d >= nc ? -L : (c0 + d < 0 ? L : 0.0); };
           const int xm = wrap(cx - 1), xp = wrap(cx + 1);
           rg[nr++] = {s, e, 0.0, 0.0, 0.0};  // own cell (from the next particle on)
           rg[nr++] = {first(cell_index(xp, cy, cz)), last(cell_index(xp, cy, cz)), shift(cx, 1), 0.0, 0.0};
-          static constexpr int rows[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-          for (const auto& dr : rows) {
-            const double sy = shift(cy, dr[0]), sz = shift(cz, dr[1]);
-            const int row = (wrap(cz + dr[1]) * nc + wrap(cy + dr[0])) * nc;
+          for (int q = 0; q < 4; ++q) {
+            const double sy = row_sy[q], sz = row_sz[q];
+            const int row = row_base[q];
             if (cx > 0 && cx < nc - 1) {
               rg[nr++] = {first(row + cx - 1), last(row + cx + 1), 0.0, sy, sz};
             } else {
@@ -748,6 +756,7 @@ struct Simulation::Impl {
             ev[i].cross_time = crossing(a.x, a.y, a.z, a.vx, a.vy, a.vz, ci, ev[i].cross_dir);
           }
         }
+      }
     // Only now are the bests final: a cell's forward half wraps around the
     // box to cells swept earlier, whose particles it still updates.
     for (const SweepRecord& a : sweep_rec) {
