@@ -95,7 +95,9 @@ struct alignas(64) Event {
   std::uint32_t cal_prev;   ///< neighbours in the calendar list (nil: none)
   std::uint32_t cal_next;
   std::uint32_t cal_slot;   ///< calendar bucket (ring slot) or overflow_slot
-  std::uint32_t pad[3];     ///< explicit, so that checkpoints hold no indeterminate bytes
+  std::int32_t cx, cy, cz;  ///< the cell's coordinates, kept with it: decoding
+                            ///< the index costs three integer divisions on the
+                            ///< way to every scan's first loads
 };
 static_assert(sizeof(Event) == 64);
 
@@ -319,8 +321,16 @@ struct Simulation::Impl {
     return c < 0 ? 0 : (c >= nc ? nc - 1 : c);
   }
   int cell_index(int cx, int cy, int cz) const { return (cz * nc + cy) * nc + cx; }
-  void cell_insert(std::uint32_t i, int c) {
-    ev[i].cell = c;
+  /// Puts i into the cell of coordinates (cx, cy, cz).
+  void cell_insert(std::uint32_t i, int cx, int cy, int cz) {
+    Event& e = ev[i];
+    e.cell = cell_index(cx, cy, cz);
+    e.cx = cx, e.cy = cy, e.cz = cz;
+    cell_push(i);
+  }
+  /// Links i into the list of its recorded cell.
+  void cell_push(std::uint32_t i) {
+    const int c = ev[i].cell;
     part[i].next = head[c];
     head[c] = static_cast<std::int32_t>(i);
   }
@@ -339,7 +349,7 @@ struct Simulation::Impl {
         if (*x >= L) *x -= L;
         if (*x < 0) *x += L;
       }
-      cell_insert(i, cell_index(cell_coord(q.x), cell_coord(q.y), cell_coord(q.z)));
+      cell_insert(i, cell_coord(q.x), cell_coord(q.y), cell_coord(q.z));
     }
   }
 
@@ -571,9 +581,9 @@ struct Simulation::Impl {
     }
   }
 
-  double crossing(const Particle& a, int c, std::int32_t& dir) const {
-    const int ci[3] = {c % nc, (c / nc) % nc, c / (nc * nc)};
-    return crossing(a.x, a.y, a.z, a.vx, a.vy, a.vz, ci, dir);
+  double crossing(const Particle& a, Event& e) const {
+    const int ci[3] = {e.cx, e.cy, e.cz};
+    return crossing(a.x, a.y, a.z, a.vx, a.vy, a.vz, ci, e.cross_dir);
   }
   /// Next crossing of a particle at (x, y, z) with velocity v in the cell of
   /// coordinates ci. Selects instead of branches (the signs of v are coin
@@ -612,8 +622,7 @@ struct Simulation::Impl {
   /// one inside the branchy scan (measured: md/README.md).
   void predict_core(std::uint32_t i) {
     const Particle& a = part[i];
-    const int c = ev[i].cell;
-    const int cx = c % nc, cy = (c / nc) % nc, cz = c / (nc * nc);
+    const int cx = ev[i].cx, cy = ev[i].cy, cz = ev[i].cz;
     const int xm = wrap(cx - 1), xp = wrap(cx + 1);
     int cells[27];
     int k = 0;
@@ -635,7 +644,7 @@ struct Simulation::Impl {
     std::uint32_t best_j = no_partner;
     for (k = 0; k < n; ++k) scan_list(i, a, first[k], best, best_j);
     set_event(i, best, best_j);
-    ev[i].cross_time = crossing(a, ev[i].cell, ev[i].cross_dir);
+    ev[i].cross_time = crossing(a, ev[i]);
   }
   void predict(std::uint32_t i) {
     predict_core(i);
@@ -767,7 +776,7 @@ struct Simulation::Impl {
     for (std::uint32_t i = N; i-- > 0;) {
       Event& f = ev[i];
       f.partner_count = f.partner == no_partner ? 0 : part[f.partner].count;
-      cell_insert(i, f.cell);
+      cell_push(i);
     }
   }
 
@@ -878,8 +887,7 @@ struct Simulation::Impl {
     const int dir = ev[i].cross_dir;
     const int d = dir / 2;
     const bool up = dir & 1;
-    const int cell = ev[i].cell;
-    int ci[3] = {cell % nc, (cell / nc) % nc, cell / (nc * nc)};
+    int ci[3] = {ev[i].cx, ev[i].cy, ev[i].cz};
     double* x = d == 0 ? &a.x : (d == 1 ? &a.y : &a.z);
     if (up) {
       ++ci[d];
@@ -890,7 +898,7 @@ struct Simulation::Impl {
       ci[d] = ci[d] == 0 ? nc - 1 : ci[d] - 1;
     }
     cell_remove(i);
-    cell_insert(i, cell_index(ci[0], ci[1], ci[2]));
+    cell_insert(i, ci[0], ci[1], ci[2]);
     ++cnt.cell_crossings;
     // Only the 9 cells of the far layer are new neighbours; the stored
     // collision (even if its partner has changed since: then it fires early
@@ -917,7 +925,7 @@ struct Simulation::Impl {
     const int n = nonempty_heads(cells, 9, first);
     for (k = 0; k < n; ++k) scan_list(i, a, first[k], best, best_j);
     if (best < old_best) set_event(i, best, best_j);  // also when the same partner is found earlier
-    ev[i].cross_time = crossing(a, ev[i].cell, ev[i].cross_dir);
+    ev[i].cross_time = crossing(a, ev[i]);
     cal_update(i);
     if (p.check_every_event) check_local(i);
   }
@@ -1083,7 +1091,7 @@ struct Simulation::Impl {
       if (e.partner != no_partner) e.partner = new_id[e.partner];
     cal_build();  // the lists link the old numbers
     std::fill(head.begin(), head.end(), -1);
-    for (std::uint32_t i = N; i-- > 0;) cell_insert(i, ev[i].cell);
+    for (std::uint32_t i = N; i-- > 0;) cell_push(i);
   }
 
   /// Every N collisions: re-estimate the automatic kick interval from the
@@ -1168,8 +1176,7 @@ struct Simulation::Impl {
   // ------------------------------------------------------------ validation
   void check_local(std::uint32_t i) const {
     const Particle& a = part[i];
-    const int c = ev[i].cell;
-    const int cx = c % nc, cy = (c / nc) % nc, cz = c / (nc * nc);
+    const int cx = ev[i].cx, cy = ev[i].cy, cz = ev[i].cz;
     const double dti = now - a.t;
     const double ax = a.x + a.vx * dti, ay = a.y + a.vy * dti, az = a.z + a.vz * dti;
     for (int dz = -1; dz <= 1; ++dz)
@@ -1199,6 +1206,8 @@ struct Simulation::Impl {
     for (std::size_t c = 0; c < head.size(); ++c)
       for (std::int32_t jj = head[c]; jj >= 0; jj = part[jj].next) {
         if (ev[jj].cell != static_cast<int>(c)) fail("cell list and particle cell disagree", jj);
+        if (cell_index(ev[jj].cx, ev[jj].cy, ev[jj].cz) != ev[jj].cell)
+          fail("cell coordinates disagree with the cell", jj);
         if (++seen[jj] > 1) fail("particle listed twice in the cell lists", jj);
       }
     const double tol = 1e-9 * std::max(1.0, L);
@@ -1208,7 +1217,7 @@ struct Simulation::Impl {
       if (a.t > now) fail("particle clock ahead of the simulation time", i);
       const double dt = now - a.t;
       const double x[3] = {a.x + a.vx * dt, a.y + a.vy * dt, a.z + a.vz * dt};
-      const int ci[3] = {ev[i].cell % nc, (ev[i].cell / nc) % nc, ev[i].cell / (nc * nc)};
+      const int ci[3] = {ev[i].cx, ev[i].cy, ev[i].cz};
       for (int d = 0; d < 3; ++d)
         if (x[d] < ci[d] * w - tol || x[d] > (ci[d] + 1) * w + tol) fail("particle outside its cell", i);
       check_local(i);
@@ -1347,6 +1356,13 @@ struct Simulation::Impl {
     if (part.size() != N || ev.size() != N || head.size() != static_cast<std::size_t>(nc) * nc * nc ||
         cal_head.size() != nb)
       throw SimulationError("checkpoint inconsistent with its parameters");
+    // The cell coordinates follow from the index (files of the first
+    // version of format 2 hold zeros there).
+    for (Event& e : ev) {
+      if (e.cell < 0 || static_cast<std::size_t>(e.cell) >= head.size())
+        throw SimulationError("checkpoint inconsistent: a particle's cell is out of range");
+      e.cx = e.cell % nc, e.cy = (e.cell / nc) % nc, e.cz = e.cell / (nc * nc);
+    }
     r.get(now);
     r.get(cnt);
     r.get(rng_forcing);
