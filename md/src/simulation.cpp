@@ -481,13 +481,17 @@ struct Simulation::Impl {
         if (const std::uint32_t n = cal_head[static_cast<std::uint32_t>(cal_cur + ahead) & cal_mask]; n != nil)
           __builtin_prefetch(&ev[n]);
       // The next bucket's first event record was requested one bucket ago:
-      // now its successor's, and the particle records the first event reads
-      // (its own, and its partner's for the stale check).
+      // now its successor's, and the records the first event reads: its own
+      // particle, and the partner's particle (the stale check) and event
+      // record (the partner's prediction starts from its cell).
       if (const std::uint32_t n = cal_head[static_cast<std::uint32_t>(cal_cur + 1) & cal_mask]; n != nil) {
         const Event& e = ev[n];
         if (e.cal_next != nil) __builtin_prefetch(&ev[e.cal_next]);
         __builtin_prefetch(&part[n]);
-        if (e.coll_time <= e.cross_time && e.partner != no_partner) __builtin_prefetch(&part[e.partner]);
+        if (e.coll_time <= e.cross_time && e.partner != no_partner) {
+          __builtin_prefetch(&part[e.partner]);
+          __builtin_prefetch(&ev[e.partner]);
+        }
       }
     }
   }
