@@ -619,16 +619,10 @@ struct Simulation::Impl {
     e.partner_count = partner == no_partner ? 0 : part[partner].count;
   }
 
-  /// Full prediction for i, which must be at time now. Does not touch the calendar.
-  /// The 27 cell heads and the first particle of each non-empty cell are
-  /// fetched before the scan: at large N these are cache misses, and issuing
-  /// them together overlaps their latencies instead of paying them one by
-  /// one inside the branchy scan (measured: md/README.md).
-  void predict_core(std::uint32_t i) {
-    const Particle& a = part[i];
+  /// The 27 cells of i's neighbourhood into cells, their heads requested.
+  void neighbourhood(std::uint32_t i, int* cells) const {
     const int cx = ev[i].cx, cy = ev[i].cy, cz = ev[i].cz;
     const int xm = wrap(cx - 1), xp = wrap(cx + 1);
-    int cells[27];
     int k = 0;
     for (int dz = -1; dz <= 1; ++dz) {
       const int z = wrap(cz + dz);
@@ -642,17 +636,51 @@ struct Simulation::Impl {
         k += 3;
       }
     }
-    std::int32_t first[27];
-    const int n = nonempty_heads(cells, 27, first);
+  }
+  /// The rest of i's prediction once the first particles of its non-empty
+  /// cells are known: the scan, the event, the next crossing.
+  void predict_scan(std::uint32_t i, const std::int32_t* first, int n) {
+    const Particle& a = part[i];
     double best = inf;
     std::uint32_t best_j = no_partner;
-    for (k = 0; k < n; ++k) scan_list(i, a, first[k], best, best_j);
+    for (int k = 0; k < n; ++k) scan_list(i, a, first[k], best, best_j);
     set_event(i, best, best_j);
     ev[i].cross_time = crossing(a, ev[i]);
+  }
+
+  /// Full prediction for i, which must be at time now. Does not touch the calendar.
+  /// The 27 cell heads and the first particle of each non-empty cell are
+  /// fetched before the scan: at large N these are cache misses, and issuing
+  /// them together overlaps their latencies instead of paying them one by
+  /// one inside the branchy scan (measured: md/README.md).
+  void predict_core(std::uint32_t i) {
+    int cells[27];
+    neighbourhood(i, cells);
+    std::int32_t first[27];
+    const int n = nonempty_heads(cells, 27, first);
+    predict_scan(i, first, n);
   }
   void predict(std::uint32_t i) {
     predict_core(i);
     cal_update(i);
+  }
+  /// predict(i) then predict(j), the same events bit for bit, with the
+  /// memory requests of the two predictions issued together: the 54 cell
+  /// heads, then the first particles of both neighbourhoods, so that j's
+  /// misses overlap i's instead of following them. After a collision the
+  /// partner's prediction, whose neighbourhood only partly overlaps, was as
+  /// costly as the first (profile: md/README.md).
+  void predict_pair(std::uint32_t i, std::uint32_t j) {
+    int ci[27], cj[27];
+    neighbourhood(i, ci);
+    neighbourhood(j, cj);
+    std::int32_t fi[27], fj[27];
+    const int ni = nonempty_heads(ci, 27, fi);
+    const int nj = nonempty_heads(cj, 27, fj);
+    predict_scan(i, fi, ni);
+    cal_update(i);
+    predict_scan(j, fj, nj);
+    cal_update(j);
   }
   /// Predicts every particle; all must be at time now (start, synchronous
   /// kick). With the sweep scratch (synchronous forcing of all particles,
@@ -844,8 +872,7 @@ struct Simulation::Impl {
       // Predicted as approaching but separating at contact by rounding
       // (grazing): no impulse, re-predict both.
       ++cnt.invalid_events;
-      predict(i);
-      predict(j);
+      predict_pair(i, j);
       return;
     }
     double e = p.restitution;
@@ -877,8 +904,7 @@ struct Simulation::Impl {
       rec.restitution = e;
       hook.function(hook.context, rec);
     }
-    predict(i);
-    predict(j);
+    predict_pair(i, j);
     if (p.check_every_event) {
       check_local(i);
       check_local(j);
@@ -961,8 +987,7 @@ struct Simulation::Impl {
     ++b.count;
     cnt.kicks += 2;
     ++cnt.kick_events;
-    predict(i);
-    predict(j);
+    predict_pair(i, j);
     if (p.check_every_event) {
       check_local(i);
       check_local(j);
