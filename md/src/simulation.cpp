@@ -394,6 +394,14 @@ struct Simulation::Impl {
     if (e.cal_next != nil) ev[e.cal_next].cal_prev = e.cal_prev;
     if (e.cal_slot != overflow_slot) --cal_in_buckets;
   }
+  /// Requests the list head of the bucket i's event will be filed in (a
+  /// random entry of the ring, a cache miss at large N), some work before
+  /// cal_update needs it.
+  void prefetch_filing(std::uint32_t i) const {
+    const Event& e = ev[i];
+    const std::uint32_t slot = cal_slot_of(std::min(e.coll_time, e.cross_time));
+    if (slot != overflow_slot) __builtin_prefetch(&cal_head[slot]);
+  }
   /// Re-files i after its event changed.
   void cal_update(std::uint32_t i) {
     Event& e = ev[i];
@@ -669,7 +677,8 @@ struct Simulation::Impl {
   /// heads, then the first particles of both neighbourhoods, so that j's
   /// misses overlap i's instead of following them. After a collision the
   /// partner's prediction, whose neighbourhood only partly overlaps, was as
-  /// costly as the first (profile: md/README.md).
+  /// costly as the first (profile: md/README.md). The two events are filed
+  /// after both scans, their buckets' list heads requested meanwhile.
   void predict_pair(std::uint32_t i, std::uint32_t j) {
     int ci[27], cj[27];
     neighbourhood(i, ci);
@@ -678,8 +687,10 @@ struct Simulation::Impl {
     const int ni = nonempty_heads(ci, 27, fi);
     const int nj = nonempty_heads(cj, 27, fj);
     predict_scan(i, fi, ni);
-    cal_update(i);
+    prefetch_filing(i);
     predict_scan(j, fj, nj);
+    prefetch_filing(j);
+    cal_update(i);
     cal_update(j);
   }
   /// Predicts every particle; all must be at time now (start, synchronous
@@ -927,15 +938,11 @@ struct Simulation::Impl {
       *x = ci[d] == 0 ? L : ci[d] * w;
       ci[d] = ci[d] == 0 ? nc - 1 : ci[d] - 1;
     }
-    cell_remove(i);
-    cell_insert(i, ci[0], ci[1], ci[2]);
-    ++cnt.cell_crossings;
     // Only the 9 cells of the far layer are new neighbours; the stored
     // collision (even if its partner has changed since: then it fires early
-    // and re-predicts) stays a lower bound for the old neighbourhood.
-    const double old_best = ev[i].coll_time;
-    double best = old_best;
-    std::uint32_t best_j = ev[i].partner;
+    // and re-predicts) stays a lower bound for the old neighbourhood. Their
+    // heads are requested first, so that they arrive while the particle
+    // moves between the cell lists (a walk of dependent loads).
     const int layer = wrap(ci[d] + (up ? 1 : -1));
     const int d1 = (d + 1) % 3, d2 = (d + 2) % 3;
     int cc[3];
@@ -951,11 +958,20 @@ struct Simulation::Impl {
         ++k;
       }
     }
+    cell_remove(i);
+    cell_insert(i, ci[0], ci[1], ci[2]);
+    ++cnt.cell_crossings;
+    const double old_best = ev[i].coll_time;
+    double best = old_best;
+    std::uint32_t best_j = ev[i].partner;
     std::int32_t first[9];
     const int n = nonempty_heads(cells, 9, first);
+    // The next crossing first: the event is then known unless the scan
+    // finds an earlier collision (rarely), and its bucket can be requested.
+    ev[i].cross_time = crossing(a, ev[i]);
+    prefetch_filing(i);
     for (k = 0; k < n; ++k) scan_list(i, a, first[k], best, best_j);
     if (best < old_best) set_event(i, best, best_j);  // also when the same partner is found earlier
-    ev[i].cross_time = crossing(a, ev[i]);
     cal_update(i);
     if (p.check_every_event) check_local(i);
   }
