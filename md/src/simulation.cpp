@@ -985,9 +985,8 @@ struct Simulation::Impl {
   void pair_kick() {
     // docs/physics.md, "Forcing": a random pair kicked +w / -w, w with
     // variance 2 F kick_dt per component.
-    const std::uint32_t i = static_cast<std::uint32_t>(rng_forcing.below(N));
-    std::uint32_t j = static_cast<std::uint32_t>(rng_forcing.below(N - 1));
-    if (j >= i) ++j;
+    std::uint32_t i, j;
+    draw_pair(rng_forcing, i, j);
     double wx, wy, wz;
     kick_vector(std::sqrt(2.0 * p.forcing * kick_dt), wx, wy, wz);
     Particle& a = part[i];
@@ -1009,6 +1008,22 @@ struct Simulation::Impl {
       check_local(j);
     }
     next_kick = now + pair_kick_wait();
+    // The next kick's pair, drawn from a copy of the stream (the draws come
+    // next in it: nothing else draws from it between pair kicks), so that
+    // its records arrive while the events in between run.
+    detail::Rng peek = rng_forcing;
+    std::uint32_t ni, nj;
+    draw_pair(peek, ni, nj);
+    for (const std::uint32_t k : {ni, nj}) {
+      __builtin_prefetch(&part[k]);
+      __builtin_prefetch(&ev[k]);
+    }
+  }
+  /// A random pair i != j, uniform.
+  void draw_pair(detail::Rng& rng, std::uint32_t& i, std::uint32_t& j) const {
+    i = static_cast<std::uint32_t>(rng.below(N));
+    j = static_cast<std::uint32_t>(rng.below(N - 1));
+    if (j >= i) ++j;
   }
 
   /// Interval between synchronous kick instants: kick_dt, or kick_dt N_k / N
