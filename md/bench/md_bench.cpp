@@ -4,7 +4,8 @@
 //   md_bench [--particles N] [--nu NU | --box L] [--e E] [--forcing F]
 //            [--scheme pairs|sync] [--kick-ratio R] [--cell C (0: automatic)]
 //            [--collisions C] [--warmup W] [--seed S]
-//   md_bench --suite     the sizes of the issue (reference box 105.3), briefly
+//   md_bench --suite     the sizes of the issue (reference box 105.3), briefly,
+//                        then the cost per collision at N = 1e6 over N = 1e4
 //
 // Figures are wall-clock on whatever machine runs it; a shared machine
 // drifts by tens of percent between runs.
@@ -53,7 +54,8 @@ void header() {
               "collisions", "coll/s", "cpu coll/s", "cross/c", "kicks/c", "stale/c", "B/part", "rssB/part");
 }
 
-void run(const Case& c) {
+/// Runs one case, prints its line, returns CPU collisions per second.
+double run(const Case& c) {
   const long rss0 = status_kb("VmRSS:");
   Params p;
   p.particles = c.n;
@@ -88,6 +90,7 @@ void run(const Case& c) {
               static_cast<double>(sim.memory_bytes()) / static_cast<double>(c.n),
               rss > 0 ? 1024.0 * static_cast<double>(rss) / static_cast<double>(c.n) : -1.0);
   std::fflush(stdout);
+  return coll / cpu;
 }
 
 }  // namespace
@@ -124,7 +127,7 @@ int main(int argc, char** argv) {
   try {
     header();
     if (!suite) {
-      run(c);
+      (void)run(c);
       return 0;
     }
     // The issue's sizes, in increasing N so that the peak-RSS column is that
@@ -159,7 +162,12 @@ int main(int argc, char** argv) {
       cases.push_back(r);
     }
     cases.push_back(at_nu(1000000));
-    for (const Case& r : cases) run(r);
+    std::vector<double> rate;
+    for (const Case& r : cases) rate.push_back(run(r));
+    // The issue's flatness target: cost per collision at N = 1e6 over that
+    // at N = 1e4 (both nu = 0.214, elastic), at most 1.5.
+    std::printf("cost per collision, N = 1e6 over N = 1e4 (nu = 0.214, elastic; target <= 1.5): %.2f\n",
+                rate.front() / rate.back());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "md_bench: %s\n", e.what());
     return 1;
