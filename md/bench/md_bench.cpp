@@ -142,6 +142,7 @@ int main(int argc, char** argv) {
       r.nu = 0.214;
       return r;
     };
+    const std::size_t small = cases.size();
     cases.push_back(at_nu(10000));
     for (std::uint64_t n : {95495ull, 477500ull}) {
       Case r = c;
@@ -161,13 +162,14 @@ int main(int argc, char** argv) {
       r.scheme = KickScheme::Synchronous;
       cases.push_back(r);
     }
+    const std::size_t large = cases.size();
     cases.push_back(at_nu(1000000));
     std::vector<double> rate;
     for (const Case& r : cases) rate.push_back(run(r));
     // The flatness target: cost per collision at N = 1e6 over that
     // at N = 1e4 (both nu = 0.214, elastic), at most 1.5.
     std::printf("cost per collision, N = 1e6 over N = 1e4 (nu = 0.214, elastic; target <= 1.5): %.2f\n",
-                rate.front() / rate.back());
+                rate[small] / rate[large]);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "md_bench: %s\n", e.what());
     return 1;
