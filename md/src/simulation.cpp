@@ -456,6 +456,18 @@ struct Simulation::Impl {
     }
   }
 
+  /// Requests the particle records k's event reads first, k's event record
+  /// being at hand: its own, and for a collision the partner's particle (the
+  /// stale check) and event record (the partner's prediction starts there).
+  void prefetch_event(std::uint32_t k) const {
+    const Event& e = ev[k];
+    __builtin_prefetch(&part[k]);
+    if (e.coll_time <= e.cross_time && e.partner != no_partner) {
+      __builtin_prefetch(&part[e.partner]);
+      __builtin_prefetch(&ev[e.partner]);
+    }
+  }
+
   /// The particle of the earliest event in the order (key, particle), or
   /// nil when no event is finite.
   std::uint32_t cal_top() {
@@ -464,11 +476,14 @@ struct Simulation::Impl {
       if (h != nil) {
         std::uint32_t best = h;
         double bk = ev[h].key;
-        // The bucket's events come next: fetch their particle records now,
-        // which the event will read first (advance), so the misses overlap.
-        __builtin_prefetch(&part[h]);
+        // The bucket's events come next: fetch their particle records, and
+        // their partners' records, now, so the misses overlap (the partner's
+        // records were otherwise requested ahead only for the first event
+        // of the next bucket, about half of the partners: measured,
+        // md/README.md).
+        prefetch_event(h);
         for (std::uint32_t k = ev[h].cal_next; k != nil; k = ev[k].cal_next) {
-          __builtin_prefetch(&part[k]);
+          prefetch_event(k);
           const double kk = ev[k].key;
           if (kk < bk || (kk == bk && k < best)) best = k, bk = kk;
         }
@@ -495,11 +510,7 @@ struct Simulation::Impl {
       if (const std::uint32_t n = cal_head[static_cast<std::uint32_t>(cal_cur + 1) & cal_mask]; n != nil) {
         const Event& e = ev[n];
         if (e.cal_next != nil) __builtin_prefetch(&ev[e.cal_next]);
-        __builtin_prefetch(&part[n]);
-        if (e.coll_time <= e.cross_time && e.partner != no_partner) {
-          __builtin_prefetch(&part[e.partner]);
-          __builtin_prefetch(&ev[e.partner]);
-        }
+        prefetch_event(n);
       }
     }
   }
