@@ -497,20 +497,28 @@ struct Simulation::Impl {
         continue;
       }
       if (++cal_cur == cal_year_end) cal_next_year();
-      // The first event records of the next two buckets, where their list
-      // walks start (without it each walk begins with a miss; measured:
+      // A pipeline over the next three buckets, each stage reading only
+      // records requested one bucket earlier: the first event record of
+      // bucket +3; the second of bucket +2; for the first two events of
+      // bucket +1 the records they read first (prefetch_event) and the
+      // third event record. The bucket's first event to run is any of its
+      // events (the lists are not in time order), so without the second
+      // its partner's records arrived late about half the time (measured:
       // md/README.md).
-      for (std::int64_t ahead = 1; ahead <= 2; ++ahead)
-        if (const std::uint32_t n = cal_head[static_cast<std::uint32_t>(cal_cur + ahead) & cal_mask]; n != nil)
-          __builtin_prefetch(&ev[n]);
-      // The next bucket's first event record was requested one bucket ago:
-      // now its successor's, and the records the first event reads: its own
-      // particle, and the partner's particle (the stale check) and event
-      // record (the partner's prediction starts from its cell).
+      if (const std::uint32_t n = cal_head[static_cast<std::uint32_t>(cal_cur + 3) & cal_mask]; n != nil)
+        __builtin_prefetch(&ev[n]);
+      if (const std::uint32_t n = cal_head[static_cast<std::uint32_t>(cal_cur + 2) & cal_mask]; n != nil) {
+        const std::uint32_t m = ev[n].cal_next;
+        if (m != nil) __builtin_prefetch(&ev[m]);
+      }
       if (const std::uint32_t n = cal_head[static_cast<std::uint32_t>(cal_cur + 1) & cal_mask]; n != nil) {
         const Event& e = ev[n];
-        if (e.cal_next != nil) __builtin_prefetch(&ev[e.cal_next]);
         prefetch_event(n);
+        if (e.cal_next != nil) {
+          prefetch_event(e.cal_next);
+          const std::uint32_t m = ev[e.cal_next].cal_next;
+          if (m != nil) __builtin_prefetch(&ev[m]);
+        }
       }
     }
   }
