@@ -6,6 +6,9 @@
 //            [--collisions C] [--warmup W] [--seed S]
 //   md_bench --suite     the sizes of the issue (reference box 105.3), briefly,
 //                        then the cost per collision at N = 1e6 over N = 1e4
+//   md_bench --memory    this machine's memory: the time of a dependent load
+//                        and of a prefetched random load, at the working sets
+//                        of N = 1e4 and 1e6 (what the flatness figure rests on)
 //
 // Figures are wall-clock on whatever machine runs it; a shared machine
 // drifts by tens of percent between runs.
@@ -17,7 +20,11 @@
 #include <algorithm>
 #include <fstream>
 #include <string>
+#include <random>
+#include <stdexcept>
 #include <vector>
+
+#include <sys/mman.h>
 
 #include "granular/md/simulation.hpp"
 
@@ -93,11 +100,59 @@ double run(const Case& c) {
   return coll / cpu;
 }
 
+/// The memory probe: over `bytes` of 64-byte lines (2 MB aligned and advised
+/// for huge pages, as the engine's arrays), (1) a chase through all lines in
+/// one random cycle, each load's address the previous load's value: the
+/// latency of one cache miss; (2) loads of random lines in a known order,
+/// each requested 16 loads ahead: the cost per line when misses overlap.
+/// Their ratio is how much overlapping the misses gains (beyond the last
+/// level cache: about how many misses the core keeps in flight). Prints one
+/// line.
+void memory_probe(std::size_t bytes) {
+  struct alignas(64) Line {
+    std::uint64_t next;
+    char pad[56];
+  };
+  const std::size_t n = bytes / sizeof(Line);
+  constexpr std::size_t huge = std::size_t{2} << 20;
+  const std::size_t alloc = (n * sizeof(Line) + huge - 1) / huge * huge;
+  Line* a = static_cast<Line*>(std::aligned_alloc(huge, alloc));
+  if (a == nullptr) throw std::runtime_error("memory probe: allocation failed");
+  ::madvise(a, alloc, MADV_HUGEPAGE);
+  std::mt19937_64 rng(1);
+  // Sattolo's algorithm: a random cyclic permutation, one cycle through all lines.
+  std::vector<std::uint32_t> perm(n);
+  for (std::size_t i = 0; i < n; ++i) perm[i] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = n - 1; i > 0; --i) std::swap(perm[i], perm[rng() % i]);
+  for (std::size_t i = 0; i < n; ++i) a[i].next = perm[i];
+  const std::size_t steps = 4000000;
+  std::uint64_t k = 0;
+  for (std::size_t s = 0; s < n; ++s) k = a[k].next;  // warm the caches and TLB once
+  auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t s = 0; s < steps; ++s) k = a[k].next;
+  const double chase = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / steps;
+  std::vector<std::uint32_t> order(steps);
+  for (auto& o : order) o = static_cast<std::uint32_t>(rng() % n);
+  constexpr std::size_t ahead = 16;
+  std::uint64_t sum = k;
+  t0 = std::chrono::steady_clock::now();
+  for (std::size_t s = 0; s < steps; ++s) {
+    if (s + ahead < steps) __builtin_prefetch(&a[order[s + ahead]]);
+    sum += a[order[s]].next;
+  }
+  const double gather = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / steps;
+  std::free(a);
+  // (sum printed only to keep the loads: it is never n^2 steps)
+  std::printf("%12.1f %18.1f %22.1f %16.0f%s\n", static_cast<double>(bytes) / 1e6, chase, gather, chase / gather,
+              sum == static_cast<std::uint64_t>(n) * n * steps ? " ?" : "");
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Case c;
-  bool suite = false;
+  bool suite = false, memory = false;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     auto val = [&]() -> const char* {
@@ -108,6 +163,7 @@ int main(int argc, char** argv) {
       return argv[++k];
     };
     if (a == "--suite") suite = true;
+    else if (a == "--memory") memory = true;
     else if (a == "--particles") c.n = std::strtoull(val(), nullptr, 10);
     else if (a == "--nu") c.nu = std::atof(val());
     else if (a == "--box") c.box = std::atof(val());
@@ -125,6 +181,13 @@ int main(int argc, char** argv) {
     }
   }
   try {
+    if (memory) {
+      // The engine's arrays at nu = 0.214 (md/README.md): 140 bytes per particle.
+      std::printf("# one core; working set of N = 1e4 is 1.4 MB, of N = 1e6 140 MB\n");
+      std::printf("%12s %18s %22s %16s\n", "MB", "dependent ns/load", "prefetched ns/load", "ratio");
+      for (double mb : {1.4, 14.0, 140.0}) memory_probe(static_cast<std::size_t>(mb * 1e6));
+      return 0;
+    }
     header();
     if (!suite) {
       (void)run(c);
