@@ -142,9 +142,9 @@ void memory_probe(std::size_t bytes) {
   }
   const double gather = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / steps;
   std::free(a);
-  // (sum printed only to keep the loads: it is never n^2 steps)
-  std::printf("%12.1f %18.1f %22.1f %16.0f%s\n", static_cast<double>(bytes) / 1e6, chase, gather, chase / gather,
-              sum == static_cast<std::uint64_t>(n) * n * steps ? " ?" : "");
+  volatile std::uint64_t keep = sum;  // the loads' results are used
+  (void)keep;
+  std::printf("%12.1f %18.1f %22.1f %16.0f\n", static_cast<double>(bytes) / 1e6, chase, gather, chase / gather);
   std::fflush(stdout);
 }
 

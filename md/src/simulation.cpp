@@ -477,10 +477,9 @@ struct Simulation::Impl {
         std::uint32_t best = h;
         double bk = ev[h].key;
         // The bucket's events come next: fetch their particle records, and
-        // their partners' records, now, so the misses overlap (the partner's
-        // records were otherwise requested ahead only for the first event
-        // of the next bucket, about half of the partners: measured,
-        // md/README.md).
+        // their partners' records, now, so the misses overlap (the
+        // lookahead below covers only the first two events of a bucket:
+        // measured, md/README.md).
         prefetch_event(h);
         for (std::uint32_t k = ev[h].cal_next; k != nil; k = ev[k].cal_next) {
           prefetch_event(k);
