@@ -8,7 +8,9 @@
 //                        then the cost per collision at N = 1e6 over N = 1e4
 //   md_bench --memory    this machine's memory: the time of a dependent load
 //                        and of a prefetched random load, at the working sets
-//                        of N = 1e4 and 1e6 (what the flatness figure rests on)
+//                        of N = 1e4 and 1e6 (what the flatness figure rests on),
+//                        and the cost of address translation: cached lines,
+//                        contiguous or one per 4 kB page
 //
 // Figures are wall-clock on whatever machine runs it; a shared machine
 // drifts by tens of percent between runs.
@@ -24,6 +26,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include <malloc.h>
 #include <sys/mman.h>
 
 #include "granular/md/simulation.hpp"
@@ -63,6 +66,15 @@ void header() {
 
 /// Runs one case, prints its line, returns CPU collisions per second.
 double run(const Case& c) {
+  // The peak of this case alone: the heap that earlier cases freed goes back
+  // to the system first (else this case reuses pages already resident, which
+  // rss0 counts, and its peak reads low), and the peak is reset (Linux >= 4.0;
+  // where that fails the peak is the process's, hence the suite's order).
+  ::malloc_trim(0);
+  {
+    std::ofstream f("/proc/self/clear_refs");
+    f << "5";
+  }
   const long rss0 = status_kb("VmRSS:");
   Params p;
   p.particles = c.n;
@@ -100,8 +112,26 @@ double run(const Case& c) {
   return coll / cpu;
 }
 
-/// The memory probe: over `bytes` of 64-byte lines (2 MB aligned and advised
-/// for huge pages, as the engine's arrays), (1) a chase through all lines in
+/// `bytes` (rounded up to 2 MB) of memory 2 MB aligned and advised for huge
+/// pages, as the engine's arrays; release with std::free.
+void* huge_alloc(std::size_t bytes) {
+  constexpr std::size_t huge = std::size_t{2} << 20;
+  const std::size_t alloc = (bytes + huge - 1) / huge * huge;
+  void* a = std::aligned_alloc(huge, alloc);
+  if (a == nullptr) throw std::runtime_error("memory probe: allocation failed");
+  ::madvise(a, alloc, MADV_HUGEPAGE);
+  return a;
+}
+
+/// Sattolo's algorithm: a random cyclic permutation of n, one cycle through all.
+std::vector<std::uint32_t> one_cycle(std::size_t n, std::mt19937_64& rng) {
+  std::vector<std::uint32_t> perm(n);
+  for (std::size_t i = 0; i < n; ++i) perm[i] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = n - 1; i > 0; --i) std::swap(perm[i], perm[rng() % i]);
+  return perm;
+}
+
+/// The memory probe: over `bytes` of 64-byte lines (huge_alloc), (1) a chase through all lines in
 /// one random cycle, each load's address the previous load's value: the
 /// latency of one cache miss; (2) loads of random lines in a known order,
 /// each requested 16 loads ahead: the cost per line when misses overlap.
@@ -114,16 +144,9 @@ void memory_probe(std::size_t bytes) {
     char pad[56];
   };
   const std::size_t n = bytes / sizeof(Line);
-  constexpr std::size_t huge = std::size_t{2} << 20;
-  const std::size_t alloc = (n * sizeof(Line) + huge - 1) / huge * huge;
-  Line* a = static_cast<Line*>(std::aligned_alloc(huge, alloc));
-  if (a == nullptr) throw std::runtime_error("memory probe: allocation failed");
-  ::madvise(a, alloc, MADV_HUGEPAGE);
+  Line* a = static_cast<Line*>(huge_alloc(n * sizeof(Line)));
   std::mt19937_64 rng(1);
-  // Sattolo's algorithm: a random cyclic permutation, one cycle through all lines.
-  std::vector<std::uint32_t> perm(n);
-  for (std::size_t i = 0; i < n; ++i) perm[i] = static_cast<std::uint32_t>(i);
-  for (std::size_t i = n - 1; i > 0; --i) std::swap(perm[i], perm[rng() % i]);
+  const std::vector<std::uint32_t> perm = one_cycle(n, rng);
   for (std::size_t i = 0; i < n; ++i) a[i].next = perm[i];
   const std::size_t steps = 4000000;
   std::uint64_t k = 0;
@@ -146,6 +169,83 @@ void memory_probe(std::size_t bytes) {
   (void)keep;
   std::printf("%12.1f %18.1f %22.1f %16.0f\n", static_cast<double>(bytes) / 1e6, chase, gather, chase / gather);
   std::fflush(stdout);
+}
+
+/// The process's memory in transparent huge pages, MB (-1: not known).
+double anon_huge_mb() {
+  std::ifstream f("/proc/self/smaps_rollup");
+  std::string key;
+  double kb = 0;
+  while (f >> key) {
+    if (key == "AnonHugePages:" && f >> kb) return kb / 1024;
+    f.ignore(1 << 20, '\n');
+  }
+  return -1;
+}
+
+/// The translation probe: a chase (as above) through `lines` 64-byte lines,
+/// contiguous (stride 64) or one per `stride` bytes, each at a different
+/// place in its stride so that the cache sets are used evenly. The same
+/// lines fit the same cache level either way (L2 up to 8192 lines, the last
+/// level up to 32768), so the spread chase differs from the contiguous one
+/// only in the pages it touches: its extra time is address translation. Where the 2 MB pages advised here are honoured in
+/// the translation, 8192 lines 4 kB apart lie on 16 of them; where the
+/// machine translates in 4 kB pages (a virtual machine whose host backs its
+/// memory with 4 kB pages), on 8192 translations, more than the TLB holds.
+/// Returns ns per load.
+double translation_probe(std::size_t lines, std::size_t stride, double* huge_mb = nullptr) {
+  char* a = static_cast<char*>(huge_alloc(lines * stride));
+  auto at = [&](std::size_t k) {
+    return reinterpret_cast<std::uint64_t*>(a + k * stride + (k % (stride / 64)) * 64);
+  };
+  std::mt19937_64 rng(2);
+  const std::vector<std::uint32_t> perm = one_cycle(lines, rng);
+  for (std::size_t k = 0; k < lines; ++k) *at(k) = reinterpret_cast<std::uint64_t>(at(perm[k]));
+  const std::size_t steps = 4000000;
+  std::uint64_t* q = at(0);
+  for (std::size_t s = 0; s < 2 * lines; ++s) q = reinterpret_cast<std::uint64_t*>(*q);  // warm
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t s = 0; s < steps; ++s) q = reinterpret_cast<std::uint64_t*>(*q);
+  const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / steps;
+  if (huge_mb != nullptr) *huge_mb = anon_huge_mb();
+  volatile std::uint64_t keep = reinterpret_cast<std::uint64_t>(q);  // the chase's result is used
+  (void)keep;
+  std::free(a);
+  return ns;
+}
+
+/// A chase through all lines of `bytes` (huge_alloc) in a random order that
+/// takes the 4 kB pages one after another in random order and each page's 64
+/// lines in a row, also in random order: every load still misses the caches,
+/// but one translation serves 64 of them. Against the chase through the
+/// lines in a fully random order (memory_probe), the difference is again
+/// translation. Returns ns per load.
+double page_grouped_probe(std::size_t bytes) {
+  const std::size_t pages = bytes / 4096, lines = pages * 64;
+  char* a = static_cast<char*>(huge_alloc(pages * 4096));
+  std::mt19937_64 rng(3);
+  std::vector<std::uint32_t> page(pages);
+  for (std::size_t i = 0; i < pages; ++i) page[i] = static_cast<std::uint32_t>(i);
+  std::shuffle(page.begin(), page.end(), rng);
+  std::vector<std::uint64_t*> seq;
+  seq.reserve(lines);
+  for (std::uint32_t pg : page) {
+    int in[64];
+    for (int k = 0; k < 64; ++k) in[k] = k;
+    std::shuffle(in, in + 64, rng);
+    for (int k : in) seq.push_back(reinterpret_cast<std::uint64_t*>(a + std::size_t{pg} * 4096 + k * 64));
+  }
+  for (std::size_t i = 0; i < lines; ++i) *seq[i] = reinterpret_cast<std::uint64_t>(seq[(i + 1) % lines]);
+  std::uint64_t* q = seq[0];
+  for (std::size_t s = 0; s < lines; ++s) q = reinterpret_cast<std::uint64_t*>(*q);  // warm
+  const std::size_t steps = 4000000;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t s = 0; s < steps; ++s) q = reinterpret_cast<std::uint64_t*>(*q);
+  const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / steps;
+  volatile std::uint64_t keep = reinterpret_cast<std::uint64_t>(q);  // the chase's result is used
+  (void)keep;
+  std::free(a);
+  return ns;
 }
 
 }  // namespace
@@ -186,6 +286,22 @@ int main(int argc, char** argv) {
       std::printf("# one core; working set of N = 1e4 is 1.4 MB, of N = 1e6 140 MB\n");
       std::printf("%12s %18s %22s %16s\n", "MB", "dependent ns/load", "prefetched ns/load", "ratio");
       for (double mb : {1.4, 14.0, 140.0}) memory_probe(static_cast<std::size_t>(mb * 1e6));
+      std::printf("# address translation: a dependent chase through the same number of lines,\n"
+                  "# contiguous or one per 4 kB page (2 MB pages advised); the difference is translation\n");
+      std::printf("%12s %14s %18s %18s %12s\n", "lines", "spread over MB", "contiguous ns/load",
+                  "one per 4 kB ns/load", "difference");
+      double huge_mb = -1;
+      for (std::size_t lines : {1024u, 2048u, 4096u, 8192u, 16384u, 32768u}) {
+        const double dense = translation_probe(lines, 64);
+        const double spread = translation_probe(lines, 4096, lines == 32768 ? &huge_mb : nullptr);
+        std::printf("%12zu %14.1f %18.1f %18.1f %12.1f\n", lines, static_cast<double>(lines) * 4096 / 1e6, dense,
+                    spread, spread - dense);
+      }
+      std::printf("# transparent huge pages granted during the last probe: %.0f MB of %.0f\n", huge_mb,
+                  32768 * 4096 / 1e6);
+      std::printf("# 140 MB, every load a miss, each 4 kB page's 64 lines in a row (one translation per 64 loads):"
+                  " %.1f ns/load\n",
+                  page_grouped_probe(static_cast<std::size_t>(140e6)));
       return 0;
     }
     header();
@@ -193,20 +309,23 @@ int main(int argc, char** argv) {
       (void)run(c);
       return 0;
     }
-    // The issue's sizes, in increasing N so that the peak-RSS column is that
-    // of each case: N = 1e4 and 1e6 at nu = 0.214 (flatness of the cost),
-    // and the reference box L = 105.3 at nu0 = 0.0429 (N = 95,495) and
-    // 5 nu0 = 0.214 (N = 477,500), elastic and forced (e = 0.9, both kick schemes).
+    // The issue's sizes, in increasing memory so that the peak-RSS column is
+    // that of each case: N = 1e4 and 1e6 at nu = 0.214 and at 0.0429
+    // (flatness of the cost), and the reference box L = 105.3 at nu0 = 0.0429
+    // (N = 95,495) and 5 nu0 = 0.214 (N = 477,500), elastic and forced
+    // (e = 0.9, both kick schemes).
     std::vector<Case> cases;
-    auto at_nu = [&](std::uint64_t n) {
+    auto at_nu = [&](std::uint64_t n, double nu) {
       Case r = c;
       r.n = n;
       r.box = 0;
-      r.nu = 0.214;
+      r.nu = nu;
       return r;
     };
     const std::size_t small = cases.size();
-    cases.push_back(at_nu(10000));
+    cases.push_back(at_nu(10000, 0.214));
+    const std::size_t small_dilute = cases.size();
+    cases.push_back(at_nu(10000, 0.0429));
     for (std::uint64_t n : {95495ull, 477500ull}) {
       Case r = c;
       r.n = n;
@@ -226,13 +345,17 @@ int main(int argc, char** argv) {
       cases.push_back(r);
     }
     const std::size_t large = cases.size();
-    cases.push_back(at_nu(1000000));
+    cases.push_back(at_nu(1000000, 0.214));
+    const std::size_t large_dilute = cases.size();
+    cases.push_back(at_nu(1000000, 0.0429));  // 155 B/particle against 140: after the dense one
     std::vector<double> rate;
     for (const Case& r : cases) rate.push_back(run(r));
     // The issue's flatness target: cost per collision at N = 1e6 over that
-    // at N = 1e4 (both nu = 0.214, elastic), at most 1.5.
+    // at N = 1e4 (elastic), at most 1.5; the issue names no density, so both.
     std::printf("cost per collision, N = 1e6 over N = 1e4 (nu = 0.214, elastic; target <= 1.5): %.2f\n",
                 rate[small] / rate[large]);
+    std::printf("cost per collision, N = 1e6 over N = 1e4 (nu = 0.0429, elastic; target <= 1.5): %.2f\n",
+                rate[small_dilute] / rate[large_dilute]);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "md_bench: %s\n", e.what());
     return 1;
