@@ -183,33 +183,42 @@ double anon_huge_mb() {
   return -1;
 }
 
-/// The translation probe: a chase (as above) through `lines` 64-byte lines,
-/// contiguous (stride 64) or one per `stride` bytes, each at a different
-/// place in its stride so that the cache sets are used evenly. The same
-/// lines fit the same cache level either way (L2 up to 8192 lines, the last
-/// level up to 32768), so the spread chase differs from the contiguous one
-/// only in the pages it touches: its extra time is address translation. Where the 2 MB pages advised here are honoured in
-/// the translation, 8192 lines 4 kB apart lie on 16 of them; where the
-/// machine translates in 4 kB pages (a virtual machine whose host backs its
-/// memory with 4 kB pages), on 8192 translations, more than the TLB holds.
-/// Returns ns per load.
-double translation_probe(std::size_t lines, std::size_t stride, double* huge_mb = nullptr) {
-  char* a = static_cast<char*>(huge_alloc(lines * stride));
-  auto at = [&](std::size_t k) {
-    return reinterpret_cast<std::uint64_t*>(a + k * stride + (k % (stride / 64)) * 64);
-  };
-  std::mt19937_64 rng(2);
-  const std::vector<std::uint32_t> perm = one_cycle(lines, rng);
-  for (std::size_t k = 0; k < lines; ++k) *at(k) = reinterpret_cast<std::uint64_t>(at(perm[k]));
+/// A dependent chase through the lines at `order` (each at least 8 bytes,
+/// linked in that order into one cycle), after one warming pass: ns per load.
+double chase_ns(const std::vector<std::uint64_t*>& order) {
+  const std::size_t n = order.size();
+  for (std::size_t i = 0; i < n; ++i) *order[i] = reinterpret_cast<std::uint64_t>(order[(i + 1) % n]);
+  std::uint64_t* q = order[0];
+  for (std::size_t s = 0; s < n; ++s) q = reinterpret_cast<std::uint64_t*>(*q);  // warm
   const std::size_t steps = 4000000;
-  std::uint64_t* q = at(0);
-  for (std::size_t s = 0; s < 2 * lines; ++s) q = reinterpret_cast<std::uint64_t*>(*q);  // warm
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t s = 0; s < steps; ++s) q = reinterpret_cast<std::uint64_t*>(*q);
   const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / steps;
-  if (huge_mb != nullptr) *huge_mb = anon_huge_mb();
   volatile std::uint64_t keep = reinterpret_cast<std::uint64_t>(q);  // the chase's result is used
   (void)keep;
+  return ns;
+}
+
+/// The translation probe: a chase through `lines` 64-byte lines in random
+/// order, contiguous (stride 64) or one per `stride` bytes, each at a
+/// different place in its stride so that the cache sets are used evenly.
+/// The same lines fit the same cache level either way (L2 up to 8192 lines,
+/// the last level up to 32768), so the spread chase differs from the
+/// contiguous one only in the pages it touches: its extra time is address
+/// translation. Where the 2 MB pages advised here are honoured in the
+/// translation, 8192 lines 4 kB apart lie on 16 of them; where the machine
+/// translates in 4 kB pages (as a virtual machine whose host backs its
+/// memory with 4 kB pages), on 8192, more than the TLB holds. Returns ns per
+/// load; huge_mb, if given, gets the memory in huge pages meanwhile.
+double translation_probe(std::size_t lines, std::size_t stride, double* huge_mb = nullptr) {
+  char* a = static_cast<char*>(huge_alloc(lines * stride));
+  std::vector<std::uint64_t*> order(lines);
+  for (std::size_t k = 0; k < lines; ++k)
+    order[k] = reinterpret_cast<std::uint64_t*>(a + k * stride + (k % (stride / 64)) * 64);
+  std::mt19937_64 rng(2);
+  std::shuffle(order.begin(), order.end(), rng);
+  const double ns = chase_ns(order);
+  if (huge_mb != nullptr) *huge_mb = anon_huge_mb();
   std::free(a);
   return ns;
 }
@@ -221,29 +230,21 @@ double translation_probe(std::size_t lines, std::size_t stride, double* huge_mb 
 /// lines in a fully random order (memory_probe), the difference is again
 /// translation. Returns ns per load.
 double page_grouped_probe(std::size_t bytes) {
-  const std::size_t pages = bytes / 4096, lines = pages * 64;
+  const std::size_t pages = bytes / 4096;
   char* a = static_cast<char*>(huge_alloc(pages * 4096));
   std::mt19937_64 rng(3);
   std::vector<std::uint32_t> page(pages);
   for (std::size_t i = 0; i < pages; ++i) page[i] = static_cast<std::uint32_t>(i);
   std::shuffle(page.begin(), page.end(), rng);
-  std::vector<std::uint64_t*> seq;
-  seq.reserve(lines);
+  std::vector<std::uint64_t*> order;
+  order.reserve(pages * 64);
   for (std::uint32_t pg : page) {
     int in[64];
     for (int k = 0; k < 64; ++k) in[k] = k;
     std::shuffle(in, in + 64, rng);
-    for (int k : in) seq.push_back(reinterpret_cast<std::uint64_t*>(a + std::size_t{pg} * 4096 + k * 64));
+    for (int k : in) order.push_back(reinterpret_cast<std::uint64_t*>(a + std::size_t{pg} * 4096 + k * 64));
   }
-  for (std::size_t i = 0; i < lines; ++i) *seq[i] = reinterpret_cast<std::uint64_t>(seq[(i + 1) % lines]);
-  std::uint64_t* q = seq[0];
-  for (std::size_t s = 0; s < lines; ++s) q = reinterpret_cast<std::uint64_t*>(*q);  // warm
-  const std::size_t steps = 4000000;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (std::size_t s = 0; s < steps; ++s) q = reinterpret_cast<std::uint64_t*>(*q);
-  const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / steps;
-  volatile std::uint64_t keep = reinterpret_cast<std::uint64_t>(q);  // the chase's result is used
-  (void)keep;
+  const double ns = chase_ns(order);
   std::free(a);
   return ns;
 }
