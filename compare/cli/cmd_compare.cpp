@@ -31,21 +31,23 @@ struct CommonOptions {
 };
 
 void add_common(po::options_description& desc, CommonOptions& o, bool out_required) {
-  desc.add_options()
-      ("help,h", "print this help and exit")
-      ("set", po::value(&o.sets)->value_name("KEY=VALUE")->composing(),
-       "override a scene key, e.g. --set md.particles=20000 (repeatable; keys: granular scenes --help-keys)")
-      ("out", po::value(&o.out)->value_name("DIR"),
-       out_required ? "directory for the point results (required)"
-                    : "write comparison.csv, sonine.csv, distribution.csv, run.json and points/ to DIR; "
-                      "a rerun skips points already complete")
-      ("jobs,j", po::value(&o.jobs)->default_value(0)->value_name("J"),
-       "tasks run in parallel (0: one per hardware thread)")
-      ("format", po::value(&o.format)->default_value("table")->value_name("FMT"), "output format: table, csv or json")
-      ("progress", "one line per finished task with an ETA on stderr even when it is not a terminal (for logs; "
-                   "on a terminal always)");
+  desc.add_options()("help,h", "print this help and exit")(
+      "set", po::value(&o.sets)->value_name("KEY=VALUE")->composing(),
+      "override a scene key, e.g. --set md.particles=20000 (repeatable; keys: granular scenes --help-keys)")(
+      "out", po::value(&o.out)->value_name("DIR"),
+      out_required ? "directory for the point results (required)"
+                   : "write comparison.csv, sonine.csv, distribution.csv, run.json and points/ to DIR; "
+                     "a rerun skips points already complete")(
+      "jobs,j", po::value(&o.jobs)->default_value(0)->value_name("J"),
+      "tasks run in parallel (0: one per hardware thread)")(
+      "format", po::value(&o.format)->default_value("table")->value_name("FMT"),
+      "output format: table, csv or json")(
+      "progress",
+      "one line per finished task with an ETA on stderr even when it is not a terminal (for logs; "
+      "on a terminal always)");
   if (!out_required)
-    desc.add_options()("figures", "also draw every table as SVG and PNG into DIR/figures (needs --out; gnuplot)");
+    desc.add_options()("figures",
+                       "also draw every table as SVG and PNG into DIR/figures (needs --out; gnuplot)");
 }
 
 void maybe_figures(const po::variables_map& vm, const std::string& dir) {
@@ -60,7 +62,8 @@ int jobs_or_default(int jobs) {
 }
 
 // The scene as a sweep directory records it, so that merge rebuilds it exactly.
-json sweep_record(const compare::SceneSource& src, const std::vector<std::string>& sets, const std::string& shard) {
+json sweep_record(const compare::SceneSource& src, const std::vector<std::string>& sets,
+                  const std::string& shard) {
   return {{"scene_path", src.path}, {"scene_text", src.text}, {"overrides", sets}, {"shard", shard}};
 }
 
@@ -76,7 +79,8 @@ int run_compare(const std::vector<std::string>& args, std::ostream& out) {
       "seconds per method. SCENE is a built-in name (granular scenes) or an .ini file.\n"
       "Defaults are shown as (=value).\n\noptions");
   add_common(desc, o, false);
-  desc.add_options()("scene", po::value(&o.scene)->value_name("SCENE"), "scene (also the positional argument)");
+  desc.add_options()("scene", po::value(&o.scene)->value_name("SCENE"),
+                     "scene (also the positional argument)");
   po::positional_options_description pos;
   pos.add("scene", 1);
   po::variables_map vm;
@@ -102,12 +106,13 @@ int run_sweep(const std::vector<std::string>& args, std::ostream& out) {
       "Runs only shard I of N of the scene's (e, nu) points (point k belongs to shard k mod N + 1;\n"
       "each point's seed depends on the point alone, so any split gives the same numbers) and\n"
       "stores the results in DIR/points. Combine the shards with granular merge DIR....\n"
-      "Slurm job array:  granular sweep SCENE --shard $((SLURM_ARRAY_TASK_ID+1))/$SLURM_ARRAY_TASK_COUNT --out run/$SLURM_ARRAY_TASK_ID\n"
+      "Slurm job array:  granular sweep SCENE --shard $((SLURM_ARRAY_TASK_ID+1))/$SLURM_ARRAY_TASK_COUNT "
+      "--out run/$SLURM_ARRAY_TASK_ID\n"
       "Defaults are shown as (=value).\n\noptions");
   add_common(desc, o, true);
-  desc.add_options()
-      ("shard", po::value(&shard_text)->default_value("1/1")->value_name("I/N"), "which shard to run, 1 <= I <= N")
-      ("scene", po::value(&o.scene)->value_name("SCENE"), "scene (also the positional argument)");
+  desc.add_options()("shard", po::value(&shard_text)->default_value("1/1")->value_name("I/N"),
+                     "which shard to run, 1 <= I <= N")("scene", po::value(&o.scene)->value_name("SCENE"),
+                                                        "scene (also the positional argument)");
   po::positional_options_description pos;
   pos.add("scene", 1);
   po::variables_map vm;
@@ -119,7 +124,8 @@ int run_sweep(const std::vector<std::string>& args, std::ostream& out) {
   const compare::Scene scene = compare::parse_scene(src.text, src.path, o.sets);
   const auto points = compare::shard_points(compare::scene_points(scene), i, n);
   const auto tasks = compare::scene_tasks(scene, points);
-  compare::write_file_atomic((fs::path(o.out) / "sweep.json").string(), sweep_record(src, o.sets, shard_text).dump(2) + "\n");
+  compare::write_file_atomic((fs::path(o.out) / "sweep.json").string(),
+                             sweep_record(src, o.sets, shard_text).dump(2) + "\n");
   compare::RunOptions ro{o.out, jobs_or_default(o.jobs), ::isatty(2) || vm.count("progress") > 0};
   compare::install_stop_handlers();
   const auto results = compare::run_tasks(scene, tasks, ro);
@@ -134,12 +140,12 @@ int run_merge(const std::vector<std::string>& args, std::ostream& out) {
       "usage: granular merge DIR... [--out DIR] [--format FMT]\n\n"
       "Checks that the sweep directories hold every point of their (common) scene and builds the same\n"
       "tables as granular compare. Defaults are shown as (=value).\n\noptions");
-  desc.add_options()
-      ("help,h", "print this help and exit")
-      ("dirs", po::value(&dirs)->value_name("DIR"), "sweep directories (positional)")
-      ("out", po::value(&out_dir)->value_name("DIR"), "write comparison.csv, sonine.csv, run.json there")
-      ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json")
-      ("figures", "also draw the tables as SVG and PNG into OUT/figures (needs --out; gnuplot)");
+  desc.add_options()("help,h", "print this help and exit")("dirs", po::value(&dirs)->value_name("DIR"),
+                                                           "sweep directories (positional)")(
+      "out", po::value(&out_dir)->value_name("DIR"), "write comparison.csv, sonine.csv, run.json there")(
+      "format", po::value(&format_text)->default_value("table")->value_name("FMT"),
+      "output format: table, csv or json")(
+      "figures", "also draw the tables as SVG and PNG into OUT/figures (needs --out; gnuplot)");
   po::positional_options_description pos;
   pos.add("dirs", -1);
   po::variables_map vm;
@@ -157,9 +163,9 @@ int run_merge(const std::vector<std::string>& args, std::ostream& out) {
       throw compare::UsageError(d + ": its scene differs from that of " + dirs.front());
     }
   }
-  const compare::Scene scene = compare::parse_scene(first["scene_text"].get<std::string>(),
-                                                    first["scene_path"].get<std::string>(),
-                                                    first["overrides"].get<std::vector<std::string>>());
+  const compare::Scene scene =
+      compare::parse_scene(first["scene_text"].get<std::string>(), first["scene_path"].get<std::string>(),
+                           first["overrides"].get<std::vector<std::string>>());
   const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
   const auto results = compare::load_results(scene, tasks, dirs);
   if (!out_dir.empty()) compare::write_outputs(scene, results, out_dir);
@@ -175,14 +181,17 @@ int run_plot(const std::vector<std::string>& args, std::ostream& out) {
       "Draws every table of a result directory (written by compare --out or merge --out) as SVG and\n"
       "PNG into DIR/figures with gnuplot. Each figure's script DIR/figures/NAME.gp reads only the CSV\n"
       "files of DIR, so a figure can be redrawn or restyled from the data alone.\n\noptions");
-  desc.add_options()("help,h", "print this help and exit")("dir", po::value(&dir)->value_name("DIR"), "result directory (positional)");
+  desc.add_options()("help,h", "print this help and exit")("dir", po::value(&dir)->value_name("DIR"),
+                                                           "result directory (positional)");
   po::positional_options_description pos;
   pos.add("dir", 1);
   po::variables_map vm;
   if (parse_options(args, desc, vm, out, &pos)) return 0;
   if (dir.empty()) throw compare::UsageError("give the result directory");
-  if (!fs::exists(fs::path(dir) / "sonine.csv")) throw compare::UsageError(dir + ": no sonine.csv (not a result directory)");
-  for (const auto& name : compare::render_figures(dir)) out << (fs::path(dir) / "figures" / (name + ".svg")).string() << '\n';
+  if (!fs::exists(fs::path(dir) / "sonine.csv"))
+    throw compare::UsageError(dir + ": no sonine.csv (not a result directory)");
+  for (const auto& name : compare::render_figures(dir))
+    out << (fs::path(dir) / "figures" / (name + ".svg")).string() << '\n';
   return 0;
 }
 

@@ -45,13 +45,16 @@ int run_convergence(const std::vector<std::string>& args, std::ostream& out) {
       "  md        kick interval 4, 2, 1, 1/2 times md.kick_interval; a2 extrapolated linearly to a\n"
       "            zero interval; error = sqrt(SE^2 + (a2 - a2(0))^2)\n"
       "seconds is the wall time of each run. Defaults are shown as (=value).\n\noptions");
-  desc.add_options()
-      ("help,h", "print this help and exit")
-      ("scene", po::value(&scene_name)->value_name("SCENE"), "scene (also the positional argument; default quick)")
-      ("point", po::value(&point)->default_value(0)->value_name("I"), "index of the (e, nu) point (e-major order)")
-      ("set", po::value(&sets)->value_name("KEY=VALUE")->composing(), "override a scene key (repeatable)")
-      ("out", po::value(&out_dir)->value_name("DIR"), "write convergence.csv and its figure (figures/convergence.svg, .png)")
-      ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
+  desc.add_options()("help,h", "print this help and exit")(
+      "scene", po::value(&scene_name)->value_name("SCENE"),
+      "scene (also the positional argument; default quick)")(
+      "point", po::value(&point)->default_value(0)->value_name("I"),
+      "index of the (e, nu) point (e-major order)")(
+      "set", po::value(&sets)->value_name("KEY=VALUE")->composing(), "override a scene key (repeatable)")(
+      "out", po::value(&out_dir)->value_name("DIR"),
+      "write convergence.csv and its figure (figures/convergence.svg, .png)")(
+      "format", po::value(&format_text)->default_value("table")->value_name("FMT"),
+      "output format: table, csv or json");
   po::positional_options_description pos;
   pos.add("scene", 1);
   po::variables_map vm;
@@ -98,11 +101,16 @@ int run_convergence(const std::vector<std::string>& args, std::ostream& out) {
   }
 
   compare::Table t("convergence",
-                   {{"method", "", ""}, {"parameter", "", "what the ladder varies"},
+                   {{"method", "", ""},
+                    {"parameter", "", "what the ladder varies"},
                     {"value", "", "its value (order; snapshots; kick interval in collision times)"},
-                    {"e", "1", ""}, {"nu", "1", ""}, {"a2", "1", ""}, {"a2_se", "1", "standard error"},
+                    {"e", "1", ""},
+                    {"nu", "1", ""},
+                    {"a2", "1", ""},
+                    {"a2_se", "1", "standard error"},
                     {"reference", "1", "a2 the error is measured against"},
-                    {"error", "1", "see granular convergence --help"}, {"seconds", "s", "wall seconds of the run"}});
+                    {"error", "1", "see granular convergence --help"},
+                    {"seconds", "s", "wall seconds of the run"}});
   for (compare::Method m : scene.methods) {
     std::vector<const Rung*> mine;
     for (const auto& r : rungs)
@@ -126,8 +134,10 @@ int run_convergence(const std::vector<std::string>& args, std::ostream& out) {
     for (const auto* r : mine) {
       const compare::Estimate a2 = r->result.a.at(0);
       double error = 0, ref = reference;
-      if (is_theory) error = std::abs(a2.value - reference);
-      else if (is_md) error = std::hypot(a2.standard_error, a2.value - reference);
+      if (is_theory)
+        error = std::abs(a2.value - reference);
+      else if (is_md)
+        error = std::hypot(a2.standard_error, a2.value - reference);
       else {
         error = a2.standard_error;
         ref = std::nan("");

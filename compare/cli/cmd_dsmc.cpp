@@ -37,10 +37,10 @@ double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
 struct Record {
   std::vector<double> a;  ///< a_2 .. a_5 (projection estimator, the sample's own T)
   double temperature;
-  double nu_coll;         ///< collisions per particle per time since the previous snapshot (NaN for the first)
+  double nu_coll;  ///< collisions per particle per time since the previous snapshot (NaN for the first)
   std::uint64_t collisions, violations;
-  double missed;          ///< expected collisions missed by majorant violations
-  double cpu;             ///< CPU seconds since the start of the run
+  double missed;  ///< expected collisions missed by majorant violations
+  double cpu;     ///< CPU seconds since the start of the run
 };
 
 /// Estimates over the first m records, `batch` consecutive snapshots per batch mean.
@@ -80,24 +80,39 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
       "a2..a5 (projection estimator, each snapshot scaled with its own temperature) with standard errors\n"
       "of the mean over batches of snapshots. Units: sigma = m = 1; times in the unit fixed by F.\n"
       "Defaults are shown as (=value).\n\noptions");
-  desc.add_options()
-      ("help,h", "print this help and exit")
-      ("e", po::value(&e_text)->default_value("0.5")->value_name("E"), "normal coefficient of restitution [1], in [0, 1] (1 only with --forcing 0)")
-      ("nu", po::value(&nu_text)->default_value("0.2145")->value_name("NU"), "volume fraction [1], in (0, 0.74); enters through n = 6nu/pi and chi(nu) only (time scale)")
-      ("particles", po::value(&n_text)->default_value("10000")->value_name("N"), "number of simulated particles [1], >= 2")
-      ("kernel", po::value(&kernel_text)->default_value("hs")->value_name("K"), "collision kernel: hs (hard spheres, rate ~ |g.n|) or mm (pseudo-Maxwell, |g| -> 4 sqrt(T/pi))")
-      ("forcing", po::value(&F_text)->default_value("1")->value_name("F"), "white-noise strength F [sigma^2/t^3], >= 0: <Gamma_i Gamma_j> = 2F delta_ij delta(t-t')")
-      ("T0", po::value(&T0_text)->default_value("0")->value_name("T"), "initial temperature [m sigma^2/t^2], >= 0; 0: the reference (steady, a2 = 0) temperature, or 1 when F = 0")
-      ("transient", po::value(&transient_text)->default_value("20")->value_name("X"), "time before the first snapshot [reference collision times], >= 0")
-      ("snapshots", po::value(&snapshots_text)->default_value("50")->value_name("S"), "number of snapshots [1], >= 1")
-      ("interval", po::value(&interval_text)->default_value("10")->value_name("X"), "time between snapshots [reference collision times], > 0")
-      ("batch", po::value(&batch_text)->default_value("1")->value_name("B"), "consecutive snapshots per batch mean for the standard errors [1], >= 1 (raise it when --interval is below ~5)")
-      ("seed", po::value(&seed_text)->default_value("1")->value_name("S"), "random seed [1], integer >= 0")
-      ("stream", po::value(&stream_text)->default_value("0")->value_name("R"), "replica id [1]: independent stream of the same seed")
-      ("majorant", po::value(&majorant_text)->default_value("6")->value_name("K"), "hard-sphere majorant relative speed [sqrt(2T)], in [2, 20]; lower is faster but misses the collisions of pairs above it (column missed; dsmc/README.md, Bias)")
-      ("work-precision", "print a ladder of run lengths (S/16, S/8, S/4, S/2, S snapshots of one run) with a2, its "
-                         "standard error and CPU seconds, instead of the summary row")
-      ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
+  desc.add_options()("help,h", "print this help and exit")(
+      "e", po::value(&e_text)->default_value("0.5")->value_name("E"),
+      "normal coefficient of restitution [1], in [0, 1] (1 only with --forcing 0)")(
+      "nu", po::value(&nu_text)->default_value("0.2145")->value_name("NU"),
+      "volume fraction [1], in (0, 0.74); enters through n = 6nu/pi and chi(nu) only (time scale)")(
+      "particles", po::value(&n_text)->default_value("10000")->value_name("N"),
+      "number of simulated particles [1], >= 2")(
+      "kernel", po::value(&kernel_text)->default_value("hs")->value_name("K"),
+      "collision kernel: hs (hard spheres, rate ~ |g.n|) or mm (pseudo-Maxwell, |g| -> 4 sqrt(T/pi))")(
+      "forcing", po::value(&F_text)->default_value("1")->value_name("F"),
+      "white-noise strength F [sigma^2/t^3], >= 0: <Gamma_i Gamma_j> = 2F delta_ij delta(t-t')")(
+      "T0", po::value(&T0_text)->default_value("0")->value_name("T"),
+      "initial temperature [m sigma^2/t^2], >= 0; 0: the reference (steady, a2 = 0) temperature, or 1 when F "
+      "= 0")("transient", po::value(&transient_text)->default_value("20")->value_name("X"),
+             "time before the first snapshot [reference collision times], >= 0")(
+      "snapshots", po::value(&snapshots_text)->default_value("50")->value_name("S"),
+      "number of snapshots [1], >= 1")("interval",
+                                       po::value(&interval_text)->default_value("10")->value_name("X"),
+                                       "time between snapshots [reference collision times], > 0")(
+      "batch", po::value(&batch_text)->default_value("1")->value_name("B"),
+      "consecutive snapshots per batch mean for the standard errors [1], >= 1 (raise it when --interval is "
+      "below ~5)")("seed", po::value(&seed_text)->default_value("1")->value_name("S"),
+                   "random seed [1], integer >= 0")(
+      "stream", po::value(&stream_text)->default_value("0")->value_name("R"),
+      "replica id [1]: independent stream of the same seed")(
+      "majorant", po::value(&majorant_text)->default_value("6")->value_name("K"),
+      "hard-sphere majorant relative speed [sqrt(2T)], in [2, 20]; lower is faster but misses the collisions "
+      "of pairs above it (column missed; dsmc/README.md, Bias)")(
+      "work-precision",
+      "print a ladder of run lengths (S/16, S/8, S/4, S/2, S snapshots of one run) with a2, its "
+      "standard error and CPU seconds, instead of the summary row")(
+      "format", po::value(&format_text)->default_value("table")->value_name("FMT"),
+      "output format: table, csv or json");
   po::variables_map vm;
   if (parse_options(args, desc, vm, out)) return 0;
   const compare::Format format = compare::parse_format(format_text);
@@ -119,8 +134,9 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
   const bool ladder = vm.count("work-precision") > 0;
   dsmc::validate(p);
   if (ladder && p.snapshots < 2 * batch)
-    throw compare::UsageError("--snapshots = " + std::to_string(p.snapshots) +
-                              " is too few for --work-precision: at least 2 batches (2 * --batch) are needed");
+    throw compare::UsageError(
+        "--snapshots = " + std::to_string(p.snapshots) +
+        " is too few for --work-precision: at least 2 batches (2 * --batch) are needed");
 
   const bool progress = ::isatty(STDERR_FILENO);
   std::vector<Record> rec;
@@ -146,8 +162,8 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
     k_prev = s.collisions;
     if (progress) {
       const double eta = r.cpu / double(rec.size()) * double(p.snapshots - rec.size());
-      std::cerr << "\rgranular dsmc: snapshot " << rec.size() << "/" << p.snapshots << ", ETA " << std::lround(eta)
-                << " s   " << std::flush;
+      std::cerr << "\rgranular dsmc: snapshot " << rec.size() << "/" << p.snapshots << ", ETA "
+                << std::lround(eta) << " s   " << std::flush;
     }
   });
   if (progress) std::cerr << "\r\033[K" << std::flush;
@@ -155,16 +171,16 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
   const std::size_t n_values = 6;  // a2..a5, T, nu_coll
   if (!ladder) {
     auto est = estimate(rec, rec.size(), batch, n_values);
-    if (est[5].samples == 0) est[5] = {std::nan(""), std::nan(""), 0};  // one snapshot: no interval to count over
-    std::vector<compare::Column> cols = {
-        {"e", "1", "normal coefficient of restitution"},
-        {"nu", "1", "volume fraction"},
-        {"kernel", "-", "hs: hard spheres, mm: pseudo-Maxwell"},
-        {"N", "1", "simulated particles"},
-        {"T", "m sigma^2/t^2", "mean granular temperature over snapshots"},
-        {"T_se", "m sigma^2/t^2", "standard error of T"},
-        {"nu_coll", "1/t", "measured collisions per particle per unit time"},
-        {"nu_coll_se", "1/t", "standard error of nu_coll"}};
+    if (est[5].samples == 0)
+      est[5] = {std::nan(""), std::nan(""), 0};  // one snapshot: no interval to count over
+    std::vector<compare::Column> cols = {{"e", "1", "normal coefficient of restitution"},
+                                         {"nu", "1", "volume fraction"},
+                                         {"kernel", "-", "hs: hard spheres, mm: pseudo-Maxwell"},
+                                         {"N", "1", "simulated particles"},
+                                         {"T", "m sigma^2/t^2", "mean granular temperature over snapshots"},
+                                         {"T_se", "m sigma^2/t^2", "standard error of T"},
+                                         {"nu_coll", "1/t", "measured collisions per particle per unit time"},
+                                         {"nu_coll_se", "1/t", "standard error of nu_coll"}};
     for (const char* a : {"a2", "a3", "a4", "a5"}) {
       const std::string name(a);
       cols.push_back({name, "1", "Sonine coefficient " + name + " (projection)"});
@@ -177,9 +193,14 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
     cols.push_back({"seed", "1", "random seed"});
     cols.push_back({"seconds", "s", "CPU seconds of the run"});
     compare::Table table("dsmc_steady_state", cols);
-    std::vector<compare::Cell> row = {p.restitution, p.volume_fraction, std::string(dsmc::kernel_name(p.kernel)),
-                                      std::int64_t(p.particles), est[4].value, est[4].standard_error,
-                                      est[5].value, est[5].standard_error};
+    std::vector<compare::Cell> row = {p.restitution,
+                                      p.volume_fraction,
+                                      std::string(dsmc::kernel_name(p.kernel)),
+                                      std::int64_t(p.particles),
+                                      est[4].value,
+                                      est[4].standard_error,
+                                      est[5].value,
+                                      est[5].standard_error};
     for (int k = 0; k < 4; ++k) {
       row.push_back(est[k].value);
       row.push_back(est[k].standard_error);
@@ -203,9 +224,11 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
        {"a2", "1", "Sonine coefficient a2 (projection)"},
        {"a2_se", "1", "standard error of a2 (batch means)"},
        {"seconds", "s", "CPU seconds up to the last snapshot, transient included"},
-       {"se2_seconds", "s", "a2_se^2 * seconds: CPU seconds needed for a wanted SE s is about se2_seconds/s^2"},
+       {"se2_seconds", "s",
+        "a2_se^2 * seconds: CPU seconds needed for a wanted SE s is about se2_seconds/s^2"},
        {"violations", "1", "majorant violations up to the last snapshot"},
-       {"time_step", "tau_ref", "collision / forcing time step: 0, the scheme is exact in time (no bias to extrapolate)"}});
+       {"time_step", "tau_ref",
+        "collision / forcing time step: 0, the scheme is exact in time (no bias to extrapolate)"}});
   for (int j = 4; j >= 0; --j) {
     const std::size_t m = rec.size() >> j;
     if (m < 2 * batch || (j > 0 && m == (rec.size() >> (j - 1)))) continue;

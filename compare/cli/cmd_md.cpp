@@ -1,5 +1,6 @@
 // granular md: event-driven MD of the white-noise heated gas; Sonine
 // statistics over snapshots (computed here, in compare/, never in md/).
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,7 +11,6 @@
 #include <iostream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "commands.hpp"
@@ -31,7 +31,7 @@ extern "C" void md_on_signal(int) { md_stop = 1; }
 
 /// Installs SIGINT/SIGTERM handlers that set md_stop; restores on exit.
 class SignalGuard {
-public:
+ public:
   SignalGuard() {
     md_stop = 0;
     struct sigaction sa {};
@@ -45,8 +45,9 @@ public:
     sigaction(SIGTERM, &old_term_, nullptr);
   }
 
-private:
-  struct sigaction old_int_ {}, old_term_ {};
+ private:
+  struct sigaction old_int_ {
+  }, old_term_{};
 };
 
 /// Sets the stop flag once the collision count reaches a limit.
@@ -74,8 +75,8 @@ struct Progress {
   std::string encode() const {
     std::ostringstream os;
     os.precision(17);
-    os << "md-progress 1 " << phase << ' ' << std::hexfloat << t0 << ' ' << dt << ' ' << std::dec << done << ' '
-       << xyz_bytes << ' ' << values.size();
+    os << "md-progress 1 " << phase << ' ' << std::hexfloat << t0 << ' ' << dt << ' ' << std::dec << done
+       << ' ' << xyz_bytes << ' ' << values.size();
     for (double v : values) os << ' ' << std::hexfloat << v;
     return os.str();
   }
@@ -87,7 +88,8 @@ struct Progress {
     std::size_t n = 0;
     std::string t0, dt;
     is >> tag >> version >> p.phase >> t0 >> dt >> p.done >> p.xyz_bytes >> n;
-    if (!is || tag != "md-progress" || version != 1) throw std::runtime_error("checkpoint carries no md run progress");
+    if (!is || tag != "md-progress" || version != 1)
+      throw std::runtime_error("checkpoint carries no md run progress");
     p.t0 = std::strtod(t0.c_str(), nullptr);
     p.dt = std::strtod(dt.c_str(), nullptr);
     p.values.resize(n);
@@ -104,10 +106,11 @@ struct Progress {
 void write_xyz_frame(std::ostream& os, const md::Snapshot& s) {
   char buf[256];
   os << s.particles << '\n';
-  std::snprintf(buf, sizeof buf,
-                "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 "
-                "pbc=\"T T T\" Time=%.17g\n",
-                s.box, s.box, s.box, s.time);
+  std::snprintf(
+      buf, sizeof buf,
+      "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 "
+      "pbc=\"T T T\" Time=%.17g\n",
+      s.box, s.box, s.box, s.time);
   os << buf;
   for (std::size_t i = 0; i < s.particles; ++i) {
     const std::size_t k = i * s.stride;
@@ -136,50 +139,57 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
       "Units: sigma = m = 1, t the time unit of F. Defaults are shown as (=value).\n"
       "Exit code 3: stopped early (SIGINT/SIGTERM or --max-collisions), checkpoint written;\n"
       "--resume takes every engine parameter from the checkpoint.\n\noptions");
-  desc.add_options()("help,h", "print this help and exit")
-      ("e", po::value(&e)->default_value(0.9)->value_name("E"), "normal coefficient of restitution [1], in [0, 1]")
-      ("particles", po::value(&particles)->value_name("N"), "number of particles N [1], >= 2 (required)")
-      ("nu", po::value(&nu)->value_name("NU"), "volume fraction N pi/(6 L^3) [1], in (0, 0.74); or give --box")
-      ("box", po::value(&box)->value_name("L"), "box side L [sigma]; or give --nu")
-      ("forcing", po::value(&forcing)->default_value(1.0)->value_name("F"),
-       "white-noise strength F [sigma^2/t^3], >= 0 (0: unforced; needs --run-time unless e = 1)")
-      ("snapshots", po::value(&snapshots)->default_value(50)->value_name("S"), "number of snapshots [1], >= 2")
-      ("interval", po::value(&interval)->default_value(10.0)->value_name("X"),
-       "snapshot interval [mean collision times], > 0 (time = X / nu_coll measured over the transient)")
-      ("transient", po::value(&transient)->default_value(50.0)->value_name("X"),
-       "transient before the first snapshot [collisions per particle], >= 0")
-      ("kick-interval", po::value(&kick_interval)->default_value(0.0)->value_name("X"),
-       "mean kick interval per particle [t], >= 0 (0: automatic, 1/(R nu_coll), re-estimated as nu_coll changes)")
-      ("kick-ratio", po::value(&kick_ratio)->default_value(10.0)->value_name("R"),
-       "automatic kick interval: R kicks per mean collision time [1], > 0")
-      ("kick-scheme", po::value(&scheme_text)->default_value("sync")->value_name("S"),
-       "sync: every particle kicked at once, kick-interval apart, mean kick removed (unbiased a2 down to "
-       "R = 1); pairs: random pairs kicked +w/-w at Poisson times (the reference study's scheme; a2 biased "
-       "upwards ~ 1/R)")
-      ("kicked-particles", po::value(&kicked)->default_value(0)->value_name("NK"),
-       "sync only: kick NK random particles per step, steps kick-interval NK/N apart (the global time-stepped "
-       "scheme), NK in [2, N]; 0: all particles")
-      ("tc", po::value(&tc)->default_value(0.0)->value_name("X"),
-       "TC model [t], >= 0: a collision is elastic when either particle collided less than tc ago (0: off)")
-      ("run-time", po::value(&run_time)->default_value(0.0)->value_name("X"),
-       "fixed run time [t], >= 0: no transient, snapshots evenly spaced to this time (required for e = 1 with "
-       "forcing and for unforced e < 1, which have no steady state)")
-      ("lattice", po::value(&lattice_text)->default_value("fcc")->value_name("L"), "initial lattice: fcc or sc")
-      ("seed", po::value(&seed)->default_value(1)->value_name("S"), "random seed [1]")
-      ("checkpoint", po::value(&checkpoint)->value_name("FILE"),
-       "write the whole state to FILE (atomically) after every snapshot and on SIGINT/SIGTERM")
-      ("resume", "continue from --checkpoint FILE; gives the numbers of the uninterrupted run bit for bit")
-      ("max-collisions", po::value(&max_collisions)->default_value(0)->value_name("C"),
-       "stop as on SIGINT once C collisions in total have happened (with --checkpoint; 0: no limit)")
-      ("xyz", po::value(&xyz)->value_name("FILE"), "write every snapshot to FILE as extended XYZ (OVITO)")
-      ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
+  desc.add_options()("help,h", "print this help and exit")(
+      "e", po::value(&e)->default_value(0.9)->value_name("E"),
+      "normal coefficient of restitution [1], in [0, 1]")("particles", po::value(&particles)->value_name("N"),
+                                                          "number of particles N [1], >= 2 (required)")(
+      "nu", po::value(&nu)->value_name("NU"),
+      "volume fraction N pi/(6 L^3) [1], in (0, 0.74); or give --box")(
+      "box", po::value(&box)->value_name("L"), "box side L [sigma]; or give --nu")(
+      "forcing", po::value(&forcing)->default_value(1.0)->value_name("F"),
+      "white-noise strength F [sigma^2/t^3], >= 0 (0: unforced; needs --run-time unless e = 1)")(
+      "snapshots", po::value(&snapshots)->default_value(50)->value_name("S"),
+      "number of snapshots [1], >= 2")(
+      "interval", po::value(&interval)->default_value(10.0)->value_name("X"),
+      "snapshot interval [mean collision times], > 0 (time = X / nu_coll measured over the transient)")(
+      "transient", po::value(&transient)->default_value(50.0)->value_name("X"),
+      "transient before the first snapshot [collisions per particle], >= 0")(
+      "kick-interval", po::value(&kick_interval)->default_value(0.0)->value_name("X"),
+      "mean kick interval per particle [t], >= 0 (0: automatic, 1/(R nu_coll), re-estimated as nu_coll "
+      "changes)")("kick-ratio", po::value(&kick_ratio)->default_value(10.0)->value_name("R"),
+                  "automatic kick interval: R kicks per mean collision time [1], > 0")(
+      "kick-scheme", po::value(&scheme_text)->default_value("sync")->value_name("S"),
+      "sync: every particle kicked at once, kick-interval apart, mean kick removed (unbiased a2 down to "
+      "R = 1); pairs: random pairs kicked +w/-w at Poisson times (the reference study's scheme; a2 biased "
+      "upwards ~ 1/R)")(
+      "kicked-particles", po::value(&kicked)->default_value(0)->value_name("NK"),
+      "sync only: kick NK random particles per step, steps kick-interval NK/N apart (the global time-stepped "
+      "scheme), NK in [2, N]; 0: all particles")(
+      "tc", po::value(&tc)->default_value(0.0)->value_name("X"),
+      "TC model [t], >= 0: a collision is elastic when either particle collided less than tc ago (0: off)")(
+      "run-time", po::value(&run_time)->default_value(0.0)->value_name("X"),
+      "fixed run time [t], >= 0: no transient, snapshots evenly spaced to this time (required for e = 1 with "
+      "forcing and for unforced e < 1, which have no steady state)")(
+      "lattice", po::value(&lattice_text)->default_value("fcc")->value_name("L"),
+      "initial lattice: fcc or sc")("seed", po::value(&seed)->default_value(1)->value_name("S"),
+                                    "random seed [1]")(
+      "checkpoint", po::value(&checkpoint)->value_name("FILE"),
+      "write the whole state to FILE (atomically) after every snapshot and on SIGINT/SIGTERM")(
+      "resume", "continue from --checkpoint FILE; gives the numbers of the uninterrupted run bit for bit")(
+      "max-collisions", po::value(&max_collisions)->default_value(0)->value_name("C"),
+      "stop as on SIGINT once C collisions in total have happened (with --checkpoint; 0: no limit)")(
+      "xyz", po::value(&xyz)->value_name("FILE"), "write every snapshot to FILE as extended XYZ (OVITO)")(
+      "format", po::value(&format_text)->default_value("table")->value_name("FMT"),
+      "output format: table, csv or json");
   po::variables_map vm;
   if (parse_options(args, desc, vm, out)) return 0;
   const compare::Format format = compare::parse_format(format_text);
   const bool resume = vm.count("resume") > 0;
   if (resume && checkpoint.empty()) throw compare::UsageError("--resume needs --checkpoint FILE");
-  if (max_collisions > 0 && checkpoint.empty()) throw compare::UsageError("--max-collisions needs --checkpoint FILE");
-  if (snapshots < 2) throw compare::UsageError("--snapshots = " + std::to_string(snapshots) + " is outside [2, inf)");
+  if (max_collisions > 0 && checkpoint.empty())
+    throw compare::UsageError("--max-collisions needs --checkpoint FILE");
+  if (snapshots < 2)
+    throw compare::UsageError("--snapshots = " + std::to_string(snapshots) + " is outside [2, inf)");
   if (!(interval > 0) || !std::isfinite(interval)) throw compare::UsageError("--interval must be > 0");
   if (!(transient >= 0) || !std::isfinite(transient)) throw compare::UsageError("--transient must be >= 0");
   if (!(run_time >= 0) || !std::isfinite(run_time)) throw compare::UsageError("--run-time must be >= 0");
@@ -197,21 +207,29 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
     p.forcing = forcing;
     p.kick_interval = kick_interval;
     p.kick_frequency_ratio = kick_ratio;
-    if (scheme_text == "pairs") p.kick_scheme = md::KickScheme::RandomPairs;
-    else if (scheme_text == "sync") p.kick_scheme = md::KickScheme::Synchronous;
-    else throw compare::UsageError("--kick-scheme = " + scheme_text + " is not one of pairs, sync");
+    if (scheme_text == "pairs")
+      p.kick_scheme = md::KickScheme::RandomPairs;
+    else if (scheme_text == "sync")
+      p.kick_scheme = md::KickScheme::Synchronous;
+    else
+      throw compare::UsageError("--kick-scheme = " + scheme_text + " is not one of pairs, sync");
     p.kicked_particles = kicked;
-    if (lattice_text == "fcc") p.lattice = md::Lattice::Fcc;
-    else if (lattice_text == "sc") p.lattice = md::Lattice::SimpleCubic;
-    else throw compare::UsageError("--lattice = " + lattice_text + " is not one of fcc, sc");
+    if (lattice_text == "fcc")
+      p.lattice = md::Lattice::Fcc;
+    else if (lattice_text == "sc")
+      p.lattice = md::Lattice::SimpleCubic;
+    else
+      throw compare::UsageError("--lattice = " + lattice_text + " is not one of fcc, sc");
     p.tc = tc;
     p.seed = seed;
     p.fixed_run_time = run_time > 0;
     p.check_every_event = false;
     const bool steady = forcing > 0 && e < 1;
     if (!steady && run_time == 0)
-      throw compare::UsageError(forcing > 0 ? "e = 1 with forcing has no steady state (T grows as 2 F t): give --run-time"
-                                            : "an unforced gas has no steady state unless e = 1: give --run-time, or --forcing > 0");
+      throw compare::UsageError(
+          forcing > 0
+              ? "e = 1 with forcing has no steady state (T grows as 2 F t): give --run-time"
+              : "an unforced gas has no steady state unless e = 1: give --run-time, or --forcing > 0");
   }
 
   std::unique_ptr<md::Simulation> sim;
@@ -249,7 +267,8 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
     if (!checkpoint.empty()) sim->save_checkpoint(checkpoint, prog.encode());
     std::cerr << (tty ? "\n" : "") << "granular md: stopped at t = " << sim->time() << " after "
               << sim->counters().collisions << " collisions"
-              << (checkpoint.empty() ? std::string() : "; checkpoint " + checkpoint + ", continue with --resume")
+              << (checkpoint.empty() ? std::string()
+                                     : "; checkpoint " + checkpoint + ", continue with --resume")
               << '\n';
     return 3;
   };
@@ -281,8 +300,9 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
     const md::Snapshot s = sim->snapshot();
     const compare::VelocityView v(s.vx, s.vy, s.vz, s.particles, s.stride);
     const auto st = compare::sonine_statistics(v, {.max_order = max_order});
-    const double row[n_obs] = {st.temperature,       s.collision_frequency, st.a_projection[1], st.a_projection[2],
-                               st.a_projection[3],   st.a_projection[4],    s.pressure};
+    const double row[n_obs] = {st.temperature,     s.collision_frequency, st.a_projection[1],
+                               st.a_projection[2], st.a_projection[3],    st.a_projection[4],
+                               s.pressure};
     for (int o = 0; o < n_obs; ++o) {
       acc[o].add(row[o]);
       prog.values.push_back(row[o]);
@@ -309,28 +329,28 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const md::Counters c = sim->counters();
 
-  compare::Table table(
-      "md", {{"e", "1", "normal coefficient of restitution"},
-             {"nu", "1", "volume fraction N pi/(6 L^3)"},
-             {"particles", "1", "number of particles"},
-             {"tc", "t", "TC-model collision interval (0: off)"},
-             {"T", "m sigma^2/t^2", "granular temperature, mean over snapshots"},
-             {"T_se", "m sigma^2/t^2", "standard error of T over snapshots"},
-             {"nu_coll", "1/t", "collision frequency per particle over each snapshot window"},
-             {"nu_coll_se", "1/t", "standard error of nu_coll"},
-             {"a2", "1", "Sonine a2 (projection, each snapshot's own T)"},
-             {"a2_se", "1", "standard error of a2"},
-             {"a3", "1", "Sonine a3"},
-             {"a3_se", "1", "standard error of a3"},
-             {"a4", "1", "Sonine a4"},
-             {"a4_se", "1", "standard error of a4"},
-             {"a5", "1", "Sonine a5"},
-             {"a5_se", "1", "standard error of a5"},
-             {"pressure", "m/(sigma t^2)", "virial pressure n<T> + collision virial / (3 V t)"},
-             {"pressure_se", "m/(sigma t^2)", "standard error of pressure"},
-             {"collisions", "1", "collisions in the whole run"},
-             {"kicks", "1", "particle kicks in the whole run"},
-             {"seconds", "s", "wall-clock time of this invocation"}});
+  compare::Table table("md",
+                       {{"e", "1", "normal coefficient of restitution"},
+                        {"nu", "1", "volume fraction N pi/(6 L^3)"},
+                        {"particles", "1", "number of particles"},
+                        {"tc", "t", "TC-model collision interval (0: off)"},
+                        {"T", "m sigma^2/t^2", "granular temperature, mean over snapshots"},
+                        {"T_se", "m sigma^2/t^2", "standard error of T over snapshots"},
+                        {"nu_coll", "1/t", "collision frequency per particle over each snapshot window"},
+                        {"nu_coll_se", "1/t", "standard error of nu_coll"},
+                        {"a2", "1", "Sonine a2 (projection, each snapshot's own T)"},
+                        {"a2_se", "1", "standard error of a2"},
+                        {"a3", "1", "Sonine a3"},
+                        {"a3_se", "1", "standard error of a3"},
+                        {"a4", "1", "Sonine a4"},
+                        {"a4_se", "1", "standard error of a4"},
+                        {"a5", "1", "Sonine a5"},
+                        {"a5_se", "1", "standard error of a5"},
+                        {"pressure", "m/(sigma t^2)", "virial pressure n<T> + collision virial / (3 V t)"},
+                        {"pressure_se", "m/(sigma t^2)", "standard error of pressure"},
+                        {"collisions", "1", "collisions in the whole run"},
+                        {"kicks", "1", "particle kicks in the whole run"},
+                        {"seconds", "s", "wall-clock time of this invocation"}});
   std::vector<compare::Cell> row{p.restitution, sim->geometry().volume_fraction,
                                  static_cast<std::int64_t>(p.particles), p.tc};
   for (int o = 0; o < 6; ++o) {

@@ -55,7 +55,8 @@ std::string pm(const compare::Estimate& e) {
   if (!(e.standard_error > 0)) return fmt(e.value);
   return fmt(e.value) + " ± " + fmt(e.standard_error, 2);
 }
-const compare::MethodResult* find(const std::vector<compare::MethodResult>& rs, compare::Method m, std::size_t i) {
+const compare::MethodResult* find(const std::vector<compare::MethodResult>& rs, compare::Method m,
+                                  std::size_t i) {
   for (const auto& r : rs)
     if (r.method == m && r.point.index == i) return &r;
   return nullptr;
@@ -83,9 +84,8 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
      << (reused > 0 ? "– (" + std::to_string(reused) + " of " + std::to_string(rs.size()) +
                           " tasks reused from an earlier invocation)"
                     : fmt(wall, 3) + " s")
-     << ", task time " << fmt(task_seconds, 4)
-     << " s (sum over tasks as each ran; version " << version_list << "). Tables and figures: `" << s.name
-     << "/`. Command: `" << command << "`.\n\n"
+     << ", task time " << fmt(task_seconds, 4) << " s (sum over tasks as each ran; version " << version_list
+     << "). Tables and figures: `" << s.name << "/`. Command: `" << command << "`.\n\n"
      << "Errors are standard errors of the mean over snapshots.\n\n";
   int significant = 0, compared = 0, pre_nonzero = 0, pre_measured = 0, slow = 0;
   md << "| e | nu | a2 first Sonine | a2 theory (K = " << s.theory.order << ") |";
@@ -136,14 +136,17 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
   md << "\n";
   for (const auto& r : rs) {
     if (r.method == Method::TheoryHs || r.method == Method::TheoryMm) continue;
-    md << "| " << compare::method_name(r.method) << " | " << fmt(r.point.e) << " | " << fmt(r.point.nu) << " |";
+    md << "| " << compare::method_name(r.method) << " | " << fmt(r.point.e) << " | " << fmt(r.point.nu)
+       << " |";
     for (const auto& a : r.a) md << " " << pm(a) << " |";
     md << "\n";
   }
   md << "\n";
   if (s.wants("correlations")) {
-    md << "| e | nu | pre-collisional at r = 1.053 | pre at contact | post at contact | decay exponent (fit range) | "
-          "g(σ)/χ | <|g·n|>/(2√T) at collision | molecular chaos, measured f | molecular chaos, first Sonine |\n"
+    md << "| e | nu | pre-collisional at r = 1.053 | pre at contact | post at contact | decay exponent (fit "
+          "range) | "
+          "g(σ)/χ | <|g·n|>/(2√T) at collision | molecular chaos, measured f | molecular chaos, first Sonine "
+          "|\n"
           "|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& p : compare::scene_points(s)) {
       const auto* r = find(rs, Method::Md, p.index);
@@ -154,30 +157,35 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
       if (c.mean_normal_speed_reference.value - c.mean_normal_speed.value >
           3 * std::hypot(c.mean_normal_speed.standard_error, c.mean_normal_speed_reference.standard_error))
         ++slow;
-      md << "| " << fmt(p.e) << " | " << fmt(p.nu) << " | " << pm(c.pre_first_shell) << " | " << pm(c.pre_contact)
-         << " | " << pm(c.post_contact) << " | " << fmt(c.decay_exponent, 3) << " ± " << fmt(c.decay_exponent_se, 2)
-         << " (" << fmt(c.fit_from, 3) << "–" << fmt(c.fit_to, 3) << ") | "
+      md << "| " << fmt(p.e) << " | " << fmt(p.nu) << " | " << pm(c.pre_first_shell) << " | "
+         << pm(c.pre_contact) << " | " << pm(c.post_contact) << " | " << fmt(c.decay_exponent, 3) << " ± "
+         << fmt(c.decay_exponent_se, 2) << " (" << fmt(c.fit_from, 3) << "–" << fmt(c.fit_to, 3) << ") | "
          << fmt(c.g_contact.value / c.chi) << " | " << pm(c.mean_normal_speed) << " | "
          << pm(c.mean_normal_speed_reference) << " | " << fmt(c.mean_normal_speed_chaos, 4) << " |\n";
     }
-    md << "\nThe contact values are least-squares fifth-order polynomials over 1 < r/σ < 2 extrapolated to r = σ; "
-          "their error bars cover the noise only, not the model error of the extrapolation. The molecular-chaos "
-          "mean normal speed at collision is measured for the simulated f (random pairs of the snapshots weighted by "
+    md << "\nThe contact values are least-squares fifth-order polynomials over 1 < r/σ < 2 extrapolated to r "
+          "= σ; "
+          "their error bars cover the noise only, not the model error of the extrapolation. The "
+          "molecular-chaos "
+          "mean normal speed at collision is measured for the simulated f (random pairs of the snapshots "
+          "weighted by "
           "|g|) and given to first Sonine order, (√π/2)/(1 − a2/16) (Maxwellian: 0.8862); "
           "the distribution bin by bin is in `collision_speeds.csv` and the figure `collision_speeds`.\n\n";
   }
   for (const auto& r : rs)
     if (r.failed)
-      md << "- " << compare::method_name(r.method) << " at e = " << fmt(r.point.e) << ", nu = " << fmt(r.point.nu)
-         << ": " << r.note << "\n";
+      md << "- " << compare::method_name(r.method) << " at e = " << fmt(r.point.e)
+         << ", nu = " << fmt(r.point.nu) << ": " << r.note << "\n";
   md << "\n**Findings.** ";
   if (md_dsmc)
-    md << "a2(MD) differs from a2(DSMC) by more than 3 standard errors at " << significant << " of " << compared
-       << " points. ";
+    md << "a2(MD) differs from a2(DSMC) by more than 3 standard errors at " << significant << " of "
+       << compared << " points. ";
   if (s.wants("correlations"))
     md << "The pre-collisional correlation in the first shell is non-zero beyond 3 standard errors at "
-       << pre_nonzero << " of " << pre_measured << " points (molecular chaos says it is zero), and the mean normal "
-       << "speed at collision is below the molecular-chaos value for the measured f by more than 3 standard errors "
+       << pre_nonzero << " of " << pre_measured
+       << " points (molecular chaos says it is zero), and the mean normal "
+       << "speed at collision is below the molecular-chaos value for the measured f by more than 3 standard "
+          "errors "
        << "at " << slow << " of " << pre_measured << " points. ";
   if (s.wants("distribution")) md << "g(c) and the tail are in the figures `g_of_c` and `tail`. ";
   md << "\n\n";
@@ -197,18 +205,22 @@ int run_reproduce(const std::vector<std::string>& args, std::ostream& out) {
       "DIR/report.md that sets each measured number beside its theory value, with the run time of every\n"
       "part. --scale full uses the scenes as they are (the reference box L = 105.3 where they say so);\n"
       "small replaces the sizes by md.particles=2000, dsmc.particles=20000, 10 snapshots, a transient of 20\n"
-      "collision times. --set applies to every scene after the scale. Defaults are shown as (=value).\n\noptions");
-  desc.add_options()
-      ("help,h", "print this help and exit")
-      ("scale", po::value(&scale)->default_value("small")->value_name("S"), "small or full")
-      ("out", po::value(&out_dir)->value_name("DIR"), "output directory (required)")
-      ("jobs,j", po::value(&jobs)->default_value(0)->value_name("J"), "tasks in parallel (0: one per hardware thread)")
-      ("set", po::value(&sets)->value_name("KEY=VALUE")->composing(), "override a key of every scene (repeatable)")
-      ("report-only", "run nothing: write the tables, figures and report from the results already in DIR "
-                      "(tasks without one are listed as not run), e.g. while a long reproduction is unfinished");
+      "collision times. --set applies to every scene after the scale. Defaults are shown as "
+      "(=value).\n\noptions");
+  desc.add_options()("help,h", "print this help and exit")(
+      "scale", po::value(&scale)->default_value("small")->value_name("S"), "small or full")(
+      "out", po::value(&out_dir)->value_name("DIR"), "output directory (required)")(
+      "jobs,j", po::value(&jobs)->default_value(0)->value_name("J"),
+      "tasks in parallel (0: one per hardware thread)")(
+      "set", po::value(&sets)->value_name("KEY=VALUE")->composing(),
+      "override a key of every scene (repeatable)")(
+      "report-only",
+      "run nothing: write the tables, figures and report from the results already in DIR "
+      "(tasks without one are listed as not run), e.g. while a long reproduction is unfinished");
   po::variables_map vm;
   if (parse_options(args, desc, vm, out)) return 0;
-  if (scale != "small" && scale != "full") throw compare::UsageError("--scale: '" + scale + "' is not small or full");
+  if (scale != "small" && scale != "full")
+    throw compare::UsageError("--scale: '" + scale + "' is not small or full");
   if (out_dir.empty()) throw compare::UsageError("--out DIR is required");
   const bool report_only = vm.count("report-only") > 0;
   if (report_only && !fs::is_directory(out_dir))
@@ -222,9 +234,11 @@ int run_reproduce(const std::vector<std::string>& args, std::ostream& out) {
 
   compare::install_stop_handlers();
   std::ostringstream report;
-  report << "# Reproduction of the reference study's observables\n\n"
-         << "Moon, Shattuck & Swift, Phys. Rev. E 64, 031303 (2001): white-noise heated inelastic hard spheres; "
-         << "observables as numbered in docs/physics.md. Scale: " << scale << ". Version: see each `run.json`.\n\n";
+  report
+      << "# Reproduction of the reference study's observables\n\n"
+      << "Moon, Shattuck & Swift, Phys. Rev. E 64, 031303 (2001): white-noise heated inelastic hard spheres; "
+      << "observables as numbered in docs/physics.md. Scale: " << scale
+      << ". Version: see each `run.json`.\n\n";
   double total = 0, task_total = 0;
   for (std::size_t k = 0; k < scenes.size(); ++k) {
     const compare::Scene& s = scenes[k];

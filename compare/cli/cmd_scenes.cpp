@@ -29,19 +29,24 @@ int run_scenes(const std::vector<std::string>& args, std::ostream& out) {
       "usage: granular scenes [--help-keys] [--show SCENE [--set KEY=VALUE]...] [--format FMT]\n\n"
       "Without options, lists the built-in scenes (data/scenes/*.ini). A scene is an INI file:\n"
       "[section] headers, 'key = value' lines, '#' comments. Defaults are shown as (=value).\n\noptions");
-  desc.add_options()
-      ("help,h", "print this help and exit")
-      ("help-keys", "document every scene key: type, default, unit, accepted range")
-      ("show", po::value(&show)->value_name("SCENE"), "print the resolved settings of a scene (name or file)")
-      ("set", po::value(&sets)->value_name("KEY=VALUE")->composing(), "override a key of --show's scene, e.g. md.particles=20000 (repeatable)")
-      ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json");
+  desc.add_options()("help,h", "print this help and exit")(
+      "help-keys", "document every scene key: type, default, unit, accepted range")(
+      "show", po::value(&show)->value_name("SCENE"), "print the resolved settings of a scene (name or file)")(
+      "set", po::value(&sets)->value_name("KEY=VALUE")->composing(),
+      "override a key of --show's scene, e.g. md.particles=20000 (repeatable)")(
+      "format", po::value(&format_text)->default_value("table")->value_name("FMT"),
+      "output format: table, csv or json");
   po::variables_map vm;
   if (parse_options(args, desc, vm, out)) return 0;
   const compare::Format format = compare::parse_format(format_text);
   if (!sets.empty() && show.empty()) throw compare::UsageError("--set needs --show SCENE");
   if (vm.count("help-keys")) {
-    compare::Table t("scene_keys", {{"key", "", "section.key"}, {"type", "", ""}, {"default", "", ""},
-                                    {"unit", "", ""}, {"range", "", "accepted values"}, {"description", "", ""}});
+    compare::Table t("scene_keys", {{"key", "", "section.key"},
+                                    {"type", "", ""},
+                                    {"default", "", ""},
+                                    {"unit", "", ""},
+                                    {"range", "", "accepted values"},
+                                    {"description", "", ""}});
     for (const auto& k : compare::scene_keys())
       t.add_row({k.name, k.type, k.default_text.empty() ? std::string("-") : k.default_text,
                  k.unit.empty() ? std::string("1") : k.unit, k.range.empty() ? std::string("-") : k.range,
@@ -68,7 +73,8 @@ int run_scenes(const std::vector<std::string>& args, std::ostream& out) {
     t.add_row({std::string("sampling.interval"), compare::format_double(s.sampling.interval)});
     t.add_row({std::string("sampling.transient"), compare::format_double(s.sampling.transient)});
     t.add_row({std::string("dsmc.particles"), std::to_string(s.dsmc.particles)});
-    t.add_row({std::string("md.particles"), s.md.particles ? std::to_string(*s.md.particles) : std::string("-")});
+    t.add_row(
+        {std::string("md.particles"), s.md.particles ? std::to_string(*s.md.particles) : std::string("-")});
     t.add_row({std::string("md.box"), s.md.box ? compare::format_double(*s.md.box) : std::string("-")});
     out << t.render(format);
     return 0;

@@ -18,15 +18,19 @@ std::span<const Command> commands() {
       {"merge", "check and combine sweep shards into the comparison tables", &run_merge},
       {"plot", "draw the tables of a result directory as SVG and PNG (gnuplot)", &run_plot},
       {"convergence", "error of a2 against run time for every method of a scene", &run_convergence},
-      {"reproduce", "run the reference study's observables and write tables, figures and report.md", &run_reproduce},
-      {"dsmc", "DSMC of the heated Enskog-Boltzmann equation: T, nu_coll, a2..a5 with standard errors", &run_dsmc},
-      {"md", "event-driven MD of the heated granular gas: T, nu_coll, pressure, a2..a5 over snapshots", &run_md},
+      {"reproduce", "run the reference study's observables and write tables, figures and report.md",
+       &run_reproduce},
+      {"dsmc", "DSMC of the heated Enskog-Boltzmann equation: T, nu_coll, a2..a5 with standard errors",
+       &run_dsmc},
+      {"md", "event-driven MD of the heated granular gas: T, nu_coll, pressure, a2..a5 over snapshots",
+       &run_md},
   };
   return table;
 }
 
 bool parse_options(const std::vector<std::string>& args, const po::options_description& desc,
-                   po::variables_map& vm, std::ostream& out, const po::positional_options_description* positional) {
+                   po::variables_map& vm, std::ostream& out,
+                   const po::positional_options_description* positional) {
   // Boost.Program_options 1.74 formats its error messages by substituting
   // these placeholders until none is left; an argument that contains one makes
   // what() loop forever (found by fuzz/fuzz_cli). No real option or value
@@ -36,8 +40,7 @@ bool parse_options(const std::vector<std::string>& args, const po::options_descr
       if (a.find(token) != std::string::npos)
         throw compare::UsageError(std::string("argument contains the reserved text ") + token);
   po::command_line_parser parser(args);
-  parser.options(desc).style(po::command_line_style::default_style &
-                             ~po::command_line_style::allow_guessing);
+  parser.options(desc).style(po::command_line_style::default_style & ~po::command_line_style::allow_guessing);
   if (positional)
     parser.positional(*positional);
   else

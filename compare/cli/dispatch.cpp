@@ -59,7 +59,8 @@ int dispatch(std::vector<std::string> args, std::ostream& stdout_, std::ostream&
     try {
       code = c.run(rest, out);
     } catch (const boost::program_options::error& e) {
-      stderr_ << "granular " << c.name << ": error: " << e.what() << " (see granular " << c.name << " --help)\n";
+      stderr_ << "granular " << c.name << ": error: " << e.what() << " (see granular " << c.name
+              << " --help)\n";
       return 2;
     } catch (const granular::compare::Interrupted& e) {
       stderr_ << "granular " << c.name << ": " << e.what() << '\n';

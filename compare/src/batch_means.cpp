@@ -33,8 +33,8 @@ double BatchMeans::variance() const {
 }
 
 Estimate BatchMeans::estimate() const {
-  return {mean_, n_ < 2 ? std::numeric_limits<double>::quiet_NaN()
-                        : std::sqrt(variance() / static_cast<double>(n_)),
+  return {mean_,
+          n_ < 2 ? std::numeric_limits<double>::quiet_NaN() : std::sqrt(variance() / static_cast<double>(n_)),
           n_};
 }
 

@@ -42,7 +42,8 @@ double chaos_collision_fraction(double lo, double hi, double a2) {
 double chaos_mean_scaled_speed(double a2) { return 0.5 * std::sqrt(std::numbers::pi) / (1.0 - a2 / 16.0); }
 
 CollisionStatistics::CollisionStatistics(double bin_width, double x_max) : width_(bin_width) {
-  if (!(bin_width > 0) || !(x_max > bin_width)) throw std::invalid_argument("collision statistics: bad binning");
+  if (!(bin_width > 0) || !(x_max > bin_width))
+    throw std::invalid_argument("collision statistics: bad binning");
   counts_.assign(static_cast<std::size_t>(std::ceil(x_max / bin_width - 1e-9)), 0);
   open_window();
 }
@@ -53,8 +54,10 @@ void CollisionStatistics::open_window() {
   open_.ref_mass.assign(counts_.size(), 0.0);
 }
 
-void CollisionStatistics::add_reference(const VelocityView& v, double T, std::size_t pairs, std::mt19937_64& rng) {
-  if (v.size() < 2 || !(T > 0)) throw std::invalid_argument("collision statistics: reference needs N >= 2 and T > 0");
+void CollisionStatistics::add_reference(const VelocityView& v, double T, std::size_t pairs,
+                                        std::mt19937_64& rng) {
+  if (v.size() < 2 || !(T > 0))
+    throw std::invalid_argument("collision statistics: reference needs N >= 2 and T > 0");
   std::uniform_int_distribution<std::size_t> pick(0, v.size() - 1);
   const double scale = 1.0 / (2.0 * std::sqrt(T));
   for (std::size_t p = 0; p < pairs; ++p) {

@@ -17,12 +17,13 @@ namespace {
 // Particles sorted by cell (counting sort) so that neighbour loops walk
 // contiguous memory; positions wrapped into [0, L), velocities scaled.
 struct CellGrid {
-  int nc = 1;                       // cells per side
-  double cell = 0;                  // cell side
-  std::vector<int> start;           // first particle of each cell (size nc^3 + 1)
+  int nc = 1;              // cells per side
+  double cell = 0;         // cell side
+  std::vector<int> start;  // first particle of each cell (size nc^3 + 1)
   std::vector<double> x, y, z, cx, cy, cz;
 
-  CellGrid(const PositionView& p, const VelocityView& v, double L, double min_cell, const MeanAndTemperature& mt) {
+  CellGrid(const PositionView& p, const VelocityView& v, double L, double min_cell,
+           const MeanAndTemperature& mt) {
     nc = std::max(1, static_cast<int>(std::floor(L / min_cell)));
     cell = L / nc;
     const std::size_t n = p.size();
@@ -108,8 +109,8 @@ void for_cells_near(const CellGrid& g, const std::vector<std::array<int, 3>>& of
 // contact, k < bins) and a = c_i.r^, b = c_j.r^ the velocity components along
 // r^ = (r_i - r_j)/|r_i - r_j| (minimum image).
 template <class F>
-void for_pairs_of(const CellGrid& g, const std::vector<std::array<int, 3>>& offsets, int i, bool upper, double L,
-                  double r_cut, double dr, std::size_t bins, F&& f) {
+void for_pairs_of(const CellGrid& g, const std::vector<std::array<int, 3>>& offsets, int i, bool upper,
+                  double L, double r_cut, double dr, std::size_t bins, F&& f) {
   const double half = 0.5 * L, r2max = r_cut * r_cut, inv_dr = 1.0 / dr;
   const double xi = g.x[i], yi = g.y[i], zi = g.z[i];
   for_cells_near(g, offsets, xi, yi, zi, [&](int j) {
@@ -148,20 +149,24 @@ std::uint64_t mix(std::uint64_t x) {
 }  // namespace
 
 CorrelationAccumulator::CorrelationAccumulator(const CorrelationOptions& o) : o_(o) {
-  if (!(o.box > 0) || !std::isfinite(o.box)) throw std::invalid_argument("correlations: box side must be positive");
+  if (!(o.box > 0) || !std::isfinite(o.box))
+    throw std::invalid_argument("correlations: box side must be positive");
   if (!(o.shell > 0)) throw std::invalid_argument("correlations: shell width must be positive");
   if (!(o.r_max > 1.0) || o.r_max > 0.5 * o.box)
     throw std::invalid_argument("correlations: r_max must lie in (1, L/2]");
-  if (!(o.r_short > 1.0) || o.r_short > o.r_max) throw std::invalid_argument("correlations: r_short must lie in (1, r_max]");
+  if (!(o.r_short > 1.0) || o.r_short > o.r_max)
+    throw std::invalid_argument("correlations: r_short must lie in (1, r_max]");
   long_bins_ = static_cast<std::size_t>(std::floor((o.r_max - 1.0) / o.shell + 1e-9));
   short_bins_ = static_cast<std::size_t>(std::floor((o.r_short - 1.0) / o.shell + 1e-9));
   par_.resize(long_bins_), par_pairs_.assign(long_bins_, 0.0);
   app_.resize(short_bins_), sep_.resize(short_bins_), rdf_.resize(short_bins_);
-  app_pairs_.assign(short_bins_, 0.0), sep_pairs_.assign(short_bins_, 0.0), rdf_pairs_.assign(short_bins_, 0.0);
+  app_pairs_.assign(short_bins_, 0.0), sep_pairs_.assign(short_bins_, 0.0),
+      rdf_pairs_.assign(short_bins_, 0.0);
 }
 
 void CorrelationAccumulator::add(const PositionView& p, const VelocityView& v) {
-  if (p.size() != v.size() || p.size() < 2) throw std::invalid_argument("correlations: need N >= 2 positions and velocities");
+  if (p.size() != v.size() || p.size() < 2)
+    throw std::invalid_argument("correlations: need N >= 2 positions and velocities");
   const std::size_t n = p.size();
   const double L = o_.box;
   const MeanAndTemperature mt = mean_and_temperature(v);
@@ -195,18 +200,20 @@ void CorrelationAccumulator::add(const PositionView& p, const VelocityView& v) {
   {
     const CellGrid g(p, v, L, o_.r_short, mt);
     const auto offsets = cell_offsets(g, o_.r_short);
-    std::vector<double> sa(short_bins_, 0.0), na(short_bins_, 0.0), ss(short_bins_, 0.0), ns(short_bins_, 0.0);
+    std::vector<double> sa(short_bins_, 0.0), na(short_bins_, 0.0), ss(short_bins_, 0.0),
+        ns(short_bins_, 0.0);
     for (int i = 0; i < static_cast<int>(n); ++i)
-      for_pairs_of(g, offsets, i, true, L, o_.r_short, o_.shell, short_bins_, [&](std::size_t k, double a, double b) {
-        // r12 . c12 = r (a - b): negative when the pair approaches.
-        if (a - b < 0) {
-          sa[k] += a * b;
-          na[k] += 1.0;
-        } else {
-          ss[k] += a * b;
-          ns[k] += 1.0;
-        }
-      });
+      for_pairs_of(g, offsets, i, true, L, o_.r_short, o_.shell, short_bins_,
+                   [&](std::size_t k, double a, double b) {
+                     // r12 . c12 = r (a - b): negative when the pair approaches.
+                     if (a - b < 0) {
+                       sa[k] += a * b;
+                       na[k] += 1.0;
+                     } else {
+                       ss[k] += a * b;
+                       ns[k] += 1.0;
+                     }
+                   });
     add_bins(app_, app_pairs_, sa, na, snapshots_);
     add_bins(sep_, sep_pairs_, ss, ns, snapshots_);
     // g(r): pairs in the shell over the ideal-gas expectation N(N-1)/2 * V_shell / L^3.
@@ -214,7 +221,8 @@ void CorrelationAccumulator::add(const PositionView& p, const VelocityView& v) {
     std::vector<double> gr(short_bins_), one(short_bins_, 1.0);
     for (std::size_t k = 0; k < short_bins_; ++k) {
       const double a = 1.0 + k * o_.shell, b = a + o_.shell;
-      const double ideal = pairs_total * (4.0 * std::numbers::pi / 3.0) * (b * b * b - a * a * a) / (L * L * L);
+      const double ideal =
+          pairs_total * (4.0 * std::numbers::pi / 3.0) * (b * b * b - a * a * a) / (L * L * L);
       gr[k] = (na[k] + ns[k]) / ideal;
       rdf_pairs_[k] += (na[k] + ns[k] - rdf_pairs_[k]) / static_cast<double>(snapshots_);
       rdf_[k].add(gr[k]);
@@ -223,7 +231,8 @@ void CorrelationAccumulator::add(const PositionView& p, const VelocityView& v) {
 }
 
 namespace {
-std::vector<CorrelationBin> bins_of(const std::vector<BatchMeans>& acc, const std::vector<double>& pairs, double dr) {
+std::vector<CorrelationBin> bins_of(const std::vector<BatchMeans>& acc, const std::vector<double>& pairs,
+                                    double dr) {
   std::vector<CorrelationBin> out;
   for (std::size_t k = 0; k < acc.size(); ++k) {
     const double lo = 1.0 + k * dr;
@@ -233,9 +242,15 @@ std::vector<CorrelationBin> bins_of(const std::vector<BatchMeans>& acc, const st
 }
 }  // namespace
 
-std::vector<CorrelationBin> CorrelationAccumulator::parallel() const { return bins_of(par_, par_pairs_, o_.shell); }
-std::vector<CorrelationBin> CorrelationAccumulator::approaching() const { return bins_of(app_, app_pairs_, o_.shell); }
-std::vector<CorrelationBin> CorrelationAccumulator::separating() const { return bins_of(sep_, sep_pairs_, o_.shell); }
+std::vector<CorrelationBin> CorrelationAccumulator::parallel() const {
+  return bins_of(par_, par_pairs_, o_.shell);
+}
+std::vector<CorrelationBin> CorrelationAccumulator::approaching() const {
+  return bins_of(app_, app_pairs_, o_.shell);
+}
+std::vector<CorrelationBin> CorrelationAccumulator::separating() const {
+  return bins_of(sep_, sep_pairs_, o_.shell);
+}
 std::vector<CorrelationBin> CorrelationAccumulator::radial_distribution() const {
   return bins_of(rdf_, rdf_pairs_, o_.shell);
 }
@@ -260,14 +275,15 @@ Lsq weighted_lsq(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const Eigen
 }
 }  // namespace
 
-Extrapolation extrapolate_polynomial(const std::vector<CorrelationBin>& bins, double r0, int degree, double r_from,
-                                     double r_to) {
+Extrapolation extrapolate_polynomial(const std::vector<CorrelationBin>& bins, double r0, int degree,
+                                     double r_from, double r_to) {
   std::vector<const CorrelationBin*> use;
   for (const auto& b : bins)
     if (b.r_lo >= r_from - 1e-12 && b.r_hi <= r_to + 1e-12 && std::isfinite(b.value.value)) use.push_back(&b);
   Extrapolation e;
   e.points = static_cast<int>(use.size());
-  if (e.points <= degree) throw std::invalid_argument("extrapolation: fewer bins than polynomial coefficients");
+  if (e.points <= degree)
+    throw std::invalid_argument("extrapolation: fewer bins than polynomial coefficients");
   Eigen::MatrixXd X(e.points, degree + 1);
   Eigen::VectorXd y(e.points), w(e.points);
   bool all_se = true;

@@ -43,9 +43,11 @@ Csv read_csv(const fs::path& p) {
 std::string preamble(const std::string& name, const std::string& title, const std::string& xlabel,
                      const std::string& ylabel) {
   std::ostringstream os;
-  os << "# Redraw with: cd " << "figures && gnuplot " << name << ".gp\n"
+  os << "# Redraw with: cd "
+     << "figures && gnuplot " << name << ".gp\n"
      << "set datafile separator ','\nset datafile columnheaders\nset datafile missing 'nan'\n"
-     << "set title '" << title << "' noenhanced\nset xlabel '" << xlabel << "'\nset ylabel '" << ylabel << "'\n"
+     << "set title '" << title << "' noenhanced\nset xlabel '" << xlabel << "'\nset ylabel '" << ylabel
+     << "'\n"
      << "set key outside right top noenhanced\nset grid\n";
   return os.str();
 }
@@ -88,10 +90,14 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
       p << "plot ";
       bool first = true;
       if (fs::exists(dir / "theory_curves.csv")) {
-        p << "'../theory_curves.csv' using 'e':'a2_hs_first_sonine' with lines lw 2 title 'a2^{HS} first Sonine', "
-          << "'../theory_curves.csv' using 'e':'a2_mm_small_inelasticity' with lines lw 2 dt 2 title 'a2^{MM} (1-e^2)^2/4', "
-          << "'../theory_curves.csv' using 'e':'a2_hs_moments' with lines lw 2 dt 4 title 'hard spheres, moment equations', "
-          << "'../theory_curves.csv' using 'e':'a2_mm_moments' with lines lw 2 dt 5 title 'pseudo-Maxwell, exact moments'";
+        p << "'../theory_curves.csv' using 'e':'a2_hs_first_sonine' with lines lw 2 title 'a2^{HS} first "
+             "Sonine', "
+          << "'../theory_curves.csv' using 'e':'a2_mm_small_inelasticity' with lines lw 2 dt 2 title "
+             "'a2^{MM} (1-e^2)^2/4', "
+          << "'../theory_curves.csv' using 'e':'a2_hs_moments' with lines lw 2 dt 4 title 'hard spheres, "
+             "moment equations', "
+          << "'../theory_curves.csv' using 'e':'a2_mm_moments' with lines lw 2 dt 5 title 'pseudo-Maxwell, "
+             "exact moments'";
         first = false;
       }
       for (const auto& m : methods) {
@@ -104,7 +110,8 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
         }
       }
       scripts["a2_vs_e"] = both_terminals(
-          "a2_vs_e", preamble("a2_vs_e", "a2 versus restitution", "e [1]", "a2 [1]") + "set xrange [0:1]\n", p.str());
+          "a2_vs_e", preamble("a2_vs_e", "a2 versus restitution", "e [1]", "a2 [1]") + "set xrange [0:1]\n",
+          p.str());
     }
     // a_2..a_K versus e for each simulation method.
     {
@@ -116,13 +123,15 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
         for (int k = 2; k <= kmax; ++k) {
           const std::string a = "a" + std::to_string(k);
           p << (first ? "" : ", \\\n     ") << "'../sonine.csv' using (strcol('method') eq '" << m
-            << "' ? column('e') : NaN):'" << a << "':'" << a << "_se' with yerrorbars title '" << m << " " << a << "'";
+            << "' ? column('e') : NaN):'" << a << "':'" << a << "_se' with yerrorbars title '" << m << " "
+            << a << "'";
           first = false;
         }
       }
       if (!first)
         scripts["ak_vs_e"] = both_terminals(
-            "ak_vs_e", preamble("ak_vs_e", "Sonine coefficients versus restitution", "e [1]", "a_k [1]"), p.str());
+            "ak_vs_e", preamble("ak_vs_e", "Sonine coefficients versus restitution", "e [1]", "a_k [1]"),
+            p.str());
     }
     // a2 and a4 versus nu, per e and simulation method.
     if (nus.size() > 1) {
@@ -133,9 +142,9 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
         for (const auto& e : es)
           for (const char* a : {"a2", "a4"}) {
             if (s.col(a) < 0) continue;
-            p << (first ? "" : ", \\\n     ") << "'../sonine.csv' using (strcol('method') eq '" << m << "' && "
-              << num_eq("e", e) << " ? column('nu') : NaN):'" << a << "':'" << a << "_se' with yerrorlines title '"
-              << m << " e=" << e << " " << a << "'";
+            p << (first ? "" : ", \\\n     ") << "'../sonine.csv' using (strcol('method') eq '" << m
+              << "' && " << num_eq("e", e) << " ? column('nu') : NaN):'" << a << "':'" << a
+              << "_se' with yerrorlines title '" << m << " e=" << e << " " << a << "'";
             first = false;
           }
       scripts["a_vs_nu"] = both_terminals(
@@ -153,13 +162,14 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
       << "1.5*x**1.5 with lines dt 3 lc 'gray' title 'slope 3/2 (scale arbitrary)'";
     bool first = true;
     for (const auto& [m, en] : series) {
-      const std::string sel = "strcol('method') eq '" + m + "' && " + num_eq("e", en.first) + " && " +
-                              num_eq("nu", en.second);
+      const std::string sel =
+          "strcol('method') eq '" + m + "' && " + num_eq("e", en.first) + " && " + num_eq("nu", en.second);
       const std::string label = m + " e=" + en.first + " nu=" + en.second;
       g << (first ? "" : ", \\\n     ") << "'../distribution.csv' using (" << sel
         << " ? column('c') : NaN):'g':'g_se' with yerrorbars title '" << label << "'";
       t << ", \\\n     '../distribution.csv' using (" << sel
-        << " && column('tail') > 0 ? column('c') : NaN):(-log(column('tail'))) with points title '" << label << "'";
+        << " && column('tail') > 0 ? column('c') : NaN):(-log(column('tail'))) with points title '" << label
+        << "'";
       first = false;
     }
     scripts["g_of_c"] = both_terminals(
@@ -196,8 +206,8 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
         std::ostringstream range;
         range << "set cbrange [" << -m << ":" << m << "]\n";
         std::ostringstream p;
-        p << "plot '../comparison.csv' using 'e':'nu':'" << column << "' with points pt 5 ps 6 palette title '"
-          << column << "'";
+        p << "plot '../comparison.csv' using 'e':'nu':'" << column
+          << "' with points pt 5 ps 6 palette title '" << column << "'";
         scripts[name] = both_terminals(
             name,
             preamble(name, std::string("molecular-chaos map: ") + column, "e [1]", "nu [1]") +
@@ -221,20 +231,22 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
       lr << (first ? "" : ", \\\n     ") << "'../correlations.csv' using (" << sel
          << " && column('parallel') > 0 ? column('r') : NaN):'parallel' with points title '" << label << "'";
       sr << ", \\\n     '../correlations.csv' using (" << sel
-         << " ? column('r') : NaN):'approaching':'approaching_se' with yerrorlines title 'approaching " << label
-         << "', \\\n     '../correlations.csv' using (" << sel
-         << " ? column('r') : NaN):'separating':'separating_se' with yerrorlines title 'separating " << label << "'";
+         << " ? column('r') : NaN):'approaching':'approaching_se' with yerrorlines title 'approaching "
+         << label << "', \\\n     '../correlations.csv' using (" << sel
+         << " ? column('r') : NaN):'separating':'separating_se' with yerrorlines title 'separating " << label
+         << "'";
       first = false;
     }
-    scripts["correlation_long"] = both_terminals(
-        "correlation_long",
-        preamble("correlation_long", "parallel velocity correlation <c1|| c2||>(r)", "r [sigma]", "<c1|| c2||> [1]") +
-            "set logscale xy\n",
-        lr.str());
+    scripts["correlation_long"] =
+        both_terminals("correlation_long",
+                       preamble("correlation_long", "parallel velocity correlation <c1|| c2||>(r)",
+                                "r [sigma]", "<c1|| c2||> [1]") +
+                           "set logscale xy\n",
+                       lr.str());
     scripts["correlation_short"] = both_terminals(
         "correlation_short",
-        preamble("correlation_short", "short range: approaching (pre-collisional) and separating pairs", "r [sigma]",
-                 "<c1|| c2||> [1]") +
+        preamble("correlation_short", "short range: approaching (pre-collisional) and separating pairs",
+                 "r [sigma]", "<c1|| c2||> [1]") +
             "set xrange [1:2]\n",
         sr.str());
   }
@@ -283,7 +295,8 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
   fs::create_directories(figs);
   for (const auto& [name, script] : scripts) {
     write_file_atomic((figs / (name + ".gp")).string(), script);
-    const std::string cmd = "cd '" + figs.string() + "' && gnuplot '" + name + ".gp' >'" + name + ".log' 2>&1";
+    const std::string cmd =
+        "cd '" + figs.string() + "' && gnuplot '" + name + ".gp' >'" + name + ".log' 2>&1";
     if (std::system(cmd.c_str()) != 0)
       throw std::runtime_error("gnuplot failed on " + (figs / (name + ".gp")).string() + " (see " +
                                (figs / (name + ".log")).string() + "; is gnuplot-nox installed?)");

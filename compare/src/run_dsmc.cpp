@@ -43,14 +43,16 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
   });
 
   MethodResult r = simulation_result(t, obs, frequency.estimate(), p.particles, collisions);
-  r.note = std::string("event-driven DSMC, ") + dsmc::kernel_name(p.kernel) + " kernel, N = " +
-           std::to_string(p.particles) + ", majorant violations " + std::to_string(violations);
+  r.note = std::string("event-driven DSMC, ") + dsmc::kernel_name(p.kernel) +
+           " kernel, N = " + std::to_string(p.particles) + ", majorant violations " +
+           std::to_string(violations);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
 
-MethodResult simulation_result(const Task& t, const SnapshotObservables& obs, const Estimate& collision_frequency,
-                               std::uint64_t particles, std::uint64_t collisions) {
+MethodResult simulation_result(const Task& t, const SnapshotObservables& obs,
+                               const Estimate& collision_frequency, std::uint64_t particles,
+                               std::uint64_t collisions) {
   MethodResult r;
   r.particles = particles;
   r.temperature = obs.temperature();

@@ -1,9 +1,9 @@
 // MD adaptor: a scene point -> md::Params, snapshots -> the shared
 // observables (compare/observables.hpp), exactly as for DSMC.
 #include <chrono>
+#include <cmath>
 #include <optional>
 #include <random>
-#include <cmath>
 #include <string>
 
 #include "engines.hpp"
@@ -75,12 +75,17 @@ MethodResult run_md(const Scene& s, const Task& t) {
   const double L = sim.geometry().box;
   std::optional<CorrelationAccumulator> corr;
   CollisionRecorder recorder;
-  std::mt19937_64 reference_rng(p.seed ^ 0x636f6c6c6973696fULL);  // reference pairs of the collision statistics
+  std::mt19937_64 reference_rng(p.seed ^
+                                0x636f6c6c6973696fULL);  // reference pairs of the collision statistics
   if (chaos) {
     // r < 30 sigma as in the reference study, or L/2 in smaller boxes; the
     // long range from 2000 random reference particles per snapshot.
-    corr.emplace(CorrelationOptions{.box = L, .r_max = std::min(30.0, 0.5 * L), .shell = 0.1053, .r_short = 2.0,
-                                    .reference_particles = 2000, .seed = p.seed});
+    corr.emplace(CorrelationOptions{.box = L,
+                                    .r_max = std::min(30.0, 0.5 * L),
+                                    .shell = 0.1053,
+                                    .r_short = 2.0,
+                                    .reference_particles = 2000,
+                                    .seed = p.seed});
     recorder.temperature = first.temperature;
     recorder.active = true;
     sim.set_collision_hook(md::collision_hook(recorder));

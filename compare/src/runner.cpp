@@ -1,5 +1,6 @@
 #include "granular/compare/runner.hpp"
 
+#include <sys/utsname.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -13,13 +14,12 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
-#include <sys/utsname.h>
 
 #include "engines.hpp"
 #include "granular/compare/io.hpp"
-#include "granular_version.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/moment_equations.hpp"
+#include "granular_version.hpp"
 
 namespace granular::compare {
 
@@ -35,7 +35,8 @@ std::vector<Point> scene_points(const Scene& s) {
 
 std::vector<Point> shard_points(const std::vector<Point>& points, int i, int n) {
   if (n < 1 || i < 1 || i > n)
-    throw UsageError("shard " + std::to_string(i) + "/" + std::to_string(n) + " is not of the form I/N with 1 <= I <= N");
+    throw UsageError("shard " + std::to_string(i) + "/" + std::to_string(n) +
+                     " is not of the form I/N with 1 <= I <= N");
   std::vector<Point> out;
   for (const auto& p : points)
     if (p.index % static_cast<std::size_t>(n) == static_cast<std::size_t>(i - 1)) out.push_back(p);
@@ -70,10 +71,16 @@ MethodResult run_task(const Scene& s, const Task& t) {
   MethodResult r;
   switch (t.method) {
     case Method::TheoryHs:
-    case Method::TheoryMm: r = detail::run_theory(s, t); break;
+    case Method::TheoryMm:
+      r = detail::run_theory(s, t);
+      break;
     case Method::DsmcHs:
-    case Method::DsmcMm: r = detail::run_dsmc(s, t); break;
-    case Method::Md: r = detail::run_md(s, t); break;
+    case Method::DsmcMm:
+      r = detail::run_dsmc(s, t);
+      break;
+    case Method::Md:
+      r = detail::run_md(s, t);
+      break;
   }
   r.method = t.method;
   r.point = t.point;
@@ -169,7 +176,8 @@ std::string result_to_json(const Scene& s, const MethodResult& r) {
   j["seconds"] = r.seconds;
   auto& d = j["distribution"] = json::array();
   for (const auto& b : r.distribution)
-    d.push_back({b.c_lo, b.c_mid, b.c_hi, b.fraction, b.f, b.f_se, b.f_mb, number(b.g), number(b.g_se), b.tail, b.tail_mb});
+    d.push_back({b.c_lo, b.c_mid, b.c_hi, b.fraction, b.f, b.f_se, b.f_mb, number(b.g), number(b.g_se),
+                 b.tail, b.tail_mb});
   if (r.chaos.measured) {
     const ChaosSummary& c = r.chaos;
     j["chaos"] = {{"pre_first_shell", estimate_json(c.pre_first_shell)},
@@ -255,8 +263,8 @@ bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r) 
   }
   r.correlations.clear();
   for (const auto& c : j.at("correlations"))
-    r.correlations.push_back({c[0].get<double>(), estimate_from(c[1]), estimate_from(c[2]), estimate_from(c[3]),
-                              estimate_from(c[4])});
+    r.correlations.push_back({c[0].get<double>(), estimate_from(c[1]), estimate_from(c[2]),
+                              estimate_from(c[3]), estimate_from(c[4])});
   r.collision_speeds.clear();
   for (const auto& b : j.at("collision_speeds"))
     r.collision_speeds.push_back({b[0].get<double>(), b[1].get<double>(), b[2].get<double>(), to_number(b[3]),
@@ -314,7 +322,7 @@ bool stop_requested() { return g_stop != 0; }
 namespace {
 
 class Progress {
-public:
+ public:
   Progress(const std::vector<Task>& tasks, bool enabled) : enabled_(enabled), total_(tasks.size()) {
     for (const auto& t : tasks) ++remaining_[t.method];
   }
@@ -340,7 +348,7 @@ public:
     std::cerr << os.str() << std::endl;
   }
 
-private:
+ private:
   static std::string fixed(double x) {
     std::ostringstream os;
     os.precision(x < 10 ? 2 : 0);
@@ -409,7 +417,8 @@ std::vector<MethodResult> run_tasks(const Scene& s, const std::vector<Task>& tas
   if (stop_requested())
     throw Interrupted("interrupted: " + std::to_string(tasks.size() - skipped_by_stop) + " of " +
                       std::to_string(tasks.size()) + " tasks finished" +
-                      (o.out_dir.empty() ? std::string() : "; they are kept in " + o.out_dir + "/points, rerun to continue"));
+                      (o.out_dir.empty() ? std::string()
+                                         : "; they are kept in " + o.out_dir + "/points, rerun to continue"));
   for (const auto& e : errors)
     if (!e.empty()) throw std::runtime_error(e);
   return results;
@@ -429,12 +438,14 @@ MethodResult placeholder_result(const Scene& s, const Task& t, const std::string
   return r;
 }
 
-std::vector<MethodResult> available_results(const Scene& s, const std::vector<Task>& tasks, const std::string& dir) {
+std::vector<MethodResult> available_results(const Scene& s, const std::vector<Task>& tasks,
+                                            const std::string& dir) {
   std::vector<MethodResult> results(tasks.size());
   for (std::size_t k = 0; k < tasks.size(); ++k) {
     const fs::path file = fs::path(dir) / "points" / result_file_name(tasks[k]);
     if (!(fs::exists(file) && result_from_json(s, read_file(file.string()), results[k])))
-      results[k] = placeholder_result(s, tasks[k], "not run: no current result points/" + result_file_name(tasks[k]));
+      results[k] =
+          placeholder_result(s, tasks[k], "not run: no current result points/" + result_file_name(tasks[k]));
   }
   return results;
 }
@@ -487,10 +498,12 @@ bool is_theory(Method m) { return m == Method::TheoryHs || m == Method::TheoryMm
 }  // namespace
 
 Table comparison_table(const Scene& s, const std::vector<MethodResult>& results) {
-  std::vector<Column> cols = {{"e", "1", "normal coefficient of restitution"}, {"nu", "1", "volume fraction"}};
+  std::vector<Column> cols = {{"e", "1", "normal coefficient of restitution"},
+                              {"nu", "1", "volume fraction"}};
   for (Method m : s.methods) {
     cols.push_back({"a2_" + column_token(m), "1", std::string("a2 from ") + method_name(m)});
-    if (!is_theory(m)) cols.push_back({"a2_" + column_token(m) + "_se", "1", "standard error of the mean over snapshots"});
+    if (!is_theory(m))
+      cols.push_back({"a2_" + column_token(m) + "_se", "1", "standard error of the mean over snapshots"});
   }
   const bool md_dsmc = s.has(Method::Md) && s.has(Method::DsmcHs);
   if (md_dsmc) {
@@ -502,10 +515,12 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results)
     cols.push_back({"dsmc_minus_theory_hs", "1", "a2(dsmc-hs) - a2(theory-hs)"});
   if (s.has(Method::DsmcMm) && s.has(Method::TheoryMm))
     cols.push_back({"dsmc_minus_theory_mm", "1", "a2(dsmc-mm) - a2(theory-mm)"});
-  if (s.has(Method::Md)) cols.push_back({"nu_coll_ratio_md", "1", "nu_coll(md) / Enskog nu_coll at md's T and a2"});
+  if (s.has(Method::Md))
+    cols.push_back({"nu_coll_ratio_md", "1", "nu_coll(md) / Enskog nu_coll at md's T and a2"});
   const bool chaos = s.has(Method::Md) && s.wants("correlations");
   if (chaos) {
-    cols.push_back({"pre_contact", "1", "approaching-pair <c1|| c2||> extrapolated to contact (molecular chaos: 0)"});
+    cols.push_back(
+        {"pre_contact", "1", "approaching-pair <c1|| c2||> extrapolated to contact (molecular chaos: 0)"});
     cols.push_back({"pre_contact_se", "1", "standard error (noise only)"});
     cols.push_back({"post_contact", "1", "separating-pair <c1|| c2||> extrapolated to contact"});
     cols.push_back({"post_contact_se", "1", "standard error (noise only)"});
@@ -536,8 +551,10 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results)
       row.push_back(100.0 * d / std::abs(b.value));
       row.push_back(d / std::hypot(a.standard_error, b.standard_error));
     }
-    if (s.has(Method::DsmcHs) && s.has(Method::TheoryHs)) row.push_back(a2(Method::DsmcHs).value - a2(Method::TheoryHs).value);
-    if (s.has(Method::DsmcMm) && s.has(Method::TheoryMm)) row.push_back(a2(Method::DsmcMm).value - a2(Method::TheoryMm).value);
+    if (s.has(Method::DsmcHs) && s.has(Method::TheoryHs))
+      row.push_back(a2(Method::DsmcHs).value - a2(Method::TheoryHs).value);
+    if (s.has(Method::DsmcMm) && s.has(Method::TheoryMm))
+      row.push_back(a2(Method::DsmcMm).value - a2(Method::TheoryMm).value);
     if (s.has(Method::Md)) {
       const MethodResult* r = find(results, Method::Md, p.index);
       row.push_back(r ? r->collision_frequency.value / r->enskog_frequency : nan);
@@ -563,9 +580,12 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results)
 }
 
 Table sonine_table(const Scene& s, const std::vector<MethodResult>& results) {
-  std::vector<Column> cols = {{"method", "", "method"}, {"e", "1", "restitution"}, {"nu", "1", "volume fraction"},
+  std::vector<Column> cols = {{"method", "", "method"},
+                              {"e", "1", "restitution"},
+                              {"nu", "1", "volume fraction"},
                               {"particles", "1", "particles (0: theory)"},
-                              {"T", "m sigma^2/t^2", "granular temperature"}, {"T_se", "m sigma^2/t^2", "standard error"},
+                              {"T", "m sigma^2/t^2", "granular temperature"},
+                              {"T_se", "m sigma^2/t^2", "standard error"},
                               {"nu_coll", "1/t", "collision frequency per particle"},
                               {"nu_coll_se", "1/t", "standard error"},
                               {"nu_coll_enskog", "1/t", "Enskog nu_coll at the measured T and a2"}};
@@ -578,10 +598,15 @@ Table sonine_table(const Scene& s, const std::vector<MethodResult>& results) {
   cols.push_back({"seed", "", "seed of this point"});
   Table t("sonine", cols);
   for (const auto& r : results) {
-    std::vector<Cell> row = {std::string(method_name(r.method)), r.point.e, r.point.nu,
-                             static_cast<std::int64_t>(r.particles), r.temperature.value,
-                             r.temperature.standard_error, r.collision_frequency.value,
-                             r.collision_frequency.standard_error, r.enskog_frequency};
+    std::vector<Cell> row = {std::string(method_name(r.method)),
+                             r.point.e,
+                             r.point.nu,
+                             static_cast<std::int64_t>(r.particles),
+                             r.temperature.value,
+                             r.temperature.standard_error,
+                             r.collision_frequency.value,
+                             r.collision_frequency.standard_error,
+                             r.enskog_frequency};
     for (int k = 2; k <= s.max_order; ++k) {
       const Estimate a = r.a.at(static_cast<std::size_t>(k - 2));
       row.push_back(a.value);
@@ -596,10 +621,15 @@ Table sonine_table(const Scene& s, const std::vector<MethodResult>& results) {
 }
 
 Table distribution_table(const Scene&, const std::vector<MethodResult>& results) {
-  Table t("distribution", {{"method", "", ""}, {"e", "1", ""}, {"nu", "1", ""}, {"c", "1", "bin centre (scaled speed)"},
-                           {"f", "1", "speed density"}, {"f_se", "1", "standard error"},
+  Table t("distribution", {{"method", "", ""},
+                           {"e", "1", ""},
+                           {"nu", "1", ""},
+                           {"c", "1", "bin centre (scaled speed)"},
+                           {"f", "1", "speed density"},
+                           {"f_se", "1", "standard error"},
                            {"f_mb", "1", "Maxwell-Boltzmann bin mass / width"},
-                           {"g", "1", "fraction / Maxwell-Boltzmann fraction - 1"}, {"g_se", "1", "standard error"},
+                           {"g", "1", "fraction / Maxwell-Boltzmann fraction - 1"},
+                           {"g_se", "1", "standard error"},
                            {"tail", "1", "pi^{3/2} f~(c), Maxwell-Boltzmann: exp(-c^2)"},
                            {"tail_mb", "1", "Maxwell-Boltzmann value of tail"}});
   for (const auto& r : results)
@@ -610,38 +640,49 @@ Table distribution_table(const Scene&, const std::vector<MethodResult>& results)
 }
 
 Table correlation_table(const Scene&, const std::vector<MethodResult>& results) {
-  Table t("correlations",
-          {{"method", "", ""}, {"e", "1", ""}, {"nu", "1", ""}, {"r", "sigma", "shell centre"},
-           {"parallel", "1", "<c1|| c2||>(r), all pairs"}, {"parallel_se", "1", "standard error"},
-           {"approaching", "1", "approaching pairs (r < 2)"}, {"approaching_se", "1", ""},
-           {"separating", "1", "separating pairs (r < 2)"}, {"separating_se", "1", ""},
-           {"g", "1", "radial distribution function (r < 2)"}, {"g_se", "1", ""}});
+  Table t("correlations", {{"method", "", ""},
+                           {"e", "1", ""},
+                           {"nu", "1", ""},
+                           {"r", "sigma", "shell centre"},
+                           {"parallel", "1", "<c1|| c2||>(r), all pairs"},
+                           {"parallel_se", "1", "standard error"},
+                           {"approaching", "1", "approaching pairs (r < 2)"},
+                           {"approaching_se", "1", ""},
+                           {"separating", "1", "separating pairs (r < 2)"},
+                           {"separating_se", "1", ""},
+                           {"g", "1", "radial distribution function (r < 2)"},
+                           {"g_se", "1", ""}});
   for (const auto& r : results)
     for (const auto& c : r.correlations)
       t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, c.r, c.parallel.value,
-                 c.parallel.standard_error, c.approaching.value, c.approaching.standard_error, c.separating.value,
-                 c.separating.standard_error, c.g.value, c.g.standard_error});
+                 c.parallel.standard_error, c.approaching.value, c.approaching.standard_error,
+                 c.separating.value, c.separating.standard_error, c.g.value, c.g.standard_error});
   return t;
 }
 
 Table collision_speed_table(const Scene&, const std::vector<MethodResult>& results) {
   Table t("collision_speeds",
-          {{"method", "", ""}, {"e", "1", ""}, {"nu", "1", ""},
+          {{"method", "", ""},
+           {"e", "1", ""},
+           {"nu", "1", ""},
            {"x", "1", "bin centre, x = |g.n|/(2 sqrt(T)) before the collision"},
-           {"x_lo", "1", "bin edge"}, {"x_hi", "1", "bin edge"},
+           {"x_lo", "1", "bin edge"},
+           {"x_hi", "1", "bin edge"},
            {"fraction", "1", "measured fraction of collisions in the bin"},
            {"fraction_se", "1", "standard error over snapshot windows"},
            {"chaos", "1", "molecular chaos, Maxwellian: exp(-x_lo^2) - exp(-x_hi^2)"},
            {"chaos_a2", "1", "molecular chaos with the measured a2 (first Sonine order)"},
            {"chaos_f", "1", "molecular chaos for the measured f (random pairs of the snapshots)"},
            {"chaos_f_se", "1", "standard error over snapshot windows"},
-           {"ratio", "1", "fraction / chaos_f"}, {"ratio_se", "1", "standard error (both errors)"}});
+           {"ratio", "1", "fraction / chaos_f"},
+           {"ratio_se", "1", "standard error (both errors)"}});
   for (const auto& r : results)
     for (const auto& b : r.collision_speeds) {
       const double ratio = b.fraction / b.chaos_f;
-      const double ratio_se = std::abs(ratio) * std::hypot(b.fraction_se / b.fraction, b.chaos_f_se / b.chaos_f);
-      t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, b.x_mid, b.x_lo, b.x_hi, b.fraction,
-                 b.fraction_se, b.chaos, b.chaos_a2, b.chaos_f, b.chaos_f_se, ratio, ratio_se});
+      const double ratio_se =
+          std::abs(ratio) * std::hypot(b.fraction_se / b.fraction, b.chaos_f_se / b.chaos_f);
+      t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, b.x_mid, b.x_lo, b.x_hi,
+                 b.fraction, b.fraction_se, b.chaos, b.chaos_a2, b.chaos_f, b.chaos_f_se, ratio, ratio_se});
     }
   return t;
 }
@@ -654,7 +695,8 @@ void write_outputs(const Scene& s, const std::vector<MethodResult>& results, con
     // steady state of the moment equations at the scene's order (e = 1 has no
     // steady state: left empty).
     Table curves("theory_curves",
-                 {{"e", "1", ""}, {"a2_hs_first_sonine", "1", "a2^HS(3, e), first Sonine"},
+                 {{"e", "1", ""},
+                  {"a2_hs_first_sonine", "1", "a2^HS(3, e), first Sonine"},
                   {"a2_mm_small_inelasticity", "1", "(1-e^2)^2/4"},
                   {"a2_hs_moments", "1", "hard spheres, moment equations at theory.order"},
                   {"a2_mm_moments", "1", "pseudo-Maxwell, moment equations (exact for this model)"}});
@@ -686,7 +728,10 @@ void write_outputs(const Scene& s, const std::vector<MethodResult>& results, con
   meta["version"] = GRANULAR_GIT_DESCRIBE;
   utsname u{};
   if (uname(&u) == 0)
-    meta["machine"] = {{"system", u.sysname}, {"release", u.release}, {"host", u.nodename}, {"arch", u.machine},
+    meta["machine"] = {{"system", u.sysname},
+                       {"release", u.release},
+                       {"host", u.nodename},
+                       {"arch", u.machine},
                        {"hardware_threads", std::thread::hardware_concurrency()}};
   std::ifstream cpu("/proc/cpuinfo");
   for (std::string line; std::getline(cpu, line);)
@@ -697,8 +742,13 @@ void write_outputs(const Scene& s, const std::vector<MethodResult>& results, con
   auto& runs = meta["runs"] = json::array();
   double total = 0;
   for (const auto& r : results) {
-    runs.push_back({{"method", method_name(r.method)}, {"e", r.point.e}, {"nu", r.point.nu}, {"seed", r.seed},
-                    {"seconds", r.seconds}, {"collisions", r.collisions}, {"note", r.note},
+    runs.push_back({{"method", method_name(r.method)},
+                    {"e", r.point.e},
+                    {"nu", r.point.nu},
+                    {"seed", r.seed},
+                    {"seconds", r.seconds},
+                    {"collisions", r.collisions},
+                    {"note", r.note},
                     {"version", r.version}});
     total += r.seconds;
   }

@@ -2,14 +2,14 @@
 
 #include <algorithm>
 #include <boost/program_options.hpp>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
-#include <cerrno>
-#include <cstring>
 #include <sstream>
 
 namespace granular::compare {
@@ -30,11 +30,16 @@ SceneError::SceneError(std::string file, int line, std::string key, const std::s
 
 const char* method_name(Method m) {
   switch (m) {
-    case Method::TheoryHs: return "theory-hs";
-    case Method::TheoryMm: return "theory-mm";
-    case Method::DsmcHs: return "dsmc-hs";
-    case Method::DsmcMm: return "dsmc-mm";
-    case Method::Md: return "md";
+    case Method::TheoryHs:
+      return "theory-hs";
+    case Method::TheoryMm:
+      return "theory-mm";
+    case Method::DsmcHs:
+      return "dsmc-hs";
+    case Method::DsmcMm:
+      return "dsmc-mm";
+    case Method::Md:
+      return "md";
   }
   return "?";
 }
@@ -48,27 +53,32 @@ const std::vector<SceneKey>& scene_keys() {
   static const std::vector<SceneKey> keys = {
       {"scene.name", "text", "", "", "", "scene name (default: the file name without .ini)"},
       {"scene.description", "text", "", "", "", "one line shown by `granular scenes`"},
-      {"scene.methods", "list", "theory-hs,theory-mm,dsmc-hs,dsmc-mm,md", "", "theory-hs theory-mm dsmc-hs dsmc-mm md",
+      {"scene.methods", "list", "theory-hs,theory-mm,dsmc-hs,dsmc-mm,md", "",
+       "theory-hs theory-mm dsmc-hs dsmc-mm md",
        "methods to run, comma separated; only these engines are built"},
       {"scene.e", "values", "0.1,0.5,0.9", "1", "[0, 1) each (e = 1 has no steady state)",
        "normal coefficients of restitution: list a,b or range start:stop:step"},
       {"scene.nu", "values", "0.0429", "1", "(0, 0.74) each (theory-only scenes also accept 0)",
        "volume fractions nu = N pi sigma^3 / (6 L^3)"},
-      {"scene.seed", "int", "1", "", "[0, 2^64)", "master seed; every (method, e, nu) point derives its own stream"},
+      {"scene.seed", "int", "1", "", "[0, 2^64)",
+       "master seed; every (method, e, nu) point derives its own stream"},
       {"scene.observables", "list", "a_k", "", "a_k distribution tail correlations",
        "observables to compute from snapshots (correlations: MD only, needs positions)"},
       {"scene.max_order", "int", "5", "", "[2, 10]", "a_2..a_K are reported"},
       {"forcing.F", "real", "1", "m sigma^2/t^3", "(0, inf)",
        "white-noise strength: <Gamma_i(t) Gamma_j(t')> = 2F delta_ij delta(t-t')"},
-      {"sampling.snapshots", "int", "20", "", "[2, 100000]", "snapshots per run (error bars from their spread)"},
+      {"sampling.snapshots", "int", "20", "", "[2, 100000]",
+       "snapshots per run (error bars from their spread)"},
       {"sampling.interval", "real", "10", "collision times", "(0, inf)", "time between snapshots"},
       {"sampling.transient", "real", "50", "collision times", "[0, inf)", "time before the first snapshot"},
       {"theory.order", "int", "6", "", "[2, 10]", "Sonine truncation order K of the moment equations"},
       {"theory.nonlinear", "bool", "true", "", "true false", "keep the bilinear a_i a_j terms"},
       {"dsmc.particles", "int", "100000", "", "[2, 1e8]", "DSMC particles"},
       {"md.particles", "int", "", "", "[2, 1e8]",
-       "MD particles (the box side follows from nu); excludes md.box; empty: unset (default 10000 without md.box)"},
-      {"md.box", "real", "", "sigma", "(0, inf)", "MD box side L (N follows from nu); excludes md.particles; empty: unset"},
+       "MD particles (the box side follows from nu); excludes md.box; empty: unset (default 10000 without "
+       "md.box)"},
+      {"md.box", "real", "", "sigma", "(0, inf)",
+       "MD box side L (N follows from nu); excludes md.particles; empty: unset"},
       {"md.kick_interval", "real", "0.1", "collision times", "(0, inf)", "mean kick interval per particle"},
       {"md.tc", "real", "0", "t", "[0, inf)", "TC-model collision interval (0: off)"},
   };
@@ -108,7 +118,8 @@ std::map<std::string, int> scan_lines(const std::string& text, const std::string
     std::string s = trim(raw);
     if (s.empty() || s[0] == '#') continue;
     if (s.front() == '[') {
-      if (s.back() != ']' || s.size() < 3) throw SceneError(file, n, "", "malformed section header '" + s + "'");
+      if (s.back() != ']' || s.size() < 3)
+        throw SceneError(file, n, "", "malformed section header '" + s + "'");
       section = trim(s.substr(1, s.size() - 2));
       continue;
     }
@@ -130,7 +141,7 @@ po::options_description scene_description() {
 }
 
 class Reader {
-public:
+ public:
   Reader(std::map<std::string, Entry> entries) : entries_(std::move(entries)) {}
 
   // An empty value ("md.box =" or --set md.box=) leaves an optional key unset,
@@ -198,7 +209,7 @@ public:
     return out;
   }
 
-private:
+ private:
   void check_range(const std::string& key, double x, double lo, double hi, bool lo_open, bool hi_open) const {
     const bool ok = (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
     if (!ok) {
@@ -219,7 +230,8 @@ private:
 
 }  // namespace
 
-Scene parse_scene(const std::string& text, const std::string& origin, const std::vector<std::string>& overrides) {
+Scene parse_scene(const std::string& text, const std::string& origin,
+                  const std::vector<std::string>& overrides) {
   const auto lines = scan_lines(text, origin);
   const auto desc = scene_description();
   std::map<std::string, Entry> entries;
@@ -252,12 +264,18 @@ Scene parse_scene(const std::string& text, const std::string& origin, const std:
   s.description = r.text("scene.description");
   for (const auto& m : r.list("scene.methods")) {
     Method method{};
-    if (m == "theory-hs") method = Method::TheoryHs;
-    else if (m == "theory-mm") method = Method::TheoryMm;
-    else if (m == "dsmc-hs") method = Method::DsmcHs;
-    else if (m == "dsmc-mm") method = Method::DsmcMm;
-    else if (m == "md") method = Method::Md;
-    else r.fail("scene.methods", "'" + m + "' is not one of theory-hs, theory-mm, dsmc-hs, dsmc-mm, md");
+    if (m == "theory-hs")
+      method = Method::TheoryHs;
+    else if (m == "theory-mm")
+      method = Method::TheoryMm;
+    else if (m == "dsmc-hs")
+      method = Method::DsmcHs;
+    else if (m == "dsmc-mm")
+      method = Method::DsmcMm;
+    else if (m == "md")
+      method = Method::Md;
+    else
+      r.fail("scene.methods", "'" + m + "' is not one of theory-hs, theory-mm, dsmc-hs, dsmc-mm, md");
     if (s.has(method)) r.fail("scene.methods", "'" + m + "' is listed twice");
     s.methods.push_back(method);
   }

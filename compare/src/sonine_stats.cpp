@@ -25,8 +25,7 @@ MeanAndTemperature mean_and_temperature(const VelocityView& v) {
   return r;
 }
 
-void scaled_speeds(const VelocityView& v, const std::array<double, 3>& u, double T,
-                   std::span<double> out) {
+void scaled_speeds(const VelocityView& v, const std::array<double, 3>& u, double T, std::span<double> out) {
   if (out.size() != v.size()) throw std::invalid_argument("scaled_speeds: output size mismatch");
   if (!(T > 0.0)) throw std::invalid_argument("scaled_speeds: temperature must be positive");
   const double inv = 1.0 / std::sqrt(2.0 * T);

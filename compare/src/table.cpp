@@ -161,9 +161,12 @@ std::vector<std::vector<std::string>> split_csv(const std::string& text) {
 
 std::string Table::render(Format f) const {
   switch (f) {
-    case Format::Table: return to_text();
-    case Format::Csv: return to_csv();
-    case Format::Json: return to_json();
+    case Format::Table:
+      return to_text();
+    case Format::Csv:
+      return to_csv();
+    case Format::Json:
+      return to_json();
   }
   return {};
 }

@@ -32,11 +32,13 @@ double parse_double(std::string_view text, std::string_view option) {
 
 std::vector<double> parse_values(std::string_view text, std::string_view option) {
   std::vector<double> out;
-  if (trim(text).empty()) fail(option, text, "is empty (expected a number, a list a,b,c or a range start:stop:step)");
+  if (trim(text).empty())
+    fail(option, text, "is empty (expected a number, a list a,b,c or a range start:stop:step)");
   std::size_t pos = 0;
   while (pos <= text.size()) {
     const std::size_t comma = text.find(',', pos);
-    const std::string_view item = text.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
+    const std::string_view item =
+        text.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
     const std::size_t c1 = item.find(':');
     if (c1 == std::string_view::npos) {
       out.push_back(parse_double(item, option));

@@ -49,11 +49,12 @@ void throughput(std::size_t N, Kernel kernel, double collisions_per_particle) {
   const double c1 = cpu_seconds(), w1 = wall_seconds();
   const auto s1 = gas.snapshot();
   const double acc = double(s1.collisions - s0.collisions), cand = double(s1.candidates - s0.candidates);
-  std::printf("%-3s N = %8zu  collisions %10.0f  accepted/s %.3e  candidates/s %.3e  acceptance %.3f  "
-              "ns/collision %.1f  (cpu %.2f s, wall %.2f s)  violations %llu\n",
-              granular::dsmc::kernel_name(kernel), N, acc, acc / (c1 - c0), cand / (c1 - c0), acc / cand,
-              1e9 * (c1 - c0) / acc, c1 - c0, w1 - w0,
-              static_cast<unsigned long long>(s1.majorant_violations - s0.majorant_violations));
+  std::printf(
+      "%-3s N = %8zu  collisions %10.0f  accepted/s %.3e  candidates/s %.3e  acceptance %.3f  "
+      "ns/collision %.1f  (cpu %.2f s, wall %.2f s)  violations %llu\n",
+      granular::dsmc::kernel_name(kernel), N, acc, acc / (c1 - c0), cand / (c1 - c0), acc / cand,
+      1e9 * (c1 - c0) / acc, c1 - c0, w1 - w0,
+      static_cast<unsigned long long>(s1.majorant_violations - s0.majorant_violations));
 }
 
 void time_to_se(std::size_t N, double interval, double target) {
@@ -98,13 +99,14 @@ void time_to_se(std::size_t N, double interval, double target) {
   double m = per_snapshot.mean(), c01 = 0, c00 = 0;
   for (std::size_t i = 0; i + 1 < series.size(); ++i) c01 += (series[i] - m) * (series[i + 1] - m);
   for (double x : series) c00 += (x - m) * (x - m);
-  std::printf("e = 0.1 hs N = %zu kappa %.2f interval %.2f tau: a2 = %.5f  SE(batch of %d) = %.2e  "
-              "SE(per snapshot) = %.2e  lag-1 autocorrelation %.3f\n  snapshots %zu  collisions %llu  cpu %.1f s  "
-              "wall %.1f s  violations %llu  missed collisions (excess) %.3g = %.2e of all\n",
-              N, kappa, interval, per_batch.mean(), batch_len, se, per_snapshot.estimate().standard_error, c01 / c00,
-              series.size(), static_cast<unsigned long long>(s.collisions), c1 - c0, w1 - w0,
-              static_cast<unsigned long long>(s.majorant_violations), s.majorant_excess,
-              s.majorant_excess / double(s.collisions));
+  std::printf(
+      "e = 0.1 hs N = %zu kappa %.2f interval %.2f tau: a2 = %.5f  SE(batch of %d) = %.2e  "
+      "SE(per snapshot) = %.2e  lag-1 autocorrelation %.3f\n  snapshots %zu  collisions %llu  cpu %.1f s  "
+      "wall %.1f s  violations %llu  missed collisions (excess) %.3g = %.2e of all\n",
+      N, kappa, interval, per_batch.mean(), batch_len, se, per_snapshot.estimate().standard_error, c01 / c00,
+      series.size(), static_cast<unsigned long long>(s.collisions), c1 - c0, w1 - w0,
+      static_cast<unsigned long long>(s.majorant_violations), s.majorant_excess,
+      s.majorant_excess / double(s.collisions));
 }
 
 }  // namespace
@@ -113,13 +115,20 @@ int main(int argc, char** argv) {
   bool quick = false, se = true, thr = true;
   double target = 1e-4;
   for (int a = 1; a < argc; ++a) {
-    if (std::strcmp(argv[a], "--quick") == 0) quick = true;
-    else if (std::strcmp(argv[a], "--se-only") == 0) thr = false;
-    else if (std::strcmp(argv[a], "--throughput-only") == 0) se = false;
-    else if (std::strcmp(argv[a], "--majorant") == 0 && a + 1 < argc) kappa = std::atof(argv[++a]);
-    else if (std::strcmp(argv[a], "--se") == 0 && a + 1 < argc) target = std::atof(argv[++a]);
+    if (std::strcmp(argv[a], "--quick") == 0)
+      quick = true;
+    else if (std::strcmp(argv[a], "--se-only") == 0)
+      thr = false;
+    else if (std::strcmp(argv[a], "--throughput-only") == 0)
+      se = false;
+    else if (std::strcmp(argv[a], "--majorant") == 0 && a + 1 < argc)
+      kappa = std::atof(argv[++a]);
+    else if (std::strcmp(argv[a], "--se") == 0 && a + 1 < argc)
+      target = std::atof(argv[++a]);
     else {
-      std::fprintf(stderr, "usage: bench_dsmc [--quick] [--majorant K] [--se TARGET] [--se-only] [--throughput-only]\n");
+      std::fprintf(
+          stderr,
+          "usage: bench_dsmc [--quick] [--majorant K] [--se TARGET] [--se-only] [--throughput-only]\n");
       return 2;
     }
   }

@@ -70,7 +70,7 @@ static_assert(sizeof(Particle) == Gas::bytes_per_particle());
 /// marked for transparent huge pages. At N = 1e6 (32 MB) random access with
 /// 4 KiB pages misses the TLB on most candidates; with 2 MiB pages it does not.
 class ParticleStore {
-public:
+ public:
   explicit ParticleStore(std::size_t n) : n_(n) {
     constexpr std::size_t huge = std::size_t{1} << 21;
     const std::size_t bytes = (n * sizeof(Particle) + huge - 1) / huge * huge;
@@ -91,14 +91,15 @@ public:
   const Particle* end() const noexcept { return p_ + n_; }
   Particle& operator[](std::size_t i) noexcept { return p_[i]; }
 
-private:
+ private:
   Particle* p_ = nullptr;
   std::size_t n_;
 };
 static_assert(std::is_trivially_destructible_v<Particle>);
 
-constexpr int ring_size = 16;  // pseudo-Maxwell: candidate pairs drawn ahead so their particles can be prefetched
-constexpr int hs_block = 16;   // hard spheres: candidates per block (Gas::Impl::loop_hs)
+constexpr int ring_size =
+    16;  // pseudo-Maxwell: candidate pairs drawn ahead so their particles can be prefetched
+constexpr int hs_block = 16;  // hard spheres: candidates per block (Gas::Impl::loop_hs)
 
 }  // namespace
 
@@ -117,8 +118,8 @@ struct Gas::Impl {
 
   double t = 0;
   double C[3] = {0, 0, 0};
-  double energy = 0;   ///< E of the stored state up to the unfolded partial sums (pending forcing excluded)
-  double sum_t = 0;    ///< sum of the particles' t_i (pending forcing time = N t - sum_t)
+  double energy = 0;  ///< E of the stored state up to the unfolded partial sums (pending forcing excluded)
+  double sum_t = 0;   ///< sum of the particles' t_i (pending forcing time = N t - sum_t)
   double E0 = 0;
   CompensatedSum injected, dissipated;
   // Plain partial sums of up to `partial_len` terms, folded into the compensated
@@ -128,9 +129,9 @@ struct Gas::Impl {
   unsigned partial_terms = 0;
   static constexpr unsigned partial_len = 256;
   std::uint64_t collisions = 0, candidates = 0, kicks = 0, violations = 0;
-  double g_max = 0;    ///< majorant: relative speed (hs) or gbar (mm)
-  double kappa;        ///< hs: g_max / sqrt(2 T) at each refresh (Params::majorant)
-  double excess = 0;   ///< sum over violations of (ratio - 1): the acceptance probability not applied
+  double g_max = 0;   ///< majorant: relative speed (hs) or gbar (mm)
+  double kappa;       ///< hs: g_max / sqrt(2 T) at each refresh (Params::majorant)
+  double excess = 0;  ///< sum over violations of (ratio - 1): the acceptance probability not applied
   std::uint32_t ring[ring_size][2];  ///< pseudo-Maxwell
   int ring_pos = 0;
   std::uint32_t pairs[2][hs_block][2];  ///< hard spheres: this block's pairs and the next block's
@@ -159,29 +160,34 @@ struct Gas::Impl {
     exponential_pos = 0;
   }
   std::uint64_t next_word() noexcept {
-    if (word_pos == block) [[unlikely]] refill_words();
+    if (word_pos == block) [[unlikely]]
+      refill_words();
     return words[word_pos++];
   }
   /// m consecutive words / normals (one bound check; a block's last < m
   /// values are skipped, the same way in every run).
   const std::uint64_t* take_words(int m) noexcept {
-    if (word_pos > block - m) [[unlikely]] refill_words();
+    if (word_pos > block - m) [[unlikely]]
+      refill_words();
     const std::uint64_t* r = words + word_pos;
     word_pos += m;
     return r;
   }
   const double* take_normals(int m) noexcept {
-    if (normal_pos > block - m) [[unlikely]] refill_normals();
+    if (normal_pos > block - m) [[unlikely]]
+      refill_normals();
     const double* r = normals + normal_pos;
     normal_pos += m;
     return r;
   }
   double next_exponential() noexcept {
-    if (exponential_pos == block) [[unlikely]] refill_exponentials();
+    if (exponential_pos == block) [[unlikely]]
+      refill_exponentials();
     return exponentials[exponential_pos++];
   }
   const double* take_exponentials(int m) noexcept {
-    if (exponential_pos > block - m) [[unlikely]] refill_exponentials();
+    if (exponential_pos > block - m) [[unlikely]]
+      refill_exponentials();
     const double* r = exponentials + exponential_pos;
     exponential_pos += m;
     return r;
@@ -190,9 +196,16 @@ struct Gas::Impl {
   static constexpr double mm_margin = 1.2;  ///< pseudo-Maxwell majorant gbar_max = 1.2 gbar(T)
 
   explicit Impl(const Params& params)
-      : p(params), N(params.particles), e(params.restitution), F(params.forcing),
-        sqrt_2F(std::sqrt(2.0 * params.forcing)), invN(1.0 / double(params.particles)), parts(params.particles),
-        rng(params.seed, params.stream), kappa(params.majorant), bulk(rng) {
+      : p(params),
+        N(params.particles),
+        e(params.restitution),
+        F(params.forcing),
+        sqrt_2F(std::sqrt(2.0 * params.forcing)),
+        invN(1.0 / double(params.particles)),
+        parts(params.particles),
+        rng(params.seed, params.stream),
+        kappa(params.majorant),
+        bulk(rng) {
     const double n = 6.0 * p.volume_fraction / std::numbers::pi;
     rate_prefactor = n * chi_carnahan_starling(p.volume_fraction) * std::numbers::pi;
     tau_ref = reference_collision_time(p);
@@ -288,7 +301,6 @@ struct Gas::Impl {
     inv_R = 1.0 / majorant_rate();
   }
 
-
   /// Exact white-noise increment of particle q up to the time h.t.
   /// z: three standard normal variates. Returns the work on the gas.
   double increment(Particle& __restrict q, double s, const double* __restrict z, Hot& h) noexcept {
@@ -315,7 +327,8 @@ struct Gas::Impl {
   }
   /// The same for both particles of a candidate (z: six normal variates); the
   /// two square roots in one SSE2 instruction.
-  void kick_pair(Particle& __restrict a, Particle& __restrict b, Hot& h, const double* __restrict z) noexcept {
+  void kick_pair(Particle& __restrict a, Particle& __restrict b, Hot& h,
+                 const double* __restrict z) noexcept {
     const double dta = h.t - a.t, dtb = h.t - b.t;
     a.t = b.t = h.t;
     h.sum_t += dta + dtb;
@@ -402,7 +415,8 @@ struct Gas::Impl {
   /// indices are four groups of eight (A0 A1 B0 B1: the two 512-bit loads'
   /// halves), and the six vectors A, B, A0B0, A0B1, A1B0, A1B1 hold every
   /// pair of groups once, so every pair of indices is compared.
-  [[gnu::target("avx512f,avx512cd")]] static bool distinct_avx512(const std::uint32_t (&pr)[hs_block][2]) noexcept {
+  [[gnu::target("avx512f,avx512cd")]] static bool distinct_avx512(
+      const std::uint32_t (&pr)[hs_block][2]) noexcept {
     static_assert(2 * hs_block == 32);
     // The shuffles in their zero-masked form with every lane kept: GCC 12's
     // plain _mm512_shuffle_i64x2 reads an undefined vector (-Werror=uninitialized).
@@ -424,13 +438,15 @@ struct Gas::Impl {
   /// states it: force both particles, accept with probability |g| / g_max,
   /// collide. z: six normal variates.
   template <bool Forced>
-  void candidate(Particle& __restrict a, Particle& __restrict b, double U, double gm, const double* z, Hot& h) {
+  void candidate(Particle& __restrict a, Particle& __restrict b, double U, double gm, const double* z,
+                 Hot& h) {
     if constexpr (Forced) kick_pair(a, b, h, z);
     const double g[3] = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
     const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
     const double ug = U * gm;
     if (g2 > ug * ug) {  // accept with probability |g| / g_max
-      if (g2 > gm * gm) [[unlikely]] count_violation(g2, gm);
+      if (g2 > gm * gm) [[unlikely]]
+        count_violation(g2, gm);
       collide(a, b, g, g2, h);
     }
   }
@@ -542,8 +558,8 @@ struct Gas::Impl {
   /// + k] (c < 3) for the first particle of candidate k, z[(3 + c) B + k] for
   /// the second; uniforms unit52(wu[k]).
   template <bool Forced>
-  void block_hs(const std::uint32_t (&pr)[hs_block][2], const double* __restrict tk, const std::uint64_t* __restrict wu,
-                const double* __restrict z, double gm, Hot& h) noexcept {
+  void block_hs(const std::uint32_t (&pr)[hs_block][2], const double* __restrict tk,
+                const std::uint64_t* __restrict wu, const double* __restrict z, double gm, Hot& h) noexcept {
     constexpr int B = hs_block;
     Particle* const __restrict P = parts.data();
     alignas(64) double va[3][B], vb[3][B], ta[B], tb[B];
@@ -633,7 +649,8 @@ struct Gas::Impl {
       Particle& a = P[pr[k][0]];
       Particle& b = P[pr[k][1]];
       const double g[3] = {va[0][k] - vb[0][k], va[1][k] - vb[1][k], va[2][k] - vb[2][k]};
-      if (g2[k] > gm2) [[unlikely]] count_violation(g2[k], gm);
+      if (g2[k] > gm2) [[unlikely]]
+        count_violation(g2[k], gm);
       collide(a, b, g, g2[k], h);
     }
   }
@@ -697,10 +714,14 @@ struct Gas::Impl {
     if (!(t_stop >= t)) throw ParameterError("t", t_stop, "[current time, inf)");
     const bool hs = p.kernel == Kernel::HardSpheres;
     const bool forced = F > 0.0;
-    if (hs && forced) loop_hs<true>(t_stop);
-    else if (hs) loop_hs<false>(t_stop);
-    else if (forced) loop_mm<true>(t_stop);
-    else loop_mm<false>(t_stop);
+    if (hs && forced)
+      loop_hs<true>(t_stop);
+    else if (hs)
+      loop_hs<false>(t_stop);
+    else if (forced)
+      loop_mm<true>(t_stop);
+    else
+      loop_mm<false>(t_stop);
   }
 
   Snapshot snapshot(std::size_t index) {

@@ -24,7 +24,8 @@ void require(bool ok, const char* name, double x, const char* range) {
 ParameterError::ParameterError(const std::string& parameter, double value, const std::string& range)
     : ParameterError(parameter, shortest(value), range) {}
 
-ParameterError::ParameterError(const std::string& parameter, const std::string& value, const std::string& range)
+ParameterError::ParameterError(const std::string& parameter, const std::string& value,
+                               const std::string& range)
     : std::invalid_argument(parameter + " = " + value + " is outside " + range) {}
 
 Kernel parse_kernel(const std::string& name) {
@@ -69,7 +70,8 @@ double reference_temperature(const Params& p) {
     // collisions do not prefer fast pairs, <|g|^2> = 6T instead of <|g|^3>/<|g|> = 8T,
     // so the loss is 3/4 of that and T^{3/2} is 4/3 times larger (dsmc/README.md).
     const double kernel_factor = p.kernel == Kernel::HardSpheres ? 1.0 : 4.0 / 3.0;
-    const double T32 = kernel_factor * 3.0 * p.forcing / (2.0 * std::sqrt(std::numbers::pi) * (1.0 - e * e) * n * chi);
+    const double T32 =
+        kernel_factor * 3.0 * p.forcing / (2.0 * std::sqrt(std::numbers::pi) * (1.0 - e * e) * n * chi);
     return std::cbrt(T32 * T32);
   }
   return p.initial_temperature > 0.0 ? p.initial_temperature : 1.0;
@@ -78,7 +80,8 @@ double reference_temperature(const Params& p) {
 double reference_collision_time(const Params& p) {
   const double T = reference_temperature(p);
   const double n = 6.0 * p.volume_fraction / std::numbers::pi;
-  return 1.0 / (4.0 * std::sqrt(std::numbers::pi) * n * chi_carnahan_starling(p.volume_fraction) * std::sqrt(T));
+  return 1.0 /
+         (4.0 * std::sqrt(std::numbers::pi) * n * chi_carnahan_starling(p.volume_fraction) * std::sqrt(T));
 }
 
 }  // namespace granular::dsmc

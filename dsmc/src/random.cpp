@@ -157,7 +157,8 @@ template <Kind kind>
       n_redo += (ok[0] & ok[1] & ok[2] & ok[3]) == 0;
     }
   }
-  if constexpr (kind != Kind::Words) finish<kind>(redo, redo_words, n_redo, rng, z, static_cast<double*>(out_raw));
+  if constexpr (kind != Kind::Words)
+    finish<kind>(redo, redo_words, n_redo, rng, z, static_cast<double*>(out_raw));
   __builtin_memcpy(s[0], &a, sizeof a);
   __builtin_memcpy(s[1], &b, sizeof b);
   __builtin_memcpy(s[2], &c, sizeof c);
@@ -174,7 +175,8 @@ template <Kind kind>
 /// One xoshiro256++ step of the four lanes with AVX-512VL's 64-bit rotates
 /// (the operations of Xoshiro256ppX4::fill).
 [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline __m256i xoshiro_step(__m256i& a, __m256i& b,
-                                                                                     __m256i& c, __m256i& d) noexcept {
+                                                                                    __m256i& c,
+                                                                                    __m256i& d) noexcept {
   const __m256i w = _mm256_add_epi64(_mm256_rol_epi64(_mm256_add_epi64(a, d), 23), a);
   const __m256i t = _mm256_slli_epi64(b, 17);
   c = _mm256_xor_si256(c, a);
@@ -191,13 +193,15 @@ template <Kind kind>
 /// (cheaper than two gathers), then the x[i] and the x[i + 1] into one vector
 /// each.
 [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline void layer_bounds(const double* x,
-                                                                                  const std::uint64_t* words,
-                                                                                  __m512d& xi, __m512d& xn) noexcept {
+                                                                                 const std::uint64_t* words,
+                                                                                 __m512d& xi,
+                                                                                 __m512d& xn) noexcept {
   __m256d q[4];
   for (int h = 0; h < 4; ++h)
     q[h] = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(x + ziggurat_layer(words[2 * h]))),
                                 _mm_loadu_pd(x + ziggurat_layer(words[2 * h + 1])), 1);
-  const __m512d lo = _mm512_insertf64x4(_mm512_castpd256_pd512(q[0]), q[1], 1);  // x[i_0], x[i_0 + 1], x[i_1], ...
+  const __m512d lo =
+      _mm512_insertf64x4(_mm512_castpd256_pd512(q[0]), q[1], 1);  // x[i_0], x[i_0 + 1], x[i_1], ...
   const __m512d hi = _mm512_insertf64x4(_mm512_castpd256_pd512(q[2]), q[3], 1);
   xi = _mm512_permutex2var_pd(lo, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), hi);
   xn = _mm512_permutex2var_pd(lo, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), hi);
@@ -208,9 +212,9 @@ template <Kind kind>
 /// repeats the first attempt, which fails again, then draws from rng), in
 /// output order. Out of line: the rare path stays out of the vector loop.
 template <Kind kind>
-[[gnu::noinline]] void finish_masked(const std::size_t* redo, const std::uint64_t (*words)[8], const unsigned* redo_mask,
-                                     std::size_t n_redo, Xoshiro256pp& rng, const ZigguratTables* z,
-                                     double* out) noexcept {
+[[gnu::noinline]] void finish_masked(const std::size_t* redo, const std::uint64_t (*words)[8],
+                                     const unsigned* redo_mask, std::size_t n_redo, Xoshiro256pp& rng,
+                                     const ZigguratTables* z, double* out) noexcept {
   for (std::size_t r = 0; r < n_redo; ++r)
     for (unsigned m = redo_mask[r]; m != 0; m &= m - 1) {
       const int L = __builtin_ctz(m);
@@ -229,8 +233,9 @@ template <Kind kind>
 /// lookups by two 8-lane gathers were 15% slower than layer_bounds on the
 /// AMD EPYC the figures in the README come from.)
 template <Kind kind>
-[[gnu::target("avx512f,avx512vl")]] void bulk_avx512(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables* z,
-                                                     void* out_raw, std::size_t n) noexcept {
+[[gnu::target("avx512f,avx512vl")]] void bulk_avx512(Xoshiro256ppX4& bulk, Xoshiro256pp& rng,
+                                                     const ZigguratTables* z, void* out_raw,
+                                                     std::size_t n) noexcept {
   auto& s = bulk.lanes();
   __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s[0]));
   __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s[1]));
@@ -253,7 +258,8 @@ template <Kind kind>
     const __m512i mantissa_one = _mm512_set1_epi64(0x3FF0000000000000LL);
     std::size_t k = 0;
     for (; k < n; k += 8) {
-      if (n_redo == cap) [[unlikely]] finish();  // only for blocks longer than 1024
+      if (n_redo == cap) [[unlikely]]
+        finish();  // only for blocks longer than 1024
       const __m256i w0 = xoshiro_step(a, b, c, d);
       __m512i w;
       if (k + 8 <= n) [[likely]] {
@@ -321,7 +327,7 @@ BulkIsa best_bulk_isa() noexcept {
   static const BulkIsa best = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl")
                                   ? BulkIsa::Avx512
                               : __builtin_cpu_supports("avx2") ? BulkIsa::Avx2
-                                                                : BulkIsa::Generic;
+                                                               : BulkIsa::Generic;
   return best;
 #else
   return BulkIsa::Generic;
@@ -332,8 +338,8 @@ void fill_words(Xoshiro256ppX4& lanes, std::uint64_t* out, std::size_t n, BulkIs
   Xoshiro256pp unused(0, 0);
   bulk<Kind::Words>(lanes, unused, nullptr, out, n, isa);
 }
-void fill_normals(Xoshiro256ppX4& lanes, Xoshiro256pp& rng, const ZigguratTables& z, double* out, std::size_t n,
-                  BulkIsa isa) noexcept {
+void fill_normals(Xoshiro256ppX4& lanes, Xoshiro256pp& rng, const ZigguratTables& z, double* out,
+                  std::size_t n, BulkIsa isa) noexcept {
   bulk<Kind::Normal>(lanes, rng, &z, out, n, isa);
 }
 void fill_exponentials(Xoshiro256ppX4& lanes, Xoshiro256pp& rng, const ZigguratTables& z, double* out,

@@ -32,7 +32,7 @@ inline std::uint64_t splitmix64(std::uint64_t& state) noexcept {
 }
 
 class Xoshiro256pp {
-public:
+ public:
   /// State from splitmix64(seed), then `stream` jumps of 2^128 steps.
   Xoshiro256pp(std::uint64_t seed, std::uint64_t stream) noexcept {
     std::uint64_t sm = seed;
@@ -54,19 +54,19 @@ public:
 
   /// Advances the state by 2^128 draws (reference jump polynomial).
   void jump() noexcept {
-    static constexpr std::uint64_t J[] = {0x180ec6d33cfd0abaULL, 0xd5a61266f0c9392cULL,
-                                          0xa9582618e03fc9aaULL, 0x39abdc4529b1661cULL};
+    static constexpr std::uint64_t J[] = {0x180ec6d33cfd0abaULL, 0xd5a61266f0c9392cULL, 0xa9582618e03fc9aaULL,
+                                          0x39abdc4529b1661cULL};
     jump_by(J);
   }
   /// Advances the state by 2^192 draws (reference long-jump polynomial).
   void long_jump() noexcept {
-    static constexpr std::uint64_t J[] = {0x76e15d3efefdcbbfULL, 0xc5004e441c522fb3ULL,
-                                          0x77710069854ee241ULL, 0x39109bb02acbe635ULL};
+    static constexpr std::uint64_t J[] = {0x76e15d3efefdcbbfULL, 0xc5004e441c522fb3ULL, 0x77710069854ee241ULL,
+                                          0x39109bb02acbe635ULL};
     jump_by(J);
   }
   const std::array<std::uint64_t, 4>& state() const noexcept { return s_; }
 
-private:
+ private:
   void jump_by(const std::uint64_t (&J)[4]) noexcept {
     std::array<std::uint64_t, 4> t{};
     for (std::uint64_t j : J)
@@ -87,7 +87,7 @@ private:
 /// fill_exponentials below (SIMD code in random.cpp); fill() is the plain
 /// scalar reference the tests compare them with.
 class Xoshiro256ppX4 {
-public:
+ public:
   explicit Xoshiro256ppX4(Xoshiro256pp base) noexcept {
     for (int L = 0; L < 4; ++L) {
       base.long_jump();
@@ -116,7 +116,7 @@ public:
   /// State s[word][lane], for the bulk variate generators in random.cpp.
   std::uint64_t (&lanes() noexcept)[4][4] { return s_; }
 
-private:
+ private:
   alignas(32) std::uint64_t s_[4][4];  ///< s_[word][lane]
 };
 
@@ -240,9 +240,10 @@ BulkIsa best_bulk_isa() noexcept;
 /// first ziggurat attempt takes a word of the four bulk lanes; the ~0.5% of
 /// further attempts draw from `rng`. `isa` (the tests compare them) must be
 /// supported by the processor.
-void fill_words(Xoshiro256ppX4& bulk, std::uint64_t* out, std::size_t n, BulkIsa isa = best_bulk_isa()) noexcept;
-void fill_normals(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables& z, double* out, std::size_t n,
-                  BulkIsa isa = best_bulk_isa()) noexcept;
+void fill_words(Xoshiro256ppX4& bulk, std::uint64_t* out, std::size_t n,
+                BulkIsa isa = best_bulk_isa()) noexcept;
+void fill_normals(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables& z, double* out,
+                  std::size_t n, BulkIsa isa = best_bulk_isa()) noexcept;
 void fill_exponentials(Xoshiro256ppX4& bulk, Xoshiro256pp& rng, const ZigguratTables& z, double* out,
                        std::size_t n, BulkIsa isa = best_bulk_isa()) noexcept;
 

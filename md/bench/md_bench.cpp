@@ -14,16 +14,16 @@
 //
 // Figures are wall-clock on whatever machine runs it; a shared machine
 // drifts by tens of percent between runs.
+#include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <algorithm>
+#include <ctime>
 #include <fstream>
-#include <string>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <malloc.h>
@@ -54,14 +54,16 @@ double cpu_seconds() {
 
 struct Case {
   std::uint64_t n = 20000;
-  double nu = 0.214, box = 0, e = 1, forcing = 0, kick_ratio = 10, cell = 0;  // cell 0: the engine's automatic side
+  double nu = 0.214, box = 0, e = 1, forcing = 0, kick_ratio = 10,
+         cell = 0;  // cell 0: the engine's automatic side
   KickScheme scheme = KickScheme::RandomPairs;
   std::uint64_t collisions = 2000000, warmup = 0, seed = 1;
 };
 
 void header() {
-  std::printf("%9s %7s %8s %4s %5s %5s %5s %10s %12s %10s %8s %8s %8s %9s %9s\n", "N", "nu", "L", "cell", "e", "F", "kick",
-              "collisions", "coll/s", "cpu coll/s", "cross/c", "kicks/c", "stale/c", "B/part", "rssB/part");
+  std::printf("%9s %7s %8s %4s %5s %5s %5s %10s %12s %10s %8s %8s %8s %9s %9s\n", "N", "nu", "L", "cell", "e",
+              "F", "kick", "collisions", "coll/s", "cpu coll/s", "cross/c", "kicks/c", "stale/c", "B/part",
+              "rssB/part");
 }
 
 /// Runs one case, prints its line, returns CPU collisions per second.
@@ -101,8 +103,9 @@ double run(const Case& c) {
   const double coll = static_cast<double>(b.collisions - a.collisions);
   const long rss = status_kb("VmHWM:") - rss0;
   std::printf("%9llu %7.4f %8.2f %4.2g %5.2f %5.2f %5s %10.0f %12.4g %10.4g %8.3f %8.3f %8.3f %9.1f %9.1f\n",
-              static_cast<unsigned long long>(c.n), sim.geometry().volume_fraction, sim.geometry().box, sim.geometry().box / sim.cells_per_side(), c.e,
-              c.forcing, c.forcing > 0 ? (c.scheme == KickScheme::Synchronous ? "sync" : "pairs") : "-", coll,
+              static_cast<unsigned long long>(c.n), sim.geometry().volume_fraction, sim.geometry().box,
+              sim.geometry().box / sim.cells_per_side(), c.e, c.forcing,
+              c.forcing > 0 ? (c.scheme == KickScheme::Synchronous ? "sync" : "pairs") : "-", coll,
               coll / secs, coll / cpu, static_cast<double>(b.cell_crossings - a.cell_crossings) / coll,
               static_cast<double>(b.kick_events - a.kick_events) / coll,
               static_cast<double>(b.invalid_events - a.invalid_events) / coll,
@@ -153,7 +156,8 @@ void memory_probe(std::size_t bytes) {
   for (std::size_t s = 0; s < n; ++s) k = a[k].next;  // warm the caches and TLB once
   auto t0 = std::chrono::steady_clock::now();
   for (std::size_t s = 0; s < steps; ++s) k = a[k].next;
-  const double chase = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / steps;
+  const double chase =
+      std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / steps;
   std::vector<std::uint32_t> order(steps);
   for (auto& o : order) o = static_cast<std::uint32_t>(rng() % n);
   constexpr std::size_t ahead = 16;
@@ -163,11 +167,13 @@ void memory_probe(std::size_t bytes) {
     if (s + ahead < steps) __builtin_prefetch(&a[order[s + ahead]]);
     sum += a[order[s]].next;
   }
-  const double gather = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / steps;
+  const double gather =
+      std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / steps;
   std::free(a);
   volatile std::uint64_t keep = sum;  // the loads' results are used
   (void)keep;
-  std::printf("%12.1f %18.1f %22.1f %16.0f\n", static_cast<double>(bytes) / 1e6, chase, gather, chase / gather);
+  std::printf("%12.1f %18.1f %22.1f %16.0f\n", static_cast<double>(bytes) / 1e6, chase, gather,
+              chase / gather);
   std::fflush(stdout);
 }
 
@@ -193,7 +199,8 @@ double chase_ns(const std::vector<std::uint64_t*>& order) {
   const std::size_t steps = 4000000;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t s = 0; s < steps; ++s) q = reinterpret_cast<std::uint64_t*>(*q);
-  const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / steps;
+  const double ns =
+      std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / steps;
   volatile std::uint64_t keep = reinterpret_cast<std::uint64_t>(q);  // the chase's result is used
   (void)keep;
   return ns;
@@ -263,19 +270,32 @@ int main(int argc, char** argv) {
       }
       return argv[++k];
     };
-    if (a == "--suite") suite = true;
-    else if (a == "--memory") memory = true;
-    else if (a == "--particles") c.n = std::strtoull(val(), nullptr, 10);
-    else if (a == "--nu") c.nu = std::atof(val());
-    else if (a == "--box") c.box = std::atof(val());
-    else if (a == "--e") c.e = std::atof(val());
-    else if (a == "--forcing") c.forcing = std::atof(val());
-    else if (a == "--kick-ratio") c.kick_ratio = std::atof(val());
-    else if (a == "--cell") c.cell = std::atof(val());
-    else if (a == "--collisions") c.collisions = std::strtoull(val(), nullptr, 10);
-    else if (a == "--warmup") c.warmup = std::strtoull(val(), nullptr, 10);
-    else if (a == "--seed") c.seed = std::strtoull(val(), nullptr, 10);
-    else if (a == "--scheme") c.scheme = std::strcmp(val(), "sync") == 0 ? KickScheme::Synchronous : KickScheme::RandomPairs;
+    if (a == "--suite")
+      suite = true;
+    else if (a == "--memory")
+      memory = true;
+    else if (a == "--particles")
+      c.n = std::strtoull(val(), nullptr, 10);
+    else if (a == "--nu")
+      c.nu = std::atof(val());
+    else if (a == "--box")
+      c.box = std::atof(val());
+    else if (a == "--e")
+      c.e = std::atof(val());
+    else if (a == "--forcing")
+      c.forcing = std::atof(val());
+    else if (a == "--kick-ratio")
+      c.kick_ratio = std::atof(val());
+    else if (a == "--cell")
+      c.cell = std::atof(val());
+    else if (a == "--collisions")
+      c.collisions = std::strtoull(val(), nullptr, 10);
+    else if (a == "--warmup")
+      c.warmup = std::strtoull(val(), nullptr, 10);
+    else if (a == "--seed")
+      c.seed = std::strtoull(val(), nullptr, 10);
+    else if (a == "--scheme")
+      c.scheme = std::strcmp(val(), "sync") == 0 ? KickScheme::Synchronous : KickScheme::RandomPairs;
     else {
       std::fprintf(stderr, "md_bench: unknown option %s\n", a.c_str());
       return 2;
@@ -287,22 +307,24 @@ int main(int argc, char** argv) {
       std::printf("# one core; working set of N = 1e4 is 1.4 MB, of N = 1e6 140 MB\n");
       std::printf("%12s %18s %22s %16s\n", "MB", "dependent ns/load", "prefetched ns/load", "ratio");
       for (double mb : {1.4, 14.0, 140.0}) memory_probe(static_cast<std::size_t>(mb * 1e6));
-      std::printf("# address translation: a dependent chase through the same number of lines,\n"
-                  "# contiguous or one per 4 kB page (2 MB pages advised); the difference is translation\n");
+      std::printf(
+          "# address translation: a dependent chase through the same number of lines,\n"
+          "# contiguous or one per 4 kB page (2 MB pages advised); the difference is translation\n");
       std::printf("%12s %14s %18s %18s %12s\n", "lines", "spread over MB", "contiguous ns/load",
                   "one per 4 kB ns/load", "difference");
       double huge_mb = -1;
       for (std::size_t lines : {1024u, 2048u, 4096u, 8192u, 16384u, 32768u}) {
         const double dense = translation_probe(lines, 64);
         const double spread = translation_probe(lines, 4096, lines == 32768 ? &huge_mb : nullptr);
-        std::printf("%12zu %14.1f %18.1f %18.1f %12.1f\n", lines, static_cast<double>(lines) * 4096 / 1e6, dense,
-                    spread, spread - dense);
+        std::printf("%12zu %14.1f %18.1f %18.1f %12.1f\n", lines, static_cast<double>(lines) * 4096 / 1e6,
+                    dense, spread, spread - dense);
       }
       std::printf("# transparent huge pages granted during the last probe: %.0f MB of %.0f\n", huge_mb,
                   32768 * 4096 / 1e6);
-      std::printf("# 140 MB, every load a miss, each 4 kB page's 64 lines in a row (one translation per 64 loads):"
-                  " %.1f ns/load\n",
-                  page_grouped_probe(static_cast<std::size_t>(140e6)));
+      std::printf(
+          "# 140 MB, every load a miss, each 4 kB page's 64 lines in a row (one translation per 64 loads):"
+          " %.1f ns/load\n",
+          page_grouped_probe(static_cast<std::size_t>(140e6)));
       return 0;
     }
     header();

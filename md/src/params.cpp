@@ -43,7 +43,8 @@ Geometry validate(const Params& p) {
   require(p.kicked_particles == 0 || (p.kicked_particles >= 2 && p.kicked_particles <= p.particles),
           "kicked_particles", static_cast<double>(p.kicked_particles), "[2, N] (0: all particles)");
   require(p.kicked_particles == 0 || p.kick_scheme == KickScheme::Synchronous, "kicked_particles",
-          static_cast<double>(p.kicked_particles), "0 with random-pair kicks (a subset applies to the synchronous scheme)");
+          static_cast<double>(p.kicked_particles),
+          "0 with random-pair kicks (a subset applies to the synchronous scheme)");
   require(p.initial_temperature >= 0 && std::isfinite(p.initial_temperature), "initial_temperature",
           p.initial_temperature, "[0, inf) (0: automatic)");
   require(p.tc >= 0 && std::isfinite(p.tc), "tc", p.tc, "[0, inf) (0: TC model off)");
@@ -75,15 +76,17 @@ Geometry validate(const Params& p) {
   // every-event check in boxes of 3 and 4 cells; none with 5 or more, where
   // neighbour separations stay below 2L/5 < L/2).
   require(g.box >= 5.0 * std::max(p.min_cell_size, 1.0), "box", g.box,
-          p.min_cell_size > 0 ? "[5 min_cell_size, inf): the cell list needs at least 5 cells per side"
-                              : "[5, inf): the cell list needs at least 5 cells per side, each of side >= sigma");
+          p.min_cell_size > 0
+              ? "[5 min_cell_size, inf): the cell list needs at least 5 cells per side"
+              : "[5, inf): the cell list needs at least 5 cells per side, each of side >= sigma");
   g.number_density = N / (g.box * g.box * g.box);
   // Automatic cell side: cells of ~0.17 particles. Larger cells than sigma
   // cut the cell crossings (7.4 per collision at nu = 0.0429 with side 1)
   // at the price of more neighbours per prediction; the measured optimum
   // (md/README.md) is a side of 1.25-1.35 at nu = 0.0429 and 1 at 0.214.
-  g.min_cell_size = p.min_cell_size > 0 ? p.min_cell_size
-                                        : std::max(1.0, std::min(0.55 / std::cbrt(g.number_density), g.box / 5.0));
+  g.min_cell_size = p.min_cell_size > 0
+                        ? p.min_cell_size
+                        : std::max(1.0, std::min(0.55 / std::cbrt(g.number_density), g.box / 5.0));
   g.chi = chi_carnahan_starling(g.volume_fraction);
   return g;
 }

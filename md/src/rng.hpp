@@ -47,7 +47,9 @@ struct Rng {
   /// Uniform in (0, 1].
   double uniform_open0() { return (static_cast<double>(next() >> 11) + 1.0) * 0x1.0p-53; }
   /// Uniform integer in [0, n) (Lemire's multiply-shift; bias < n / 2^64).
-  std::uint64_t below(std::uint64_t n) { return static_cast<std::uint64_t>((static_cast<u128>(next()) * n) >> 64); }
+  std::uint64_t below(std::uint64_t n) {
+    return static_cast<std::uint64_t>((static_cast<u128>(next()) * n) >> 64);
+  }
   /// Standard normal, Marsaglia polar method.
   double normal() {
     if (has_cached) {

@@ -70,9 +70,9 @@ constexpr double grazing_ratio2 = 1e-20;
 constexpr std::uint32_t no_partner = 0xffffffffu;
 
 struct alignas(64) Particle {
-  double x, y, z;     ///< position at time t
-  double vx, vy, vz;  ///< velocity
-  double t;           ///< the particle's own clock
+  double x, y, z;       ///< position at time t
+  double vx, vy, vz;    ///< velocity
+  double t;             ///< the particle's own clock
   std::uint32_t count;  ///< velocity changes so far (collision or kick)
   std::int32_t next;    ///< next particle in the same cell (-1: none); here
                         ///< so that walking a cell costs one cache line per particle
@@ -85,14 +85,14 @@ constexpr std::uint32_t overflow_slot = 0xffffffffu;  ///< calendar slot of the 
 // The particle's event and its calendar node in one cache line: an update
 // of the calendar touches the record that the prediction has just written.
 struct alignas(64) Event {
-  double coll_time;         ///< best predicted collision (inf: none)
-  double cross_time;        ///< next cell crossing
-  double key;               ///< calendar key, min(coll_time, cross_time)
-  std::uint32_t partner;    ///< collision partner (no_partner: none)
+  double coll_time;       ///< best predicted collision (inf: none)
+  double cross_time;      ///< next cell crossing
+  double key;             ///< calendar key, min(coll_time, cross_time)
+  std::uint32_t partner;  ///< collision partner (no_partner: none)
   std::uint32_t partner_count;
-  std::int32_t cross_dir;   ///< 2*dim + (1 if towards +)
-  std::int32_t cell;        ///< the particle's cell
-  std::uint32_t cal_prev;   ///< neighbours in the calendar list (nil: none)
+  std::int32_t cross_dir;  ///< 2*dim + (1 if towards +)
+  std::int32_t cell;       ///< the particle's cell
+  std::uint32_t cal_prev;  ///< neighbours in the calendar list (nil: none)
   std::uint32_t cal_next;
   std::uint32_t cal_slot;   ///< calendar bucket (ring slot) or overflow_slot
   std::int32_t cx, cy, cz;  ///< the cell's coordinates, kept with it: decoding
@@ -157,9 +157,9 @@ struct Simulation::Impl {
   // only; empty otherwise); not state.
   struct alignas(64) SweepRecord {
     double x, y, z, vx, vy, vz;
-    double best;          ///< earliest collision found so far
+    double best;            ///< earliest collision found so far
     std::uint32_t partner;  ///< its partner (no_partner: none)
-    std::uint32_t id;     ///< the particle
+    std::uint32_t id;       ///< the particle
   };
   static_assert(sizeof(SweepRecord) == 64);
   std::vector<SweepRecord> sweep_rec;
@@ -183,9 +183,9 @@ struct Simulation::Impl {
   double now = 0;
   Counters cnt;
   detail::Rng rng_forcing{1, detail::stream_forcing};
-  double kick_dt = 0;       ///< mean kick interval per particle
+  double kick_dt = 0;  ///< mean kick interval per particle
   double next_kick = inf;
-  double kinetic = 0;       ///< running (1/2) sum v^2
+  double kinetic = 0;  ///< running (1/2) sum v^2
   // Window accumulators (since the last snapshot).
   double win_t0 = 0, ke_integral = 0, ke_t = 0, virial = 0;
   std::uint64_t win_coll0 = 0, win_kick0 = 0;
@@ -240,10 +240,11 @@ struct Simulation::Impl {
       const double a_min = fcc ? std::numbers::sqrt2 : 1.0;
       const double nu_max = static_cast<double>(N) * std::numbers::pi / (6.0 * std::pow(a_min * k, 3));
       char msg[400];
-      std::snprintf(msg, sizeof msg,
-                    "volume_fraction = %.6g: the %s lattice needed for %u particles (%.0f sites, %d cells per "
-                    "side) overlaps; this N holds at most nu = %.6g on it",
-                    g.volume_fraction, fcc ? "FCC" : "simple cubic", N, sites, k, nu_max);
+      std::snprintf(
+          msg, sizeof msg,
+          "volume_fraction = %.6g: the %s lattice needed for %u particles (%.0f sites, %d cells per "
+          "side) overlaps; this N holds at most nu = %.6g on it",
+          g.volume_fraction, fcc ? "FCC" : "simple cubic", N, sites, k, nu_max);
       throw ParameterError(std::string(msg));
     }
     static const double fcc_basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
@@ -257,7 +258,8 @@ struct Simulation::Impl {
       const std::uint64_t s = order[i];
       const int b = static_cast<int>(s % basis);
       const std::uint64_t c = s / basis;
-      const int ix = static_cast<int>(c % k), iy = static_cast<int>((c / k) % k), iz = static_cast<int>(c / k / k);
+      const int ix = static_cast<int>(c % k), iy = static_cast<int>((c / k) % k),
+                iz = static_cast<int>(c / k / k);
       const double off = 0.25;  // keep sites off cell boundaries
       Particle& q = part[i];
       q.x = (ix + off + (fcc ? fcc_basis[b][0] : 0)) * a;
@@ -270,8 +272,9 @@ struct Simulation::Impl {
     if (T0 == 0) {
       if (p.forcing > 0 && p.restitution < 1)
         // Energy balance of the brief with a2 = 0: T^{3/2} = 3F / (2 sqrt(pi)(1-e^2) n chi).
-        T0 = std::pow(3.0 * p.forcing / (2.0 * std::sqrt(std::numbers::pi) * (1.0 - p.restitution * p.restitution) *
-                                          g.number_density * g.chi),
+        T0 = std::pow(3.0 * p.forcing /
+                          (2.0 * std::sqrt(std::numbers::pi) * (1.0 - p.restitution * p.restitution) *
+                           g.number_density * g.chi),
                       2.0 / 3.0);
       else
         T0 = 1.0;
@@ -373,7 +376,9 @@ struct Simulation::Impl {
     const std::int64_t b = a < static_cast<double>(cal_cur) ? cal_cur : static_cast<std::int64_t>(a);
     return static_cast<std::uint32_t>(b) & cal_mask;
   }
-  std::uint32_t& cal_list(std::uint32_t slot) { return slot == overflow_slot ? cal_overflow : cal_head[slot]; }
+  std::uint32_t& cal_list(std::uint32_t slot) {
+    return slot == overflow_slot ? cal_overflow : cal_head[slot];
+  }
 
   void cal_link(std::uint32_t i, std::uint32_t slot) {
     Event& e = ev[i];
@@ -535,8 +540,8 @@ struct Simulation::Impl {
   [[noreturn]] void overlap_error(std::uint32_t i, std::uint32_t j, double r2) const {
     char msg[300];
     std::snprintf(msg, sizeof msg,
-                  "overlap of particles %u and %u at t = %.17g: distance %.17g < sigma = 1 (state corrupt)", i, j,
-                  now, std::sqrt(std::max(r2, 0.0)));
+                  "overlap of particles %u and %u at t = %.17g: distance %.17g < sigma = 1 (state corrupt)",
+                  i, j, now, std::sqrt(std::max(r2, 0.0)));
     throw SimulationError(msg);
   }
 
@@ -563,7 +568,8 @@ struct Simulation::Impl {
     // separating.
     const bool grazing = (c2 < contact_band) & (bb * bb < grazing_ratio2 * v2);
     const bool meet = (bb < 0) & (disc >= 0) & !grazing;
-    if (meet & (c2 < -overlap_tolerance)) [[unlikely]] overlap_error(i, j, r2);
+    if (meet & (c2 < -overlap_tolerance)) [[unlikely]]
+      overlap_error(i, j, r2);
     // Smaller root of v2 t^2 + 2 b t + c2 = 0 in the cancellation-free form;
     // touching and approaching (c2 <= 0): collide now.
     const double root = c2 / (-bb + sqrt_nonneg(disc));
@@ -600,13 +606,15 @@ struct Simulation::Impl {
 
   /// Earliest collision of i (at time now) with the particles of the cell
   /// list starting at particle jj.
-  void scan_list(std::uint32_t i, const Particle& a, std::int32_t jj, double& best, std::uint32_t& best_j) const {
+  void scan_list(std::uint32_t i, const Particle& a, std::int32_t jj, double& best,
+                 std::uint32_t& best_j) const {
     for (; jj >= 0; jj = part[jj].next) {
       const std::uint32_t j = static_cast<std::uint32_t>(jj);
       const Particle& b = part[j];
       const double dtj = now - b.t;
-      const double t = pair_time(i, j, min_image(a.x - (b.x + b.vx * dtj)), min_image(a.y - (b.y + b.vy * dtj)),
-                                 min_image(a.z - (b.z + b.vz * dtj)), a.vx - b.vx, a.vy - b.vy, a.vz - b.vz);
+      const double t =
+          pair_time(i, j, min_image(a.x - (b.x + b.vx * dtj)), min_image(a.y - (b.y + b.vy * dtj)),
+                    min_image(a.z - (b.z + b.vz * dtj)), a.vx - b.vx, a.vy - b.vy, a.vz - b.vz);
       keep_earlier(t, j, best, best_j);  // never taken for j = i (t = inf)
     }
   }
@@ -854,9 +862,7 @@ struct Simulation::Impl {
   /// up to the next kick is therefore found exactly as by the full sweep,
   /// and the run is the same bit for bit; a particle whose earliest
   /// collision lies beyond keeps a later one or none.
-  double sweep_reach() const {
-    return (next_kick - now) * (1.0 + 1e-6) + 1e-13 * std::abs(next_kick);
-  }
+  double sweep_reach() const { return (next_kick - now) * (1.0 + 1e-6) + 1e-13 * std::abs(next_kick); }
 
   /// Debug check of the sweep: each particle's collision time and partner
   /// equal those of its own full prediction, bit for bit, up to the sweep's
@@ -869,10 +875,11 @@ struct Simulation::Impl {
       if (t > next_kick && ev[i].coll_time > next_kick) continue;
       if (!(ev[i].partner == j && (ev[i].coll_time == t || (std::isinf(t) && std::isinf(ev[i].coll_time))))) {
         char msg[300];
-        std::snprintf(msg, sizeof msg,
-                      "re-prediction sweep disagrees at t = %.17g: particle %u, sweep %.17g (partner %u), own "
-                      "prediction %.17g (partner %u)",
-                      now, i, t, j, ev[i].coll_time, ev[i].partner);
+        std::snprintf(
+            msg, sizeof msg,
+            "re-prediction sweep disagrees at t = %.17g: particle %u, sweep %.17g (partner %u), own "
+            "prediction %.17g (partner %u)",
+            now, i, t, j, ev[i].coll_time, ev[i].partner);
         throw SimulationError(msg);
       }
     }
@@ -1141,7 +1148,8 @@ struct Simulation::Impl {
     std::vector<std::uint32_t> new_id(N), order;
     order.reserve(N);
     for (std::size_t c = 0; c < head.size(); ++c)
-      for (std::int32_t jj = head[c]; jj >= 0; jj = part[jj].next) order.push_back(static_cast<std::uint32_t>(jj));
+      for (std::int32_t jj = head[c]; jj >= 0; jj = part[jj].next)
+        order.push_back(static_cast<std::uint32_t>(jj));
     for (std::uint32_t k = 0; k < N; ++k) new_id[order[k]] = k;
     // In-place gather a[k] <- a[order[k]] along the permutation's cycles,
     // so the sort needs no second copy of the particle data (memory budget).
@@ -1214,8 +1222,8 @@ struct Simulation::Impl {
       if (tn < now) {
         char msg[300];
         std::snprintf(msg, sizeof msg,
-                      "event in the past: t = %.17g < now = %.17g (particle %u); the calendar is corrupt", tn, now,
-                      top);
+                      "event in the past: t = %.17g < now = %.17g (particle %u); the calendar is corrupt", tn,
+                      now, top);
         throw SimulationError(msg);
       }
       now = tn;
@@ -1405,7 +1413,8 @@ struct Simulation::Impl {
   }
 
   void deserialize(const std::string& s, std::string* extra) {
-    if (s.size() < sizeof checkpoint_magic + 8 || std::memcmp(s.data(), checkpoint_magic, sizeof checkpoint_magic))
+    if (s.size() < sizeof checkpoint_magic + 8 ||
+        std::memcmp(s.data(), checkpoint_magic, sizeof checkpoint_magic))
       throw SimulationError("not an MD checkpoint (bad magic)");
     std::uint64_t sum;
     std::memcpy(&sum, s.data() + s.size() - 8, 8);
@@ -1549,8 +1558,7 @@ int Simulation::cells_per_side() const noexcept { return impl_->nc; }
 std::size_t Simulation::memory_bytes() const noexcept {
   const Impl& m = *impl_;
   return m.part.capacity() * sizeof(Particle) + m.ev.capacity() * sizeof(Event) +
-         m.head.capacity() * sizeof(std::int32_t) +
-         m.cal_head.capacity() * sizeof(std::uint32_t) +
+         m.head.capacity() * sizeof(std::int32_t) + m.cal_head.capacity() * sizeof(std::uint32_t) +
          m.last_collision.capacity() * sizeof(double) + m.kick_mark.capacity() +
          (m.kick_drawn.capacity() + m.kick_chosen.capacity()) * sizeof(std::uint32_t) +
          m.kick_w.capacity() * sizeof(double) + m.sweep_rec.capacity() * sizeof(Impl::SweepRecord) +
@@ -1569,7 +1577,8 @@ void Simulation::save_checkpoint(const std::string& path, const std::string& ext
     f.flush();
     if (!f) throw SimulationError("cannot write checkpoint " + tmp);
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw SimulationError("cannot rename checkpoint to " + path);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw SimulationError("cannot rename checkpoint to " + path);
 }
 
 Simulation Simulation::load_checkpoint(const std::string& path, std::string* extra) {

@@ -7,14 +7,14 @@
 #include <string>
 #include <vector>
 
-#include "granular/theory/closed_forms.hpp"
 #include "csv_rows.hpp"
+#include "granular/theory/closed_forms.hpp"
 #include "run_command.hpp"
 
+using Catch::Matchers::Contains;
 using granular::test::count_lines;
 using granular::test::csv_rows;
 using granular::test::run_command;
-using Catch::Matchers::Contains;
 
 namespace {
 const std::string exe = GRANULAR_EXE;
@@ -52,18 +52,28 @@ TEST_CASE("Help explains every option with units and defaults", "[cli]") {
   CHECK_THAT(top.out, Contains("theory"));
   const auto h = run_command(exe + " theory --help");
   CHECK(h.exit_code == 0);
-  CHECK_THAT(h.out, Contains("--e") && Contains("--d") && Contains("--format") && Contains("(=0:1:0.1)") && Contains("Defaults are shown") &&
-                        Contains("[1]"));
+  CHECK_THAT(h.out, Contains("--e") && Contains("--d") && Contains("--format") && Contains("(=0:1:0.1)") &&
+                        Contains("Defaults are shown") && Contains("[1]"));
 }
 
 TEST_CASE("Bad input: one line on stderr, exit code 2, nothing on stdout", "[cli][errors]") {
   const char* bad[] = {
-      " theory --e 1.5",          " theory --e -0.1",     " theory --e nan",     " theory --e abc",
-      " theory --format xml",     " theory --d 0",        " theory --bogus",     " theory --e",
-      " theory stray_positional", " nosuchcommand",       " theory --d 2.5",     " theory --e 0:1:0",
+      " theory --e 1.5",
+      " theory --e -0.1",
+      " theory --e nan",
+      " theory --e abc",
+      " theory --format xml",
+      " theory --d 0",
+      " theory --bogus",
+      " theory --e",
+      " theory stray_positional",
+      " nosuchcommand",
+      " theory --d 2.5",
+      " theory --e 0:1:0",
       // Boost.Program_options 1.74 loops forever formatting errors that contain
       // its own placeholders (found by fuzz/fuzz_cli); they must be refused.
-      " theory -J%original_token%", " theory --e %value%",
+      " theory -J%original_token%",
+      " theory --e %value%",
   };
   for (const auto& args : bad) GRANULAR_CHECK_USAGE_ERROR(exe + args);
   const auto r = run_command(exe + " theory --e 1.5");

@@ -1,21 +1,21 @@
 // End-to-end tests of granular scenes / compare / sweep / merge.
-#include <catch2/catch.hpp>
+#include <unistd.h>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <filesystem>
-#include <map>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
-#include <unistd.h>
 
 #include "csv_rows.hpp"
 #include "run_command.hpp"
 
+using Catch::Matchers::Contains;
 using granular::test::count_lines;
 using granular::test::run_command;
 using granular::test::slurp;
-using Catch::Matchers::Contains;
 namespace fs = std::filesystem;
 
 namespace {
@@ -29,7 +29,8 @@ fs::path fresh_dir(const std::string& tag) {
 
 // Methods whose results are exactly reproducible and quick; the shard test
 // uses the same mechanism for every method (seeds depend on the point only).
-const std::string fast = " --set scene.methods=theory-hs,theory-mm --set scene.e=0.1:0.9:0.1 --set scene.nu=0.05,0.2";
+const std::string fast =
+    " --set scene.methods=theory-hs,theory-mm --set scene.e=0.1:0.9:0.1 --set scene.nu=0.05,0.2";
 }  // namespace
 
 TEST_CASE("granular scenes lists the built-in scenes and documents keys", "[cli][scene]") {
@@ -79,7 +80,8 @@ TEST_CASE("compare writes tables and metadata, and a rerun skips finished points
   CHECK(fs::exists(dir / "comparison.csv"));
   CHECK(fs::exists(dir / "sonine.csv"));
   CHECK(fs::exists(dir / "run.json"));
-  CHECK_THAT(slurp((dir / "run.json").string()), Contains("\"version\"") && Contains("\"machine\"") && Contains("\"seed\""));
+  CHECK_THAT(slurp((dir / "run.json").string()),
+             Contains("\"version\"") && Contains("\"machine\"") && Contains("\"seed\""));
   const auto first_point = dir / "points" / "theory-hs_e0p3_nu0p05.json";
   REQUIRE(fs::exists(first_point));
   const auto stamp = fs::last_write_time(first_point);
@@ -88,7 +90,8 @@ TEST_CASE("compare writes tables and metadata, and a rerun skips finished points
   CHECK(again.out == r.out);
   CHECK(fs::last_write_time(first_point) == stamp);
   // No temporary files are left behind.
-  for (const auto& f : fs::recursive_directory_iterator(dir)) CHECK(f.path().filename().string().rfind(".tmp-", 0) != 0);
+  for (const auto& f : fs::recursive_directory_iterator(dir))
+    CHECK(f.path().filename().string().rfind(".tmp-", 0) != 0);
   // A damaged result file and one of an older layout are stale: their tasks
   // run again and give the same numbers (run times aside).
   const auto second_point = dir / "points" / "theory-mm_e0p3_nu0p05.json";
@@ -127,7 +130,8 @@ TEST_CASE("Figures: every table is drawn as SVG and PNG from scripts that read t
     INFO(name);
     CHECK(fs::file_size(dir / "figures" / (std::string(name) + ".svg")) > 1000);
     CHECK(fs::file_size(dir / "figures" / (std::string(name) + ".png")) > 1000);
-    CHECK_THAT(slurp((dir / "figures" / (std::string(name) + ".gp")).string()), Contains("'../") && Contains(".csv'"));
+    CHECK_THAT(slurp((dir / "figures" / (std::string(name) + ".gp")).string()),
+               Contains("'../") && Contains(".csv'"));
   }
   const auto replot = run_command(exe + " plot " + dir.string());
   CHECK(replot.exit_code == 0);
@@ -143,13 +147,14 @@ TEST_CASE("Three shards in parallel processes merge to exactly the single-proces
   // each point, which must not depend on how the points are split.
   const std::string scene =
       " quick --set scene.methods=theory-hs,dsmc-hs --set scene.e=0.1:0.9:0.2 --set scene.nu=0.05,0.2"
-      " --set dsmc.particles=300 --set sampling.snapshots=3 --set sampling.transient=2 --set sampling.interval=2";
+      " --set dsmc.particles=300 --set sampling.snapshots=3 --set sampling.transient=2 --set "
+      "sampling.interval=2";
   const auto single = run_command(exe + " compare" + scene + " --format csv");
   REQUIRE(single.exit_code == 0);
   std::string cmd = "(";
   for (int i = 1; i <= 3; ++i)
-    cmd += exe + " sweep" + scene + " --shard " + std::to_string(i) + "/3 --out " + (dir / std::to_string(i)).string() +
-           " >/dev/null & ";
+    cmd += exe + " sweep" + scene + " --shard " + std::to_string(i) + "/3 --out " +
+           (dir / std::to_string(i)).string() + " >/dev/null & ";
   cmd += "wait)";
   REQUIRE(run_command(cmd).exit_code == 0);
   const auto merged = run_command(exe + " merge " + (dir / "1").string() + " " + (dir / "2").string() + " " +
@@ -185,17 +190,19 @@ TEST_CASE("Three shards in parallel processes merge to exactly the single-proces
 TEST_CASE("The quick scene end to end at reduced size", "[cli][compare][e2e]") {
   const fs::path dir = fresh_dir("quick");
   const std::string small =
-      " --set md.particles=500 --set dsmc.particles=2000 --set sampling.snapshots=4 --set sampling.transient=5"
+      " --set md.particles=500 --set dsmc.particles=2000 --set sampling.snapshots=4 --set "
+      "sampling.transient=5"
       " --set sampling.interval=2";
-  const auto r = run_command(exe + " compare quick" + small + " --jobs 2 --out " + dir.string() + " --format csv");
+  const auto r =
+      run_command(exe + " compare quick" + small + " --jobs 2 --out " + dir.string() + " --format csv");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   std::istringstream is(r.out);
   std::string units, header, line;
   std::getline(is, units);
   std::getline(is, header);
-  for (const char* col : {"a2_theory_hs", "a2_theory_mm", "a2_dsmc_hs", "a2_dsmc_hs_se", "a2_dsmc_mm", "a2_md",
-                          "a2_md_se", "md_minus_dsmc", "md_minus_dsmc_pct", "md_minus_dsmc_nse",
+  for (const char* col : {"a2_theory_hs", "a2_theory_mm", "a2_dsmc_hs", "a2_dsmc_hs_se", "a2_dsmc_mm",
+                          "a2_md", "a2_md_se", "md_minus_dsmc", "md_minus_dsmc_pct", "md_minus_dsmc_nse",
                           "dsmc_minus_theory_hs", "dsmc_minus_theory_mm", "nu_coll_ratio_md", "seconds_md"})
     CHECK_THAT(header, Contains(col));
   int rows = 0;
@@ -212,8 +219,10 @@ TEST_CASE("The quick scene end to end at reduced size", "[cli][compare][e2e]") {
 TEST_CASE("An interrupted comparison leaves only whole files and resumes", "[cli][compare][interrupt]") {
   const fs::path dir = fresh_dir("interrupt");
   // Long enough MD runs that SIGINT arrives while the first of them is running.
-  const std::string args = " compare quick --set scene.methods=theory-hs,md --set md.particles=3000"
-                           " --set sampling.snapshots=40 --jobs 1 --out " + dir.string();
+  const std::string args =
+      " compare quick --set scene.methods=theory-hs,md --set md.particles=3000"
+      " --set sampling.snapshots=40 --jobs 1 --out " +
+      dir.string();
   const auto r = run_command("(" + exe + args + " & pid=$!; sleep 2; kill -INT $pid; wait $pid; echo rc=$?)");
   INFO(r.out << r.err);
   CHECK_THAT(r.out, Contains("rc=130"));
@@ -232,7 +241,8 @@ TEST_CASE("An interrupted comparison leaves only whole files and resumes", "[cli
   fs::remove_all(dir);
 }
 
-TEST_CASE("granular reproduce writes every part's tables, figures and a report (cut-down)", "[cli][reproduce]") {
+TEST_CASE("granular reproduce writes every part's tables, figures and a report (cut-down)",
+          "[cli][reproduce]") {
   const fs::path dir = fresh_dir("reproduce");
   const std::string tiny =
       " --set md.particles=300 --set dsmc.particles=500 --set sampling.snapshots=3 --set sampling.transient=3"
@@ -254,7 +264,8 @@ TEST_CASE("granular reproduce writes every part's tables, figures and a report (
     // The collision-speed table: per MD point, the measured fractions are a
     // distribution (sum <= 1, the rest beyond the last bin) and the
     // molecular-chaos masses of the bins sum to 1 - exp(-16) (x < 4).
-    const auto rows = granular::test::csv_rows(slurp((dir / "fig-correlations" / "collision_speeds.csv").string()));
+    const auto rows =
+        granular::test::csv_rows(slurp((dir / "fig-correlations" / "collision_speeds.csv").string()));
     REQUIRE(rows.size() > 1);
     const auto& h = rows[0];
     const auto col = [&](const char* name) { return std::find(h.begin(), h.end(), name) - h.begin(); };
@@ -272,7 +283,8 @@ TEST_CASE("granular reproduce writes every part's tables, figures and a report (
       CHECK(sum.second == Approx(1.0).margin(1e-6));
     }
   }
-  CHECK_THAT(report, Contains("pre at contact") && Contains("Total wall time") && Contains("a2 theory (K = 6)"));
+  CHECK_THAT(report,
+             Contains("pre at contact") && Contains("Total wall time") && Contains("a2 theory (K = 6)"));
   // --report-only runs nothing: a deleted point is listed as not run, the
   // others are reported from their files.
   const fs::path gone = dir / "fig-correlations" / "points" / "md_e0p5_nu0p1.json";

@@ -8,21 +8,22 @@
 #include <string>
 #include <vector>
 
+#include "csv_rows.hpp"
 #include "granular/compare/batch_means.hpp"
 #include "granular/compare/sonine_stats.hpp"
 #include "granular/dsmc/gas.hpp"
-#include "csv_rows.hpp"
 #include "run_command.hpp"
 
+using Catch::Matchers::Contains;
 using granular::test::count_lines;
 using granular::test::csv_rows;
 using granular::test::run_command;
-using Catch::Matchers::Contains;
 
 namespace {
 const std::string exe = GRANULAR_EXE;
 
-std::string cell(const std::vector<std::vector<std::string>>& rows, std::size_t r, const std::string& column) {
+std::string cell(const std::vector<std::vector<std::string>>& rows, std::size_t r,
+                 const std::string& column) {
   for (std::size_t c = 0; c < rows[0].size(); ++c)
     if (rows[0][c] == column) return rows.at(r).at(c);
   FAIL("no column " << column);
@@ -31,14 +32,15 @@ std::string cell(const std::vector<std::vector<std::string>>& rows, std::size_t 
 }  // namespace
 
 TEST_CASE("granular dsmc CSV equals the library's run with the same seed", "[cli][dsmc]") {
-  const auto r = run_command(exe + " dsmc --e 0.3 --nu 0.1 --particles 400 --kernel mm --snapshots 6 --interval 1 "
-                                   "--transient 2 --seed 9 --format csv");
+  const auto r = run_command(exe +
+                             " dsmc --e 0.3 --nu 0.1 --particles 400 --kernel mm --snapshots 6 --interval 1 "
+                             "--transient 2 --seed 9 --format csv");
   REQUIRE(r.exit_code == 0);
   CHECK(r.err.empty());
   const auto rows = csv_rows(r.out);
   REQUIRE(rows.size() == 2);
-  for (const char* c : {"T", "nu_coll", "a2", "a2_se", "a3", "a3_se", "a4", "a4_se", "a5", "a5_se", "collisions",
-                        "seconds"})
+  for (const char* c :
+       {"T", "nu_coll", "a2", "a2_se", "a3", "a3_se", "a4", "a4_se", "a5", "a5_se", "collisions", "seconds"})
     CHECK(std::find(rows[0].begin(), rows[0].end(), c) != rows[0].end());
 
   granular::dsmc::Params p;
@@ -81,7 +83,8 @@ TEST_CASE("granular dsmc JSON, table and the work-precision ladder", "[cli][dsmc
   CHECK(count_lines(t.out) == 3);  // header, units, one row
   CHECK_THAT(t.out, Contains("a2_se") && Contains("nu_coll"));
 
-  const auto w = run_command(exe + " dsmc --particles 300 --snapshots 32 --interval 1 --work-precision --format csv");
+  const auto w =
+      run_command(exe + " dsmc --particles 300 --snapshots 32 --interval 1 --work-precision --format csv");
   REQUIRE(w.exit_code == 0);
   const auto rows = csv_rows(w.out);
   REQUIRE(rows.size() == 1 + 5);  // 2, 4, 8, 16, 32 snapshots
@@ -98,21 +101,41 @@ TEST_CASE("granular dsmc JSON, table and the work-precision ladder", "[cli][dsmc
 TEST_CASE("granular dsmc help lists every option with units and defaults", "[cli][dsmc]") {
   const auto h = run_command(exe + " dsmc --help");
   CHECK(h.exit_code == 0);
-  for (const char* s : {"--e", "--nu", "--particles", "--kernel", "--snapshots", "--interval", "--seed", "--format",
-                        "--work-precision", "--forcing", "(=10000)", "[sigma^2/t^3]", "no time step"})
+  for (const char* s :
+       {"--e", "--nu", "--particles", "--kernel", "--snapshots", "--interval", "--seed", "--format",
+        "--work-precision", "--forcing", "(=10000)", "[sigma^2/t^3]", "no time step"})
     CHECK_THAT(h.out, Contains(s));
   const auto top = run_command(exe + " --help");
   CHECK_THAT(top.out, Contains("dsmc"));
 }
 
-TEST_CASE("granular dsmc bad input: one line on stderr, exit code 2, nothing on stdout", "[cli][dsmc][errors]") {
+TEST_CASE("granular dsmc bad input: one line on stderr, exit code 2, nothing on stdout",
+          "[cli][dsmc][errors]") {
   const char* bad[] = {
-      " dsmc --particles 1",   " dsmc --particles 0",   " dsmc --particles abc",  " dsmc --particles 2.5",
-      " dsmc --e 1.5",         " dsmc --e -0.1",        " dsmc --e nan",          " dsmc --e 1",
-      " dsmc --nu 0.74",       " dsmc --nu -0.1",       " dsmc --nu nan",         " dsmc --interval 0",
-      " dsmc --interval -1",   " dsmc --interval nan",  " dsmc --transient -1",   " dsmc --snapshots 0",
-      " dsmc --kernel xx",     " dsmc --format xml",    " dsmc --batch 0",        " dsmc --forcing -1",
-      " dsmc stray",           " dsmc --bogus",         " dsmc --seed -3",        " dsmc --majorant 1",
+      " dsmc --particles 1",
+      " dsmc --particles 0",
+      " dsmc --particles abc",
+      " dsmc --particles 2.5",
+      " dsmc --e 1.5",
+      " dsmc --e -0.1",
+      " dsmc --e nan",
+      " dsmc --e 1",
+      " dsmc --nu 0.74",
+      " dsmc --nu -0.1",
+      " dsmc --nu nan",
+      " dsmc --interval 0",
+      " dsmc --interval -1",
+      " dsmc --interval nan",
+      " dsmc --transient -1",
+      " dsmc --snapshots 0",
+      " dsmc --kernel xx",
+      " dsmc --format xml",
+      " dsmc --batch 0",
+      " dsmc --forcing -1",
+      " dsmc stray",
+      " dsmc --bogus",
+      " dsmc --seed -3",
+      " dsmc --majorant 1",
       " dsmc --work-precision --snapshots 1",
   };
   for (const auto& args : bad) GRANULAR_CHECK_USAGE_ERROR(exe + args);
@@ -123,5 +146,6 @@ TEST_CASE("granular dsmc bad input: one line on stderr, exit code 2, nothing on 
   REQUIRE(one.exit_code == 0);
   CHECK(cell(csv_rows(one.out), 1, "nu_coll") == "nan");
   // Elastic without forcing is a valid (equilibrium) run.
-  CHECK(run_command(exe + " dsmc --e 1 --forcing 0 --particles 200 --snapshots 2 --interval 1").exit_code == 0);
+  CHECK(run_command(exe + " dsmc --e 1 --forcing 0 --particles 200 --snapshots 2 --interval 1").exit_code ==
+        0);
 }

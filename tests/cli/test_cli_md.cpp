@@ -1,24 +1,25 @@
 // End-to-end tests of `granular md`: the output columns, resume after an
 // interruption giving the uninterrupted numbers bit for bit, extended XYZ,
 // and bad input (exit 2, one line on stderr, nothing on stdout).
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "run_command.hpp"
 
+using Catch::Matchers::Contains;
 using granular::test::count_lines;
 using granular::test::run_command;
 using granular::test::slurp;
-using Catch::Matchers::Contains;
 
 namespace {
 const std::string exe = GRANULAR_EXE;
-const std::string small = " md --particles 500 --nu 0.1 --e 0.7 --snapshots 4 --interval 2 --transient 5 --seed 3";
+const std::string small =
+    " md --particles 500 --nu 0.1 --e 0.7 --snapshots 4 --interval 2 --transient 5 --seed 3";
 
 std::string tmp(const char* tag) { return "/tmp/granular_cli_md_" + std::to_string(::getpid()) + "_" + tag; }
 
@@ -30,8 +31,8 @@ TEST_CASE("granular md prints the DSMC columns plus kicks and pressure", "[cli][
   REQUIRE(r.exit_code == 0);
   CHECK(r.err.empty());
   const auto row = first_row(r.out);
-  for (const char* c : {"T", "T_se", "nu_coll", "nu_coll_se", "a2", "a2_se", "a3", "a3_se", "a4", "a4_se", "a5", "a5_se",
-                        "collisions", "seconds", "kicks", "pressure", "pressure_se", "tc"})
+  for (const char* c : {"T", "T_se", "nu_coll", "nu_coll_se", "a2", "a2_se", "a3", "a3_se", "a4", "a4_se",
+                        "a5", "a5_se", "collisions", "seconds", "kicks", "pressure", "pressure_se", "tc"})
     CHECK(row.contains(c));
   CHECK(row["particles"].get<int>() == 500);
   CHECK(row["kicks"].get<double>() > row["collisions"].get<double>());
@@ -44,7 +45,8 @@ TEST_CASE("granular md prints the DSMC columns plus kicks and pressure", "[cli][
   CHECK(a == b);
 }
 
-TEST_CASE("granular md --resume after a stop gives the uninterrupted numbers bit for bit", "[cli][md][checkpoint]") {
+TEST_CASE("granular md --resume after a stop gives the uninterrupted numbers bit for bit",
+          "[cli][md][checkpoint]") {
   const std::string ck = tmp("ck");
   const auto full = run_command(exe + small + " --format json");
   REQUIRE(full.exit_code == 0);
@@ -74,7 +76,8 @@ TEST_CASE("granular md --xyz writes extended XYZ frames", "[cli][md][xyz]") {
   std::getline(is, comment);
   std::getline(is, atom);
   CHECK(n == "500");
-  CHECK_THAT(comment, Contains("Lattice=\"") && Contains("Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1") &&
+  CHECK_THAT(comment, Contains("Lattice=\"") &&
+                          Contains("Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1") &&
                           Contains("pbc=\"T T T\""));
   std::istringstream as(atom);
   std::string species;
@@ -103,18 +106,22 @@ TEST_CASE("granular md: bad input gives one line on stderr and exit code 2", "[c
   CHECK_THAT(run_command(exe + " md --particles 500 --nu 0.1 --e 1").err, Contains("no steady state"));
   const auto h = run_command(exe + " md --help");
   CHECK(h.exit_code == 0);
-  CHECK_THAT(h.out, Contains("--kick-interval") && Contains("--checkpoint") && Contains("--xyz") && Contains("[t]"));
+  CHECK_THAT(h.out,
+             Contains("--kick-interval") && Contains("--checkpoint") && Contains("--xyz") && Contains("[t]"));
 }
 
 TEST_CASE("granular md stops on SIGINT with a checkpoint that resumes", "[cli][md][checkpoint]") {
   const std::string ck = tmp("sigint");
   // A transient far longer than the test: the signal always arrives mid-run.
-  const std::string args = " md --particles 2000 --nu 0.1 --e 0.7 --transient 1000000 --snapshots 2 --seed 4 --checkpoint " + ck;
-  const auto r = run_command("sh -c '" + exe + args + " & pid=$!; sleep 1; kill -INT $pid; wait $pid; echo code=$?'");
+  const std::string args =
+      " md --particles 2000 --nu 0.1 --e 0.7 --transient 1000000 --snapshots 2 --seed 4 --checkpoint " + ck;
+  const auto r =
+      run_command("sh -c '" + exe + args + " & pid=$!; sleep 1; kill -INT $pid; wait $pid; echo code=$?'");
   CHECK_THAT(r.out, Contains("code=3"));
   CHECK_THAT(r.err, Contains("stopped at t =") && Contains("--resume"));
   // The checkpoint is whole and loads; resuming with a signal again stops cleanly.
-  const auto again = run_command("sh -c '" + exe + args + " --resume & pid=$!; sleep 1; kill -TERM $pid; wait $pid; echo code=$?'");
+  const auto again = run_command("sh -c '" + exe + args +
+                                 " --resume & pid=$!; sleep 1; kill -TERM $pid; wait $pid; echo code=$?'");
   CHECK_THAT(again.out, Contains("code=3"));
   // It continued from the checkpoint: more collisions than at the first stop.
   auto collisions = [](const std::string& err) {

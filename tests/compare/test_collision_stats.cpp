@@ -24,7 +24,7 @@ TEST_CASE("Molecular-chaos collisions reproduce P(x) = 2x exp(-x^2)", "[compare]
   const double gmax = 12.0 * std::sqrt(T);
   while (stats.count() < 200000) {
     const double gn = g(rng);
-    if (gn >= 0) continue;  // approaching only
+    if (gn >= 0) continue;              // approaching only
     if (u(rng) * gmax > -gn) continue;  // rate proportional to |g.n|
     stats.add(-gn, T);
   }
@@ -46,7 +46,8 @@ TEST_CASE("Molecular-chaos collisions reproduce P(x) = 2x exp(-x^2)", "[compare]
 // The first-Sonine molecular-chaos prediction: its bin masses integrate the
 // stated density (quadrature), sum to one, reduce to the Maxwellian ones at
 // a2 = 0, and give the stated mean.
-TEST_CASE("Molecular-chaos normal-speed law with a2: masses and mean are consistent", "[compare][collisions]") {
+TEST_CASE("Molecular-chaos normal-speed law with a2: masses and mean are consistent",
+          "[compare][collisions]") {
   for (double a2 : {0.0, 0.05, -0.03, 0.2}) {
     const double A = 0.25 * a2;
     const auto density = [&](double x) {

@@ -129,7 +129,8 @@ TEST_CASE("Polynomial extrapolation and power-law fit recover exact data", "[com
   for (int k = 0; k < 9; ++k) {
     const double lo = 1.0 + 0.1053 * k, mid = lo + 0.05265;
     const double t = mid - 1.0;
-    const double y = 0.3 - 0.2 * t + 0.5 * t * t - 0.1 * t * t * t + 0.05 * std::pow(t, 4) - 0.02 * std::pow(t, 5);
+    const double y =
+        0.3 - 0.2 * t + 0.5 * t * t - 0.1 * t * t * t + 0.05 * std::pow(t, 4) - 0.02 * std::pow(t, 5);
     poly.push_back({lo, mid, lo + 0.1053, {y, 0.01, 10}, 100});
   }
   const auto ex = compare::extrapolate_polynomial(poly, 1.0, 5, 1.0, 2.0);

@@ -1,7 +1,7 @@
 // Speed histogram, g(c) and the normalised tail on Maxwell-Boltzmann samples.
+#include <gsl/gsl_integration.h>
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <gsl/gsl_integration.h>
 #include <numbers>
 #include <random>
 

@@ -34,7 +34,9 @@ TEST_CASE("Value lists: malformed input names the option", "[compare][values][er
 }
 
 TEST_CASE("Tables render as text, CSV with units, and JSON that round-trips", "[compare][table]") {
-  Table t("demo", {{"e", "1", "restitution"}, {"T", "m sigma^2/t^2", "temperature"}, {"n", "1", "count"},
+  Table t("demo", {{"e", "1", "restitution"},
+                   {"T", "m sigma^2/t^2", "temperature"},
+                   {"n", "1", "count"},
                    {"label", "", "text"}});
   t.add_row({0.1, 1.0 / 3.0, std::int64_t{42}, std::string("a,b")});
   t.add_row({0.5, std::nan(""), std::int64_t{-1}, std::string("x")});

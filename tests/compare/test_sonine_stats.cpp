@@ -39,7 +39,8 @@ TEST_CASE("Maxwell-Boltzmann sample: every a_k within 4 SE of 0, estimators agre
     CHECK(std::abs(s.a_projection[0]) < 1e-13);
     CHECK(s.moments[1] == Approx(1.5).epsilon(1e-13));
     CHECK(s.scaling_temperature == s.temperature);
-    for (int k = 1; k <= K; ++k) CHECK(std::abs(s.a_projection[k - 1] - s.a_recursion[k - 1]) <= rounding_bound(s, k));
+    for (int k = 1; k <= K; ++k)
+      CHECK(std::abs(s.a_projection[k - 1] - s.a_recursion[k - 1]) <= rounding_bound(s, k));
     proj.add(s.a_projection);
   }
   const auto est = proj.estimates();
@@ -58,7 +59,8 @@ TEST_CASE("Sample from f_MB (1 + a S_2) recovers a to its standard error", "[com
   for (int b = 0; b < 40; ++b) {
     const auto v = test::sonine2_sample(20000, 0.3, a, rng);
     const auto s = compare::sonine_statistics(v, {.max_order = K});
-    for (int k = 1; k <= K; ++k) CHECK(std::abs(s.a_projection[k - 1] - s.a_recursion[k - 1]) <= rounding_bound(s, k));
+    for (int k = 1; k <= K; ++k)
+      CHECK(std::abs(s.a_projection[k - 1] - s.a_recursion[k - 1]) <= rounding_bound(s, k));
     proj.add(s.a_projection);
   }
   const auto est = proj.estimates();
@@ -94,7 +96,8 @@ TEST_CASE("Views over array-of-structs and struct-of-arrays give identical stati
     z.push_back(p[2]);
   }
   const auto a = compare::sonine_statistics(VelocityView(v), {.max_order = 4});
-  const auto b = compare::sonine_statistics(VelocityView(x.data(), y.data(), z.data(), x.size()), {.max_order = 4});
+  const auto b =
+      compare::sonine_statistics(VelocityView(x.data(), y.data(), z.data(), x.size()), {.max_order = 4});
   const auto c = compare::sonine_statistics(VelocityView::interleaved(&v[0][0], v.size()), {.max_order = 4});
   CHECK(a.a_projection == b.a_projection);
   CHECK(a.a_projection == c.a_projection);
@@ -119,7 +122,8 @@ TEST_CASE("Statistics reject empty samples and bad orders", "[compare][sonine][e
   CHECK_THROWS_AS(compare::sonine_statistics(none), std::invalid_argument);
   std::vector<std::array<double, 3>> one = {{1, 2, 3}, {0, 0, 0}};
   CHECK_THROWS_AS(compare::sonine_statistics(one, {.max_order = 0}), std::invalid_argument);
-  CHECK_THROWS_AS(compare::sonine_statistics(one, {.max_order = 2, .temperature = -1.0}), std::invalid_argument);
+  CHECK_THROWS_AS(compare::sonine_statistics(one, {.max_order = 2, .temperature = -1.0}),
+                  std::invalid_argument);
 }
 
 TEST_CASE("Batch means: mean, standard error and merging", "[compare][batch]") {

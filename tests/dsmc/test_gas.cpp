@@ -27,7 +27,7 @@ namespace {
 
 struct RunStats {
   Estimate a2, a3, T;
-  Estimate nu_ratio;  ///< measured collisions per particle per time / (4 sqrt(pi) n chi sqrt(T))
+  Estimate nu_ratio;               ///< measured collisions per particle per time / (4 sqrt(pi) n chi sqrt(T))
   double max_momentum = 0;         ///< max over snapshots of |P| / (N sqrt(T))
   double max_energy_mismatch = 0;  ///< max |E - E0 - in + out| / (E0 + in + out)
   double injection_z = 0;          ///< (in - 3F(1-1/N) N t) / sd, last snapshot
@@ -69,7 +69,8 @@ RunStats sample(const dsmc::Params& p, std::size_t batch) {
     const double scale = s.initial_kinetic_energy + s.energy_injected + s.energy_dissipated;
     r.max_energy_mismatch = std::max(
         r.max_energy_mismatch,
-        std::fabs(s.kinetic_energy - s.initial_kinetic_energy - s.energy_injected + s.energy_dissipated) / scale);
+        std::fabs(s.kinetic_energy - s.initial_kinetic_energy - s.energy_injected + s.energy_dissipated) /
+            scale);
     T_max = std::max({T_max, s.temperature, p.initial_temperature});
     t_prev = s.time;
     T_prev = s.temperature;
@@ -137,7 +138,8 @@ TEST_CASE("Elastic unforced hard spheres stay Maxwellian and collide at 4 sqrt(p
   p.seed = 2024;
   const RunStats r = sample(p, 3);
   INFO("a2 = " << r.a2.value << " +- " << r.a2.standard_error << ", a3 = " << r.a3.value << " +- "
-               << r.a3.standard_error << ", nu/nu_E = " << r.nu_ratio.value << " +- " << r.nu_ratio.standard_error);
+               << r.a3.standard_error << ", nu/nu_E = " << r.nu_ratio.value << " +- "
+               << r.nu_ratio.standard_error);
   // Finite-N bias of the estimators with the sample's own T at fixed total
   // energy: E[a2] ~ -(2/3)/N; bounded by 1/N.
   const double finite_n = 1.0 / double(p.particles);
@@ -149,7 +151,8 @@ TEST_CASE("Elastic unforced hard spheres stay Maxwellian and collide at 4 sqrt(p
   // Elastic collisions and no forcing: energy is conserved to rounding.
   CHECK(r.last.energy_dissipated == 0.0);
   CHECK(r.last.energy_injected == 0.0);
-  CHECK(std::fabs(r.last.kinetic_energy - r.last.initial_kinetic_energy) < 1e-12 * r.last.initial_kinetic_energy);
+  CHECK(std::fabs(r.last.kinetic_energy - r.last.initial_kinetic_energy) <
+        1e-12 * r.last.initial_kinetic_energy);
   CHECK(r.last.kicks == 0);
   check_conservation(r);
 }
@@ -179,9 +182,9 @@ TEST_CASE("Heated hard spheres: steady T of the energy balance, best theory a2, 
     const RunStats r = sample(p, heated_batch);
     const double N = double(p.particles);
     INFO("nu = " << nu << ": a2 = " << r.a2.value << " +- " << r.a2.standard_error << " (theory K = 6 "
-                 << a2_theory << " +- " << truncation << "), T = " << r.T.value << " +- " << r.T.standard_error
-                 << ", violations = " << r.last.majorant_violations << ", missed collisions "
-                 << r.last.majorant_excess);
+                 << a2_theory << " +- " << truncation << "), T = " << r.T.value << " +- "
+                 << r.T.standard_error << ", violations = " << r.last.majorant_violations
+                 << ", missed collisions " << r.last.majorant_excess);
     CHECK(std::fabs(r.a2.value - a2_theory) < 4 * r.a2.standard_error + truncation);
     // Energy balance with the measured a2 and the forcing felt in the
     // zero-momentum frame, F(1 - 1/N). Allowances: 2/N for the zero-momentum
@@ -212,7 +215,8 @@ TEST_CASE("Heated pseudo-Maxwell molecules: a2 near e = 1 and the exact degree-4
   // library's exact pseudo-Maxwell hierarchy, an independent derivation.
   for (double e : {0.0, 0.3, 0.5, 0.9}) {
     const auto a = theory_steady(theory::Model::PseudoMaxwell, e, 3);
-    CHECK(a.at(0) == Approx(2 * (1 - e) * (1 - e) * (1 + e) / (13 - 9 * e + e * e - e * e * e)).epsilon(1e-12));
+    CHECK(a.at(0) ==
+          Approx(2 * (1 - e) * (1 - e) * (1 + e) / (13 - 9 * e + e * e - e * e * e)).epsilon(1e-12));
   }
   auto a3_exact = [](double e) {
     return -8 * std::pow(e - 1, 3) * (e + 1) * (e + 1) * (e * e * e - e * e + 8 * e - 10) /
@@ -229,7 +233,8 @@ TEST_CASE("Heated pseudo-Maxwell molecules: a2 near e = 1 and the exact degree-4
     const double eps = (1.0 - e * e) / 4.0;
     INFO("a2 = " << r.a2.value << " +- " << r.a2.standard_error << ", leading order "
                  << theory::a2_pseudo_maxwell(e));
-    CHECK(std::fabs(r.a2.value - theory::a2_pseudo_maxwell(e)) < 4 * r.a2.standard_error + 16 * eps * eps * eps);
+    CHECK(std::fabs(r.a2.value - theory::a2_pseudo_maxwell(e)) <
+          4 * r.a2.standard_error + 16 * eps * eps * eps);
     INFO("a3 = " << r.a3.value << " +- " << r.a3.standard_error << ", exact " << a3_exact(e));
     CHECK(std::fabs(r.a3.value - a3_exact(e)) < 4 * r.a3.standard_error);
     check_conservation(r);

@@ -1,11 +1,11 @@
 // Engine checks: input validation, determinism, checkpoint/resume bit for
 // bit (also after an interruption in the middle of a run), invariants.
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "granular/md/simulation.hpp"
@@ -27,8 +27,8 @@ std::vector<double> state(const md::Snapshot& s) {
 }
 
 md::Params forced_params() {
-  return md::Params{.particles = 800, .volume_fraction = 0.2, .restitution = 0.7, .forcing = 1.0, .tc = 1e-5,
-                    .seed = 42};
+  return md::Params{
+      .particles = 800, .volume_fraction = 0.2, .restitution = 0.7, .forcing = 1.0, .tc = 1e-5, .seed = 42};
 }
 
 std::string temp_path(const char* tag) {
@@ -164,7 +164,8 @@ TEST_CASE("A corrupt checkpoint is refused", "[md][checkpoint][errors]") {
   CHECK_THROWS_AS(md::Simulation::load_checkpoint(path), md::SimulationError);
 }
 
-TEST_CASE("validate_state holds through a forced run and snapshot arrays are consistent", "[md][invariants]") {
+TEST_CASE("validate_state holds through a forced run and snapshot arrays are consistent",
+          "[md][invariants]") {
   md::Simulation sim(forced_params());
   for (int k = 1; k <= 5; ++k) {
     sim.run_until(0.5 * k);

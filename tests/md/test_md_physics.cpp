@@ -112,7 +112,8 @@ TEST_CASE("Elastic, unforced: Maxwellian a2, Carnahan-Starling pressure and Ensk
     CHECK(std::abs(m.nu_coll.value - enskog) < 0.01 * enskog + 4 * m.nu_coll.standard_error);
     // The virial and the collision rate measure the same contact value.
     CHECK(std::abs((m.Z.value - 1) / (4 * nu) - m.nu_coll.value / (4 * std::sqrt(std::numbers::pi) * n)) <
-          0.005 * chi + 4 * (m.Z.standard_error / (4 * nu) + m.nu_coll.standard_error / (4 * std::sqrt(std::numbers::pi) * n)));
+          0.005 * chi + 4 * (m.Z.standard_error / (4 * nu) +
+                             m.nu_coll.standard_error / (4 * std::sqrt(std::numbers::pi) * n)));
   }
 }
 
@@ -138,8 +139,8 @@ TEST_CASE("Inelastic, forced: the energy-balance steady temperature at low densi
     // docs/physics.md, energy balance: T^{3/2} = 3F / (2 sqrt(pi)(1-e^2) n chi (1 + 3 a2/16)),
     // a2 the first-Sonine value of van Noije & Ernst.
     const double T_theory = theory::steady_temperature(F, e, n, chi, theory::a2_hard_spheres(3, e));
-    INFO("scheme " << static_cast<int>(scheme) << " N_k " << kicked << "  T = " << m.T.value << " +- " << m.T.standard_error
-                   << "  theory " << T_theory);
+    INFO("scheme " << static_cast<int>(scheme) << " N_k " << kicked << "  T = " << m.T.value << " +- "
+                   << m.T.standard_error << "  theory " << T_theory);
     // "Within a few percent": 3 % for the finite kick interval (1/(10 nu_coll)),
     // the first-Sonine a2 and the residual correlations at nu = 0.03, plus 4 SE.
     CHECK(std::abs(m.T.value - T_theory) < 0.03 * T_theory + 4 * m.T.standard_error);
@@ -161,8 +162,9 @@ TEST_CASE("Collision hook sees the restitution rule: (g'.n) = -e (g.n)", "[md][h
       worst = std::max(worst, std::abs(gn2 + r.restitution * gn) / std::abs(gn));
       // Tangential part unchanged (smooth spheres).
       for (int c = 0; c < 3; ++c)
-        worst = std::max(worst, std::abs((r.g_after[c] - gn2 * r.normal[c]) - (r.g_before[c] - gn * r.normal[c])) /
-                                    std::abs(gn));
+        worst = std::max(
+            worst,
+            std::abs((r.g_after[c] - gn2 * r.normal[c]) - (r.g_before[c] - gn * r.normal[c])) / std::abs(gn));
       CHECK(gn < 0);
     }
   } rec;

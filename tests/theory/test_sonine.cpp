@@ -1,11 +1,11 @@
 // Sonine polynomials of index 1/2 and the moment <-> coefficient algebra.
 // References: physics brief, "Sonine expansion"; GSL's generalised Laguerre
 // polynomials and adaptive quadrature as independent checks.
-#include <catch2/catch.hpp>
-#include <cmath>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_sf_laguerre.h>
+#include <catch2/catch.hpp>
+#include <cmath>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -48,7 +48,8 @@ TEST_CASE("Sonine polynomials equal GSL's L_k^(1/2) up to k = 12", "[theory][son
       const double ref = gsl_sf_laguerre_n(k, 0.5, x);
       // Rounding bound: a few ulps of the largest term of the power sum.
       double scale = 0;
-      for (int p = 0; p <= k; ++p) scale = std::max(scale, std::abs(sonine_coefficient(k, p) * std::pow(x, p)));
+      for (int p = 0; p <= k; ++p)
+        scale = std::max(scale, std::abs(sonine_coefficient(k, p) * std::pow(x, p)));
       INFO("k = " << k << ", x = " << x);
       CHECK(std::abs(sonine(k, x) - ref) <= 64 * 2.2e-16 * std::max(1.0, scale));
     }
@@ -93,7 +94,8 @@ TEST_CASE("Projection weight and Maxwell moments are the double-factorial forms"
   CHECK(projection_weight(2) == Approx(8.0 / 15.0).epsilon(1e-15));
   // a_k = w_k <S_k> with <S_k> = a_k * (4/sqrt(pi)) * norm_k for f = f_MB (1 + a_k S_k).
   for (int k = 1; k <= 10; ++k)
-    CHECK(projection_weight(k) * 4.0 / std::sqrt(std::numbers::pi) * sonine_norm(k) == Approx(1.0).epsilon(1e-13));
+    CHECK(projection_weight(k) * 4.0 / std::sqrt(std::numbers::pi) * sonine_norm(k) ==
+          Approx(1.0).epsilon(1e-13));
 }
 
 TEST_CASE("Moments of f_MB (1 + sum a_k S_k) agree with quadrature and invert exactly", "[theory][sonine]") {

@@ -18,7 +18,7 @@ struct Estimate {
 
 /// Welford accumulator: numerically stable single pass.
 class BatchMeans {
-public:
+ public:
   void add(double x);
   void merge(const BatchMeans& other);  ///< Chan et al. pairwise combination
   std::size_t count() const noexcept { return n_; }
@@ -26,7 +26,7 @@ public:
   double variance() const;  ///< sample variance (n-1); NaN for n < 2
   Estimate estimate() const;
 
-private:
+ private:
   std::size_t n_ = 0;
   double mean_ = 0;
   double m2_ = 0;
@@ -34,14 +34,14 @@ private:
 
 /// Estimates of several observables at once (e.g. a_1..a_K).
 class BatchMeansVector {
-public:
+ public:
   explicit BatchMeansVector(std::size_t size) : acc_(size) {}
   void add(const std::vector<double>& x);  ///< x.size() must equal size()
   std::size_t size() const noexcept { return acc_.size(); }
   const BatchMeans& operator[](std::size_t i) const { return acc_.at(i); }
   std::vector<Estimate> estimates() const;
 
-private:
+ private:
   std::vector<BatchMeans> acc_;
 };
 

@@ -65,7 +65,7 @@ double chaos_collision_fraction(double lo, double hi, double a2);
 double chaos_mean_scaled_speed(double a2);
 
 class CollisionStatistics {
-public:
+ public:
   explicit CollisionStatistics(double bin_width = 0.1, double x_max = 4.0);
   /// One collision: normal relative speed u = |g.n| before it, and the
   /// temperature T at that time.
@@ -85,7 +85,7 @@ public:
   /// Mean of x in the reference for the measured f (NaN without reference).
   Estimate reference_mean_scaled_speed() const;
 
-private:
+ private:
   struct Window {
     std::uint64_t n = 0;
     double sum = 0;
@@ -97,9 +97,9 @@ private:
   double width_;
   std::vector<std::uint64_t> counts_;
   std::uint64_t total_ = 0;
-  BatchMeans mean_;               ///< per collision (fallback error with < 2 windows)
-  Window open_;                   ///< the window being filled
-  std::vector<Window> windows_;   ///< closed windows
+  BatchMeans mean_;              ///< per collision (fallback error with < 2 windows)
+  Window open_;                  ///< the window being filled
+  std::vector<Window> windows_;  ///< closed windows
 };
 
 }  // namespace granular::compare

@@ -32,12 +32,12 @@ namespace granular::compare {
 using PositionView = VelocityView;
 
 struct CorrelationOptions {
-  double box = 0;                      ///< periodic cube side L [sigma]
-  double r_max = 30.0;                 ///< long-range limit [sigma] (< L/2)
-  double shell = 0.1053;               ///< shell width dr [sigma]
-  double r_short = 2.0;                ///< approaching/separating split below this [sigma]
-  std::size_t reference_particles = 0; ///< M for the long range (0: all)
-  std::uint64_t seed = 1;              ///< choice of reference particles
+  double box = 0;                       ///< periodic cube side L [sigma]
+  double r_max = 30.0;                  ///< long-range limit [sigma] (< L/2)
+  double shell = 0.1053;                ///< shell width dr [sigma]
+  double r_short = 2.0;                 ///< approaching/separating split below this [sigma]
+  std::size_t reference_particles = 0;  ///< M for the long range (0: all)
+  std::uint64_t seed = 1;               ///< choice of reference particles
 };
 
 struct CorrelationBin {
@@ -47,18 +47,18 @@ struct CorrelationBin {
 };
 
 class CorrelationAccumulator {
-public:
+ public:
   explicit CorrelationAccumulator(const CorrelationOptions& o);
   /// One snapshot: positions in [0, L) (or any image), velocities.
   void add(const PositionView& positions, const VelocityView& velocities);
   std::size_t snapshots() const noexcept { return snapshots_; }
 
-  std::vector<CorrelationBin> parallel() const;     ///< C(r), 1 <= r < r_max
-  std::vector<CorrelationBin> approaching() const;  ///< r < r_short, r12.c12 < 0
-  std::vector<CorrelationBin> separating() const;   ///< r < r_short, r12.c12 >= 0
+  std::vector<CorrelationBin> parallel() const;             ///< C(r), 1 <= r < r_max
+  std::vector<CorrelationBin> approaching() const;          ///< r < r_short, r12.c12 < 0
+  std::vector<CorrelationBin> separating() const;           ///< r < r_short, r12.c12 >= 0
   std::vector<CorrelationBin> radial_distribution() const;  ///< g(r), r < r_short, all pairs
 
-private:
+ private:
   CorrelationOptions o_;
   std::size_t long_bins_, short_bins_, snapshots_ = 0;
   std::vector<BatchMeans> par_, app_, sep_, rdf_;
@@ -71,12 +71,12 @@ private:
 /// over 1 < r < 2, r0 = 1 (contact). Extrapolation amplifies noise and model
 /// error; the returned standard error covers only the noise.
 struct Extrapolation {
-  Estimate value;       ///< polynomial at r0, with its propagated standard error
+  Estimate value;  ///< polynomial at r0, with its propagated standard error
   int points = 0;
   double chi2_per_dof = 0;
 };
-Extrapolation extrapolate_polynomial(const std::vector<CorrelationBin>& bins, double r0, int degree, double r_from,
-                                     double r_to);
+Extrapolation extrapolate_polynomial(const std::vector<CorrelationBin>& bins, double r0, int degree,
+                                     double r_from, double r_to);
 
 /// Power law C(r) = A r^{-alpha}: weighted least squares of ln C on ln r over
 /// the bins in [r_from, r_to] whose value exceeds twice its standard error

@@ -12,7 +12,7 @@ namespace granular::compare {
 /// Counts of scaled speeds c in bins [k w, (k+1) w), k = 0..nbins-1, plus the
 /// number that fell beyond the last bin. Accumulates over snapshots.
 class SpeedHistogram {
-public:
+ public:
   explicit SpeedHistogram(double bin_width = 0.1, double c_max = 6.0);
   void add(std::span<const double> scaled_speeds);
   void merge(const SpeedHistogram& other);  ///< same binning required
@@ -22,7 +22,7 @@ public:
   std::uint64_t overflow() const noexcept { return overflow_; }
   std::uint64_t total() const noexcept { return total_; }
 
-private:
+ private:
   double width_;
   std::vector<std::uint64_t> counts_;
   std::uint64_t overflow_ = 0;
@@ -35,16 +35,16 @@ double maxwell_speed_cdf(double c);
 
 /// One bin of the distribution table.
 struct DistributionBin {
-  double c_lo, c_mid, c_hi;   ///< bin edges and centre (scaled speed, dimensionless)
-  double fraction;            ///< P = count / total
-  double f;                   ///< speed density P / w
-  double f_se;                ///< binomial standard error of f: sqrt(P(1-P)/total)/w
-  double f_mb;                ///< Maxwell-Boltzmann mass of the bin divided by w
-  double g;                   ///< P / P_MB - 1 (P_MB from the error function)
-  double g_se;                ///< sqrt(P(1-P)/total) / P_MB
-  double tail;                ///< normalised 3D density pi^{3/2} f~(c) with f~ = P / (4 pi/3 (c_hi^3 - c_lo^3));
-                              ///< equals the bin average of exp(-c^2) for Maxwell-Boltzmann
-  double tail_mb;             ///< the same bin average of exp(-c^2) for Maxwell-Boltzmann
+  double c_lo, c_mid, c_hi;  ///< bin edges and centre (scaled speed, dimensionless)
+  double fraction;           ///< P = count / total
+  double f;                  ///< speed density P / w
+  double f_se;               ///< binomial standard error of f: sqrt(P(1-P)/total)/w
+  double f_mb;               ///< Maxwell-Boltzmann mass of the bin divided by w
+  double g;                  ///< P / P_MB - 1 (P_MB from the error function)
+  double g_se;               ///< sqrt(P(1-P)/total) / P_MB
+  double tail;     ///< normalised 3D density pi^{3/2} f~(c) with f~ = P / (4 pi/3 (c_hi^3 - c_lo^3));
+                   ///< equals the bin average of exp(-c^2) for Maxwell-Boltzmann
+  double tail_mb;  ///< the same bin average of exp(-c^2) for Maxwell-Boltzmann
 };
 
 /// Table of all bins (empty bins included: their g is -1, tail 0).

@@ -14,7 +14,7 @@
 namespace granular::compare {
 
 class SnapshotObservables {
-public:
+ public:
   /// a_2..a_max_order are estimated; with `distribution` the speed histogram
   /// (bin width 0.1) is accumulated too.
   SnapshotObservables(int max_order, bool distribution);
@@ -25,7 +25,7 @@ public:
   std::vector<Estimate> a() const;
   const SpeedHistogram* histogram() const { return histogram_ ? &*histogram_ : nullptr; }
 
-private:
+ private:
   int max_order_;
   BatchMeans temperature_;
   BatchMeansVector a_;

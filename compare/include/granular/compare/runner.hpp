@@ -4,8 +4,8 @@
 // shards of one scene can run on different machines and be merged.
 #include <csignal>
 #include <cstdint>
-#include <stdexcept>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -43,16 +43,16 @@ std::vector<Task> scene_tasks(const Scene& s, const std::vector<Point>& points);
 /// "correlations"; docs/physics.md items 6, 7 and "Beyond the reference").
 struct ChaosSummary {
   bool measured = false;
-  Estimate pre_first_shell;    ///< approaching-pair <c1|| c2||> in the first shell (r = 1.053)
-  Estimate post_first_shell;   ///< separating pairs, same shell
-  Estimate pre_contact;        ///< approaching pairs, degree-5 least squares over 1 < r < 2 at r = 1
-  Estimate post_contact;       ///< separating pairs, same
-  double decay_exponent = 0;   ///< C(r) ~ r^{-alpha}
+  Estimate pre_first_shell;   ///< approaching-pair <c1|| c2||> in the first shell (r = 1.053)
+  Estimate post_first_shell;  ///< separating pairs, same shell
+  Estimate pre_contact;       ///< approaching pairs, degree-5 least squares over 1 < r < 2 at r = 1
+  Estimate post_contact;      ///< separating pairs, same
+  double decay_exponent = 0;  ///< C(r) ~ r^{-alpha}
   double decay_exponent_se = 0;
   double fit_from = 0, fit_to = 0;  ///< range of the power-law fit [sigma]
-  Estimate g_contact;          ///< g(r) extrapolated to r = 1 (degree 5 over 1 < r < 2)
-  double chi = 0;              ///< Carnahan-Starling chi(nu)
-  Estimate mean_normal_speed;  ///< <|g.n|> / (2 sqrt(T)) at collision
+  Estimate g_contact;               ///< g(r) extrapolated to r = 1 (degree 5 over 1 < r < 2)
+  double chi = 0;                   ///< Carnahan-Starling chi(nu)
+  Estimate mean_normal_speed;       ///< <|g.n|> / (2 sqrt(T)) at collision
   /// Molecular chaos with the measured a2: (sqrt(pi)/2)/(1 - a2/16) (collision_stats.hpp).
   double mean_normal_speed_chaos = 0;
   /// Molecular chaos for the measured f (random pairs of the snapshots, collision_stats.hpp).
@@ -76,14 +76,14 @@ struct MethodResult {
   double enskog_frequency = 0;   ///< Enskog nu_coll at the measured T and a2 [1/t]
   std::vector<Estimate> a;       ///< a_2..a_K (element k-2); theory: standard_error 0
   std::uint64_t collisions = 0;
-  double seconds = 0;            ///< wall-clock seconds of this task
-  std::vector<DistributionBin> distribution;  ///< when the scene asks for it
-  ChaosSummary chaos;                         ///< MD with the "correlations" observable
-  std::vector<CorrelationRow> correlations;   ///< same; approaching/separating/g only for r < 2
-  std::vector<CollisionBin> collision_speeds; ///< same: normal relative speed at collision
-  std::string note;              ///< e.g. the solver or scheme used; the error when failed
-  std::string version;           ///< version of the program that computed it (git describe)
-  bool failed = false;           ///< the task threw (RunOptions::keep_going)
+  double seconds = 0;                          ///< wall-clock seconds of this task
+  std::vector<DistributionBin> distribution;   ///< when the scene asks for it
+  ChaosSummary chaos;                          ///< MD with the "correlations" observable
+  std::vector<CorrelationRow> correlations;    ///< same; approaching/separating/g only for r < 2
+  std::vector<CollisionBin> collision_speeds;  ///< same: normal relative speed at collision
+  std::string note;                            ///< e.g. the solver or scheme used; the error when failed
+  std::string version;                         ///< version of the program that computed it (git describe)
+  bool failed = false;                         ///< the task threw (RunOptions::keep_going)
 };
 
 /// Runs one task (builds only the engine that task needs).
@@ -105,7 +105,7 @@ std::string scene_to_json(const Scene& s);
 /// mid-run (MD) return early, unfinished tasks write nothing, and run_tasks
 /// throws Interrupted after the running tasks have ended.
 class Interrupted : public std::runtime_error {
-public:
+ public:
   using std::runtime_error::runtime_error;
 };
 void install_stop_handlers();
@@ -149,7 +149,8 @@ Table collision_speed_table(const Scene& s, const std::vector<MethodResult>& res
 MethodResult placeholder_result(const Scene& s, const Task& t, const std::string& note);
 /// The results stored in DIR/points for the tasks; a task without a current
 /// result file gets a placeholder_result ("not run: ..."). Runs nothing.
-std::vector<MethodResult> available_results(const Scene& s, const std::vector<Task>& tasks, const std::string& dir);
+std::vector<MethodResult> available_results(const Scene& s, const std::vector<Task>& tasks,
+                                            const std::string& dir);
 
 /// Writes DIR/comparison.csv, DIR/sonine.csv, DIR/distribution.csv (if any),
 /// and DIR/run.json (scene, seeds, version, machine, timings), atomically.

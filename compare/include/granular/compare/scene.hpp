@@ -16,13 +16,13 @@ namespace granular::compare {
 /// Bad scene input. what() reads "FILE:LINE: KEY: message" (LINE omitted for
 /// --set overrides and missing keys; FILE is "--set" for overrides).
 class SceneError : public UsageError {
-public:
+ public:
   SceneError(std::string file, int line, std::string key, const std::string& message);
   const std::string& file() const noexcept { return file_; }
   int line() const noexcept { return line_; }
   const std::string& key() const noexcept { return key_; }
 
-private:
+ private:
   std::string file_;
   int line_;
   std::string key_;
@@ -33,14 +33,14 @@ enum class Method { TheoryHs, TheoryMm, DsmcHs, DsmcMm, Md };
 const char* method_name(Method m);
 
 struct SamplingParams {
-  int snapshots = 20;          ///< snapshots per run
-  double interval = 10.0;      ///< between snapshots [mean collision times per particle]
-  double transient = 50.0;     ///< before the first snapshot [mean collision times]
+  int snapshots = 20;       ///< snapshots per run
+  double interval = 10.0;   ///< between snapshots [mean collision times per particle]
+  double transient = 50.0;  ///< before the first snapshot [mean collision times]
 };
 
 struct TheoryParams {
-  int order = 6;               ///< Sonine truncation K
-  bool nonlinear = true;       ///< keep the bilinear a_i a_j terms
+  int order = 6;          ///< Sonine truncation K
+  bool nonlinear = true;  ///< keep the bilinear a_i a_j terms
 };
 
 struct DsmcParams {
@@ -57,15 +57,15 @@ struct MdParams {
 };
 
 struct Scene {
-  std::string name;            ///< scene.name, or the file's stem
+  std::string name;  ///< scene.name, or the file's stem
   std::string description;
-  std::string source;          ///< file the scene was read from
+  std::string source;  ///< file the scene was read from
   std::vector<Method> methods;
-  std::vector<double> e;       ///< restitution values [1]
-  std::vector<double> nu;      ///< volume fractions [1]
+  std::vector<double> e;   ///< restitution values [1]
+  std::vector<double> nu;  ///< volume fractions [1]
   std::uint64_t seed = 1;
-  double forcing = 1.0;        ///< white-noise strength F [m sigma^2 / t^3]
-  int max_order = 5;           ///< a_2..a_max_order reported
+  double forcing = 1.0;  ///< white-noise strength F [m sigma^2 / t^3]
+  int max_order = 5;     ///< a_2..a_max_order reported
   std::vector<std::string> observables;
   SamplingParams sampling;
   TheoryParams theory;
@@ -78,9 +78,9 @@ struct Scene {
 
 /// One documented scene key.
 struct SceneKey {
-  std::string name;         ///< "section.key"
-  std::string type;         ///< "int", "real", "bool", "list", "text", ...
-  std::string default_text; ///< as written in a scene file; "" when unset by default
+  std::string name;          ///< "section.key"
+  std::string type;          ///< "int", "real", "bool", "list", "text", ...
+  std::string default_text;  ///< as written in a scene file; "" when unset by default
   std::string unit;
   std::string range;
   std::string description;

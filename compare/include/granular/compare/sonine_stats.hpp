@@ -22,20 +22,20 @@
 namespace granular::compare {
 
 struct SonineOptions {
-  int max_order = 5;                      ///< K: a_1..a_K are estimated (K >= 1).
-  std::optional<double> temperature;      ///< unset: the sample's own T (see above).
-  bool subtract_mean_velocity = true;     ///< false: speeds about zero velocity.
+  int max_order = 5;                   ///< K: a_1..a_K are estimated (K >= 1).
+  std::optional<double> temperature;   ///< unset: the sample's own T (see above).
+  bool subtract_mean_velocity = true;  ///< false: speeds about zero velocity.
 };
 
 struct SonineSample {
-  std::size_t count = 0;                      ///< N, particles in the sample.
-  std::array<double, 3> mean_velocity{};      ///< u = <v> [sigma/time].
-  double temperature = 0;                     ///< the sample's own T [m sigma^2/time^2].
-  double scaling_temperature = 0;             ///< the T used in c = |v-u|/sqrt(2T).
-  std::vector<double> moments;                ///< <c^{2k}>, k = 0..K.
-  std::vector<double> sonine_means;           ///< <S_k(c^2)>, k = 0..K.
-  std::vector<double> a_projection;           ///< a_1..a_K (element k-1), projection estimator.
-  std::vector<double> a_recursion;            ///< a_1..a_K from the moment recursion.
+  std::size_t count = 0;                  ///< N, particles in the sample.
+  std::array<double, 3> mean_velocity{};  ///< u = <v> [sigma/time].
+  double temperature = 0;                 ///< the sample's own T [m sigma^2/time^2].
+  double scaling_temperature = 0;         ///< the T used in c = |v-u|/sqrt(2T).
+  std::vector<double> moments;            ///< <c^{2k}>, k = 0..K.
+  std::vector<double> sonine_means;       ///< <S_k(c^2)>, k = 0..K.
+  std::vector<double> a_projection;       ///< a_1..a_K (element k-1), projection estimator.
+  std::vector<double> a_recursion;        ///< a_1..a_K from the moment recursion.
 };
 
 /// Mean velocity and the sample's own temperature (two passes, no copy).
@@ -51,7 +51,6 @@ MeanAndTemperature mean_and_temperature(const VelocityView& v);
 SonineSample sonine_statistics(const VelocityView& v, const SonineOptions& options = {});
 
 /// Scaled speeds c_i = |v_i - u| / sqrt(2T) written to out (out.size() == v.size()).
-void scaled_speeds(const VelocityView& v, const std::array<double, 3>& u, double T,
-                   std::span<double> out);
+void scaled_speeds(const VelocityView& v, const std::array<double, 3>& u, double T, std::span<double> out);
 
 }  // namespace granular::compare

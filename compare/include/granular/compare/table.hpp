@@ -24,7 +24,7 @@ struct Column {
 using Cell = std::variant<double, std::int64_t, std::string>;
 
 class Table {
-public:
+ public:
   Table(std::string name, std::vector<Column> columns);
   void add_row(std::vector<Cell> row);  ///< row.size() must equal the column count
   const std::string& name() const noexcept { return name_; }
@@ -39,7 +39,7 @@ public:
   std::string to_json() const;
   std::string render(Format f) const;
 
-private:
+ private:
   std::string name_;
   std::vector<Column> columns_;
   std::vector<std::vector<Cell>> rows_;

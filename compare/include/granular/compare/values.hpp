@@ -10,7 +10,7 @@ namespace granular::compare {
 /// Bad user input (command line or scene): the CLI prints what() on one line
 /// and exits with code 2.
 class UsageError : public std::invalid_argument {
-public:
+ public:
   using std::invalid_argument::invalid_argument;
 };
 

@@ -10,17 +10,15 @@
 namespace granular::compare {
 
 class VelocityView {
-public:
+ public:
   /// Struct-of-arrays or any strided layout: component c of particle i is
   /// comp[c][i * stride].
-  VelocityView(const double* x, const double* y, const double* z, std::size_t n,
-               std::size_t stride = 1)
+  VelocityView(const double* x, const double* y, const double* z, std::size_t n, std::size_t stride = 1)
       : comp_{x, y, z}, n_(n), stride_(stride) {}
 
   /// Array-of-structs: a contiguous range of 3-arrays (std::vector, std::span, C array).
   VelocityView(std::span<const std::array<double, 3>> v)
-      : comp_{v.empty() ? nullptr : &v[0][0], v.empty() ? nullptr : &v[0][1],
-              v.empty() ? nullptr : &v[0][2]},
+      : comp_{v.empty() ? nullptr : &v[0][0], v.empty() ? nullptr : &v[0][1], v.empty() ? nullptr : &v[0][2]},
         n_(v.size()),
         stride_(3) {}
   VelocityView(const std::vector<std::array<double, 3>>& v)
@@ -34,7 +32,7 @@ public:
   std::size_t size() const noexcept { return n_; }
   double operator()(std::size_t i, int c) const noexcept { return comp_[c][i * stride_]; }
 
-private:
+ private:
   std::array<const double*, 3> comp_;
   std::size_t n_;
   std::size_t stride_;

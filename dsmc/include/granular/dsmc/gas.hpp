@@ -17,29 +17,29 @@ namespace granular::dsmc {
 /// or until the Gas advances): component c of particle i is vx/vy/vz[i * stride],
 /// ready for compare::VelocityView(vx, vy, vz, count, stride) without a copy.
 struct Snapshot {
-  std::size_t index = 0;               ///< 0-based snapshot number (after the transient).
-  double time = 0;                     ///< t [time units of Params] since the start.
-  double collision_time = 0;           ///< reference collision time tau_ref [t] (unit of interval).
-  std::uint64_t collisions = 0;        ///< accepted collisions since t = 0 (cumulative).
-  std::uint64_t candidates = 0;        ///< candidate pairs drawn since t = 0.
-  std::uint64_t kicks = 0;             ///< exact forcing increments applied (one per particle update).
+  std::size_t index = 0;                  ///< 0-based snapshot number (after the transient).
+  double time = 0;                        ///< t [time units of Params] since the start.
+  double collision_time = 0;              ///< reference collision time tau_ref [t] (unit of interval).
+  std::uint64_t collisions = 0;           ///< accepted collisions since t = 0 (cumulative).
+  std::uint64_t candidates = 0;           ///< candidate pairs drawn since t = 0.
+  std::uint64_t kicks = 0;                ///< exact forcing increments applied (one per particle update).
   std::uint64_t majorant_violations = 0;  ///< candidates whose acceptance ratio exceeded 1 (see README).
-  double majorant_excess = 0;          ///< sum over violations of (ratio - 1): collisions missed, in expectation.
-  double kinetic_energy = 0;           ///< E = (1/2) sum |v|^2 [m sigma^2/t^2], summed afresh.
-  double initial_kinetic_energy = 0;   ///< E at t = 0.
-  double energy_injected = 0;          ///< work of the forcing since t = 0 (compensated sum).
-  double energy_dissipated = 0;        ///< collisional loss (1/4)(1-e^2)(g.n)^2 summed since t = 0.
-  double temperature = 0;              ///< (1/3N) sum |v - <v>|^2, divisor N.
-  std::array<double, 3> momentum{};    ///< sum v (zero up to rounding).
-  std::size_t count = 0;               ///< N.
-  std::size_t stride = 0;              ///< distance between consecutive particles, in doubles.
+  double majorant_excess = 0;  ///< sum over violations of (ratio - 1): collisions missed, in expectation.
+  double kinetic_energy = 0;   ///< E = (1/2) sum |v|^2 [m sigma^2/t^2], summed afresh.
+  double initial_kinetic_energy = 0;  ///< E at t = 0.
+  double energy_injected = 0;         ///< work of the forcing since t = 0 (compensated sum).
+  double energy_dissipated = 0;       ///< collisional loss (1/4)(1-e^2)(g.n)^2 summed since t = 0.
+  double temperature = 0;             ///< (1/3N) sum |v - <v>|^2, divisor N.
+  std::array<double, 3> momentum{};   ///< sum v (zero up to rounding).
+  std::size_t count = 0;              ///< N.
+  std::size_t stride = 0;             ///< distance between consecutive particles, in doubles.
   const double* vx = nullptr;
   const double* vy = nullptr;
   const double* vz = nullptr;
 };
 
 class Gas {
-public:
+ public:
   /// Validates p (throws ParameterError) and draws the initial Maxwellian
   /// (zero total momentum, temperature exactly T0).
   explicit Gas(const Params& p);
@@ -64,7 +64,7 @@ public:
   /// Memory of the particle store divided by N [bytes].
   static constexpr std::size_t bytes_per_particle() noexcept { return 32; }
 
-private:
+ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -24,27 +24,27 @@ Kernel parse_kernel(const std::string& name);
 const char* kernel_name(Kernel k) noexcept;
 
 struct Params {
-  std::size_t particles = 10000;        ///< N in [2, 2^31] simulated velocities.
-  double restitution = 0.5;             ///< e in [0, 1], normal coefficient of restitution.
-  double volume_fraction = 0.2145;      ///< nu in (0, 0.74): n = 6 nu/pi, chi = (1 - nu/2)/(1 - nu)^3.
+  std::size_t particles = 10000;    ///< N in [2, 2^31] simulated velocities.
+  double restitution = 0.5;         ///< e in [0, 1], normal coefficient of restitution.
+  double volume_fraction = 0.2145;  ///< nu in (0, 0.74): n = 6 nu/pi, chi = (1 - nu/2)/(1 - nu)^3.
   Kernel kernel = Kernel::HardSpheres;
-  double forcing = 1.0;                 ///< F >= 0 [sigma^2/t^3]: <Gamma_i Gamma_j> = 2F delta_ij delta(t-t').
-                                        ///< F > 0 needs e < 1 (e = 1 has no steady state).
-  double initial_temperature = 0.0;     ///< T0 > 0 [m sigma^2/t^2] of the initial Maxwellian; 0 selects the
-                                        ///< reference temperature (below).
-  double transient = 20.0;              ///< >= 0, in reference collision times, before the first snapshot.
-  double interval = 10.0;               ///< > 0, reference collision times between snapshots.
-  std::size_t snapshots = 50;           ///< >= 1 snapshots delivered by Gas::run.
-  std::uint64_t seed = 1;               ///< seed of the run.
-  std::uint64_t stream = 0;             ///< replica id: independent stream of the same seed.
-  double majorant = 6.0;                ///< hard-sphere majorant kappa: g_max = kappa sqrt(2T), in [2, 20] (see README, "Bias")
-                                        ///< (raised automatically when a pair exceeds it).
+  double forcing = 1.0;              ///< F >= 0 [sigma^2/t^3]: <Gamma_i Gamma_j> = 2F delta_ij delta(t-t').
+                                     ///< F > 0 needs e < 1 (e = 1 has no steady state).
+  double initial_temperature = 0.0;  ///< T0 > 0 [m sigma^2/t^2] of the initial Maxwellian; 0 selects the
+                                     ///< reference temperature (below).
+  double transient = 20.0;           ///< >= 0, in reference collision times, before the first snapshot.
+  double interval = 10.0;            ///< > 0, reference collision times between snapshots.
+  std::size_t snapshots = 50;        ///< >= 1 snapshots delivered by Gas::run.
+  std::uint64_t seed = 1;            ///< seed of the run.
+  std::uint64_t stream = 0;          ///< replica id: independent stream of the same seed.
+  double majorant = 6.0;  ///< hard-sphere majorant kappa: g_max = kappa sqrt(2T), in [2, 20] (see README,
+                          ///< "Bias") (raised automatically when a pair exceeds it).
 };
 
 /// Thrown for a parameter outside its accepted range (or NaN); the message
 /// names the parameter, its value and the range, e.g. "e = 1.5 is outside [0, 1]".
 class ParameterError : public std::invalid_argument {
-public:
+ public:
   ParameterError(const std::string& parameter, double value, const std::string& range);
   ParameterError(const std::string& parameter, const std::string& value, const std::string& range);
 };

@@ -11,7 +11,7 @@ namespace granular::md {
 /// A parameter outside its accepted range. The message names the parameter,
 /// the value and the accepted range, e.g. "restitution = 1.5 is outside [0, 1]".
 class ParameterError : public std::invalid_argument {
-public:
+ public:
   ParameterError(const std::string& parameter, double value, const std::string& range);
   explicit ParameterError(const std::string& message) : std::invalid_argument(message) {}
 };
@@ -20,7 +20,7 @@ public:
 /// past, inelastic collapse, a corrupt checkpoint. The message names the
 /// particles and the time involved.
 class SimulationError : public std::runtime_error {
-public:
+ public:
   using std::runtime_error::runtime_error;
 };
 

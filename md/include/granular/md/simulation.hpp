@@ -19,10 +19,10 @@ namespace granular::md {
 struct CollisionRecord {
   double time = 0;
   std::uint32_t i = 0, j = 0;
-  double normal[3] = {0, 0, 0};      ///< n = (r_i - r_j)/|r_i - r_j| (minimum image)
-  double g_before[3] = {0, 0, 0};    ///< v_i - v_j before the collision
-  double g_after[3] = {0, 0, 0};     ///< v_i - v_j after
-  double restitution = 1;            ///< e applied (1 when the TC model made it elastic)
+  double normal[3] = {0, 0, 0};    ///< n = (r_i - r_j)/|r_i - r_j| (minimum image)
+  double g_before[3] = {0, 0, 0};  ///< v_i - v_j before the collision
+  double g_after[3] = {0, 0, 0};   ///< v_i - v_j after
+  double restitution = 1;          ///< e applied (1 when the TC model made it elastic)
 };
 
 /// Per-collision hook: a plain function pointer and its context. Not a
@@ -54,11 +54,11 @@ struct Counters {
 /// component of particle i is x[i * stride]; compare::VelocityView(vx, vy,
 /// vz, particles, stride) reads them in place.
 struct Snapshot {
-  double time = 0;                 ///< [t]
-  std::size_t particles = 0;       ///< N
-  double box = 0;                  ///< L [sigma]
-  Counters counters;               ///< totals since construction
-  double window = 0;               ///< length of the averaging window [t]
+  double time = 0;            ///< [t]
+  std::size_t particles = 0;  ///< N
+  double box = 0;             ///< L [sigma]
+  Counters counters;          ///< totals since construction
+  double window = 0;          ///< length of the averaging window [t]
   std::uint64_t window_collisions = 0;
   std::uint64_t window_kicks = 0;
   double temperature = 0;          ///< (1/3N) sum |v - <v>|^2 now [sigma^2/t^2]
@@ -68,9 +68,9 @@ struct Snapshot {
   /// P = n <T> + (1/(3 V window)) sum over collisions of r_ij . Delta p_i
   /// (r_ij . Delta p_i = sigma (1+e)/2 |g.n| for hard spheres).
   double pressure = 0;
-  double collisional_pressure = 0;  ///< the collision (virial) part alone
-  double kick_interval = 0;         ///< the mean kick interval in use [t] (0: unforced)
-  double tc = 0;                    ///< TC-model threshold in use [t] (0: off)
+  double collisional_pressure = 0;   ///< the collision (virial) part alone
+  double kick_interval = 0;          ///< the mean kick interval in use [t] (0: unforced)
+  double tc = 0;                     ///< TC-model threshold in use [t] (0: off)
   std::array<double, 3> momentum{};  ///< total momentum [m sigma/t]
   const double* x = nullptr;
   const double* y = nullptr;
@@ -82,7 +82,7 @@ struct Snapshot {
 };
 
 class Simulation {
-public:
+ public:
   /// Validates p, places N particles on a lattice (random subset of sites)
   /// with Gaussian velocities of zero total momentum at the initial
   /// temperature, and predicts all events. No transient is run.
@@ -134,7 +134,7 @@ public:
   /// uninterrupted run. Throws SimulationError for a corrupt or mismatched file.
   static Simulation load_checkpoint(const std::string& path, std::string* extra = nullptr);
 
-private:
+ private:
   struct Impl;
   explicit Simulation(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;

@@ -9,13 +9,13 @@ namespace granular::theory {
 /// names the parameter, the value received and the accepted range, e.g.
 /// "e = 1.5 is outside [0, 1]".
 class ParameterError : public std::invalid_argument {
-public:
+ public:
   ParameterError(std::string parameter, double value, std::string range);
   const std::string& parameter() const noexcept { return parameter_; }
   double value() const noexcept { return value_; }
   const std::string& range() const noexcept { return range_; }
 
-private:
+ private:
   std::string parameter_;
   double value_;
   std::string range_;
