@@ -66,6 +66,7 @@ if(GRANULAR_BUILD_TESTS)
   granular_require_package(Catch2 catch2 NO_MODULE)
 endif()
 
+add_subdirectory(core)
 add_subdirectory(theory)
 add_subdirectory(dsmc)
 add_subdirectory(md)

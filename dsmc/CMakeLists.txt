@@ -5,6 +5,7 @@ add_library(granular_dsmc
 )
 add_library(granular::dsmc ALIAS granular_dsmc)
 target_include_directories(granular_dsmc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(granular_dsmc PUBLIC granular::core)
 target_link_libraries(granular_dsmc PRIVATE granular_warnings)
 # The event loop is compiled with optimisation in every build type, so that the
 # sanitizer (Debug) build runs the statistical physics tests in tens of seconds

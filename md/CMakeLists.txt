@@ -4,6 +4,7 @@ add_library(granular_md
 )
 add_library(granular::md ALIAS granular_md)
 target_include_directories(granular_md PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(granular_md PUBLIC granular::core)
 target_link_libraries(granular_md PRIVATE granular_warnings)
 
 if(GRANULAR_BUILD_BENCHMARKS)

@@ -10,6 +10,7 @@ add_library(granular_theory
 )
 add_library(granular::theory ALIAS granular_theory)
 target_include_directories(granular_theory PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(granular_theory PUBLIC granular::core)
 # GSL (Gauss rules), Eigen (Newton) and SUNDIALS (CVODE, ARKODE) are private:
 # none of their types appears in a public header.
 target_link_libraries(granular_theory PRIVATE granular_warnings GSL::gsl Eigen3::Eigen
