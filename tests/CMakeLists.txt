@@ -35,6 +35,12 @@ granular_add_test(test_theory_moments
 # The exactness test reads the private e-independent hard-sphere table.
 target_include_directories(test_theory_moments PRIVATE ${PROJECT_SOURCE_DIR}/theory/src)
 
+granular_add_test(test_discrete_forcing
+  SOURCES theory/test_discrete_forcing.cpp
+  LIBS granular::theory GSL::gsl)
+# quadrature.hpp (Gauss rules) for the independent collision-rate integral.
+target_include_directories(test_discrete_forcing PRIVATE ${PROJECT_SOURCE_DIR}/theory/src)
+
 granular_add_test(test_cli_theory
   SOURCES cli/test_cli_theory.cpp
   LIBS granular::compare)

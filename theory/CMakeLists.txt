@@ -1,6 +1,7 @@
 add_library(granular_theory
   src/closed_forms.cpp
   src/collisional_moments.cpp
+  src/discrete_forcing.cpp
   src/enskog.cpp
   src/error.cpp
   src/integrators.cpp

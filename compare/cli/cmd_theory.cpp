@@ -11,6 +11,7 @@
 #include "granular/compare/table.hpp"
 #include "granular/compare/values.hpp"
 #include "granular/theory/closed_forms.hpp"
+#include "granular/theory/discrete_forcing.hpp"
 #include "granular/theory/enskog.hpp"
 #include "granular/theory/error.hpp"
 #include "granular/theory/moment_equations.hpp"
@@ -107,6 +108,74 @@ compare::Table evolve_table(const theory::MomentParams& base, const std::vector<
   return table;
 }
 
+// Discrete kicks (docs/physics.md, "Discrete kicks"): per (e, R) the steady
+// a_k and T (pairs: the jump generator; sync: the cycle average of the
+// periodic orbit at a uniform phase), next to the white-noise values and the
+// leading coefficient of the bias in 1/R.
+compare::Table forcing_table(const theory::MomentParams& base, const std::vector<double>& es,
+                             const std::vector<double>& ratios) {
+  const bool sync = base.forcing == theory::Forcing::Synchronous;
+  const int K = base.order;
+  std::vector<compare::Column> cols = {
+      {"e", "1", "normal coefficient of restitution"},
+      {"kick_ratio", "1", "R: kicks per particle per collision time, dt = 1/(R nu_coll)"}};
+  for (auto& c : a_columns(K)) cols.push_back(c);
+  cols.push_back(
+      {"T", "m sigma^2/t^2", sync ? "cycle-averaged granular temperature" : "steady granular temperature"});
+  cols.push_back(
+      {"nu_coll", "1/t",
+       sync ? "cycle-averaged collision frequency per particle" : "collision frequency per particle"});
+  cols.push_back({"kick_interval", "t", "dt = 1/(R nu_coll)"});
+  if (sync) {
+    cols.push_back({"a2_after_kick", "1", "a2 at phase 0+ (just after a kick)"});
+    cols.push_back({"a2_before_kick", "1", "a2 at phase dt- (just before a kick)"});
+  }
+  cols.push_back({"a2_white", "1", "a2 with white-noise forcing (R -> infinity)"});
+  if (K >= 3) cols.push_back({"a3_white", "1", "a3 with white-noise forcing"});
+  cols.push_back({"bias_power", "1", "n of the leading bias term b/R^n"});
+  cols.push_back({"b_a2", "1", "leading coefficient b of a2(R) - a2(white) = b/R^n + ..."});
+  if (K >= 3) cols.push_back({"b_a3", "1", "leading coefficient of a3(R) - a3(white)"});
+  cols.push_back(
+      {"b_method", "-", "analytic (linearised steady state) or richardson (orbits at R = 10, 20)"});
+  compare::Table table(sync ? "theory_sync_kicks" : "theory_pair_kicks", cols);
+  for (double e : es) {
+    theory::MomentParams p = base;
+    p.e = e;
+    if (e == 1.0) throw compare::UsageError("--forcing-scheme: e = 1 has no steady state; give e < 1");
+    theory::MomentParams white = p;
+    white.forcing = theory::Forcing::WhiteNoise;
+    const theory::SteadyState w = theory::solve_steady(white);
+    const theory::LeadingBias lead = theory::leading_bias(p);
+    for (double R : ratios) {
+      p.kick_ratio = R;
+      std::vector<compare::Cell> row = {e, R};
+      double T = 0, nu = 0, dt = 0, after = 0, before = 0;
+      std::vector<double> a;
+      if (sync) {
+        const theory::PeriodicOrbit o = theory::solve_periodic_orbit(p);
+        a = o.a_mean, T = o.T_mean, nu = o.collision_frequency, dt = o.kick_interval;
+        after = o.after_kick.a[0], before = o.before_kick.a[0];
+      } else {
+        const theory::SteadyState s = theory::solve_steady(p);
+        a = s.a, T = s.T, nu = s.collision_frequency, dt = s.kick_interval;
+      }
+      for (double v : a) row.push_back(v);
+      row.push_back(T);
+      row.push_back(nu);
+      row.push_back(dt);
+      if (sync) row.push_back(after), row.push_back(before);
+      row.push_back(w.a[0]);
+      if (K >= 3) row.push_back(w.a[1]);
+      row.push_back(static_cast<std::int64_t>(lead.power));
+      row.push_back(lead.a2);
+      if (K >= 3) row.push_back(lead.a3);
+      row.push_back(std::string(lead.analytic ? "analytic" : "richardson"));
+      table.add_row(std::move(row));
+    }
+  }
+  return table;
+}
+
 // Error of the steady a2 reached by integration (Maxwellian start at half the
 // steady T, run to t = 60/zeta so that the transient is below e^-90) against
 // the Newton solution, and the wall time per run (repeated for >= 20 ms).
@@ -170,7 +239,7 @@ compare::Table work_precision_table(const theory::MomentParams& base, const std:
 }  // namespace
 
 int run_theory(const std::vector<std::string>& args, std::ostream& out) {
-  std::string e_text, format_text, model_text, integrator_text, a0_text;
+  std::string e_text, format_text, model_text, integrator_text, a0_text, scheme_text, ratio_text;
   int d = 3, order = 2, samples = 11;
   double F = 1.0, nu = 0.2145, rtol = 1e-10, atol = 1e-14, T0 = 0.0, t_end = 10.0;
   long max_steps = 2'000'000;
@@ -179,7 +248,9 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
       "       granular theory --model hs|mm [--order K] [--nonlinear] [--e LIST]\n"
       "                       [--evolve [--t-end X] [--samples N] [--T0 X] [--a0 LIST]]\n"
       "                       [--integrator newton|cvode|explicit] [--format ...]\n"
-      "       granular theory --work-precision [--model hs|mm] [--order K] [--nonlinear] [--e LIST]\n\n"
+      "       granular theory --work-precision [--model hs|mm] [--order K] [--nonlinear] [--e LIST]\n"
+      "       granular theory --model hs|mm [--order K] [--nonlinear] [--e LIST]\n"
+      "                       --forcing-scheme pairs|sync [--kick-ratio LIST]\n\n"
       "Without --model (and without --work-precision): closed-form steady a2 of the white-noise\n"
       "heated gas in the first Sonine approximation, columns e, a2_hs, a2_mm:\n"
       "  a2_hs  inelastic hard spheres, linear in a2 (van Noije & Ernst 1998),\n"
@@ -191,6 +262,13 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
       "with --work-precision the error of the steady a2 against run time for rtol = 1e-3..1e-12,\n"
       "columns e, integrator, rtol, error, error_transient, seconds, steps, rhs_evals, jac_evals\n"
       "(e defaults to 0.5).\n"
+      "With --forcing-scheme pairs|sync: the steady state under discrete kicks (docs/physics.md,\n"
+      "\"Discrete kicks\"), one row per (e, R): e, kick_ratio, a2..aK, T, nu_coll, kick_interval,\n"
+      "(sync: a2 just after and just before a kick), a2_white, a3_white, and the leading bias\n"
+      "a_k(R) - a_k(white) = b/R^n: bias_power n, b_a2, b_a3, b_method. pairs: random pairs at\n"
+      "Poisson times, steady state of the jump generator; sync: all particles every dt, the cycle\n"
+      "average over a uniformly random phase of the periodic orbit. dt = 1/(R nu_coll), nu_coll the\n"
+      "model's collision frequency per particle (cycle-averaged for sync).\n"
       "Units: sigma = m = 1, the time unit is the one F is given in. Defaults are shown as (=value).\n\n"
       "options");
   // clang-format off
@@ -219,7 +297,11 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
       ("samples", po::value(&samples)->default_value(11)->value_name("N"), "--evolve: output times, evenly spaced in [0, t-end] [1], >= 2")
       ("T0", po::value(&T0)->value_name("X"), "initial temperature [m sigma^2/t^2], > 0 (default: the steady T; for long-time steady states the balance with a = 0)")
       ("a0", po::value(&a0_text)->value_name("LIST"), "initial a_2..a_K [1] (default: 0, a Maxwellian)")
-      ("work-precision", po::bool_switch(), "print the work-precision table of both integrators");
+      ("work-precision", po::bool_switch(), "print the work-precision table of both integrators")
+      ("forcing-scheme", po::value(&scheme_text)->default_value("white")->value_name("S"),
+       "white (Gaussian white noise), pairs (random pairs at Poisson times) or sync (synchronous kicks)")
+      ("kick-ratio", po::value(&ratio_text)->default_value("10")->value_name("LIST"),
+       "pairs|sync: kicks per particle per collision time R [1], each > 0 (a list or range as for --e)");
   // clang-format on
   po::variables_map vm;
   if (parse_options(args, desc, vm, out)) return 0;
@@ -228,8 +310,9 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
   const bool moments = vm.count("model") || work_precision;
 
   if (!moments) {
-    for (const char* only : {"order", "nonlinear", "F", "nu", "integrator", "rtol", "atol", "fd-jacobian",
-                             "max-steps", "evolve", "t-end", "samples", "T0", "a0"})
+    for (const char* only :
+         {"order", "nonlinear", "F", "nu", "integrator", "rtol", "atol", "fd-jacobian", "max-steps", "evolve",
+          "t-end", "samples", "T0", "a0", "forcing-scheme", "kick-ratio"})
       if (vm.count(only) && !vm[only].defaulted())
         throw compare::UsageError(std::string("--") + only +
                                   " belongs to the moment equations: give --model hs|mm");
@@ -287,8 +370,29 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
   const std::vector<double> es =
       compare::parse_values(work_precision && vm["e"].defaulted() ? "0.5" : e_text, "--e");
   for (double e : es) theory::require_in_closed("e", e, 0.0, 1.0);
+  p.forcing = theory::parse_forcing(scheme_text);
+  const bool kicks = p.forcing != theory::Forcing::WhiteNoise;
+  std::vector<double> ratios;
+  if (kicks) {
+    ratios = compare::parse_values(ratio_text, "--kick-ratio");
+    for (double R : ratios) theory::require_positive("kick_ratio", R);
+    p.kick_ratio = ratios.front();
+    if (work_precision)
+      throw compare::UsageError("--work-precision is for white-noise forcing: drop --forcing-scheme");
+    if (method != "newton" && !evolve)
+      throw compare::UsageError("--forcing-scheme " + scheme_text +
+                                ": steady states are solved directly (drop --integrator)");
+    if (evolve && ratios.size() != 1) throw compare::UsageError("--evolve takes a single --kick-ratio");
+  } else if (!vm["kick-ratio"].defaulted()) {
+    throw compare::UsageError("--kick-ratio belongs to --forcing-scheme pairs|sync");
+  }
   const theory::MomentSystem validated(p);  // checks order, F, n, chi before any output
   (void)validated;
+
+  if (kicks && !evolve) {
+    out << forcing_table(p, es, ratios).render(format);
+    return 0;
+  }
 
   if (work_precision)
     out << work_precision_table(p, es, opt).render(format);

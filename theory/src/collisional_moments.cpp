@@ -153,6 +153,57 @@ HardSphereTable compute_hard_sphere_table(int K, int extra_nodes) {
   return tab;
 }
 
+// Collision frequency of hard spheres. With sigma = 1 the rate per particle is
+// n chi int dn Theta(-g.n)|g.n| averaged over f f = n chi pi <|g|>, and
+// <|g|> = sqrt(2T) <|c_1 - c_2|>. Isotropy again puts n on the z axis:
+//   <|c12|> = (1/pi) int dn <Theta(-g.n)|g.n|> = 4 <Theta(-g_z)|g_z|>,
+// and in the variables above g_z = -sqrt2 u, so
+//   psi_kl = (4 sqrt2 / pi) int dw e^{-w^2} int_0^inf du u e^{-u^2}
+//            [int ds1 e^{-s1} S_k(s1 + z1^2)] [int ds2 e^{-s2} S_l(s2 + z2^2)]
+// (pi^{-3} from the Maxwellians, pi^2 from the transverse planes), divided by
+// psi_00 = 2 sqrt2/sqrt(pi) (the Maxwellian <|c12|>). Degrees: <= K in s_i,
+// <= 4K in w, <= 2K in t = u^2, so K+1 Laguerre, 2K+1 Hermite and K+1 nodes
+// of each u rule are exact.
+std::vector<double> hard_sphere_rate_coefficients(int K, int extra_nodes) {
+  const GaussRule rs = gauss_laguerre(K + 1 + extra_nodes, 0.0);
+  const GaussRule rw = gauss_hermite(2 * K + 1 + extra_nodes);
+  const int nt = K + 1 + extra_nodes;
+  const GaussRule r0 = gauss_laguerre(nt, 0.0), rh = gauss_laguerre(nt, 0.5);
+  std::vector<double> uu, wu;
+  for (int i = 0; i < nt; ++i) {
+    const double r = std::sqrt(r0.x[i]);
+    uu.push_back(r), wu.push_back(0.25 * r0.w[i]);
+    uu.push_back(-r), wu.push_back(0.25 * r0.w[i]);
+    const double q = std::sqrt(rh.x[i]);
+    uu.push_back(q), wu.push_back(0.25 * rh.w[i] / q);
+    uu.push_back(-q), wu.push_back(-0.25 * rh.w[i] / q);
+  }
+  const std::size_t n1 = static_cast<std::size_t>(K) + 1;
+  std::vector<double> psi(n1 * n1, 0.0), b1(n1), b2(n1), tmp(n1);
+  const double inv_sqrt2 = 1.0 / std::numbers::sqrt2;
+  auto transverse = [&](double zsq, std::vector<double>& b) {
+    std::fill(b.begin(), b.end(), 0.0);
+    for (std::size_t is = 0; is < rs.x.size(); ++is) {
+      sonine_all(K, rs.x[is] + zsq, tmp);
+      for (std::size_t l = 0; l < n1; ++l) b[l] += rs.w[is] * tmp[l];
+    }
+  };
+  for (std::size_t iw = 0; iw < rw.x.size(); ++iw)
+    for (std::size_t iu = 0; iu < uu.size(); ++iu) {
+      const double w = rw.x[iw], u = uu[iu];
+      const double z1 = (w - u) * inv_sqrt2, z2 = (w + u) * inv_sqrt2;
+      transverse(z1 * z1, b1);
+      transverse(z2 * z2, b2);
+      const double omega = rw.w[iw] * wu[iu];
+      for (std::size_t k = 0; k < n1; ++k)
+        for (std::size_t l = 0; l < n1; ++l) psi[k * n1 + l] += omega * b1[k] * b2[l];
+    }
+  const double norm = psi[0];
+  for (double& v : psi) v /= norm;
+  psi[0] = 1.0;
+  return psi;
+}
+
 const HardSphereTable& hard_sphere_table(int K) {
   static std::mutex mutex;
   static std::map<int, std::unique_ptr<HardSphereTable>> cache;
@@ -260,8 +311,11 @@ CollisionalMoments::CollisionalMoments(Model model, int order, double e) : model
   require_in_closed("e", e, 0.0, 1.0);
   if (model == Model::PseudoMaxwell) {
     c_ = pseudo_maxwell_coefficients(K_, e);
+    rate_.assign(static_cast<std::size_t>(K_ + 1) * (K_ + 1), 0.0);
+    rate_[0] = 1.0;
     return;
   }
+  rate_ = detail::hard_sphere_rate_coefficients(K_);
   const detail::HardSphereTable& tab = detail::hard_sphere_table(K_);
   const double delta = 1.0 - e;
   c_.assign(static_cast<std::size_t>(K_) * (K_ + 1) * (K_ + 1), 0.0);
@@ -312,6 +366,35 @@ void CollisionalMoments::mu_gradient(int p, std::span<const double> a, bool nonl
       for (int l = 2; l <= K_; ++l) g += (c[j * n1 + l] + c[l * n1 + j]) * a[l - 2];
     grad[j - 2] = g;
   }
+}
+
+double CollisionalMoments::collision_rate(std::span<const double> a, bool nonlinear) const {
+  check_size(a, K_, "CollisionalMoments::collision_rate");
+  const int n1 = K_ + 1;
+  double v = rate_[0];
+  for (int k = 2; k <= K_; ++k) v += (rate_[k * n1] + rate_[k]) * a[k - 2];
+  if (nonlinear)
+    for (int k = 2; k <= K_; ++k)
+      for (int l = 2; l <= K_; ++l) v += rate_[k * n1 + l] * a[k - 2] * a[l - 2];
+  return v;
+}
+
+void CollisionalMoments::collision_rate_gradient(std::span<const double> a, bool nonlinear,
+                                                 std::span<double> grad) const {
+  check_size(a, K_, "CollisionalMoments::collision_rate_gradient");
+  const int n1 = K_ + 1;
+  for (int j = 2; j <= K_; ++j) {
+    double g = rate_[j * n1] + rate_[j];
+    if (nonlinear)
+      for (int l = 2; l <= K_; ++l) g += (rate_[j * n1 + l] + rate_[l * n1 + j]) * a[l - 2];
+    grad[j - 2] = g;
+  }
+}
+
+double CollisionalMoments::collision_rate_coefficient(int k, int l) const {
+  if (k < 0 || k > K_) throw ParameterError("k", k, "[0, " + std::to_string(K_) + "]");
+  if (l < 0 || l > K_) throw ParameterError("l", l, "[0, " + std::to_string(K_) + "]");
+  return rate_[static_cast<std::size_t>(k) * (K_ + 1) + l];
 }
 
 }  // namespace granular::theory

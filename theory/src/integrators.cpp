@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "granular/theory/discrete_forcing.hpp"
 #include "granular/theory/error.hpp"
 #include "granular/theory/moment_equations.hpp"
 #include "moment_internal.hpp"
@@ -226,9 +227,11 @@ MomentState to_state(double t, std::span<const double> y) {
 
 }  // namespace
 
-Trajectory evolve(const MomentParams& params, const EvolveOptions& options, std::span<const double> times) {
-  const MomentSystem system(params);
-  const std::vector<double> y0 = initial_state(params, options);
+namespace detail {
+
+Trajectory integrate(const MomentSystem& system, const EvolveOptions& options,
+                     std::span<const double> times) {
+  const std::vector<double> y0 = initial_state(system.params(), options);
   double last = 0.0;
   for (double t : times) {
     if (!(t >= last && std::isfinite(t))) throw ParameterError("t", t, "finite, >= 0 and non-decreasing");
@@ -248,6 +251,52 @@ Trajectory evolve(const MomentParams& params, const EvolveOptions& options, std:
   return out;
 }
 
+}  // namespace detail
+
+Trajectory evolve(const MomentParams& params, const EvolveOptions& options, std::span<const double> times) {
+  const MomentSystem system(params);
+  if (params.forcing != Forcing::Synchronous) return detail::integrate(system, options, times);
+  // Synchronous: the collisional flow, restarted after each kick at t = k dt
+  // (dt of the periodic orbit); an output at a kick time is the post-kick state.
+  (void)initial_state(params, options);
+  double last = 0.0;
+  for (double t : times) {
+    if (!(t >= last && std::isfinite(t))) throw ParameterError("t", t, "finite, >= 0 and non-decreasing");
+    last = t;
+  }
+  const double dt = solve_periodic_orbit(params).kick_interval;
+  Trajectory out;
+  MomentState state{0.0, options.T0,
+                    options.a0.empty() ? std::vector<double>(params.order - 1, 0.0) : options.a0};
+  std::size_t i = 0;
+  for (long k = 0; i < times.size(); ++k) {
+    const double t0 = k * dt, t1 = (k + 1) * dt;
+    std::vector<double> local;
+    std::size_t first = i;
+    while (i < times.size() && times[i] < t1) local.push_back(std::max(0.0, times[i] - t0)), ++i;
+    local.push_back(dt);
+    EvolveOptions o = options;
+    o.T0 = state.T, o.a0 = state.a;
+    o.max_steps = options.max_steps - out.stats.steps;
+    if (o.max_steps < 1)
+      throw SolverError(std::string(integrator_name(options.integrator)) + ": step cap of " +
+                        std::to_string(options.max_steps) +
+                        " steps reached before t = " + std::to_string(t1));
+    const Trajectory piece = detail::integrate(system, o, local);
+    for (std::size_t j = 0; j + 1 < piece.states.size(); ++j, ++first) {
+      MomentState s = piece.states[j];
+      s.t = times[first];
+      out.states.push_back(std::move(s));
+    }
+    out.stats.steps += piece.stats.steps;
+    out.stats.rhs_evals += piece.stats.rhs_evals;
+    out.stats.jac_evals += piece.stats.jac_evals;
+    out.stats.seconds += piece.stats.seconds;
+    state = apply_kick(piece.states.back(), 2.0 * params.F * dt);
+  }
+  return out;
+}
+
 // Long-time limit. Every mode relaxes at least as fast as the temperature,
 // whose rate at the steady state is (3/2) zeta (linearised energy balance,
 // d(2F - zeta T)/dT with zeta ~ sqrt(T)); from T0 = 1e-6..1e6 T_steady the
@@ -257,6 +306,10 @@ Trajectory evolve(const MomentParams& params, const EvolveOptions& options, std:
 // its tolerance rtol |y| + atol.
 SteadyState steady_by_relaxation(const MomentParams& params, const EvolveOptions& options) {
   detail::validate(params);
+  if (params.forcing == Forcing::Synchronous)
+    throw std::invalid_argument(
+        "steady_by_relaxation: synchronous kicks have a periodic orbit, not a fixed point (use solve_steady "
+        "or solve_periodic_orbit)");
   if (params.e == 1.0)
     throw NoSteadyState("e = 1: no steady state (collisions conserve energy, T grows as 2Ft)");
   const MomentSystem system(params);
@@ -285,6 +338,9 @@ SteadyState steady_by_relaxation(const MomentParams& params, const EvolveOptions
   for (double v : f) worst = std::max(worst, std::abs(v));
   out.residual = worst / zeta;  // max |dy/dt| in units of the cooling rate
   out.stats = stepper.stats();
+  out.collision_frequency = collision_frequency(params, out.T, out.a);
+  if (params.forcing != Forcing::WhiteNoise)
+    out.kick_interval = 1.0 / (params.kick_ratio * out.collision_frequency);
   return out;
 }
 

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <string>
 
+#include "granular/theory/discrete_forcing.hpp"
 #include "granular/theory/error.hpp"
 #include "granular/theory/sonine.hpp"
 #include "moment_internal.hpp"
@@ -24,6 +25,7 @@ void validate(const MomentParams& p) {
   require_positive("F", p.F);
   require_positive("n", p.n);
   require_positive("chi", p.chi);
+  if (p.forcing != Forcing::WhiteNoise) require_positive("kick_ratio", p.kick_ratio);
 }
 
 double binomial(int n, int k) {
@@ -50,6 +52,25 @@ void scaled_moments(int K, std::span<const double> a, std::span<double> m) {
 
 using detail::dmoment;
 
+Forcing parse_forcing(std::string_view name) {
+  if (name == "white") return Forcing::WhiteNoise;
+  if (name == "pairs") return Forcing::Pairs;
+  if (name == "sync") return Forcing::Synchronous;
+  throw std::invalid_argument("forcing scheme '" + std::string(name) + "' is not one of white, pairs, sync");
+}
+
+const char* forcing_name(Forcing f) {
+  switch (f) {
+    case Forcing::WhiteNoise:
+      return "white";
+    case Forcing::Pairs:
+      return "pairs";
+    case Forcing::Synchronous:
+      return "sync";
+  }
+  return "?";
+}
+
 MomentSystem::MomentSystem(const MomentParams& params)
     : p_((detail::validate(params), params)), K_(params.order), mu_(params.model, params.order, params.e) {
   const int na = K_ - 1;
@@ -62,18 +83,36 @@ MomentSystem::MomentSystem(const MomentParams& params)
 //   d ln T/dt = 2F/T - (2/3) nu mu_2                         (p = 1, energy balance)
 //   dm_p/dt  = p(2p+1) (F/T) m_{p-1} - nu mu_{2p} - p m_p d ln T/dt,  p = 2..K,
 // and dm_p/dt = sum_j L_pj da_j/dt with the constant lower-triangular L_pj = dm_p/da_j.
+//
+// Pairs (docs/physics.md, "Discrete kicks"): the generator of the jumps adds
+//   sum_{k=2..p} c_{p,p-k} lambda eps^k m_{p-k},  lambda = R nu_coll(T, a), eps = F/(T lambda),
+// to dm_p/dt (the k = 1 term is the white-noise one). Synchronous: the flow
+// between kicks, F = 0.
 void MomentSystem::rhs(std::span<const double> y, std::span<double> dydt) const {
   const int na = K_ - 1;
   const auto a = y.subspan(1, na);
   const double T = std::exp(y[0]);
-  const double ft = p_.F / T, nu = p_.n * p_.chi * std::sqrt(2.0 * T);
+  const double ft = p_.forcing == Forcing::Synchronous ? 0.0 : p_.F / T;
+  const double nu = p_.n * p_.chi * std::sqrt(2.0 * T);
   double m[max_sonine_order + 1];
   detail::scaled_moments(K_, a, std::span<double>(m, K_ + 1));
   const double mu2 = mu_.mu(1, a, p_.nonlinear);
   const double fx = 2.0 * ft - (2.0 / 3.0) * nu * mu2;
+  const bool pairs = p_.forcing == Forcing::Pairs;
+  const double lambda = pairs ? p_.kick_ratio * 2.0 * std::sqrt(2.0 * std::numbers::pi) * nu *
+                                    mu_.collision_rate(a, p_.nonlinear)
+                              : 0.0;
+  const double eps = pairs ? ft / lambda : 0.0;
   dydt[0] = fx;
   for (int p = 2; p <= K_; ++p) {
     double g = p * (2.0 * p + 1.0) * ft * m[p - 1] - nu * mu_.mu(p, a, p_.nonlinear) - p * m[p] * fx;
+    if (pairs) {
+      double epsk = eps;
+      for (int k = 2; k <= p; ++k) {
+        epsk *= eps;
+        g += kick_coefficient(p, p - k) * lambda * epsk * m[p - k];
+      }
+    }
     for (int j = 2; j < p; ++j) g -= lower_[(p - 2) * na + (j - 2)] * dydt[j - 1];
     dydt[p - 1] = g / lower_[(p - 2) * na + (p - 2)];
   }
@@ -83,12 +122,22 @@ void MomentSystem::jacobian(std::span<const double> y, std::span<double> jac) co
   const int na = K_ - 1, N = K_;
   const auto a = y.subspan(1, na);
   const double T = std::exp(y[0]);
-  const double ft = p_.F / T, nu = p_.n * p_.chi * std::sqrt(2.0 * T);
-  double m[max_sonine_order + 1], g1[max_sonine_order], gp[max_sonine_order];
+  const double ft = p_.forcing == Forcing::Synchronous ? 0.0 : p_.F / T;
+  const double nu = p_.n * p_.chi * std::sqrt(2.0 * T);
+  double m[max_sonine_order + 1], g1[max_sonine_order], gp[max_sonine_order], gphi[max_sonine_order];
   detail::scaled_moments(K_, a, std::span<double>(m, K_ + 1));
   const double mu2 = mu_.mu(1, a, p_.nonlinear);
   mu_.mu_gradient(1, a, p_.nonlinear, std::span<double>(g1, na));
   const double fx = 2.0 * ft - (2.0 / 3.0) * nu * mu2;
+  // Pairs: lambda eps^k ~ T^{(1-3k)/2} phi^{1-k} (lambda ~ sqrt(T) phi, eps ~ T^{-3/2}/phi).
+  const bool pairs = p_.forcing == Forcing::Pairs;
+  double phi = 1.0, lambda = 0.0, eps = 0.0;
+  if (pairs) {
+    phi = mu_.collision_rate(a, p_.nonlinear);
+    mu_.collision_rate_gradient(a, p_.nonlinear, std::span<double>(gphi, na));
+    lambda = p_.kick_ratio * 2.0 * std::sqrt(2.0 * std::numbers::pi) * nu * phi;
+    eps = ft / lambda;
+  }
   // Row 0: d(fx)/dy; d nu/d ln T = nu/2, d(F/T)/d ln T = -F/T.
   jac[0] = -2.0 * ft - (1.0 / 3.0) * nu * mu2;
   for (int j = 2; j <= K_; ++j) jac[j - 1] = -(2.0 / 3.0) * nu * g1[j - 2];
@@ -101,6 +150,16 @@ void MomentSystem::jacobian(std::span<const double> y, std::span<double> jac) co
     for (int j = 2; j <= K_; ++j)
       row[j - 1] = p * (2.0 * p + 1.0) * ft * dmoment(p - 1, j) - nu * gp[j - 2] - p * dmoment(p, j) * fx -
                    p * m[p] * jac[j - 1];
+    if (pairs) {
+      double epsk = eps;
+      for (int k = 2; k <= p; ++k) {
+        epsk *= eps;
+        const double t = kick_coefficient(p, p - k) * lambda * epsk;
+        row[0] += t * m[p - k] * 0.5 * (1.0 - 3.0 * k);
+        for (int j = 2; j <= K_; ++j)
+          row[j - 1] += t * ((1.0 - k) * gphi[j - 2] / phi * m[p - k] + dmoment(p - k, j));
+      }
+    }
     for (int c = 0; c < N; ++c) {
       double v = row[c];
       for (int j = 2; j < p; ++j) v -= lower_[(p - 2) * na + (j - 2)] * jac[(j - 1) * N + c];
@@ -126,17 +185,38 @@ double collision_frequency(const MomentParams& params, double T) {
   return 4.0 * std::sqrt(std::numbers::pi) * params.n * params.chi * std::sqrt(T);
 }
 
+double collision_frequency(const MomentParams& params, double T, std::span<const double> a) {
+  const CollisionalMoments mu(params.model, params.order, params.e);
+  return collision_frequency(params, T) * mu.collision_rate(a, params.nonlinear);
+}
+
 // Scaled steady equations R_p(a) = mu_{2p}(a) - p(2p+1)/3 m_{p-1}(a) mu_2(a) = 0,
 // p = 2..K: dm_p/dt = 0 with d ln T/dt = 0, i.e. F/T = nu mu_2 / 3.
+// Pairs: R_p(a) = mu_{2p} - (mu_2/3) sum_{q<p} c_{p,q} eps^{p-1-q} m_q,
+// eps = mu_2 / (6 sqrt(2 pi) phi R) = F dt / T at the steady state (docs/physics.md,
+// "Discrete kicks"); the q = p-1 term is the white-noise one.
 SteadyState solve_steady(const MomentParams& params) {
   detail::validate(params);
   if (params.e == 1.0)
     throw NoSteadyState("e = 1: no steady state (collisions conserve energy, T grows as 2Ft)");
+  if (params.forcing == Forcing::Synchronous) {
+    const PeriodicOrbit orbit = solve_periodic_orbit(params);
+    SteadyState out;
+    out.T = orbit.T_mean;
+    out.a = orbit.a_mean;
+    out.residual = orbit.residual;
+    out.stats = orbit.stats;
+    out.collision_frequency = orbit.collision_frequency;
+    out.kick_interval = orbit.kick_interval;
+    return out;
+  }
   const auto start = std::chrono::steady_clock::now();
   const int K = params.order, na = K - 1;
   const CollisionalMoments mu(params.model, K, params.e);
   const bool nl = params.nonlinear;
-  double m[max_sonine_order + 1], g1[max_sonine_order], gp[max_sonine_order];
+  const bool pairs = params.forcing == Forcing::Pairs;
+  const double eps_scale = 1.0 / (6.0 * std::sqrt(2.0 * std::numbers::pi) * params.kick_ratio);
+  double m[max_sonine_order + 1], g1[max_sonine_order], gp[max_sonine_order], gphi[max_sonine_order];
   Eigen::VectorXd a = Eigen::VectorXd::Zero(na), r(na), trial(na), rt(na);
   Eigen::MatrixXd J(na, na);
   SteadyState out;
@@ -145,6 +225,17 @@ SteadyState solve_steady(const MomentParams& params) {
     detail::scaled_moments(K, xs, std::span<double>(m, K + 1));
     const double mu2 = mu.mu(1, xs, nl);
     for (int p = 2; p <= K; ++p) res[p - 2] = mu.mu(p, xs, nl) - p * (2.0 * p + 1.0) / 3.0 * m[p - 1] * mu2;
+    if (pairs) {
+      const double eps = mu2 * eps_scale / mu.collision_rate(xs, nl);
+      for (int p = 2; p <= K; ++p) {
+        double extra = 0.0, epsk = 1.0;
+        for (int q = p - 2; q >= 0; --q) {
+          epsk *= eps;
+          extra += kick_coefficient(p, q) * epsk * m[q];
+        }
+        res[p - 2] -= mu2 / 3.0 * extra;
+      }
+    }
     ++out.stats.rhs_evals;
     return mu2;
   };
@@ -159,6 +250,25 @@ SteadyState solve_steady(const MomentParams& params) {
       const double c = p * (2.0 * p + 1.0) / 3.0;
       for (int j = 2; j <= K; ++j)
         J(p - 2, j - 2) = gp[j - 2] - c * (dmoment(p - 1, j) * mu2 + m[p - 1] * g1[j - 2]);
+    }
+    if (pairs) {
+      // d/da_j of (mu_2/3) sum_{k>=1} c_{p,p-1-k} eps^k m_{p-1-k}, d eps/da_j = eps (g1_j/mu_2 - gphi_j/phi).
+      const double phi = mu.collision_rate(xs, nl);
+      mu.collision_rate_gradient(xs, nl, std::span<double>(gphi, na));
+      const double eps = mu2 * eps_scale / phi;
+      for (int p = 2; p <= K; ++p)
+        for (int j = 2; j <= K; ++j) {
+          const double deps = eps * (g1[j - 2] / mu2 - gphi[j - 2] / phi);
+          double s = 0.0, ds = 0.0, epsk = 1.0;
+          for (int k = 1; k <= p - 1; ++k) {
+            const int q = p - 1 - k;
+            const double c = kick_coefficient(p, q);
+            ds += c * (k * epsk * deps * m[q] + epsk * eps * dmoment(q, j));
+            epsk *= eps;
+            s += c * epsk * m[q];
+          }
+          J(p - 2, j - 2) -= g1[j - 2] / 3.0 * s + mu2 / 3.0 * ds;
+        }
     }
     ++out.stats.jac_evals;
     const Eigen::VectorXd step = -J.partialPivLu().solve(r);
@@ -186,6 +296,9 @@ SteadyState solve_steady(const MomentParams& params) {
   out.a.assign(a.data(), a.data() + na);
   out.residual = r.lpNorm<Eigen::Infinity>() / mu2;
   out.T = energy_balance_temperature(params, out.a);
+  out.collision_frequency = collision_frequency(params, out.T, out.a);
+  if (params.forcing != Forcing::WhiteNoise)
+    out.kick_interval = 1.0 / (params.kick_ratio * out.collision_frequency);
   out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }

@@ -55,6 +55,17 @@ class CollisionalMoments {
   /// d mu_{2p} / d a_j for j = 2..K into grad (size K-1).
   void mu_gradient(int p, std::span<const double> a, bool nonlinear, std::span<double> grad) const;
 
+  /// Collision frequency per particle relative to the Maxwellian one at the
+  /// same T, phi(a) = nu_coll / (4 sqrt(pi) n chi sqrt(T)). Hard spheres:
+  /// <|c_1 - c_2|>_f / <|c_1 - c_2|>_MB = 1 - a_2/16 + ... (a quadratic form in
+  /// a, exact quadrature; nonlinear = false keeps the constant and linear
+  /// terms); pseudo-Maxwell molecules: 1 (the rate does not depend on g).
+  double collision_rate(std::span<const double> a, bool nonlinear) const;
+  /// d phi / d a_j, j = 2..K, into grad (size K-1).
+  void collision_rate_gradient(std::span<const double> a, bool nonlinear, std::span<double> grad) const;
+  /// Coefficient of a_k a_l (k, l in 0..K, a_0 = 1) in phi(a).
+  double collision_rate_coefficient(int k, int l) const;
+
  private:
   std::size_t index(int p, int k, int l) const {
     return (static_cast<std::size_t>(p - 1) * (K_ + 1) + k) * (K_ + 1) + l;
@@ -62,7 +73,14 @@ class CollisionalMoments {
   Model model_;
   int K_;
   double e_;
-  std::vector<double> c_;  // K x (K+1) x (K+1)
+  std::vector<double> c_;     // K x (K+1) x (K+1)
+  std::vector<double> rate_;  // (K+1) x (K+1): coefficients of phi(a)
 };
+
+namespace detail {
+/// Coefficients psi_kl of phi(a) = sum_kl psi_kl a_k a_l for hard spheres, by
+/// exact quadrature with extra_nodes added to every rule (a test of exactness).
+std::vector<double> hard_sphere_rate_coefficients(int K, int extra_nodes = 0);
+}  // namespace detail
 
 }  // namespace granular::theory

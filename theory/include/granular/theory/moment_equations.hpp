@@ -15,11 +15,23 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "granular/theory/collisional_moments.hpp"
 
 namespace granular::theory {
+
+/// How the forcing enters (docs/physics.md, "Forcing: Gaussian white noise"
+/// and its subsection "Discrete kicks").
+enum class Forcing {
+  WhiteNoise,   ///< F laplacian_v f: the continuous Gaussian white noise (default)
+  Pairs,        ///< jumps at rate 1/dt per particle, Gaussian kick of variance 2F dt per component
+  Synchronous,  ///< every particle kicked at t = dt, 2dt, ...: a periodic map
+};
+/// "white" | "pairs" | "sync"; throws std::invalid_argument otherwise.
+Forcing parse_forcing(std::string_view name);
+const char* forcing_name(Forcing f);
 
 /// Physical and closure parameters (validated by every function taking them).
 struct MomentParams {
@@ -30,6 +42,12 @@ struct MomentParams {
   double F = 1.0;          ///< white-noise strength, <Gamma_i Gamma_j> = 2F delta_ij delta(t-t'), > 0
   double n = 1.0;          ///< number density (sigma = 1), > 0
   double chi = 1.0;        ///< pair correlation at contact, > 0
+  Forcing forcing = Forcing::WhiteNoise;
+  /// Pairs and Synchronous: kicks per collision time R > 0. The kick interval
+  /// is dt = 1/(R nu_coll), nu_coll the model's own collision frequency per
+  /// particle (steady for Pairs, cycle-averaged for Synchronous), as md/
+  /// defines it from its measured collision rate. Ignored for WhiteNoise.
+  double kick_ratio = 10.0;
 };
 
 /// Work done by a solver. Newton counts iterations in `steps` and residual
@@ -47,6 +65,11 @@ struct SteadyState {
   std::vector<double> a;
   double residual = 0.0;  ///< max |R_p| of the scaled steady equations at the solution
   SolverStats stats;
+  /// Collision frequency per particle 4 sqrt(pi) n chi sqrt(T) phi(a)
+  /// (CollisionalMoments::collision_rate); Synchronous: its cycle average.
+  double collision_frequency = 0.0;
+  /// Kick interval dt = 1/(kick_ratio collision_frequency); 0 for white noise.
+  double kick_interval = 0.0;
 };
 
 /// No steady state exists (e = 1 with F > 0: collisions conserve energy and
@@ -67,6 +90,11 @@ class SolverError : public std::runtime_error {
 /// equations mu_{2p}(a) = p(2p+1)/3 <c^{2p-2}> mu_2(a), p = 2..K, which do not
 /// depend on F, n, chi; then T from the energy balance 6F = n chi (2T)^{3/2} mu_2(a),
 /// i.e. T^{3/2} = 3F / (sqrt(2) n chi mu_2(a)).
+/// Pairs: the right-hand side is (mu_2/3) sum_{q<p} c_{p,q} eps^{p-1-q} <c^{2q}>,
+/// eps = mu_2 / (6 sqrt(2 pi) phi(a) R) (docs/physics.md, "Discrete kicks").
+/// Synchronous: the cycle average at a uniformly random phase of the periodic
+/// orbit, T and a_k as a snapshot computes them (solve_periodic_orbit,
+/// discrete_forcing.hpp); `residual` is the orbit's.
 /// Throws NoSteadyState for e = 1, SolverError if Newton fails.
 SteadyState solve_steady(const MomentParams& params);
 
@@ -80,6 +108,9 @@ double energy_balance_temperature(const MomentParams& params, std::span<const do
 /// 4 sqrt(pi) n chi sqrt(T) (brief, "Enskog theory"; equal for both models by
 /// the choice of gbar). Time in collision times is t * collision_frequency(T_steady).
 double collision_frequency(const MomentParams& params, double T);
+/// The model's collision frequency per particle at T and a:
+/// 4 sqrt(pi) n chi sqrt(T) phi(a) (CollisionalMoments::collision_rate).
+double collision_frequency(const MomentParams& params, double T, std::span<const double> a);
 
 enum class Integrator {
   Cvode,     ///< CVODE, BDF (orders 1-5), Newton iteration, dense direct linear solver
@@ -110,18 +141,24 @@ struct Trajectory {
 };
 
 /// Integrates from t = 0 to each of `times` (non-decreasing, >= 0); the state
-/// variables are ln T and a_2..a_K. Throws SolverError on failure (e.g. the
+/// variables are ln T and a_2..a_K. Pairs: the jump generator with
+/// dt = 1/(R nu_coll(t)) following the instantaneous collision frequency (as
+/// md/ re-estimates it). Synchronous: the collisional flow, kicked at
+/// t = dt, 2dt, ... with dt of the periodic orbit (an output at a kick
+/// time is the state just after it). Throws SolverError on failure (e.g. the
 /// step cap), ParameterError on bad input.
 Trajectory evolve(const MomentParams& params, const EvolveOptions& options, std::span<const double> times);
 
 /// Steady state as the long-time limit of evolve(): integrates until the
 /// scaled rates |d ln T/dt|, |da_k/dt| fall below rtol times the collision
 /// frequency (or the step cap). Throws NoSteadyState for e = 1 without
-/// integrating, SolverError when the cap is reached first.
+/// integrating, SolverError when the cap is reached first, and
+/// std::invalid_argument for Synchronous (a periodic orbit, not a fixed point).
 SteadyState steady_by_relaxation(const MomentParams& params, const EvolveOptions& options);
 
 /// Right-hand side and Jacobian of the ODE system in the variables
 /// y = (ln T, a_2, ..., a_K), exposed for tests and for other integrators.
+/// For Forcing::Synchronous it is the flow between kicks: collisions only.
 class MomentSystem {
  public:
   explicit MomentSystem(const MomentParams& params);
