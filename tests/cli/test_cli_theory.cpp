@@ -143,3 +143,41 @@ TEST_CASE("theory moment modes: bad input is one line on stderr, exit code 2", "
   };
   for (const auto& args : bad) GRANULAR_CHECK_USAGE_ERROR(exe + args);
 }
+
+TEST_CASE("theory --forcing-scheme pairs|sync prints the library's a_k(R), T and leading bias",
+          "[cli][theory][kicks]") {
+  for (const char* scheme : {"pairs", "sync"}) {
+    const auto r = run_command(exe + " theory --model hs --order 3 --nonlinear --e 0.5 --forcing-scheme " +
+                               scheme + " --kick-ratio 2,20 --format csv");
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.err.empty());
+    const auto rows = csv_rows(r.out);
+    REQUIRE(rows.size() == 3);
+    const bool sync = std::string(scheme) == "sync";
+    std::vector<std::string> header = {"e", "kick_ratio", "a2", "a3", "T", "nu_coll", "kick_interval"};
+    if (sync) header.insert(header.end(), {"a2_after_kick", "a2_before_kick"});
+    header.insert(header.end(), {"a2_white", "a3_white", "bias_power", "b_a2", "b_a3", "b_method"});
+    CHECK(rows[0] == header);
+    th::MomentParams p = cli_defaults(th::Model::HardSpheres, 3, true, 0.5);
+    p.forcing = th::parse_forcing(scheme);
+    for (int i = 1; i <= 2; ++i) {
+      p.kick_ratio = std::stod(rows[i][1]);
+      const th::SteadyState s = th::solve_steady(p);
+      CHECK(std::stod(rows[i][2]) == s.a[0]);
+      CHECK(std::stod(rows[i][3]) == s.a[1]);
+      CHECK(std::stod(rows[i][4]) == s.T);
+      CHECK(std::stod(rows[i][6]) == s.kick_interval);
+    }
+    CHECK(rows[1].back() == (sync ? "richardson" : "analytic"));
+  }
+  const char* bad[] = {
+      " theory --model hs --forcing-scheme poisson",
+      " theory --model hs --forcing-scheme pairs --kick-ratio 0",
+      " theory --model hs --kick-ratio 5",
+      " theory --kick-ratio 5",
+      " theory --model hs --forcing-scheme sync --integrator cvode",
+      " theory --model hs --forcing-scheme pairs --e 1",
+      " theory --work-precision --forcing-scheme pairs",
+  };
+  for (const auto& args : bad) GRANULAR_CHECK_USAGE_ERROR(exe + args);
+}

@@ -365,3 +365,19 @@ TEST_CASE("Sync: no 1/R term; R^2 (a2(R) - a2(white)) converges to the Richardso
       CHECK(std::abs(c40 - b.a2) <= 0.25 * std::abs(c5 - b.a2) + 1600.0 * 1e-10);
     }
 }
+
+TEST_CASE("Pseudo-Maxwell sync: the orbit's a2, a3 do not depend on K (closed hierarchy, triangular kicks)",
+          "[theory][kicks]") {
+  for (double R : {1.0, 5.0}) {
+    const PeriodicOrbit o3 =
+        solve_periodic_orbit(params(Model::PseudoMaxwell, 3, false, 0.2, Forcing::Synchronous, R));
+    const PeriodicOrbit o5 =
+        solve_periodic_orbit(params(Model::PseudoMaxwell, 5, true, 0.2, Forcing::Synchronous, R));
+    INFO("R = " << R);
+    // The Newton update stops at 10 rtol = 1e-11 in each component.
+    CHECK(std::abs(o3.a_mean[0] - o5.a_mean[0]) <= 1e-10);
+    CHECK(std::abs(o3.a_mean[1] - o5.a_mean[1]) <= 1e-10);
+    CHECK(o3.T_mean == Approx(o5.T_mean).epsilon(1e-10));
+    CHECK(o3.kick_interval == Approx(o5.kick_interval).epsilon(1e-10));
+  }
+}

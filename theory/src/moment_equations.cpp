@@ -215,7 +215,8 @@ SteadyState solve_steady(const MomentParams& params) {
   const CollisionalMoments mu(params.model, K, params.e);
   const bool nl = params.nonlinear;
   const bool pairs = params.forcing == Forcing::Pairs;
-  const double eps_scale = 1.0 / (6.0 * std::sqrt(2.0 * std::numbers::pi) * params.kick_ratio);
+  const double eps_unit = 1.0 / (6.0 * std::sqrt(2.0 * std::numbers::pi));
+  double eps_scale = eps_unit / params.kick_ratio;
   double m[max_sonine_order + 1], g1[max_sonine_order], gp[max_sonine_order], gphi[max_sonine_order];
   Eigen::VectorXd a = Eigen::VectorXd::Zero(na), r(na), trial(na), rt(na);
   Eigen::MatrixXd J(na, na);
@@ -239,60 +240,88 @@ SteadyState solve_steady(const MomentParams& params) {
     ++out.stats.rhs_evals;
     return mu2;
   };
-  double mu2 = residual(a, r);
-  bool converged = false;
-  for (int it = 0; it < 100 && !converged; ++it) {
-    ++out.stats.steps;
-    const std::span<const double> xs(a.data(), na);
-    mu.mu_gradient(1, xs, nl, std::span<double>(g1, na));
-    for (int p = 2; p <= K; ++p) {
-      mu.mu_gradient(p, xs, nl, std::span<double>(gp, na));
-      const double c = p * (2.0 * p + 1.0) / 3.0;
-      for (int j = 2; j <= K; ++j)
-        J(p - 2, j - 2) = gp[j - 2] - c * (dmoment(p - 1, j) * mu2 + m[p - 1] * g1[j - 2]);
-    }
-    if (pairs) {
-      // d/da_j of (mu_2/3) sum_{k>=1} c_{p,p-1-k} eps^k m_{p-1-k}, d eps/da_j = eps (g1_j/mu_2 - gphi_j/phi).
-      const double phi = mu.collision_rate(xs, nl);
-      mu.collision_rate_gradient(xs, nl, std::span<double>(gphi, na));
-      const double eps = mu2 * eps_scale / phi;
-      for (int p = 2; p <= K; ++p)
-        for (int j = 2; j <= K; ++j) {
-          const double deps = eps * (g1[j - 2] / mu2 - gphi[j - 2] / phi);
-          double s = 0.0, ds = 0.0, epsk = 1.0;
-          for (int k = 1; k <= p - 1; ++k) {
-            const int q = p - 1 - k;
-            const double c = kick_coefficient(p, q);
-            ds += c * (k * epsk * deps * m[q] + epsk * eps * dmoment(q, j));
-            epsk *= eps;
-            s += c * epsk * m[q];
+  double mu2 = 0.0;
+  auto newton = [&]() {
+    mu2 = residual(a, r);
+    bool converged = false;
+    for (int it = 0; it < 100 && !converged; ++it) {
+      ++out.stats.steps;
+      const std::span<const double> xs(a.data(), na);
+      mu.mu_gradient(1, xs, nl, std::span<double>(g1, na));
+      for (int p = 2; p <= K; ++p) {
+        mu.mu_gradient(p, xs, nl, std::span<double>(gp, na));
+        const double c = p * (2.0 * p + 1.0) / 3.0;
+        for (int j = 2; j <= K; ++j)
+          J(p - 2, j - 2) = gp[j - 2] - c * (dmoment(p - 1, j) * mu2 + m[p - 1] * g1[j - 2]);
+      }
+      if (pairs) {
+        // d/da_j of (mu_2/3) sum_{k>=1} c_{p,p-1-k} eps^k m_{p-1-k}, d eps/da_j = eps (g1_j/mu_2 -
+        // gphi_j/phi).
+        const double phi = mu.collision_rate(xs, nl);
+        mu.collision_rate_gradient(xs, nl, std::span<double>(gphi, na));
+        const double eps = mu2 * eps_scale / phi;
+        for (int p = 2; p <= K; ++p)
+          for (int j = 2; j <= K; ++j) {
+            const double deps = eps * (g1[j - 2] / mu2 - gphi[j - 2] / phi);
+            double s = 0.0, ds = 0.0, epsk = 1.0;
+            for (int k = 1; k <= p - 1; ++k) {
+              const int q = p - 1 - k;
+              const double c = kick_coefficient(p, q);
+              ds += c * (k * epsk * deps * m[q] + epsk * eps * dmoment(q, j));
+              epsk *= eps;
+              s += c * epsk * m[q];
+            }
+            J(p - 2, j - 2) -= g1[j - 2] / 3.0 * s + mu2 / 3.0 * ds;
           }
-          J(p - 2, j - 2) -= g1[j - 2] / 3.0 * s + mu2 / 3.0 * ds;
-        }
+      }
+      ++out.stats.jac_evals;
+      const Eigen::VectorXd step = -J.partialPivLu().solve(r);
+      if (!step.allFinite()) break;
+      // Damped Newton: halve the step until the residual does not grow.
+      double lambda = 1.0;
+      double mu2_trial = 0.0;
+      for (int h = 0; h < 30; ++h) {
+        trial = a + lambda * step;
+        mu2_trial = residual(trial, rt);
+        if (rt.allFinite() && rt.lpNorm<Eigen::Infinity>() <= r.lpNorm<Eigen::Infinity>() * (1.0 + 1e-12))
+          break;
+        lambda *= 0.5;
+      }
+      const double change = (lambda * step).lpNorm<Eigen::Infinity>();
+      a = trial, r = rt, mu2 = mu2_trial;
+      // Quadratic convergence: once an update is below 1e-13 |a| the remaining
+      // error is at rounding level.
+      converged = change <= 1e-13 * std::max(a.lpNorm<Eigen::Infinity>(), 1e-300) ||
+                  r.lpNorm<Eigen::Infinity>() == 0.0;
     }
-    ++out.stats.jac_evals;
-    const Eigen::VectorXd step = -J.partialPivLu().solve(r);
-    if (!step.allFinite()) break;
-    // Damped Newton: halve the step until the residual does not grow.
-    double lambda = 1.0;
-    double mu2_trial = 0.0;
-    for (int h = 0; h < 30; ++h) {
-      trial = a + lambda * step;
-      mu2_trial = residual(trial, rt);
-      if (rt.allFinite() && rt.lpNorm<Eigen::Infinity>() <= r.lpNorm<Eigen::Infinity>() * (1.0 + 1e-12))
-        break;
-      lambda *= 0.5;
+    return converged;
+  };
+  bool converged = newton();
+  if (!converged && pairs) {
+    // Continuation in 1/R from R >= 64 (close to white noise) down to R,
+    // doubling dt at each stage, each Newton solve starting from the last.
+    int stages = 0;
+    while (params.kick_ratio * std::pow(2.0, stages) < 64.0) ++stages;
+    a.setZero();
+    converged = true;
+    for (int j = stages; j >= 0 && converged; --j) {
+      eps_scale = eps_unit / (params.kick_ratio * std::pow(2.0, j));
+      converged = newton();
     }
-    const double change = (lambda * step).lpNorm<Eigen::Infinity>();
-    a = trial, r = rt, mu2 = mu2_trial;
-    // Quadratic convergence: once an update is below 1e-13 |a| the remaining
-    // error is at rounding level.
-    converged =
-        change <= 1e-13 * std::max(a.lpNorm<Eigen::Infinity>(), 1e-300) || r.lpNorm<Eigen::Infinity>() == 0.0;
   }
   if (!converged)
     throw SolverError("steady state (Newton): no convergence after " + std::to_string(out.stats.steps) +
-                      " iterations at e = " + std::to_string(params.e) + ", order " + std::to_string(K));
+                      " iterations at e = " + std::to_string(params.e) + ", order " + std::to_string(K) +
+                      (pairs ? ", kick_ratio " + std::to_string(params.kick_ratio) +
+                                   " (with continuation from kick_ratio >= 64)"
+                             : std::string()));
+  // <c^4> >= <c^2>^2 (Cauchy-Schwarz), i.e. a2 >= -2/5, holds for every
+  // distribution; a root violating it is an artefact of the truncation (pair
+  // kicks with R << 1 for hard spheres).
+  if (a[0] < -0.4)
+    throw SolverError("steady state (Newton): the root a2 = " + std::to_string(a[0]) +
+                      " < -2/5 violates <c^4> >= <c^2>^2 at e = " + std::to_string(params.e) + ", order " +
+                      std::to_string(K) + ": the truncated Sonine series has no physical steady state here");
   out.a.assign(a.data(), a.data() + na);
   out.residual = r.lpNorm<Eigen::Infinity>() / mu2;
   out.T = energy_balance_temperature(params, out.a);
