@@ -14,6 +14,14 @@ option(GRANULAR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(GRANULAR_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(GRANULAR_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(GRANULAR_FUZZ "Build the libFuzzer targets (clang; everything instrumented)" OFF)
+# On by default where pybind11 and numpy are installed; off in sanitizer and
+# fuzzing builds, whose instrumented code a stock Python cannot load.
+if(GRANULAR_SANITIZE OR GRANULAR_FUZZ)
+  set(granular_python_default OFF)
+else()
+  set(granular_python_default ON)
+endif()
+option(GRANULAR_PYTHON "Build the Python module granular (pybind11-dev, python3-numpy)" ${granular_python_default})
 
 # Warning and sanitizer flags live on one interface target that every project
 # target links privately, so they never leak to consumers.
@@ -45,7 +53,7 @@ endif()
 # Dependencies: all from Debian packages. A missing one stops configure with
 # the name of the package that provides it.
 # ---------------------------------------------------------------------------
-set(GRANULAR_APT_PACKAGES "cmake g++ ninja-build libeigen3-dev libgsl-dev libsundials-dev libboost-program-options-dev catch2 nlohmann-json3-dev gnuplot-nox")
+set(GRANULAR_APT_PACKAGES "cmake g++ ninja-build libeigen3-dev libgsl-dev libsundials-dev libboost-program-options-dev catch2 nlohmann-json3-dev gnuplot-nox pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest python3-matplotlib python3-setuptools python3-wheel python3-venv python3-pip")
 
 macro(granular_require_package pkg debian_pkg)
   find_package(${pkg} ${ARGN} QUIET)
@@ -66,11 +74,36 @@ if(GRANULAR_BUILD_TESTS)
   granular_require_package(Catch2 catch2 NO_MODULE)
 endif()
 
+# The Python module. Debian's interpreter is preferred over others on PATH,
+# because scripts/setup installs numpy, pandas and pytest for it; pass
+# -DPython3_EXECUTABLE=... to build for another. The libraries are then
+# compiled as position-independent code (they are linked into the module);
+# -fno-semantic-interposition keeps GCC inlining across functions as it does
+# for the executables.
+if(GRANULAR_PYTHON)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module NumPy QUIET)
+  find_package(pybind11 CONFIG QUIET)
+  if(Python3_FOUND AND Python3_NumPy_FOUND AND pybind11_FOUND)
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    target_compile_options(granular_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
+    message(STATUS "granular: Python module for ${Python3_EXECUTABLE} (numpy ${Python3_NumPy_VERSION}, pybind11 ${pybind11_VERSION})")
+  else()
+    message(STATUS "granular: Python module not built (needs pybind11-dev, python3-dev, python3-numpy; scripts/setup installs them)")
+    set(GRANULAR_PYTHON OFF)
+  endif()
+endif()
+
 add_subdirectory(core)
 add_subdirectory(theory)
 add_subdirectory(dsmc)
 add_subdirectory(md)
 add_subdirectory(compare)
+if(GRANULAR_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(GRANULAR_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,256 @@
+// granular.dsmc.Gas and granular.md.Simulation: the engines with their own
+// Params as keyword arguments, advanced with the GIL released; snapshots give
+// positions and velocities as numpy views of the engine's memory.
+#include <pybind11/stl.h>
+
+#include <string>
+
+#include "bindings.hpp"
+#include "granular/dsmc/gas.hpp"
+#include "granular/dsmc/params.hpp"
+#include "granular/md/params.hpp"
+#include "granular/md/simulation.hpp"
+
+namespace granular::python {
+
+namespace {
+volatile std::sig_atomic_t sigint_flag = 0;
+extern "C" void on_sigint(int) { sigint_flag = 1; }
+}  // namespace
+
+InterruptGuard::InterruptGuard() {
+  sigint_flag = 0;
+  struct sigaction sa {};
+  sa.sa_handler = on_sigint;
+  sigemptyset(&sa.sa_mask);
+  installed_ = ::sigaction(SIGINT, &sa, &previous_) == 0;
+}
+InterruptGuard::~InterruptGuard() {
+  if (installed_) ::sigaction(SIGINT, &previous_, nullptr);
+}
+const volatile std::sig_atomic_t* InterruptGuard::flag() noexcept { return &sigint_flag; }
+bool InterruptGuard::interrupted() noexcept { return sigint_flag != 0; }
+void InterruptGuard::raise_if_interrupted() {
+  if (installed_) ::sigaction(SIGINT, &previous_, nullptr);
+  installed_ = false;
+  if (sigint_flag) {
+    sigint_flag = 0;
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    throw py::error_already_set();
+  }
+}
+
+namespace {
+
+dsmc::Params dsmc_params(const py::kwargs& kw) {
+  dsmc::Params p;
+  Kwargs(kw)
+      .field("particles", p.particles)
+      .field("restitution", p.restitution)
+      .field("volume_fraction", p.volume_fraction)
+      .choice("kernel", p.kernel, [](const std::string& s) { return dsmc::parse_kernel(s); })
+      .field("forcing", p.forcing)
+      .field("initial_temperature", p.initial_temperature)
+      .field("transient", p.transient)
+      .field("interval", p.interval)
+      .field("snapshots", p.snapshots)
+      .field("seed", p.seed)
+      .field("stream", p.stream)
+      .field("majorant", p.majorant)
+      .finish("Gas");
+  return p;
+}
+
+py::dict dsmc_snapshot(const dsmc::Snapshot& s, py::handle owner) {
+  py::dict d;
+  d["index"] = s.index;
+  d["time"] = s.time;
+  d["collision_time"] = s.collision_time;
+  d["collisions"] = s.collisions;
+  d["candidates"] = s.candidates;
+  d["kicks"] = s.kicks;
+  d["majorant_violations"] = s.majorant_violations;
+  d["majorant_excess"] = s.majorant_excess;
+  d["kinetic_energy"] = s.kinetic_energy;
+  d["initial_kinetic_energy"] = s.initial_kinetic_energy;
+  d["energy_injected"] = s.energy_injected;
+  d["energy_dissipated"] = s.energy_dissipated;
+  d["temperature"] = s.temperature;
+  d["momentum"] = py::make_tuple(s.momentum[0], s.momentum[1], s.momentum[2]);
+  d["particles"] = s.count;
+  d["v"] = view3(s.vx, s.count, s.stride, owner);
+  return d;
+}
+
+md::KickScheme parse_kick_scheme(const std::string& s) {
+  if (s == "sync" || s == "synchronous") return md::KickScheme::Synchronous;
+  if (s == "pairs") return md::KickScheme::RandomPairs;
+  throw md::ParameterError("kick_scheme = '" + s + "' is not one of sync, pairs");
+}
+md::Lattice parse_lattice(const std::string& s) {
+  if (s == "fcc") return md::Lattice::Fcc;
+  if (s == "sc") return md::Lattice::SimpleCubic;
+  throw md::ParameterError("lattice = '" + s + "' is not one of fcc, sc");
+}
+
+md::Params md_params(const py::kwargs& kw) {
+  md::Params p;
+  Kwargs(kw)
+      .field("particles", p.particles)
+      .field("box", p.box)
+      .field("volume_fraction", p.volume_fraction)
+      .field("restitution", p.restitution)
+      .field("forcing", p.forcing)
+      .choice("kick_scheme", p.kick_scheme, parse_kick_scheme)
+      .field("kick_interval", p.kick_interval)
+      .field("kick_frequency_ratio", p.kick_frequency_ratio)
+      .field("kicked_particles", p.kicked_particles)
+      .field("initial_temperature", p.initial_temperature)
+      .field("tc", p.tc)
+      .field("collapse_ratio", p.collapse_ratio)
+      .field("fixed_run_time", p.fixed_run_time)
+      .choice("lattice", p.lattice, parse_lattice)
+      .field("min_cell_size", p.min_cell_size)
+      .field("spatial_sort", p.spatial_sort)
+      .field("seed", p.seed)
+      .field("check_every_event", p.check_every_event)
+      .finish("Simulation");
+  return p;
+}
+
+py::dict md_snapshot(const md::Snapshot& s, py::handle owner) {
+  py::dict d;
+  d["time"] = s.time;
+  d["particles"] = s.particles;
+  d["box"] = s.box;
+  py::dict c;
+  c["collisions"] = s.counters.collisions;
+  c["kicks"] = s.counters.kicks;
+  c["kick_events"] = s.counters.kick_events;
+  c["cell_crossings"] = s.counters.cell_crossings;
+  c["invalid_events"] = s.counters.invalid_events;
+  c["elastic_by_tc"] = s.counters.elastic_by_tc;
+  d["counters"] = c;
+  d["window"] = s.window;
+  d["window_collisions"] = s.window_collisions;
+  d["window_kicks"] = s.window_kicks;
+  d["temperature"] = s.temperature;
+  d["mean_temperature"] = s.mean_temperature;
+  d["collision_frequency"] = s.collision_frequency;
+  d["pressure"] = s.pressure;
+  d["collisional_pressure"] = s.collisional_pressure;
+  d["kick_interval"] = s.kick_interval;
+  d["tc"] = s.tc;
+  d["momentum"] = py::make_tuple(s.momentum[0], s.momentum[1], s.momentum[2]);
+  // x, y, z and vx, vy, vz are adjacent doubles of one particle record.
+  d["r"] = view3(s.x, s.particles, s.stride, owner);
+  d["v"] = view3(s.vx, s.particles, s.stride, owner);
+  return d;
+}
+
+/// Runs `step` (which advances the engine) with the GIL released and SIGINT
+/// turned into the engine's stop flag; raises KeyboardInterrupt afterwards.
+template <class Sim, class Step>
+void run_interruptible(Sim& sim, Step step) {
+  InterruptGuard guard;
+  sim.set_stop_flag(InterruptGuard::flag());
+  {
+    py::gil_scoped_release release;
+    step();
+  }
+  sim.set_stop_flag(nullptr);
+  guard.raise_if_interrupted();
+}
+
+constexpr const char* view_note =
+    "The arrays 'r' (MD) and 'v' are read-only numpy views of the engine's own memory (no copy): they "
+    "show the state as of this snapshot until the engine advances, then whatever it holds. Copy them "
+    "(numpy.array(s['v'])) to keep a snapshot.";
+
+}  // namespace
+
+void bind_dsmc(py::module_ m) {
+  py::class_<dsmc::Gas>(
+      m, "Gas", "DSMC of the homogeneous heated inelastic Enskog-Boltzmann equation (dsmc/README.md).")
+      .def(py::init([](const py::kwargs& kw) { return dsmc::Gas(dsmc_params(kw)); }),
+           "Gas(**params): the fields of dsmc::Params (particles, restitution, volume_fraction, kernel "
+           "'hs'|'mm', forcing, initial_temperature, transient, interval, snapshots, seed, stream, "
+           "majorant). Bad values raise ValueError with the CLI's message.")
+      .def(
+          "advance_to",
+          [](dsmc::Gas& g, double t) {
+            py::gil_scoped_release release;
+            g.advance_to(t);
+          },
+          py::arg("t"), "Advance to time t >= time() (exact: no time step). Releases the GIL.")
+      .def(
+          "run_until",
+          [](dsmc::Gas& g, double t) {
+            py::gil_scoped_release release;
+            g.advance_to(t);
+          },
+          py::arg("t"), "Same as advance_to (the name MD uses).")
+      .def(
+          "snapshot",
+          [](py::object self, std::size_t index) {
+            auto& g = self.cast<dsmc::Gas&>();
+            return dsmc_snapshot(g.snapshot(index), self);
+          },
+          py::arg("index") = 0,
+          (std::string("Apply pending forcing and return the state as a dict. ") + view_note).c_str())
+      .def_property_readonly("time", &dsmc::Gas::time)
+      .def_property_readonly("collision_time", &dsmc::Gas::collision_time,
+                             "reference collision time tau_ref (the unit of transient and interval)");
+  m.def(
+      "reference_temperature",
+      [](const py::kwargs& kw) { return dsmc::reference_temperature(dsmc_params(kw)); },
+      "Reference temperature of the given Params (dsmc/params.hpp).");
+}
+
+void bind_md(py::module_ m) {
+  py::class_<md::Simulation>(
+      m, "Simulation", "Event-driven MD of inelastic hard spheres with white-noise kicks (md/README.md).")
+      .def(py::init([](const py::kwargs& kw) { return md::Simulation(md_params(kw)); }),
+           "Simulation(**params): the fields of md::Params (particles, box, volume_fraction, "
+           "restitution, forcing, kick_scheme 'sync'|'pairs', kick_interval, kick_frequency_ratio, "
+           "kicked_particles, initial_temperature, tc, collapse_ratio, fixed_run_time, lattice "
+           "'fcc'|'sc', min_cell_size, spatial_sort, seed, check_every_event). Bad values raise "
+           "ValueError.")
+      .def(
+          "run_until", [](md::Simulation& s, double t) { run_interruptible(s, [&] { s.run_until(t); }); },
+          py::arg("t"),
+          "Process every event up to time t (GIL released; Ctrl-C stops after the current event with the "
+          "state exact, and raises KeyboardInterrupt).")
+      .def(
+          "run_collisions",
+          [](md::Simulation& s, std::uint64_t n) { run_interruptible(s, [&] { s.run_collisions(n); }); },
+          py::arg("count"), "Process events until `count` more collisions happened (as run_until).")
+      .def(
+          "snapshot",
+          [](py::object self) {
+            auto& s = self.cast<md::Simulation&>();
+            return md_snapshot(s.snapshot(), self);
+          },
+          (std::string("State now and window averages since the last snapshot, as a dict. ") + view_note)
+              .c_str())
+      .def("validate_state", &md::Simulation::validate_state,
+           "Invariant check (no overlap, cells, calendar, energy); raises RuntimeError.")
+      .def("checkpoint", &md::Simulation::save_checkpoint, py::arg("path"), py::arg("extra") = "",
+           "Write the whole state to path (temporary file, then rename); resuming is bit for bit.")
+      .def_static(
+          "load_checkpoint", [](const std::string& path) { return md::Simulation::load_checkpoint(path); },
+          py::arg("path"), "Restore a checkpoint written by checkpoint().")
+      .def_property_readonly("time", &md::Simulation::time)
+      .def_property_readonly("kick_interval", &md::Simulation::kick_interval)
+      .def_property_readonly("box", [](const md::Simulation& s) { return s.geometry().box; })
+      .def_property_readonly("volume_fraction",
+                             [](const md::Simulation& s) { return s.geometry().volume_fraction; })
+      .def_property_readonly("number_density",
+                             [](const md::Simulation& s) { return s.geometry().number_density; })
+      .def_property_readonly("chi", [](const md::Simulation& s) { return s.geometry().chi; })
+      .def_property_readonly("interrupted", &md::Simulation::interrupted);
+  m.def("enskog_collision_frequency", &md::enskog_collision_frequency, py::arg("n"), py::arg("chi"),
+        py::arg("T"), "4 sqrt(pi) n chi sqrt(T) (docs/physics.md, Enskog theory, a2 = 0).");
+}
+
+}  // namespace granular::python

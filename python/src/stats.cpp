@@ -1,0 +1,203 @@
+// granular.stats: the statistics of compare/ (the ones the CLI uses), fed
+// from numpy arrays, so positions and velocities from any code can be
+// analysed exactly as the workbench analyses its own engines.
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bindings.hpp"
+#include "granular/compare/batch_means.hpp"
+#include "granular/compare/correlations.hpp"
+#include "granular/compare/distribution.hpp"
+#include "granular/compare/sonine_stats.hpp"
+
+namespace granular::python {
+
+namespace {
+
+using Array = py::array_t<double, py::array::forcecast>;
+
+/// An (N, 3) float64 array as a strided view, without a copy when its strides
+/// are positive multiples of 8 bytes (numpy views of the engines are); other
+/// layouts are copied into `keep` first.
+compare::VelocityView as_view(const Array& in, Array& keep, const char* name) {
+  if (in.ndim() != 2 || in.shape(1) != 3)
+    throw std::invalid_argument(std::string(name) + " must have shape (N, 3)");
+  const Array* a = &in;
+  const auto ok = [](py::ssize_t s) { return s > 0 && s % py::ssize_t(sizeof(double)) == 0; };
+  if (!(ok(in.strides(0)) && ok(in.strides(1)))) {
+    keep = Array(py::array::ensure(in, py::array::c_style));
+    a = &keep;
+  }
+  const double* d = a->data();
+  const std::size_t s0 = std::size_t(a->strides(0)) / sizeof(double),
+                    s1 = std::size_t(a->strides(1)) / sizeof(double);
+  return compare::VelocityView(d, d + s1, d + 2 * s1, std::size_t(a->shape(0)), s0);
+}
+
+py::dict estimate_dict(const compare::Estimate& e) {
+  py::dict d;
+  d["value"] = e.value;
+  d["se"] = e.standard_error;
+  d["samples"] = e.samples;
+  return d;
+}
+
+/// Correlation bins as a dict of numpy arrays r_lo, r, r_hi, value, se, pairs.
+py::dict bins_dict(const std::vector<compare::CorrelationBin>& bins) {
+  const std::size_t n = bins.size();
+  py::array_t<double> lo(n), mid(n), hi(n), v(n), se(n), pairs(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    lo.mutable_at(i) = bins[i].r_lo;
+    mid.mutable_at(i) = bins[i].r_mid;
+    hi.mutable_at(i) = bins[i].r_hi;
+    v.mutable_at(i) = bins[i].value.value;
+    se.mutable_at(i) = bins[i].value.standard_error;
+    pairs.mutable_at(i) = bins[i].pairs;
+  }
+  py::dict d;
+  d["r_lo"] = lo;
+  d["r"] = mid;
+  d["r_hi"] = hi;
+  d["value"] = v;
+  d["se"] = se;
+  d["pairs"] = pairs;
+  return d;
+}
+
+}  // namespace
+
+void bind_stats(py::module_ m) {
+  m.def(
+      "sonine",
+      [](const Array& v, int max_order, std::optional<double> temperature, bool subtract_mean_velocity) {
+        Array keep;
+        const auto view = as_view(v, keep, "v");
+        compare::SonineSample s;
+        {
+          py::gil_scoped_release release;
+          s = compare::sonine_statistics(view, {.max_order = max_order,
+                                                .temperature = temperature,
+                                                .subtract_mean_velocity = subtract_mean_velocity});
+        }
+        py::dict d;
+        d["count"] = s.count;
+        d["mean_velocity"] = py::make_tuple(s.mean_velocity[0], s.mean_velocity[1], s.mean_velocity[2]);
+        d["T"] = s.temperature;
+        d["scaling_temperature"] = s.scaling_temperature;
+        d["moments"] = s.moments;
+        for (std::size_t k = 0; k < s.a_projection.size(); ++k) {
+          const std::string i = std::to_string(k + 1);
+          d[("a" + i).c_str()] = s.a_projection[k];
+          d[("a" + i + "_recursion").c_str()] = s.a_recursion[k];
+        }
+        return d;
+      },
+      py::arg("v"), py::arg("max_order") = 5, py::arg("temperature") = py::none(),
+      py::arg("subtract_mean_velocity") = true,
+      "Sonine statistics of one velocity sample (N, 3): T, <c^2k>, a1..aK by projection (keys a1..aK, "
+      "as the CLI's columns) and by the moment recursion (aK_recursion). The sample's own T scales c "
+      "unless `temperature` is given (compare/sonine_stats.hpp).");
+
+  m.def(
+      "scaled_speeds",
+      [](const Array& v, std::optional<double> temperature) {
+        Array keep;
+        const auto view = as_view(v, keep, "v");
+        const auto mt = compare::mean_and_temperature(view);
+        py::array_t<double> out(view.size());
+        compare::scaled_speeds(view, mt.mean_velocity, temperature.value_or(mt.temperature),
+                               std::span<double>(out.mutable_data(), view.size()));
+        return out;
+      },
+      py::arg("v"), py::arg("temperature") = py::none(),
+      "c_i = |v_i - <v>| / sqrt(2T), T the sample's own unless given.");
+
+  py::class_<compare::SpeedHistogram>(
+      m, "SpeedHistogram", "Counts of scaled speeds in bins of width w up to c_max, over snapshots.")
+      .def(py::init<double, double>(), py::arg("bin_width") = 0.1, py::arg("c_max") = 6.0)
+      .def(
+          "add",
+          [](compare::SpeedHistogram& h,
+             const py::array_t<double, py::array::c_style | py::array::forcecast>& c) {
+            h.add(std::span<const double>(c.data(), std::size_t(c.size())));
+          },
+          py::arg("scaled_speeds"))
+      .def_property_readonly("total", &compare::SpeedHistogram::total)
+      .def_property_readonly("overflow", &compare::SpeedHistogram::overflow)
+      .def(
+          "table",
+          [](const compare::SpeedHistogram& h) {
+            const auto t = compare::distribution_table(h);
+            const std::size_t n = t.size();
+            py::dict d;
+            const auto column = [&](const char* name, auto field) {
+              py::array_t<double> a(n);
+              for (std::size_t i = 0; i < n; ++i) a.mutable_at(i) = t[i].*field;
+              d[name] = a;
+            };
+            using B = compare::DistributionBin;
+            column("c_lo", &B::c_lo);
+            column("c", &B::c_mid);
+            column("c_hi", &B::c_hi);
+            column("fraction", &B::fraction);
+            column("f", &B::f);
+            column("f_se", &B::f_se);
+            column("f_mb", &B::f_mb);
+            column("g", &B::g);
+            column("g_se", &B::g_se);
+            column("tail", &B::tail);
+            column("tail_mb", &B::tail_mb);
+            return d;
+          },
+          "The distribution table (as distribution.csv): c, f, f_se, f_mb, g(c), g_se, tail, tail_mb.");
+
+  py::class_<compare::CorrelationAccumulator>(
+      m, "Correlations",
+      "<c1|| c2||>(r), the approaching/separating split below r_short and g(r) near contact, over "
+      "snapshots of positions and velocities (compare/correlations.hpp).")
+      .def(py::init([](double box, double r_max, double shell, double r_short,
+                       std::size_t reference_particles, std::uint64_t seed) {
+             return compare::CorrelationAccumulator({.box = box,
+                                                     .r_max = r_max,
+                                                     .shell = shell,
+                                                     .r_short = r_short,
+                                                     .reference_particles = reference_particles,
+                                                     .seed = seed});
+           }),
+           py::arg("box"), py::arg("r_max") = 30.0, py::arg("shell") = 0.1053, py::arg("r_short") = 2.0,
+           py::arg("reference_particles") = 0, py::arg("seed") = 1)
+      .def(
+          "add",
+          [](compare::CorrelationAccumulator& acc, const Array& r, const Array& v) {
+            Array keep_r, keep_v;
+            const auto rv = as_view(r, keep_r, "r");
+            const auto vv = as_view(v, keep_v, "v");
+            if (rv.size() != vv.size()) throw std::invalid_argument("r and v must have the same length");
+            py::gil_scoped_release release;
+            acc.add(rv, vv);
+          },
+          py::arg("r"), py::arg("v"), "Add one snapshot (positions and velocities, both (N, 3)).")
+      .def_property_readonly("snapshots", &compare::CorrelationAccumulator::snapshots)
+      .def("parallel", [](const compare::CorrelationAccumulator& a) { return bins_dict(a.parallel()); })
+      .def("approaching", [](const compare::CorrelationAccumulator& a) { return bins_dict(a.approaching()); })
+      .def("separating", [](const compare::CorrelationAccumulator& a) { return bins_dict(a.separating()); })
+      .def("radial_distribution",
+           [](const compare::CorrelationAccumulator& a) { return bins_dict(a.radial_distribution()); });
+
+  m.def(
+      "mean_and_se",
+      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& x) {
+        compare::BatchMeans b;
+        for (py::ssize_t i = 0; i < x.size(); ++i) b.add(x.data()[i]);
+        return estimate_dict(b.estimate());
+      },
+      py::arg("values"),
+      "Mean and standard error s/sqrt(n) of per-snapshot (or per-batch) values, as the runner computes "
+      "them (compare/batch_means.hpp).");
+}
+
+}  // namespace granular::python
