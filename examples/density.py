@@ -1,0 +1,81 @@
+"""The density dependence of a2 at e = 0.1: theory, DSMC and MD at small N, in under a minute on
+2 cores. Writes density.png (and density.svg) beside the current directory.
+
+    PYTHONPATH=build/release/python python3 examples/density.py
+
+The theory and DSMC of the homogeneous gas do not depend on the density (only their time scale
+does: docs/physics.md, "Enskog theory"); MD does, and the difference is what mean-field kinetic
+theory misses. MD here runs at N = 2000: small boxes, so the numbers carry finite-size effects.
+"""
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+import granular
+
+E = 0.1
+NUS = [0.02, 0.05, 0.1, 0.15, 0.214]
+
+
+def md_point(nu, seed, particles=2000, snapshots=80, interval=3.0, transient=30.0):
+    """a2 +- SE over snapshots `interval` collision times apart, after a transient (the CLI's schedule)."""
+    sim = granular.md.Simulation(particles=particles, volume_fraction=nu, restitution=E, forcing=1.0, seed=seed,
+                                 check_every_event=False)
+    sim.run_collisions(int(transient * particles / 2))
+    s = sim.snapshot()
+    t0, dt = s["time"], interval / s["collision_frequency"]
+    sim.snapshot()
+    a2 = []
+    for k in range(1, snapshots + 1):
+        sim.run_until(t0 + k * dt)
+        a2.append(granular.stats.sonine(sim.snapshot()["v"], max_order=2)["a2"])
+    return granular.stats.mean_and_se(a2)
+
+
+def dsmc_point(nu, seed, particles=20000, snapshots=60):
+    gas = granular.dsmc.Gas(particles=particles, restitution=E, volume_fraction=nu, seed=seed)
+    t0, tau = gas.time, gas.collision_time
+    a2 = []
+    for k in range(snapshots):
+        gas.run_until(t0 + (20 + 3 * k) * tau)
+        a2.append(granular.stats.sonine(gas.snapshot(k)["v"], max_order=2)["a2"])
+    return granular.stats.mean_and_se(a2)
+
+
+def main(out="density"):
+    start = time.monotonic()
+    theory = {K: granular.theory.steady(model="hs", order=K, e=E, nonlinear=True)["a2"] for K in (2, 4)}
+    # The engines release the GIL, so two threads use both cores.
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        md = list(pool.map(lambda a: md_point(*a), [(nu, 10 + i) for i, nu in enumerate(NUS)]))
+        dsmc = list(pool.map(lambda a: dsmc_point(*a), [(nu, 20 + i) for i, nu in enumerate(NUS)]))
+    print(f"{'nu':>6} {'a2_md':>9} {'se':>7} {'a2_dsmc':>9} {'se':>7}")
+    for nu, m, d in zip(NUS, md, dsmc):
+        print(f"{nu:6.3f} {m['value']:9.4f} {m['se']:7.4f} {d['value']:9.4f} {d['se']:7.4f}")
+    print(f"theory (hs, nonlinear): K = 2: {theory[2]:.4f}, K = 4: {theory[4]:.4f}")
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5, 3.5), constrained_layout=True)
+    for K, style in ((2, "--"), (4, "-")):
+        ax.axhline(theory[K], color="k", ls=style, lw=1, label=f"theory, Sonine K = {K}")
+    ax.errorbar(NUS, [d["value"] for d in dsmc], [d["se"] for d in dsmc], fmt="s", ms=4, capsize=2,
+                label="DSMC")
+    ax.errorbar(NUS, [m["value"] for m in md], [m["se"] for m in md], fmt="o", ms=4, capsize=2,
+                label="MD (N = 2000)")
+    ax.set_xlabel(r"volume fraction $\nu$")
+    ax.set_ylabel(r"$a_2$")
+    ax.set_title(f"e = {E}")
+    ax.legend(frameon=False, fontsize=8, loc="best")
+    for ext in ("png", "svg"):
+        fig.savefig(f"{out}.{ext}", dpi=150)
+    print(f"wrote {out}.png and {out}.svg in {time.monotonic() - start:.1f} s")
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:2])
