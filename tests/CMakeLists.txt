@@ -56,6 +56,11 @@ granular_add_test(test_md
   SOURCES md/test_md_physics.cpp md/test_md_engine.cpp
   LIBS granular::md granular::theory granular::compare)
 
+# Pinned event-sequence hashes: any change of an MD trajectory fails here.
+granular_add_test(test_md_trajectory
+  SOURCES md/test_md_trajectory.cpp
+  LIBS granular::md)
+
 granular_add_test(test_cli_md
   SOURCES cli/test_cli_md.cpp
   LIBS granular::compare nlohmann_json::nlohmann_json)
