@@ -29,115 +29,16 @@
 #include <sstream>
 #include <vector>
 
-#include <sys/mman.h>
-
+#include "calendar.hpp"
 #include "granular/md/simulation.hpp"
+#include "records.hpp"
 #include "rng.hpp"
-
-#ifdef __SSE2__
-#include <emmintrin.h>
-#endif
 
 namespace granular::md {
 
+using namespace detail;
+
 namespace {
-
-constexpr double inf = std::numeric_limits<double>::infinity();
-
-// Branch-free scalar helpers. GCC turns `c ? a : b` on doubles into a
-// branch, which costs a pipeline flush whenever c is a coin toss (as it is
-// for most tests on neighbours: md/README.md, "Scheme"); these are bit
-// operations on masks, and sqrtsd without the errno check of std::sqrt.
-#ifdef __SSE2__
-inline double select(bool c, double a, double b) {
-  const __m128d m = _mm_castsi128_pd(_mm_set1_epi64x(-static_cast<long long>(c)));
-  return _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(m, _mm_set_sd(a)), _mm_andnot_pd(m, _mm_set_sd(b))));
-}
-/// sqrt(max(x, 0)).
-inline double sqrt_nonneg(double x) {
-  const __m128d y = _mm_max_sd(_mm_set_sd(x), _mm_setzero_pd());
-  return _mm_cvtsd_f64(_mm_sqrt_sd(y, y));
-}
-#else
-inline double select(bool c, double a, double b) { return c ? a : b; }
-inline double sqrt_nonneg(double x) { return std::sqrt(x > 0 ? x : 0.0); }
-#endif
-// Overlap accepted as rounding at contact: |r|^2 - sigma^2 down to -1e-9
-// (relative 5e-10 in distance). Deeper is an error, never silently fixed.
-constexpr double overlap_tolerance = 1e-9;
-constexpr double contact_band = 1e-9;
-constexpr double grazing_ratio2 = 1e-20;
-constexpr std::uint32_t no_partner = 0xffffffffu;
-
-struct alignas(64) Particle {
-  double x, y, z;       ///< position at time t
-  double vx, vy, vz;    ///< velocity
-  double t;             ///< the particle's own clock
-  std::uint32_t count;  ///< velocity changes so far (collision or kick)
-  std::int32_t next;    ///< next particle in the same cell (-1: none); here
-                        ///< so that walking a cell costs one cache line per particle
-};
-static_assert(sizeof(Particle) == 64);
-
-constexpr std::uint32_t nil = 0xffffffffu;            ///< end of a calendar list
-constexpr std::uint32_t overflow_slot = 0xffffffffu;  ///< calendar slot of the overflow list
-
-// The particle's event and its calendar node in one cache line: an update
-// of the calendar touches the record that the prediction has just written.
-struct alignas(64) Event {
-  double coll_time;       ///< best predicted collision (inf: none)
-  double cross_time;      ///< next cell crossing
-  double key;             ///< calendar key, min(coll_time, cross_time)
-  std::uint32_t partner;  ///< collision partner (no_partner: none)
-  std::uint32_t partner_count;
-  std::int32_t cross_dir;  ///< 2*dim + (1 if towards +)
-  std::int32_t cell;       ///< the particle's cell
-  std::uint32_t cal_prev;  ///< neighbours in the calendar list (nil: none)
-  std::uint32_t cal_next;
-  std::uint32_t cal_slot;   ///< calendar bucket (ring slot) or overflow_slot
-  std::int32_t cx, cy, cz;  ///< the cell's coordinates, kept with it: decoding
-                            ///< the index costs three integer divisions on the
-                            ///< way to every scan's first loads
-};
-static_assert(sizeof(Event) == 64);
-
-/// Events per calendar bucket the width is tuned for, and the length of a
-/// calendar year in mean times to the next event (sets the ring size)
-/// (measured: md/README.md).
-constexpr double events_per_bucket = 2.0;
-constexpr double year_in_mean_times = 1.0;
-
-/// Buckets in the calendar ring: a power of two >= year * N / events_per_bucket.
-std::uint32_t ring_size(std::uint32_t n) {
-  const double want = year_in_mean_times * n / events_per_bucket;
-  std::uint32_t nb = 1;
-  while (nb < want && nb < (1u << 31)) nb *= 2;
-  return nb;
-}
-
-// Transparent huge pages for the big arrays: at N ~ 1e6 every event touches
-// a few random cache lines in ~100 MB, and 4 kB pages add a TLB miss to most
-// of them. Advice only: without THP nothing changes.
-void advise_huge_pages(const void* data, std::size_t bytes) {
-#ifdef MADV_HUGEPAGE
-  constexpr std::uintptr_t huge = std::uintptr_t{2} << 20;
-  const std::uintptr_t a = reinterpret_cast<std::uintptr_t>(data);
-  const std::uintptr_t lo = (a + huge - 1) & ~(huge - 1), hi = (a + bytes) & ~(huge - 1);
-  if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
-#else
-  (void)data, (void)bytes;
-#endif
-}
-
-/// Fills v with n copies of x in fresh memory advised for huge pages before
-/// it is first touched.
-template <class T>
-void assign_huge(std::vector<T>& v, std::size_t n, const T& x) {
-  std::vector<T>().swap(v);
-  v.reserve(n);
-  advise_huge_pages(v.data(), n * sizeof(T));
-  v.assign(n, x);
-}
 
 constexpr char checkpoint_magic[8] = {'G', 'R', 'M', 'D', 'C', 'K', 'P', '2'};
 
@@ -167,17 +68,7 @@ struct Simulation::Impl {
   std::vector<std::uint8_t> kick_mark;
   std::vector<std::uint32_t> kick_drawn, kick_chosen;
   std::vector<double> kick_w;
-  // Calendar queue (G. Paul, J. Comput. Phys. 221, 615 (2007)): a ring of
-  // cal_mask + 1 buckets of width cal_width holding the events of the
-  // current "year" [cal_cur, cal_year_end) (absolute bucket numbers counted
-  // from cal_origin), a doubly linked list per bucket, and one overflow list
-  // for the later events, redistributed when a year ends.
-  std::vector<std::uint32_t> cal_head;
-  std::uint32_t cal_mask = 0;
-  std::uint32_t cal_overflow = nil;
-  std::uint64_t cal_in_buckets = 0;  ///< events in the ring (not in the overflow list)
-  double cal_origin = 0, cal_width = 1, cal_inv_width = 1;
-  std::int64_t cal_cur = 0, cal_year_end = 0;
+  Calendar cal;                        ///< calendar.hpp
   std::vector<double> last_collision;  ///< only with the TC model
 
   double now = 0;
@@ -213,9 +104,7 @@ struct Simulation::Impl {
     assign_huge(part, N, Particle{});
     assign_huge(ev, N, Event{});
     assign_huge(head, static_cast<std::size_t>(nc) * nc * nc, std::int32_t{-1});
-    const std::uint32_t nb = ring_size(N);
-    assign_huge(cal_head, nb, nil);
-    cal_mask = nb - 1;
+    cal.allocate(N);
     if (p.tc > 0) last_collision.assign(N, -inf);
     allocate_scratch();
   }
@@ -353,177 +242,6 @@ struct Simulation::Impl {
         if (*x < 0) *x += L;
       }
       cell_insert(i, cell_coord(q.x), cell_coord(q.y), cell_coord(q.z));
-    }
-  }
-
-  // ------------------------------------------------------------- calendar
-  // Each particle has one node (in its Event). Insert and delete are O(1);
-  // the minimum is found by scanning the current bucket (~events_per_bucket
-  // nodes) and skipping empty buckets. The minimum is taken in the total
-  // order (key, particle), so the event sequence does not depend on the
-  // order of the lists, and the calendar can be rebuilt at any time without
-  // changing the run (it is, every N collisions, to re-tune the width).
-
-  /// Position of time t on the calendar in buckets (absolute).
-  double cal_pos(double t) const { return (t - cal_origin) * cal_inv_width; }
-
-  /// The slot the key belongs to under the current year: overflow beyond
-  /// the year, the current bucket for keys before it (an event predicted at
-  /// a kick time earlier than the current bucket), else its own bucket.
-  std::uint32_t cal_slot_of(double key) const {
-    const double a = cal_pos(key);
-    if (!(a < static_cast<double>(cal_year_end))) return overflow_slot;
-    const std::int64_t b = a < static_cast<double>(cal_cur) ? cal_cur : static_cast<std::int64_t>(a);
-    return static_cast<std::uint32_t>(b) & cal_mask;
-  }
-  std::uint32_t& cal_list(std::uint32_t slot) {
-    return slot == overflow_slot ? cal_overflow : cal_head[slot];
-  }
-
-  void cal_link(std::uint32_t i, std::uint32_t slot) {
-    Event& e = ev[i];
-    std::uint32_t& h = cal_list(slot);
-    e.cal_slot = slot;
-    e.cal_prev = nil;
-    e.cal_next = h;
-    if (h != nil) ev[h].cal_prev = i;
-    h = i;
-    if (slot != overflow_slot) ++cal_in_buckets;
-  }
-  void cal_unlink(std::uint32_t i) {
-    const Event& e = ev[i];
-    if (e.cal_prev != nil)
-      ev[e.cal_prev].cal_next = e.cal_next;
-    else
-      cal_list(e.cal_slot) = e.cal_next;
-    if (e.cal_next != nil) ev[e.cal_next].cal_prev = e.cal_prev;
-    if (e.cal_slot != overflow_slot) --cal_in_buckets;
-  }
-  /// Requests the list head of the bucket i's event will be filed in (a
-  /// random entry of the ring, a cache miss at large N), some work before
-  /// cal_update needs it.
-  void prefetch_filing(std::uint32_t i) const {
-    const Event& e = ev[i];
-    const std::uint32_t slot = cal_slot_of(std::min(e.coll_time, e.cross_time));
-    if (slot != overflow_slot) __builtin_prefetch(&cal_head[slot]);
-  }
-  /// Re-files i after its event changed.
-  void cal_update(std::uint32_t i) {
-    Event& e = ev[i];
-    e.key = std::min(e.coll_time, e.cross_time);
-    const std::uint32_t slot = cal_slot_of(e.key);
-    if (slot == e.cal_slot) return;
-    cal_unlink(i);
-    cal_link(i, slot);
-  }
-
-  /// Rebuilds the calendar from the events: origin now, width tuned so that
-  /// a bucket holds ~events_per_bucket events (the event rate estimated as
-  /// N / mean time to the next event), one year of as many buckets as the
-  /// ring has.
-  void cal_build() {
-    double sum = 0, first = inf;
-    std::uint64_t finite = 0;
-    for (Event& e : ev) {
-      e.key = std::min(e.coll_time, e.cross_time);
-      if (e.key < inf) sum += e.key - now, ++finite, first = std::min(first, e.key);
-    }
-    const double mean = finite > 0 ? sum / static_cast<double>(finite) : 0.0;
-    if (mean > 0) {
-      // Wide enough that the earliest event falls in the first half-year
-      // (few particles with similar event times would otherwise all land
-      // in the overflow list).
-      const double ring = static_cast<double>(cal_mask) + 1.0;
-      cal_width = std::max(events_per_bucket * mean / N, 2.0 * (first - now) / ring);
-      cal_inv_width = 1.0 / cal_width;
-    }
-    cal_origin = now;
-    cal_cur = 0;
-    cal_year_end = static_cast<std::int64_t>(cal_mask) + 1;
-    std::fill(cal_head.begin(), cal_head.end(), nil);
-    cal_overflow = nil;
-    cal_in_buckets = 0;
-    for (std::uint32_t i = N; i-- > 0;) cal_link(i, cal_slot_of(ev[i].key));
-  }
-
-  /// Starts the next year: the overflow events that fall into it move to
-  /// their buckets.
-  void cal_next_year() {
-    cal_year_end += static_cast<std::int64_t>(cal_mask) + 1;
-    for (std::uint32_t k = cal_overflow; k != nil;) {
-      const std::uint32_t next = ev[k].cal_next;
-      const std::uint32_t slot = cal_slot_of(ev[k].key);
-      if (slot != overflow_slot) {
-        cal_unlink(k);
-        cal_link(k, slot);
-      }
-      k = next;
-    }
-  }
-
-  /// Requests the particle records k's event reads first, k's event record
-  /// being at hand: its own, and for a collision the partner's particle (the
-  /// stale check) and event record (the partner's prediction starts there).
-  void prefetch_event(std::uint32_t k) const {
-    const Event& e = ev[k];
-    __builtin_prefetch(&part[k]);
-    if (e.coll_time <= e.cross_time && e.partner != no_partner) {
-      __builtin_prefetch(&part[e.partner]);
-      __builtin_prefetch(&ev[e.partner]);
-    }
-  }
-
-  /// The particle of the earliest event in the order (key, particle), or
-  /// nil when no event is finite.
-  std::uint32_t cal_top() {
-    for (;;) {
-      const std::uint32_t h = cal_head[static_cast<std::uint32_t>(cal_cur) & cal_mask];
-      if (h != nil) {
-        std::uint32_t best = h;
-        double bk = ev[h].key;
-        // The bucket's events come next: fetch their particle records, and
-        // their partners' records, now, so the misses overlap (the
-        // lookahead below covers only the first two events of a bucket:
-        // measured, md/README.md).
-        prefetch_event(h);
-        for (std::uint32_t k = ev[h].cal_next; k != nil; k = ev[k].cal_next) {
-          prefetch_event(k);
-          const double kk = ev[k].key;
-          if (kk < bk || (kk == bk && k < best)) best = k, bk = kk;
-        }
-        return best;
-      }
-      if (cal_in_buckets == 0) {
-        // Only overflow events left (a long quiet spell): rebuild around
-        // them; if none is finite there is no event.
-        cal_build();
-        if (cal_in_buckets == 0) return nil;
-        continue;
-      }
-      if (++cal_cur == cal_year_end) cal_next_year();
-      // A pipeline over the next three buckets, each stage reading only
-      // records requested one bucket earlier: the first event record of
-      // bucket +3; the second of bucket +2; for the first two events of
-      // bucket +1 the records they read first (prefetch_event) and the
-      // third event record. The bucket's first event to run is any of its
-      // events (the lists are not in time order), so without the second
-      // its partner's records arrived late about half the time (measured:
-      // md/README.md).
-      if (const std::uint32_t n = cal_head[static_cast<std::uint32_t>(cal_cur + 3) & cal_mask]; n != nil)
-        __builtin_prefetch(&ev[n]);
-      if (const std::uint32_t n = cal_head[static_cast<std::uint32_t>(cal_cur + 2) & cal_mask]; n != nil) {
-        const std::uint32_t m = ev[n].cal_next;
-        if (m != nil) __builtin_prefetch(&ev[m]);
-      }
-      if (const std::uint32_t n = cal_head[static_cast<std::uint32_t>(cal_cur + 1) & cal_mask]; n != nil) {
-        const Event& e = ev[n];
-        prefetch_event(n);
-        if (e.cal_next != nil) {
-          prefetch_event(e.cal_next);
-          const std::uint32_t m = ev[e.cal_next].cal_next;
-          if (m != nil) __builtin_prefetch(&ev[m]);
-        }
-      }
     }
   }
 
@@ -696,7 +414,7 @@ struct Simulation::Impl {
   }
   void predict(std::uint32_t i) {
     predict_core(i);
-    cal_update(i);
+    cal.update(ev.data(), i);
   }
   /// predict(i) then predict(j), the same events bit for bit, with the
   /// memory requests of the two predictions issued together: the 54 cell
@@ -713,11 +431,11 @@ struct Simulation::Impl {
     const int ni = nonempty_heads(ci, 27, fi);
     const int nj = nonempty_heads(cj, 27, fj);
     predict_scan(i, fi, ni);
-    prefetch_filing(i);
+    cal.prefetch_filing(ev[i]);
     predict_scan(j, fj, nj);
-    prefetch_filing(j);
-    cal_update(i);
-    cal_update(j);
+    cal.prefetch_filing(ev[j]);
+    cal.update(ev.data(), i);
+    cal.update(ev.data(), j);
   }
   /// Predicts every particle; all must be at time now (start, synchronous
   /// kick). With the sweep scratch (synchronous forcing of all particles,
@@ -730,7 +448,7 @@ struct Simulation::Impl {
       predict_sweep();
       if (p.check_every_event) check_sweep();
     }
-    cal_build();
+    cal.build(ev.data(), N, now);
   }
 
   /// The re-prediction sweep. The particles are copied in cell order into
@@ -994,10 +712,10 @@ struct Simulation::Impl {
     // The next crossing first: the event is then known unless the scan
     // finds an earlier collision (rarely), and its bucket can be requested.
     ev[i].cross_time = crossing(a, ev[i]);
-    prefetch_filing(i);
+    cal.prefetch_filing(ev[i]);
     for (k = 0; k < n; ++k) scan_list(i, a, first[k], best, best_j);
     if (best < old_best) set_event(i, best, best_j);  // also when the same partner is found earlier
-    cal_update(i);
+    cal.update(ev.data(), i);
     if (p.check_every_event) check_local(i);
   }
 
@@ -1175,7 +893,7 @@ struct Simulation::Impl {
     if (!last_collision.empty()) gather(last_collision);
     for (auto& e : ev)
       if (e.partner != no_partner) e.partner = new_id[e.partner];
-    cal_build();  // the lists link the old numbers
+    cal.build(ev.data(), N, now);  // the lists link the old numbers
     std::fill(head.begin(), head.end(), -1);
     for (std::uint32_t i = N; i-- > 0;) cell_push(i);
   }
@@ -1199,7 +917,7 @@ struct Simulation::Impl {
     const double enskog = enskog_collision_frequency(g.number_density, g.chi, T);
     if (p.collapse_ratio > 0 && rate > p.collapse_ratio * enskog) collapse_error(rate / enskog);
     if (p.forcing > 0 && p.kick_interval == 0) kick_dt = 1.0 / (p.kick_frequency_ratio * rate);
-    cal_build();  // re-tune the bucket width to the present event rate
+    cal.build(ev.data(), N, now);  // re-tune the bucket width to the present event rate
   }
   [[noreturn]] void collapse_error(double ratio) const {
     char msg[400];
@@ -1215,7 +933,7 @@ struct Simulation::Impl {
   void loop(double t_stop, std::uint64_t target) {
     was_interrupted = false;
     while (cnt.collisions < target) {
-      const std::uint32_t top = cal_top();
+      const std::uint32_t top = cal.top(ev.data(), part.data(), N, now);
       const double te = top == nil ? inf : ev[top].key;
       const double tn = std::min(te, next_kick);
       if (tn > t_stop) break;
@@ -1310,11 +1028,11 @@ struct Simulation::Impl {
       const double key = std::min(ev[i].coll_time, ev[i].cross_time);
       if (ev[i].key != key) fail("calendar key differs from the event", i);
       if (key < now) fail("event in the past", i);
-      if (ev[i].cal_slot != cal_slot_of(key)) fail("calendar entry in the wrong bucket", i);
+      if (ev[i].cal_slot != cal.slot_of(key)) fail("calendar entry in the wrong bucket", i);
     }
     // Every list doubly linked, each node in the list of its slot, each
     // particle once; the current bucket is within the year.
-    if (!(cal_cur < cal_year_end && cal_year_end - cal_cur <= static_cast<std::int64_t>(cal_mask) + 1))
+    if (!(cal.cur < cal.year_end && cal.year_end - cal.cur <= static_cast<std::int64_t>(cal.mask) + 1))
       fail("calendar year inconsistent", 0);
     std::fill(seen.begin(), seen.end(), 0);
     std::uint64_t in_buckets = 0;
@@ -1327,11 +1045,11 @@ struct Simulation::Impl {
         if (slot != overflow_slot) ++in_buckets;
       }
     };
-    for (std::uint32_t b = 0; b <= cal_mask; ++b) walk(cal_head[b], b);
-    walk(cal_overflow, overflow_slot);
+    for (std::uint32_t b = 0; b <= cal.mask; ++b) walk(cal.head[b], b);
+    walk(cal.overflow, overflow_slot);
     for (std::uint32_t i = 0; i < N; ++i)
       if (seen[i] != 1) fail("particle missing from the calendar", i);
-    if (in_buckets != cal_in_buckets) fail("calendar bucket count drifted", 0);
+    if (in_buckets != cal.in_buckets) fail("calendar bucket count drifted", 0);
     const double ke = recompute_kinetic();
     if (std::abs(ke - kinetic) > 1e-9 * ke) fail("kinetic energy bookkeeping drifted", 0);
   }
@@ -1382,14 +1100,14 @@ struct Simulation::Impl {
     put_vec(s, part);
     put_vec(s, ev);
     put_vec(s, head);
-    put_vec(s, cal_head);
-    put(s, cal_overflow);
-    put(s, cal_in_buckets);
-    put(s, cal_origin);
-    put(s, cal_width);
-    put(s, cal_inv_width);
-    put(s, cal_cur);
-    put(s, cal_year_end);
+    put_vec(s, cal.head);
+    put(s, cal.overflow);
+    put(s, cal.in_buckets);
+    put(s, cal.origin);
+    put(s, cal.width);
+    put(s, cal.inv_width);
+    put(s, cal.cur);
+    put(s, cal.year_end);
     put_vec(s, last_collision);
     put(s, now);
     put(s, cnt);
@@ -1428,20 +1146,20 @@ struct Simulation::Impl {
     r.get_vec(part);
     r.get_vec(ev);
     r.get_vec(head);
-    r.get_vec(cal_head);
+    r.get_vec(cal.head);
     allocate_scratch();
-    r.get(cal_overflow);
-    r.get(cal_in_buckets);
-    r.get(cal_origin);
-    r.get(cal_width);
-    r.get(cal_inv_width);
-    r.get(cal_cur);
-    r.get(cal_year_end);
+    r.get(cal.overflow);
+    r.get(cal.in_buckets);
+    r.get(cal.origin);
+    r.get(cal.width);
+    r.get(cal.inv_width);
+    r.get(cal.cur);
+    r.get(cal.year_end);
     r.get_vec(last_collision);
     const std::uint32_t nb = ring_size(N);
-    cal_mask = nb - 1;
+    cal.mask = nb - 1;
     if (part.size() != N || ev.size() != N || head.size() != static_cast<std::size_t>(nc) * nc * nc ||
-        cal_head.size() != nb)
+        cal.head.size() != nb)
       throw SimulationError("checkpoint inconsistent with its parameters");
     // The cell coordinates follow from the index (files of the first
     // version of format 2 hold zeros there).
@@ -1558,7 +1276,7 @@ int Simulation::cells_per_side() const noexcept { return impl_->nc; }
 std::size_t Simulation::memory_bytes() const noexcept {
   const Impl& m = *impl_;
   return m.part.capacity() * sizeof(Particle) + m.ev.capacity() * sizeof(Event) +
-         m.head.capacity() * sizeof(std::int32_t) + m.cal_head.capacity() * sizeof(std::uint32_t) +
+         m.head.capacity() * sizeof(std::int32_t) + m.cal.head.capacity() * sizeof(std::uint32_t) +
          m.last_collision.capacity() * sizeof(double) + m.kick_mark.capacity() +
          (m.kick_drawn.capacity() + m.kick_chosen.capacity()) * sizeof(std::uint32_t) +
          m.kick_w.capacity() * sizeof(double) + m.sweep_rec.capacity() * sizeof(Impl::SweepRecord) +
