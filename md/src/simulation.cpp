@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "calendar.hpp"
+#include "cells.hpp"
 #include "granular/md/simulation.hpp"
 #include "records.hpp"
 #include "rng.hpp"
@@ -47,13 +48,11 @@ constexpr char checkpoint_magic[8] = {'G', 'R', 'M', 'D', 'C', 'K', 'P', '2'};
 struct Simulation::Impl {
   Params p;
   Geometry g;
-  double L = 0, half_L = 0, w = 0, inv_w = 0;
-  int nc = 0;
   std::uint32_t N = 0;
 
   std::vector<Particle> part;
   std::vector<Event> ev;
-  std::vector<std::int32_t> head;  ///< first particle of each cell (-1: empty)
+  CellGrid grid;  ///< cells.hpp
   // Scratch of the re-prediction sweep (synchronous kicks of all particles
   // only; empty otherwise); not state.
   struct alignas(64) SweepRecord {
@@ -92,18 +91,13 @@ struct Simulation::Impl {
   void init_geometry() {
     g = md::validate(p);
     N = static_cast<std::uint32_t>(p.particles);
-    L = g.box;
-    half_L = 0.5 * L;
-    // At least 5 (validate: L >= 5 min_cell_size; guards the rounding of L / (L / 5)).
-    nc = std::max(5, static_cast<int>(std::floor(L / g.min_cell_size)));
-    w = L / nc;
-    inv_w = 1.0 / w;
+    grid.configure(g.box, g.min_cell_size);
   }
 
   void allocate() {
     assign_huge(part, N, Particle{});
     assign_huge(ev, N, Event{});
-    assign_huge(head, static_cast<std::size_t>(nc) * nc * nc, std::int32_t{-1});
+    grid.allocate();
     cal.allocate(N);
     if (p.tc > 0) last_collision.assign(N, -inf);
     allocate_scratch();
@@ -121,7 +115,7 @@ struct Simulation::Impl {
     const int basis = fcc ? 4 : 1;
     int k = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(N) / basis)));
     while (static_cast<std::uint64_t>(basis) * k * k * k < N) ++k;
-    const double a = L / k;
+    const double a = grid.L / k;
     const double nearest = fcc ? a / std::numbers::sqrt2 : a;
     if (!(nearest > 1.0 + 1e-9)) {
       const double sites = static_cast<double>(basis) * k * k * k;
@@ -186,7 +180,7 @@ struct Simulation::Impl {
   }
 
   void start() {
-    rebuild_cells();
+    grid.rebuild(part.data(), ev.data(), N);
     if (p.spatial_sort) spatial_sort();
     kinetic = recompute_kinetic();
     ke_t = win_t0 = est_t0 = now;
@@ -207,44 +201,6 @@ struct Simulation::Impl {
   // particles, so each particle is kicked once per kick_dt on average.
   double pair_kick_wait() { return rng_forcing.exponential() * 2.0 * kick_dt / N; }
 
-  // ---------------------------------------------------------------- cells
-  int cell_coord(double x) const {
-    int c = static_cast<int>(x * inv_w);
-    return c < 0 ? 0 : (c >= nc ? nc - 1 : c);
-  }
-  int cell_index(int cx, int cy, int cz) const { return (cz * nc + cy) * nc + cx; }
-  /// Puts i into the cell of coordinates (cx, cy, cz).
-  void cell_insert(std::uint32_t i, int cx, int cy, int cz) {
-    Event& e = ev[i];
-    e.cell = cell_index(cx, cy, cz);
-    e.cx = cx, e.cy = cy, e.cz = cz;
-    cell_push(i);
-  }
-  /// Links i into the list of its recorded cell.
-  void cell_push(std::uint32_t i) {
-    const int c = ev[i].cell;
-    part[i].next = head[c];
-    head[c] = static_cast<std::int32_t>(i);
-  }
-  // Singly linked: cells hold about one particle (cell side ~ sigma), so
-  // finding the predecessor is cheaper than keeping a prev array in memory.
-  void cell_remove(std::uint32_t i) {
-    std::int32_t* link = &head[ev[i].cell];
-    while (*link != static_cast<std::int32_t>(i)) link = &part[*link].next;
-    *link = part[i].next;
-  }
-  void rebuild_cells() {
-    std::fill(head.begin(), head.end(), -1);
-    for (std::uint32_t i = N; i-- > 0;) {
-      Particle& q = part[i];
-      for (double* x : {&q.x, &q.y, &q.z}) {
-        if (*x >= L) *x -= L;
-        if (*x < 0) *x += L;
-      }
-      cell_insert(i, cell_coord(q.x), cell_coord(q.y), cell_coord(q.z));
-    }
-  }
-
   // ------------------------------------------------------------ prediction
   void advance(Particle& q) const {
     const double dt = now - q.t;
@@ -253,8 +209,6 @@ struct Simulation::Impl {
     q.z += q.vz * dt;
     q.t = now;
   }
-  double min_image(double d) const { return d > half_L ? d - L : (d < -half_L ? d + L : d); }
-
   [[noreturn]] void overlap_error(std::uint32_t i, std::uint32_t j, double r2) const {
     char msg[300];
     std::snprintf(msg, sizeof msg,
@@ -307,21 +261,6 @@ struct Simulation::Impl {
     best_j = take ? j : best_j;
   }
 
-  /// The first particles of the non-empty cells among cells[0, n) into
-  /// first, compacted without branches (a cell is empty or not at random),
-  /// each prefetched (an empty cell's prefetch goes to particle 0); returns
-  /// their number.
-  int nonempty_heads(const int* cells, int n, std::int32_t* first) const {
-    int m = 0;
-    for (int k = 0; k < n; ++k) {
-      const std::int32_t f = head[cells[k]];
-      __builtin_prefetch(&part[static_cast<std::uint32_t>(f < 0 ? 0 : f)]);
-      first[m] = f;
-      m += f >= 0;
-    }
-    return m;
-  }
-
   /// Earliest collision of i (at time now) with the particles of the cell
   /// list starting at particle jj.
   void scan_list(std::uint32_t i, const Particle& a, std::int32_t jj, double& best,
@@ -331,8 +270,8 @@ struct Simulation::Impl {
       const Particle& b = part[j];
       const double dtj = now - b.t;
       const double t =
-          pair_time(i, j, min_image(a.x - (b.x + b.vx * dtj)), min_image(a.y - (b.y + b.vy * dtj)),
-                    min_image(a.z - (b.z + b.vz * dtj)), a.vx - b.vx, a.vy - b.vy, a.vz - b.vz);
+          pair_time(i, j, grid.min_image(a.x - (b.x + b.vx * dtj)), grid.min_image(a.y - (b.y + b.vy * dtj)),
+                    grid.min_image(a.z - (b.z + b.vz * dtj)), a.vx - b.vx, a.vy - b.vy, a.vz - b.vz);
       keep_earlier(t, j, best, best_j);  // never taken for j = i (t = inf)
     }
   }
@@ -350,8 +289,8 @@ struct Simulation::Impl {
     double best = inf;
     dir = 0;
     for (int d = 0; d < 3; ++d) {
-      const double hi = ci[d] + 1 == nc ? L : (ci[d] + 1) * w;
-      const double lo = ci[d] == 0 ? 0.0 : ci[d] * w;
+      const double hi = ci[d] + 1 == grid.nc ? grid.L : (ci[d] + 1) * grid.w;
+      const double lo = ci[d] == 0 ? 0.0 : ci[d] * grid.w;
       const bool up = v[d] > 0;
       const double q = (select(up, hi, lo) - x[d]) / v[d];
       const double t = select(v[d] != 0, q, inf);
@@ -362,8 +301,6 @@ struct Simulation::Impl {
     return now + std::max(best, 0.0);
   }
 
-  int wrap(int c) const { return c < 0 ? c + nc : (c >= nc ? c - nc : c); }
-
   void set_event(std::uint32_t i, double coll, std::uint32_t partner) {
     Event& e = ev[i];
     e.coll_time = coll;
@@ -371,24 +308,6 @@ struct Simulation::Impl {
     e.partner_count = partner == no_partner ? 0 : part[partner].count;
   }
 
-  /// The 27 cells of i's neighbourhood into cells, their heads requested.
-  void neighbourhood(std::uint32_t i, int* cells) const {
-    const int cx = ev[i].cx, cy = ev[i].cy, cz = ev[i].cz;
-    const int xm = wrap(cx - 1), xp = wrap(cx + 1);
-    int k = 0;
-    for (int dz = -1; dz <= 1; ++dz) {
-      const int z = wrap(cz + dz);
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int base = (z * nc + wrap(cy + dy)) * nc;
-        cells[k] = base + xm;
-        cells[k + 1] = base + cx;
-        cells[k + 2] = base + xp;
-        __builtin_prefetch(&head[cells[k]]);
-        __builtin_prefetch(&head[cells[k + 2]]);
-        k += 3;
-      }
-    }
-  }
   /// The rest of i's prediction once the first particles of its non-empty
   /// cells are known: the scan, the event, the next crossing.
   void predict_scan(std::uint32_t i, const std::int32_t* first, int n) {
@@ -407,9 +326,9 @@ struct Simulation::Impl {
   /// one inside the branchy scan (measured: md/README.md).
   void predict_core(std::uint32_t i) {
     int cells[27];
-    neighbourhood(i, cells);
+    grid.neighbourhood(ev[i].cx, ev[i].cy, ev[i].cz, cells);
     std::int32_t first[27];
-    const int n = nonempty_heads(cells, 27, first);
+    const int n = grid.nonempty_heads(part.data(), cells, 27, first);
     predict_scan(i, first, n);
   }
   void predict(std::uint32_t i) {
@@ -425,11 +344,11 @@ struct Simulation::Impl {
   /// after both scans, their buckets' list heads requested meanwhile.
   void predict_pair(std::uint32_t i, std::uint32_t j) {
     int ci[27], cj[27];
-    neighbourhood(i, ci);
-    neighbourhood(j, cj);
+    grid.neighbourhood(ev[i].cx, ev[i].cy, ev[i].cz, ci);
+    grid.neighbourhood(ev[j].cx, ev[j].cy, ev[j].cz, cj);
     std::int32_t fi[27], fj[27];
-    const int ni = nonempty_heads(ci, 27, fi);
-    const int nj = nonempty_heads(cj, 27, fj);
+    const int ni = grid.nonempty_heads(part.data(), ci, 27, fi);
+    const int nj = grid.nonempty_heads(part.data(), cj, 27, fj);
     predict_scan(i, fi, ni);
     cal.prefetch_filing(ev[i]);
     predict_scan(j, fj, nj);
@@ -464,22 +383,22 @@ struct Simulation::Impl {
   /// cell lists are rebuilt afterwards in particle order.
   void predict_sweep() {
     const double reach2 = 2.0 * sweep_reach();
-    std::fill(head.begin(), head.end(), 0);
-    for (std::uint32_t i = 0; i < N; ++i) ++head[ev[i].cell];
+    std::fill(grid.head.begin(), grid.head.end(), 0);
+    for (std::uint32_t i = 0; i < N; ++i) ++grid.head[ev[i].cell];
     std::int32_t sum = 0;
-    for (auto& h : head) {
+    for (auto& h : grid.head) {
       const std::int32_t k = h;
       h = sum;
       sum += k;
     }
     for (std::uint32_t i = 0; i < N; ++i) {
-      const std::uint32_t k = static_cast<std::uint32_t>(head[ev[i].cell]++);
+      const std::uint32_t k = static_cast<std::uint32_t>(grid.head[ev[i].cell]++);
       const Particle& q = part[i];
       sweep_rec[k] = {q.x, q.y, q.z, q.vx, q.vy, q.vz, inf, no_partner, i};
     }
     // Now head[c] is the end of cell c in the copy and head[c - 1] its start.
-    auto first = [&](int c) { return c == 0 ? 0u : static_cast<std::uint32_t>(head[c - 1]); };
-    auto last = [&](int c) { return static_cast<std::uint32_t>(head[c]); };
+    auto first = [&](int c) { return c == 0 ? 0u : static_cast<std::uint32_t>(grid.head[c - 1]); };
+    auto last = [&](int c) { return static_cast<std::uint32_t>(grid.head[c]); };
     // The forward half, (dz > 0) or (dz = 0, dy > 0) or (dz = dy = 0,
     // dx > 0), as ranges of the copy: a row of 3 cells is one range unless
     // it wraps in x. Each range carries the periodic image shift of its
@@ -490,31 +409,31 @@ struct Simulation::Impl {
       std::uint32_t lo, hi;
       double sx, sy, sz;
     };
-    auto shift = [&](int c0, int d) { return c0 + d >= nc ? -L : (c0 + d < 0 ? L : 0.0); };
+    auto shift = [&](int c0, int d) { return c0 + d >= grid.nc ? -grid.L : (c0 + d < 0 ? grid.L : 0.0); };
     static constexpr int rows[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
     int c = 0;
-    for (int cz = 0; cz < nc; ++cz)
-      for (int cy = 0; cy < nc; ++cy) {
+    for (int cz = 0; cz < grid.nc; ++cz)
+      for (int cy = 0; cy < grid.nc; ++cy) {
         // The four forward rows of this row of cells: start and shifts.
         int row_base[4];
         double row_sy[4], row_sz[4];
         for (int q = 0; q < 4; ++q) {
           row_sy[q] = shift(cy, rows[q][0]);
           row_sz[q] = shift(cz, rows[q][1]);
-          row_base[q] = (wrap(cz + rows[q][1]) * nc + wrap(cy + rows[q][0])) * nc;
+          row_base[q] = (grid.wrap(cz + rows[q][1]) * grid.nc + grid.wrap(cy + rows[q][0])) * grid.nc;
         }
-        for (int cx = 0; cx < nc; ++cx, ++c) {
+        for (int cx = 0; cx < grid.nc; ++cx, ++c) {
           const std::uint32_t s = first(c), e = last(c);
           if (s == e) continue;
           Range rg[14];
           int nr = 0;
-          const int xm = wrap(cx - 1), xp = wrap(cx + 1);
+          const int xm = grid.wrap(cx - 1), xp = grid.wrap(cx + 1);
           rg[nr++] = {s, e, 0.0, 0.0, 0.0};  // own cell (from the next particle on)
-          rg[nr++] = {first(cell_index(xp, cy, cz)), last(cell_index(xp, cy, cz)), shift(cx, 1), 0.0, 0.0};
+          rg[nr++] = {first(grid.index(xp, cy, cz)), last(grid.index(xp, cy, cz)), shift(cx, 1), 0.0, 0.0};
           for (int q = 0; q < 4; ++q) {
             const double sy = row_sy[q], sz = row_sz[q];
             const int row = row_base[q];
-            if (cx > 0 && cx < nc - 1) {
+            if (cx > 0 && cx < grid.nc - 1) {
               rg[nr++] = {first(row + cx - 1), last(row + cx + 1), 0.0, sy, sz};
             } else {
               rg[nr++] = {first(row + xm), last(row + xm), shift(cx, -1), sy, sz};
@@ -559,11 +478,11 @@ struct Simulation::Impl {
       ev[a.id].coll_time = a.best;
       ev[a.id].partner = a.partner;
     }
-    std::fill(head.begin(), head.end(), -1);
+    std::fill(grid.head.begin(), grid.head.end(), -1);
     for (std::uint32_t i = N; i-- > 0;) {
       Event& f = ev[i];
       f.partner_count = f.partner == no_partner ? 0 : part[f.partner].count;
-      cell_push(i);
+      grid.push(part.data(), ev.data(), i);
     }
   }
 
@@ -617,7 +536,8 @@ struct Simulation::Impl {
     Particle& b = part[j];
     advance(a);
     advance(b);
-    const double rx = min_image(a.x - b.x), ry = min_image(a.y - b.y), rz = min_image(a.z - b.z);
+    const double rx = grid.min_image(a.x - b.x), ry = grid.min_image(a.y - b.y),
+                 rz = grid.min_image(a.z - b.z);
     const double r = std::sqrt(rx * rx + ry * ry + rz * rz);
     const double nx = rx / r, ny = ry / r, nz = rz / r;
     const double gx = a.vx - b.vx, gy = a.vy - b.vy, gz = a.vz - b.vz;
@@ -675,40 +595,40 @@ struct Simulation::Impl {
     double* x = d == 0 ? &a.x : (d == 1 ? &a.y : &a.z);
     if (up) {
       ++ci[d];
-      *x = ci[d] * w;
-      if (ci[d] == nc) ci[d] = 0, *x = 0.0;
+      *x = ci[d] * grid.w;
+      if (ci[d] == grid.nc) ci[d] = 0, *x = 0.0;
     } else {
-      *x = ci[d] == 0 ? L : ci[d] * w;
-      ci[d] = ci[d] == 0 ? nc - 1 : ci[d] - 1;
+      *x = ci[d] == 0 ? grid.L : ci[d] * grid.w;
+      ci[d] = ci[d] == 0 ? grid.nc - 1 : ci[d] - 1;
     }
     // Only the 9 cells of the far layer are new neighbours; the stored
     // collision (even if its partner has changed since: then it fires early
     // and re-predicts) stays a lower bound for the old neighbourhood. Their
     // heads are requested first, so that they arrive while the particle
     // moves between the cell lists (a walk of dependent loads).
-    const int layer = wrap(ci[d] + (up ? 1 : -1));
+    const int layer = grid.wrap(ci[d] + (up ? 1 : -1));
     const int d1 = (d + 1) % 3, d2 = (d + 2) % 3;
     int cc[3];
     cc[d] = layer;
     int cells[9];
     int k = 0;
     for (int o1 = -1; o1 <= 1; ++o1) {
-      cc[d1] = wrap(ci[d1] + o1);
+      cc[d1] = grid.wrap(ci[d1] + o1);
       for (int o2 = -1; o2 <= 1; ++o2) {
-        cc[d2] = wrap(ci[d2] + o2);
-        cells[k] = cell_index(cc[0], cc[1], cc[2]);
-        __builtin_prefetch(&head[cells[k]]);
+        cc[d2] = grid.wrap(ci[d2] + o2);
+        cells[k] = grid.index(cc[0], cc[1], cc[2]);
+        __builtin_prefetch(&grid.head[cells[k]]);
         ++k;
       }
     }
-    cell_remove(i);
-    cell_insert(i, ci[0], ci[1], ci[2]);
+    grid.remove(part.data(), ev.data(), i);
+    grid.insert(part.data(), ev.data(), i, ci[0], ci[1], ci[2]);
     ++cnt.cell_crossings;
     const double old_best = ev[i].coll_time;
     double best = old_best;
     std::uint32_t best_j = ev[i].partner;
     std::int32_t first[9];
-    const int n = nonempty_heads(cells, 9, first);
+    const int n = grid.nonempty_heads(part.data(), cells, 9, first);
     // The next crossing first: the event is then known unless the scan
     // finds an earlier collision (rarely), and its bucket can be requested.
     ev[i].cross_time = crossing(a, ev[i]);
@@ -865,8 +785,8 @@ struct Simulation::Impl {
   void spatial_sort() {
     std::vector<std::uint32_t> new_id(N), order;
     order.reserve(N);
-    for (std::size_t c = 0; c < head.size(); ++c)
-      for (std::int32_t jj = head[c]; jj >= 0; jj = part[jj].next)
+    for (std::size_t c = 0; c < grid.head.size(); ++c)
+      for (std::int32_t jj = grid.head[c]; jj >= 0; jj = part[jj].next)
         order.push_back(static_cast<std::uint32_t>(jj));
     for (std::uint32_t k = 0; k < N; ++k) new_id[order[k]] = k;
     // In-place gather a[k] <- a[order[k]] along the permutation's cycles,
@@ -894,8 +814,7 @@ struct Simulation::Impl {
     for (auto& e : ev)
       if (e.partner != no_partner) e.partner = new_id[e.partner];
     cal.build(ev.data(), N, now);  // the lists link the old numbers
-    std::fill(head.begin(), head.end(), -1);
-    for (std::uint32_t i = N; i-- > 0;) cell_push(i);
+    grid.relink(part.data(), ev.data(), N);
   }
 
   /// Every N collisions: re-estimate the automatic kick interval from the
@@ -986,15 +905,16 @@ struct Simulation::Impl {
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
-          for (std::int32_t jj = head[cell_index(wrap(cx + dx), wrap(cy + dy), wrap(cz + dz))]; jj >= 0;
-               jj = part[jj].next) {
+          for (std::int32_t jj =
+                   grid.head[grid.index(grid.wrap(cx + dx), grid.wrap(cy + dy), grid.wrap(cz + dz))];
+               jj >= 0; jj = part[jj].next) {
             const std::uint32_t j = static_cast<std::uint32_t>(jj);
             if (j == i) continue;
             const Particle& b = part[j];
             const double dtj = now - b.t;
-            const double rx = min_image(ax - (b.x + b.vx * dtj));
-            const double ry = min_image(ay - (b.y + b.vy * dtj));
-            const double rz = min_image(az - (b.z + b.vz * dtj));
+            const double rx = grid.min_image(ax - (b.x + b.vx * dtj));
+            const double ry = grid.min_image(ay - (b.y + b.vy * dtj));
+            const double rz = grid.min_image(az - (b.z + b.vz * dtj));
             const double r2 = rx * rx + ry * ry + rz * rz;
             if (r2 - 1.0 < -overlap_tolerance) overlap_error(i, j, r2);
           }
@@ -1007,14 +927,14 @@ struct Simulation::Impl {
       throw SimulationError(msg);
     };
     std::vector<std::uint32_t> seen(N, 0);
-    for (std::size_t c = 0; c < head.size(); ++c)
-      for (std::int32_t jj = head[c]; jj >= 0; jj = part[jj].next) {
+    for (std::size_t c = 0; c < grid.head.size(); ++c)
+      for (std::int32_t jj = grid.head[c]; jj >= 0; jj = part[jj].next) {
         if (ev[jj].cell != static_cast<int>(c)) fail("cell list and particle cell disagree", jj);
-        if (cell_index(ev[jj].cx, ev[jj].cy, ev[jj].cz) != ev[jj].cell)
+        if (grid.index(ev[jj].cx, ev[jj].cy, ev[jj].cz) != ev[jj].cell)
           fail("cell coordinates disagree with the cell", jj);
         if (++seen[jj] > 1) fail("particle listed twice in the cell lists", jj);
       }
-    const double tol = 1e-9 * std::max(1.0, L);
+    const double tol = 1e-9 * std::max(1.0, grid.L);
     for (std::uint32_t i = 0; i < N; ++i) {
       if (seen[i] != 1) fail("particle missing from the cell lists", i);
       const Particle& a = part[i];
@@ -1023,7 +943,8 @@ struct Simulation::Impl {
       const double x[3] = {a.x + a.vx * dt, a.y + a.vy * dt, a.z + a.vz * dt};
       const int ci[3] = {ev[i].cx, ev[i].cy, ev[i].cz};
       for (int d = 0; d < 3; ++d)
-        if (x[d] < ci[d] * w - tol || x[d] > (ci[d] + 1) * w + tol) fail("particle outside its cell", i);
+        if (x[d] < ci[d] * grid.w - tol || x[d] > (ci[d] + 1) * grid.w + tol)
+          fail("particle outside its cell", i);
       check_local(i);
       const double key = std::min(ev[i].coll_time, ev[i].cross_time);
       if (ev[i].key != key) fail("calendar key differs from the event", i);
@@ -1099,7 +1020,7 @@ struct Simulation::Impl {
     put(s, p);
     put_vec(s, part);
     put_vec(s, ev);
-    put_vec(s, head);
+    put_vec(s, grid.head);
     put_vec(s, cal.head);
     put(s, cal.overflow);
     put(s, cal.in_buckets);
@@ -1145,7 +1066,7 @@ struct Simulation::Impl {
     init_geometry();
     r.get_vec(part);
     r.get_vec(ev);
-    r.get_vec(head);
+    r.get_vec(grid.head);
     r.get_vec(cal.head);
     allocate_scratch();
     r.get(cal.overflow);
@@ -1158,15 +1079,15 @@ struct Simulation::Impl {
     r.get_vec(last_collision);
     const std::uint32_t nb = ring_size(N);
     cal.mask = nb - 1;
-    if (part.size() != N || ev.size() != N || head.size() != static_cast<std::size_t>(nc) * nc * nc ||
-        cal.head.size() != nb)
+    if (part.size() != N || ev.size() != N ||
+        grid.head.size() != static_cast<std::size_t>(grid.nc) * grid.nc * grid.nc || cal.head.size() != nb)
       throw SimulationError("checkpoint inconsistent with its parameters");
     // The cell coordinates follow from the index (files of the first
     // version of format 2 hold zeros there).
     for (Event& e : ev) {
-      if (e.cell < 0 || static_cast<std::size_t>(e.cell) >= head.size())
+      if (e.cell < 0 || static_cast<std::size_t>(e.cell) >= grid.head.size())
         throw SimulationError("checkpoint inconsistent: a particle's cell is out of range");
-      e.cx = e.cell % nc, e.cy = (e.cell / nc) % nc, e.cz = e.cell / (nc * nc);
+      e.cx = e.cell % grid.nc, e.cy = (e.cell / grid.nc) % grid.nc, e.cz = e.cell / (grid.nc * grid.nc);
     }
     r.get(now);
     r.get(cnt);
@@ -1225,7 +1146,7 @@ Snapshot Simulation::snapshot() {
   Snapshot s;
   s.time = m.now;
   s.particles = m.N;
-  s.box = m.L;
+  s.box = m.grid.L;
   s.counters = m.cnt;
   s.window = m.now - m.win_t0;
   s.window_collisions = m.cnt.collisions - m.win_coll0;
@@ -1238,7 +1159,7 @@ Snapshot Simulation::snapshot() {
   s.momentum = {mom[0], mom[1], mom[2]};
   const double N = m.N;
   s.temperature = (v2 - (mom[0] * mom[0] + mom[1] * mom[1] + mom[2] * mom[2]) / N) / (3.0 * N);
-  const double V = m.L * m.L * m.L;
+  const double V = m.grid.L * m.grid.L * m.grid.L;
   if (s.window > 0) {
     const double ke_int = m.ke_integral + m.kinetic * (m.now - m.ke_t);
     s.mean_temperature = 2.0 * ke_int / (3.0 * N * s.window);
@@ -1272,11 +1193,11 @@ const Params& Simulation::params() const noexcept { return impl_->p; }
 const Geometry& Simulation::geometry() const noexcept { return impl_->g; }
 Counters Simulation::counters() const noexcept { return impl_->cnt; }
 double Simulation::kick_interval() const noexcept { return impl_->p.forcing > 0 ? impl_->kick_dt : 0.0; }
-int Simulation::cells_per_side() const noexcept { return impl_->nc; }
+int Simulation::cells_per_side() const noexcept { return impl_->grid.nc; }
 std::size_t Simulation::memory_bytes() const noexcept {
   const Impl& m = *impl_;
   return m.part.capacity() * sizeof(Particle) + m.ev.capacity() * sizeof(Event) +
-         m.head.capacity() * sizeof(std::int32_t) + m.cal.head.capacity() * sizeof(std::uint32_t) +
+         m.grid.head.capacity() * sizeof(std::int32_t) + m.cal.head.capacity() * sizeof(std::uint32_t) +
          m.last_collision.capacity() * sizeof(double) + m.kick_mark.capacity() +
          (m.kick_drawn.capacity() + m.kick_chosen.capacity()) * sizeof(std::uint32_t) +
          m.kick_w.capacity() * sizeof(double) + m.sweep_rec.capacity() * sizeof(Impl::SweepRecord) +
