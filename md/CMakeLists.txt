@@ -1,6 +1,10 @@
 add_library(granular_md
   src/params.cpp
+  src/checkpoint.cpp
+  src/invariants.cpp
+  src/kick_schemes.cpp
   src/simulation.cpp
+  src/sweep.cpp
 )
 add_library(granular::md ALIAS granular_md)
 target_include_directories(granular_md PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,0 +1,81 @@
+#pragma once
+// The kick schemes (docs/physics.md, "Forcing"), inline part: the dispatch
+// the event loop calls, and the random-pair scheme, which runs several times
+// per collision and must inline into the loop.
+#include "engine.hpp"
+#include "forcing.hpp"
+
+namespace granular::md {
+
+/// The kick due now (next_kick), by the scheme in use; sets next_kick.
+inline void Simulation::Impl::kick() {
+  if (p.kick_scheme == KickScheme::Synchronous)
+    synchronous_kick();  // all particles, or a subset (subset_kick)
+  else
+    pair_kick();
+}
+
+inline void Simulation::Impl::schedule_first_kick() {
+  next_kick = p.kick_scheme == KickScheme::Synchronous ? now + kick_step() : now + pair_kick_wait();
+}
+
+inline double Simulation::Impl::pair_kick_wait() {
+  return forcing::pair_kick_wait(rng_forcing.exponential(), kick_dt, N);
+}
+
+inline void Simulation::Impl::pair_kick() {
+  // docs/physics.md, "Forcing": a random pair kicked +w / -w, w with
+  // variance 2 F kick_dt per component.
+  std::uint32_t i, j;
+  draw_pair(rng_forcing, i, j);
+  double wx, wy, wz;
+  forcing::draw_kick(rng_forcing, forcing::kick_sd(p.forcing, kick_dt), wx, wy, wz);
+  Particle& a = part[i];
+  Particle& b = part[j];
+  advance(a);
+  advance(b);
+  const double before = a.vx * a.vx + a.vy * a.vy + a.vz * a.vz + b.vx * b.vx + b.vy * b.vy + b.vz * b.vz;
+  a.vx += wx, a.vy += wy, a.vz += wz;
+  b.vx -= wx, b.vy -= wy, b.vz -= wz;
+  const double after = a.vx * a.vx + a.vy * a.vy + a.vz * a.vz + b.vx * b.vx + b.vy * b.vy + b.vz * b.vz;
+  note_kinetic_change(0.5 * (after - before));
+  ++a.count;
+  ++b.count;
+  cnt.kicks += 2;
+  ++cnt.kick_events;
+  predict_pair(i, j);
+  if (p.check_every_event) {
+    check_local(i);
+    check_local(j);
+  }
+  next_kick = now + pair_kick_wait();
+  // The next kick's pair, drawn from a copy of the stream (the draws come
+  // next in it: nothing else draws from it between pair kicks), so that
+  // its records arrive while the events in between run.
+  detail::Rng peek = rng_forcing;
+  std::uint32_t ni, nj;
+  draw_pair(peek, ni, nj);
+  for (const std::uint32_t k : {ni, nj}) {
+    __builtin_prefetch(&part[k]);
+    __builtin_prefetch(&ev[k]);
+  }
+}
+
+/// A random pair i != j, uniform.
+inline void Simulation::Impl::draw_pair(detail::Rng& rng, std::uint32_t& i, std::uint32_t& j) const {
+  i = static_cast<std::uint32_t>(rng.below(N));
+  j = static_cast<std::uint32_t>(rng.below(N - 1));
+  if (j >= i) ++j;
+}
+
+/// Interval between synchronous kick instants: kick_dt, or kick_dt N_k / N
+/// when only N_k particles are kicked per step.
+inline double Simulation::Impl::kick_step() const {
+  return subset_kicks() ? forcing::subset_step(kick_dt, static_cast<double>(p.kicked_particles), N) : kick_dt;
+}
+
+inline bool Simulation::Impl::subset_kicks() const {
+  return p.kicked_particles != 0 && p.kicked_particles < N;
+}
+
+}  // namespace granular::md

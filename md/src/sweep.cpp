@@ -1,0 +1,174 @@
+// The re-prediction of all particles at once after a synchronous kick of
+// every particle: one cache-friendly sweep over the particles in cell order
+// instead of N predictions (docs/measurements/md.md).
+#include "engine.hpp"
+
+namespace granular::md {
+
+/// Predicts every particle; all must be at time now (start, synchronous
+/// kick). With the sweep scratch (synchronous forcing of all particles,
+/// where this runs every kick interval and is the dominant cost of a
+/// forced run) it is one cache-friendly sweep, else N predictions.
+void Simulation::Impl::predict_all() {
+  if (sweep_rec.empty()) {
+    for (std::uint32_t i = 0; i < N; ++i) predict_core(i);
+  } else {
+    predict_sweep();
+    if (p.check_every_event) check_sweep();
+  }
+  cal.build(ev.data(), N, now);
+}
+
+/// The re-prediction sweep. The particles are copied in cell order into
+/// contiguous scratch (a counting sort on the cell index, the cell heads
+/// serving as the cell offsets meanwhile), and the cells are swept in
+/// order: each particle meets the later particles of its own cell and
+/// those of the 13 cells of the forward half of its neighbourhood, whose
+/// rows of 3 cells are contiguous in the copy, and the pair's time updates
+/// both particles. Half the pair computations of N predictions, on
+/// streamed memory instead of linked lists (measured: docs/measurements/md.md).
+/// Ties go to the smaller partner index (earlier()), as in a particle's
+/// own prediction, so the sweep gives the same events bit for bit. The
+/// cell lists are rebuilt afterwards in particle order.
+void Simulation::Impl::predict_sweep() {
+  const double reach2 = 2.0 * sweep_reach();
+  std::fill(grid.head.begin(), grid.head.end(), 0);
+  for (std::uint32_t i = 0; i < N; ++i) ++grid.head[ev[i].cell];
+  std::int32_t sum = 0;
+  for (auto& h : grid.head) {
+    const std::int32_t k = h;
+    h = sum;
+    sum += k;
+  }
+  for (std::uint32_t i = 0; i < N; ++i) {
+    const std::uint32_t k = static_cast<std::uint32_t>(grid.head[ev[i].cell]++);
+    const Particle& q = part[i];
+    sweep_rec[k] = {q.x, q.y, q.z, q.vx, q.vy, q.vz, inf, no_partner, i};
+  }
+  // Now head[c] is the end of cell c in the copy and head[c - 1] its start.
+  auto first = [&](int c) { return c == 0 ? 0u : static_cast<std::uint32_t>(grid.head[c - 1]); };
+  auto last = [&](int c) { return static_cast<std::uint32_t>(grid.head[c]); };
+  // The forward half, (dz > 0) or (dz = 0, dy > 0) or (dz = dy = 0,
+  // dx > 0), as ranges of the copy: a row of 3 cells is one range unless
+  // it wraps in x. Each range carries the periodic image shift of its
+  // cells, which equals the minimum image (cells >= 5 per side: unwrapped
+  // neighbours are < L/2 apart, wrapped ones > L/2), so the pair loop has
+  // no image branches.
+  struct Range {
+    std::uint32_t lo, hi;
+    double sx, sy, sz;
+  };
+  auto shift = [&](int c0, int d) { return c0 + d >= grid.nc ? -grid.L : (c0 + d < 0 ? grid.L : 0.0); };
+  static constexpr int rows[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+  int c = 0;
+  for (int cz = 0; cz < grid.nc; ++cz)
+    for (int cy = 0; cy < grid.nc; ++cy) {
+      // The four forward rows of this row of cells: start and shifts.
+      int row_base[4];
+      double row_sy[4], row_sz[4];
+      for (int q = 0; q < 4; ++q) {
+        row_sy[q] = shift(cy, rows[q][0]);
+        row_sz[q] = shift(cz, rows[q][1]);
+        row_base[q] = (grid.wrap(cz + rows[q][1]) * grid.nc + grid.wrap(cy + rows[q][0])) * grid.nc;
+      }
+      for (int cx = 0; cx < grid.nc; ++cx, ++c) {
+        const std::uint32_t s = first(c), e = last(c);
+        if (s == e) continue;
+        Range rg[14];
+        int nr = 0;
+        const int xm = grid.wrap(cx - 1), xp = grid.wrap(cx + 1);
+        rg[nr++] = {s, e, 0.0, 0.0, 0.0};  // own cell (from the next particle on)
+        rg[nr++] = {first(grid.index(xp, cy, cz)), last(grid.index(xp, cy, cz)), shift(cx, 1), 0.0, 0.0};
+        for (int q = 0; q < 4; ++q) {
+          const double sy = row_sy[q], sz = row_sz[q];
+          const int row = row_base[q];
+          if (cx > 0 && cx < grid.nc - 1) {
+            rg[nr++] = {first(row + cx - 1), last(row + cx + 1), 0.0, sy, sz};
+          } else {
+            rg[nr++] = {first(row + xm), last(row + xm), shift(cx, -1), sy, sz};
+            rg[nr++] = {first(row + cx), last(row + cx), 0.0, sy, sz};
+            rg[nr++] = {first(row + xp), last(row + xp), shift(cx, 1), sy, sz};
+          }
+        }
+        const int ci[3] = {cx, cy, cz};
+        for (std::uint32_t k = s; k < e; ++k) {
+          SweepRecord& a = sweep_rec[k];
+          const std::uint32_t i = a.id;
+          double best = a.best;
+          std::uint32_t best_j = a.partner;
+          rg[0].lo = k + 1;
+          for (int r = 0; r < nr; ++r) {
+            const Range& q = rg[r];
+            for (std::uint32_t m = q.lo; m < q.hi; ++m) {
+              SweepRecord& b = sweep_rec[m];
+              // (a - b) + shift is min_image(a - b) bit for bit.
+              const double rx = (a.x - b.x) + q.sx, ry = (a.y - b.y) + q.sy, rz = (a.z - b.z) + q.sz;
+              const double vx = a.vx - b.vx, vy = a.vy - b.vy, vz = a.vz - b.vz;
+              // Beyond the horizon (sweep_reach): most pairs, a branch
+              // that is rarely not taken.
+              if ((rx * rx + ry * ry + rz * rz) - 1.0 > -(rx * vx + ry * vy + rz * vz) * reach2) continue;
+              // Both particles' bests updated by selects (pair_time has
+              // no branches either: md/README.md, "Scheme").
+              const std::uint32_t j = b.id;
+              const double t = pair_time(i, j, rx, ry, rz, vx, vy, vz);
+              keep_earlier(t, j, best, best_j);
+              keep_earlier(t, i, b.best, b.partner);
+            }
+          }
+          a.best = best;
+          a.partner = best_j;
+          ev[i].cross_time = crossing(a.x, a.y, a.z, a.vx, a.vy, a.vz, ci, ev[i].cross_dir);
+        }
+      }
+    }
+  // Only now are the bests final: a cell's forward half wraps around the
+  // box to cells swept earlier, whose particles it still updates.
+  for (const SweepRecord& a : sweep_rec) {
+    ev[a.id].coll_time = a.best;
+    ev[a.id].partner = a.partner;
+  }
+  std::fill(grid.head.begin(), grid.head.end(), -1);
+  for (std::uint32_t i = N; i-- > 0;) {
+    Event& f = ev[i];
+    f.partner_count = f.partner == no_partner ? 0 : part[f.partner].count;
+    grid.push(part.data(), ev.data(), i);
+  }
+}
+
+/// The sweep's horizon. The sweep runs at a synchronous kick, and every
+/// event is predicted again at the next one (next_kick, already set):
+/// a collision after it is never executed, and the sweep need not find
+/// it. A pair at separation r, relative velocity v, b = r.v, c = r^2 - 1
+/// meets at the smaller root t = c / (-b + sqrt(b^2 - v^2 c)) >= c / (-2 b)
+/// (b < 0; separating pairs never meet), so c > -2 b R implies t > R. The
+/// sweep skips such pairs with R this far ahead: 1e-6 relative and 1e-13
+/// of the time itself beyond the next kick, far more than the rounding of
+/// the root and of now + root, so that every skipped pair's time, as
+/// pair_time would compute it, is later than next_kick. Every collision
+/// up to the next kick is therefore found exactly as by the full sweep,
+/// and the run is the same bit for bit; a particle whose earliest
+/// collision lies beyond keeps a later one or none.
+double Simulation::Impl::sweep_reach() const {
+  return (next_kick - now) * (1.0 + 1e-6) + 1e-13 * std::abs(next_kick);
+}
+
+/// Debug check of the sweep: each particle's collision time and partner
+/// equal those of its own full prediction, bit for bit, up to the sweep's
+/// horizon; beyond it both are later than the next kick.
+void Simulation::Impl::check_sweep() {
+  for (std::uint32_t i = 0; i < N; ++i) {
+    const double t = ev[i].coll_time;
+    const std::uint32_t j = ev[i].partner;
+    predict_core(i);
+    if (t > next_kick && ev[i].coll_time > next_kick) continue;
+    if (!(ev[i].partner == j && (ev[i].coll_time == t || (std::isinf(t) && std::isinf(ev[i].coll_time))))) {
+      char msg[300];
+      std::snprintf(msg, sizeof msg,
+                    "re-prediction sweep disagrees at t = %.17g: particle %u, sweep %.17g (partner %u), own "
+                    "prediction %.17g (partner %u)",
+                    now, i, t, j, ev[i].coll_time, ev[i].partner);
+      throw SimulationError(msg);
+    }
+  }
+}
+}  // namespace granular::md
