@@ -106,8 +106,9 @@ struct Calendar {
   /// Rebuilds the calendar from the n events at time now: origin now, width
   /// tuned so that a bucket holds ~events_per_bucket events (the event rate
   /// estimated as n / mean time to the next event), one year of as many
-  /// buckets as the ring has.
-  void build(Event* ev, std::uint32_t n, double now) {
+  /// buckets as the ring has. Not inlined: it runs every N collisions, and
+  /// inlined into top() it bloats the event loop around the hot path.
+  [[gnu::noinline]] void build(Event* ev, std::uint32_t n, double now) {
     double sum = 0, first = inf;
     std::uint64_t finite = 0;
     for (std::uint32_t i = 0; i < n; ++i) {
