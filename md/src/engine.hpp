@@ -33,7 +33,6 @@ using namespace detail;
 struct Simulation::Impl {
   Params p;
   Geometry g;
-  std::uint32_t N = 0;
 
   std::vector<Particle> part;
   std::vector<Event> ev;
@@ -71,6 +70,9 @@ struct Simulation::Impl {
   CollisionHook hook;
   const volatile std::sig_atomic_t* stop_flag = nullptr;
   bool was_interrupted = false;
+  // Here rather than beside the geometry: the members' offsets matter to
+  // the speed at N ~ 1e5 (docs/measurements/md.md, "The engine split").
+  std::uint32_t N = 0;  ///< particles
 
   // ---------------------------------------------------------------- setup
 
