@@ -2,10 +2,14 @@
 //  1. accepted collisions per second on one core at N = 1e5 and 1e6, hard
 //     spheres and pseudo-Maxwell, steady heated gas at e = 0.1, nu = 0.2145;
 //  2. memory per particle;
-//  3. wall and CPU time to reach SE(a2) = 1e-4 at e = 0.1 (hard spheres).
-// Usage: bench_dsmc [--quick] [--majorant K] [--se-only] [--throughput-only]
+//  3. wall and CPU time to reach SE(a2) = 1e-4 at e = 0.1 (hard spheres);
+//  4. the kick schemes (Params::forcing_scheme sync | pairs) at N = 1e5,
+//     hard spheres: accepted collisions, particle kicks and kick events per
+//     CPU second.
+// Usage: bench_dsmc [--quick] [--majorant K] [--se-only] [--throughput-only] [--kicks-only]
 //   --quick: N = 1e5 only, shorter runs; --majorant K: hard-sphere kappa
-//   (default Params::majorant); --se-only / --throughput-only: one part only.
+//   (default Params::majorant); --se-only / --throughput-only (exact forcing)
+//   / --kicks-only: one part only.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,6 +26,7 @@
 
 namespace {
 
+using granular::dsmc::ForcingScheme;
 using granular::dsmc::Gas;
 using granular::dsmc::Kernel;
 using granular::dsmc::Params;
@@ -55,6 +60,33 @@ void throughput(std::size_t N, Kernel kernel, double collisions_per_particle) {
       granular::dsmc::kernel_name(kernel), N, acc, acc / (c1 - c0), cand / (c1 - c0), acc / cand,
       1e9 * (c1 - c0) / acc, c1 - c0, w1 - w0,
       static_cast<unsigned long long>(s1.majorant_violations - s0.majorant_violations));
+}
+
+void kick_throughput(std::size_t N, ForcingScheme scheme, double R, std::uint64_t nk,
+                     double collisions_per_particle) {
+  Params p;
+  p.majorant = kappa;
+  p.particles = N;
+  p.restitution = 0.1;
+  p.seed = 7;
+  p.forcing_scheme = scheme;
+  p.kick_ratio = R;
+  p.kicked_particles = nk;
+  Gas gas(p);
+  const double tau = gas.collision_time();
+  gas.advance_to(2.0 * tau);
+  const auto s0 = gas.snapshot();
+  const double c0 = cpu_seconds();
+  gas.advance_to(gas.time() + collisions_per_particle * tau);
+  const double c1 = cpu_seconds();
+  const auto s1 = gas.snapshot();
+  const double acc = double(s1.collisions - s0.collisions), cpu = c1 - c0;
+  const double kicks = double(s1.kicks - s0.kicks), events = double(s1.kick_events - s0.kick_events);
+  std::printf(
+      "hs  N = %8zu  %-5s R = %-6g N_k = %-7llu accepted/s %.3e  kicks/s %.3e  kick events/s %.3e  "
+      "ns/collision %.1f  kicks/collision %.2f  (cpu %.2f s)\n",
+      N, granular::dsmc::forcing_scheme_name(scheme), R, static_cast<unsigned long long>(nk ? nk : N),
+      acc / cpu, kicks / cpu, events / cpu, 1e9 * cpu / acc, kicks / acc, cpu);
 }
 
 void time_to_se(std::size_t N, double interval, double target) {
@@ -112,23 +144,25 @@ void time_to_se(std::size_t N, double interval, double target) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false, se = true, thr = true;
+  bool quick = false, se = true, thr = true, kicks = true;
   double target = 1e-4;
   for (int a = 1; a < argc; ++a) {
     if (std::strcmp(argv[a], "--quick") == 0)
       quick = true;
     else if (std::strcmp(argv[a], "--se-only") == 0)
-      thr = false;
+      thr = kicks = false;
     else if (std::strcmp(argv[a], "--throughput-only") == 0)
-      se = false;
+      se = kicks = false;
+    else if (std::strcmp(argv[a], "--kicks-only") == 0)
+      se = thr = false;
     else if (std::strcmp(argv[a], "--majorant") == 0 && a + 1 < argc)
       kappa = std::atof(argv[++a]);
     else if (std::strcmp(argv[a], "--se") == 0 && a + 1 < argc)
       target = std::atof(argv[++a]);
     else {
-      std::fprintf(
-          stderr,
-          "usage: bench_dsmc [--quick] [--majorant K] [--se TARGET] [--se-only] [--throughput-only]\n");
+      std::fprintf(stderr,
+                   "usage: bench_dsmc [--quick] [--majorant K] [--se TARGET] [--se-only] [--throughput-only] "
+                   "[--kicks-only]\n");
       return 2;
     }
   }
@@ -140,6 +174,13 @@ int main(int argc, char** argv) {
       throughput(100000, k, cpp);
       if (!quick) throughput(1000000, k, cpp / 4);
     }
+  if (kicks) {
+    const double c = quick ? 2 : 5;
+    kick_throughput(100000, ForcingScheme::Synchronous, 10, 0, c);
+    kick_throughput(100000, ForcingScheme::Synchronous, 10, 1000, c);
+    kick_throughput(100000, ForcingScheme::RandomPairs, 10, 0, c);
+    kick_throughput(100000, ForcingScheme::RandomPairs, 100, 0, c / 5);
+  }
   if (se) time_to_se(100000, 1.0, quick ? 4e-4 : target);
   return 0;
 }

@@ -25,13 +25,20 @@
 //   v_k = u_k - C, so sum v stays zero and relative velocities are untouched.
 //   This is white noise projected on the zero-momentum subspace: each particle
 //   feels F(1 - 1/N) in the centre-of-mass frame.
+// * Kicks (Params::forcing_scheme sync | pairs): instead of the exact
+//   increments, md's discrete kicks (core/kicks.hpp): random pairs +w / -w at
+//   Poisson times, or synchronous steps at fixed instants. They are events of
+//   the same loop, interleaved with the collision candidates in time order;
+//   between kicks no forcing is applied.
 #include "granular/dsmc/gas.hpp"
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <numbers>
 #include <type_traits>
+#include <vector>
 
 #ifdef __linux__
 #include <sys/mman.h>
@@ -43,6 +50,7 @@
 #include <immintrin.h>
 #endif
 
+#include "granular/core/kicks.hpp"
 #include "random.hpp"
 
 namespace granular::dsmc {
@@ -101,6 +109,10 @@ constexpr int ring_size =
     16;  // pseudo-Maxwell: candidate pairs drawn ahead so their particles can be prefetched
 constexpr int hs_block = 16;  // hard spheres: candidates per block (Gas::Impl::loop_hs)
 
+/// How an event loop applies the forcing: not at all (F = 0), by exact
+/// increments of the candidates' particles, or by kick events (core/kicks.hpp).
+enum class Drive { None, Exact, Kicks };
+
 }  // namespace
 
 struct Gas::Impl {
@@ -147,6 +159,19 @@ struct Gas::Impl {
   alignas(64) double exponentials[block];
   int word_pos = block, normal_pos = block, exponential_pos = block;
 
+  // Kicks (Params::forcing_scheme sync | pairs; core/kicks.hpp).
+  bool kicked;         ///< a kick scheme with F > 0 (no exact increments, nothing pending)
+  double kick_dt = 0;  ///< mean kick interval per particle
+  double kick_sd = 0;  ///< per-component standard deviation of a pair kick, sqrt(2 F kick_dt)
+  double next_kick = std::numeric_limits<double>::infinity();
+  std::uint32_t kick_pair_next[2] = {0, 0};  ///< the next pair kick's particles (drawn ahead, prefetched)
+  std::uint64_t kick_events = 0;
+  double est_t0 = 0;                    ///< start of the collision-rate window (re-estimation of kick_dt)
+  std::uint64_t est_coll0 = 0;          ///< collisions at est_t0
+  std::vector<std::uint8_t> kick_mark;  ///< subset steps: scratch of core::kicks::draw_subset
+  std::vector<std::uint32_t> kick_drawn, kick_chosen;
+  std::vector<double> kick_w;
+
   [[gnu::noinline]] void refill_words() noexcept {
     detail::fill_words(bulk, words, block);
     word_pos = 0;
@@ -180,6 +205,11 @@ struct Gas::Impl {
     normal_pos += m;
     return r;
   }
+  double next_normal() noexcept {
+    if (normal_pos == block) [[unlikely]]
+      refill_normals();
+    return normals[normal_pos++];
+  }
   double next_exponential() noexcept {
     if (exponential_pos == block) [[unlikely]]
       refill_exponentials();
@@ -205,7 +235,8 @@ struct Gas::Impl {
         parts(params.particles),
         rng(params.seed, params.stream),
         kappa(params.majorant),
-        bulk(rng) {
+        bulk(rng),
+        kicked(params.forcing_scheme != ForcingScheme::Exact && params.forcing > 0.0) {
     const double n = 6.0 * p.volume_fraction / std::numbers::pi;
     rate_prefactor = n * chi_carnahan_starling(p.volume_fraction) * std::numbers::pi;
     tau_ref = reference_collision_time(p);
@@ -235,6 +266,15 @@ struct Gas::Impl {
     else
       for (auto& r : ring) draw_pair(r);
     refresh_majorant();
+    if (kicked) {
+      // md's rule (core/kicks.hpp): Enskog's collision frequency at the
+      // initial temperature, re-estimated from the measured rate every N
+      // collisions (reestimate_kick_interval).
+      const double nu0 =
+          4.0 * std::sqrt(std::numbers::pi) * n * chi_carnahan_starling(p.volume_fraction) * std::sqrt(T0);
+      set_kick_interval(core::kicks::kick_interval(p.kick_ratio, nu0));
+      schedule_next_kick(0.0);
+    }
   }
 
   double kinetic_energy() const noexcept {
@@ -250,7 +290,8 @@ struct Gas::Impl {
   /// Temperature with the pending forcing replaced by its mean,
   /// E_pending = 3F(1 - 1/N) * sum_i (t - t_i).
   double current_temperature() const noexcept {
-    const double pending = 3.0 * F * (1.0 - 1.0 / double(N)) * (double(N) * t - sum_t);
+    // Kicks leave nothing pending.
+    const double pending = kicked ? 0.0 : 3.0 * F * (1.0 - 1.0 / double(N)) * (double(N) * t - sum_t);
     return (energy + injected_partial - dissipated_partial + pending) / (1.5 * double(N));
   }
 
@@ -484,8 +525,17 @@ struct Gas::Impl {
   /// the stop time falls, takes the candidates one by one with the same random
   /// numbers; the candidates after the stop time are discarded
   /// (memoryless: the process restarts afresh at t_stop).
-  template <bool Forced>
+  ///
+  /// With kicks (D = Drive::Kicks) the candidates are those of the unforced
+  /// gas, and the kick events that fall before a candidate are applied first
+  /// (in time order; kicks at t_stop included). The candidate times stay
+  /// those of the block: the majorant rate does not depend on the kicks
+  /// (fixed between refreshes), so the candidates are a Poisson process of
+  /// that rate whatever happens in between. A block with no kick before its
+  /// last candidate takes the three-pass path unforced.
+  template <Drive D>
   void loop_hs(double t_stop) {
+    constexpr bool Forced = D == Drive::Exact;
     constexpr int B = hs_block;
     // The majorant is refreshed from the current temperature about every N/8
     // candidates, between blocks (it follows T during transients and cooling).
@@ -525,7 +575,20 @@ struct Gas::Impl {
       }
       const std::uint64_t* wu = w + 2 * B;
       const double* z = Forced ? take_normals(6 * B) : nullptr;
-      if (m == B && all_distinct(cur)) [[likely]] {
+      if constexpr (D == Drive::Kicks) {
+        if (m == B && tk[B - 1] < next_kick && all_distinct(cur)) {
+          block_hs<false>(cur, tk, wu, z, gm, h);
+        } else {
+          // The uniforms are copied: a kick's take_words may refill the block they point into.
+          std::uint64_t uc[B];
+          for (int k = 0; k < B; ++k) uc[k] = wu[k];
+          for (int k = 0; k < m; ++k) {
+            while (next_kick <= tk[k]) kick_event(h);
+            h.t = tk[k];
+            candidate<false>(P[cur[k][0]], P[cur[k][1]], detail::unit52(uc[k]), gm, z, h);
+          }
+        }
+      } else if (m == B && all_distinct(cur)) [[likely]] {
         block_hs<Forced>(cur, tk, wu, z, gm, h);
       } else {
         // One by one. The forcing normals are copied: a collision's take_normals
@@ -541,10 +604,15 @@ struct Gas::Impl {
       }
       candidates += std::uint64_t(m);
       if (m < B) {
+        if constexpr (D == Drive::Kicks)
+          while (next_kick <= t_stop) kick_event(h);
         h.t = t_stop;
         break;
       }
       h.t = tk[B - 1];
+      if constexpr (D == Drive::Kicks)
+        if (collisions - est_coll0 >= N) [[unlikely]]
+          reestimate_kick_interval(h.t);
       until_refresh -= B;
       if (until_refresh == 0) [[unlikely]] {
         until_refresh = refresh_every;
@@ -655,9 +723,131 @@ struct Gas::Impl {
     }
   }
 
-  /// Pseudo-Maxwell molecules, one candidate at a time.
-  template <bool Forced>
+  // ---------------------------------------------------------------- kicks
+
+  bool subset_kicks() const noexcept { return p.kicked_particles != 0 && p.kicked_particles < N; }
+  void set_kick_interval(double dt) noexcept {
+    kick_dt = dt;
+    kick_sd = core::kicks::kick_sd(F, dt);
+  }
+  /// The next kick instant after the current time t (md's schedule): pairs a
+  /// Poisson waiting time of rate N / (2 dt), synchronous steps dt (or
+  /// dt N_k / N) after the previous one.
+  void schedule_next_kick(double now) noexcept {
+    if (p.forcing_scheme == ForcingScheme::RandomPairs) {
+      next_kick = now + core::kicks::pair_kick_wait(next_exponential(), kick_dt, double(N));
+      const std::uint64_t* w = take_words(2);
+      int k = 0;
+      core::kicks::draw_pair(
+          std::uint32_t(N), [&](std::uint64_t n) { return detail::uniform_index(w[k++], n); },
+          kick_pair_next[0], kick_pair_next[1]);
+      __builtin_prefetch(&parts[kick_pair_next[0]]);
+      __builtin_prefetch(&parts[kick_pair_next[1]]);
+    } else {
+      next_kick = now + (subset_kicks() ? core::kicks::subset_step_interval(
+                                              kick_dt, double(p.kicked_particles), double(N))
+                                        : kick_dt);
+    }
+  }
+  /// md's rule: every N collisions, dt = 1 / (R nu_coll) with nu_coll the
+  /// collision frequency measured since the previous re-estimate (a kick
+  /// already scheduled keeps its time).
+  [[gnu::noinline]] void reestimate_kick_interval(double now) noexcept {
+    const double window = now - est_t0;
+    const double coll = double(collisions - est_coll0);
+    est_t0 = now;
+    est_coll0 = collisions;
+    if (!(window > 0.0)) return;
+    set_kick_interval(core::kicks::kick_interval(
+        p.kick_ratio, core::kicks::measured_collision_frequency(coll, double(N), window)));
+  }
+  /// The kick event at next_kick (<= the next candidate's time), inside an
+  /// event loop with hot state h.
+  void kick_event(Hot& h) noexcept {
+    h.t = next_kick;
+    if (p.forcing_scheme == ForcingScheme::RandomPairs) {
+      pair_kick(h);
+    } else {
+      store_hot(h);
+      synchronous_step();
+      h = load_hot();
+    }
+  }
+  /// +w / -w to the pair drawn ahead, w with variance 2 F dt per component.
+  /// Momentum is conserved (C is untouched: stored = true velocities with
+  /// kicks). Work: w.(v_a - v_b) + |w|^2.
+  void pair_kick(Hot& h) noexcept {
+    Particle& a = parts[kick_pair_next[0]];
+    Particle& b = parts[kick_pair_next[1]];
+    const double* z = take_normals(3);
+    int k = 0;
+    double w[3];
+    core::kicks::kick_vector(
+        kick_sd, [&] { return z[k++]; }, w[0], w[1], w[2]);
+    const double work = w[0] * (a.v[0] - b.v[0]) + w[1] * (a.v[1] - b.v[1]) + w[2] * (a.v[2] - b.v[2]) +
+                        (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    core::kicks::apply_pair_kick(a.v[0], a.v[1], a.v[2], b.v[0], b.v[1], b.v[2], w[0], w[1], w[2]);
+    kicks += 2;
+    ++kick_events;
+    schedule_next_kick(h.t);
+    h.injected += work;
+    count_term(h);
+  }
+  /// A synchronous step at the time t (members hold the hot state): all N
+  /// particles, or N_k random ones, kicked with the mean kick removed.
+  /// Work, with d_i = w_i - m and P = sum v: sum v_i.d_i + |d_i|^2/2 =
+  /// sum v_i.w_i - m.P + sum |w_i|^2/2 - n|m|^2/2 (n particles kicked).
+  [[gnu::noinline]] void synchronous_step() {
+    fold_partials();
+    auto normal = [&] { return next_normal(); };
+    double work = 0;
+    std::uint64_t n = 0;
+    if (subset_kicks()) {
+      const auto nk = std::uint32_t(p.kicked_particles);
+      core::kicks::draw_subset(
+          std::uint32_t(N), nk, [&](std::uint64_t m) { return detail::uniform_index(next_word(), m); },
+          kick_mark, kick_drawn, kick_chosen);
+      const auto m =
+          core::kicks::subset_kick_vectors(nk, core::kicks::mean_removed_sd(F, kick_dt, nk), normal, kick_w);
+      for (std::uint32_t k = 0; k < nk; ++k) {
+        Particle& q = parts[kick_chosen[k]];
+        for (int c = 0; c < 3; ++c) {
+          const double d = kick_w[3 * k + c] - m[c];
+          work += q.v[c] * d + 0.5 * d * d;
+          q.v[c] += d;
+        }
+      }
+      n = nk;
+    } else {
+      double vw = 0, ww = 0, P[3] = {0, 0, 0};
+      Particle* const __restrict q = parts.data();
+      const auto m = core::kicks::synchronous_kicks(
+          std::uint32_t(N), core::kicks::mean_removed_sd(F, kick_dt, double(N)), normal,
+          [&](std::uint32_t i, double wx, double wy, double wz) {
+            double* v = q[i].v;
+            vw += v[0] * wx + v[1] * wy + v[2] * wz;
+            ww += wx * wx + wy * wy + wz * wz;
+            P[0] += v[0], P[1] += v[1], P[2] += v[2];
+            v[0] += wx, v[1] += wy, v[2] += wz;
+          });
+      for (std::size_t i = 0; i < N; ++i)
+        for (int c = 0; c < 3; ++c) q[i].v[c] -= m[c];
+      work = vw - (m[0] * P[0] + m[1] * P[1] + m[2] * P[2]) + 0.5 * ww -
+             0.5 * double(N) * (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+      n = N;
+    }
+    energy += work;
+    injected.add(work);
+    kicks += n;
+    ++kick_events;
+    schedule_next_kick(t);
+  }
+
+  /// Pseudo-Maxwell molecules, one candidate at a time; kicks (D =
+  /// Drive::Kicks) as in loop_hs.
+  template <Drive D>
   void loop_mm(double t_stop) {
+    constexpr bool Forced = D == Drive::Exact;
     // The majorant is refreshed from the current temperature every N/8
     // candidates (it follows T during transients and cooling).
     const std::uint64_t refresh_every = std::max<std::uint64_t>(8, N / 8);
@@ -670,10 +860,18 @@ struct Gas::Impl {
       const double dt = next_exponential() * inv_R;
       if (h.t + dt > t_stop) {
         // Memoryless: the process restarts afresh at t_stop.
+        if constexpr (D == Drive::Kicks)
+          while (next_kick <= t_stop) kick_event(h);
         h.t = t_stop;
         break;
       }
-      h.t += dt;
+      if constexpr (D == Drive::Kicks) {
+        const double tc = h.t + dt;
+        while (next_kick <= tc) kick_event(h);
+        h.t = tc;
+      } else {
+        h.t += dt;
+      }
       ++candidates;
       std::uint32_t* slot = ring[ring_pos];
       const std::uint32_t i = slot[0], j = slot[1];
@@ -686,7 +884,7 @@ struct Gas::Impl {
       Particle& b = P[j];
       const double U = detail::uniform01(w[2]);
       {
-        const double pending = 3.0 * F * (1.0 - invN) * (double(N) * h.t - h.sum_t);
+        const double pending = D == Drive::Kicks ? 0.0 : 3.0 * F * (1.0 - invN) * (double(N) * h.t - h.sum_t);
         const double gb = gbar((energy + h.injected - h.dissipated + pending) / (1.5 * double(N)));
         if (U * gm < gb) {  // accept with probability gbar(T) / gbar_max
           if (gb > gm) [[unlikely]] {
@@ -700,6 +898,9 @@ struct Gas::Impl {
           }
           const double g[3] = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
           collide(a, b, g, g[0] * g[0] + g[1] * g[1] + g[2] * g[2], h);
+          if constexpr (D == Drive::Kicks)
+            if (collisions - est_coll0 >= N) [[unlikely]]
+              reestimate_kick_interval(h.t);
         }
       }
       if (--until_refresh == 0) [[unlikely]] {
@@ -714,18 +915,22 @@ struct Gas::Impl {
     if (!(t_stop >= t)) throw ParameterError("t", t_stop, "[current time, inf)");
     const bool hs = p.kernel == Kernel::HardSpheres;
     const bool forced = F > 0.0;
-    if (hs && forced)
-      loop_hs<true>(t_stop);
+    if (hs && kicked)
+      loop_hs<Drive::Kicks>(t_stop);
+    else if (hs && forced)
+      loop_hs<Drive::Exact>(t_stop);
     else if (hs)
-      loop_hs<false>(t_stop);
+      loop_hs<Drive::None>(t_stop);
+    else if (kicked)
+      loop_mm<Drive::Kicks>(t_stop);
     else if (forced)
-      loop_mm<true>(t_stop);
+      loop_mm<Drive::Exact>(t_stop);
     else
-      loop_mm<false>(t_stop);
+      loop_mm<Drive::None>(t_stop);
   }
 
   Snapshot snapshot(std::size_t index) {
-    if (F > 0.0) {
+    if (F > 0.0 && !kicked) {
       Hot h = load_hot();
       for (auto& q : parts) kick(q, h, take_normals(3));
       store_hot(h);
@@ -752,6 +957,8 @@ struct Gas::Impl {
     s.collisions = collisions;
     s.candidates = candidates;
     s.kicks = kicks;
+    s.kick_events = kick_events;
+    s.kick_interval = kicked ? kick_dt : 0.0;
     s.majorant_violations = violations;
     s.majorant_excess = excess;
     s.kinetic_energy = energy;

@@ -36,6 +36,25 @@ Kernel parse_kernel(const std::string& name) {
 
 const char* kernel_name(Kernel k) noexcept { return k == Kernel::HardSpheres ? "hs" : "mm"; }
 
+ForcingScheme parse_forcing_scheme(const std::string& name) {
+  if (name == "exact") return ForcingScheme::Exact;
+  if (name == "sync") return ForcingScheme::Synchronous;
+  if (name == "pairs") return ForcingScheme::RandomPairs;
+  throw ParameterError("forcing_scheme", "'" + name + "'", "{exact, sync, pairs}");
+}
+
+const char* forcing_scheme_name(ForcingScheme s) noexcept {
+  switch (s) {
+    case ForcingScheme::Exact:
+      return "exact";
+    case ForcingScheme::Synchronous:
+      return "sync";
+    case ForcingScheme::RandomPairs:
+      return "pairs";
+  }
+  return "?";
+}
+
 void validate(const Params& p) {
   // Pair indices are stored in 32 bits.
   require(p.particles >= 2 && p.particles <= (std::size_t{1} << 31), "N", double(p.particles), "[2, 2^31]");
@@ -54,6 +73,15 @@ void validate(const Params& p) {
   require(p.interval > 0.0 && std::isfinite(p.interval), "interval", p.interval, "(0, inf)");
   require(p.snapshots >= 1, "snapshots", double(p.snapshots), "[1, inf)");
   require(p.majorant >= 2.0 && p.majorant <= 20.0, "majorant", p.majorant, "[2, 20]");
+  const std::string scheme = std::string("'") + forcing_scheme_name(p.forcing_scheme) + "'";
+  if (p.forcing_scheme != ForcingScheme::Exact && !(F > 0.0))
+    throw ParameterError("forcing_scheme", scheme, "{exact} when F = 0 (kicks need forcing)");
+  require(p.kick_ratio > 0.0 && std::isfinite(p.kick_ratio), "kick_ratio", p.kick_ratio, "(0, inf)");
+  require(p.kicked_particles == 0 || (p.kicked_particles >= 2 && p.kicked_particles <= p.particles),
+          "kicked_particles", double(p.kicked_particles), "[2, N] (0: all particles)");
+  if (p.kicked_particles != 0 && p.forcing_scheme != ForcingScheme::Synchronous)
+    throw ParameterError("kicked_particles", shortest(double(p.kicked_particles)),
+                         "{0} with forcing_scheme " + scheme + " (a subset applies to the sync scheme)");
 }
 
 double chi_carnahan_starling(double nu) noexcept {

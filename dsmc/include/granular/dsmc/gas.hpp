@@ -1,7 +1,8 @@
 #pragma once
 // DSMC of the homogeneous heated inelastic Enskog-Boltzmann equation: N
 // velocities, no positions. The scheme (exact event-driven majorant process,
-// exact Brownian forcing, no time step) is described in dsmc/README.md.
+// exact Brownian forcing, no time step; or md's discrete kicks) is described
+// in dsmc/README.md.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -17,12 +18,15 @@ namespace granular::dsmc {
 /// or until the Gas advances): component c of particle i is vx/vy/vz[i * stride],
 /// ready for compare::VelocityView(vx, vy, vz, count, stride) without a copy.
 struct Snapshot {
-  std::size_t index = 0;                  ///< 0-based snapshot number (after the transient).
-  double time = 0;                        ///< t [time units of Params] since the start.
-  double collision_time = 0;              ///< reference collision time tau_ref [t] (unit of interval).
-  std::uint64_t collisions = 0;           ///< accepted collisions since t = 0 (cumulative).
-  std::uint64_t candidates = 0;           ///< candidate pairs drawn since t = 0.
-  std::uint64_t kicks = 0;                ///< exact forcing increments applied (one per particle update).
+  std::size_t index = 0;          ///< 0-based snapshot number (after the transient).
+  double time = 0;                ///< t [time units of Params] since the start.
+  double collision_time = 0;      ///< reference collision time tau_ref [t] (unit of interval).
+  std::uint64_t collisions = 0;   ///< accepted collisions since t = 0 (cumulative).
+  std::uint64_t candidates = 0;   ///< candidate pairs drawn since t = 0.
+  std::uint64_t kicks = 0;        ///< exact forcing increments applied (one per particle update), or particle
+                                  ///< kicks (a pair kick counts 2, a synchronous step N or N_k).
+  std::uint64_t kick_events = 0;  ///< kick events (pair kicks, synchronous steps); 0 with exact forcing.
+  double kick_interval = 0;       ///< mean kick interval per particle in use [t]; 0 with exact forcing.
   std::uint64_t majorant_violations = 0;  ///< candidates whose acceptance ratio exceeded 1 (see README).
   double majorant_excess = 0;  ///< sum over violations of (ratio - 1): collisions missed, in expectation.
   double kinetic_energy = 0;   ///< E = (1/2) sum |v|^2 [m sigma^2/t^2], summed afresh.

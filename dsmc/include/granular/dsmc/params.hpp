@@ -23,6 +23,22 @@ enum class Kernel {
 Kernel parse_kernel(const std::string& name);
 const char* kernel_name(Kernel k) noexcept;
 
+/// How the white noise is applied (dsmc/README.md, "Forcing schemes").
+enum class ForcingScheme {
+  /// Exact continuous white noise: lazy exact Brownian increments, no time step (the default).
+  Exact,
+  /// Every particle (or Params::kicked_particles random ones) kicked at fixed
+  /// instants, the mean kick removed: md's synchronous scheme (core/kicks.hpp).
+  Synchronous,
+  /// Random pairs kicked +w / -w at Poisson times: md's (and the reference
+  /// study's) random-pair scheme (core/kicks.hpp).
+  RandomPairs,
+};
+
+/// "exact" | "sync" | "pairs" (throws ParameterError otherwise) and back.
+ForcingScheme parse_forcing_scheme(const std::string& name);
+const char* forcing_scheme_name(ForcingScheme s) noexcept;
+
 struct Params {
   std::size_t particles = 10000;    ///< N in [2, 2^31] simulated velocities.
   double restitution = 0.5;         ///< e in [0, 1], normal coefficient of restitution.
@@ -39,6 +55,14 @@ struct Params {
   std::uint64_t stream = 0;          ///< replica id: independent stream of the same seed.
   double majorant = 6.0;  ///< hard-sphere majorant kappa: g_max = kappa sqrt(2T), in [2, 20] (see README,
                           ///< "Bias") (raised automatically when a pair exceeds it).
+  ForcingScheme forcing_scheme = ForcingScheme::Exact;  ///< kicks need F > 0
+  /// Kick schemes: kicks per collision time R in (0, inf), md's kick_frequency_ratio: the mean kick
+  /// interval per particle is dt = 1 / (R nu_coll), nu_coll Enskog's 4 sqrt(pi) n chi sqrt(T0) at the
+  /// start, then the measured collision frequency, re-estimated every N collisions (as in md).
+  double kick_ratio = 10.0;
+  /// Synchronous scheme only: particles kicked per step, N_k in [2, N]; 0 = all N. Steps are
+  /// dt N_k / N apart (each particle kicked once per dt on average).
+  std::uint64_t kicked_particles = 0;
 };
 
 /// Thrown for a parameter outside its accepted range (or NaN); the message
