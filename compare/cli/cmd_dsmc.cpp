@@ -38,9 +38,10 @@ struct Record {
   std::vector<double> a;  ///< a_2 .. a_5 (projection estimator, the sample's own T)
   double temperature;
   double nu_coll;  ///< collisions per particle per time since the previous snapshot (NaN for the first)
-  std::uint64_t collisions, violations;
-  double missed;  ///< expected collisions missed by majorant violations
-  double cpu;     ///< CPU seconds since the start of the run
+  std::uint64_t collisions, violations, kicks, kick_events;
+  double missed;     ///< expected collisions missed by majorant violations
+  double kick_step;  ///< mean kick interval per particle [tau_ref]; 0: exact forcing
+  double cpu;        ///< CPU seconds since the start of the run
 };
 
 /// Estimates over the first m records, `batch` consecutive snapshots per batch mean.
@@ -70,13 +71,18 @@ std::vector<compare::Estimate> estimate(const std::vector<Record>& rec, std::siz
 int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
   std::string e_text, nu_text, F_text, T0_text, transient_text, interval_text, majorant_text;
   std::string n_text, snapshots_text, seed_text, stream_text, batch_text, kernel_text, format_text;
+  std::string scheme_text, kick_ratio_text, kicked_text;
   po::options_description desc(
       "usage: granular dsmc [--e E] [--nu NU] [--particles N] [--kernel hs|mm] [--snapshots S]\n"
-      "                     [--interval X] [--seed S] [--format table|csv|json] [--work-precision] ...\n\n"
+      "                     [--interval X] [--seed S] [--format table|csv|json] [--work-precision]\n"
+      "                     [--forcing-scheme exact|sync|pairs [--kick-ratio R] [--kicked-particles NK]] "
+      "...\n\n"
       "Steady state of the white-noise heated granular gas from DSMC of the homogeneous inelastic\n"
       "Enskog-Boltzmann equation (molecular chaos, no positions). The scheme is exact in time: collisions\n"
-      "are an event-driven Poisson majorant process and the forcing is exact Brownian motion, so there is\n"
-      "no time step and no time-step bias (see dsmc/README.md). Prints T, the collision frequency and\n"
+      "are an event-driven Poisson majorant process and the forcing (default) is exact Brownian motion, so\n"
+      "there is no time step and no time-step bias; --forcing-scheme sync|pairs applies md's discrete kicks\n"
+      "instead, to compare with MD at equal forcing (see dsmc/README.md). Prints T, the collision frequency "
+      "and\n"
       "a2..a5 (projection estimator, each snapshot scaled with its own temperature) with standard errors\n"
       "of the mean over batches of snapshots. Units: sigma = m = 1; times in the unit fixed by F.\n"
       "Defaults are shown as (=value).\n\noptions");
@@ -108,6 +114,15 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
       "majorant", po::value(&majorant_text)->default_value("6")->value_name("K"),
       "hard-sphere majorant relative speed [sqrt(2T)], in [2, 20]; lower is faster but misses the collisions "
       "of pairs above it (column missed; dsmc/README.md, Bias)")(
+      "forcing-scheme", po::value(&scheme_text)->default_value("exact")->value_name("S"),
+      "exact: continuous white noise; sync: every particle kicked at instants 1/(R nu_coll) apart, mean "
+      "kick removed; pairs: random pairs kicked +w/-w at Poisson times, each particle once per 1/(R "
+      "nu_coll) on average (md's schemes; kicks of variance 2F/(R nu_coll) per component)")(
+      "kick-ratio", po::value(&kick_ratio_text)->value_name("R"),
+      "sync|pairs: kicks per particle per collision time [1], > 0 (=10; md's kick_frequency_ratio); "
+      "nu_coll is Enskog's at T0, then the measured rate, re-estimated every N collisions")(
+      "kicked-particles", po::value(&kicked_text)->value_name("NK"),
+      "sync only: particles kicked per step [1], in [2, N] (=all); steps N_k/(N R nu_coll) apart")(
       "work-precision",
       "print a ladder of run lengths (S/16, S/8, S/4, S/2, S snapshots of one run) with a2, its "
       "standard error and CPU seconds, instead of the summary row")(
@@ -129,6 +144,22 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
   p.seed = parse_unsigned(seed_text, "--seed");
   p.stream = parse_unsigned(stream_text, "--stream");
   p.majorant = compare::parse_double(majorant_text, "--majorant");
+  if (scheme_text != "exact" && scheme_text != "sync" && scheme_text != "pairs")
+    throw compare::UsageError("--forcing-scheme = '" + scheme_text + "' is not one of exact, sync, pairs");
+  p.forcing_scheme = dsmc::parse_forcing_scheme(scheme_text);
+  if (p.forcing_scheme == dsmc::ForcingScheme::Exact &&
+      (vm.count("kick-ratio") || vm.count("kicked-particles")))
+    throw compare::UsageError(std::string("--") +
+                              (vm.count("kick-ratio") ? "kick-ratio" : "kicked-particles") +
+                              " needs --forcing-scheme sync or pairs (the exact scheme has no kicks)");
+  if (vm.count("kick-ratio")) p.kick_ratio = compare::parse_double(kick_ratio_text, "--kick-ratio");
+  if (vm.count("kicked-particles")) {
+    if (p.forcing_scheme != dsmc::ForcingScheme::Synchronous)
+      throw compare::UsageError(
+          "--kicked-particles needs --forcing-scheme sync (a subset of the synchronous step)");
+    p.kicked_particles = parse_unsigned(kicked_text, "--kicked-particles");
+    if (p.kicked_particles == 0) throw compare::UsageError("--kicked-particles = 0 is outside [2, N]");
+  }
   const std::uint64_t batch = parse_unsigned(batch_text, "--batch");
   if (batch < 1) throw compare::UsageError("--batch = 0 is outside [1, inf)");
   const bool ladder = vm.count("work-precision") > 0;
@@ -155,6 +186,9 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
                              : 2.0 * double(s.collisions - k_prev) / (double(s.count) * (s.time - t_prev));
     r.collisions = s.collisions;
     r.violations = s.majorant_violations;
+    r.kicks = s.kicks;
+    r.kick_step = s.kick_interval / s.collision_time;
+    r.kick_events = s.kick_events;
     r.missed = s.majorant_excess;
     r.cpu = cpu_seconds() - c0;
     rec.push_back(r);
@@ -173,14 +207,17 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
     auto est = estimate(rec, rec.size(), batch, n_values);
     if (est[5].samples == 0)
       est[5] = {std::nan(""), std::nan(""), 0};  // one snapshot: no interval to count over
-    std::vector<compare::Column> cols = {{"e", "1", "normal coefficient of restitution"},
-                                         {"nu", "1", "volume fraction"},
-                                         {"kernel", "-", "hs: hard spheres, mm: pseudo-Maxwell"},
-                                         {"N", "1", "simulated particles"},
-                                         {"T", "m sigma^2/t^2", "mean granular temperature over snapshots"},
-                                         {"T_se", "m sigma^2/t^2", "standard error of T"},
-                                         {"nu_coll", "1/t", "measured collisions per particle per unit time"},
-                                         {"nu_coll_se", "1/t", "standard error of nu_coll"}};
+    std::vector<compare::Column> cols = {
+        {"e", "1", "normal coefficient of restitution"},
+        {"nu", "1", "volume fraction"},
+        {"kernel", "-", "hs: hard spheres, mm: pseudo-Maxwell"},
+        {"N", "1", "simulated particles"},
+        {"forcing_scheme", "-", "exact, sync or pairs (--forcing-scheme)"},
+        {"kick_ratio", "1", "kicks per particle per collision time R (0: exact)"},
+        {"T", "m sigma^2/t^2", "mean granular temperature over snapshots"},
+        {"T_se", "m sigma^2/t^2", "standard error of T"},
+        {"nu_coll", "1/t", "measured collisions per particle per unit time"},
+        {"nu_coll_se", "1/t", "standard error of nu_coll"}};
     for (const char* a : {"a2", "a3", "a4", "a5"}) {
       const std::string name(a);
       cols.push_back({name, "1", "Sonine coefficient " + name + " (projection)"});
@@ -190,6 +227,9 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
     cols.push_back({"collisions", "1", "accepted collisions, transient included"});
     cols.push_back({"violations", "1", "candidates that exceeded the majorant (see dsmc/README.md)"});
     cols.push_back({"missed", "1", "collisions missed by violations, in expectation (sum of ratio - 1)"});
+    cols.push_back(
+        {"kicks", "1", "forcing increments (exact) or particle kicks (sync, pairs), transient included"});
+    cols.push_back({"kick_events", "1", "kick events: pair kicks or synchronous steps (0: exact)"});
     cols.push_back({"seed", "1", "random seed"});
     cols.push_back({"seconds", "s", "CPU seconds of the run"});
     compare::Table table("dsmc_steady_state", cols);
@@ -197,6 +237,8 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
                                       p.volume_fraction,
                                       std::string(dsmc::kernel_name(p.kernel)),
                                       std::int64_t(p.particles),
+                                      std::string(dsmc::forcing_scheme_name(p.forcing_scheme)),
+                                      p.forcing_scheme == dsmc::ForcingScheme::Exact ? 0.0 : p.kick_ratio,
                                       est[4].value,
                                       est[4].standard_error,
                                       est[5].value,
@@ -209,6 +251,8 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
     row.push_back(std::int64_t(rec.back().collisions));
     row.push_back(std::int64_t(rec.back().violations));
     row.push_back(rec.back().missed);
+    row.push_back(std::int64_t(rec.back().kicks));
+    row.push_back(std::int64_t(rec.back().kick_events));
     row.push_back(std::int64_t(p.seed));
     row.push_back(rec.back().cpu);
     table.add_row(row);
@@ -228,7 +272,8 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
         "a2_se^2 * seconds: CPU seconds needed for a wanted SE s is about se2_seconds/s^2"},
        {"violations", "1", "majorant violations up to the last snapshot"},
        {"time_step", "tau_ref",
-        "collision / forcing time step: 0, the scheme is exact in time (no bias to extrapolate)"}});
+        "forcing time step: 0 for the exact scheme (no bias to extrapolate), else the mean kick interval "
+        "per particle at the last snapshot"}});
   for (int j = 4; j >= 0; --j) {
     const std::size_t m = rec.size() >> j;
     if (m < 2 * batch || (j > 0 && m == (rec.size() >> (j - 1)))) continue;
@@ -236,7 +281,7 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
     const Record& last = rec[m - 1];
     table.add_row({std::int64_t(m), double(m) * p.interval, std::int64_t(last.collisions), est[0].value,
                    est[0].standard_error, last.cpu, est[0].standard_error * est[0].standard_error * last.cpu,
-                   std::int64_t(last.violations), 0.0});
+                   std::int64_t(last.violations), last.kick_step});
   }
   out << table.render(format);
   return 0;

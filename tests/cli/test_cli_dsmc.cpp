@@ -149,3 +149,80 @@ TEST_CASE("granular dsmc bad input: one line on stderr, exit code 2, nothing on 
   CHECK(run_command(exe + " dsmc --e 1 --forcing 0 --particles 200 --snapshots 2 --interval 1").exit_code ==
         0);
 }
+
+TEST_CASE("granular dsmc --forcing-scheme: md's kicks, the same run as the library's", "[cli][dsmc]") {
+  const auto r =
+      run_command(exe +
+                  " dsmc --e 0.4 --particles 300 --snapshots 4 --interval 1 --transient 1 --seed 5 "
+                  "--forcing-scheme pairs --kick-ratio 3 --format csv");
+  REQUIRE(r.exit_code == 0);
+  const auto rows = csv_rows(r.out);
+  REQUIRE(rows.size() == 2);
+  granular::dsmc::Params p;
+  p.restitution = 0.4;
+  p.particles = 300;
+  p.snapshots = 4;
+  p.interval = 1;
+  p.transient = 1;
+  p.seed = 5;
+  p.forcing_scheme = granular::dsmc::ForcingScheme::RandomPairs;
+  p.kick_ratio = 3;
+  granular::compare::BatchMeans a2;
+  granular::dsmc::Snapshot last;
+  granular::dsmc::Gas gas(p);
+  gas.run([&](const granular::dsmc::Snapshot& s) {
+    a2.add(granular::compare::sonine_statistics(
+               granular::compare::VelocityView(s.vx, s.vy, s.vz, s.count, s.stride), {.max_order = 5})
+               .a_projection[1]);
+    last = s;
+  });
+  CHECK(std::stod(cell(rows, 1, "a2")) == a2.estimate().value);
+  CHECK(cell(rows, 1, "forcing_scheme") == "pairs");
+  CHECK(std::stod(cell(rows, 1, "kick_ratio")) == 3.0);
+  CHECK(std::stoull(cell(rows, 1, "kicks")) == last.kicks);
+  CHECK(std::stoull(cell(rows, 1, "kick_events")) == last.kick_events);
+  CHECK(last.kicks == 2 * last.kick_events);
+  CHECK(last.kick_events > 0);
+
+  const auto s = run_command(exe +
+                             " dsmc --particles 300 --snapshots 4 --interval 1 --forcing-scheme sync "
+                             "--kicked-particles 30 --format csv");
+  REQUIRE(s.exit_code == 0);
+  const auto srows = csv_rows(s.out);
+  CHECK(cell(srows, 1, "forcing_scheme") == "sync");
+  CHECK(std::stod(cell(srows, 1, "kick_ratio")) == 10.0);
+  CHECK(std::stoull(cell(srows, 1, "kicks")) == 30 * std::stoull(cell(srows, 1, "kick_events")));
+  const auto e = run_command(exe + " dsmc --particles 300 --snapshots 2 --interval 1 --format csv");
+  CHECK(cell(csv_rows(e.out), 1, "forcing_scheme") == "exact");
+  CHECK(cell(csv_rows(e.out), 1, "kick_events") == "0");
+  // The ladder's time_step column is the kick interval (about 1/R collision times).
+  const auto w = run_command(exe +
+                             " dsmc --particles 300 --snapshots 8 --interval 1 --forcing-scheme sync "
+                             "--kick-ratio 4 --work-precision --format csv");
+  REQUIRE(w.exit_code == 0);
+  const auto wrows = csv_rows(w.out);
+  CHECK(std::stod(cell(wrows, 1, "time_step")) == Approx(0.25).epsilon(0.3));
+
+  const auto h = run_command(exe + " dsmc --help");
+  for (const char* o : {"--forcing-scheme", "--kick-ratio", "--kicked-particles", "exact|sync|pairs"})
+    CHECK_THAT(h.out, Contains(o));
+
+  const char* bad[] = {
+      " dsmc --forcing-scheme poisson",
+      " dsmc --kick-ratio 5",
+      " dsmc --forcing-scheme exact --kicked-particles 10",
+      " dsmc --forcing-scheme pairs --kick-ratio 0",
+      " dsmc --forcing-scheme pairs --kick-ratio -1",
+      " dsmc --forcing-scheme pairs --kick-ratio nan",
+      " dsmc --forcing-scheme pairs --kicked-particles 10",
+      " dsmc --forcing-scheme sync --kicked-particles 1",
+      " dsmc --forcing-scheme sync --kicked-particles 0",
+      " dsmc --forcing-scheme sync --particles 100 --kicked-particles 101",
+      " dsmc --forcing-scheme sync --forcing 0",
+  };
+  for (const auto& args : bad) GRANULAR_CHECK_USAGE_ERROR(exe + args);
+  CHECK_THAT(run_command(exe + " dsmc --kick-ratio 5").err,
+             Contains("--kick-ratio") && Contains("sync or pairs"));
+  CHECK_THAT(run_command(exe + " dsmc --forcing-scheme pairs --kick-ratio 0").err,
+             Contains("kick_ratio = 0") && Contains("(0, inf)"));
+}
