@@ -84,6 +84,7 @@ int run_convergence(const std::vector<std::string>& args, std::ostream& out) {
         break;
       case compare::Method::DsmcHs:
       case compare::Method::DsmcMm:
+      case compare::Method::DsmcMatched:
         for (int div : {8, 4, 2, 1}) {
           compare::Scene s = scene;
           s.sampling.snapshots = std::max(2, scene.sampling.snapshots / div);

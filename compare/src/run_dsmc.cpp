@@ -19,7 +19,15 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
   p.particles = s.dsmc.particles;
   p.restitution = t.point.e;
   p.volume_fraction = t.point.nu;
-  p.kernel = t.method == Method::DsmcHs ? dsmc::Kernel::HardSpheres : dsmc::Kernel::PseudoMaxwell;
+  p.kernel = t.method == Method::DsmcMm ? dsmc::Kernel::PseudoMaxwell : dsmc::Kernel::HardSpheres;
+  if (t.method == Method::DsmcMatched) {
+    // The forcing of the scene's MD (run_md.cpp): synchronous kicks of all
+    // particles, R = 1 / md.kick_interval kicks per collision time, the
+    // interval re-estimated from the measured collision rate (md's rule).
+    p.forcing_scheme = dsmc::ForcingScheme::Synchronous;
+    p.kick_ratio = 1.0 / s.md.kick_interval;
+    p.kicked_particles = 0;
+  }
   p.forcing = s.forcing;
   p.transient = s.sampling.transient;
   p.interval = s.sampling.interval;
@@ -44,8 +52,11 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
 
   MethodResult r = simulation_result(t, obs, frequency.estimate(), p.particles, collisions);
   r.note = std::string("event-driven DSMC, ") + dsmc::kernel_name(p.kernel) +
-           " kernel, N = " + std::to_string(p.particles) + ", majorant violations " +
-           std::to_string(violations);
+           " kernel, N = " + std::to_string(p.particles) + ", forcing " +
+           dsmc::forcing_scheme_name(p.forcing_scheme) +
+           (p.forcing_scheme == dsmc::ForcingScheme::Exact ? std::string()
+                                                           : " (R = " + std::to_string(p.kick_ratio) + ")") +
+           ", majorant violations " + std::to_string(violations);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

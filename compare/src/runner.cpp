@@ -76,6 +76,7 @@ MethodResult run_task(const Scene& s, const Task& t) {
       break;
     case Method::DsmcHs:
     case Method::DsmcMm:
+    case Method::DsmcMatched:
       r = detail::run_dsmc(s, t);
       break;
     case Method::Md:
@@ -125,6 +126,11 @@ json method_settings(const Scene& s, Method m) {
     case Method::DsmcMm:
       j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
       j["dsmc.particles"] = s.dsmc.particles;
+      break;
+    case Method::DsmcMatched:
+      j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
+      j["dsmc.particles"] = s.dsmc.particles;
+      j["md.kick_interval"] = s.md.kick_interval;
       break;
     case Method::Md:
       j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
@@ -220,7 +226,8 @@ namespace {
 bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r) {
   Method m{};
   bool found = false;
-  for (Method c : {Method::TheoryHs, Method::TheoryMm, Method::DsmcHs, Method::DsmcMm, Method::Md})
+  for (Method c :
+       {Method::TheoryHs, Method::TheoryMm, Method::DsmcHs, Method::DsmcMm, Method::Md, Method::DsmcMatched})
     if (j.at("method").get<std::string>() == method_name(c)) {
       m = c;
       found = true;
@@ -511,6 +518,13 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results)
     cols.push_back({"md_minus_dsmc_pct", "%", "100 (a2(md) - a2(dsmc-hs)) / |a2(dsmc-hs)|"});
     cols.push_back({"md_minus_dsmc_nse", "1", "(a2(md) - a2(dsmc-hs)) / sqrt(se_md^2 + se_dsmc^2)"});
   }
+  const bool md_matched = s.has(Method::Md) && s.has(Method::DsmcMatched);
+  if (md_matched) {
+    cols.push_back(
+        {"md_minus_dsmc_matched", "1", "a2(md) - a2(dsmc-matched): molecular chaos at equal forcing"});
+    cols.push_back({"md_minus_dsmc_matched_se", "1", "sqrt(se_md^2 + se_dsmc_matched^2)"});
+    cols.push_back({"md_minus_dsmc_matched_nse", "1", "(a2(md) - a2(dsmc-matched)) / its standard error"});
+  }
   if (s.has(Method::DsmcHs) && s.has(Method::TheoryHs))
     cols.push_back({"dsmc_minus_theory_hs", "1", "a2(dsmc-hs) - a2(theory-hs)"});
   if (s.has(Method::DsmcMm) && s.has(Method::TheoryMm))
@@ -550,6 +564,13 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results)
       row.push_back(d);
       row.push_back(100.0 * d / std::abs(b.value));
       row.push_back(d / std::hypot(a.standard_error, b.standard_error));
+    }
+    if (md_matched) {
+      const Estimate a = a2(Method::Md), b = a2(Method::DsmcMatched);
+      const double d = a.value - b.value, se = std::hypot(a.standard_error, b.standard_error);
+      row.push_back(d);
+      row.push_back(se);
+      row.push_back(d / se);
     }
     if (s.has(Method::DsmcHs) && s.has(Method::TheoryHs))
       row.push_back(a2(Method::DsmcHs).value - a2(Method::TheoryHs).value);

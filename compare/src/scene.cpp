@@ -40,6 +40,8 @@ const char* method_name(Method m) {
       return "dsmc-mm";
     case Method::Md:
       return "md";
+    case Method::DsmcMatched:
+      return "dsmc-matched";
   }
   return "?";
 }
@@ -54,8 +56,9 @@ const std::vector<SceneKey>& scene_keys() {
       {"scene.name", "text", "", "", "", "scene name (default: the file name without .ini)"},
       {"scene.description", "text", "", "", "", "one line shown by `granular scenes`"},
       {"scene.methods", "list", "theory-hs,theory-mm,dsmc-hs,dsmc-mm,md", "",
-       "theory-hs theory-mm dsmc-hs dsmc-mm md",
-       "methods to run, comma separated; only these engines are built"},
+       "theory-hs theory-mm dsmc-hs dsmc-mm md dsmc-matched",
+       "methods to run, comma separated; only these engines are built (dsmc-matched: hard-sphere DSMC "
+       "with the MD's kicks instead of exact white noise)"},
       {"scene.e", "values", "0.1,0.5,0.9", "1", "[0, 1) each (e = 1 has no steady state)",
        "normal coefficients of restitution: list a,b or range start:stop:step"},
       {"scene.nu", "values", "0.0429", "1", "(0, 0.74) each (theory-only scenes also accept 0)",
@@ -274,13 +277,17 @@ Scene parse_scene(const std::string& text, const std::string& origin,
       method = Method::DsmcMm;
     else if (m == "md")
       method = Method::Md;
+    else if (m == "dsmc-matched")
+      method = Method::DsmcMatched;
     else
-      r.fail("scene.methods", "'" + m + "' is not one of theory-hs, theory-mm, dsmc-hs, dsmc-mm, md");
+      r.fail("scene.methods",
+             "'" + m + "' is not one of theory-hs, theory-mm, dsmc-hs, dsmc-mm, md, dsmc-matched");
     if (s.has(method)) r.fail("scene.methods", "'" + m + "' is listed twice");
     s.methods.push_back(method);
   }
   s.e = r.values("scene.e", 0.0, 1.0, false, true);
-  const bool engines = s.has(Method::DsmcHs) || s.has(Method::DsmcMm) || s.has(Method::Md);
+  const bool engines =
+      s.has(Method::DsmcHs) || s.has(Method::DsmcMm) || s.has(Method::Md) || s.has(Method::DsmcMatched);
   s.nu = r.values("scene.nu", 0.0, 0.74, engines, true);
   {
     const std::string t = r.text("scene.seed");

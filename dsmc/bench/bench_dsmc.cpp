@@ -175,7 +175,7 @@ int main(int argc, char** argv) {
       if (!quick) throughput(1000000, k, cpp / 4);
     }
   if (kicks) {
-    const double c = quick ? 2 : 5;
+    const double c = quick ? 5 : 20;
     kick_throughput(100000, ForcingScheme::Synchronous, 10, 0, c);
     kick_throughput(100000, ForcingScheme::Synchronous, 10, 1000, c);
     kick_throughput(100000, ForcingScheme::RandomPairs, 10, 0, c);

@@ -2,6 +2,7 @@
 #include <unistd.h>
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -322,4 +323,34 @@ TEST_CASE("Progress option writes one line per finished task to a non-terminal s
   CHECK_THAT(r.err, Contains("granular: [1/4] theory-hs") && Contains("[4/4]"));
   CHECK(r.out.substr(0, r.out.find('\n', r.out.find('\n') + 1)) ==
         quiet.out.substr(0, quiet.out.find('\n', quiet.out.find('\n') + 1)));  // same table header
+}
+
+TEST_CASE("dsmc-matched runs DSMC with the MD's kicks; comparison has md - dsmc-matched", "[cli][compare]") {
+  const fs::path dir = fresh_dir("matched");
+  const auto r =
+      run_command(exe +
+                  " compare quick --set scene.methods=md,dsmc-hs,dsmc-matched --set scene.e=0.5"
+                  " --set scene.nu=0.1 --set md.particles=300 --set dsmc.particles=500"
+                  " --set sampling.snapshots=3 --set sampling.transient=3 --set sampling.interval=2"
+                  " --set md.kick_interval=0.25 --format csv --out " +
+                  dir.string());
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto rows = granular::test::csv_rows(slurp((dir / "comparison.csv").string()));
+  REQUIRE(rows.size() >= 2);
+  auto col = [&](const std::string& name) {
+    const auto it = std::find(rows[0].begin(), rows[0].end(), name);
+    REQUIRE(it != rows[0].end());
+    return rows.back().at(static_cast<std::size_t>(it - rows[0].begin()));
+  };
+  const double md = std::stod(col("a2_md")), matched = std::stod(col("a2_dsmc_matched"));
+  const double se = std::hypot(std::stod(col("a2_md_se")), std::stod(col("a2_dsmc_matched_se")));
+  CHECK(std::stod(col("md_minus_dsmc_matched")) == Approx(md - matched).margin(1e-12));
+  CHECK(std::stod(col("md_minus_dsmc_matched_se")) == Approx(se).epsilon(1e-9));
+  CHECK(std::stod(col("md_minus_dsmc_matched_nse")) == Approx((md - matched) / se).epsilon(1e-9));
+  // Exact and matched DSMC are different runs (another forcing).
+  CHECK(col("a2_dsmc_hs") != col("a2_dsmc_matched"));
+  const std::string point = slurp((dir / "points" / "dsmc-matched_e0p5_nu0p1.json").string());
+  CHECK_THAT(point, Contains("forcing sync (R = 4"));
+  fs::remove_all(dir);
 }

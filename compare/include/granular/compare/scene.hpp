@@ -28,8 +28,11 @@ class SceneError : public UsageError {
   std::string key_;
 };
 
-enum class Method { TheoryHs, TheoryMm, DsmcHs, DsmcMm, Md };
-/// "theory-hs", "theory-mm", "dsmc-hs", "dsmc-mm", "md".
+/// DsmcMatched: hard-sphere DSMC driven by the forcing of the scene's MD (its
+/// kick scheme, kick ratio and kicked particles) instead of exact white noise,
+/// so that md - dsmc-matched is the failure of molecular chaos alone.
+enum class Method { TheoryHs, TheoryMm, DsmcHs, DsmcMm, Md, DsmcMatched };
+/// "theory-hs", "theory-mm", "dsmc-hs", "dsmc-mm", "md", "dsmc-matched".
 const char* method_name(Method m);
 
 struct SamplingParams {
