@@ -325,7 +325,7 @@ TEST_CASE("Progress option writes one line per finished task to a non-terminal s
         quiet.out.substr(0, quiet.out.find('\n', quiet.out.find('\n') + 1)));  // same table header
 }
 
-TEST_CASE("dsmc-matched runs DSMC with the MD's kicks; comparison has md - dsmc-matched", "[cli][compare]") {
+TEST_CASE("dsmc-matched runs DSMC with the MD's kicks, comparison has md - dsmc-matched", "[cli][compare]") {
   const fs::path dir = fresh_dir("matched");
   const auto r =
       run_command(exe +

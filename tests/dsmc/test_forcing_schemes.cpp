@@ -114,7 +114,7 @@ void check_injection(const SchemeRun& r, double expected) {
 
 }  // namespace
 
-TEST_CASE("pair kicks at R = 1000 agree with exact white noise; at R = 1 they do not", "[dsmc][forcing]") {
+TEST_CASE("pair kicks at R = 1000 agree with exact white noise, at R = 1 they do not", "[dsmc][forcing]") {
   const SchemeRun& ex = exact();
   // 400 snapshots (40 batches): SE(a2) ~1.5e-3, of the difference ~1.6e-3, so
   // the 2-SE agreement would miss a bias below ~3e-3 (13% of a2 = 0.024); the
