@@ -1,8 +1,10 @@
 // DSMC adaptor: a scene point -> dsmc::Params, snapshots -> the shared
 // observables (compare/observables.hpp), exactly as for MD.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <numbers>
 #include <string>
 
 #include "engines.hpp"
@@ -21,12 +23,22 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
   p.volume_fraction = t.point.nu;
   p.kernel = t.method == Method::DsmcMm ? dsmc::Kernel::PseudoMaxwell : dsmc::Kernel::HardSpheres;
   if (t.method == Method::DsmcMatched) {
-    // The forcing of the scene's MD (run_md.cpp): synchronous kicks of all
-    // particles, R = 1 / md.kick_interval kicks per collision time, the
-    // interval re-estimated from the measured collision rate (md's rule).
-    p.forcing_scheme = dsmc::ForcingScheme::Synchronous;
+    // The forcing of the scene's MD (run_md.cpp): its kick scheme, R = 1 /
+    // md.kick_interval kicks per collision time (the interval re-estimated
+    // from the measured collision rate, md's rule), and with
+    // md.kicked_particles the same fraction N_k / N of this gas kicked per
+    // step (so that each particle's kicks have the same statistics).
+    p.forcing_scheme =
+        s.md.random_pairs ? dsmc::ForcingScheme::RandomPairs : dsmc::ForcingScheme::Synchronous;
     p.kick_ratio = 1.0 / s.md.kick_interval;
-    p.kicked_particles = 0;
+    if (s.md.kicked_particles != 0) {
+      const double md_particles =
+          s.md.box ? std::round(t.point.nu * 6.0 * *s.md.box * *s.md.box * *s.md.box / std::numbers::pi)
+                   : static_cast<double>(*s.md.particles);
+      const double nk = std::round(static_cast<double>(s.md.kicked_particles) *
+                                   static_cast<double>(p.particles) / md_particles);
+      p.kicked_particles = static_cast<std::uint64_t>(std::clamp(nk, 2.0, static_cast<double>(p.particles)));
+    }
   }
   p.forcing = s.forcing;
   p.transient = s.sampling.transient;

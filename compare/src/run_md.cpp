@@ -53,7 +53,8 @@ MethodResult run_md(const Scene& s, const Task& t) {
   }
   p.restitution = t.point.e;
   p.forcing = s.forcing;
-  p.kick_scheme = md::KickScheme::Synchronous;
+  p.kick_scheme = s.md.random_pairs ? md::KickScheme::RandomPairs : md::KickScheme::Synchronous;
+  p.kicked_particles = s.md.kicked_particles;
   p.kick_interval = 0;  // automatic: re-estimated from the measured collision rate
   p.kick_frequency_ratio = 1.0 / s.md.kick_interval;
   p.tc = s.md.tc;

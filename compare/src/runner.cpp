@@ -131,6 +131,12 @@ json method_settings(const Scene& s, Method m) {
       j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
       j["dsmc.particles"] = s.dsmc.particles;
       j["md.kick_interval"] = s.md.kick_interval;
+      if (s.md.random_pairs) j["md.kick_scheme"] = "pairs";
+      if (s.md.kicked_particles != 0) {
+        j["md.kicked_particles"] = s.md.kicked_particles;
+        j["md.particles"] = s.md.particles ? json(*s.md.particles) : json(nullptr);
+        j["md.box"] = s.md.box ? json(*s.md.box) : json(nullptr);
+      }
       break;
     case Method::Md:
       j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
@@ -138,6 +144,9 @@ json method_settings(const Scene& s, Method m) {
       j["md.box"] = s.md.box ? json(*s.md.box) : json(nullptr);
       j["md.kick_interval"] = s.md.kick_interval;
       j["md.tc"] = s.md.tc;
+      // Only when set, so that results stored before these keys stay valid.
+      if (s.md.random_pairs) j["md.kick_scheme"] = "pairs";
+      if (s.md.kicked_particles != 0) j["md.kicked_particles"] = s.md.kicked_particles;
       break;
   }
   return j;

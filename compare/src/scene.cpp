@@ -83,6 +83,11 @@ const std::vector<SceneKey>& scene_keys() {
       {"md.box", "real", "", "sigma", "(0, inf)",
        "MD box side L (N follows from nu); excludes md.particles; empty: unset"},
       {"md.kick_interval", "real", "0.1", "collision times", "(0, inf)", "mean kick interval per particle"},
+      {"md.kick_scheme", "text", "sync", "", "sync pairs",
+       "MD kicks: synchronous steps (all particles, or md.kicked_particles per step) or random pairs at "
+       "Poisson times; dsmc-matched uses the same"},
+      {"md.kicked_particles", "int", "0", "", "0 or [2, MD particles]",
+       "sync: particles kicked per step (0: all); dsmc-matched kicks the same fraction of its particles"},
       {"md.tc", "real", "0", "t", "[0, inf)", "TC-model collision interval (0: off)"},
   };
   return keys;
@@ -317,6 +322,14 @@ Scene parse_scene(const std::string& text, const std::string& origin,
   if (!s.md.particles && !s.md.box) s.md.particles = 10000;
   s.md.kick_interval = r.real("md.kick_interval", 0.0, inf, true, true);
   s.md.tc = r.real("md.tc", 0.0, inf, false, true);
+  const std::string kick_scheme = r.text("md.kick_scheme");
+  if (kick_scheme != "sync" && kick_scheme != "pairs")
+    r.fail("md.kick_scheme", "'" + kick_scheme + "' is not one of sync, pairs");
+  s.md.random_pairs = kick_scheme == "pairs";
+  s.md.kicked_particles = static_cast<std::uint64_t>(r.integer("md.kicked_particles", 0, 1e8));
+  if (s.md.kicked_particles == 1) r.fail("md.kicked_particles", "1 is outside 0 or [2, MD particles]");
+  if (s.md.random_pairs && s.md.kicked_particles != 0)
+    r.fail("md.kicked_particles", "applies to md.kick_scheme = sync only (pairs kick two particles)");
   return s;
 }
 

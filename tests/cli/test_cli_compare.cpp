@@ -353,4 +353,23 @@ TEST_CASE("dsmc-matched runs DSMC with the MD's kicks, comparison has md - dsmc-
   const std::string point = slurp((dir / "points" / "dsmc-matched_e0p5_nu0p1.json").string());
   CHECK_THAT(point, Contains("forcing sync (R = 4"));
   fs::remove_all(dir);
+
+  // The MD's scheme is followed: random pairs, or a subset of the same fraction.
+  const auto pairs = run_command(exe +
+                                 " compare quick --set scene.methods=dsmc-matched --set scene.e=0.5"
+                                 " --set scene.nu=0.1 --set dsmc.particles=500 --set sampling.snapshots=2"
+                                 " --set sampling.transient=1 --set sampling.interval=1"
+                                 " --set md.kick_scheme=pairs --format csv --out " +
+                                 dir.string());
+  REQUIRE(pairs.exit_code == 0);
+  CHECK_THAT(slurp((dir / "points" / "dsmc-matched_e0p5_nu0p1.json").string()),
+             Contains("forcing pairs (R = 10"));
+  fs::remove_all(dir);
+  for (const char* bad :
+       {" --set md.kick_scheme=poisson", " --set md.kick_scheme=pairs --set md.kicked_particles=10",
+        " --set md.kicked_particles=1"}) {
+    const auto e = run_command(exe + " compare quick --set scene.methods=dsmc-matched" + bad);
+    CHECK(e.exit_code == 2);
+    CHECK_THAT(e.err, Contains("md.kick"));
+  }
 }

@@ -54,9 +54,11 @@ struct MdParams {
   /// Exactly one of particles / box is set: with `box` the box is fixed and N
   /// follows from nu (the reference geometry); with `particles` L follows.
   std::optional<std::uint64_t> particles;
-  std::optional<double> box;   ///< box side L [sigma]
-  double kick_interval = 0.1;  ///< mean kick interval per particle [mean collision times]
-  double tc = 0.0;             ///< TC-model collision interval [time units]; 0 = off
+  std::optional<double> box;           ///< box side L [sigma]
+  double kick_interval = 0.1;          ///< mean kick interval per particle [mean collision times]
+  bool random_pairs = false;           ///< md.kick_scheme = pairs (else sync)
+  std::uint64_t kicked_particles = 0;  ///< sync: particles kicked per step; 0 = all
+  double tc = 0.0;                     ///< TC-model collision interval [time units]; 0 = off
 };
 
 struct Scene {
