@@ -57,6 +57,10 @@ dsmc::Params dsmc_params(const py::kwargs& kw) {
       .field("seed", p.seed)
       .field("stream", p.stream)
       .field("majorant", p.majorant)
+      .choice("forcing_scheme", p.forcing_scheme,
+              [](const std::string& s) { return dsmc::parse_forcing_scheme(s); })
+      .field("kick_ratio", p.kick_ratio)
+      .field("kicked_particles", p.kicked_particles)
       .finish("Gas");
   return p;
 }
@@ -69,6 +73,8 @@ py::dict dsmc_snapshot(const dsmc::Snapshot& s, py::handle owner) {
   d["collisions"] = s.collisions;
   d["candidates"] = s.candidates;
   d["kicks"] = s.kicks;
+  d["kick_events"] = s.kick_events;
+  d["kick_interval"] = s.kick_interval;
   d["majorant_violations"] = s.majorant_violations;
   d["majorant_excess"] = s.majorant_excess;
   d["kinetic_energy"] = s.kinetic_energy;

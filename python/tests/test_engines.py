@@ -91,3 +91,18 @@ def test_bad_parameters_raise():
         granular.md.Simulation(particle=100)
     with pytest.raises(ValueError, match="kick_scheme"):
         granular.md.Simulation(particles=100, volume_fraction=0.1, kick_scheme="poisson")
+
+
+def test_dsmc_kick_schemes():
+    gas = granular.dsmc.Gas(particles=400, restitution=0.5, seed=3, forcing_scheme="pairs", kick_ratio=5)
+    gas.advance_to(2 * gas.collision_time)
+    s = gas.snapshot()
+    assert s["kick_events"] > 0 and s["kicks"] == 2 * s["kick_events"] and s["kick_interval"] > 0
+    sync = granular.dsmc.Gas(particles=400, forcing_scheme="sync", kicked_particles=40)
+    sync.advance_to(sync.collision_time)
+    t = sync.snapshot()
+    assert t["kicks"] == 40 * t["kick_events"]
+    with pytest.raises(ValueError, match="kicked_particles = 40 is outside"):
+        granular.dsmc.Gas(particles=400, forcing_scheme="pairs", kicked_particles=40)
+    with pytest.raises(ValueError, match="forcing_scheme = 'poisson'"):
+        granular.dsmc.Gas(forcing_scheme="poisson")
