@@ -40,6 +40,8 @@ const char* method_name(Method m) {
       return "dsmc-mm";
     case Method::Md:
       return "md";
+    case Method::DsmcMatched:
+      return "dsmc-matched";
   }
   return "?";
 }
@@ -54,8 +56,9 @@ const std::vector<SceneKey>& scene_keys() {
       {"scene.name", "text", "", "", "", "scene name (default: the file name without .ini)"},
       {"scene.description", "text", "", "", "", "one line shown by `granular scenes`"},
       {"scene.methods", "list", "theory-hs,theory-mm,dsmc-hs,dsmc-mm,md", "",
-       "theory-hs theory-mm dsmc-hs dsmc-mm md",
-       "methods to run, comma separated; only these engines are built"},
+       "theory-hs theory-mm dsmc-hs dsmc-mm md dsmc-matched",
+       "methods to run, comma separated; only these engines are built (dsmc-matched: hard-sphere DSMC "
+       "with the MD's kicks instead of exact white noise)"},
       {"scene.e", "values", "0.1,0.5,0.9", "1", "[0, 1) each (e = 1 has no steady state)",
        "normal coefficients of restitution: list a,b or range start:stop:step"},
       {"scene.nu", "values", "0.0429", "1", "(0, 0.74) each (theory-only scenes also accept 0)",
@@ -80,6 +83,11 @@ const std::vector<SceneKey>& scene_keys() {
       {"md.box", "real", "", "sigma", "(0, inf)",
        "MD box side L (N follows from nu); excludes md.particles; empty: unset"},
       {"md.kick_interval", "real", "0.1", "collision times", "(0, inf)", "mean kick interval per particle"},
+      {"md.kick_scheme", "text", "sync", "", "sync pairs",
+       "MD kicks: synchronous steps (all particles, or md.kicked_particles per step) or random pairs at "
+       "Poisson times; dsmc-matched uses the same"},
+      {"md.kicked_particles", "int", "0", "", "0 or [2, MD particles]",
+       "sync: particles kicked per step (0: all); dsmc-matched kicks the same fraction of its particles"},
       {"md.tc", "real", "0", "t", "[0, inf)", "TC-model collision interval (0: off)"},
   };
   return keys;
@@ -274,13 +282,17 @@ Scene parse_scene(const std::string& text, const std::string& origin,
       method = Method::DsmcMm;
     else if (m == "md")
       method = Method::Md;
+    else if (m == "dsmc-matched")
+      method = Method::DsmcMatched;
     else
-      r.fail("scene.methods", "'" + m + "' is not one of theory-hs, theory-mm, dsmc-hs, dsmc-mm, md");
+      r.fail("scene.methods",
+             "'" + m + "' is not one of theory-hs, theory-mm, dsmc-hs, dsmc-mm, md, dsmc-matched");
     if (s.has(method)) r.fail("scene.methods", "'" + m + "' is listed twice");
     s.methods.push_back(method);
   }
   s.e = r.values("scene.e", 0.0, 1.0, false, true);
-  const bool engines = s.has(Method::DsmcHs) || s.has(Method::DsmcMm) || s.has(Method::Md);
+  const bool engines =
+      s.has(Method::DsmcHs) || s.has(Method::DsmcMm) || s.has(Method::Md) || s.has(Method::DsmcMatched);
   s.nu = r.values("scene.nu", 0.0, 0.74, engines, true);
   {
     const std::string t = r.text("scene.seed");
@@ -310,6 +322,14 @@ Scene parse_scene(const std::string& text, const std::string& origin,
   if (!s.md.particles && !s.md.box) s.md.particles = 10000;
   s.md.kick_interval = r.real("md.kick_interval", 0.0, inf, true, true);
   s.md.tc = r.real("md.tc", 0.0, inf, false, true);
+  const std::string kick_scheme = r.text("md.kick_scheme");
+  if (kick_scheme != "sync" && kick_scheme != "pairs")
+    r.fail("md.kick_scheme", "'" + kick_scheme + "' is not one of sync, pairs");
+  s.md.random_pairs = kick_scheme == "pairs";
+  s.md.kicked_particles = static_cast<std::uint64_t>(r.integer("md.kicked_particles", 0, 1e8));
+  if (s.md.kicked_particles == 1) r.fail("md.kicked_particles", "1 is outside 0 or [2, MD particles]");
+  if (s.md.random_pairs && s.md.kicked_particles != 0)
+    r.fail("md.kicked_particles", "applies to md.kick_scheme = sync only (pairs kick two particles)");
   return s;
 }
 

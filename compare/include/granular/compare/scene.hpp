@@ -28,8 +28,11 @@ class SceneError : public UsageError {
   std::string key_;
 };
 
-enum class Method { TheoryHs, TheoryMm, DsmcHs, DsmcMm, Md };
-/// "theory-hs", "theory-mm", "dsmc-hs", "dsmc-mm", "md".
+/// DsmcMatched: hard-sphere DSMC driven by the forcing of the scene's MD (its
+/// kick scheme, kick ratio and kicked particles) instead of exact white noise,
+/// so that md - dsmc-matched is the failure of molecular chaos alone.
+enum class Method { TheoryHs, TheoryMm, DsmcHs, DsmcMm, Md, DsmcMatched };
+/// "theory-hs", "theory-mm", "dsmc-hs", "dsmc-mm", "md", "dsmc-matched".
 const char* method_name(Method m);
 
 struct SamplingParams {
@@ -51,9 +54,11 @@ struct MdParams {
   /// Exactly one of particles / box is set: with `box` the box is fixed and N
   /// follows from nu (the reference geometry); with `particles` L follows.
   std::optional<std::uint64_t> particles;
-  std::optional<double> box;   ///< box side L [sigma]
-  double kick_interval = 0.1;  ///< mean kick interval per particle [mean collision times]
-  double tc = 0.0;             ///< TC-model collision interval [time units]; 0 = off
+  std::optional<double> box;           ///< box side L [sigma]
+  double kick_interval = 0.1;          ///< mean kick interval per particle [mean collision times]
+  bool random_pairs = false;           ///< md.kick_scheme = pairs (else sync)
+  std::uint64_t kicked_particles = 0;  ///< sync: particles kicked per step; 0 = all
+  double tc = 0.0;                     ///< TC-model collision interval [time units]; 0 = off
 };
 
 struct Scene {
