@@ -12,6 +12,7 @@ add_library(granular_compare
   src/runner.cpp
   src/scene.cpp
   src/sonine_stats.cpp
+  src/structure_factors.cpp
   src/table.cpp
   src/values.cpp
 )
@@ -57,4 +58,6 @@ target_link_libraries(granular PRIVATE granular_cli granular_warnings)
 if(GRANULAR_BUILD_BENCHMARKS)
   add_executable(bench_correlations bench/bench_correlations.cpp)
   target_link_libraries(bench_correlations PRIVATE granular::compare granular_warnings)
+  add_executable(bench_structure_factors bench/bench_structure_factors.cpp)
+  target_link_libraries(bench_structure_factors PRIVATE granular::compare granular_warnings)
 endif()
