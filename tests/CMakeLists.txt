@@ -31,6 +31,7 @@ add_dependencies(test_cli granular)
 
 granular_add_test(test_theory_moments
   SOURCES theory/test_collisional_moments.cpp theory/test_moment_equations.cpp
+          theory/test_fluctuating_hydro.cpp
   LIBS granular::theory GSL::gsl)
 # The exactness test reads the private e-independent hard-sphere table.
 target_include_directories(test_theory_moments PRIVATE ${PROJECT_SOURCE_DIR}/theory/src)

@@ -2,6 +2,7 @@ add_library(granular_theory
   src/closed_forms.cpp
   src/collisional_moments.cpp
   src/enskog.cpp
+  src/fluctuating_hydro.cpp
   src/error.cpp
   src/integrators.cpp
   src/moment_equations.cpp
