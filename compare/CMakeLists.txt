@@ -13,6 +13,7 @@ add_library(granular_compare
   src/scene.cpp
   src/sonine_stats.cpp
   src/structure_factors.cpp
+  src/structure_factor_tables.cpp
   src/table.cpp
   src/values.cpp
 )

@@ -251,6 +251,70 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
         sr.str());
   }
 
+  // Structure factors (MD with error bars, fluctuating-hydrodynamics lines)
+  // and C(r) with the box theory drawn through the data.
+  for (const char* q : {"S_perp", "S_par", "S_nn"}) {
+    if (!fs::exists(dir / "structure_factors.csv")) break;
+    const Csv c = read_csv(dir / "structure_factors.csv");
+    std::set<std::pair<std::string, std::string>> series;  // (e, nu)
+    for (const auto& r : c.rows) series.insert({r[c.col("e")], r[c.col("nu")]});
+    const std::string col = q;
+    std::ostringstream p;
+    p << "plot ";
+    bool first = true;
+    for (const auto& [e, nu] : series) {
+      const std::string sel = num_eq("e", e) + " && " + num_eq("nu", nu);
+      const std::string label = "e=" + e + " nu=" + nu;
+      p << (first ? "" : ", \\\n     ") << "'../structure_factors.csv' using (" << sel
+        << " ? column('k') : NaN):'" << col << "':'" << col << "_se' with yerrorbars title 'MD " << label
+        << "', \\\n     '../structure_factors.csv' using (" << sel << " ? column('k') : NaN):'" << col
+        << "_theory' with lines title 'theory " << label << "'";
+      first = false;
+    }
+    const std::string name = "structure_factor_" + col;
+    scripts[name] = both_terminals(
+        name,
+        preamble(name, col + "(k): MD and linear fluctuating hydrodynamics", "k [1/sigma]", col) +
+            "set logscale xy\n",
+        p.str());
+  }
+  if (fs::exists(dir / "correlation_theory.csv")) {
+    const Csv c = read_csv(dir / "correlation_theory.csv");
+    std::set<std::pair<std::string, std::string>> series;  // (e, nu)
+    for (const auto& r : c.rows) series.insert({r[c.col("e")], r[c.col("nu")]});
+    std::ostringstream p, sl;
+    p << "plot ";
+    sl << "plot -1 with lines lc 'black' dt 2 title 'r^{-1}'";
+    bool first = true;
+    for (const auto& [e, nu] : series) {
+      const std::string sel = num_eq("e", e) + " && " + num_eq("nu", nu);
+      const std::string label = "e=" + e + " nu=" + nu;
+      p << (first ? "" : ", \\\n     ") << "'../correlation_theory.csv' using (" << sel
+        << " && column('parallel') > 0 ? column('r') : NaN):'parallel':'parallel_se' with yerrorbars title "
+           "'MD "
+        << label << "', \\\n     '../correlation_theory.csv' using (" << sel
+        << " && column('parallel_theory') > 0 ? column('r') : NaN):'parallel_theory' with lines title 'box "
+           "theory "
+        << label << "'";
+      sl << ", \\\n     '../correlation_theory.csv' using (" << sel
+         << " ? column('r') : NaN):'slope':'slope_se'"
+         << " with yerrorbars title 'MD " << label << "', \\\n     '../correlation_theory.csv' using (" << sel
+         << " ? column('r') : NaN):'slope_theory' with lines title 'box theory " << label << "'";
+      first = false;
+    }
+    scripts["correlation_theory"] = both_terminals(
+        "correlation_theory",
+        preamble("correlation_theory", "<c1|| c2||>(r): MD and fluctuating hydrodynamics in the same box",
+                 "r [sigma]", "<c1|| c2||> [1]") +
+            "set logscale xy\n",
+        p.str());
+    scripts["correlation_slope"] = both_terminals(
+        "correlation_slope",
+        preamble("correlation_slope", "local slope d ln C / d ln r", "r [sigma]", "slope [1]") +
+            "set logscale x\nset yrange [-5:1]\n",
+        sl.str());
+  }
+
   if (fs::exists(dir / "collision_speeds.csv")) {
     // Measured collision fractions over the molecular-chaos ones for the
     // measured f: 1 everywhere if the colliding pairs are uncorrelated.

@@ -10,6 +10,7 @@
 #include "granular/compare/collision_stats.hpp"
 #include "granular/compare/correlations.hpp"
 #include "granular/compare/observables.hpp"
+#include "granular/compare/structure_factors.hpp"
 #include "granular/md/params.hpp"
 #include "granular/md/simulation.hpp"
 #include "granular/theory/enskog.hpp"
@@ -90,6 +91,10 @@ MethodResult run_md(const Scene& s, const Task& t) {
     recorder.active = true;
     sim.set_collision_hook(md::collision_hook(recorder));
   }
+  // Structure factors, k = 2 pi/L .. 2 pi/sigma (docs/physics.md, "Fluctuating hydrodynamics").
+  std::optional<StructureFactorAccumulator> sfac;
+  if (s.wants("structure_factors")) sfac.emplace(StructureFactorOptions{.box = L});
+  double sf_seconds = 0;
   BatchMeans frequency, pressure;
   std::uint64_t collisions = 0, kicks = 0;
   double kick_interval = 0;
@@ -105,6 +110,11 @@ MethodResult run_md(const Scene& s, const Task& t) {
       // Molecular chaos for this snapshot's f: 2e5 random pairs (about 20 ms at N = 5e5).
       recorder.stats.add_reference(v, snap.temperature, 200000, reference_rng);
       recorder.stats.end_window();  // one window per snapshot interval (standard errors)
+    }
+    if (sfac) {
+      const auto s0 = std::chrono::steady_clock::now();
+      sfac->add(PositionView(snap.x, snap.y, snap.z, snap.particles, snap.stride), v);
+      sf_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
     }
     frequency.add(snap.collision_frequency);
     pressure.add(snap.pressure);
@@ -149,6 +159,11 @@ MethodResult run_md(const Scene& s, const Task& t) {
     c.mean_normal_speed_chaos = chaos_mean_scaled_speed(a2);
     c.mean_normal_speed_reference = recorder.stats.reference_mean_scaled_speed();
     r.collision_speeds = recorder.stats.table(a2);
+  }
+  if (sfac) {
+    for (const auto& q : sfac->shells())
+      r.structure_factors.push_back({q.k, q.vectors, q.s_perp, q.s_par, q.s_nn});
+    r.structure_factor_seconds = sf_seconds;
   }
   const Estimate P = pressure.estimate();
   r.note = "event-driven MD, N = " + std::to_string(N) + ", L = " + format_double(sim.geometry().box) +

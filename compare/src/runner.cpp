@@ -202,6 +202,12 @@ std::string result_to_json(const Scene& s, const MethodResult& r) {
   for (const auto& b : r.collision_speeds)
     speeds.push_back({b.x_lo, b.x_mid, b.x_hi, number(b.fraction), number(b.fraction_se), b.chaos, b.chaos_a2,
                       number(b.chaos_f), number(b.chaos_f_se)});
+  if (!r.structure_factors.empty()) {
+    auto& sf = j["structure_factors"] = json::array();
+    for (const auto& q : r.structure_factors)
+      sf.push_back({q.k, q.vectors, estimate_json(q.s_perp), estimate_json(q.s_par), estimate_json(q.s_nn)});
+    j["structure_factor_seconds"] = r.structure_factor_seconds;
+  }
   j["note"] = r.note;
   return j.dump(1) + "\n";
 }
@@ -270,6 +276,13 @@ bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r) 
     r.collision_speeds.push_back({b[0].get<double>(), b[1].get<double>(), b[2].get<double>(), to_number(b[3]),
                                   to_number(b[4]), b[5].get<double>(), b[6].get<double>(), to_number(b[7]),
                                   to_number(b[8])});
+  r.structure_factors.clear();
+  if (j.contains("structure_factors")) {
+    for (const auto& q : j.at("structure_factors"))
+      r.structure_factors.push_back({q[0].get<double>(), q[1].get<int>(), estimate_from(q[2]),
+                                     estimate_from(q[3]), estimate_from(q[4])});
+    r.structure_factor_seconds = j.at("structure_factor_seconds").get<double>();
+  }
   r.note = j.at("note").get<std::string>();
   r.version = j.at("version").get<std::string>();
   return true;
@@ -720,6 +733,14 @@ void write_outputs(const Scene& s, const std::vector<MethodResult>& results, con
   if (!dist.rows().empty()) write_file_atomic((fs::path(dir) / "distribution.csv").string(), dist.to_csv());
   const Table corr = correlation_table(s, results);
   if (!corr.rows().empty()) write_file_atomic((fs::path(dir) / "correlations.csv").string(), corr.to_csv());
+  const Table sf = structure_factor_table(s, results);
+  if (!sf.rows().empty()) {
+    write_file_atomic((fs::path(dir) / "structure_factors.csv").string(), sf.to_csv());
+    write_file_atomic((fs::path(dir) / "correlation_theory.csv").string(),
+                      correlation_theory_table(s, results).to_csv());
+    write_file_atomic((fs::path(dir) / "structure_summary.csv").string(),
+                      structure_summary_table(s, results).to_csv());
+  }
   const Table speeds = collision_speed_table(s, results);
   if (!speeds.rows().empty())
     write_file_atomic((fs::path(dir) / "collision_speeds.csv").string(), speeds.to_csv());

@@ -62,8 +62,8 @@ const std::vector<SceneKey>& scene_keys() {
        "volume fractions nu = N pi sigma^3 / (6 L^3)"},
       {"scene.seed", "int", "1", "", "[0, 2^64)",
        "master seed; every (method, e, nu) point derives its own stream"},
-      {"scene.observables", "list", "a_k", "", "a_k distribution tail correlations",
-       "observables to compute from snapshots (correlations: MD only, needs positions)"},
+      {"scene.observables", "list", "a_k", "", "a_k distribution tail correlations structure_factors",
+       "observables to compute from snapshots (correlations, structure_factors: MD only, need positions)"},
       {"scene.max_order", "int", "5", "", "[2, 10]", "a_2..a_K are reported"},
       {"forcing.F", "real", "1", "m sigma^2/t^3", "(0, inf)",
        "white-noise strength: <Gamma_i(t) Gamma_j(t')> = 2F delta_ij delta(t-t')"},
@@ -293,8 +293,9 @@ Scene parse_scene(const std::string& text, const std::string& origin,
   }
   s.observables = r.list("scene.observables");
   for (const auto& o : s.observables)
-    if (o != "a_k" && o != "distribution" && o != "tail" && o != "correlations")
-      r.fail("scene.observables", "'" + o + "' is not one of a_k, distribution, tail, correlations");
+    if (o != "a_k" && o != "distribution" && o != "tail" && o != "correlations" && o != "structure_factors")
+      r.fail("scene.observables",
+             "'" + o + "' is not one of a_k, distribution, tail, correlations, structure_factors");
   s.max_order = static_cast<int>(r.integer("scene.max_order", 2, 10));
   s.forcing = r.real("forcing.F", 0.0, inf, true, true);
   s.sampling.snapshots = static_cast<int>(r.integer("sampling.snapshots", 2, 100000));

@@ -261,6 +261,21 @@ TEST_CASE("granular reproduce writes every part's tables, figures and a report (
   CHECK(fs::exists(dir / "fig-correlations" / "correlations.csv"));
   CHECK(fs::exists(dir / "fig-correlations" / "figures" / "collision_speeds.svg"));
   {
+    // Structure factors against the theory, per MD point.
+    const auto rows =
+        granular::test::csv_rows(slurp((dir / "fig-correlations" / "structure_factors.csv").string()));
+    REQUIRE(rows.size() > 1);
+    const std::vector<std::string> cols = {
+        "method", "e",        "nu",           "k",    "S_perp",  "S_perp_se",  "S_perp_theory",
+        "S_par",  "S_par_se", "S_par_theory", "S_nn", "S_nn_se", "S_nn_theory"};
+    CHECK(rows[0] == cols);
+    // The theory is defined at every measured k (positive, finite).
+    for (std::size_t i = 1; i < rows.size(); ++i)
+      for (int c : {6, 9, 12}) CHECK(std::stod(rows[i][c]) > 0);
+    CHECK(fs::exists(dir / "fig-correlations" / "structure_summary.csv"));
+    CHECK(fs::exists(dir / "fig-correlations" / "correlation_theory.csv"));
+  }
+  {
     // The collision-speed table: per MD point, the measured fractions are a
     // distribution (sum <= 1, the rest beyond the last bin) and the
     // molecular-chaos masses of the bins sum to 1 - exp(-16) (x < 4).

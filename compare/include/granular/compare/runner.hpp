@@ -65,6 +65,13 @@ struct CorrelationRow {
   Estimate parallel, approaching, separating, g;
 };
 
+/// One shell of the structure factors (compare/structure_factors.hpp).
+struct StructureFactorRow {
+  double k = 0;  ///< [1/sigma]
+  int vectors = 0;
+  Estimate s_perp, s_par, s_nn;
+};
+
 /// The result of one method at one point.
 struct MethodResult {
   Method method{};
@@ -76,14 +83,16 @@ struct MethodResult {
   double enskog_frequency = 0;   ///< Enskog nu_coll at the measured T and a2 [1/t]
   std::vector<Estimate> a;       ///< a_2..a_K (element k-2); theory: standard_error 0
   std::uint64_t collisions = 0;
-  double seconds = 0;                          ///< wall-clock seconds of this task
-  std::vector<DistributionBin> distribution;   ///< when the scene asks for it
-  ChaosSummary chaos;                          ///< MD with the "correlations" observable
-  std::vector<CorrelationRow> correlations;    ///< same; approaching/separating/g only for r < 2
-  std::vector<CollisionBin> collision_speeds;  ///< same: normal relative speed at collision
-  std::string note;                            ///< e.g. the solver or scheme used; the error when failed
-  std::string version;                         ///< version of the program that computed it (git describe)
-  bool failed = false;                         ///< the task threw (RunOptions::keep_going)
+  double seconds = 0;                                 ///< wall-clock seconds of this task
+  std::vector<DistributionBin> distribution;          ///< when the scene asks for it
+  ChaosSummary chaos;                                 ///< MD with the "correlations" observable
+  std::vector<CorrelationRow> correlations;           ///< same; approaching/separating/g only for r < 2
+  std::vector<CollisionBin> collision_speeds;         ///< same: normal relative speed at collision
+  std::vector<StructureFactorRow> structure_factors;  ///< MD with the "structure_factors" observable
+  double structure_factor_seconds = 0;                ///< wall seconds spent on them
+  std::string note;     ///< e.g. the solver or scheme used; the error when failed
+  std::string version;  ///< version of the program that computed it (git describe)
+  bool failed = false;  ///< the task threw (RunOptions::keep_going)
 };
 
 /// Runs one task (builds only the engine that task needs).
@@ -140,6 +149,14 @@ Table sonine_table(const Scene& s, const std::vector<MethodResult>& results);
 Table distribution_table(const Scene& s, const std::vector<MethodResult>& results);
 /// Correlations per shell, one row per (method, e, nu, shell); empty unless measured.
 Table correlation_table(const Scene& s, const std::vector<MethodResult>& results);
+/// structure_factors.csv: MD shells with the fluctuating-hydrodynamics theory at
+/// the measured T and a2 (compare/src/structure_factor_tables.cpp).
+Table structure_factor_table(const Scene& s, const std::vector<MethodResult>& results);
+/// correlation_theory.csv: <c1|| c2||>(r) and its local slope, MD and box theory.
+Table correlation_theory_table(const Scene& s, const std::vector<MethodResult>& results);
+/// structure_summary.csv: per point, fitted and theoretical correlation lengths,
+/// MD/theory at the smallest k, local slopes at r = 5 and 15 sigma.
+Table structure_summary_table(const Scene& s, const std::vector<MethodResult>& results);
 /// Normal relative speed at collision per bin against molecular chaos, one
 /// row per (method, e, nu, bin); empty unless measured.
 Table collision_speed_table(const Scene& s, const std::vector<MethodResult>& results);
