@@ -24,7 +24,7 @@ granular_add_test(test_theory
 granular_add_test(test_compare
   SOURCES compare/test_sonine_stats.cpp compare/test_distribution.cpp compare/test_output.cpp
           compare/test_scene.cpp compare/test_correlations.cpp
-          compare/test_collision_stats.cpp
+          compare/test_collision_stats.cpp compare/test_structure_factors.cpp
   LIBS granular::compare GSL::gsl nlohmann_json::nlohmann_json)
 
 granular_add_test(test_cli
@@ -35,6 +35,7 @@ add_dependencies(test_cli granular)
 
 granular_add_test(test_theory_moments
   SOURCES theory/test_collisional_moments.cpp theory/test_moment_equations.cpp
+          theory/test_fluctuating_hydro.cpp
   LIBS granular::theory GSL::gsl)
 # The exactness test reads the private e-independent hard-sphere table.
 target_include_directories(test_theory_moments PRIVATE ${PROJECT_SOURCE_DIR}/theory/src)

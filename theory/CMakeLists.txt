@@ -3,6 +3,7 @@ add_library(granular_theory
   src/collisional_moments.cpp
   src/discrete_forcing.cpp
   src/enskog.cpp
+  src/fluctuating_hydro.cpp
   src/error.cpp
   src/integrators.cpp
   src/moment_equations.cpp
