@@ -84,7 +84,7 @@ TEST_CASE("Kick coefficients: exact values, the white-noise term, and Gaussian m
   }
 }
 
-TEST_CASE("The kick map: a Maxwellian stays Maxwellian at T + s^2; moments map by c_{p,q}",
+TEST_CASE("The kick map: a Maxwellian stays Maxwellian at T + s^2, moments map by c_{p,q}",
           "[theory][kicks]") {
   // A Gaussian convolved with a Gaussian is Gaussian: exact.
   const MomentState m{0.0, 1.3, std::vector<double>(5, 0.0)};
@@ -161,7 +161,7 @@ TEST_CASE("White noise is unchanged by the new fields, bit for bit", "[theory][k
   }
 }
 
-TEST_CASE("Pairs: energy equation is the white-noise one; the extra terms vanish as 1/R; analytic Jacobian",
+TEST_CASE("Pairs: energy equation is the white-noise one, the extra terms vanish as 1/R, analytic Jacobian",
           "[theory][kicks]") {
   for (Model m : {Model::HardSpheres, Model::PseudoMaxwell}) {
     const int K = 5;
@@ -272,7 +272,7 @@ TEST_CASE("Pairs: R -> infinity recovers white noise with R (a2(R) - a2(white)) 
     }
 }
 
-TEST_CASE("Sync: the orbit is a fixed point of one period; iterating the period map converges to it",
+TEST_CASE("Sync: the orbit is a fixed point of one period, iterating the period map converges to it",
           "[theory][kicks]") {
   for (Model m : {Model::HardSpheres, Model::PseudoMaxwell}) {
     const MomentParams p = params(m, 4, true, 0.3, Forcing::Synchronous, 2.0);
@@ -340,7 +340,7 @@ TEST_CASE("Sync: the cycle average (Gauss-Legendre) against Simpson's rule on 20
   }
 }
 
-TEST_CASE("Sync: no 1/R term; R^2 (a2(R) - a2(white)) converges to the Richardson coefficient",
+TEST_CASE("Sync: no 1/R term, R^2 (a2(R) - a2(white)) converges to the Richardson coefficient",
           "[theory][kicks]") {
   for (Model m : {Model::HardSpheres, Model::PseudoMaxwell})
     for (double e : {0.1, 0.7}) {
