@@ -30,7 +30,7 @@ target_compile_definitions(test_cli PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular
 add_dependencies(test_cli granular)
 
 granular_add_test(test_theory_moments
-  SOURCES theory/test_collisional_moments.cpp theory/test_moment_equations.cpp
+  SOURCES theory/test_collisional_moments.cpp theory/test_moment_equations.cpp theory/test_tail.cpp
   LIBS granular::theory GSL::gsl)
 # The exactness test reads the private e-independent hard-sphere table.
 target_include_directories(test_theory_moments PRIVATE ${PROJECT_SOURCE_DIR}/theory/src)

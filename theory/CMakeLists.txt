@@ -7,6 +7,7 @@ add_library(granular_theory
   src/moment_equations.cpp
   src/quadrature.cpp
   src/sonine.cpp
+  src/tail.cpp
 )
 add_library(granular::theory ALIAS granular_theory)
 target_include_directories(granular_theory PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

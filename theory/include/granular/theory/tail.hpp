@@ -1,0 +1,46 @@
+#pragma once
+// High-energy tail of the steady white-noise heated inelastic hard-sphere gas
+// (d = 3): f~(c) ~ C c^kappa exp(-A c^{3/2}) at large scaled speed c = v/sqrt(2T).
+// Source: physics brief, section "High-energy tail" (derivation there), after
+// van Noije & Ernst, Granular Matter 1, 57 (1998), section on the
+// high-energy tail of the white-noise heated gas: at large c the gain term is
+// negligible, the loss term is -pi c f~ and the scaled velocity diffusion
+// D lap_c f~ balances it.
+
+namespace granular::theory {
+
+/// Scaled diffusion coefficient of the stationary scaled equation
+///   D lap_c f~ + I(f~, f~) = 0,   D = F / (n chi (2T)^{3/2}) = mu_2 / 6,
+/// with the first-Sonine mu_2 = sqrt(2 pi)(1 - e^2)(1 + 3 a2/16) (the cooling
+/// rate of the brief, "Enskog theory", in scaled units). e in [0, 1], a2 in (-16/3, inf).
+double tail_diffusion(double e, double a2);
+
+/// Asymptotic amplitude A_inf = (2/3) sqrt(pi / D) of f~ ~ exp(-A c^{3/2}):
+///   A_inf = (2/3) sqrt(3 sqrt(2 pi) / ((1 - e^2)(1 + 3 a2/16))).
+/// e in [0, 1) (A diverges as (1 - e^2)^{-1/2} for e -> 1: no tail in the elastic gas).
+double tail_amplitude(double e, double a2);
+
+/// The same with a2 = a2^HS(3, e) of closed_forms.hpp (the first-Sonine value).
+double tail_amplitude(double e);
+
+/// Exponent kappa of the sub-leading prefactor c^kappa, from the balance at
+/// relative order c^{-3/2} with the gain term of grazing collisions of the
+/// fast particle kept (brief, "High-energy tail"):
+///   kappa = -5/4 + 4 / ((1 + e)(3 - e)).
+/// Independent of a2 and of D. e in [0, 1].
+double tail_prefactor_exponent(double e);
+
+/// Leading tail of the scaled 3D density, for the fits of compare/tail.hpp:
+/// -ln f~ = A c^{3/2} - kappa ln c + const + O(c^{-1/2}).
+struct TailAsymptote {
+  double e = 0;
+  double a2 = 0;     ///< the a2 used in D
+  double D = 0;      ///< tail_diffusion(e, a2)
+  double A = 0;      ///< tail_amplitude(e, a2)
+  double b = 1.5;    ///< exponent of the stretched exponential
+  double kappa = 0;  ///< tail_prefactor_exponent(e)
+};
+TailAsymptote tail_asymptote(double e, double a2);
+TailAsymptote tail_asymptote(double e);  ///< a2 = a2^HS(3, e)
+
+}  // namespace granular::theory
