@@ -13,6 +13,7 @@ add_library(granular_compare
   src/scene.cpp
   src/sonine_stats.cpp
   src/table.cpp
+  src/tail.cpp
   src/values.cpp
 )
 add_library(granular::compare ALIAS granular_compare)

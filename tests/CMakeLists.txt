@@ -20,7 +20,7 @@ granular_add_test(test_theory
 granular_add_test(test_compare
   SOURCES compare/test_sonine_stats.cpp compare/test_distribution.cpp compare/test_output.cpp
           compare/test_scene.cpp compare/test_correlations.cpp
-          compare/test_collision_stats.cpp
+          compare/test_collision_stats.cpp compare/test_tail.cpp
   LIBS granular::compare GSL::gsl nlohmann_json::nlohmann_json)
 
 granular_add_test(test_cli
