@@ -46,6 +46,7 @@ add_library(granular_cli STATIC
   cli/cmd_reproduce.cpp
   cli/cmd_dsmc.cpp
   cli/cmd_md.cpp
+  cli/cmd_tail.cpp
 )
 target_include_directories(granular_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(granular_cli PUBLIC granular::compare Boost::program_options

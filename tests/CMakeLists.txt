@@ -42,13 +42,13 @@ target_compile_definitions(test_cli_theory PRIVATE GRANULAR_EXE="$<TARGET_FILE:g
 add_dependencies(test_cli_theory granular)
 
 granular_add_test(test_dsmc
-  SOURCES dsmc/test_random.cpp dsmc/test_gas.cpp
+  SOURCES dsmc/test_random.cpp dsmc/test_gas.cpp dsmc/test_tail_dsmc.cpp
   LIBS granular::dsmc granular::compare granular::theory)
 # The engine's private random-number header is tested directly.
 target_include_directories(test_dsmc PRIVATE ${PROJECT_SOURCE_DIR}/dsmc/src)
 
 granular_add_test(test_cli_dsmc
-  SOURCES cli/test_cli_dsmc.cpp
+  SOURCES cli/test_cli_dsmc.cpp cli/test_cli_tail.cpp
   LIBS granular::compare granular::dsmc nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_dsmc PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_dsmc granular)

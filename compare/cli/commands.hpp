@@ -45,5 +45,6 @@ int run_convergence(const std::vector<std::string>& args, std::ostream& out);
 int run_reproduce(const std::vector<std::string>& args, std::ostream& out);
 int run_dsmc(const std::vector<std::string>& args, std::ostream& out);
 int run_md(const std::vector<std::string>& args, std::ostream& out);
+int run_tail(const std::vector<std::string>& args, std::ostream& out);
 
 }  // namespace granular::cli
