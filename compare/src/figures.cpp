@@ -156,8 +156,11 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
     const Csv d = read_csv(dir / "distribution.csv");
     std::set<std::pair<std::string, std::pair<std::string, std::string>>> series;
     for (const auto& r : d.rows) series.insert({r[d.col("method")], {r[d.col("e")], r[d.col("nu")]}});
-    std::ostringstream g, t;
+    std::ostringstream g, t, t32;
     g << "plot ";
+    // -ln f~ against c^{3/2}: the stretched exponential exp(-A c^{3/2}) of docs/physics.md,
+    // "High-energy tail", is a straight line of slope A; the Maxwellian bends upwards.
+    t32 << "plot x**(4.0/3.0) with lines dt 2 lc 'black' title 'Maxwell-Boltzmann: c^2'";
     t << "plot x**2 with lines dt 2 lc 'black' title 'Maxwell-Boltzmann: c^2', "
       << "1.5*x**1.5 with lines dt 3 lc 'gray' title 'slope 3/2 (scale arbitrary)'";
     bool first = true;
@@ -170,8 +173,17 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
       t << ", \\\n     '../distribution.csv' using (" << sel
         << " && column('tail') > 0 ? column('c') : NaN):(-log(column('tail'))) with points title '" << label
         << "'";
+      t32 << ", \\\n     '../distribution.csv' using (" << sel
+          << " && column('tail') > 0 ? column('c')**1.5 : NaN):(-log(column('tail'))) with points title '"
+          << label << "'";
       first = false;
     }
+    scripts["tail_c32"] = both_terminals(
+        "tail_c32",
+        preamble("tail_c32", "high-energy tail against c^{3/2}: exp(-A c^{3/2}) is a straight line",
+                 "c^{3/2} [1]", "-ln(pi^{3/2} f~) [1]") +
+            "set xrange [0:15]\n",
+        t32.str());
     scripts["g_of_c"] = both_terminals(
         "g_of_c",
         preamble("g_of_c", "deviation from Maxwell-Boltzmann g(c) = f/f_MB - 1", "c [1]", "g [1]") +

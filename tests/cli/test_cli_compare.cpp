@@ -258,6 +258,7 @@ TEST_CASE("granular reproduce writes every part's tables, figures and a report (
     CHECK(fs::exists(dir / part / "figures" / "a2_vs_e.svg"));
   }
   CHECK(fs::exists(dir / "fig-distribution" / "figures" / "g_of_c.png"));
+  CHECK(fs::exists(dir / "fig-distribution" / "figures" / "tail_c32.svg"));
   CHECK(fs::exists(dir / "fig-correlations" / "correlations.csv"));
   CHECK(fs::exists(dir / "fig-correlations" / "figures" / "collision_speeds.svg"));
   {

@@ -64,8 +64,9 @@ TEST_CASE("DSMC tail at e = 0.1: not Maxwellian, b -> 3/2 and A -> A_inf within 
   const compare::TailFit near = compare::fit_tail(r.batches, {.c_min = 1.5, .c_max = 3.0});
   INFO("[1.5, 3]: b = " << near.b << " +- " << near.b_se);
   CHECK(near.b < 2.0 - 4 * near.b_se);
-  // Far window [2.5, 4]: b within 3 SE of 3/2 (the issue's 2 SE is checked at full scale; 3 keeps
-  // the test robust to a change of random stream). SE ~ 0.11: a departure below ~0.33 passes.
+  // Far window [2.5, 4]: b within 3 SE of 3/2 (3 rather than the issue's 2 keeps the test robust
+  // to a change of random stream). SE ~ 0.11 here, so this only says |b - 3/2| < ~0.33: at full
+  // scale (1e9 samples, docs/measurements/tail.md) b = 1.542 +- 0.006 in this window, still above 3/2.
   const compare::TailFit far = compare::fit_tail(r.batches, {.c_min = 2.5, .c_max = 4.0});
   INFO("[2.5, 4]: b = " << far.b << " +- " << far.b_se << " (" << far.samples << " samples)");
   CHECK(std::abs(far.b - 1.5) < 3 * far.b_se);
