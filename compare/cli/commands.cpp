@@ -22,8 +22,7 @@ std::span<const Command> commands() {
        &run_reproduce},
       {"dsmc", "DSMC of the heated Enskog-Boltzmann equation: T, nu_coll, a2..a5 with standard errors",
        &run_dsmc},
-      {"tail", "high-energy tail from a long DSMC run: fitted b and A per window against theory",
-       &run_tail},
+      {"tail", "high-energy tail from a long DSMC run: fitted b and A per window against theory", &run_tail},
       {"md", "event-driven MD of the heated granular gas: T, nu_coll, pressure, a2..a5 over snapshots",
        &run_md},
   };
