@@ -35,6 +35,12 @@ granular_add_test(test_theory_moments
 # The exactness test reads the private e-independent hard-sphere table.
 target_include_directories(test_theory_moments PRIVATE ${PROJECT_SOURCE_DIR}/theory/src)
 
+granular_add_test(test_discrete_forcing
+  SOURCES theory/test_discrete_forcing.cpp
+  LIBS granular::theory GSL::gsl)
+# quadrature.hpp (Gauss rules) for the independent collision-rate integral.
+target_include_directories(test_discrete_forcing PRIVATE ${PROJECT_SOURCE_DIR}/theory/src)
+
 granular_add_test(test_cli_theory
   SOURCES cli/test_cli_theory.cpp
   LIBS granular::compare)
@@ -55,6 +61,11 @@ add_dependencies(test_cli_dsmc granular)
 granular_add_test(test_md
   SOURCES md/test_md_physics.cpp md/test_md_engine.cpp
   LIBS granular::md granular::theory granular::compare)
+
+# Pinned event-sequence hashes: any change of an MD trajectory fails here.
+granular_add_test(test_md_trajectory
+  SOURCES md/test_md_trajectory.cpp
+  LIBS granular::md)
 
 granular_add_test(test_cli_md
   SOURCES cli/test_cli_md.cpp
