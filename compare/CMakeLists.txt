@@ -15,6 +15,7 @@ add_library(granular_compare
   src/structure_factors.cpp
   src/structure_factor_tables.cpp
   src/table.cpp
+  src/tail.cpp
   src/values.cpp
 )
 add_library(granular::compare ALIAS granular_compare)
@@ -47,6 +48,7 @@ add_library(granular_cli STATIC
   cli/cmd_reproduce.cpp
   cli/cmd_dsmc.cpp
   cli/cmd_md.cpp
+  cli/cmd_tail.cpp
 )
 target_include_directories(granular_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(granular_cli PUBLIC granular::compare Boost::program_options

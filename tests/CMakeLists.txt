@@ -24,7 +24,7 @@ granular_add_test(test_theory
 granular_add_test(test_compare
   SOURCES compare/test_sonine_stats.cpp compare/test_distribution.cpp compare/test_output.cpp
           compare/test_scene.cpp compare/test_correlations.cpp
-          compare/test_collision_stats.cpp compare/test_structure_factors.cpp
+          compare/test_collision_stats.cpp compare/test_structure_factors.cpp compare/test_tail.cpp
   LIBS granular::compare GSL::gsl nlohmann_json::nlohmann_json)
 
 granular_add_test(test_cli
@@ -35,7 +35,7 @@ add_dependencies(test_cli granular)
 
 granular_add_test(test_theory_moments
   SOURCES theory/test_collisional_moments.cpp theory/test_moment_equations.cpp
-          theory/test_fluctuating_hydro.cpp
+          theory/test_fluctuating_hydro.cpp theory/test_tail.cpp
   LIBS granular::theory GSL::gsl)
 # The exactness test reads the private e-independent hard-sphere table.
 target_include_directories(test_theory_moments PRIVATE ${PROJECT_SOURCE_DIR}/theory/src)
@@ -53,13 +53,13 @@ target_compile_definitions(test_cli_theory PRIVATE GRANULAR_EXE="$<TARGET_FILE:g
 add_dependencies(test_cli_theory granular)
 
 granular_add_test(test_dsmc
-  SOURCES dsmc/test_random.cpp dsmc/test_gas.cpp dsmc/test_forcing_schemes.cpp
+  SOURCES dsmc/test_random.cpp dsmc/test_gas.cpp dsmc/test_forcing_schemes.cpp dsmc/test_tail_dsmc.cpp
   LIBS granular::dsmc granular::compare granular::theory)
 # The engine's private random-number header is tested directly.
 target_include_directories(test_dsmc PRIVATE ${PROJECT_SOURCE_DIR}/dsmc/src)
 
 granular_add_test(test_cli_dsmc
-  SOURCES cli/test_cli_dsmc.cpp
+  SOURCES cli/test_cli_dsmc.cpp cli/test_cli_tail.cpp
   LIBS granular::compare granular::dsmc nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_dsmc PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_dsmc granular)
