@@ -13,6 +13,10 @@ function(granular_add_test name)
   catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60)
 endfunction()
 
+granular_add_test(test_core
+  SOURCES core/test_core.cpp
+  LIBS granular::core)
+
 granular_add_test(test_theory
   SOURCES theory/test_sonine.cpp theory/test_closed_forms.cpp
   LIBS granular::theory GSL::gsl)

@@ -2,7 +2,6 @@ add_library(granular_theory
   src/closed_forms.cpp
   src/collisional_moments.cpp
   src/enskog.cpp
-  src/error.cpp
   src/integrators.cpp
   src/moment_equations.cpp
   src/quadrature.cpp

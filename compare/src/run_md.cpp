@@ -46,8 +46,8 @@ MethodResult run_md(const Scene& s, const Task& t) {
   if (s.md.box) {
     // Reference geometry: the box is fixed and N follows from nu.
     p.box = *s.md.box;
-    p.particles = static_cast<std::uint64_t>(
-        std::llround(t.point.nu * 6.0 * p.box * p.box * p.box / 3.14159265358979323846));
+    p.particles =
+        static_cast<std::uint64_t>(std::llround(theory::number_density(t.point.nu) * p.box * p.box * p.box));
   } else {
     p.particles = *s.md.particles;
   }

@@ -1,32 +1,12 @@
 #include "granular/dsmc/params.hpp"
 
-#include <charconv>
 #include <cmath>
-#include <numbers>
+
+#include "granular/core/enskog.hpp"
 
 namespace granular::dsmc {
 
-namespace {
-
-std::string shortest(double x) {
-  if (std::isnan(x)) return "nan";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, r.ptr);
-}
-
-void require(bool ok, const char* name, double x, const char* range) {
-  if (!ok) throw ParameterError(name, x, range);
-}
-
-}  // namespace
-
-ParameterError::ParameterError(const std::string& parameter, double value, const std::string& range)
-    : ParameterError(parameter, shortest(value), range) {}
-
-ParameterError::ParameterError(const std::string& parameter, const std::string& value,
-                               const std::string& range)
-    : std::invalid_argument(parameter + " = " + value + " is outside " + range) {}
+using core::require;
 
 Kernel parse_kernel(const std::string& name) {
   if (name == "hs") return Kernel::HardSpheres;
@@ -56,32 +36,25 @@ void validate(const Params& p) {
   require(p.majorant >= 2.0 && p.majorant <= 20.0, "majorant", p.majorant, "[2, 20]");
 }
 
-double chi_carnahan_starling(double nu) noexcept {
-  return (1.0 - 0.5 * nu) / ((1.0 - nu) * (1.0 - nu) * (1.0 - nu));
-}
+double chi_carnahan_starling(double nu) noexcept { return core::chi_carnahan_starling(nu); }
 
 double reference_temperature(const Params& p) {
   validate(p);
   if (p.forcing > 0.0) {
-    const double n = 6.0 * p.volume_fraction / std::numbers::pi;
-    const double chi = chi_carnahan_starling(p.volume_fraction);
-    const double e = p.restitution;
     // Hard spheres: loss per particle 2 sqrt(pi)(1-e^2) n chi T^{3/2}. Pseudo-Maxwell:
     // collisions do not prefer fast pairs, <|g|^2> = 6T instead of <|g|^3>/<|g|> = 8T,
     // so the loss is 3/4 of that and T^{3/2} is 4/3 times larger (dsmc/README.md).
     const double kernel_factor = p.kernel == Kernel::HardSpheres ? 1.0 : 4.0 / 3.0;
-    const double T32 =
-        kernel_factor * 3.0 * p.forcing / (2.0 * std::sqrt(std::numbers::pi) * (1.0 - e * e) * n * chi);
-    return std::cbrt(T32 * T32);
+    return core::steady_temperature(p.forcing, p.restitution, core::number_density(p.volume_fraction),
+                                    core::chi_carnahan_starling(p.volume_fraction), 0.0, kernel_factor);
   }
   return p.initial_temperature > 0.0 ? p.initial_temperature : 1.0;
 }
 
 double reference_collision_time(const Params& p) {
   const double T = reference_temperature(p);
-  const double n = 6.0 * p.volume_fraction / std::numbers::pi;
-  return 1.0 /
-         (4.0 * std::sqrt(std::numbers::pi) * n * chi_carnahan_starling(p.volume_fraction) * std::sqrt(T));
+  return 1.0 / core::enskog_collision_frequency(core::number_density(p.volume_fraction),
+                                                core::chi_carnahan_starling(p.volume_fraction), T, 0.0);
 }
 
 }  // namespace granular::dsmc

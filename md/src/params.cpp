@@ -1,34 +1,18 @@
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <numbers>
 
+#include "granular/core/enskog.hpp"
 #include "granular/md/params.hpp"
 
 namespace granular::md {
 
-namespace {
-std::string shortest(double x) {
-  if (std::isnan(x)) return "nan";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, r.ptr);
-}
-void require(bool ok, const char* name, double value, const char* range) {
-  if (!ok) throw ParameterError(name, value, range);
-}
-}  // namespace
+using core::require;
 
-ParameterError::ParameterError(const std::string& parameter, double value, const std::string& range)
-    : std::invalid_argument(parameter + " = " + shortest(value) + " is outside " + range) {}
-
-double chi_carnahan_starling(double nu) {
-  const double d = 1.0 - nu;
-  return (1.0 - 0.5 * nu) / (d * d * d);
-}
+double chi_carnahan_starling(double nu) { return core::chi_carnahan_starling(nu); }
 
 double enskog_collision_frequency(double n, double chi, double T) {
-  return 4.0 * std::sqrt(std::numbers::pi) * n * chi * std::sqrt(T);
+  return core::enskog_collision_frequency(n, chi, T, 0.0);
 }
 
 Geometry validate(const Params& p) {

@@ -15,7 +15,7 @@ namespace granular::dsmc {
 /// State of the gas at one instant, all pending forcing applied. The
 /// velocity pointers view the engine's own storage (valid during the callback
 /// or until the Gas advances): component c of particle i is vx/vy/vz[i * stride],
-/// ready for compare::VelocityView(vx, vy, vz, count, stride) without a copy.
+/// ready for core::VelocityView(vx, vy, vz, count, stride) without a copy.
 struct Snapshot {
   std::size_t index = 0;                  ///< 0-based snapshot number (after the transient).
   double time = 0;                        ///< t [time units of Params] since the start.

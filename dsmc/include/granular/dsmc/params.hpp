@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "granular/core/error.hpp"
+
 namespace granular::dsmc {
 
 /// Collision kernel (docs/physics.md, "Closed forms to check against").
@@ -41,18 +43,16 @@ struct Params {
                           ///< "Bias") (raised automatically when a pair exceeds it).
 };
 
-/// Thrown for a parameter outside its accepted range (or NaN); the message
-/// names the parameter, its value and the range, e.g. "e = 1.5 is outside [0, 1]".
-class ParameterError : public std::invalid_argument {
- public:
-  ParameterError(const std::string& parameter, double value, const std::string& range);
-  ParameterError(const std::string& parameter, const std::string& value, const std::string& range);
-};
+/// Thrown for a parameter outside its accepted range (or NaN): core's one
+/// typed error (core/include/granular/core/error.hpp). The message names the
+/// parameter, its value and the range, e.g. "e = 1.5 is outside [0, 1]".
+using ParameterError = core::ParameterError;
 
 /// Throws ParameterError for any invalid field (see the field comments).
 void validate(const Params& p);
 
-/// Pair correlation at contact, Carnahan-Starling (docs/physics.md, "Enskog theory").
+/// Pair correlation at contact, Carnahan-Starling (docs/physics.md, "Enskog theory"):
+/// core::chi_carnahan_starling.
 double chi_carnahan_starling(double nu) noexcept;
 
 /// Reference temperature. F > 0: the steady state of the energy balance with a2 = 0,

@@ -6,15 +6,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "granular/core/error.hpp"
+
 namespace granular::md {
 
-/// A parameter outside its accepted range. The message names the parameter,
+/// A parameter outside its accepted range: core's one typed error
+/// (core/include/granular/core/error.hpp). The message names the parameter,
 /// the value and the accepted range, e.g. "restitution = 1.5 is outside [0, 1]".
-class ParameterError : public std::invalid_argument {
- public:
-  ParameterError(const std::string& parameter, double value, const std::string& range);
-  explicit ParameterError(const std::string& message) : std::invalid_argument(message) {}
-};
+using ParameterError = core::ParameterError;
 
 /// A physical or numerical failure during a run: overlap, an event in the
 /// past, inelastic collapse, a corrupt checkpoint. The message names the
@@ -108,11 +107,11 @@ Geometry validate(const Params& p);
 
 /// Carnahan-Starling pair correlation at contact, chi = (1 - nu/2)/(1 - nu)^3
 /// (N. F. Carnahan & K. E. Starling, J. Chem. Phys. 51, 635 (1969); the brief,
-/// "Enskog theory"). Kept here because md/ may not use theory/.
+/// "Enskog theory"): core::chi_carnahan_starling.
 double chi_carnahan_starling(double nu);
 
 /// Enskog collision frequency per particle, 4 sqrt(pi) n chi sqrt(T)
-/// (docs/physics.md, "Enskog theory", with a2 = 0).
+/// (docs/physics.md, "Enskog theory", with a2 = 0): core::enskog_collision_frequency.
 double enskog_collision_frequency(double n, double chi, double T);
 
 }  // namespace granular::md

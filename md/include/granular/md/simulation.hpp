@@ -51,7 +51,7 @@ struct Counters {
 /// State at one instant plus averages over the window since the previous
 /// snapshot (or since construction). All particles are brought to `time`.
 /// The arrays point into the engine (valid until it advances again): a
-/// component of particle i is x[i * stride]; compare::VelocityView(vx, vy,
+/// component of particle i is x[i * stride]; core::VelocityView(vx, vy,
 /// vz, particles, stride) reads them in place.
 struct Snapshot {
   double time = 0;            ///< [t]

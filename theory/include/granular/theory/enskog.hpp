@@ -1,12 +1,15 @@
 #pragma once
 // Enskog relations of the homogeneous heated gas, d = 3, sigma = m = 1.
 // Source: physics brief, section "Enskog theory (used by all three methods)".
+// Each function checks its arguments (throws ParameterError naming the one
+// out of range) and then evaluates core's formula (granular/core/enskog.hpp).
+#include "granular/core/enskog.hpp"
 
 namespace granular::theory {
 
 /// Largest volume fraction accepted anywhere (random close packing is ~0.64;
 /// the Carnahan-Starling form is used up to the brief's bound 0.74).
-inline constexpr double max_volume_fraction = 0.74;
+inline constexpr double max_volume_fraction = core::max_volume_fraction;
 
 /// Carnahan-Starling pair correlation at contact: chi = (1 - nu/2)/(1 - nu)^3,
 /// nu in [0, 0.74).
