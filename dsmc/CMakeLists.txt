@@ -11,8 +11,5 @@ target_link_libraries(granular_dsmc PRIVATE granular_warnings)
 # sanitizer (Debug) build runs the statistical physics tests in tens of seconds
 # rather than minutes; ASan and UBSan still instrument all of it.
 target_compile_options(granular_dsmc PRIVATE $<$<CONFIG:Debug>:-O2>)
-
-if(GRANULAR_BUILD_BENCHMARKS)
-  add_executable(bench_dsmc bench/bench_dsmc.cpp)
-  target_link_libraries(bench_dsmc PRIVATE granular::dsmc granular::compare granular_warnings)
-endif()
+# The DSMC benchmark (bench_dsmc) measures a2's standard error with the shared
+# statistics, so it lives in compare/bench/: no dsmc target links compare.

@@ -1,4 +1,6 @@
-// Benchmark of the DSMC engine (printed figures, not a test):
+// Benchmark of the DSMC engine (printed figures, not a test). In compare/bench
+// because part 3 measures a2 and its standard error with the shared
+// statistics of compare/ (the peer rule keeps them out of dsmc/):
 //  1. accepted collisions per second on one core at N = 1e5 and 1e6, hard
 //     spheres and pseudo-Maxwell, steady heated gas at e = 0.1, nu = 0.2145;
 //  2. memory per particle;
