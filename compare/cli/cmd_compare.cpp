@@ -69,7 +69,7 @@ json sweep_record(const compare::SceneSource& src, const std::vector<std::string
 
 }  // namespace
 
-int run_compare(const std::vector<std::string>& args, std::ostream& out) {
+int compare_command(const std::vector<std::string>& args, std::ostream& out) {
   CommonOptions o;
   po::options_description desc(
       "usage: granular compare [SCENE] [--set KEY=VALUE]... [--out DIR] [--jobs J] [--format FMT]\n\n"
@@ -98,7 +98,7 @@ int run_compare(const std::vector<std::string>& args, std::ostream& out) {
   return 0;
 }
 
-int run_sweep(const std::vector<std::string>& args, std::ostream& out) {
+int sweep_command(const std::vector<std::string>& args, std::ostream& out) {
   CommonOptions o;
   std::string shard_text;
   po::options_description desc(
@@ -133,7 +133,7 @@ int run_sweep(const std::vector<std::string>& args, std::ostream& out) {
   return 0;
 }
 
-int run_merge(const std::vector<std::string>& args, std::ostream& out) {
+int merge_command(const std::vector<std::string>& args, std::ostream& out) {
   std::vector<std::string> dirs;
   std::string out_dir, format_text;
   po::options_description desc(
@@ -174,7 +174,7 @@ int run_merge(const std::vector<std::string>& args, std::ostream& out) {
   return 0;
 }
 
-int run_plot(const std::vector<std::string>& args, std::ostream& out) {
+int plot_command(const std::vector<std::string>& args, std::ostream& out) {
   std::string dir;
   po::options_description desc(
       "usage: granular plot DIR\n\n"

@@ -33,7 +33,7 @@ struct Rung {
 
 }  // namespace
 
-int run_convergence(const std::vector<std::string>& args, std::ostream& out) {
+int convergence_command(const std::vector<std::string>& args, std::ostream& out) {
   std::string scene_name = "quick", out_dir, format_text;
   std::vector<std::string> sets;
   std::size_t point = 0;

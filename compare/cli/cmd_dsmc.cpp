@@ -67,7 +67,7 @@ std::vector<compare::Estimate> estimate(const std::vector<Record>& rec, std::siz
 
 }  // namespace
 
-int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
+int dsmc_command(const std::vector<std::string>& args, std::ostream& out) {
   std::string e_text, nu_text, F_text, T0_text, transient_text, interval_text, majorant_text;
   std::string n_text, snapshots_text, seed_text, stream_text, batch_text, kernel_text, format_text;
   po::options_description desc(

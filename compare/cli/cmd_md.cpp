@@ -123,7 +123,7 @@ void write_xyz_frame(std::ostream& os, const md::Snapshot& s) {
 
 }  // namespace
 
-int run_md(const std::vector<std::string>& args, std::ostream& out) {
+int md_command(const std::vector<std::string>& args, std::ostream& out) {
   double e = 0.9, nu = 0, box = 0, forcing = 1, interval = 10, transient = 50, kick_interval = 0, tc = 0,
          run_time = 0, kick_ratio = 10;
   std::uint64_t particles = 0, seed = 1, max_collisions = 0, kicked = 0;

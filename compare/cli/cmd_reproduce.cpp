@@ -194,7 +194,7 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
 
 }  // namespace
 
-int run_reproduce(const std::vector<std::string>& args, std::ostream& out) {
+int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
   std::string scale = "small", out_dir;
   std::vector<std::string> sets;
   int jobs = 0;

@@ -22,7 +22,7 @@ std::string join(const std::vector<double>& v) {
 }
 }  // namespace
 
-int run_scenes(const std::vector<std::string>& args, std::ostream& out) {
+int scenes_command(const std::vector<std::string>& args, std::ostream& out) {
   std::string format_text, show;
   std::vector<std::string> sets;
   po::options_description desc(

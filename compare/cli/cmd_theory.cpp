@@ -169,7 +169,7 @@ compare::Table work_precision_table(const theory::MomentParams& base, const std:
 
 }  // namespace
 
-int run_theory(const std::vector<std::string>& args, std::ostream& out) {
+int theory_command(const std::vector<std::string>& args, std::ostream& out) {
   std::string e_text, format_text, model_text, integrator_text, a0_text;
   int d = 3, order = 2, samples = 11;
   double F = 1.0, nu = 0.2145, rtol = 1e-10, atol = 1e-14, T0 = 0.0, t_end = 10.0;

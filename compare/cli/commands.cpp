@@ -9,21 +9,21 @@ namespace po = boost::program_options;
 std::span<const Command> commands() {
   static const Command table[] = {
       {"theory", "closed-form kinetic theory: a2 of hard spheres and pseudo-Maxwell molecules versus e",
-       &run_theory},
+       &theory_command},
       {"scenes", "list the built-in scenes, document scene keys (--help-keys), show a resolved scene",
-       &run_scenes},
+       &scenes_command},
       {"compare", "run a scene's methods on its (e, nu) grid and compare them (default scene: quick)",
-       &run_compare},
-      {"sweep", "run one shard of a scene's points (for job arrays across machines)", &run_sweep},
-      {"merge", "check and combine sweep shards into the comparison tables", &run_merge},
-      {"plot", "draw the tables of a result directory as SVG and PNG (gnuplot)", &run_plot},
-      {"convergence", "error of a2 against run time for every method of a scene", &run_convergence},
+       &compare_command},
+      {"sweep", "run one shard of a scene's points (for job arrays across machines)", &sweep_command},
+      {"merge", "check and combine sweep shards into the comparison tables", &merge_command},
+      {"plot", "draw the tables of a result directory as SVG and PNG (gnuplot)", &plot_command},
+      {"convergence", "error of a2 against run time for every method of a scene", &convergence_command},
       {"reproduce", "run the reference study's observables and write tables, figures and report.md",
-       &run_reproduce},
+       &reproduce_command},
       {"dsmc", "DSMC of the heated Enskog-Boltzmann equation: T, nu_coll, a2..a5 with standard errors",
-       &run_dsmc},
+       &dsmc_command},
       {"md", "event-driven MD of the heated granular gas: T, nu_coll, pressure, a2..a5 over snapshots",
-       &run_md},
+       &md_command},
   };
   return table;
 }

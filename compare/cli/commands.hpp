@@ -35,15 +35,15 @@ bool parse_options(const std::vector<std::string>& args,
                    boost::program_options::variables_map& vm, std::ostream& out,
                    const boost::program_options::positional_options_description* positional = nullptr);
 
-int run_theory(const std::vector<std::string>& args, std::ostream& out);
-int run_scenes(const std::vector<std::string>& args, std::ostream& out);
-int run_compare(const std::vector<std::string>& args, std::ostream& out);
-int run_sweep(const std::vector<std::string>& args, std::ostream& out);
-int run_merge(const std::vector<std::string>& args, std::ostream& out);
-int run_plot(const std::vector<std::string>& args, std::ostream& out);
-int run_convergence(const std::vector<std::string>& args, std::ostream& out);
-int run_reproduce(const std::vector<std::string>& args, std::ostream& out);
-int run_dsmc(const std::vector<std::string>& args, std::ostream& out);
-int run_md(const std::vector<std::string>& args, std::ostream& out);
+int theory_command(const std::vector<std::string>& args, std::ostream& out);
+int scenes_command(const std::vector<std::string>& args, std::ostream& out);
+int compare_command(const std::vector<std::string>& args, std::ostream& out);
+int sweep_command(const std::vector<std::string>& args, std::ostream& out);
+int merge_command(const std::vector<std::string>& args, std::ostream& out);
+int plot_command(const std::vector<std::string>& args, std::ostream& out);
+int convergence_command(const std::vector<std::string>& args, std::ostream& out);
+int reproduce_command(const std::vector<std::string>& args, std::ostream& out);
+int dsmc_command(const std::vector<std::string>& args, std::ostream& out);
+int md_command(const std::vector<std::string>& args, std::ostream& out);
 
 }  // namespace granular::cli
