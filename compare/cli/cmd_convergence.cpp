@@ -42,8 +42,8 @@ int convergence_command(const std::vector<std::string>& args, std::ostream& out)
       "Error of a2 against run time, per method, at point I of the scene's (e, nu) grid:\n"
       "  theory-*  Sonine order K = 2..10 (nonlinear); error = |a2(K) - a2(10)|\n"
       "  dsmc-*    snapshots S/8, S/4, S/2, S; error = standard error (no time step, no step bias)\n"
-      "  md        kick interval 4, 2, 1, 1/2 times md.kick_interval; a2 extrapolated linearly to a\n"
-      "            zero interval; error = sqrt(SE^2 + (a2 - a2(0))^2)\n"
+      "  md        kick ratio R/4, R/2, R, 2R (R = md.kick_ratio, kicks per collision time); a2\n"
+      "            extrapolated linearly in 1/R to 1/R = 0; error = sqrt(SE^2 + (a2 - a2(0))^2)\n"
       "seconds is the wall time of each run. Defaults are shown as (=value).\n\noptions");
   desc.add_options()("help,h", "print this help and exit")(
       "scene", po::value(&scene_name)->value_name("SCENE"),
@@ -93,8 +93,8 @@ int convergence_command(const std::vector<std::string>& args, std::ostream& out)
       case compare::Method::Md:
         for (double f : {4.0, 2.0, 1.0, 0.5}) {
           compare::Scene s = scene;
-          s.md.kick_interval = scene.md.kick_interval * f;
-          run(s, m, "kick_interval", s.md.kick_interval);
+          s.md.kick_ratio = scene.md.kick_ratio / f;
+          run(s, m, "kick_ratio", s.md.kick_ratio);
         }
         break;
     }
@@ -103,7 +103,7 @@ int convergence_command(const std::vector<std::string>& args, std::ostream& out)
   compare::Table t("convergence",
                    {{"method", "", ""},
                     {"parameter", "", "what the ladder varies"},
-                    {"value", "", "its value (order; snapshots; kick interval in collision times)"},
+                    {"value", "", "its value (order; snapshots; kick ratio R, kicks per collision time)"},
                     {"e", "1", ""},
                     {"nu", "1", ""},
                     {"a2", "1", ""},
@@ -120,12 +120,12 @@ int convergence_command(const std::vector<std::string>& args, std::ostream& out)
     const bool is_theory = m == compare::Method::TheoryHs || m == compare::Method::TheoryMm;
     if (is_theory) reference = mine.back()->result.a.at(0).value;
     if (is_md) {
-      // Weighted least squares a2 = c0 + c1 * interval; reference c0.
+      // Weighted least squares a2 = c0 + c1 / R (the kick bias goes as 1/R); reference c0.
       double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
       for (const auto* r : mine) {
         const double se = r->result.a.at(0).standard_error;
         const double w = se > 0 ? 1.0 / (se * se) : 1.0;
-        const double x = r->value, y = r->result.a.at(0).value;
+        const double x = 1.0 / r->value, y = r->result.a.at(0).value;
         sw += w, sx += w * x, sy += w * y, sxx += w * x * x, sxy += w * x * y;
       }
       const double den = sw * sxx - sx * sx;

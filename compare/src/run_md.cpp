@@ -55,7 +55,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
   p.forcing = s.forcing;
   p.kick_scheme = md::KickScheme::Synchronous;
   p.kick_interval = 0;  // automatic: re-estimated from the measured collision rate
-  p.kick_frequency_ratio = 1.0 / s.md.kick_interval;
+  p.kick_frequency_ratio = s.md.kick_ratio;
   p.tc = s.md.tc;
   p.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
   md::Simulation sim(p);

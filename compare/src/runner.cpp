@@ -130,7 +130,7 @@ json method_settings(const Scene& s, Method m) {
       j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
       j["md.particles"] = s.md.particles ? json(*s.md.particles) : json(nullptr);
       j["md.box"] = s.md.box ? json(*s.md.box) : json(nullptr);
-      j["md.kick_interval"] = s.md.kick_interval;
+      j["md.kick_ratio"] = s.md.kick_ratio;
       j["md.tc"] = s.md.tc;
       break;
   }
@@ -298,7 +298,7 @@ std::string scene_to_json(const Scene& s) {
   j["dsmc"] = {{"particles", s.dsmc.particles}};
   j["md"] = {{"particles", s.md.particles ? json(*s.md.particles) : json(nullptr)},
              {"box", s.md.box ? json(*s.md.box) : json(nullptr)},
-             {"kick_interval_collision_times", s.md.kick_interval},
+             {"kick_ratio", s.md.kick_ratio},
              {"tc", s.md.tc}};
   return j.dump(2);
 }

@@ -79,7 +79,9 @@ const std::vector<SceneKey>& scene_keys() {
        "md.box)"},
       {"md.box", "real", "", "sigma", "(0, inf)",
        "MD box side L (N follows from nu); excludes md.particles; empty: unset"},
-      {"md.kick_interval", "real", "0.1", "collision times", "(0, inf)", "mean kick interval per particle"},
+      {"md.kick_ratio", "real", "10", "1", "(0, inf)",
+       "kick ratio R: kicks per particle per mean collision time (kick interval 1/(R nu_coll)); replaces "
+       "md.kick_interval = 1/R"},
       {"md.tc", "real", "0", "t", "[0, inf)", "TC-model collision interval (0: off)"},
   };
   return keys;
@@ -106,6 +108,14 @@ const SceneKey* find_key(const std::string& name) {
   return nullptr;
 }
 
+// Why a key is not a scene key; a renamed key names its replacement.
+std::string unknown_key_message(const std::string& key) {
+  if (key == "md.kick_interval")
+    return "renamed md.kick_ratio, the kicks per particle per mean collision time: md.kick_interval = X "
+           "collision times is md.kick_ratio = 1/X (the old default 0.1 is the new default 10)";
+  return "unknown key (see granular scenes --help-keys)";
+}
+
 // Line of every key in the file, and the line-numbered checks that Boost's
 // config parser cannot report (it gives no line numbers).
 std::map<std::string, int> scan_lines(const std::string& text, const std::string& file) {
@@ -126,7 +136,7 @@ std::map<std::string, int> scan_lines(const std::string& text, const std::string
     const auto eq = s.find('=');
     if (eq == std::string::npos) throw SceneError(file, n, "", "expected 'key = value', got '" + s + "'");
     const std::string key = (section.empty() ? "" : section + ".") + trim(s.substr(0, eq));
-    if (!find_key(key)) throw SceneError(file, n, key, "unknown key (see granular scenes --help-keys)");
+    if (!find_key(key)) throw SceneError(file, n, key, unknown_key_message(key));
     if (auto it = lines.find(key); it != lines.end())
       throw SceneError(file, n, key, "given twice (first at line " + std::to_string(it->second) + ")");
     lines[key] = n;
@@ -250,7 +260,7 @@ Scene parse_scene(const std::string& text, const std::string& origin,
     const auto eq = o.find('=');
     if (eq == std::string::npos) throw SceneError("--set", 0, o, "expected section.key=value");
     const std::string key = trim(o.substr(0, eq));
-    if (!find_key(key)) throw SceneError("--set", 0, key, "unknown key (see granular scenes --help-keys)");
+    if (!find_key(key)) throw SceneError("--set", 0, key, unknown_key_message(key));
     entries[key] = {trim(o.substr(eq + 1)), "--set", 0};
   }
   Reader r(std::move(entries));
@@ -308,7 +318,7 @@ Scene parse_scene(const std::string& text, const std::string& origin,
   if (r.given("md.particles")) s.md.particles = static_cast<std::uint64_t>(r.integer("md.particles", 2, 1e8));
   if (r.given("md.box")) s.md.box = r.real("md.box", 0.0, inf, true, true);
   if (!s.md.particles && !s.md.box) s.md.particles = 10000;
-  s.md.kick_interval = r.real("md.kick_interval", 0.0, inf, true, true);
+  s.md.kick_ratio = r.real("md.kick_ratio", 0.0, inf, true, true);
   s.md.tc = r.real("md.tc", 0.0, inf, false, true);
   return s;
 }

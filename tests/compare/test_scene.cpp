@@ -45,6 +45,9 @@ TEST_CASE("Scene values, defaults and --set overrides", "[compare][scene]") {
   CHECK(!t.md.box);
   CHECK(*t.md.particles == 2000);
   CHECK(!s.has(Method::Md));
+  // The kick ratio R (kicks per collision time) and its default.
+  CHECK(s.md.kick_ratio == 10.0);
+  CHECK(parse_scene("[md]\nkick_ratio = 2.5\n", "r.ini").md.kick_ratio == 2.5);
 }
 
 TEST_CASE("Scene errors name the file, the line and the key", "[compare][scene][errors]") {
@@ -71,6 +74,12 @@ TEST_CASE("Scene errors name the file, the line and the key", "[compare][scene][
   CHECK_THROWS_WITH(load_scene("/nonexistent/dir/none.ini"), Contains("no such scene"));
   CHECK_THROWS_WITH(load_scene("no-such-builtin"), Contains("no such scene"));
   CHECK_THROWS_AS(parse_scene("[scene]\nseed = -4\n", "l.ini"), SceneError);
+  // The renamed key: the message names the new key and how to convert.
+  CHECK_THROWS_WITH(parse_scene("[md]\nkick_interval = 0.1\n", "m.ini"),
+                    Contains("m.ini:2") && Contains("md.kick_interval") && Contains("md.kick_ratio = 1/X"));
+  CHECK_THROWS_WITH(parse_scene("", "m.ini", {"md.kick_interval=0.2"}), Contains("renamed md.kick_ratio"));
+  CHECK_THROWS_WITH(parse_scene("[md]\nkick_ratio = 0\n", "n.ini"),
+                    Contains("md.kick_ratio") && Contains("outside (0, inf)"));
 }
 
 TEST_CASE("Point seeds depend on the point only", "[compare][scene]") {

@@ -51,9 +51,11 @@ struct MdParams {
   /// Exactly one of particles / box is set: with `box` the box is fixed and N
   /// follows from nu (the reference geometry); with `particles` L follows.
   std::optional<std::uint64_t> particles;
-  std::optional<double> box;   ///< box side L [sigma]
-  double kick_interval = 0.1;  ///< mean kick interval per particle [mean collision times]
-  double tc = 0.0;             ///< TC-model collision interval [time units]; 0 = off
+  std::optional<double> box;  ///< box side L [sigma]
+  /// Kick ratio R: kicks per particle per mean collision time [1] (the kick
+  /// interval is 1/(R nu_coll), nu_coll re-measured as the run goes).
+  double kick_ratio = 10.0;
+  double tc = 0.0;  ///< TC-model collision interval [time units]; 0 = off
 };
 
 struct Scene {
