@@ -1,12 +1,13 @@
 #include "granular/compare/table.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+
+#include "granular/core/error.hpp"
 
 namespace granular::compare {
 
@@ -17,13 +18,7 @@ Format parse_format(std::string_view name) {
   throw std::invalid_argument("format '" + std::string(name) + "' is not one of table, csv, json");
 }
 
-std::string format_double(double x) {
-  if (std::isnan(x)) return "nan";
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, r.ptr);
-}
+std::string format_double(double x) { return core::shortest(x); }
 
 Table::Table(std::string name, std::vector<Column> columns)
     : name_(std::move(name)), columns_(std::move(columns)) {}

@@ -72,6 +72,8 @@ TEST_CASE("shortest: the shortest decimal that reads back", "[core][errors]") {
   CHECK(shortest(0.1 + 0.2) == "0.30000000000000004");
   CHECK(shortest(std::nan("")) == "nan");
   CHECK(shortest(INFINITY) == "inf");
+  CHECK(shortest(-INFINITY) == "-inf");
+  CHECK(shortest(-std::nan("")) == "nan");
   CHECK(shortest(1u << 31) == "2147483648");
 }
 

@@ -49,7 +49,8 @@ class Table {
 /// and blank lines skipped; no quoted commas in the cells read this way).
 std::vector<std::vector<std::string>> split_csv(const std::string& text);
 
-/// Shortest round-trip decimal form of x ("nan", "inf", "-inf" for non-finite).
+/// Shortest round-trip decimal form of x ("nan", "inf", "-inf" for non-finite):
+/// core::shortest, the form every error message uses too.
 std::string format_double(double x);
 
 }  // namespace granular::compare
