@@ -15,6 +15,7 @@
 
 #include "commands.hpp"
 #include "granular/compare/batch_means.hpp"
+#include "granular/compare/runner.hpp"
 #include "granular/compare/sonine_stats.hpp"
 #include "granular/compare/table.hpp"
 #include "granular/compare/values.hpp"
@@ -26,36 +27,12 @@ namespace po = boost::program_options;
 
 namespace {
 
-volatile std::sig_atomic_t md_stop = 0;
-extern "C" void md_on_signal(int) { md_stop = 1; }
-
-/// Installs SIGINT/SIGTERM handlers that set md_stop; restores on exit.
-class SignalGuard {
- public:
-  SignalGuard() {
-    md_stop = 0;
-    struct sigaction sa {};
-    sa.sa_handler = md_on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~SignalGuard() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-
- private:
-  struct sigaction old_int_ {
-  }, old_term_{};
-};
-
 /// Sets the stop flag once the collision count reaches a limit.
 struct CollisionLimit {
   std::uint64_t limit;
   std::uint64_t seen;
   void on_collision(const md::CollisionRecord&) {
-    if (++seen >= limit) md_stop = 1;
+    if (++seen >= limit) compare::request_stop();
   }
 };
 
@@ -243,8 +220,8 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
   }
   p = sim->params();  // on resume the checkpoint's parameters rule
 
-  SignalGuard guard;
-  sim->set_stop_flag(&md_stop);
+  compare::StopSignalScope guard;  // SIGINT/SIGTERM stop the run after the current event
+  sim->set_stop_flag(compare::stop_flag());
   CollisionLimit limit{max_collisions, sim->counters().collisions};
   if (max_collisions > 0) sim->set_collision_hook(md::collision_hook(limit));
 

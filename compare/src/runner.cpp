@@ -318,6 +318,25 @@ void install_stop_handlers() {
 }
 const volatile std::sig_atomic_t* stop_flag() { return &g_stop; }
 bool stop_requested() { return g_stop != 0; }
+void request_stop() noexcept { g_stop = 1; }
+
+namespace {
+struct sigaction g_old_int {
+}, g_old_term{};
+}  // namespace
+
+StopSignalScope::StopSignalScope() {
+  g_stop = 0;
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &g_old_int);
+  sigaction(SIGTERM, &sa, &g_old_term);
+}
+StopSignalScope::~StopSignalScope() {
+  sigaction(SIGINT, &g_old_int, nullptr);
+  sigaction(SIGTERM, &g_old_term, nullptr);
+}
 
 namespace {
 

@@ -112,6 +112,17 @@ void install_stop_handlers();
 /// The flag itself (for engines that poll it); non-zero once a stop was asked.
 const volatile std::sig_atomic_t* stop_flag();
 bool stop_requested();
+/// Sets the flag as a signal would (e.g. when a collision limit is reached).
+void request_stop() noexcept;
+/// The same handlers for the length of one command (granular md): the flag is
+/// cleared on entry and the previous handlers come back on exit.
+class StopSignalScope {
+ public:
+  StopSignalScope();
+  ~StopSignalScope();
+  StopSignalScope(const StopSignalScope&) = delete;
+  StopSignalScope& operator=(const StopSignalScope&) = delete;
+};
 
 struct RunOptions {
   std::string out_dir;  ///< "" = keep nothing on disk
