@@ -9,6 +9,7 @@
 #include <numbers>
 #include <string>
 
+#include "granular/core/enskog.hpp"
 #include "granular/theory/discrete_forcing.hpp"
 #include "granular/theory/error.hpp"
 #include "granular/theory/sonine.hpp"
@@ -182,7 +183,7 @@ double energy_balance_temperature(const MomentParams& params, std::span<const do
 double collision_frequency(const MomentParams& params, double T) {
   detail::validate(params);
   require_positive("T", T);
-  return 4.0 * std::sqrt(std::numbers::pi) * params.n * params.chi * std::sqrt(T);
+  return core::enskog_collision_frequency(params.n, params.chi, T, 0.0);  // Maxwellian: a2 = 0
 }
 
 double collision_frequency(const MomentParams& params, double T, std::span<const double> a) {
