@@ -14,7 +14,7 @@ function(granular_add_test name)
 endfunction()
 
 granular_add_test(test_core
-  SOURCES core/test_kicks.cpp
+  SOURCES core/test_core.cpp core/test_kicks.cpp
   LIBS granular::core)
 
 granular_add_test(test_theory

@@ -4,7 +4,6 @@ add_library(granular_theory
   src/discrete_forcing.cpp
   src/enskog.cpp
   src/fluctuating_hydro.cpp
-  src/error.cpp
   src/integrators.cpp
   src/moment_equations.cpp
   src/quadrature.cpp

@@ -64,7 +64,7 @@ double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
 
 }  // namespace
 
-int run_tail(const std::vector<std::string>& args, std::ostream& out) {
+int tail_command(const std::vector<std::string>& args, std::ostream& out) {
   std::string e_text, nu_text, n_text, samples_text, interval_text, transient_text, batches_text;
   std::string majorant_text, seed_text, windows_text, ratio_text, kernel_text, format_text, bins_path,
       local_path;

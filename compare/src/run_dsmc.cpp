@@ -23,14 +23,14 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
   p.volume_fraction = t.point.nu;
   p.kernel = t.method == Method::DsmcMm ? dsmc::Kernel::PseudoMaxwell : dsmc::Kernel::HardSpheres;
   if (t.method == Method::DsmcMatched) {
-    // The forcing of the scene's MD (run_md.cpp): its kick scheme, R = 1 /
-    // md.kick_interval kicks per collision time (the interval re-estimated
+    // The forcing of the scene's MD (run_md.cpp): its kick scheme, R =
+    // md.kick_ratio kicks per collision time (the interval re-estimated
     // from the measured collision rate, md's rule), and with
     // md.kicked_particles the same fraction N_k / N of this gas kicked per
     // step (so that each particle's kicks have the same statistics).
     p.forcing_scheme =
         s.md.random_pairs ? dsmc::ForcingScheme::RandomPairs : dsmc::ForcingScheme::Synchronous;
-    p.kick_ratio = 1.0 / s.md.kick_interval;
+    p.kick_ratio = s.md.kick_ratio;
     if (s.md.kicked_particles != 0) {
       const double md_particles =
           s.md.box ? std::round(t.point.nu * 6.0 * *s.md.box * *s.md.box * *s.md.box / std::numbers::pi)

@@ -47,8 +47,8 @@ MethodResult run_md(const Scene& s, const Task& t) {
   if (s.md.box) {
     // Reference geometry: the box is fixed and N follows from nu.
     p.box = *s.md.box;
-    p.particles = static_cast<std::uint64_t>(
-        std::llround(t.point.nu * 6.0 * p.box * p.box * p.box / 3.14159265358979323846));
+    p.particles =
+        static_cast<std::uint64_t>(std::llround(theory::number_density(t.point.nu) * p.box * p.box * p.box));
   } else {
     p.particles = *s.md.particles;
   }
@@ -57,7 +57,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
   p.kick_scheme = s.md.random_pairs ? md::KickScheme::RandomPairs : md::KickScheme::Synchronous;
   p.kicked_particles = s.md.kicked_particles;
   p.kick_interval = 0;  // automatic: re-estimated from the measured collision rate
-  p.kick_frequency_ratio = 1.0 / s.md.kick_interval;
+  p.kick_frequency_ratio = s.md.kick_ratio;
   p.tc = s.md.tc;
   p.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
   md::Simulation sim(p);

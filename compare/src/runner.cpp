@@ -130,7 +130,7 @@ json method_settings(const Scene& s, Method m) {
     case Method::DsmcMatched:
       j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
       j["dsmc.particles"] = s.dsmc.particles;
-      j["md.kick_interval"] = s.md.kick_interval;
+      j["md.kick_ratio"] = s.md.kick_ratio;
       if (s.md.random_pairs) j["md.kick_scheme"] = "pairs";
       if (s.md.kicked_particles != 0) {
         j["md.kicked_particles"] = s.md.kicked_particles;
@@ -142,7 +142,7 @@ json method_settings(const Scene& s, Method m) {
       j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
       j["md.particles"] = s.md.particles ? json(*s.md.particles) : json(nullptr);
       j["md.box"] = s.md.box ? json(*s.md.box) : json(nullptr);
-      j["md.kick_interval"] = s.md.kick_interval;
+      j["md.kick_ratio"] = s.md.kick_ratio;
       j["md.tc"] = s.md.tc;
       // Only when set, so that results stored before these keys stay valid.
       if (s.md.random_pairs) j["md.kick_scheme"] = "pairs";
@@ -327,7 +327,7 @@ std::string scene_to_json(const Scene& s) {
   j["dsmc"] = {{"particles", s.dsmc.particles}};
   j["md"] = {{"particles", s.md.particles ? json(*s.md.particles) : json(nullptr)},
              {"box", s.md.box ? json(*s.md.box) : json(nullptr)},
-             {"kick_interval_collision_times", s.md.kick_interval},
+             {"kick_ratio", s.md.kick_ratio},
              {"tc", s.md.tc}};
   return j.dump(2);
 }
@@ -347,6 +347,25 @@ void install_stop_handlers() {
 }
 const volatile std::sig_atomic_t* stop_flag() { return &g_stop; }
 bool stop_requested() { return g_stop != 0; }
+void request_stop() noexcept { g_stop = 1; }
+
+namespace {
+struct sigaction g_old_int {
+}, g_old_term{};
+}  // namespace
+
+StopSignalScope::StopSignalScope() {
+  g_stop = 0;
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &g_old_int);
+  sigaction(SIGTERM, &sa, &g_old_term);
+}
+StopSignalScope::~StopSignalScope() {
+  sigaction(SIGINT, &g_old_int, nullptr);
+  sigaction(SIGTERM, &g_old_term, nullptr);
+}
 
 namespace {
 

@@ -348,7 +348,7 @@ TEST_CASE("dsmc-matched runs DSMC with the MD's kicks, comparison has md - dsmc-
                   " compare quick --set scene.methods=md,dsmc-hs,dsmc-matched --set scene.e=0.5"
                   " --set scene.nu=0.1 --set md.particles=300 --set dsmc.particles=500"
                   " --set sampling.snapshots=3 --set sampling.transient=3 --set sampling.interval=2"
-                  " --set md.kick_interval=0.25 --format csv --out " +
+                  " --set md.kick_ratio=4 --format csv --out " +
                   dir.string());
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
