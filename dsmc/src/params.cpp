@@ -7,6 +7,7 @@
 namespace granular::dsmc {
 
 using core::require;
+using core::shortest;
 
 Kernel parse_kernel(const std::string& name) {
   if (name == "hs") return Kernel::HardSpheres;
