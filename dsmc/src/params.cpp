@@ -36,32 +36,8 @@ Kernel parse_kernel(const std::string& name) {
 
 const char* kernel_name(Kernel k) noexcept { return k == Kernel::HardSpheres ? "hs" : "mm"; }
 
-void validate(const Params& p) {
-  // Pair indices are stored in 32 bits.
-  require(p.particles >= 2 && p.particles <= (std::size_t{1} << 31), "N", double(p.particles), "[2, 2^31]");
-  const double e = p.restitution, nu = p.volume_fraction, F = p.forcing;
-  require(e >= 0.0 && e <= 1.0, "e", e, "[0, 1]");
-  // nu = 0 would mean no collisions at all (the collision time is infinite).
-  require(nu > 0.0 && nu < 0.74, "nu", nu, "(0, 0.74)");
-  require(F >= 0.0 && std::isfinite(F), "F", F, "[0, inf)");
-  if (F > 0.0 && e == 1.0)
-    throw ParameterError("e", e,
-                         "[0, 1) when the forcing F > 0: elastic spheres under white noise have no steady "
-                         "state (T grows as 2Ft)");
-  require(p.initial_temperature >= 0.0 && std::isfinite(p.initial_temperature), "T0", p.initial_temperature,
-          "[0, inf) (0: reference temperature)");
-  require(p.transient >= 0.0 && std::isfinite(p.transient), "transient", p.transient, "[0, inf)");
-  require(p.interval > 0.0 && std::isfinite(p.interval), "interval", p.interval, "(0, inf)");
-  require(p.snapshots >= 1, "snapshots", double(p.snapshots), "[1, inf)");
-  require(p.majorant >= 2.0 && p.majorant <= 20.0, "majorant", p.majorant, "[2, 20]");
-}
-
-double chi_carnahan_starling(double nu) noexcept {
-  return (1.0 - 0.5 * nu) / ((1.0 - nu) * (1.0 - nu) * (1.0 - nu));
-}
-
-double reference_temperature(const Params& p) {
-  validate(p);
+namespace {
+double reference_temperature_unchecked(const Params& p) {
   if (p.forcing > 0.0) {
     const double n = 6.0 * p.volume_fraction / std::numbers::pi;
     const double chi = chi_carnahan_starling(p.volume_fraction);
@@ -76,12 +52,75 @@ double reference_temperature(const Params& p) {
   }
   return p.initial_temperature > 0.0 ? p.initial_temperature : 1.0;
 }
-
-double reference_collision_time(const Params& p) {
-  const double T = reference_temperature(p);
+double reference_collision_time_unchecked(const Params& p, double T) {
   const double n = 6.0 * p.volume_fraction / std::numbers::pi;
   return 1.0 /
          (4.0 * std::sqrt(std::numbers::pi) * n * chi_carnahan_starling(p.volume_fraction) * std::sqrt(T));
+}
+}  // namespace
+
+void validate(const Params& p) {
+  // Ranges first (each names its value), then the physics of the combination.
+  // Pair indices are stored in 32 bits.
+  require(p.particles >= 2 && p.particles <= (std::size_t{1} << 31), "N", double(p.particles), "[2, 2^31]");
+  const double e = p.restitution, nu = p.volume_fraction, F = p.forcing;
+  require(e >= 0.0 && e <= 1.0, "e", e, "[0, 1]");
+  // nu = 0 would mean no collisions at all (the collision time is infinite).
+  require(nu > 0.0 && nu < 0.74, "nu", nu, "(0, 0.74)");
+  require(F >= 0.0 && std::isfinite(F), "F", F, "[0, inf)");
+  require(p.initial_temperature >= 0.0 && std::isfinite(p.initial_temperature), "T0", p.initial_temperature,
+          "[0, inf) (0: reference temperature)");
+  require(p.transient >= 0.0 && std::isfinite(p.transient), "transient", p.transient, "[0, inf)");
+  require(p.interval > 0.0 && std::isfinite(p.interval), "interval", p.interval, "(0, inf)");
+  require(p.snapshots >= 1, "snapshots", double(p.snapshots), "[1, inf)");
+  require(p.majorant >= 2.0 && p.majorant <= 20.0, "majorant", p.majorant, "[2, 20]");
+  if (F > 0.0 && e == 1.0)
+    throw ParameterError("e", e,
+                         "[0, 1) when the forcing F > 0: elastic spheres under white noise have no steady "
+                         "state (T grows as 2Ft)");
+  // An unforced inelastic gas cools for ever (Haff's law, T ~ t^-2): there is
+  // no steady state to sample, and DSMC has no fixed-run-time mode.
+  if (F == 0.0 && e < 1.0)
+    throw ParameterError("F", F,
+                         "(0, inf) when e < 1: an unforced inelastic gas cools without end (Haff's law) and "
+                         "has no steady state");
+  // The temperature and time scales must be finite positive doubles (F =
+  // 1e300 or 1e-300, nu = 1e-300 give inf or 0, and the run never ends), and
+  // T^2 must be finite for the variance of T: T_ref in [1e-100, 1e100].
+  const double T = reference_temperature_unchecked(p);
+  if (!(T >= 1e-100 && T <= 1e100))
+    throw ParameterError("reference temperature", T,
+                         "[1e-100, 1e100] (it follows from F, e and nu: give values of ordinary size)");
+  const double tau = reference_collision_time_unchecked(p, T);
+  if (!(tau > 0 && std::isfinite(tau)))
+    throw ParameterError("reference collision time", tau, "(0, inf) (it follows from F, e and nu)");
+  // Snapshot times transient + k interval must be resolvable in double
+  // precision (interval = 1e-300 made every window of zero length), and the
+  // expected collisions, N/2 per particle collision time, must fit the
+  // 64-bit collision counter.
+  const double span = p.transient + double(p.snapshots) * p.interval;
+  if (!(p.interval >= 1e-12 * span))
+    throw ParameterError("interval", p.interval,
+                         "[1e-12 (transient + snapshots interval), inf): snapshot times would not be "
+                         "resolvable in double precision");
+  const double expected_collisions = 0.5 * double(p.particles) * span;
+  if (!(expected_collisions < 4e18))
+    throw ParameterError("transient + snapshots interval", span,
+                         "[0, 8e18 / N] collision times: the collisions would overflow the 64-bit counter");
+}
+
+double chi_carnahan_starling(double nu) noexcept {
+  return (1.0 - 0.5 * nu) / ((1.0 - nu) * (1.0 - nu) * (1.0 - nu));
+}
+
+double reference_temperature(const Params& p) {
+  validate(p);
+  return reference_temperature_unchecked(p);
+}
+
+double reference_collision_time(const Params& p) {
+  const double T = reference_temperature(p);
+  return reference_collision_time_unchecked(p, T);
 }
 
 }  // namespace granular::dsmc

@@ -36,6 +36,10 @@ Geometry validate(const Params& p) {
           "[2, 2^31]");
   require(p.restitution >= 0 && p.restitution <= 1, "restitution", p.restitution, "[0, 1]");
   require(p.forcing >= 0 && std::isfinite(p.forcing), "forcing", p.forcing, "[0, inf)");
+  // The temperature scale of the forcing, ~ F^(2/3), and its square (the
+  // variance of T) must stay finite doubles: F = 1e300 gave T_se = inf.
+  require(p.forcing == 0 || (p.forcing >= 1e-100 && p.forcing <= 1e100), "forcing", p.forcing,
+          "0 or [1e-100, 1e100]");
   require(p.kick_interval >= 0 && std::isfinite(p.kick_interval), "kick_interval", p.kick_interval,
           "[0, inf) (0: automatic)");
   require(p.kick_frequency_ratio > 0 && std::isfinite(p.kick_frequency_ratio), "kick_frequency_ratio",
@@ -45,17 +49,13 @@ Geometry validate(const Params& p) {
   require(p.kicked_particles == 0 || p.kick_scheme == KickScheme::Synchronous, "kicked_particles",
           static_cast<double>(p.kicked_particles),
           "0 with random-pair kicks (a subset applies to the synchronous scheme)");
-  require(p.initial_temperature >= 0 && std::isfinite(p.initial_temperature), "initial_temperature",
-          p.initial_temperature, "[0, inf) (0: automatic)");
+  require(p.initial_temperature >= 0 && p.initial_temperature <= 1e100, "initial_temperature",
+          p.initial_temperature, "[0, 1e100] (0: automatic)");
   require(p.tc >= 0 && std::isfinite(p.tc), "tc", p.tc, "[0, inf) (0: TC model off)");
   require(p.collapse_ratio >= 0 && std::isfinite(p.collapse_ratio), "collapse_ratio", p.collapse_ratio,
           "[0, inf) (0: off)");
   require(p.min_cell_size == 0 || (p.min_cell_size >= 1 && std::isfinite(p.min_cell_size)), "min_cell_size",
           p.min_cell_size, "[1, inf) sigma (0: automatic)");
-  if (p.forcing > 0 && p.restitution == 1 && !p.fixed_run_time)
-    throw ParameterError(
-        "restitution = 1 with forcing > 0 has no steady state (T grows as 2 F t): give a fixed run time "
-        "(Params::fixed_run_time) or use e < 1");
   Geometry g;
   const double N = static_cast<double>(p.particles);
   if (p.box > 0) {
@@ -69,7 +69,8 @@ Geometry validate(const Params& p) {
     g.volume_fraction = p.volume_fraction;
     g.box = std::cbrt(N * std::numbers::pi / (6.0 * p.volume_fraction));
   }
-  require(g.volume_fraction < 0.74, "volume_fraction", g.volume_fraction, "(0, 0.74)");
+  require(g.volume_fraction > 0 && g.volume_fraction < 0.74, "volume_fraction", g.volume_fraction,
+          "(0, 0.74)");
   // With 3 or 4 cells per side two cells can be neighbours across the box at
   // a separation up to L/2 or beyond, where the minimum image need not be the
   // image the cell list tracks: collisions were missed (overlaps found by the
@@ -87,7 +88,18 @@ Geometry validate(const Params& p) {
   g.min_cell_size = p.min_cell_size > 0
                         ? p.min_cell_size
                         : std::max(1.0, std::min(0.55 / std::cbrt(g.number_density), g.box / 5.0));
+  // The cell list holds (L / cell side)^3 cells: a huge box (box = 1e300, or
+  // a tiny nu) would ask for more memory than exists.
+  const double cells_per_side = std::floor(g.box / g.min_cell_size);
+  require(cells_per_side * cells_per_side * cells_per_side <= 17179869184.0, "box", g.box,
+          "[5, 2580] cell sides: at most 2^34 cells (a smaller box, or a larger volume fraction)");
   g.chi = chi_carnahan_starling(g.volume_fraction);
+  // Physics after the ranges, so that a bad value is named rather than
+  // reported as a missing steady state.
+  if (p.forcing > 0 && p.restitution == 1 && !p.fixed_run_time)
+    throw ParameterError(
+        "restitution = 1 with forcing > 0 has no steady state (T grows as 2 F t): give a fixed run time "
+        "(Params::fixed_run_time) or use e < 1");
   return g;
 }
 
