@@ -12,6 +12,7 @@ add_library(granular_compare
   src/runner.cpp
   src/scene.cpp
   src/sonine_stats.cpp
+  src/steady_state.cpp
   src/table.cpp
   src/values.cpp
 )
@@ -19,7 +20,7 @@ add_library(granular::compare ALIAS granular_compare)
 target_include_directories(granular_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(granular_compare
   PUBLIC granular::theory granular::dsmc granular::md
-  PRIVATE granular_warnings nlohmann_json::nlohmann_json Boost::program_options Eigen3::Eigen)
+  PRIVATE granular_warnings nlohmann_json::nlohmann_json Boost::program_options Eigen3::Eigen GSL::gsl)
 # The version recorded in every run.json: git describe, refreshed at every build.
 set(GRANULAR_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/granular_version.hpp)
 add_custom_target(granular_version

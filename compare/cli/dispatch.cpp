@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "granular/compare/runner.hpp"
+#include "granular/compare/steady_state.hpp"
 
 namespace {
 
@@ -24,8 +25,9 @@ void print_usage(std::ostream& os) {
     name.resize(12, ' ');
     os << "  " << name << c.summary << '\n';
   }
-  os << "\nExit codes: 0 success, 2 bad command line or input, 130 interrupted (SIGINT/SIGTERM),\n"
-        "1 any other failure.\n";
+  os << "\nExit codes: 0 success, 2 bad command line or input, 3 no steady state (T drifts across the\n"
+        "snapshots beyond its standard error; md also: stopped early with a checkpoint), 130 interrupted\n"
+        "(SIGINT/SIGTERM), 1 any other failure.\n";
 }
 
 }  // namespace
@@ -65,6 +67,9 @@ int dispatch(std::vector<std::string> args, std::ostream& stdout_, std::ostream&
     } catch (const granular::compare::Interrupted& e) {
       stderr_ << "granular " << c.name << ": " << e.what() << '\n';
       return 130;
+    } catch (const granular::compare::NoSteadyState& e) {
+      stderr_ << "granular " << c.name << ": " << e.what() << '\n';
+      return 3;
     } catch (const std::invalid_argument& e) {
       stderr_ << "granular " << c.name << ": error: " << e.what() << '\n';
       return 2;

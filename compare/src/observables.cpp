@@ -10,6 +10,8 @@ SnapshotObservables::SnapshotObservables(int max_order, bool distribution)
 void SnapshotObservables::add(const VelocityView& v) {
   const SonineSample s = sonine_statistics(v, {.max_order = max_order_});
   temperature_.add(s.temperature);
+  temperatures_.push_back(s.temperature);
+  particles_ = v.size();
   a_.add(std::vector<double>(s.a_projection.begin() + 1, s.a_projection.end()));
   if (histogram_) {
     speeds_.resize(v.size());
@@ -19,5 +21,10 @@ void SnapshotObservables::add(const VelocityView& v) {
 }
 
 std::vector<Estimate> SnapshotObservables::a() const { return a_.estimates(); }
+
+void SnapshotObservables::require_steady(const std::string& what) const {
+  const DriftTest d = temperature_drift();
+  if (d.drifting) throw NoSteadyState("no steady state: " + what + ": " + d.describe());
+}
 
 }  // namespace granular::compare

@@ -10,6 +10,7 @@
 #include "granular/compare/batch_means.hpp"
 #include "granular/compare/distribution.hpp"
 #include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/steady_state.hpp"
 
 namespace granular::compare {
 
@@ -24,6 +25,10 @@ class SnapshotObservables {
   /// a_2..a_K (element k-2).
   std::vector<Estimate> a() const;
   const SpeedHistogram* histogram() const { return histogram_ ? &*histogram_ : nullptr; }
+  /// Trend of T across the snapshots (steady_state.hpp).
+  DriftTest temperature_drift() const { return drift_test(temperatures_, particles_); }
+  /// Throws NoSteadyState when T drifts (`what` names the run in the message).
+  void require_steady(const std::string& what) const;
 
  private:
   int max_order_;
@@ -31,6 +36,8 @@ class SnapshotObservables {
   BatchMeansVector a_;
   std::optional<SpeedHistogram> histogram_;
   std::vector<double> speeds_;
+  std::vector<double> temperatures_;
+  std::uint64_t particles_ = 0;
 };
 
 }  // namespace granular::compare
