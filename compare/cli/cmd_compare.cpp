@@ -2,6 +2,7 @@
 // grid, in one process or as shards on many machines, and build the tables.
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -67,6 +68,18 @@ json sweep_record(const compare::SceneSource& src, const std::vector<std::string
   return {{"scene_path", src.path}, {"scene_text", src.text}, {"overrides", sets}, {"shard", shard}};
 }
 
+// A sweep directory's record, checked: a damaged file is named (exit 2).
+json read_sweep_record(const std::string& file) {
+  const json rec = json::parse(compare::read_file(file), nullptr, false);
+  const bool ok = !rec.is_discarded() && rec.is_object() && rec.contains("scene_text") &&
+                  rec["scene_text"].is_string() && rec.contains("scene_path") &&
+                  rec["scene_path"].is_string() && rec.contains("overrides") && rec["overrides"].is_array() &&
+                  std::all_of(rec["overrides"].begin(), rec["overrides"].end(),
+                              [](const json& x) { return x.is_string(); });
+  if (!ok) throw compare::UsageError(file + ": not a valid sweep record (damaged or empty; rerun the sweep)");
+  return rec;
+}
+
 }  // namespace
 
 int run_compare(const std::vector<std::string>& args, std::ostream& out) {
@@ -90,6 +103,8 @@ int run_compare(const std::vector<std::string>& args, std::ostream& out) {
   const compare::Scene scene = compare::load_scene(o.scene, o.sets);
   const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
   compare::RunOptions ro{o.out, jobs_or_default(o.jobs), ::isatty(2) || vm.count("progress") > 0};
+  compare::validate_tasks(scene, tasks);
+  if (!o.out.empty()) compare::require_writable_dir(o.out, "--out");
   compare::install_stop_handlers();
   const auto results = compare::run_tasks(scene, tasks, ro);
   if (!o.out.empty()) compare::write_outputs(scene, results, o.out);
@@ -124,9 +139,21 @@ int run_sweep(const std::vector<std::string>& args, std::ostream& out) {
   const compare::Scene scene = compare::parse_scene(src.text, src.path, o.sets);
   const auto points = compare::shard_points(compare::scene_points(scene), i, n);
   const auto tasks = compare::scene_tasks(scene, points);
-  compare::write_file_atomic((fs::path(o.out) / "sweep.json").string(),
-                             sweep_record(src, o.sets, shard_text).dump(2) + "\n");
-  compare::RunOptions ro{o.out, jobs_or_default(o.jobs), ::isatty(2) || vm.count("progress") > 0};
+  const int jobs = jobs_or_default(o.jobs);
+  compare::validate_tasks(scene, tasks);
+  compare::require_writable_dir(o.out, "--out");
+  // Shards of one scene may share one directory (a job array on a shared
+  // filesystem); a directory that holds another scene's sweep is refused.
+  const std::string record_file = (fs::path(o.out) / "sweep.json").string();
+  if (fs::exists(record_file)) {
+    const json old = read_sweep_record(record_file);
+    if (old["scene_text"] != src.text || old["overrides"] != json(o.sets))
+      throw compare::UsageError("--out " + o.out +
+                                " holds the sweep of another scene or other --set values (" + record_file +
+                                "): use another directory");
+  }
+  compare::write_file_atomic(record_file, sweep_record(src, o.sets, shard_text).dump(2) + "\n");
+  compare::RunOptions ro{o.out, jobs, ::isatty(2) || vm.count("progress") > 0};
   compare::install_stop_handlers();
   const auto results = compare::run_tasks(scene, tasks, ro);
   out << compare::comparison_table(scene, results).render(format);
@@ -156,7 +183,7 @@ int run_merge(const std::vector<std::string>& args, std::ostream& out) {
   for (const auto& d : dirs) {
     const std::string file = (fs::path(d) / "sweep.json").string();
     if (!fs::exists(file)) throw compare::UsageError(d + ": not a sweep directory (no sweep.json)");
-    json rec = json::parse(compare::read_file(file));
+    json rec = read_sweep_record(file);
     if (first.is_null()) {
       first = rec;
     } else if (rec["scene_text"] != first["scene_text"] || rec["overrides"] != first["overrides"]) {
@@ -167,6 +194,7 @@ int run_merge(const std::vector<std::string>& args, std::ostream& out) {
       compare::parse_scene(first["scene_text"].get<std::string>(), first["scene_path"].get<std::string>(),
                            first["overrides"].get<std::vector<std::string>>());
   const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
+  if (!out_dir.empty()) compare::require_writable_dir(out_dir, "--out");
   const auto results = compare::load_results(scene, tasks, dirs);
   if (!out_dir.empty()) compare::write_outputs(scene, results, out_dir);
   maybe_figures(vm, out_dir);

@@ -66,6 +66,7 @@ int run_convergence(const std::vector<std::string>& args, std::ostream& out) {
     throw compare::UsageError("--point: " + std::to_string(point) + " is outside [0, " +
                               std::to_string(points.size() - 1) + "]");
   const compare::Point pt = points[point];
+  if (!out_dir.empty()) compare::require_writable_dir(out_dir, "--out");
 
   std::vector<Rung> rungs;
   auto run = [&](compare::Scene s, compare::Method m, const std::string& parameter, double value) {

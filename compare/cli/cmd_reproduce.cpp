@@ -231,6 +231,8 @@ int run_reproduce(const std::vector<std::string>& args, std::ostream& out) {
   // Every scene is parsed before anything runs, so bad input writes nothing.
   std::vector<compare::Scene> scenes;
   for (const auto& part : parts) scenes.push_back(compare::load_scene(part.scene, overrides));
+  for (const auto& s : scenes) compare::validate_tasks(s, compare::scene_tasks(s, compare::scene_points(s)));
+  compare::require_writable_dir(out_dir, "--out");
 
   compare::install_stop_handlers();
   std::ostringstream report;

@@ -16,5 +16,9 @@ MethodResult simulation_result(const Task& t, const SnapshotObservables& obs,
                                std::uint64_t collisions);
 MethodResult run_dsmc(const Scene& s, const Task& t);
 MethodResult run_md(const Scene& s, const Task& t);
+/// Throws the engine's ParameterError when the task's parameters are invalid
+/// (checked for every task before any runs).
+void validate_dsmc(const Scene& s, const Task& t);
+void validate_md(const Scene& s, const Task& t);
 
 }  // namespace granular::compare::detail

@@ -11,6 +11,7 @@
 
 #include "granular/compare/io.hpp"
 #include "granular/compare/table.hpp"
+#include "granular/compare/values.hpp"
 
 namespace granular::compare {
 
@@ -21,6 +22,7 @@ namespace {
 // Minimal CSV reader for our own tables (comment line, header, no quoted commas
 // in the columns used here).
 struct Csv {
+  std::string file;
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
   int col(const std::string& name) const {
@@ -28,15 +30,30 @@ struct Csv {
       if (header[i] == name) return static_cast<int>(i);
     return -1;
   }
+  /// A column the figure cannot do without: a table that lacks it is not one
+  /// of ours (UsageError naming the file).
+  std::size_t need(const std::string& name) const {
+    const int i = col(name);
+    if (i < 0) throw UsageError(file + ": no column '" + name + "' (not a table written by granular)");
+    return static_cast<std::size_t>(i);
+  }
 };
 
+// Tables are checked whole before any figure is drawn: a header, and every
+// row as wide as it (a damaged file is named, exit 2).
 Csv read_csv(const fs::path& p) {
   Csv c;
+  c.file = p.string();
   auto rows = split_csv(read_file(p.string()));
-  if (!rows.empty()) {
-    c.header = rows.front();
-    c.rows.assign(rows.begin() + 1, rows.end());
-  }
+  if (rows.empty() || rows.front().empty())
+    throw UsageError(c.file + ": empty or without a header (not a table written by granular)");
+  c.header = rows.front();
+  c.rows.assign(rows.begin() + 1, rows.end());
+  for (std::size_t k = 0; k < c.rows.size(); ++k)
+    if (c.rows[k].size() != c.header.size())
+      throw UsageError(c.file + ": row " + std::to_string(k + 1) + " has " +
+                       std::to_string(c.rows[k].size()) + " cells, the header " +
+                       std::to_string(c.header.size()) + " (damaged, or not a table written by granular)");
   return c;
 }
 
@@ -75,7 +92,7 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
   if (fs::exists(dir / "sonine.csv")) {
     const Csv s = read_csv(dir / "sonine.csv");
     std::set<std::string> methods, es, nus;
-    const int cm = s.col("method"), ce = s.col("e"), cn = s.col("nu");
+    const std::size_t cm = s.need("method"), ce = s.need("e"), cn = s.need("nu");
     for (const auto& r : s.rows) {
       methods.insert(r[cm]);
       es.insert(r[ce]);
@@ -155,7 +172,7 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
   if (fs::exists(dir / "distribution.csv")) {
     const Csv d = read_csv(dir / "distribution.csv");
     std::set<std::pair<std::string, std::pair<std::string, std::string>>> series;
-    for (const auto& r : d.rows) series.insert({r[d.col("method")], {r[d.col("e")], r[d.col("nu")]}});
+    for (const auto& r : d.rows) series.insert({r[d.need("method")], {r[d.need("e")], r[d.need("nu")]}});
     std::ostringstream g, t;
     g << "plot ";
     t << "plot x**2 with lines dt 2 lc 'black' title 'Maxwell-Boltzmann: c^2', "
@@ -189,8 +206,8 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
     const Csv c = read_csv(dir / "comparison.csv");
     std::set<std::string> es, nus;
     for (const auto& r : c.rows) {
-      es.insert(r[c.col("e")]);
-      nus.insert(r[c.col("nu")]);
+      es.insert(r[c.need("e")]);
+      nus.insert(r[c.need("nu")]);
     }
     if (es.size() > 1 && nus.size() > 1)
       for (const char* column : {"md_minus_dsmc", "md_minus_dsmc_nse", "pre_contact"}) {
@@ -199,7 +216,7 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
         // Symmetric colour range: white is zero, the molecular-chaos value.
         double m = 0;
         for (const auto& r : c.rows) {
-          const double x = std::strtod(r[c.col(column)].c_str(), nullptr);
+          const double x = std::strtod(r[c.need(column)].c_str(), nullptr);
           if (std::isfinite(x)) m = std::max(m, std::abs(x));
         }
         if (!(m > 0)) m = 1;
@@ -220,7 +237,7 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
   if (fs::exists(dir / "correlations.csv")) {
     const Csv c = read_csv(dir / "correlations.csv");
     std::set<std::pair<std::string, std::string>> series;  // (e, nu)
-    for (const auto& r : c.rows) series.insert({r[c.col("e")], r[c.col("nu")]});
+    for (const auto& r : c.rows) series.insert({r[c.need("e")], r[c.need("nu")]});
     std::ostringstream lr, sr;
     lr << "plot ";
     sr << "plot 0 with lines lc 'black' dt 2 notitle";
@@ -256,7 +273,7 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
     // measured f: 1 everywhere if the colliding pairs are uncorrelated.
     const Csv c = read_csv(dir / "collision_speeds.csv");
     std::set<std::pair<std::string, std::string>> series;  // (e, nu)
-    for (const auto& r : c.rows) series.insert({r[c.col("e")], r[c.col("nu")]});
+    for (const auto& r : c.rows) series.insert({r[c.need("e")], r[c.need("nu")]});
     std::ostringstream p;
     p << "plot 1 with lines lc 'black' dt 2 title 'molecular chaos'";
     for (const auto& [e, nu] : series)
@@ -274,7 +291,7 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
   if (fs::exists(dir / "convergence.csv")) {
     const Csv c = read_csv(dir / "convergence.csv");
     std::set<std::string> methods;
-    for (const auto& r : c.rows) methods.insert(r[c.col("method")]);
+    for (const auto& r : c.rows) methods.insert(r[c.need("method")]);
     std::ostringstream p;
     p << "plot ";
     bool first = true;

@@ -13,8 +13,8 @@
 
 namespace granular::compare::detail {
 
-MethodResult run_dsmc(const Scene& s, const Task& t) {
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+dsmc::Params dsmc_params(const Scene& s, const Task& t) {
   dsmc::Params p;
   p.particles = s.dsmc.particles;
   p.restitution = t.point.e;
@@ -26,6 +26,15 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
   p.snapshots = static_cast<std::size_t>(s.sampling.snapshots);
   p.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
   p.stream = 0;
+  return p;
+}
+}  // namespace
+
+void validate_dsmc(const Scene& s, const Task& t) { dsmc::validate(dsmc_params(s, t)); }
+
+MethodResult run_dsmc(const Scene& s, const Task& t) {
+  const auto start = std::chrono::steady_clock::now();
+  const dsmc::Params p = dsmc_params(s, t);
 
   SnapshotObservables obs(s.max_order, s.wants("distribution") || s.wants("tail"));
   BatchMeans frequency;  // collisions per particle per unit time, per interval between snapshots
@@ -42,6 +51,7 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
     violations = snap.majorant_violations;
   });
 
+  obs.require_steady(method_name(t.method));
   MethodResult r = simulation_result(t, obs, frequency.estimate(), p.particles, collisions);
   r.note = std::string("event-driven DSMC, ") + dsmc::kernel_name(p.kernel) +
            " kernel, N = " + std::to_string(p.particles) + ", majorant violations " +

@@ -39,8 +39,8 @@ Estimate safe_extrapolation(const std::vector<CorrelationBin>& bins) {
 }
 }  // namespace
 
-MethodResult run_md(const Scene& s, const Task& t) {
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+md::Params md_params(const Scene& s, const Task& t) {
   md::Params p;
   p.volume_fraction = t.point.nu;
   if (s.md.box) {
@@ -58,6 +58,15 @@ MethodResult run_md(const Scene& s, const Task& t) {
   p.kick_frequency_ratio = 1.0 / s.md.kick_interval;
   p.tc = s.md.tc;
   p.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
+  return p;
+}
+}  // namespace
+
+void validate_md(const Scene& s, const Task& t) { (void)md::validate(md_params(s, t)); }
+
+MethodResult run_md(const Scene& s, const Task& t) {
+  const auto start = std::chrono::steady_clock::now();
+  const md::Params p = md_params(s, t);
   md::Simulation sim(p);
   sim.set_stop_flag(stop_flag());  // SIGINT/SIGTERM end the run after the current event
 
@@ -113,6 +122,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
     kick_interval = snap.kick_interval;
   }
 
+  obs.require_steady("md");
   MethodResult r = simulation_result(t, obs, frequency.estimate(), N, collisions);
   const double chi = theory::chi_carnahan_starling(t.point.nu);
   if (corr) {

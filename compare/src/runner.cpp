@@ -17,6 +17,7 @@
 
 #include "engines.hpp"
 #include "granular/compare/io.hpp"
+#include "granular/compare/steady_state.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/moment_equations.hpp"
 #include "granular_version.hpp"
@@ -153,7 +154,21 @@ namespace {
 bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r);
 // Version of the result-file layout: files of another version (or unreadable
 // ones) are stale, so their task runs again instead of failing the run.
+// Every file carries a checksum of its content: one without (written before
+// checksums) or with a wrong one (edited, damaged) is stale too.
 constexpr int result_format = 2;
+
+// FNV-1a 64 of the compact dump of everything but the checksum itself.
+std::string content_checksum(const json& j) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : j.dump()) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
 }  // namespace
 
 std::string result_to_json(const Scene& s, const MethodResult& r) {
@@ -203,17 +218,42 @@ std::string result_to_json(const Scene& s, const MethodResult& r) {
     speeds.push_back({b.x_lo, b.x_mid, b.x_hi, number(b.fraction), number(b.fraction_se), b.chaos, b.chaos_a2,
                       number(b.chaos_f), number(b.chaos_f_se)});
   j["note"] = r.note;
+  j["checksum"] = content_checksum(j);
   return j.dump(1) + "\n";
 }
 
 bool result_from_json(const Scene& s, const std::string& text, MethodResult& r) {
-  const json j = json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || j.value("format", 0) != result_format) return false;
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return false;
   try {
-    return result_from_json_unchecked(s, j, r);
+    if (j.value("format", 0) != result_format || !j.contains("checksum") || !j.at("checksum").is_string())
+      return false;
+    const std::string sum = j.at("checksum").get<std::string>();
+    j.erase("checksum");
+    if (sum != content_checksum(j)) return false;  // edited or damaged: recomputed
+    MethodResult parsed;
+    if (!result_from_json_unchecked(s, j, parsed)) return false;
+    // Damage that still parses: every list the tables index must be whole.
+    if (parsed.a.size() != static_cast<std::size_t>(s.max_order - 1)) return false;
+    r = std::move(parsed);
+    return true;
   } catch (const json::exception&) {
     return false;  // a key missing or of the wrong type: stale
+  } catch (const std::out_of_range&) {
+    return false;
   }
+}
+
+bool result_from_json(const Scene& s, const Task& t, const std::string& text, MethodResult& r) {
+  MethodResult parsed;
+  if (!result_from_json(s, text, parsed)) return false;
+  // A file whose own method and point disagree with the task's (copied over
+  // another point's file) belongs to another task: recomputed.
+  if (parsed.method != t.method || parsed.point.index != t.point.index || parsed.point.e != t.point.e ||
+      parsed.point.nu != t.point.nu || parsed.seed != point_seed(s.seed, t.point.e, t.point.nu, t.method))
+    return false;
+  r = std::move(parsed);
+  return true;
 }
 
 namespace {
@@ -240,9 +280,10 @@ bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r) 
   r.seconds = j.at("seconds").get<double>();
   r.distribution.clear();
   for (const auto& b : j.at("distribution"))
-    r.distribution.push_back({b[0].get<double>(), b[1].get<double>(), b[2].get<double>(), b[3].get<double>(),
-                              b[4].get<double>(), b[5].get<double>(), b[6].get<double>(), to_number(b[7]),
-                              to_number(b[8]), b[9].get<double>(), b[10].get<double>()});
+    r.distribution.push_back({b.at(0).get<double>(), b.at(1).get<double>(), b.at(2).get<double>(),
+                              b.at(3).get<double>(), b.at(4).get<double>(), b.at(5).get<double>(),
+                              b.at(6).get<double>(), to_number(b.at(7)), to_number(b.at(8)),
+                              b.at(9).get<double>(), b.at(10).get<double>()});
   r.chaos = {};
   if (j.contains("chaos")) {
     const json& c = j.at("chaos");
@@ -263,13 +304,13 @@ bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r) 
   }
   r.correlations.clear();
   for (const auto& c : j.at("correlations"))
-    r.correlations.push_back({c[0].get<double>(), estimate_from(c[1]), estimate_from(c[2]),
-                              estimate_from(c[3]), estimate_from(c[4])});
+    r.correlations.push_back({c.at(0).get<double>(), estimate_from(c.at(1)), estimate_from(c.at(2)),
+                              estimate_from(c.at(3)), estimate_from(c.at(4))});
   r.collision_speeds.clear();
   for (const auto& b : j.at("collision_speeds"))
-    r.collision_speeds.push_back({b[0].get<double>(), b[1].get<double>(), b[2].get<double>(), to_number(b[3]),
-                                  to_number(b[4]), b[5].get<double>(), b[6].get<double>(), to_number(b[7]),
-                                  to_number(b[8])});
+    r.collision_speeds.push_back({b.at(0).get<double>(), b.at(1).get<double>(), b.at(2).get<double>(),
+                                  to_number(b.at(3)), to_number(b.at(4)), b.at(5).get<double>(),
+                                  b.at(6).get<double>(), to_number(b.at(7)), to_number(b.at(8))});
   r.note = j.at("note").get<std::string>();
   r.version = j.at("version").get<std::string>();
   return true;
@@ -364,41 +405,54 @@ class Progress {
 
 }  // namespace
 
+void validate_tasks(const Scene& s, const std::vector<Task>& tasks) {
+  for (const auto& t : tasks) {
+    try {
+      if (t.method == Method::DsmcHs || t.method == Method::DsmcMm) detail::validate_dsmc(s, t);
+      if (t.method == Method::Md) detail::validate_md(s, t);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string(method_name(t.method)) + " at e = " + format_double(t.point.e) +
+                       ", nu = " + format_double(t.point.nu) + ": " + e.what());
+    }
+  }
+}
+
 std::vector<MethodResult> run_tasks(const Scene& s, const std::vector<Task>& tasks, const RunOptions& o) {
+  validate_tasks(s, tasks);
   std::vector<MethodResult> results(tasks.size());
   std::vector<std::string> errors(tasks.size());
   Progress progress(tasks, o.progress);
   std::atomic<std::size_t> next{0};
   const fs::path points_dir = o.out_dir.empty() ? fs::path() : fs::path(o.out_dir) / "points";
-  // Temporary files of an earlier run that was killed outright are removed.
-  if (!o.out_dir.empty() && fs::exists(points_dir))
-    for (const auto& f : fs::directory_iterator(points_dir))
-      if (f.path().filename().string().rfind(".tmp-", 0) == 0) fs::remove(f.path());
-  std::atomic<std::size_t> skipped_by_stop{0};
+  // Temporary files of an earlier run that was killed outright are removed,
+  // but only provably stale ones: written on this host by a process that no
+  // longer exists. Another process's in-flight file (a concurrent shard into
+  // the same directory) is left alone.
+  if (!o.out_dir.empty()) remove_stale_temporaries(points_dir.string());
+  std::atomic<std::size_t> finished{0};
+  std::atomic<bool> no_steady_state{false};
   auto worker = [&]() {
     for (std::size_t k = next++; k < tasks.size(); k = next++) {
       const Task& t = tasks[k];
-      if (stop_requested()) {
-        ++skipped_by_stop;
-        continue;
-      }
+      if (stop_requested()) continue;
       try {
         if (!o.out_dir.empty()) {
           const fs::path file = points_dir / result_file_name(t);
-          if (fs::exists(file) && result_from_json(s, read_file(file.string()), results[k])) {
+          if (fs::exists(file) && result_from_json(s, t, read_file(file.string()), results[k])) {
+            ++finished;
             progress.done(t, 0, true, o.jobs);
             continue;
           }
         }
         results[k] = run_task(s, t);
-        if (stop_requested()) {  // the engine may have returned early: not a result
-          ++skipped_by_stop;
-          continue;
-        }
+        if (stop_requested()) continue;  // the engine may have returned early: not a result
         if (!o.out_dir.empty())
           write_file_atomic((points_dir / result_file_name(t)).string(), result_to_json(s, results[k]));
+        ++finished;
         progress.done(t, results[k].seconds, false, o.jobs);
       } catch (const std::exception& e) {
+        if (stop_requested()) continue;  // an engine stopped by the signal: not a failure
+        if (dynamic_cast<const NoSteadyState*>(&e)) no_steady_state = true;
         errors[k] = std::string(method_name(t.method)) + " at e = " + format_double(t.point.e) +
                     ", nu = " + format_double(t.point.nu) + ": " + e.what();
         if (o.keep_going) {
@@ -414,11 +468,18 @@ std::vector<MethodResult> run_tasks(const Scene& s, const std::vector<Task>& tas
   for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
   worker();
   for (auto& th : threads) th.join();
-  if (stop_requested())
-    throw Interrupted("interrupted: " + std::to_string(tasks.size() - skipped_by_stop) + " of " +
-                      std::to_string(tasks.size()) + " tasks finished" +
-                      (o.out_dir.empty() ? std::string()
-                                         : "; they are kept in " + o.out_dir + "/points, rerun to continue"));
+  if (stop_requested()) {
+    // Only tasks whose result is complete count (stored, or found stored).
+    const std::size_t n = finished;
+    throw Interrupted("interrupted: " + std::to_string(n) + " of " + std::to_string(tasks.size()) +
+                      " tasks finished" +
+                      (o.out_dir.empty() || n == 0 || !fs::is_directory(points_dir)
+                           ? std::string()
+                           : "; they are kept in " + points_dir.string() + ", rerun to continue"));
+  }
+  if (no_steady_state)
+    for (const auto& e : errors)
+      if (e.find("no steady state") != std::string::npos) throw NoSteadyState(e);
   for (const auto& e : errors)
     if (!e.empty()) throw std::runtime_error(e);
   return results;
@@ -443,12 +504,23 @@ std::vector<MethodResult> available_results(const Scene& s, const std::vector<Ta
   std::vector<MethodResult> results(tasks.size());
   for (std::size_t k = 0; k < tasks.size(); ++k) {
     const fs::path file = fs::path(dir) / "points" / result_file_name(tasks[k]);
-    if (!(fs::exists(file) && result_from_json(s, read_file(file.string()), results[k])))
+    if (!(fs::exists(file) && result_from_json(s, tasks[k], read_file(file.string()), results[k])))
       results[k] =
           placeholder_result(s, tasks[k], "not run: no current result points/" + result_file_name(tasks[k]));
   }
   return results;
 }
+
+namespace {
+// Two result files of one task agree when everything but the wall time, the
+// program version and the checksum is equal.
+bool same_values(const std::string& a, const std::string& b) {
+  json x = json::parse(a), y = json::parse(b);
+  for (json* j : {&x, &y})
+    for (const char* key : {"seconds", "version", "checksum"}) j->erase(key);
+  return x == y;
+}
+}  // namespace
 
 std::vector<MethodResult> load_results(const Scene& s, const std::vector<Task>& tasks,
                                        const std::vector<std::string>& dirs) {
@@ -456,12 +528,25 @@ std::vector<MethodResult> load_results(const Scene& s, const std::vector<Task>& 
   std::vector<std::string> missing;
   for (std::size_t k = 0; k < tasks.size(); ++k) {
     bool found = false;
+    std::string found_file, found_text;
     for (const auto& d : dirs) {
       const fs::path file = fs::path(d) / "points" / result_file_name(tasks[k]);
-      if (fs::exists(file) && result_from_json(s, read_file(file.string()), results[k])) {
+      MethodResult r;
+      if (!fs::exists(file)) continue;
+      const std::string text = read_file(file.string());
+      if (!result_from_json(s, tasks[k], text, r)) continue;
+      if (!found) {
+        results[k] = std::move(r);
         found = true;
-        break;
+        found_file = file.string();
+        found_text = text;
+        continue;
       }
+      // The same task in two directories (shards that overlap, or a rerun):
+      // the values must agree; which one to trust cannot be decided here.
+      if (!same_values(found_text, text))
+        throw UsageError("conflicting results for " + result_file_name(tasks[k]) + ": " + found_file +
+                         " and " + file.string() + " hold different values (remove the wrong one)");
     }
     if (!found) missing.push_back(result_file_name(tasks[k]));
   }
@@ -534,7 +619,7 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results)
   Table t("comparison", cols);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const auto& p : scene_points(s)) {
-    if (!find(results, s.methods.front(), p.index)) continue;  // not in this shard
+    if (s.methods.empty() || !find(results, s.methods.front(), p.index)) continue;  // not in this shard
     std::vector<Cell> row = {p.e, p.nu};
     auto a2 = [&](Method m) {
       const MethodResult* r = find(results, m, p.index);

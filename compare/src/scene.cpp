@@ -115,6 +115,7 @@ std::map<std::string, int> scan_lines(const std::string& text, const std::string
   int n = 0;
   while (std::getline(is, raw)) {
     ++n;
+    if (!valid_utf8(raw)) throw SceneError(file, n, "", "the line is not valid UTF-8 text");
     std::string s = trim(raw);
     if (s.empty() || s[0] == '#') continue;
     if (s.front() == '[') {
@@ -178,7 +179,9 @@ class Reader {
     errno = 0;
     const long long v = std::strtoll(t.c_str(), &end, 10);
     if (t.empty() || *end != '\0' || errno == ERANGE) fail(key, "'" + t + "' is not an integer");
-    check_range(key, static_cast<double>(v), lo, hi, false, false);
+    if (static_cast<double>(v) < lo || static_cast<double>(v) > hi)
+      fail(key, std::to_string(v) + " is outside [" + std::to_string(static_cast<long long>(lo)) + ", " +
+                    std::to_string(static_cast<long long>(hi)) + "]");
     return v;
   }
   bool boolean(const std::string& key) const {
@@ -230,13 +233,61 @@ class Reader {
 
 }  // namespace
 
+bool valid_utf8(std::string_view text) {
+  std::size_t i = 0;
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+  while (i < text.size()) {
+    const unsigned char c = byte(i);
+    std::size_t len = 0;
+    std::uint32_t cp = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      len = 2, cp = c & 0x1F;
+    } else if ((c & 0xF0) == 0xE0) {
+      len = 3, cp = c & 0x0F;
+    } else if ((c & 0xF8) == 0xF0) {
+      len = 4, cp = c & 0x07;
+    } else {
+      return false;
+    }
+    if (i + len > text.size()) return false;
+    for (std::size_t k = 1; k < len; ++k) {
+      if ((byte(i + k) & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (byte(i + k) & 0x3F);
+    }
+    const std::uint32_t min[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (cp < min[len] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += len;
+  }
+  return true;
+}
+
 Scene parse_scene(const std::string& text, const std::string& origin,
                   const std::vector<std::string>& overrides) {
+  // Names, descriptions and paths are written to JSON (run.json, sweep.json):
+  // text that is not UTF-8 is refused here, before anything runs.
+  if (!valid_utf8(origin)) throw SceneError(origin, 0, "", "the file name is not valid UTF-8");
+  for (const auto& o : overrides)
+    if (!valid_utf8(o))
+      throw SceneError("--set", 0, o.substr(0, o.find('=')), "the value is not valid UTF-8");
   const auto lines = scan_lines(text, origin);
   const auto desc = scene_description();
   std::map<std::string, Entry> entries;
   try {
-    std::istringstream is(text);
+    // Section headers are passed on trimmed ("[ scene ]" is "[scene]"), as
+    // scan_lines reads them.
+    std::string normalised;
+    {
+      std::istringstream lines_in(text);
+      for (std::string raw; std::getline(lines_in, raw);) {
+        const std::string t = trim(raw);
+        normalised += (!t.empty() && t.front() == '[') ? "[" + trim(t.substr(1, t.size() - 2)) + "]" : raw;
+        normalised += '\n';
+      }
+    }
+    std::istringstream is(normalised);
     const auto parsed = po::parse_config_file(is, desc, false);
     for (const auto& opt : parsed.options) {
       const auto it = lines.find(opt.string_key);
@@ -279,6 +330,8 @@ Scene parse_scene(const std::string& text, const std::string& origin,
     if (s.has(method)) r.fail("scene.methods", "'" + m + "' is listed twice");
     s.methods.push_back(method);
   }
+  if (s.methods.empty())
+    r.fail("scene.methods", "is empty: give at least one of theory-hs, theory-mm, dsmc-hs, dsmc-mm, md");
   s.e = r.values("scene.e", 0.0, 1.0, false, true);
   const bool engines = s.has(Method::DsmcHs) || s.has(Method::DsmcMm) || s.has(Method::Md);
   s.nu = r.values("scene.nu", 0.0, 0.74, engines, true);
@@ -328,15 +381,27 @@ std::vector<std::string> builtin_scenes() {
 }
 
 SceneSource read_scene_source(const std::string& name_or_path) {
-  std::filesystem::path p(name_or_path);
-  if (!std::filesystem::exists(p) && p.extension() != ".ini" && p.parent_path().empty())
-    p = std::filesystem::path(builtin_scene_dir()) / (name_or_path + ".ini");
-  std::ifstream f(p);
-  if (!f || std::filesystem::is_directory(p))
+  namespace fs = std::filesystem;
+  fs::path p(name_or_path);
+  std::error_code ec;
+  if (!fs::exists(p, ec) && p.extension() != ".ini" && p.parent_path().empty())
+    p = fs::path(builtin_scene_dir()) / (name_or_path + ".ini");
+  const fs::file_status st = fs::status(p, ec);
+  if (!fs::exists(st))
     throw SceneError(name_or_path, 0, "", "no such scene file or built-in scene (built-in: granular scenes)");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return {ss.str(), p.string()};
+  // A scene is a small regular file: a device (/dev/zero), a FIFO or a
+  // directory is refused before reading, and reading stops at the cap.
+  if (!fs::is_regular_file(st)) throw SceneError(name_or_path, 0, "", "not a regular file");
+  std::ifstream f(p, std::ios::binary);
+  if (!f) throw SceneError(name_or_path, 0, "", std::string("cannot read: ") + std::strerror(errno));
+  std::string text(max_scene_bytes + 1, '\0');
+  f.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (f.bad()) throw SceneError(name_or_path, 0, "", std::string("cannot read: ") + std::strerror(errno));
+  text.resize(static_cast<std::size_t>(f.gcount()));
+  if (text.size() > max_scene_bytes)
+    throw SceneError(name_or_path, 0, "",
+                     "larger than " + std::to_string(max_scene_bytes) + " bytes (not a scene file)");
+  return {text, p.string()};
 }
 
 Scene load_scene(const std::string& name_or_path, const std::vector<std::string>& overrides) {

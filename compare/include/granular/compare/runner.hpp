@@ -93,7 +93,11 @@ MethodResult run_task(const Scene& s, const Task& t);
 std::string result_to_json(const Scene& s, const MethodResult& r);
 /// Parses a result file; returns false if its fingerprint differs from the
 /// scene's current settings for that method (the result is stale).
+/// Also false (damaged, recomputed) when the checksum does not match the
+/// content or a list is short.
 bool result_from_json(const Scene& s, const std::string& json, MethodResult& r);
+/// The same, and false unless the file's method, point and seed are the task's.
+bool result_from_json(const Scene& s, const Task& t, const std::string& json, MethodResult& r);
 /// File name of a task's result inside DIR/points/.
 std::string result_file_name(const Task& t);
 
@@ -123,12 +127,15 @@ struct RunOptions {
   bool keep_going = false;
 };
 
+/// Throws UsageError naming the task when an engine refuses its parameters.
+void validate_tasks(const Scene& s, const std::vector<Task>& tasks);
 /// Runs the tasks (skipping those with a valid result file in out_dir/points),
 /// `jobs` at a time, and returns all results in task order.
 std::vector<MethodResult> run_tasks(const Scene& s, const std::vector<Task>& tasks, const RunOptions& o);
 
 /// Loads every result of the scene's tasks from the given directories;
-/// throws UsageError listing what is missing.
+/// throws UsageError listing what is missing, or naming both files when two
+/// directories hold different values for the same task.
 std::vector<MethodResult> load_results(const Scene& s, const std::vector<Task>& tasks,
                                        const std::vector<std::string>& dirs);
 

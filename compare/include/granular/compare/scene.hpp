@@ -101,7 +101,13 @@ struct SceneSource {
   std::string text;
   std::string path;
 };
+/// Only regular files of at most max_scene_bytes are read (SceneError otherwise).
 SceneSource read_scene_source(const std::string& name_or_path);
+inline constexpr std::size_t max_scene_bytes = 1 << 20;
+
+/// True when `text` is well-formed UTF-8 (no overlong forms, surrogates or
+/// code points above U+10FFFF): scene text, names and paths end up in JSON.
+bool valid_utf8(std::string_view text);
 
 /// Directory of the built-in scenes: $GRANULAR_SCENES if set, else the
 /// source tree's data/scenes.
