@@ -20,7 +20,7 @@ granular_add_test(test_theory
 granular_add_test(test_compare
   SOURCES compare/test_sonine_stats.cpp compare/test_distribution.cpp compare/test_output.cpp
           compare/test_scene.cpp compare/test_correlations.cpp
-          compare/test_collision_stats.cpp
+          compare/test_collision_stats.cpp compare/test_steady_state.cpp compare/test_point_files.cpp
   LIBS granular::compare GSL::gsl nlohmann_json::nlohmann_json)
 
 granular_add_test(test_cli
@@ -61,3 +61,10 @@ granular_add_test(test_cli_md
   LIBS granular::compare nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_md PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_md granular)
+
+# Regression tests of issue 17 (reliability of the command line and the harness).
+granular_add_test(test_cli_reliability
+  SOURCES cli/test_cli_reliability.cpp cli/test_cli_properties.cpp
+  LIBS granular::compare)
+target_compile_definitions(test_cli_reliability PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli_reliability granular)

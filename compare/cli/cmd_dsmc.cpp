@@ -2,6 +2,7 @@
 // Sonine statistics and standard errors computed here in compare/.
 #include <charconv>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <ctime>
 #include <iostream>
@@ -12,7 +13,9 @@
 
 #include "commands.hpp"
 #include "granular/compare/batch_means.hpp"
+#include "granular/compare/io.hpp"
 #include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/steady_state.hpp"
 #include "granular/compare/table.hpp"
 #include "granular/compare/values.hpp"
 #include "granular/dsmc/gas.hpp"
@@ -32,6 +35,14 @@ std::uint64_t parse_unsigned(const std::string& text, const char* option) {
 }
 
 double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
+
+// SIGINT/SIGTERM: the command writes no file, so it ends at once with the
+// documented code 130 (not 143, the shell's code for an unhandled SIGTERM).
+extern "C" void dsmc_on_signal(int) {
+  static const char msg[] = "granular dsmc: interrupted\n";
+  (void)!::write(STDERR_FILENO, msg, sizeof msg - 1);
+  ::_exit(130);
+}
 
 /// Per-snapshot observables, kept so that run-length prefixes can be analysed.
 struct Record {
@@ -79,6 +90,8 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
       "no time step and no time-step bias (see dsmc/README.md). Prints T, the collision frequency and\n"
       "a2..a5 (projection estimator, each snapshot scaled with its own temperature) with standard errors\n"
       "of the mean over batches of snapshots. Units: sigma = m = 1; times in the unit fixed by F.\n"
+      "Exit code 3: no steady state (T changes by more than 10 % over the snapshots, a least-squares\n"
+      "trend beyond its standard error; compare/steady_state.hpp); 130: interrupted (SIGINT/SIGTERM).\n"
       "Defaults are shown as (=value).\n\noptions");
   desc.add_options()("help,h", "print this help and exit")(
       "e", po::value(&e_text)->default_value("0.5")->value_name("E"),
@@ -138,6 +151,14 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
         "--snapshots = " + std::to_string(p.snapshots) +
         " is too few for --work-precision: at least 2 batches (2 * --batch) are needed");
 
+  // Sizes are checked against the machine before anything is allocated
+  // (--snapshots 4000000000 died with bad_alloc): lower bounds of the memory.
+  compare::require_memory("--snapshots " + std::to_string(p.snapshots),
+                          double(p.snapshots) * double(sizeof(Record) + 4 * sizeof(double)));
+  compare::require_memory("--particles " + std::to_string(p.particles), double(p.particles) * 32.0);
+  std::signal(SIGINT, dsmc_on_signal);
+  std::signal(SIGTERM, dsmc_on_signal);
+
   const bool progress = ::isatty(STDERR_FILENO);
   std::vector<Record> rec;
   rec.reserve(p.snapshots);
@@ -167,6 +188,14 @@ int run_dsmc(const std::vector<std::string>& args, std::ostream& out) {
     }
   });
   if (progress) std::cerr << "\r\033[K" << std::flush;
+  {
+    // A steady state has no trend of T across the snapshots (steady_state.hpp);
+    // an elastic unforced gas conserves T, so the test does not fire there.
+    std::vector<double> T;
+    for (const auto& r : rec) T.push_back(r.temperature);
+    const compare::DriftTest d = compare::drift_test(T, p.particles);
+    if (d.drifting) throw compare::NoSteadyState("no steady state: " + d.describe());
+  }
 
   const std::size_t n_values = 6;  // a2..a5, T, nu_coll
   if (!ladder) {

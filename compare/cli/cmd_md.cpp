@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -15,7 +16,9 @@
 
 #include "commands.hpp"
 #include "granular/compare/batch_means.hpp"
+#include "granular/compare/io.hpp"
 #include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/steady_state.hpp"
 #include "granular/compare/table.hpp"
 #include "granular/compare/values.hpp"
 #include "granular/md/simulation.hpp"
@@ -138,7 +141,9 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
       "averaged over snapshots, with standard errors of the mean over snapshots (_se).\n"
       "Units: sigma = m = 1, t the time unit of F. Defaults are shown as (=value).\n"
       "Exit code 3: stopped early (SIGINT/SIGTERM or --max-collisions), checkpoint written;\n"
-      "--resume takes every engine parameter from the checkpoint.\n\noptions");
+      "--resume takes every engine parameter from the checkpoint. Exit code 3 also: no steady state\n"
+      "(T changes by more than 10 % over the snapshots, a least-squares trend beyond its standard\n"
+      "error; compare/steady_state.hpp; nothing printed).\n\noptions");
   desc.add_options()("help,h", "print this help and exit")(
       "e", po::value(&e)->default_value(0.9)->value_name("E"),
       "normal coefficient of restitution [1], in [0, 1]")("particles", po::value(&particles)->value_name("N"),
@@ -224,6 +229,13 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
     p.seed = seed;
     p.fixed_run_time = run_time > 0;
     p.check_every_event = false;
+    {
+      // Every range first, so that a bad value is named (not reported as a
+      // missing steady state); the steady-state rule below is the CLI's.
+      md::Params ranges = p;
+      ranges.fixed_run_time = true;
+      (void)md::validate(ranges);
+    }
     const bool steady = forcing > 0 && e < 1;
     if (!steady && run_time == 0)
       throw compare::UsageError(
@@ -232,12 +244,34 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
               : "an unforced gas has no steady state unless e = 1: give --run-time, or --forcing > 0");
   }
 
+  // Output paths are checked before any computation: a directory as
+  // --checkpoint (or --xyz) and an unwritable place are refused up front.
+  namespace fs = std::filesystem;
+  for (const auto& [option, file] : {std::pair<std::string, std::string>{"--checkpoint", checkpoint},
+                                     std::pair<std::string, std::string>{"--xyz", xyz}}) {
+    if (file.empty()) continue;
+    std::error_code ec;
+    if (fs::is_directory(file, ec)) throw compare::UsageError(option + ": " + file + " is a directory");
+    const fs::path parent = fs::path(file).parent_path();
+    compare::require_writable_dir(parent.empty() ? "." : parent.string(), option);
+  }
+  if (!resume) compare::require_memory("--particles " + std::to_string(particles), 128.0 * double(particles));
+
   std::unique_ptr<md::Simulation> sim;
   Progress prog;
   if (resume) {
     std::string extra;
     sim = std::make_unique<md::Simulation>(md::Simulation::load_checkpoint(checkpoint, &extra));
     prog = Progress::decode(extra);
+    // The XYZ file must hold every frame or none: a run that wrote none
+    // cannot start one at --resume, and one that wrote some needs it again.
+    if (prog.done > 0 && !xyz.empty() && prog.xyz_bytes == 0)
+      throw compare::UsageError("--xyz at --resume: the interrupted run wrote no XYZ frames (" +
+                                std::to_string(prog.done) +
+                                " snapshots done), so the file would lack them; resume without --xyz");
+    if (prog.xyz_bytes > 0 && xyz.empty())
+      throw compare::UsageError(
+          "--resume: the interrupted run wrote an XYZ file: give the same --xyz FILE again");
   } else {
     sim = std::make_unique<md::Simulation>(p);
   }
@@ -261,10 +295,20 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
     if (!xyz_out) throw std::runtime_error("cannot write " + xyz_tmp);
   }
 
+  // Without a checkpoint to resume from, a partial XYZ file is of no use:
+  // removed on every exit but success (the guard is disarmed by the rename).
+  struct TemporaryGuard {
+    std::string path;
+    ~TemporaryGuard() {
+      if (!path.empty()) std::remove(path.c_str());
+    }
+  } xyz_guard{checkpoint.empty() ? xyz_tmp : std::string()};
+
   const bool tty = ::isatty(2);
   const auto wall0 = std::chrono::steady_clock::now();
   auto stopped = [&]() -> int {
     if (!checkpoint.empty()) sim->save_checkpoint(checkpoint, prog.encode());
+    if (xyz_out.is_open() && checkpoint.empty()) xyz_out.close();
     std::cerr << (tty ? "\n" : "") << "granular md: stopped at t = " << sim->time() << " after "
               << sim->counters().collisions << " collisions"
               << (checkpoint.empty() ? std::string()
@@ -324,7 +368,18 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
   if (tty) std::cerr << '\n';
   if (xyz_out.is_open()) {
     xyz_out.close();
-    if (std::rename(xyz_tmp.c_str(), xyz.c_str()) != 0) throw std::runtime_error("cannot rename to " + xyz);
+    if (std::rename(xyz_tmp.c_str(), xyz.c_str()) != 0)
+      throw std::runtime_error("cannot rename to " + xyz + ": " + std::strerror(errno));
+    xyz_guard.path.clear();
+  }
+  if (!p.fixed_run_time) {
+    // A steady state has no trend of T across the snapshots (steady_state.hpp).
+    std::vector<double> T;
+    for (std::size_t k = 0; k < prog.values.size(); k += n_obs) T.push_back(prog.values[k]);
+    const compare::DriftTest d = compare::drift_test(T, p.particles);
+    if (d.drifting)
+      throw compare::NoSteadyState("no steady state: " + d.describe() +
+                                   (p.tc > 0 ? "; is tc too large for the collision time?" : ""));
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const md::Counters c = sim->counters();

@@ -39,6 +39,8 @@ int run_scenes(const std::vector<std::string>& args, std::ostream& out) {
   po::variables_map vm;
   if (parse_options(args, desc, vm, out)) return 0;
   const compare::Format format = compare::parse_format(format_text);
+  if (vm.count("show") && show.empty())
+    throw compare::UsageError("--show: give a scene name or file, not ''");
   if (!sets.empty() && show.empty()) throw compare::UsageError("--set needs --show SCENE");
   if (vm.count("help-keys")) {
     compare::Table t("scene_keys", {{"key", "", "section.key"},

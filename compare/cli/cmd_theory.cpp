@@ -245,6 +245,16 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
 
   if (!vm["d"].defaulted() && d != 3)
     throw compare::UsageError("--d: the moment equations are for d = 3 only");
+  // Every option given is validated, whether or not the chosen solver uses it.
+  for (const auto& [name, x] :
+       {std::pair<const char*, double>{"--rtol", rtol}, {"--atol", atol}, {"--t-end", t_end}})
+    if (!(x > 0) || !std::isfinite(x))
+      throw compare::UsageError(std::string(name) + ": " + compare::format_double(x) +
+                                " is outside (0, inf)");
+  if (max_steps < 1)
+    throw compare::UsageError("--max-steps: " + std::to_string(max_steps) + " is outside [1, inf)");
+  if (vm.count("T0") && (!(T0 > 0) || !std::isfinite(T0)))
+    throw compare::UsageError("--T0: " + compare::format_double(T0) + " is outside (0, inf)");
   theory::MomentParams p;
   p.model = vm.count("model") ? theory::parse_model(model_text) : theory::Model::HardSpheres;
   p.order = order;

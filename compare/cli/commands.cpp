@@ -1,5 +1,7 @@
 #include "commands.hpp"
 
+#include <typeinfo>
+
 #include "granular/compare/values.hpp"
 
 namespace granular::cli {
@@ -45,7 +47,20 @@ bool parse_options(const std::vector<std::string>& args, const po::options_descr
     parser.positional(*positional);
   else
     parser.positional(po::positional_options_description());
-  po::store(parser.run(), vm);
+  const po::parsed_options parsed = parser.run();
+  po::store(parsed, vm);
+  // Unsigned options are parsed strictly, alike everywhere: Boost's
+  // lexical_cast turns "-1" into 2^64 - 1 (md --seed -1, convergence --point -1).
+  for (const auto& opt : parsed.options) {
+    if (opt.string_key.empty() || !vm.count(opt.string_key)) continue;
+    const auto& type = vm[opt.string_key].value().type();
+    const bool is_unsigned = type == typeid(unsigned long) || type == typeid(unsigned int) ||
+                             type == typeid(unsigned long long) || type == typeid(unsigned short);
+    if (!is_unsigned) continue;
+    for (const auto& v : opt.value)
+      if (v.empty() || v.find_first_not_of("0123456789") != std::string::npos)
+        throw compare::UsageError("--" + opt.string_key + ": '" + v + "' is not a non-negative integer");
+  }
   if (vm.count("help")) {
     out << desc << '\n';
     return true;

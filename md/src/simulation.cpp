@@ -20,6 +20,7 @@
 //   cell): a neighbour costs one cache line, which is what dominates at
 //   large N (the snapshot exposes it as a strided array).
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -1575,10 +1576,18 @@ void Simulation::save_checkpoint(const std::string& path, const std::string& ext
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     f.write(data.data(), static_cast<std::streamsize>(data.size()));
     f.flush();
-    if (!f) throw SimulationError("cannot write checkpoint " + tmp);
+    if (!f) {
+      const int err = errno;
+      f.close();
+      std::remove(tmp.c_str());  // no partial checkpoint is left behind
+      throw SimulationError("cannot write checkpoint " + tmp + ": " + std::strerror(err));
+    }
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw SimulationError("cannot rename checkpoint to " + path);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    std::remove(tmp.c_str());
+    throw SimulationError("cannot rename checkpoint to " + path + ": " + std::strerror(err));
+  }
 }
 
 Simulation Simulation::load_checkpoint(const std::string& path, std::string* extra) {
