@@ -121,8 +121,8 @@ int run_sweep(const std::vector<std::string>& args, std::ostream& out) {
       "Runs only shard I of N of the scene's (e, nu) points (point k belongs to shard k mod N + 1;\n"
       "each point's seed depends on the point alone, so any split gives the same numbers) and\n"
       "stores the results in DIR/points. Combine the shards with granular merge DIR....\n"
-      "Slurm job array:  granular sweep SCENE --shard $((SLURM_ARRAY_TASK_ID+1))/$SLURM_ARRAY_TASK_COUNT "
-      "--out run/$SLURM_ARRAY_TASK_ID\n"
+      "Shards may share one DIR (temporaries are unique per host and process). Slurm job array:\n"
+      "  granular sweep SCENE --shard $((SLURM_ARRAY_TASK_ID+1))/$SLURM_ARRAY_TASK_COUNT --out run\n"
       "Defaults are shown as (=value).\n\noptions");
   add_common(desc, o, true);
   desc.add_options()("shard", po::value(&shard_text)->default_value("1/1")->value_name("I/N"),
