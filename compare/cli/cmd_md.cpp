@@ -198,6 +198,22 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
   if (!(interval > 0) || !std::isfinite(interval)) throw compare::UsageError("--interval must be > 0");
   if (!(transient >= 0) || !std::isfinite(transient)) throw compare::UsageError("--transient must be >= 0");
   if (!(run_time >= 0) || !std::isfinite(run_time)) throw compare::UsageError("--run-time must be >= 0");
+  // Runs that cannot end are refused: the expected collisions, N/2 per mean
+  // collision time, must fit the 64-bit counter (--interval 1e300 hung), and
+  // kicks must not outnumber collisions by more than 1e6 per collision time.
+  if (!(0.5 * double(particles) * (transient + snapshots * interval) < 4e18))
+    throw compare::UsageError("--transient + --snapshots x --interval = " +
+                              compare::format_double(transient + snapshots * interval) +
+                              " collision times: the collisions would overflow the 64-bit counter");
+  if (run_time > 1e12)
+    throw compare::UsageError("--run-time = " + compare::format_double(run_time) +
+                              " is outside [0, 1e12] (a practical limit: the run would not end)");
+  if (!(kick_ratio > 0 && kick_ratio <= 1e6))
+    throw compare::UsageError("--kick-ratio = " + compare::format_double(kick_ratio) +
+                              " is outside (0, 1e6]");
+  if (!(kick_interval == 0 || (kick_interval >= 1e-9 && std::isfinite(kick_interval))))
+    throw compare::UsageError("--kick-interval = " + compare::format_double(kick_interval) +
+                              " is outside [1e-9, inf) (or 0: automatic)");
 
   md::Params p;
   if (!resume) {
@@ -330,6 +346,12 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
       if (sim->interrupted()) return stopped();
       const md::Snapshot s = sim->snapshot();  // starts the first window
       prog.t0 = s.time;
+      // The interval is in collision times measured over the transient: a
+      // transient without collisions (--transient 0) would give an endless run.
+      if (!(s.collision_frequency > 0) || !std::isfinite(s.collision_frequency))
+        throw compare::UsageError(
+            "--transient = " + compare::format_double(transient) +
+            " gave no collisions to measure the collision time over: give --transient >= 1");
       prog.dt = interval / s.collision_frequency;
     }
     prog.phase = 1;

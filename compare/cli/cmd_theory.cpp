@@ -253,8 +253,17 @@ int run_theory(const std::vector<std::string>& args, std::ostream& out) {
                                 " is outside (0, inf)");
   if (max_steps < 1)
     throw compare::UsageError("--max-steps: " + std::to_string(max_steps) + " is outside [1, inf)");
-  if (vm.count("T0") && (!(T0 > 0) || !std::isfinite(T0)))
-    throw compare::UsageError("--T0: " + compare::format_double(T0) + " is outside (0, inf)");
+  // Scales far from 1 overflow T (F = 1e300 gave T = inf) or defeat the
+  // integrator (T0 = 1e300, t-end = 1e300 failed inside CVODE).
+  for (const auto& [name, x] :
+       {std::pair<const char*, double>{"--F", F}, {"--T0", vm.count("T0") ? T0 : 1.0}})
+    if (!(x >= 1e-100 && x <= 1e100))
+      throw compare::UsageError(std::string(name) + ": " + compare::format_double(x) +
+                                " is outside [1e-100, 1e100]");
+  if (!(nu >= 1e-9 && nu < 0.74))
+    throw compare::UsageError("--nu: " + compare::format_double(nu) + " is outside [1e-9, 0.74)");
+  if (t_end > 1e12)
+    throw compare::UsageError("--t-end: " + compare::format_double(t_end) + " is outside (0, 1e12]");
   theory::MomentParams p;
   p.model = vm.count("model") ? theory::parse_model(model_text) : theory::Model::HardSpheres;
   p.order = order;

@@ -62,7 +62,18 @@ md::Params md_params(const Scene& s, const Task& t) {
 }
 }  // namespace
 
-void validate_md(const Scene& s, const Task& t) { (void)md::validate(md_params(s, t)); }
+void validate_md(const Scene& s, const Task& t) {
+  const md::Params p = md_params(s, t);
+  (void)md::validate(p);
+  // The snapshot interval is in collision times measured over the transient,
+  // which needs collisions; kicks beyond 1e6 per collision time never end.
+  if (!(s.sampling.transient * static_cast<double>(p.particles) / 2.0 >= 1.0))
+    throw UsageError("sampling.transient = " + format_double(s.sampling.transient) +
+                     " has no collision to measure md's collision time over: give sampling.transient >= 1");
+  if (!(s.md.kick_interval >= 1e-6))
+    throw UsageError("md.kick_interval = " + format_double(s.md.kick_interval) +
+                     " is outside [1e-6, inf) collision times");
+}
 
 MethodResult run_md(const Scene& s, const Task& t) {
   const auto start = std::chrono::steady_clock::now();
@@ -76,6 +87,10 @@ MethodResult run_md(const Scene& s, const Task& t) {
   sim.run_collisions(static_cast<std::uint64_t>(s.sampling.transient * static_cast<double>(N) / 2.0));
   if (sim.interrupted()) throw Interrupted("interrupted");
   const md::Snapshot first = sim.snapshot();
+  if (!(first.collision_frequency > 0) || !std::isfinite(first.collision_frequency))
+    throw std::runtime_error(
+        "sampling.transient = " + format_double(s.sampling.transient) +
+        " gave no collisions to measure the collision time over: give sampling.transient >= 1");
   const double dt = s.sampling.interval / first.collision_frequency;
   const double t0 = sim.time();
 

@@ -103,10 +103,14 @@ void validate(const Params& p) {
     throw ParameterError("interval", p.interval,
                          "[1e-12 (transient + snapshots interval), inf): snapshot times would not be "
                          "resolvable in double precision");
-  const double expected_collisions = 0.5 * double(p.particles) * span;
+  // An initial temperature far above T_ref collides faster by sqrt(T0 / T_ref).
+  const double speedup = p.initial_temperature > T ? std::sqrt(p.initial_temperature / T) : 1.0;
+  const double expected_collisions = 0.5 * double(p.particles) * span * speedup;
   if (!(expected_collisions < 4e18))
-    throw ParameterError("transient + snapshots interval", span,
-                         "[0, 8e18 / N] collision times: the collisions would overflow the 64-bit counter");
+    throw ParameterError(
+        "transient + snapshots interval", span,
+        "[0, 8e18 / N] collision times (fewer when T0 > T_ref): the collisions would overflow "
+        "the 64-bit counter");
 }
 
 double chi_carnahan_starling(double nu) noexcept {

@@ -69,8 +69,11 @@ Geometry validate(const Params& p) {
     g.volume_fraction = p.volume_fraction;
     g.box = std::cbrt(N * std::numbers::pi / (6.0 * p.volume_fraction));
   }
-  require(g.volume_fraction > 0 && g.volume_fraction < 0.74, "volume_fraction", g.volume_fraction,
-          "(0, 0.74)");
+  // Below 1e-9 a particle crosses ~0.4 n^(-2/3) > 1e5 cells between two
+  // collisions: a run of a few collisions per particle would not end
+  // (nu = 1e-300 hung).
+  require(g.volume_fraction >= 1e-9 && g.volume_fraction < 0.74, "volume_fraction", g.volume_fraction,
+          "[1e-9, 0.74)");
   // With 3 or 4 cells per side two cells can be neighbours across the box at
   // a separation up to L/2 or beyond, where the minimum image need not be the
   // image the cell list tracks: collisions were missed (overlaps found by the

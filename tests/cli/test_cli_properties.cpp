@@ -2,8 +2,9 @@
 // each of {nan, inf, -inf, -1, 0, 1e300, 1e-300, 2^64}, either succeeds
 // (exit 0, every number in the CSV output finite) or is refused (exit 2,
 // exactly one line on stderr). The documented exit 3 ("no steady state",
-// one line) is also accepted. Runs are kept short by tiny sizes given
-// alongside; each invocation is killed after 60 s, which fails the case.
+// one line) is also accepted, and so is MD's named inelastic collapse (exit
+// 1, one line). Runs are kept short by tiny sizes given
+// alongside; each invocation is killed after 20 s, which fails the case.
 #include <unistd.h>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -40,14 +41,17 @@ void drive(const std::string& command, std::map<std::string, std::string> base, 
   for (const auto& v : values) {
     auto opts = base;
     opts[option] = v;
-    std::string cmd = "timeout -s KILL 60 " + exe + " " + command;
+    std::string cmd = "timeout -s KILL 20 " + exe + " " + command;
     for (const auto& [k, x] : opts) cmd += " " + k + (x.empty() ? "" : " '" + x + "'");
     if (command.rfind("scenes", 0) != 0) cmd += " --format csv";
     const auto r = run_command(cmd);
     ++invocations;
     INFO(cmd << "\n -> exit " << r.exit_code << "\nstderr: " << r.err
              << "\nstdout: " << r.out.substr(0, 600));
-    const bool ok_exit = r.exit_code == 0 || r.exit_code == 2 || r.exit_code == 3;
+    // Exit 1 is accepted only for the documented physical failure of MD,
+    // inelastic collapse (e near 0 without the TC model), named on one line.
+    const bool collapse = r.exit_code == 1 && r.err.find("inelastic collapse") != std::string::npos;
+    const bool ok_exit = r.exit_code == 0 || r.exit_code == 2 || r.exit_code == 3 || collapse;
     CHECK(ok_exit);
     if (r.exit_code == 0) {
       for (const auto& row : granular::test::csv_rows(r.out))
@@ -105,7 +109,7 @@ TEST_CASE("Property: every numeric scene key and option of compare, sweep, conve
                           "sampling.snapshots", "sampling.interval", "sampling.transient", "theory.order",
                           "dsmc.particles", "md.particles", "md.box", "md.kick_interval", "md.tc"})
     for (const auto& v : values) {
-      const std::string cmd = "timeout -s KILL 60 " + exe + " compare " + scene + " --jobs 1 --set '" + key +
+      const std::string cmd = "timeout -s KILL 20 " + exe + " compare " + scene + " --jobs 1 --set '" + key +
                               "=" + v + "'" + (std::string(key) == "md.box" ? " --set md.particles=" : "") +
                               " --format csv";
       const auto r = run_command(cmd);
