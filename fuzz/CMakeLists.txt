@@ -1,8 +1,10 @@
 # libFuzzer targets (clang only): configure with the `fuzz` preset.
-foreach(name fuzz_scene fuzz_cli)
+foreach(name fuzz_scene fuzz_cli fuzz_point_file fuzz_checkpoint)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE granular_warnings)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
 target_link_libraries(fuzz_scene PRIVATE granular::compare)
 target_link_libraries(fuzz_cli PRIVATE granular_cli)
+target_link_libraries(fuzz_point_file PRIVATE granular::compare)
+target_link_libraries(fuzz_checkpoint PRIVATE granular::md)
