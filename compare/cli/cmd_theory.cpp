@@ -328,6 +328,25 @@ int theory_command(const std::vector<std::string>& args, std::ostream& out) {
 
   if (!vm["d"].defaulted() && d != 3)
     throw compare::UsageError("--d: the moment equations are for d = 3 only");
+  // Every option given is validated, whether or not the chosen solver uses it.
+  for (const auto& [name, x] :
+       {std::pair<const char*, double>{"--rtol", rtol}, {"--atol", atol}, {"--t-end", t_end}})
+    if (!(x > 0) || !std::isfinite(x))
+      throw compare::UsageError(std::string(name) + ": " + compare::format_double(x) +
+                                " is outside (0, inf)");
+  if (max_steps < 1)
+    throw compare::UsageError("--max-steps: " + std::to_string(max_steps) + " is outside [1, inf)");
+  // Scales far from 1 overflow T (F = 1e300 gave T = inf) or defeat the
+  // integrator (T0 = 1e300, t-end = 1e300 failed inside CVODE).
+  for (const auto& [name, x] :
+       {std::pair<const char*, double>{"--F", F}, {"--T0", vm.count("T0") ? T0 : 1.0}})
+    if (!(x >= 1e-100 && x <= 1e100))
+      throw compare::UsageError(std::string(name) + ": " + compare::format_double(x) +
+                                " is outside [1e-100, 1e100]");
+  if (!(nu >= 1e-9 && nu < 0.74))
+    throw compare::UsageError("--nu: " + compare::format_double(nu) + " is outside [1e-9, 0.74)");
+  if (t_end > 1e12)
+    throw compare::UsageError("--t-end: " + compare::format_double(t_end) + " is outside (0, 1e12]");
   theory::MomentParams p;
   p.model = vm.count("model") ? theory::parse_model(model_text) : theory::Model::HardSpheres;
   p.order = order;

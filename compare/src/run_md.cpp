@@ -40,8 +40,8 @@ Estimate safe_extrapolation(const std::vector<CorrelationBin>& bins) {
 }
 }  // namespace
 
-MethodResult run_md(const Scene& s, const Task& t) {
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+md::Params md_params(const Scene& s, const Task& t) {
   md::Params p;
   p.volume_fraction = t.point.nu;
   if (s.md.box) {
@@ -60,6 +60,26 @@ MethodResult run_md(const Scene& s, const Task& t) {
   p.kick_frequency_ratio = s.md.kick_ratio;
   p.tc = s.md.tc;
   p.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
+  return p;
+}
+}  // namespace
+
+void validate_md(const Scene& s, const Task& t) {
+  const md::Params p = md_params(s, t);
+  (void)md::validate(p);
+  // The snapshot interval is in collision times measured over the transient,
+  // which needs collisions; kicks beyond 1e6 per collision time never end.
+  if (!(s.sampling.transient * static_cast<double>(p.particles) / 2.0 >= 1.0))
+    throw UsageError("sampling.transient = " + format_double(s.sampling.transient) +
+                     " has no collision to measure md's collision time over: give sampling.transient >= 1");
+  if (!(s.md.kick_interval >= 1e-6))
+    throw UsageError("md.kick_interval = " + format_double(s.md.kick_interval) +
+                     " is outside [1e-6, inf) collision times");
+}
+
+MethodResult run_md(const Scene& s, const Task& t) {
+  const auto start = std::chrono::steady_clock::now();
+  const md::Params p = md_params(s, t);
   md::Simulation sim(p);
   sim.set_stop_flag(stop_flag());  // SIGINT/SIGTERM end the run after the current event
 
@@ -69,6 +89,10 @@ MethodResult run_md(const Scene& s, const Task& t) {
   sim.run_collisions(static_cast<std::uint64_t>(s.sampling.transient * static_cast<double>(N) / 2.0));
   if (sim.interrupted()) throw Interrupted("interrupted");
   const md::Snapshot first = sim.snapshot();
+  if (!(first.collision_frequency > 0) || !std::isfinite(first.collision_frequency))
+    throw std::runtime_error(
+        "sampling.transient = " + format_double(s.sampling.transient) +
+        " gave no collisions to measure the collision time over: give sampling.transient >= 1");
   const double dt = s.sampling.interval / first.collision_frequency;
   const double t0 = sim.time();
 
@@ -124,6 +148,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
     kick_interval = snap.kick_interval;
   }
 
+  obs.require_steady("md");
   MethodResult r = simulation_result(t, obs, frequency.estimate(), N, collisions);
   const double chi = theory::chi_carnahan_starling(t.point.nu);
   if (corr) {

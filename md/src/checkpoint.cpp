@@ -2,6 +2,8 @@
 // counters, window accumulators) and the caller's data in one binary file
 // with an FNV-1a checksum, written to path.tmp and renamed. Format 2; the
 // layout follows the order of the puts below.
+#include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -157,10 +159,18 @@ void Simulation::save_checkpoint(const std::string& path, const std::string& ext
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     f.write(data.data(), static_cast<std::streamsize>(data.size()));
     f.flush();
-    if (!f) throw SimulationError("cannot write checkpoint " + tmp);
+    if (!f) {
+      const int err = errno;
+      f.close();
+      std::remove(tmp.c_str());  // no partial checkpoint is left behind
+      throw SimulationError("cannot write checkpoint " + tmp + ": " + std::strerror(err));
+    }
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw SimulationError("cannot rename checkpoint to " + path);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    std::remove(tmp.c_str());
+    throw SimulationError("cannot rename checkpoint to " + path + ": " + std::strerror(err));
+  }
 }
 
 Simulation Simulation::load_checkpoint(const std::string& path, std::string* extra) {

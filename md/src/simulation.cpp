@@ -24,6 +24,7 @@
 // setup, the event loop, the spatial sort, the periodic re-estimation and
 // the public API.
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <limits>
