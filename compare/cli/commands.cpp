@@ -24,7 +24,8 @@ std::span<const Command> commands() {
        &reproduce_command},
       {"dsmc", "DSMC of the heated Enskog-Boltzmann equation: T, nu_coll, a2..a5 with standard errors",
        &dsmc_command},
-      {"tail", "high-energy tail from a long DSMC run: fitted b and A per window against theory", &tail_command},
+      {"tail", "high-energy tail from a long DSMC run: fitted b and A per window against theory",
+       &tail_command},
       {"md", "event-driven MD of the heated granular gas: T, nu_coll, pressure, a2..a5 over snapshots",
        &md_command},
   };

@@ -68,13 +68,10 @@ void validate_md(const Scene& s, const Task& t) {
   const md::Params p = md_params(s, t);
   (void)md::validate(p);
   // The snapshot interval is in collision times measured over the transient,
-  // which needs collisions; kicks beyond 1e6 per collision time never end.
+  // which needs collisions (the kick ratio is bounded by the scene reader).
   if (!(s.sampling.transient * static_cast<double>(p.particles) / 2.0 >= 1.0))
     throw UsageError("sampling.transient = " + format_double(s.sampling.transient) +
                      " has no collision to measure md's collision time over: give sampling.transient >= 1");
-  if (!(s.md.kick_interval >= 1e-6))
-    throw UsageError("md.kick_interval = " + format_double(s.md.kick_interval) +
-                     " is outside [1e-6, inf) collision times");
 }
 
 MethodResult run_md(const Scene& s, const Task& t) {

@@ -79,7 +79,7 @@ TEST_CASE("Scene errors name the file, the line and the key", "[compare][scene][
                     Contains("m.ini:2") && Contains("md.kick_interval") && Contains("md.kick_ratio = 1/X"));
   CHECK_THROWS_WITH(parse_scene("", "m.ini", {"md.kick_interval=0.2"}), Contains("renamed md.kick_ratio"));
   CHECK_THROWS_WITH(parse_scene("[md]\nkick_ratio = 0\n", "n.ini"),
-                    Contains("md.kick_ratio") && Contains("outside (0, inf)"));
+                    Contains("md.kick_ratio") && Contains("outside (0, 1e+06]"));
 }
 
 TEST_CASE("Point seeds depend on the point only", "[compare][scene]") {

@@ -60,7 +60,7 @@ struct MdParams {
   double kick_ratio = 10.0;
   bool random_pairs = false;           ///< md.kick_scheme = pairs (else sync)
   std::uint64_t kicked_particles = 0;  ///< sync: particles kicked per step; 0 = all
-  double tc = 0.0;  ///< TC-model collision interval [time units]; 0 = off
+  double tc = 0.0;                     ///< TC-model collision interval [time units]; 0 = off
 };
 
 struct Scene {
