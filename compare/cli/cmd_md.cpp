@@ -180,7 +180,8 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
       "stop as on SIGINT once C collisions in total have happened (with --checkpoint; 0: no limit)")(
       "xyz", po::value(&xyz)->value_name("FILE"), "write every snapshot to FILE as extended XYZ (OVITO)")(
       "format", po::value(&format_text)->default_value("table")->value_name("FMT"),
-      "output format: table, csv or json");
+      "output format: table, csv or json")(
+      "progress", "progress lines on stderr even when it is not a terminal (on a terminal always)");
   po::variables_map vm;
   if (parse_options(args, desc, vm, out)) return 0;
   const compare::Format format = compare::parse_format(format_text);
@@ -262,6 +263,8 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
   }
 
   const bool tty = ::isatty(2);
+  // --progress off a terminal: whole lines (for logs, and for tests that wait for a line).
+  const bool lines = !tty && vm.count("progress") > 0;
   const auto wall0 = std::chrono::steady_clock::now();
   auto stopped = [&]() -> int {
     if (!checkpoint.empty()) sim->save_checkpoint(checkpoint, prog.encode());
@@ -281,7 +284,9 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
     } else {
       const std::uint64_t target = static_cast<std::uint64_t>(transient * N / 2);
       const std::uint64_t done = sim->counters().collisions;
-      if (tty) std::cerr << "granular md: transient (" << target << " collisions)..." << std::flush;
+      if (tty || lines)
+        std::cerr << "granular md: transient (" << target << " collisions)..." << (lines ? "\n" : "")
+                  << std::flush;
       if (target > done) sim->run_collisions(target - done);
       if (sim->interrupted()) return stopped();
       const md::Snapshot s = sim->snapshot();  // starts the first window
@@ -315,10 +320,12 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
     }
     prog.done = k;
     if (!checkpoint.empty()) sim->save_checkpoint(checkpoint, prog.encode());
-    if (tty) {
+    if (tty || lines) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-      std::fprintf(stderr, "\rgranular md: snapshot %d/%d  t = %.4g  ETA %.0f s   ", k, snapshots, s.time,
-                   el / k * (snapshots - k));
+      std::fprintf(stderr,
+                   lines ? "granular md: snapshot %d/%d  t = %.4g  ETA %.0f s\n"
+                         : "\rgranular md: snapshot %d/%d  t = %.4g  ETA %.0f s   ",
+                   k, snapshots, s.time, el / k * (snapshots - k));
     }
   }
   if (tty) std::cerr << '\n';

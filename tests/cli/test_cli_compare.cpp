@@ -11,10 +11,12 @@
 
 #include "csv_rows.hpp"
 #include "run_command.hpp"
+#include "signal_after.hpp"
 
 using Catch::Matchers::Contains;
 using granular::test::count_lines;
 using granular::test::run_command;
+using granular::test::signal_after_progress;
 using granular::test::slurp;
 namespace fs = std::filesystem;
 
@@ -223,9 +225,10 @@ TEST_CASE("An interrupted comparison leaves only whole files and resumes", "[cli
       " compare quick --set scene.methods=theory-hs,md --set md.particles=3000"
       " --set sampling.snapshots=40 --jobs 1 --out " +
       dir.string();
-  const auto r = run_command("(" + exe + args + " & pid=$!; sleep 2; kill -INT $pid; wait $pid; echo rc=$?)");
+  // SIGINT once the first task's progress line is on stderr (--progress).
+  const auto r = signal_after_progress(exe + args + " --progress", "granular: [", "INT");
   INFO(r.out << r.err);
-  CHECK_THAT(r.out, Contains("rc=130"));
+  CHECK_THAT(r.out, Contains("code=130"));
   CHECK_THAT(r.err, Contains("interrupted"));
   CHECK(!fs::exists(dir / "comparison.csv"));
   int whole = 0;

@@ -10,10 +10,12 @@
 #include <vector>
 
 #include "run_command.hpp"
+#include "signal_after.hpp"
 
 using Catch::Matchers::Contains;
 using granular::test::count_lines;
 using granular::test::run_command;
+using granular::test::signal_after_progress;
 using granular::test::slurp;
 
 namespace {
@@ -115,13 +117,12 @@ TEST_CASE("granular md stops on SIGINT with a checkpoint that resumes", "[cli][m
   // A transient far longer than the test: the signal always arrives mid-run.
   const std::string args =
       " md --particles 2000 --nu 0.1 --e 0.7 --transient 1000000 --snapshots 2 --seed 4 --checkpoint " + ck;
-  const auto r =
-      run_command("sh -c '" + exe + args + " & pid=$!; sleep 1; kill -INT $pid; wait $pid; echo code=$?'");
+  // The signal is sent once the transient's progress line is on stderr (the run has started).
+  const auto r = signal_after_progress(exe + args + " --progress", "transient", "INT");
   CHECK_THAT(r.out, Contains("code=3"));
   CHECK_THAT(r.err, Contains("stopped at t =") && Contains("--resume"));
   // The checkpoint is whole and loads; resuming with a signal again stops cleanly.
-  const auto again = run_command("sh -c '" + exe + args +
-                                 " --resume & pid=$!; sleep 1; kill -TERM $pid; wait $pid; echo code=$?'");
+  const auto again = signal_after_progress(exe + args + " --resume --progress", "transient", "TERM");
   CHECK_THAT(again.out, Contains("code=3"));
   // It continued from the checkpoint: more collisions than at the first stop.
   auto collisions = [](const std::string& err) {

@@ -51,9 +51,15 @@ TEST_CASE("a2^HS follows from mu_4 = (d+2) mu_2 to 1e-12 (pins the (1-e) numerat
       const double derived = -r0 / slope;
       INFO("d = " << d << ", e = " << e);
       CHECK(std::abs(a2_hard_spheres(d, e) - derived) <= 1e-12);
-      // The numerator printed in the reference paper, 16(1-e^2)(1-2e^2), differs
-      // by the factor (1+e): it fails the derivation wherever a2 != 0.
-      const double printed = a2_hard_spheres(d, e) * (1.0 + e);
+      // Both numerators transcribed here, independently of a2_hard_spheres, and
+      // confronted with the derivation from the moments: the brief's (1 - e)
+      // matches it, the reference paper's printed 16(1-e^2)(1-2e^2) does not
+      // (wherever a2 != 0 and e > 0). Were the moments to give the printed form,
+      // the second check would fail.
+      const double denominator = 73 + 56.0 * d - 24.0 * d * e - 105 * e + 30 * (1 - e) * e * e;
+      const double brief = 16 * (1 - e) * (1 - 2 * e * e) / denominator;
+      const double printed = 16 * (1 - e * e) * (1 - 2 * e * e) / denominator;
+      CHECK(std::abs(brief - derived) <= 1e-12);
       if (e > 0.01 && std::abs(derived) > 1e-6) CHECK(std::abs(printed - derived) > 1e-3 * std::abs(derived));
     }
 }
