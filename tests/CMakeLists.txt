@@ -53,7 +53,7 @@ granular_add_test(test_cli_dsmc
 target_compile_definitions(test_cli_dsmc PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_dsmc granular)
 granular_add_test(test_md
-  SOURCES md/test_md_physics.cpp md/test_md_engine.cpp
+  SOURCES md/test_md_physics.cpp md/test_md_engine.cpp md/test_md_inelastic.cpp
   LIBS granular::md granular::theory granular::compare)
 
 granular_add_test(test_cli_md

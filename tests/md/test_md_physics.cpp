@@ -117,64 +117,8 @@ TEST_CASE("Elastic, unforced: Maxwellian a2, Carnahan-Starling pressure and Ensk
   }
 }
 
-TEST_CASE("Inelastic, forced: the energy-balance steady temperature at low density", "[md][forced]") {
-  const double e = 0.8, F = 1.0, nu = 0.03;
-  // Random pairs, all particles synchronously, and the global time-stepped
-  // scheme with N_k = N/10 particles per step.
-  const std::pair<md::KickScheme, std::uint64_t> schemes[] = {
-      {md::KickScheme::RandomPairs, 0}, {md::KickScheme::Synchronous, 0}, {md::KickScheme::Synchronous, 150}};
-  for (const auto& [scheme, kicked] : schemes) {
-    md::Params p{.particles = 1500,
-                 .volume_fraction = nu,
-                 .restitution = e,
-                 .forcing = F,
-                 .kick_scheme = scheme,
-                 .kicked_particles = kicked,
-                 // Start away from the answer so that reaching it is tested.
-                 .initial_temperature = 0.5,
-                 .seed = 3};
-    md::Simulation sim(p);
-    const Measured m = measure(sim, 40, 5, sanitized ? 12 : 40);
-    const double n = theory::number_density(nu), chi = theory::chi_carnahan_starling(nu);
-    // docs/physics.md, energy balance: T^{3/2} = 3F / (2 sqrt(pi)(1-e^2) n chi (1 + 3 a2/16)),
-    // a2 the first-Sonine value of van Noije & Ernst.
-    const double T_theory = theory::steady_temperature(F, e, n, chi, theory::a2_hard_spheres(3, e));
-    INFO("scheme " << static_cast<int>(scheme) << " N_k " << kicked << "  T = " << m.T.value << " +- "
-                   << m.T.standard_error << "  theory " << T_theory);
-    // "Within a few percent": 3 % for the finite kick interval (1/(10 nu_coll)),
-    // the first-Sonine a2 and the residual correlations at nu = 0.03, plus 4 SE.
-    CHECK(std::abs(m.T.value - T_theory) < 0.03 * T_theory + 4 * m.T.standard_error);
-    const md::Snapshot s = sim.snapshot();
-    const double p_scale = std::sqrt(3.0 * s.temperature) * static_cast<double>(s.particles);
-    for (double mom : s.momentum) CHECK(std::abs(mom) <= 1e-12 * p_scale);
-    CHECK(s.counters.kicks > 5 * s.counters.collisions);
-  }
-}
-
-TEST_CASE("Collision hook sees the restitution rule: (g'.n) = -e (g.n)", "[md][hook]") {
-  struct Recorder {
-    int count = 0;
-    double worst = 0;
-    void on_collision(const md::CollisionRecord& r) {
-      ++count;
-      double gn = 0, gn2 = 0;
-      for (int c = 0; c < 3; ++c) gn += r.g_before[c] * r.normal[c], gn2 += r.g_after[c] * r.normal[c];
-      worst = std::max(worst, std::abs(gn2 + r.restitution * gn) / std::abs(gn));
-      // Tangential part unchanged (smooth spheres).
-      for (int c = 0; c < 3; ++c)
-        worst = std::max(
-            worst,
-            std::abs((r.g_after[c] - gn2 * r.normal[c]) - (r.g_before[c] - gn * r.normal[c])) / std::abs(gn));
-      CHECK(gn < 0);
-    }
-  } rec;
-  md::Params p{.particles = 500, .volume_fraction = 0.15, .restitution = 0.6, .forcing = 1.0, .seed = 5};
-  md::Simulation sim(p);
-  sim.set_collision_hook(md::collision_hook(rec));
-  sim.run_collisions(5000);
-  CHECK(rec.count == 5000);
-  CHECK(rec.worst < 1e-12);
-}
+// The forced steady state (T, virial pressure, collision rate at e < 1) and
+// the per-collision rule are checked in test_md_inelastic.cpp.
 
 TEST_CASE("Inelastic collapse is detected, and the TC model prevents it", "[md][collapse]") {
   // Unforced, e = 0.05, dense: clusters collapse within a few collisions per
