@@ -20,7 +20,8 @@ granular_add_test(test_theory
 granular_add_test(test_compare
   SOURCES compare/test_sonine_stats.cpp compare/test_distribution.cpp compare/test_output.cpp
           compare/test_scene.cpp compare/test_correlations.cpp
-          compare/test_collision_stats.cpp
+          compare/test_collision_stats.cpp compare/test_runner_tables.cpp
+          compare/test_batch_series.cpp
   LIBS granular::compare GSL::gsl nlohmann_json::nlohmann_json)
 
 granular_add_test(test_cli
@@ -42,7 +43,7 @@ target_compile_definitions(test_cli_theory PRIVATE GRANULAR_EXE="$<TARGET_FILE:g
 add_dependencies(test_cli_theory granular)
 
 granular_add_test(test_dsmc
-  SOURCES dsmc/test_random.cpp dsmc/test_gas.cpp
+  SOURCES dsmc/test_random.cpp dsmc/test_gas.cpp dsmc/test_calibration.cpp
   LIBS granular::dsmc granular::compare granular::theory)
 # The engine's private random-number header is tested directly.
 target_include_directories(test_dsmc PRIVATE ${PROJECT_SOURCE_DIR}/dsmc/src)
@@ -53,7 +54,7 @@ granular_add_test(test_cli_dsmc
 target_compile_definitions(test_cli_dsmc PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_dsmc granular)
 granular_add_test(test_md
-  SOURCES md/test_md_physics.cpp md/test_md_engine.cpp md/test_md_inelastic.cpp
+  SOURCES md/test_md_physics.cpp md/test_md_engine.cpp md/test_md_inelastic.cpp md/test_md_correlations.cpp
   LIBS granular::md granular::theory granular::compare)
 
 granular_add_test(test_cli_md

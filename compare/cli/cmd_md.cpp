@@ -135,7 +135,8 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
       "heated by white noise of strength F (a velocity component changes by sqrt(2 F dt) G(0,1)\n"
       "over dt). After a transient, S snapshots are taken X mean collision times apart; T,\n"
       "nu_coll, the virial pressure and a2..a5 (projection estimator, each snapshot's own T) are\n"
-      "averaged over snapshots, with standard errors of the mean over snapshots (_se).\n"
+      "averaged over snapshots, with standard errors of the mean (_se) from batches of snapshots\n"
+      "long enough to be independent (automated blocking, compare/batch_means.hpp).\n"
       "Units: sigma = m = 1, t the time unit of F. Defaults are shown as (=value).\n"
       "Exit code 3: stopped early (SIGINT/SIGTERM or --max-collisions), checkpoint written;\n"
       "--resume takes every engine parameter from the checkpoint.\n\noptions");
@@ -297,7 +298,7 @@ int run_md(const std::vector<std::string>& args, std::ostream& out) {
     (void)sim->snapshot();
   }
 
-  std::vector<compare::BatchMeans> acc(n_obs);
+  std::vector<compare::BatchSeries> acc(n_obs);  // SE from batches of snapshots long enough to be independent
   for (std::size_t k = 0; k < prog.values.size(); ++k) acc[k % n_obs].add(prog.values[k]);
   for (int k = prog.done + 1; k <= snapshots; ++k) {
     sim->run_until(prog.t0 + k * prog.dt);

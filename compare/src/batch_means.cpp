@@ -1,5 +1,6 @@
 #include "granular/compare/batch_means.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -36,6 +37,75 @@ Estimate BatchMeans::estimate() const {
   return {mean_,
           n_ < 2 ? std::numeric_limits<double>::quiet_NaN() : std::sqrt(variance() / static_cast<double>(n_)),
           n_};
+}
+
+namespace {
+// Means of consecutive batches of length b over the last floor(n/b) * b values.
+std::vector<double> batch_means(const std::vector<double>& x, std::size_t b) {
+  const std::size_t nb = x.size() / b, skip = x.size() - nb * b;
+  std::vector<double> m(nb, 0.0);
+  for (std::size_t k = 0; k < nb; ++k) {
+    double s = 0;
+    for (std::size_t i = 0; i < b; ++i) s += x[skip + k * b + i];
+    m[k] = s / static_cast<double>(b);
+  }
+  return m;
+}
+
+constexpr std::size_t min_batches = 8;
+}  // namespace
+
+double BatchSeries::autocorrelation_time() const {
+  // tau = 1 + 2 sum_{k=1}^{W} rho(k), with Sokal's automatic window: the
+  // smallest W >= 5 tau(W) (A. D. Sokal, "Monte Carlo methods in statistical
+  // mechanics", Cargese lectures 1996, sec. 3). 1 for independent values.
+  const std::size_t n = values_.size();
+  if (n < 4) return 1.0;
+  double mean = 0;
+  for (double v : values_) mean += v;
+  mean /= static_cast<double>(n);
+  auto gamma = [&](std::size_t k) {
+    double s = 0;
+    for (std::size_t t = 0; t + k < n; ++t) s += (values_[t] - mean) * (values_[t + k] - mean);
+    return s / static_cast<double>(n);
+  };
+  const double g0 = gamma(0);
+  if (!(g0 > 0)) return 1.0;
+  double tau = 1.0;
+  for (std::size_t W = 1; W < n / 2; ++W) {
+    tau += 2.0 * gamma(W) / g0;
+    if (static_cast<double>(W) >= 5.0 * tau) break;
+  }
+  return std::max(1.0, tau);
+}
+
+std::size_t BatchSeries::batch_length() const {
+  // Batches of at least 4 tau (a power of two): the variance of the batch
+  // means is then short of the true one by ~tau/(2b) <~ 12 % (AR(1)
+  // estimate; tests/compare/test_batch_series.cpp), while at least 8
+  // batches are kept, so that the SE is itself estimated to ~25 %.
+  const std::size_t n = values_.size();
+  if (n < 2 * min_batches) return 1;
+  const double want = 4.0 * autocorrelation_time();
+  std::size_t b = 1;
+  while (static_cast<double>(b) < want && n / (2 * b) >= min_batches) b *= 2;
+  return b;
+}
+
+Estimate BatchSeries::naive_estimate() const {
+  BatchMeans b;
+  for (double v : values_) b.add(v);
+  return b.estimate();
+}
+
+Estimate BatchSeries::estimate() const {
+  Estimate all = naive_estimate();
+  const std::size_t b = batch_length();
+  if (b == 1) return all;
+  BatchMeans batches;
+  for (double m : batch_means(values_, b)) batches.add(m);
+  all.standard_error = batches.estimate().standard_error;
+  return all;
 }
 
 void BatchMeansVector::add(const std::vector<double>& x) {

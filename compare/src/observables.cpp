@@ -10,7 +10,7 @@ SnapshotObservables::SnapshotObservables(int max_order, bool distribution)
 void SnapshotObservables::add(const VelocityView& v) {
   const SonineSample s = sonine_statistics(v, {.max_order = max_order_});
   temperature_.add(s.temperature);
-  a_.add(std::vector<double>(s.a_projection.begin() + 1, s.a_projection.end()));
+  for (std::size_t k = 0; k < a_.size(); ++k) a_[k].add(s.a_projection[k + 1]);
   if (histogram_) {
     speeds_.resize(v.size());
     scaled_speeds(v, s.mean_velocity, s.temperature, speeds_);
@@ -18,6 +18,11 @@ void SnapshotObservables::add(const VelocityView& v) {
   }
 }
 
-std::vector<Estimate> SnapshotObservables::a() const { return a_.estimates(); }
+std::vector<Estimate> SnapshotObservables::a() const {
+  std::vector<Estimate> out;
+  out.reserve(a_.size());
+  for (const auto& x : a_) out.push_back(x.estimate());
+  return out;
+}
 
 }  // namespace granular::compare

@@ -28,7 +28,7 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
   p.stream = 0;
 
   SnapshotObservables obs(s.max_order, s.wants("distribution") || s.wants("tail"));
-  BatchMeans frequency;  // collisions per particle per unit time, per interval between snapshots
+  BatchSeries frequency;  // collisions per particle per unit time, per interval between snapshots
   double last_time = 0;
   std::uint64_t last_collisions = 0, collisions = 0, violations = 0;
   dsmc::Gas gas(p);

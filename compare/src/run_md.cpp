@@ -90,7 +90,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
     recorder.active = true;
     sim.set_collision_hook(md::collision_hook(recorder));
   }
-  BatchMeans frequency, pressure;
+  BatchSeries frequency, pressure;  // standard errors from independent batches of snapshots
   std::uint64_t collisions = 0, kicks = 0;
   double kick_interval = 0;
   for (int k = 1; k <= s.sampling.snapshots; ++k) {

@@ -196,6 +196,18 @@ TEST_CASE("Heated hard spheres: steady T of the energy balance, best theory a2, 
     const double se = std::hypot(r.T.standard_error, T_theory / 8.0 * r.a2.standard_error);
     CHECK(std::fabs(r.T.value / T_theory - 1.0) < 4 * se / T_theory + 2.0 / N + 5e-4);
     CHECK(std::fabs(r.injection_z) < 4.0);
+    // Collision rate per particle against Enskog with the linear Sonine
+    // corrections of <|g|>: 1 - a2/16 - a3/64 (coefficients by quadrature of
+    // S_2, S_3 against the Maxwellian mean relative speed; a2^2, a4 terms
+    // < 1e-4 here), measured a2, a3; plus 1/N for the zero-momentum pair
+    // statistics (<|g|> over pairs higher by ~1/(2N)). SE of the ratio from
+    // 20 batches ~2e-4 (with SE(a2)/16): a 4-SE test misses rate errors below
+    // ~1e-3; dropping the a2 correction (a2/16 = 1.6e-3 at e = 0.5) fails it.
+    const double nu_theory = 1.0 - r.a2.value / 16 - r.a3.value / 64;
+    const double se_nu = std::hypot(r.nu_ratio.standard_error, r.a2.standard_error / 16);
+    INFO("nu/nu_E = " << r.nu_ratio.value << " +- " << r.nu_ratio.standard_error << ", Sonine-corrected "
+                      << nu_theory);
+    CHECK(std::fabs(r.nu_ratio.value - nu_theory) < 4 * se_nu + 1.0 / N);
     // Majorant bias (dsmc/README.md, "Bias"): the expected number of collisions
     // missed by violations, as a fraction of all, is below 1e-6 at kappa = 6.
     CHECK(r.last.majorant_excess < 1e-6 * double(r.last.collisions));
@@ -223,18 +235,25 @@ TEST_CASE("Heated pseudo-Maxwell molecules: a2 near e = 1 and the exact degree-4
            ((e * e * e - e * e + 9 * e - 13) *
             (std::pow(e, 5) - std::pow(e, 4) + 18 * e * e * e - 26 * e * e + 61 * e - 85));
   };
-  SECTION("e = 0.9 against the small-inelasticity result (1 - e^2)^2/4, a3 against the exact balance") {
+  auto a2_exact = [](double e) { return 2 * (1 - e) * (1 - e) * (1 + e) / (13 - 9 * e + e * e - e * e * e); };
+  // The pseudo-Maxwell collision rate is n chi pi gbar(T) = 4 sqrt(pi) n chi sqrt(T)
+  // per particle whatever f is (dsmc/README.md, "Scheme"): the measured ratio is
+  // 1 up to O(1/N) (T in gbar is the N-particle temperature, the sqrt(T) of
+  // the check the mean of its values at the ends of each interval).
+  auto check_rate = [](const RunStats& r, double N) {
+    INFO("nu/nu_E = " << r.nu_ratio.value << " +- " << r.nu_ratio.standard_error);
+    CHECK(std::fabs(r.nu_ratio.value - 1.0) < 4 * r.nu_ratio.standard_error + 1.0 / N);
+  };
+  SECTION("e = 0.9 against the exact a2 and a3 of this kernel") {
     const double e = 0.9;
     const RunStats r = sample(heated(dsmc::Kernel::PseudoMaxwell, e, 0.2, 21), heated_batch);
-    // Next order of the small-eps series of the exact degree-4 balance
-    // (dsmc/README.md): a2 = 4 eps^2 - 16 eps^3 + O(eps^4), eps = (1-e^2)/4.
-    // At e = 0.9 the exact value is 0.007629, the leading order 0.009025: the
-    // difference 0.0014 is within |16 eps^3| = 0.0017, the allowance used.
-    const double eps = (1.0 - e * e) / 4.0;
-    INFO("a2 = " << r.a2.value << " +- " << r.a2.standard_error << ", leading order "
-                 << theory::a2_pseudo_maxwell(e));
-    CHECK(std::fabs(r.a2.value - theory::a2_pseudo_maxwell(e)) <
-          4 * r.a2.standard_error + 16 * eps * eps * eps);
+    // The exact a2 (0.007629; the small-eps value (1 - e^2)^2/4 = 0.009025 is
+    // printed for comparison only). SE(a2) from 20 batches ~3e-4: the 4-SE
+    // check misses an a2 error below ~1.2e-3 (16 % of a2).
+    INFO("a2 = " << r.a2.value << " +- " << r.a2.standard_error << ", exact " << a2_exact(e)
+                 << ", leading order " << theory::a2_pseudo_maxwell(e));
+    CHECK(std::fabs(r.a2.value - a2_exact(e)) < 4 * r.a2.standard_error);
+    check_rate(r, 10000.0);
     INFO("a3 = " << r.a3.value << " +- " << r.a3.standard_error << ", exact " << a3_exact(e));
     CHECK(std::fabs(r.a3.value - a3_exact(e)) < 4 * r.a3.standard_error);
     check_conservation(r);
@@ -251,13 +270,13 @@ TEST_CASE("Heated pseudo-Maxwell molecules: a2 near e = 1 and the exact degree-4
     dsmc::Params p = heated(dsmc::Kernel::PseudoMaxwell, e, nu, 22);
     p.snapshots = 800;  // pseudo-Maxwell collisions are cheap: halve the SE of the exact check
     const RunStats r = sample(p, heated_batch);
-    const double a2_exact = 2 * (1 - e) * (1 - e) * (1 + e) / (13 - 9 * e + e * e - e * e * e);
     const auto a_theory = theory_steady(theory::Model::PseudoMaxwell, e, 3);
     CHECK(a_theory.at(1) == Approx(a3_exact(e)).epsilon(1e-12));
-    INFO("a2 = " << r.a2.value << " +- " << r.a2.standard_error << ", exact " << a2_exact);
-    CHECK(std::fabs(r.a2.value - a2_exact) < 4 * r.a2.standard_error);
+    INFO("a2 = " << r.a2.value << " +- " << r.a2.standard_error << ", exact " << a2_exact(e));
+    CHECK(std::fabs(r.a2.value - a2_exact(e)) < 4 * r.a2.standard_error);
     INFO("a3 = " << r.a3.value << " +- " << r.a3.standard_error << ", exact " << a3_exact(e));
     CHECK(std::fabs(r.a3.value - a3_exact(e)) < 4 * r.a3.standard_error);
+    check_rate(r, double(p.particles));
     const double N = double(p.particles);
     const double n = theory::number_density(nu), chi = theory::chi_carnahan_starling(nu);
     const double T_exact = std::pow(2.0 / (std::sqrt(std::numbers::pi) * (1 - e * e) * n * chi), 2.0 / 3.0) *

@@ -2,8 +2,9 @@
 // Observables accumulated over the velocity snapshots of one run, fed the
 // same way by MD and DSMC so that any difference between the engines is
 // physics, not analysis. Per snapshot: the sample's own T and the a_k by
-// projection (sonine_stats.hpp); over snapshots: batch means (value and
-// standard error of the mean, snapshots treated as independent).
+// projection (sonine_stats.hpp); over snapshots: the mean and its standard
+// error from batches of snapshots long enough to be independent
+// (BatchSeries, batch_means.hpp).
 #include <optional>
 #include <vector>
 
@@ -27,8 +28,8 @@ class SnapshotObservables {
 
  private:
   int max_order_;
-  BatchMeans temperature_;
-  BatchMeansVector a_;
+  BatchSeries temperature_;
+  std::vector<BatchSeries> a_;
   std::optional<SpeedHistogram> histogram_;
   std::vector<double> speeds_;
 };
