@@ -132,9 +132,8 @@ TEST_CASE("Every collision, from the velocities and positions before and after: 
            worst_tangential = 0, worst_energy = 0;
     for (int k = 0; k < 1500; ++k) {
       const md::Snapshot s0 = sim.snapshot();
-      const std::vector<double> v0[3] = {{s0.vx, s0.vx + s0.particles * s0.stride},
-                                         {s0.vy, s0.vy + s0.particles * s0.stride},
-                                         {s0.vz, s0.vz + s0.particles * s0.stride}};
+      const std::size_t span = (s0.particles - 1) * s0.stride + 1;  // component c of i at [i * stride]
+      const std::vector<double> v0[3] = {{s0.vx, s0.vx + span}, {s0.vy, s0.vy + span}, {s0.vz, s0.vz + span}};
       const std::uint64_t kicks0 = s0.counters.kick_events;
       const int calls0 = last.calls;
       sim.run_collisions(1);
