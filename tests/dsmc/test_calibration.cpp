@@ -19,12 +19,6 @@ using namespace granular;
 
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool sanitized = true;  // ~30x slower: fewer replicas (the bounds follow R)
-#else
-constexpr bool sanitized = false;
-#endif
-
 double a2_exact(double e) { return 2 * (1 - e) * (1 - e) * (1 + e) / (13 - 9 * e + e * e - e * e * e); }
 double a3_exact(double e) {
   return -8 * std::pow(e - 1, 3) * (e + 1) * (e + 1) * (e * e * e - e * e + 8 * e - 10) /
@@ -75,7 +69,7 @@ TEST_CASE("Reported standard errors are calibrated over independent replicas, co
   // of 16). At e = 0.2 it is ~5.5 snapshots with a slower tail and the
   // batch SE comes out ~25 % small at this run length (measured; the series
   // is shorter than ~30 tau): that case checks only the exact values below.
-  const int R = sanitized ? 30 : 100;
+  const int R = 100;  // ~2 s in release, ~6 s under the sanitizers
   const double e = 0.5;
   std::vector<Replica> runs;
   for (int r = 0; r < R; ++r) runs.push_back(replica(e, static_cast<std::uint64_t>(r)));
@@ -126,7 +120,7 @@ TEST_CASE("Heated pseudo-Maxwell molecules at e = 0.2: exact a2 and a3 over repl
   // Strong inelasticity, where the small-eps a2 = (1 - e^2)^2/4 = 0.23 is
   // far from the exact 0.1368. SE from the spread of R = 30 replicas
   // (~1.2e-3 for a2): misses a2 errors below ~5e-3 (3.5 %).
-  const int R = sanitized ? 8 : 30;
+  const int R = 30;
   const double e = 0.2;
   compare::BatchMeans pooled2, pooled3;
   for (int r = 0; r < R; ++r) {
