@@ -115,7 +115,8 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
       "heated by white noise of strength F (a velocity component changes by sqrt(2 F dt) G(0,1)\n"
       "over dt). After a transient, S snapshots are taken X mean collision times apart; T,\n"
       "nu_coll, the virial pressure and a2..a5 (projection estimator, each snapshot's own T) are\n"
-      "averaged over snapshots, with standard errors of the mean over snapshots (_se).\n"
+      "averaged over snapshots, with standard errors of the mean (_se) from batches of snapshots\n"
+      "long enough to be independent (automated blocking, compare/batch_means.hpp).\n"
       "Units: sigma = m = 1, t the time unit of F. Defaults are shown as (=value).\n"
       "Exit code 3: stopped early (SIGINT/SIGTERM or --max-collisions), checkpoint written;\n"
       "--resume takes every engine parameter from the checkpoint. Exit code 3 also: no steady state\n"
@@ -162,7 +163,8 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
       "stop as on SIGINT once C collisions in total have happened (with --checkpoint; 0: no limit)")(
       "xyz", po::value(&xyz)->value_name("FILE"), "write every snapshot to FILE as extended XYZ (OVITO)")(
       "format", po::value(&format_text)->default_value("table")->value_name("FMT"),
-      "output format: table, csv or json");
+      "output format: table, csv or json")(
+      "progress", "progress lines on stderr even when it is not a terminal (on a terminal always)");
   po::variables_map vm;
   if (parse_options(args, desc, vm, out)) return 0;
   const compare::Format format = compare::parse_format(format_text);
@@ -298,6 +300,8 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
   } xyz_guard{checkpoint.empty() ? xyz_tmp : std::string()};
 
   const bool tty = ::isatty(2);
+  // --progress off a terminal: whole lines (for logs, and for tests that wait for a line).
+  const bool lines = !tty && vm.count("progress") > 0;
   const auto wall0 = std::chrono::steady_clock::now();
   auto stopped = [&]() -> int {
     if (!checkpoint.empty()) sim->save_checkpoint(checkpoint, prog.encode());
@@ -318,7 +322,9 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
     } else {
       const std::uint64_t target = static_cast<std::uint64_t>(transient * N / 2);
       const std::uint64_t done = sim->counters().collisions;
-      if (tty) std::cerr << "granular md: transient (" << target << " collisions)..." << std::flush;
+      if (tty || lines)
+        std::cerr << "granular md: transient (" << target << " collisions)..." << (lines ? "\n" : "")
+                  << std::flush;
       if (target > done) sim->run_collisions(target - done);
       if (sim->interrupted()) return stopped();
       const md::Snapshot s = sim->snapshot();  // starts the first window
@@ -335,7 +341,7 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
     (void)sim->snapshot();
   }
 
-  std::vector<compare::BatchMeans> acc(n_obs);
+  std::vector<compare::BatchSeries> acc(n_obs);  // SE from batches of snapshots long enough to be independent
   for (std::size_t k = 0; k < prog.values.size(); ++k) acc[k % n_obs].add(prog.values[k]);
   for (int k = prog.done + 1; k <= snapshots; ++k) {
     sim->run_until(prog.t0 + k * prog.dt);
@@ -358,10 +364,12 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
     }
     prog.done = k;
     if (!checkpoint.empty()) sim->save_checkpoint(checkpoint, prog.encode());
-    if (tty) {
+    if (tty || lines) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-      std::fprintf(stderr, "\rgranular md: snapshot %d/%d  t = %.4g  ETA %.0f s   ", k, snapshots, s.time,
-                   el / k * (snapshots - k));
+      std::fprintf(stderr,
+                   lines ? "granular md: snapshot %d/%d  t = %.4g  ETA %.0f s\n"
+                         : "\rgranular md: snapshot %d/%d  t = %.4g  ETA %.0f s   ",
+                   k, snapshots, s.time, el / k * (snapshots - k));
     }
   }
   if (tty) std::cerr << '\n';

@@ -12,7 +12,7 @@ void SnapshotObservables::add(const VelocityView& v) {
   temperature_.add(s.temperature);
   temperatures_.push_back(s.temperature);
   particles_ = v.size();
-  a_.add(std::vector<double>(s.a_projection.begin() + 1, s.a_projection.end()));
+  for (std::size_t k = 0; k < a_.size(); ++k) a_[k].add(s.a_projection[k + 1]);
   if (histogram_) {
     speeds_.resize(v.size());
     scaled_speeds(v, s.mean_velocity, s.temperature, speeds_);
@@ -20,7 +20,12 @@ void SnapshotObservables::add(const VelocityView& v) {
   }
 }
 
-std::vector<Estimate> SnapshotObservables::a() const { return a_.estimates(); }
+std::vector<Estimate> SnapshotObservables::a() const {
+  std::vector<Estimate> out;
+  out.reserve(a_.size());
+  for (const auto& x : a_) out.push_back(x.estimate());
+  return out;
+}
 
 void SnapshotObservables::require_steady(const std::string& what) const {
   const DriftTest d = temperature_drift();

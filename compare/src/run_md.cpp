@@ -117,7 +117,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
   std::optional<StructureFactorAccumulator> sfac;
   if (s.wants("structure_factors")) sfac.emplace(StructureFactorOptions{.box = L});
   double sf_seconds = 0;
-  BatchMeans frequency, pressure;
+  BatchSeries frequency, pressure;  // standard errors from independent batches of snapshots
   std::uint64_t collisions = 0, kicks = 0;
   double kick_interval = 0;
   for (int k = 1; k <= s.sampling.snapshots; ++k) {
