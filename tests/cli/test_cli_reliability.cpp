@@ -10,6 +10,7 @@
 
 #include "csv_rows.hpp"
 #include "run_command.hpp"
+#include "signal_after.hpp"
 
 using Catch::Matchers::Contains;
 using granular::test::count_lines;
@@ -129,9 +130,10 @@ TEST_CASE("md leaves no temporaries and refuses what it cannot honour (17.14, 17
   check_usage_error("md --particles 100 --nu 0.1 --snapshots 2 --xyz " + dir.string(), "is a directory");
   // SIGINT without --checkpoint: the partial XYZ file is removed.
   const std::string xyz = (dir / "x.xyz").string();
-  const auto r = run_command("( " + exe + " md --particles 500 --nu 0.1 --snapshots 100000 --xyz " + xyz +
-                             " & pid=$!; sleep 1; kill -INT $pid; wait $pid )");
-  CHECK(r.exit_code == 3);
+  // The signal goes once the run prints progress (not after a sleep, which flakes under load).
+  const auto r = granular::test::signal_after_progress(
+      exe + " md --particles 500 --nu 0.1 --snapshots 100000 --progress --xyz " + xyz, "transient", "INT");
+  CHECK_THAT(r.out, Contains("code=3"));
   CHECK(!fs::exists(xyz + ".tmp"));
   CHECK(!fs::exists(xyz));
   // --xyz added at --resume would lack the frames already taken: refused.
@@ -154,6 +156,25 @@ TEST_CASE("md leaves no temporaries and refuses what it cannot honour (17.14, 17
   for (std::string line; std::getline(f, line);) frames += line.rfind("Lattice=", 0) == 0;
   CHECK(frames == 6);
   for (const auto& e : fs::directory_iterator(dir)) CHECK(e.path().extension() != ".tmp");
+  fs::remove_all(dir);
+}
+
+TEST_CASE("A checkpoint that cannot be written leaves nothing and says why (17.14, full disk)",
+          "[cli][reliability]") {
+  // A full disk, without filling one: the checkpoint's temporary name is a
+  // symbolic link to /dev/full, where every write fails with ENOSPC.
+  REQUIRE(fs::exists("/dev/full"));  // Linux provides it
+  const fs::path dir = fresh("md_full");
+  fs::create_directories(dir);
+  const fs::path ck = dir / "ck", tmp = dir / "ck.tmp";
+  fs::create_symlink("/dev/full", tmp);
+  const auto r = run_command(exe + " md --particles 200 --nu 0.1 --snapshots 2 --checkpoint " + ck.string());
+  INFO(r.err);
+  CHECK(r.exit_code != 0);
+  CHECK_THAT(r.err, Contains("cannot write checkpoint") && Contains("No space left on device"));
+  CHECK(count_lines(r.err) == 1);
+  CHECK(!fs::exists(fs::symlink_status(tmp)));  // the partial temporary is removed
+  CHECK(!fs::exists(ck));
   fs::remove_all(dir);
 }
 
@@ -253,13 +274,15 @@ TEST_CASE("merge and plot name damaged inputs (17.11, 17.12)", "[cli][reliabilit
 TEST_CASE("An interrupt counts only finished tasks (17.20)", "[cli][reliability]") {
   const fs::path dir = fresh("interrupt");
   // theory-hs finishes at once; md runs for minutes.
-  const auto r =
-      run_command("( " + exe +
-                  " compare quick --set scene.methods=theory-hs,md --set scene.e=0.5 --set scene.nu=0.1"
-                  " --set md.particles=500 --set sampling.snapshots=100000 --jobs 1 --out " +
-                  dir.string() + " & pid=$!; sleep 1.5; kill -INT $pid; wait $pid )");
+  // The signal goes once the first task's progress line is out (theory-hs done, md running).
+  const auto r = granular::test::signal_after_progress(
+      exe +
+          " compare quick --set scene.methods=theory-hs,md --set scene.e=0.5 --set scene.nu=0.1"
+          " --set md.particles=500 --set sampling.snapshots=100000 --jobs 1 --progress --out " +
+          dir.string(),
+      "granular: [", "INT");
   INFO(r.err);
-  CHECK(r.exit_code == 130);
+  CHECK_THAT(r.out, Contains("code=130"));
   CHECK_THAT(r.err, Contains("1 of 2 tasks finished") && Contains((dir / "points").string()));
   const auto none = run_command("( " + exe +
                                 " compare quick --set scene.methods=md --set scene.e=0.5 --set scene.nu=0.1"
