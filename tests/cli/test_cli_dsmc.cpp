@@ -3,6 +3,7 @@
 // shortest round-trip doubles), the work-precision ladder has its shape, and
 // bad input exits 2 with one line on stderr and nothing on stdout.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -225,4 +226,39 @@ TEST_CASE("granular dsmc --forcing-scheme: md's kicks, the same run as the libra
              Contains("--kick-ratio") && Contains("sync or pairs"));
   CHECK_THAT(run_command(exe + " dsmc --forcing-scheme pairs --kick-ratio 0").err,
              Contains("kick_ratio = 0") && Contains("(0, inf)"));
+}
+
+// MD and DSMC driven by the same kicks agree where molecular chaos holds
+// (issue: tests that would catch wrong physics, "a2 at low density against
+// DSMC with the same forcing"). At nu = 0.01 the mean free path is ~12 sigma;
+// random pairs at R = 2 kicks per collision time raise a2 from 0.025 (exact
+// white noise, e = 0.5) to ~0.056 (theory/README.md, discrete forcing), so
+// the check pins the forcing itself: DSMC with exact forcing lies ~25 SE away.
+// SE: MD's from independent batches of its 400 snapshots (~1.3e-3 at N =
+// 2000), DSMC's ~3e-4; 3 SE of their quadrature (~4e-3) is the largest
+// difference passed, so a forcing mismatch of more than ~15 % of the pair-kick
+// bias, or a molecular-chaos failure of that size at this density, fails it.
+TEST_CASE("Dilute MD with pair kicks equals DSMC with the same kicks (a2 within 3 SE)", "[cli][dsmc][md]") {
+  const auto md = run_command(exe +
+                              " md --particles 2000 --nu 0.01 --e 0.5 --kick-scheme pairs --kick-ratio 2"
+                              " --snapshots 400 --interval 2 --transient 20 --seed 5 --format csv");
+  REQUIRE(md.exit_code == 0);
+  const auto dsmc =
+      run_command(exe +
+                  " dsmc --particles 20000 --nu 0.01 --e 0.5 --forcing-scheme pairs --kick-ratio 2"
+                  " --snapshots 800 --interval 1 --batch 10 --seed 5 --format csv");
+  REQUIRE(dsmc.exit_code == 0);
+  const auto exact = run_command(exe +
+                                 " dsmc --particles 20000 --nu 0.01 --e 0.5 --snapshots 800 --interval 1"
+                                 " --batch 10 --seed 6 --format csv");
+  REQUIRE(exact.exit_code == 0);
+  const auto m = csv_rows(md.out), d = csv_rows(dsmc.out), x = csv_rows(exact.out);
+  const double a2_md = std::stod(cell(m, 1, "a2")), se_md = std::stod(cell(m, 1, "a2_se"));
+  const double a2_d = std::stod(cell(d, 1, "a2")), se_d = std::stod(cell(d, 1, "a2_se"));
+  const double a2_x = std::stod(cell(x, 1, "a2")), se_x = std::stod(cell(x, 1, "a2_se"));
+  const double se = std::hypot(se_md, se_d);
+  INFO("MD " << a2_md << " +- " << se_md << ", DSMC pairs " << a2_d << " +- " << se_d << ", DSMC exact "
+             << a2_x << " +- " << se_x);
+  CHECK(std::abs(a2_md - a2_d) < 3 * se);
+  CHECK(a2_md - a2_x > 10 * std::hypot(se_md, se_x));  // the forcing is what is matched
 }
