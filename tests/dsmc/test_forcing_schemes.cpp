@@ -13,6 +13,7 @@
 #include "granular/compare/batch_means.hpp"
 #include "granular/compare/sonine_stats.hpp"
 #include "granular/dsmc/gas.hpp"
+#include "granular/theory/moment_equations.hpp"
 
 using granular::compare::BatchMeans;
 using granular::compare::Estimate;
@@ -215,4 +216,44 @@ TEST_CASE("kick options are validated with typed errors", "[dsmc][forcing]") {
   CHECK_THROWS_AS(dsmc::parse_forcing_scheme("poisson"), dsmc::ParameterError);
   CHECK(dsmc::parse_forcing_scheme("pairs") == dsmc::ForcingScheme::RandomPairs);
   CHECK(std::string(dsmc::forcing_scheme_name(dsmc::ForcingScheme::Synchronous)) == "sync");
+}
+
+// The moment theory of discrete forcing (theory/, docs/physics.md "Discrete
+// kicks") against DSMC driven by the same kicks, at a few points of the grid
+// whose full table is docs/measurements/forcing-bias.md. Pseudo-Maxwell
+// molecules: the theory is exact (closed hierarchy), so the test is sharp;
+// hard spheres at R = 5, where the Sonine truncation (K = 6) moves a2 by less
+// than 4e-5 (theory/README.md), well below the SE. N = 2e4 (DSMC's finite-N
+// bias ~2.4/N = 1.2e-4 at e = 0.5, below the SE); 1200 snapshots one
+// collision time apart after 10, batches of 10: SE(a2) ~3e-4. Within 3 SE:
+// misses a theory or kick error below ~1e-3, about 8 % of the pair-kick bias
+// at R = 2 and 1/12 of it at R = 5.
+TEST_CASE("pair-kick a2(R) of DSMC equals the moment theory of discrete forcing", "[dsmc][forcing][theory]") {
+  struct Point {
+    dsmc::Kernel kernel;
+    granular::theory::Model model;
+    int order;
+    double e, R;
+  };
+  for (const Point& q :
+       {Point{dsmc::Kernel::PseudoMaxwell, granular::theory::Model::PseudoMaxwell, 4, 0.5, 2},
+        Point{dsmc::Kernel::HardSpheres, granular::theory::Model::HardSpheres, 6, 0.5, 5},
+        Point{dsmc::Kernel::HardSpheres, granular::theory::Model::HardSpheres, 6, 0.1, 5}}) {
+    dsmc::Params p = params(dsmc::ForcingScheme::RandomPairs, q.R, 1200, 31);
+    p.particles = 20000;
+    p.kernel = q.kernel;
+    p.restitution = q.e;
+    const SchemeRun r = run(p);
+    granular::theory::MomentParams m;
+    m.model = q.model;
+    m.order = q.order;
+    m.nonlinear = true;
+    m.e = q.e;
+    m.forcing = granular::theory::Forcing::Pairs;
+    m.kick_ratio = q.R;
+    const double a2_theory = granular::theory::solve_steady(m).a[0];
+    INFO("e = " << q.e << ", R = " << q.R << ": DSMC " << r.a2.value << " +- " << r.a2.standard_error
+                << ", theory " << a2_theory);
+    CHECK(std::abs(r.a2.value - a2_theory) < 3 * r.a2.standard_error);
+  }
 }
