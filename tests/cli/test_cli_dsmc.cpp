@@ -17,19 +17,13 @@
 
 using Catch::Matchers::Contains;
 using granular::test::count_lines;
+using granular::test::csv_cell;
 using granular::test::csv_rows;
 using granular::test::run_command;
 
 namespace {
 const std::string exe = GRANULAR_EXE;
 
-std::string cell(const std::vector<std::vector<std::string>>& rows, std::size_t r,
-                 const std::string& column) {
-  for (std::size_t c = 0; c < rows[0].size(); ++c)
-    if (rows[0][c] == column) return rows.at(r).at(c);
-  FAIL("no column " << column);
-  return {};
-}
 }  // namespace
 
 TEST_CASE("granular dsmc CSV equals the library's run with the same seed", "[cli][dsmc]") {
@@ -64,12 +58,12 @@ TEST_CASE("granular dsmc CSV equals the library's run with the same seed", "[cli
     T.add(s.temperature);
     collisions = s.collisions;
   });
-  CHECK(std::stod(cell(rows, 1, "a2")) == a2.estimate().value);
-  CHECK(std::stod(cell(rows, 1, "a2_se")) == a2.estimate().standard_error);
-  CHECK(std::stod(cell(rows, 1, "a5")) == a5.estimate().value);
-  CHECK(std::stod(cell(rows, 1, "T")) == T.estimate().value);
-  CHECK(std::stoull(cell(rows, 1, "collisions")) == collisions);
-  CHECK(cell(rows, 1, "kernel") == "mm");
+  CHECK(std::stod(csv_cell(rows, 1, "a2")) == a2.estimate().value);
+  CHECK(std::stod(csv_cell(rows, 1, "a2_se")) == a2.estimate().standard_error);
+  CHECK(std::stod(csv_cell(rows, 1, "a5")) == a5.estimate().value);
+  CHECK(std::stod(csv_cell(rows, 1, "T")) == T.estimate().value);
+  CHECK(std::stoull(csv_cell(rows, 1, "collisions")) == collisions);
+  CHECK(csv_cell(rows, 1, "kernel") == "mm");
 }
 
 TEST_CASE("granular dsmc JSON, table and the work-precision ladder", "[cli][dsmc]") {
@@ -90,11 +84,11 @@ TEST_CASE("granular dsmc JSON, table and the work-precision ladder", "[cli][dsmc
   const auto rows = csv_rows(w.out);
   REQUIRE(rows.size() == 1 + 5);  // 2, 4, 8, 16, 32 snapshots
   for (std::size_t r = 1; r < rows.size(); ++r) {
-    CHECK(std::stoi(cell(rows, r, "snapshots")) == (2 << (r - 1)));
-    CHECK(std::stod(cell(rows, r, "time_step")) == 0.0);
+    CHECK(std::stoi(csv_cell(rows, r, "snapshots")) == (2 << (r - 1)));
+    CHECK(std::stod(csv_cell(rows, r, "time_step")) == 0.0);
     if (r > 1) {
-      CHECK(std::stod(cell(rows, r, "seconds")) >= std::stod(cell(rows, r - 1, "seconds")));
-      CHECK(std::stoull(cell(rows, r, "collisions")) > std::stoull(cell(rows, r - 1, "collisions")));
+      CHECK(std::stod(csv_cell(rows, r, "seconds")) >= std::stod(csv_cell(rows, r - 1, "seconds")));
+      CHECK(std::stoull(csv_cell(rows, r, "collisions")) > std::stoull(csv_cell(rows, r - 1, "collisions")));
     }
   }
 }
@@ -145,7 +139,7 @@ TEST_CASE("granular dsmc bad input: one line on stderr, exit code 2, nothing on 
   // One snapshot: no interval to measure the collision frequency over.
   const auto one = run_command(exe + " dsmc --particles 200 --snapshots 1 --interval 1 --format csv");
   REQUIRE(one.exit_code == 0);
-  CHECK(cell(csv_rows(one.out), 1, "nu_coll") == "nan");
+  CHECK(csv_cell(csv_rows(one.out), 1, "nu_coll") == "nan");
   // Elastic without forcing is a valid (equilibrium) run.
   CHECK(run_command(exe + " dsmc --e 1 --forcing 0 --particles 200 --snapshots 2 --interval 1").exit_code ==
         0);
@@ -177,11 +171,11 @@ TEST_CASE("granular dsmc --forcing-scheme: md's kicks, the same run as the libra
                .a_projection[1]);
     last = s;
   });
-  CHECK(std::stod(cell(rows, 1, "a2")) == a2.estimate().value);
-  CHECK(cell(rows, 1, "forcing_scheme") == "pairs");
-  CHECK(std::stod(cell(rows, 1, "kick_ratio")) == 3.0);
-  CHECK(std::stoull(cell(rows, 1, "kicks")) == last.kicks);
-  CHECK(std::stoull(cell(rows, 1, "kick_events")) == last.kick_events);
+  CHECK(std::stod(csv_cell(rows, 1, "a2")) == a2.estimate().value);
+  CHECK(csv_cell(rows, 1, "forcing_scheme") == "pairs");
+  CHECK(std::stod(csv_cell(rows, 1, "kick_ratio")) == 3.0);
+  CHECK(std::stoull(csv_cell(rows, 1, "kicks")) == last.kicks);
+  CHECK(std::stoull(csv_cell(rows, 1, "kick_events")) == last.kick_events);
   CHECK(last.kicks == 2 * last.kick_events);
   CHECK(last.kick_events > 0);
 
@@ -190,19 +184,19 @@ TEST_CASE("granular dsmc --forcing-scheme: md's kicks, the same run as the libra
                              "--kicked-particles 30 --format csv");
   REQUIRE(s.exit_code == 0);
   const auto srows = csv_rows(s.out);
-  CHECK(cell(srows, 1, "forcing_scheme") == "sync");
-  CHECK(std::stod(cell(srows, 1, "kick_ratio")) == 10.0);
-  CHECK(std::stoull(cell(srows, 1, "kicks")) == 30 * std::stoull(cell(srows, 1, "kick_events")));
+  CHECK(csv_cell(srows, 1, "forcing_scheme") == "sync");
+  CHECK(std::stod(csv_cell(srows, 1, "kick_ratio")) == 10.0);
+  CHECK(std::stoull(csv_cell(srows, 1, "kicks")) == 30 * std::stoull(csv_cell(srows, 1, "kick_events")));
   const auto e = run_command(exe + " dsmc --particles 300 --snapshots 2 --interval 1 --format csv");
-  CHECK(cell(csv_rows(e.out), 1, "forcing_scheme") == "exact");
-  CHECK(cell(csv_rows(e.out), 1, "kick_events") == "0");
+  CHECK(csv_cell(csv_rows(e.out), 1, "forcing_scheme") == "exact");
+  CHECK(csv_cell(csv_rows(e.out), 1, "kick_events") == "0");
   // The ladder's time_step column is the kick interval (about 1/R collision times).
   const auto w = run_command(exe +
                              " dsmc --particles 300 --snapshots 8 --interval 1 --forcing-scheme sync "
                              "--kick-ratio 4 --work-precision --format csv");
   REQUIRE(w.exit_code == 0);
   const auto wrows = csv_rows(w.out);
-  CHECK(std::stod(cell(wrows, 1, "time_step")) == Approx(0.25).epsilon(0.3));
+  CHECK(std::stod(csv_cell(wrows, 1, "time_step")) == Approx(0.25).epsilon(0.3));
 
   const auto h = run_command(exe + " dsmc --help");
   for (const char* o : {"--forcing-scheme", "--kick-ratio", "--kicked-particles", "exact|sync|pairs"})
@@ -253,9 +247,9 @@ TEST_CASE("Dilute MD with pair kicks equals DSMC with the same kicks (a2 within 
                                  " --batch 10 --seed 6 --format csv");
   REQUIRE(exact.exit_code == 0);
   const auto m = csv_rows(md.out), d = csv_rows(dsmc.out), x = csv_rows(exact.out);
-  const double a2_md = std::stod(cell(m, 1, "a2")), se_md = std::stod(cell(m, 1, "a2_se"));
-  const double a2_d = std::stod(cell(d, 1, "a2")), se_d = std::stod(cell(d, 1, "a2_se"));
-  const double a2_x = std::stod(cell(x, 1, "a2")), se_x = std::stod(cell(x, 1, "a2_se"));
+  const double a2_md = std::stod(csv_cell(m, 1, "a2")), se_md = std::stod(csv_cell(m, 1, "a2_se"));
+  const double a2_d = std::stod(csv_cell(d, 1, "a2")), se_d = std::stod(csv_cell(d, 1, "a2_se"));
+  const double a2_x = std::stod(csv_cell(x, 1, "a2")), se_x = std::stod(csv_cell(x, 1, "a2_se"));
   const double se = std::hypot(se_md, se_d);
   INFO("MD " << a2_md << " +- " << se_md << ", DSMC pairs " << a2_d << " +- " << se_d << ", DSMC exact "
              << a2_x << " +- " << se_x);

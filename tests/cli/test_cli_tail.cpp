@@ -11,6 +11,7 @@
 #include "csv_rows.hpp"
 #include "run_command.hpp"
 
+using granular::test::csv_cell;
 using granular::test::csv_rows;
 using granular::test::run_command;
 using granular::test::slurp;
@@ -18,13 +19,6 @@ using granular::test::slurp;
 namespace {
 const std::string exe = GRANULAR_EXE;
 
-std::string cell(const std::vector<std::vector<std::string>>& rows, std::size_t r,
-                 const std::string& column) {
-  for (std::size_t c = 0; c < rows[0].size(); ++c)
-    if (rows[0][c] == column) return rows.at(r).at(c);
-  FAIL("no column " << column);
-  return {};
-}
 }  // namespace
 
 TEST_CASE("granular tail writes the fit table and the per-bin counts", "[cli][tail]") {
@@ -40,28 +34,28 @@ TEST_CASE("granular tail writes the fit table and the per-bin counts", "[cli][ta
   for (const char* c :
        {"method", "e", "nu", "c_min", "c_max", "b", "b_se", "A", "A_se", "A_theory", "A_asym"})
     CHECK(std::find(rows[0].begin(), rows[0].end(), c) != rows[0].end());
-  CHECK(cell(rows, 1, "method") == "dsmc-hs");
-  const double b = std::stod(cell(rows, 1, "b")), b_se = std::stod(cell(rows, 1, "b_se"));
+  CHECK(csv_cell(rows, 1, "method") == "dsmc-hs");
+  const double b = std::stod(csv_cell(rows, 1, "b")), b_se = std::stod(csv_cell(rows, 1, "b_se"));
   CHECK(b > 1.0);
   CHECK(b < 2.5);
   CHECK(b_se > 0);
-  CHECK(cell(rows, 2, "b") == "nan");  // nothing reaches c = 8 in 4e5 samples
-  CHECK(std::stod(cell(rows, 2, "A_theory")) == Approx(std::stod(cell(rows, 1, "A_theory"))));
+  CHECK(csv_cell(rows, 2, "b") == "nan");  // nothing reaches c = 8 in 4e5 samples
+  CHECK(std::stod(csv_cell(rows, 2, "A_theory")) == Approx(std::stod(csv_cell(rows, 1, "A_theory"))));
   // The samples of the first window are the sum of the bin counts between its edges.
   const auto b_rows = csv_rows(slurp(bins));
   std::remove(bins.c_str());
   REQUIRE(b_rows.size() > 10);
-  const double lo = std::stod(cell(rows, 1, "c_min")), hi = std::stod(cell(rows, 1, "c_max"));
+  const double lo = std::stod(csv_cell(rows, 1, "c_min")), hi = std::stod(csv_cell(rows, 1, "c_max"));
   long long in_window = 0, all = 0;
   for (std::size_t i = 1; i < b_rows.size(); ++i) {
-    const long long n = std::stoll(cell(b_rows, i, "count"));
+    const long long n = std::stoll(csv_cell(b_rows, i, "count"));
     all += n;
-    if (std::stod(cell(b_rows, i, "c_lo")) >= lo * (1 - 1e-12) &&
-        std::stod(cell(b_rows, i, "c_hi")) <= hi * (1 + 1e-12))
+    if (std::stod(csv_cell(b_rows, i, "c_lo")) >= lo * (1 - 1e-12) &&
+        std::stod(csv_cell(b_rows, i, "c_hi")) <= hi * (1 + 1e-12))
       in_window += n;
   }
   CHECK(all == 400000);
-  CHECK(std::to_string(in_window) == cell(rows, 1, "samples"));
+  CHECK(std::to_string(in_window) == csv_cell(rows, 1, "samples"));
 }
 
 TEST_CASE("granular tail rejects bad input with exit code 2", "[cli][tail]") {
