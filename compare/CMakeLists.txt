@@ -2,8 +2,10 @@ add_library(granular_compare
   src/batch_means.cpp
   src/collision_stats.cpp
   src/correlations.cpp
+  src/decomposition.cpp
   src/distribution.cpp
   src/figures.cpp
+  src/finite_size.cpp
   src/io.cpp
   src/observables.cpp
   src/run_dsmc.cpp

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "granular/compare/decomposition.hpp"
 #include "granular/compare/figures.hpp"
 #include "granular/compare/io.hpp"
 #include "granular/compare/runner.hpp"
@@ -29,6 +30,7 @@ struct CommonOptions {
   std::string out;
   int jobs = 0;
   std::string format = "table";
+  std::string finite_size;
 };
 
 void add_common(po::options_description& desc, CommonOptions& o, bool out_required) {
@@ -45,7 +47,10 @@ void add_common(po::options_description& desc, CommonOptions& o, bool out_requir
       "output format: table, csv or json")(
       "progress",
       "one line per finished task with an ETA on stderr even when it is not a terminal (for logs; "
-      "on a terminal always)");
+      "on a terminal always)")(
+      "finite-size", po::value(&o.finite_size)->value_name("FILE"),
+      "finite-size fits of MD's a2 for the decomposition (default: data/finite_size.csv when it exists; "
+      "format in data/README.md)");
   if (!out_required)
     desc.add_options()("figures",
                        "also draw every table as SVG and PNG into DIR/figures (needs --out; gnuplot)");
@@ -80,6 +85,21 @@ json read_sweep_record(const std::string& file) {
   return rec;
 }
 
+std::string render_with_decomposition(const compare::Scene& scene,
+                                      const std::vector<compare::MethodResult>& results,
+                                      const compare::DecompositionInputs& in, compare::Format format) {
+  std::string text = compare::comparison_table(scene, results, in).render(format);
+  // The decomposition is in comparison.csv's columns; as a table of its own
+  // only in the text format (csv and json stay one table).
+  if (format == compare::Format::Table && compare::has_decomposition(scene))
+    text +=
+        "\ndecomposition of a2(md) - a2(theory-hs) (value ± standard error; docs/physics.md, "
+        "\"Decomposition of MD - theory\"):\n" +
+        compare::decomposition_table(scene, results, in).render(format) + compare::decomposition_identity() +
+        "\n";
+  return text;
+}
+
 }  // namespace
 
 int compare_command(const std::vector<std::string>& args, std::ostream& out) {
@@ -104,12 +124,13 @@ int compare_command(const std::vector<std::string>& args, std::ostream& out) {
   const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
   compare::RunOptions ro{o.out, jobs_or_default(o.jobs), ::isatty(2) || vm.count("progress") > 0};
   compare::validate_tasks(scene, tasks);
+  const compare::DecompositionInputs in = compare::decomposition_inputs(scene, o.finite_size);
   if (!o.out.empty()) compare::require_writable_dir(o.out, "--out");
   compare::install_stop_handlers();
   const auto results = compare::run_tasks(scene, tasks, ro);
-  if (!o.out.empty()) compare::write_outputs(scene, results, o.out);
+  if (!o.out.empty()) compare::write_outputs(scene, results, o.out, in);
   maybe_figures(vm, o.out);
-  out << compare::comparison_table(scene, results).render(format);
+  out << render_with_decomposition(scene, results, in, format);
   return 0;
 }
 
@@ -153,16 +174,17 @@ int sweep_command(const std::vector<std::string>& args, std::ostream& out) {
                                 "): use another directory");
   }
   compare::write_file_atomic(record_file, sweep_record(src, o.sets, shard_text).dump(2) + "\n");
+  const compare::DecompositionInputs in = compare::decomposition_inputs(scene, o.finite_size);
   compare::RunOptions ro{o.out, jobs, ::isatty(2) || vm.count("progress") > 0};
   compare::install_stop_handlers();
   const auto results = compare::run_tasks(scene, tasks, ro);
-  out << compare::comparison_table(scene, results).render(format);
+  out << render_with_decomposition(scene, results, in, format);
   return 0;
 }
 
 int merge_command(const std::vector<std::string>& args, std::ostream& out) {
   std::vector<std::string> dirs;
-  std::string out_dir, format_text;
+  std::string out_dir, format_text, finite_size;
   po::options_description desc(
       "usage: granular merge DIR... [--out DIR] [--format FMT]\n\n"
       "Checks that the sweep directories hold every point of their (common) scene and builds the same\n"
@@ -172,7 +194,9 @@ int merge_command(const std::vector<std::string>& args, std::ostream& out) {
       "out", po::value(&out_dir)->value_name("DIR"), "write comparison.csv, sonine.csv, run.json there")(
       "format", po::value(&format_text)->default_value("table")->value_name("FMT"),
       "output format: table, csv or json")(
-      "figures", "also draw the tables as SVG and PNG into OUT/figures (needs --out; gnuplot)");
+      "figures", "also draw the tables as SVG and PNG into OUT/figures (needs --out; gnuplot)")(
+      "finite-size", po::value(&finite_size)->value_name("FILE"),
+      "finite-size fits for the decomposition (default: data/finite_size.csv when it exists)");
   po::positional_options_description pos;
   pos.add("dirs", -1);
   po::variables_map vm;
@@ -194,11 +218,12 @@ int merge_command(const std::vector<std::string>& args, std::ostream& out) {
       compare::parse_scene(first["scene_text"].get<std::string>(), first["scene_path"].get<std::string>(),
                            first["overrides"].get<std::vector<std::string>>());
   const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
+  const compare::DecompositionInputs in = compare::decomposition_inputs(scene, finite_size);
   if (!out_dir.empty()) compare::require_writable_dir(out_dir, "--out");
   const auto results = compare::load_results(scene, tasks, dirs);
-  if (!out_dir.empty()) compare::write_outputs(scene, results, out_dir);
+  if (!out_dir.empty()) compare::write_outputs(scene, results, out_dir, in);
   maybe_figures(vm, out_dir);
-  out << compare::comparison_table(scene, results).render(format);
+  out << render_with_decomposition(scene, results, in, format);
   return 0;
 }
 

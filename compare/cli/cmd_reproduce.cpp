@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <set>
 #include <sstream>
 #include <string>
@@ -14,11 +15,13 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "granular/compare/decomposition.hpp"
 #include "granular/compare/figures.hpp"
 #include "granular/compare/io.hpp"
 #include "granular/compare/runner.hpp"
 #include "granular/compare/scene.hpp"
 #include "granular/theory/closed_forms.hpp"
+#include "granular/theory/enskog.hpp"
 
 namespace granular::cli {
 
@@ -29,15 +32,32 @@ namespace {
 
 struct Part {
   const char* scene;
-  const char* items;  // observables of the brief
+  const char* items;  // observables of the brief ("" for a part beyond them)
   const char* title;
+  std::vector<std::string> sets = {};        // every scale, after the scale's and before the user's --set
+  std::vector<std::string> small_sets = {};  // --scale small only, after small_scale
 };
-constexpr Part parts[] = {
+// The last two are the decomposition of MD - theory (issue 19 item 4): the
+// reference study's protocol (pair kicks, R = 10, its box) and the
+// workbench's (synchronous kicks), each with DSMC driven alike and by exact
+// white noise; the report sets them side by side (decomposition_section).
+const std::vector<Part> parts = {
     {"fig-distribution", "1, 5", "Speed distribution f(c), g(c) and the high-energy tail"},
     {"fig-a2-vs-e", "2, 3", "a2 (and a3..a5) versus e at nu = 0.214"},
     {"fig-density", "4", "a2 and a4 versus nu"},
     {"fig-correlations", "6, 7", "Velocity correlations: long range and at contact"},
+    {"decomposition",
+     "",
+     "The reference study's protocol: MD with pair kicks, R = 10",
+     {},
+     {"sampling.snapshots=50"}},
+    {"decomposition",
+     "",
+     "The workbench's protocol: MD with synchronous kicks, R = 10",
+     {"md.kick_scheme=sync", "scene.name=decomposition-sync"},
+     {"sampling.snapshots=50"}},
 };
+constexpr std::size_t first_decomposition_part = 4;
 
 // Reduced sizes for --scale small (every scene, before the user's --set).
 const std::vector<std::string> small_scale = {"md.box=", "md.particles=2000", "dsmc.particles=20000",
@@ -77,7 +97,8 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
   }
   std::string version_list;
   for (const auto& v : versions) version_list += (version_list.empty() ? "" : ", ") + v;
-  md << "## " << part.title << " (brief items " << part.items << ")\n\n"
+  md << "## " << part.title
+     << (*part.items ? std::string(" (brief items ") + part.items + ")" : std::string()) << "\n\n"
      << "Scene `" << s.name << "`, seed " << s.seed << ", " << s.sampling.snapshots << " snapshots "
      << fmt(s.sampling.interval) << " collision times apart after " << fmt(s.sampling.transient)
      << "; wall time "
@@ -192,21 +213,157 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
   return md.str();
 }
 
+// Estimated CPU seconds of one task on one core of the project's machine:
+// collisions = N (transient + snapshots x interval) / 2 at the measured rates
+// of md/README.md ("Current figures": reference box, lower ends of the
+// ranges, 1.6e5 collisions/s with synchronous kicks and 1.0e5 with random
+// pairs at R = 10; smaller boxes run faster) and dsmc/README.md (1e7
+// accepted collisions/s with exact forcing; kicks at R = 10 add 170 ns
+// (sync) or 280 ns (pairs) per collision). Theory: nothing. The correlation
+// and structure-factor estimators are not included.
+double estimated_seconds(const compare::Scene& s, const compare::Task& t) {
+  using compare::Method;
+  const double per_particle = s.sampling.transient + s.sampling.snapshots * s.sampling.interval;
+  switch (t.method) {
+    case Method::Md: {
+      const double n = s.md.box ? std::round(theory::number_density(t.point.nu) * std::pow(*s.md.box, 3))
+                                : static_cast<double>(*s.md.particles);
+      return n * per_particle / 2 / (s.md.random_pairs ? 1.0e5 : 1.6e5);
+    }
+    case Method::DsmcHs:
+    case Method::DsmcMm:
+      return static_cast<double>(s.dsmc.particles) * per_particle / 2 / 1.0e7;
+    case Method::DsmcMatched:
+      return static_cast<double>(s.dsmc.particles) * per_particle / 2 *
+             (100e-9 + (s.md.random_pairs ? 280e-9 : 170e-9));
+    default:
+      return 0.0;
+  }
+}
+
+struct Cost {
+  double md = 0, dsmc = 0;
+  double total() const { return md + dsmc; }
+};
+Cost estimated_cost(const compare::Scene& s) {
+  Cost c;
+  for (const auto& t : compare::scene_tasks(s, compare::scene_points(s)))
+    (t.method == compare::Method::Md ? c.md : c.dsmc) += estimated_seconds(s, t);
+  return c;
+}
+std::string cost_line(const compare::Scene& s, int jobs) {
+  const Cost c = estimated_cost(s);
+  std::ostringstream os;
+  os << "estimated CPU time " << fmt(c.total(), 3) << " s (MD " << fmt(c.md, 3) << " s, DSMC "
+     << fmt(c.dsmc, 3) << " s), about " << fmt(c.total() / std::max(1, jobs), 3) << " s wall with " << jobs
+     << " jobs"
+     << (s.wants("correlations") || s.wants("structure_factors") ? ", plus the correlation estimators" : "");
+  return os.str();
+}
+
+// The decomposition section: MD - theory at each point of both protocols,
+// split into its causes (compare/include/granular/compare/decomposition.hpp).
+struct DecompositionRun {
+  const compare::Scene* scene;
+  const std::vector<compare::MethodResult>* results;
+  const compare::DecompositionInputs* inputs;
+};
+std::string decomposition_section(const std::vector<DecompositionRun>& runs,
+                                  const std::string& finite_size_source) {
+  using compare::Method;
+  std::ostringstream md;
+  md << "## MD − theory split into its causes: Sonine truncation, forcing, finite size, molecular chaos\n\n"
+     << "Issue 19 item 4; definitions and the identity in docs/physics.md, \"Decomposition of MD − theory\". "
+     << "In a2, ± standard errors of the mean over snapshots (parts in quadrature):\n\n"
+     << "- MD − theory(K) = chaos + forcing − Sonine, and chaos = finite size + chaos(N = ∞);\n"
+     << "- Sonine = theory(K) − DSMC(exact white noise); forcing = DSMC(MD's kicks) − DSMC(exact), beside "
+        "the "
+     << "discrete-forcing theory's a2(kicks, R) − a2(white noise); chaos = MD − DSMC(MD's kicks); finite "
+        "size = "
+     << "MD(N) − MD(N → ∞) from " << finite_size_source << ".\n\n"
+     << "| kicks | e | nu | N (MD) | MD − theory | chaos | forcing | forcing, theory | Sonine | finite size "
+        "| "
+        "chaos at N = ∞ |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  auto pmx = [](const compare::Estimate& x) {
+    return std::isfinite(x.value)
+               ? (std::isfinite(x.standard_error) ? fmt(x.value, 3) + " ± " + fmt(x.standard_error, 2)
+                                                  : fmt(x.value, 3))
+               : std::string("–");
+  };
+  int forcing_agrees = 0, forcing_compared = 0, chaos_significant = 0, sonine_small = 0, points = 0,
+      fs_measured = 0;
+  std::ostringstream per_scheme;
+  for (const auto& run : runs) {
+    const compare::Scene& s = *run.scene;
+    int f_ok = 0, f_n = 0, c_sig = 0, n = 0;
+    double share = 0;
+    int share_n = 0;
+    for (const auto& p : compare::scene_points(s)) {
+      const compare::Decomposition d = compare::decompose(s, p, *run.results, *run.inputs);
+      const auto* r = find(*run.results, Method::Md, p.index);
+      md << "| " << compare::md_kick_scheme(s) << " | " << fmt(p.e) << " | " << fmt(p.nu) << " | "
+         << (r && !r->failed ? std::to_string(r->particles) : "–") << " | " << pmx(d.md_minus_theory) << " | "
+         << pmx(d.chaos) << " | " << pmx(d.forcing_bias) << " | " << fmt(d.forcing_bias_theory, 3) << " | "
+         << pmx(d.sonine_truncation) << " | "
+         << (d.finite_size_measured ? pmx(d.finite_size) : "not measured") << " | "
+         << (d.finite_size_measured ? pmx(d.chaos_inf) : "not measured") << " |\n";
+      if (!std::isfinite(d.md_minus_theory.value)) continue;
+      ++n, ++points;
+      if (d.finite_size_measured) ++fs_measured;
+      if (std::isfinite(d.forcing_bias.value) && std::isfinite(d.forcing_bias_theory)) {
+        ++f_n;
+        if (std::abs(d.forcing_bias.value - d.forcing_bias_theory) <= 2 * d.forcing_bias.standard_error)
+          ++f_ok;
+      }
+      if (std::abs(d.chaos.value) > 3 * d.chaos.standard_error) ++c_sig;
+      if (std::abs(d.sonine_truncation.value) <= 2 * d.sonine_truncation.standard_error) ++sonine_small;
+      if (std::isfinite(d.forcing_bias.value) &&
+          std::abs(d.md_minus_theory.value) > 3 * d.md_minus_theory.standard_error) {
+        share += d.forcing_bias.value / d.md_minus_theory.value;
+        ++share_n;
+      }
+    }
+    forcing_agrees += f_ok, forcing_compared += f_n, chaos_significant += c_sig;
+    per_scheme << "With " << compare::md_kick_scheme(s) << " kicks (R = " << fmt(s.md.kick_ratio)
+               << ") the measured forcing bias is within 2 SE of the discrete-forcing theory at " << f_ok
+               << " of " << f_n << " points, and MD − DSMC(same kicks) exceeds 3 SE at " << c_sig << " of "
+               << n << " points";
+    if (share_n > 0)
+      per_scheme << "; where MD − theory is resolved (> 3 SE, " << share_n
+                 << " points) the forcing is on average " << fmt(100 * share / share_n, 2) << " % of it";
+    per_scheme << ". ";
+  }
+  md << "\n**Findings.** " << per_scheme.str() << "The Sonine truncation is within 2 SE of zero at "
+     << sonine_small << " of " << points << " points. The finite size is measured at " << fs_measured
+     << " of " << points << " points"
+     << (fs_measured < points
+             ? " (the others have no row of the finite-size table for their (e, nu, kicks, R) "
+               "with N in its range)"
+             : "")
+     << ". Parts that share a run (the DSMC with exact forcing in Sonine and forcing, the kicked DSMC in "
+        "forcing "
+        "and chaos) are correlated, so their SEs do not add in quadrature to that of MD − theory.\n\n";
+  return md.str();
+}
+
 }  // namespace
 
 int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
-  std::string scale = "small", out_dir;
+  std::string scale = "small", out_dir, finite_size;
   std::vector<std::string> sets;
   int jobs = 0;
   po::options_description desc(
       "usage: granular reproduce [--scale small|full] --out DIR [--jobs J] [--set KEY=VALUE]...\n\n"
       "Runs the scenes of the reference study's observables (fig-distribution, fig-a2-vs-e, fig-density,\n"
-      "fig-correlations), writes each one's tables and figures into DIR/<scene>/ and a Markdown report\n"
+      "fig-correlations) and the decomposition of MD - theory (scene decomposition: the reference\n"
+      "protocol, pair kicks at R = 10 in the box L = 105.3, and again with synchronous kicks as\n"
+      "decomposition-sync), writes each one's tables and figures into DIR/<scene>/ and a Markdown report\n"
       "DIR/report.md that sets each measured number beside its theory value, with the run time of every\n"
       "part. --scale full uses the scenes as they are (the reference box L = 105.3 where they say so);\n"
-      "small replaces the sizes by md.particles=2000, dsmc.particles=20000, 10 snapshots, a transient of 20\n"
-      "collision times. --set applies to every scene after the scale. Defaults are shown as "
-      "(=value).\n\noptions");
+      "small replaces the sizes by md.particles=2000, dsmc.particles=20000, 10 snapshots (50 for the\n"
+      "decomposition), a transient of 20 collision times. --set applies to every scene after the scale.\n"
+      "The estimated CPU time of each part is printed on stderr before it runs (--estimate: only that).\n"
+      "Defaults are shown as (=value).\n\noptions");
   desc.add_options()("help,h", "print this help and exit")(
       "scale", po::value(&scale)->default_value("small")->value_name("S"), "small or full")(
       "out", po::value(&out_dir)->value_name("DIR"), "output directory (required)")(
@@ -214,6 +371,11 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
       "tasks in parallel (0: one per hardware thread)")(
       "set", po::value(&sets)->value_name("KEY=VALUE")->composing(),
       "override a key of every scene (repeatable)")(
+      "finite-size", po::value(&finite_size)->value_name("FILE"),
+      "finite-size fits for the decomposition (default: data/finite_size.csv when it exists)")(
+      "estimate",
+      "run nothing: print each part's tasks and estimated CPU time (from the collision counts and the "
+      "measured rates of md/README.md and dsmc/README.md) and exit")(
       "report-only",
       "run nothing: write the tables, figures and report from the results already in DIR "
       "(tasks without one are listed as not run), e.g. while a long reproduction is unfinished");
@@ -221,17 +383,44 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
   if (parse_options(args, desc, vm, out)) return 0;
   if (scale != "small" && scale != "full")
     throw compare::UsageError("--scale: '" + scale + "' is not small or full");
-  if (out_dir.empty()) throw compare::UsageError("--out DIR is required");
+  const bool estimate_only = vm.count("estimate") > 0;
+  if (out_dir.empty() && !estimate_only) throw compare::UsageError("--out DIR is required");
   const bool report_only = vm.count("report-only") > 0;
   if (report_only && !fs::is_directory(out_dir))
     throw compare::UsageError("--report-only: '" + out_dir + "' is not a directory of an earlier run");
   if (jobs < 0) throw compare::UsageError("--jobs: " + std::to_string(jobs) + " is outside [0, inf)");
-  std::vector<std::string> overrides = scale == "small" ? small_scale : std::vector<std::string>{};
-  overrides.insert(overrides.end(), sets.begin(), sets.end());
+  const int j = jobs == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : jobs;
   // Every scene is parsed before anything runs, so bad input writes nothing.
   std::vector<compare::Scene> scenes;
-  for (const auto& part : parts) scenes.push_back(compare::load_scene(part.scene, overrides));
+  std::vector<std::vector<std::string>> part_overrides;
+  for (const auto& part : parts) {
+    std::vector<std::string> o = scale == "small" ? small_scale : std::vector<std::string>{};
+    if (scale == "small") o.insert(o.end(), part.small_sets.begin(), part.small_sets.end());
+    o.insert(o.end(), part.sets.begin(), part.sets.end());
+    o.insert(o.end(), sets.begin(), sets.end());
+    scenes.push_back(compare::load_scene(part.scene, o));
+    part_overrides.push_back(std::move(o));
+  }
   for (const auto& s : scenes) compare::validate_tasks(s, compare::scene_tasks(s, compare::scene_points(s)));
+  if (estimate_only) {
+    Cost all;
+    for (const auto& s : scenes) {
+      const Cost c = estimated_cost(s);
+      all.md += c.md, all.dsmc += c.dsmc;
+      out << s.name << ": " << compare::scene_tasks(s, compare::scene_points(s)).size() << " tasks, "
+          << cost_line(s, j) << "\n";
+    }
+    out << "total: estimated CPU time " << fmt(all.total(), 3) << " s (" << fmt(all.total() / 3600, 2)
+        << " h; MD " << fmt(all.md, 3) << " s), about " << fmt(all.total() / j / 3600, 2) << " h wall with "
+        << j << " jobs\n";
+    return 0;
+  }
+  std::vector<compare::DecompositionInputs> inputs;
+  for (const auto& s : scenes) inputs.push_back(compare::decomposition_inputs(s, finite_size));
+  const std::string finite_size_source = !finite_size.empty() ? "`" + finite_size + "`"
+                                         : fs::is_regular_file(compare::default_finite_size_file())
+                                             ? std::string("`data/finite_size.csv`")
+                                             : std::string("`data/finite_size.csv` (absent)");
   compare::require_writable_dir(out_dir, "--out");
 
   compare::install_stop_handlers();
@@ -242,22 +431,24 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
       << "observables as numbered in docs/physics.md. Scale: " << scale
       << ". Version: see each `run.json`.\n\n";
   double total = 0, task_total = 0;
+  std::vector<std::vector<compare::MethodResult>> all_results;
   for (std::size_t k = 0; k < scenes.size(); ++k) {
     const compare::Scene& s = scenes[k];
     const std::string dir = (fs::path(out_dir) / s.name).string();
     const auto start = std::chrono::steady_clock::now();
     const auto tasks = compare::scene_tasks(s, compare::scene_points(s));
-    const int j = jobs == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : jobs;
+    if (!report_only) std::cerr << "granular: " << s.name << ": " << cost_line(s, j) << std::endl;
     // Tasks with a current result on disk are reused, not rerun: then this
     // invocation's wall time is not the part's.
     std::size_t reused = 0;
     if (!report_only)
       for (const auto& r : compare::available_results(s, tasks, dir)) reused += r.failed ? 0 : 1;
     // A point that fails (e.g. inelastic collapse in MD) is reported, not fatal.
-    const auto results = report_only ? compare::available_results(s, tasks, dir)
-                                     : compare::run_tasks(s, tasks, {dir, j, true, true});
+    all_results.push_back(report_only ? compare::available_results(s, tasks, dir)
+                                      : compare::run_tasks(s, tasks, {dir, j, true, true}));
+    const auto& results = all_results.back();
     fs::create_directories(dir);
-    compare::write_outputs(s, results, dir);
+    compare::write_outputs(s, results, dir, inputs[k]);
     compare::render_figures(dir);
     // --report-only ran nothing, and a resumed part ran only some tasks:
     // their wall time would not be the part's (the task times in each
@@ -268,9 +459,13 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
     total += wall;
     for (const auto& r : results) task_total += r.failed ? 0.0 : r.seconds;
     std::string command = "granular compare " + std::string(parts[k].scene);
-    for (const auto& o : overrides) command += " --set " + o;
+    for (const auto& o : part_overrides[k]) command += " --set " + o;
     report << section(parts[k], s, results, wall, reused, command);
   }
+  std::vector<DecompositionRun> runs;
+  for (std::size_t k = first_decomposition_part; k < scenes.size(); ++k)
+    runs.push_back({&scenes[k], &all_results[k], &inputs[k]});
+  report << decomposition_section(runs, finite_size_source);
   report << "Total wall time: " << fmt(total, 4) << " s; total task time " << fmt(task_total, 4)
          << " s (sum over tasks of their own run times).\n";
   compare::write_file_atomic((fs::path(out_dir) / "report.md").string(), report.str());

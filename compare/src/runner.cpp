@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "engines.hpp"
+#include "granular/compare/decomposition.hpp"
 #include "granular/compare/io.hpp"
 #include "granular/compare/steady_state.hpp"
 #include "granular/theory/closed_forms.hpp"
@@ -631,6 +632,11 @@ bool is_theory(Method m) { return m == Method::TheoryHs || m == Method::TheoryMm
 }  // namespace
 
 Table comparison_table(const Scene& s, const std::vector<MethodResult>& results) {
+  return comparison_table(s, results, DecompositionInputs{});
+}
+
+Table comparison_table(const Scene& s, const std::vector<MethodResult>& results,
+                       const DecompositionInputs& in) {
   std::vector<Column> cols = {{"e", "1", "normal coefficient of restitution"},
                               {"nu", "1", "volume fraction"}};
   for (Method m : s.methods) {
@@ -644,13 +650,18 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results)
     cols.push_back({"md_minus_dsmc_pct", "%", "100 (a2(md) - a2(dsmc-hs)) / |a2(dsmc-hs)|"});
     cols.push_back({"md_minus_dsmc_nse", "1", "(a2(md) - a2(dsmc-hs)) / sqrt(se_md^2 + se_dsmc^2)"});
   }
-  const bool md_matched = s.has(Method::Md) && s.has(Method::DsmcMatched);
+  // With a decomposition md_minus_dsmc_matched is its chaos part: present
+  // (empty without dsmc-matched) so that the parts always add up.
+  const bool decomposition = has_decomposition(s);
+  const bool md_matched = (s.has(Method::Md) && s.has(Method::DsmcMatched)) || decomposition;
   if (md_matched) {
     cols.push_back(
         {"md_minus_dsmc_matched", "1", "a2(md) - a2(dsmc-matched): molecular chaos at equal forcing"});
     cols.push_back({"md_minus_dsmc_matched_se", "1", "sqrt(se_md^2 + se_dsmc_matched^2)"});
     cols.push_back({"md_minus_dsmc_matched_nse", "1", "(a2(md) - a2(dsmc-matched)) / its standard error"});
   }
+  if (decomposition)
+    for (auto& c : decomposition_columns()) cols.push_back(std::move(c));
   if (s.has(Method::DsmcHs) && s.has(Method::TheoryHs))
     cols.push_back({"dsmc_minus_theory_hs", "1", "a2(dsmc-hs) - a2(theory-hs)"});
   if (s.has(Method::DsmcMm) && s.has(Method::TheoryMm))
@@ -692,12 +703,14 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results)
       row.push_back(d / std::hypot(a.standard_error, b.standard_error));
     }
     if (md_matched) {
-      const Estimate a = a2(Method::Md), b = a2(Method::DsmcMatched);
+      const Estimate a = a2(Method::Md),
+                     b = s.has(Method::DsmcMatched) ? a2(Method::DsmcMatched) : Estimate{nan, nan, 0};
       const double d = a.value - b.value, se = std::hypot(a.standard_error, b.standard_error);
       row.push_back(d);
       row.push_back(se);
       row.push_back(d / se);
     }
+    if (decomposition) append_decomposition_cells(row, decompose(s, p, results, in));
     if (s.has(Method::DsmcHs) && s.has(Method::TheoryHs))
       row.push_back(a2(Method::DsmcHs).value - a2(Method::TheoryHs).value);
     if (s.has(Method::DsmcMm) && s.has(Method::TheoryMm))
@@ -834,8 +847,9 @@ Table collision_speed_table(const Scene&, const std::vector<MethodResult>& resul
   return t;
 }
 
-void write_outputs(const Scene& s, const std::vector<MethodResult>& results, const std::string& dir) {
-  write_file_atomic((fs::path(dir) / "comparison.csv").string(), comparison_table(s, results).to_csv());
+void write_outputs(const Scene& s, const std::vector<MethodResult>& results, const std::string& dir,
+                   const DecompositionInputs& in) {
+  write_file_atomic((fs::path(dir) / "comparison.csv").string(), comparison_table(s, results, in).to_csv());
   write_file_atomic((fs::path(dir) / "sonine.csv").string(), sonine_table(s, results).to_csv());
   {
     // Theory curves for the figures on a fine grid of e: closed forms and the

@@ -255,11 +255,25 @@ TEST_CASE("granular reproduce writes every part's tables, figures and a report (
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const std::string report = slurp((dir / "report.md").string());
-  for (const char* part : {"fig-distribution", "fig-a2-vs-e", "fig-density", "fig-correlations"}) {
+  for (const char* part : {"fig-distribution", "fig-a2-vs-e", "fig-density", "fig-correlations",
+                           "decomposition", "decomposition-sync"}) {
     INFO(part);
     CHECK_THAT(report, Contains(std::string("Scene `") + part + "`"));
     CHECK(fs::exists(dir / part / "comparison.csv"));
     CHECK(fs::exists(dir / part / "figures" / "a2_vs_e.svg"));
+  }
+  {
+    // The decomposition: both protocols, every point, in the report and in comparison.csv.
+    CHECK_THAT(report, Contains("MD − theory split into its causes") && Contains("| pairs | 0.5 | 0.1 |") &&
+                           Contains("| sync | 0.9 | 0.2 |") && Contains("**Findings.** With pairs kicks"));
+    for (const char* part : {"decomposition", "decomposition-sync"}) {
+      const auto rows = granular::test::csv_rows(slurp((dir / part / "comparison.csv").string()));
+      REQUIRE(rows.size() == 5);
+      for (std::size_t i = 1; i < rows.size(); ++i)
+        CHECK(std::isfinite(std::stod(granular::test::csv_cell(rows, i, "forcing_bias"))));
+    }
+    CHECK_THAT(slurp((dir / "decomposition-sync" / "run.json").string()), Contains("forcing sync (R = 10"));
+    CHECK_THAT(slurp((dir / "decomposition" / "run.json").string()), Contains("forcing pairs (R = 10"));
   }
   CHECK(fs::exists(dir / "fig-distribution" / "figures" / "g_of_c.png"));
   CHECK(fs::exists(dir / "fig-distribution" / "figures" / "tail_c32.svg"));
@@ -391,4 +405,72 @@ TEST_CASE("dsmc-matched runs DSMC with the MD's kicks, comparison has md - dsmc-
     CHECK(e.exit_code == 2);
     CHECK_THAT(e.err, Contains("md.kick"));
   }
+}
+
+TEST_CASE("granular compare: the decomposition of MD - theory, with a finite-size file (tiny run)",
+          "[cli][compare][decomposition]") {
+  const fs::path dir = fresh_dir("decomposition");
+  fs::create_directories(dir);
+  const fs::path fits = dir / "finite_size.csv";
+  {
+    // Synthetic fit at (0.5, 0.1) only: fs(N = 300) = 3/300 = 0.01, SE 0.3/300.
+    std::ofstream(fits) << "# synthetic\ne,nu,kick_scheme,kick_ratio,model,a2_inf,a2_inf_se,slope,slope_se,"
+                           "cov_a2_inf_slope,n_min,n_max,chi2,dof\n"
+                           "0.5,0.1,sync,10,1/N,0.03,0.001,3,0.3,0,200,400,1.2,2\n";
+  }
+  const std::string args =
+      " compare quick --set scene.methods=theory-hs,dsmc-hs,dsmc-matched,md"
+      " --set scene.e=0.5 --set scene.nu=0.1,0.2 --set md.particles=300"
+      " --set dsmc.particles=500 --set sampling.snapshots=3 --set sampling.transient=3"
+      " --set sampling.interval=2 --jobs 2 --finite-size " +
+      fits.string();
+  const auto r = run_command(exe + args + " --out " + (dir / "out").string());
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.out, Contains("decomposition of a2(md) - a2(theory-hs)") && Contains("not measured") &&
+                        Contains("md - theory = chaos + forcing - sonine"));
+  const auto rows = granular::test::csv_rows(slurp((dir / "out" / "comparison.csv").string()));
+  REQUIRE(rows.size() == 3);
+  using granular::test::csv_cell;
+  auto num = [&](std::size_t row, const char* col) { return std::stod(csv_cell(rows, row, col)); };
+  for (std::size_t i : {1u, 2u}) {
+    INFO("row " << i);
+    CHECK(num(i, "md_minus_theory_hs") == Approx(num(i, "a2_md") - num(i, "a2_theory_hs")).margin(1e-15));
+    CHECK(num(i, "sonine_truncation") == Approx(num(i, "a2_theory_hs") - num(i, "a2_dsmc_hs")).margin(1e-15));
+    CHECK(num(i, "forcing_bias") == Approx(num(i, "a2_dsmc_matched") - num(i, "a2_dsmc_hs")).margin(1e-15));
+    CHECK(num(i, "md_minus_theory_hs") ==
+          Approx(num(i, "md_minus_dsmc_matched") + num(i, "forcing_bias") - num(i, "sonine_truncation"))
+              .margin(1e-15));
+    CHECK(num(i, "forcing_bias_se") ==
+          Approx(std::hypot(num(i, "a2_dsmc_matched_se"), num(i, "a2_dsmc_hs_se"))).epsilon(1e-14));
+    CHECK(std::isfinite(num(i, "forcing_bias_theory")));
+  }
+  CHECK(num(1, "finite_size") == Approx(0.01).epsilon(1e-14));
+  CHECK(num(1, "finite_size_se") == Approx(0.001).epsilon(1e-14));
+  CHECK(num(1, "md_inf_minus_dsmc_matched") == Approx(num(1, "md_minus_dsmc_matched") - 0.01).margin(1e-15));
+  CHECK(csv_cell(rows, 2, "finite_size") == "nan");  // nu = 0.2: no row, not measured
+  CHECK(csv_cell(rows, 2, "md_inf_minus_dsmc_matched") == "nan");
+  // A malformed or missing finite-size file: one line naming it, exit 2, nothing run.
+  { std::ofstream(dir / "bad.csv") << "e,nu\n"; }
+  const auto bad = run_command(exe + " compare quick --set scene.methods=theory-hs,md --finite-size " +
+                               (dir / "bad.csv").string() + " --out " + (dir / "bad").string());
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.err, Contains("bad.csv:1: header"));
+  CHECK(count_lines(bad.err) == 1);
+  CHECK(!fs::exists(dir / "bad"));
+  const auto missing = run_command(exe + " compare quick --set scene.methods=theory-hs --finite-size " +
+                                   (dir / "none.csv").string());
+  CHECK(missing.exit_code == 2);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("granular reproduce --estimate: the full scale's parts and their cost, nothing run",
+          "[cli][reproduce][decomposition]") {
+  const fs::path dir = fresh_dir("estimate");
+  const auto r = run_command(exe + " reproduce --scale full --estimate --jobs 2 --out " + dir.string());
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.out, Contains("decomposition: 24 tasks") && Contains("decomposition-sync: 24 tasks") &&
+                        Contains("fig-correlations: 6 tasks") && Contains("total: estimated CPU time"));
+  CHECK(!fs::exists(dir));
 }

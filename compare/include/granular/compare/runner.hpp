@@ -159,8 +159,15 @@ std::vector<MethodResult> run_tasks(const Scene& s, const std::vector<Task>& tas
 std::vector<MethodResult> load_results(const Scene& s, const std::vector<Task>& tasks,
                                        const std::vector<std::string>& dirs);
 
-/// The comparison table: one row per (e, nu).
+struct DecompositionInputs;  // decomposition.hpp
+
+/// The comparison table: one row per (e, nu). With a decomposition
+/// (decomposition.hpp: md and theory-hs in the scene) its columns too, with
+/// the finite-size fits and the discrete-forcing theory of `in`; without
+/// `in`, those two are empty.
 Table comparison_table(const Scene& s, const std::vector<MethodResult>& results);
+Table comparison_table(const Scene& s, const std::vector<MethodResult>& results,
+                       const DecompositionInputs& in);
 /// a_2..a_K of every method, one row per (method, e, nu).
 Table sonine_table(const Scene& s, const std::vector<MethodResult>& results);
 /// g(c) per bin, one row per (method, e, nu, bin); empty if no distribution.
@@ -189,6 +196,8 @@ std::vector<MethodResult> available_results(const Scene& s, const std::vector<Ta
 
 /// Writes DIR/comparison.csv, DIR/sonine.csv, DIR/distribution.csv (if any),
 /// and DIR/run.json (scene, seeds, version, machine, timings), atomically.
-void write_outputs(const Scene& s, const std::vector<MethodResult>& results, const std::string& dir);
+/// `in`: the decomposition's inputs (comparison_table).
+void write_outputs(const Scene& s, const std::vector<MethodResult>& results, const std::string& dir,
+                   const DecompositionInputs& in);
 
 }  // namespace granular::compare

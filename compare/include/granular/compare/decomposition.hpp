@@ -1,0 +1,84 @@
+#pragma once
+// The decomposition of MD - theory at one (e, nu) point into its causes
+// (docs/physics.md, "Decomposition of MD - theory"), in a2:
+//
+//   MD - theory(K) = chaos + forcing - sonine
+//   chaos          = finite_size + chaos_inf          (where finite size is measured)
+//
+//   sonine      = theory(K) - DSMC(exact)            Sonine truncation   (theory-hs - dsmc-hs)
+//   forcing     = DSMC(scheme, R) - DSMC(exact)      forcing bias        (dsmc-matched - dsmc-hs)
+//   chaos       = MD(scheme, R) - DSMC(scheme, R)    molecular chaos     (md - dsmc-matched)
+//   finite_size = MD(N) - MD(N = inf)                from data/finite_size.csv (finite_size.hpp)
+//   chaos_inf   = MD(N = inf) - DSMC(scheme, R)      molecular chaos without the finite-size part
+//
+// and beside the measured forcing bias the discrete-forcing theory's own
+// a2_theory(scheme, R) - a2_theory(white noise) (theory/discrete_forcing.hpp).
+// A part whose method is absent from the scene, failed or not run is NaN.
+#include <map>
+#include <vector>
+
+#include "granular/compare/finite_size.hpp"
+#include "granular/compare/runner.hpp"
+
+namespace granular::compare {
+
+/// What the decomposition needs besides the runs' results.
+struct DecompositionInputs {
+  std::vector<FiniteSizeFit> finite_size;  ///< rows of data/finite_size.csv (may be empty)
+  /// Discrete-forcing theory a2(scheme, R) - a2(white) at the scene's MD
+  /// forcing, by e (it does not depend on nu); a missing e: not computed.
+  std::map<double, double> forcing_bias_theory;
+};
+
+/// a2(scheme, R) - a2(white) of the moment equations at the scene's theory
+/// order for the forcing of the scene's MD: pairs (Forcing::Pairs, steady
+/// state) or sync with every particle kicked (Forcing::Synchronous, cycle
+/// average of the periodic orbit). NaN for sync with md.kicked_particles set
+/// (not covered by the theory) and when the theory has no solution (e = 1).
+double forcing_bias_theory(const Scene& s, double e);
+
+/// The inputs for a scene: the given fits, and the theory's forcing bias at
+/// every e of the scene when it has a decomposition (none otherwise).
+DecompositionInputs decomposition_inputs(const Scene& s, std::vector<FiniteSizeFit> finite_size);
+
+/// The same with the fits of `finite_size_file`, or when it is "" of
+/// default_finite_size_file() if that exists (none if not). Throws
+/// FiniteSizeError for a given file that is missing or malformed.
+DecompositionInputs decomposition_inputs(const Scene& s, const std::string& finite_size_file);
+
+/// "pairs" or "sync": md.kick_scheme, as data/finite_size.csv names it.
+const char* md_kick_scheme(const Scene& s);
+
+/// True when the scene has an MD - theory to decompose (md and theory-hs).
+bool has_decomposition(const Scene& s);
+
+struct Decomposition {
+  Estimate md_minus_theory;    ///< a2(md) - a2(theory-hs); SE of md
+  Estimate sonine_truncation;  ///< a2(theory-hs) - a2(dsmc-hs); SE of dsmc-hs
+  Estimate forcing_bias;       ///< a2(dsmc-matched) - a2(dsmc-hs); SEs in quadrature
+  double forcing_bias_theory = 0;
+  Estimate chaos;        ///< a2(md) - a2(dsmc-matched); SEs in quadrature
+  Estimate finite_size;  ///< slope x(N) of the matching fit; NaN when not measured
+  Estimate chaos_inf;    ///< chaos - finite_size; SEs of md, dsmc-matched and the fit in quadrature
+  bool finite_size_measured = false;
+};
+
+/// The parts at one point of the scene's grid.
+Decomposition decompose(const Scene& s, const Point& p, const std::vector<MethodResult>& results,
+                        const DecompositionInputs& in);
+
+/// The comparison.csv columns of the decomposition (md_minus_dsmc_matched
+/// itself is the chaos part and stays where it is), and one row's cells.
+std::vector<Column> decomposition_columns();
+void append_decomposition_cells(std::vector<Cell>& row, const Decomposition& d);
+
+/// The "decomposition" table that granular compare prints: one row per
+/// point, every part as "value ± SE", "not measured" for a finite size
+/// without a matching fit.
+Table decomposition_table(const Scene& s, const std::vector<MethodResult>& results,
+                          const DecompositionInputs& in);
+
+/// One line stating the identity the columns satisfy.
+const char* decomposition_identity();
+
+}  // namespace granular::compare

@@ -1,0 +1,194 @@
+// The decomposition of MD - theory into Sonine truncation, forcing bias,
+// finite size and molecular chaos (docs/physics.md, "Decomposition of
+// MD - theory"; compare/include/granular/compare/decomposition.hpp).
+#include "granular/compare/decomposition.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+
+#include "granular/theory/discrete_forcing.hpp"
+#include "granular/theory/enskog.hpp"
+#include "granular/theory/moment_equations.hpp"
+
+namespace granular::compare {
+
+namespace {
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+const Estimate none{nan, nan, 0};
+
+const MethodResult* find(const std::vector<MethodResult>& rs, Method m, std::size_t index) {
+  for (const auto& r : rs)
+    if (r.method == m && r.point.index == index && !r.failed) return &r;
+  return nullptr;
+}
+
+// a2 of a method at a point; NaN when the scene does not run it or it has no result.
+Estimate a2_of(const Scene& s, const std::vector<MethodResult>& rs, Method m, std::size_t index) {
+  if (!s.has(m)) return none;
+  const MethodResult* r = find(rs, m, index);
+  return r && !r->a.empty() ? r->a.front() : none;
+}
+
+// a - b with the SEs in quadrature (a theory value carries SE 0).
+Estimate difference(const Estimate& a, const Estimate& b) {
+  return {a.value - b.value, std::hypot(a.standard_error, b.standard_error), 0};
+}
+
+std::string pm(const Estimate& x) {
+  if (!std::isfinite(x.value)) return "–";
+  char buf[64];
+  if (std::isfinite(x.standard_error))
+    std::snprintf(buf, sizeof buf, "%.3e ± %.1e", x.value, x.standard_error);
+  else
+    std::snprintf(buf, sizeof buf, "%.3e", x.value);
+  return buf;
+}
+
+}  // namespace
+
+const char* md_kick_scheme(const Scene& s) { return s.md.random_pairs ? "pairs" : "sync"; }
+
+bool has_decomposition(const Scene& s) { return s.has(Method::Md) && s.has(Method::TheoryHs); }
+
+double forcing_bias_theory(const Scene& s, double e) {
+  if (!s.md.random_pairs && s.md.kicked_particles != 0) return nan;  // N_k < N: not in the theory
+  theory::MomentParams p;
+  p.model = theory::Model::HardSpheres;
+  p.order = s.theory.order;
+  p.nonlinear = s.theory.nonlinear;
+  p.e = e;
+  p.F = s.forcing;
+  try {
+    const double white = theory::solve_steady(p).a.at(0);
+    p.kick_ratio = s.md.kick_ratio;
+    if (s.md.random_pairs) {
+      p.forcing = theory::Forcing::Pairs;
+      return theory::solve_steady(p).a.at(0) - white;
+    }
+    p.forcing = theory::Forcing::Synchronous;
+    return theory::solve_periodic_orbit(p).a_mean.at(0) - white;
+  } catch (const theory::NoSteadyState&) {
+    return nan;  // e = 1
+  } catch (const std::runtime_error&) {
+    return nan;  // the solver did not converge: no prediction
+  }
+}
+
+DecompositionInputs decomposition_inputs(const Scene& s, std::vector<FiniteSizeFit> finite_size) {
+  DecompositionInputs in;
+  in.finite_size = std::move(finite_size);
+  if (has_decomposition(s))
+    for (double e : s.e)
+      if (!in.forcing_bias_theory.count(e)) in.forcing_bias_theory[e] = forcing_bias_theory(s, e);
+  return in;
+}
+
+DecompositionInputs decomposition_inputs(const Scene& s, const std::string& finite_size_file) {
+  std::vector<FiniteSizeFit> fits;
+  if (!finite_size_file.empty())
+    fits = read_finite_size(finite_size_file);
+  else if (const std::string d = default_finite_size_file(); std::filesystem::is_regular_file(d))
+    fits = read_finite_size(d);
+  return decomposition_inputs(s, std::move(fits));
+}
+
+Decomposition decompose(const Scene& s, const Point& p, const std::vector<MethodResult>& results,
+                        const DecompositionInputs& in) {
+  const Estimate md = a2_of(s, results, Method::Md, p.index);
+  const Estimate theory = a2_of(s, results, Method::TheoryHs, p.index);
+  const Estimate exact = a2_of(s, results, Method::DsmcHs, p.index);
+  const Estimate matched = a2_of(s, results, Method::DsmcMatched, p.index);
+  Decomposition d;
+  d.md_minus_theory = difference(md, theory);
+  d.sonine_truncation = difference(theory, exact);
+  d.forcing_bias = difference(matched, exact);
+  const auto it = in.forcing_bias_theory.find(p.e);
+  d.forcing_bias_theory = it == in.forcing_bias_theory.end() ? nan : it->second;
+  d.chaos = difference(md, matched);
+  d.finite_size = d.chaos_inf = none;
+  const MethodResult* r = s.has(Method::Md) ? find(results, Method::Md, p.index) : nullptr;
+  if (r) {
+    const FiniteSizeFit* fit =
+        match_finite_size(in.finite_size, p.e, p.nu, md_kick_scheme(s), s.md.kick_ratio, r->particles);
+    if (fit && s.md.kicked_particles == 0) {  // the fits are of runs that kick every particle
+      const double box =
+          s.md.box ? *s.md.box : std::cbrt(static_cast<double>(r->particles) / theory::number_density(p.nu));
+      d.finite_size = finite_size_part(*fit, r->particles, box);
+      d.finite_size_measured = true;
+      // The fit's error is independent of this run's: all three SEs in quadrature.
+      d.chaos_inf = {d.chaos.value - d.finite_size.value,
+                     std::hypot(d.chaos.standard_error, d.finite_size.standard_error), 0};
+    }
+  }
+  return d;
+}
+
+std::vector<Column> decomposition_columns() {
+  return {
+      {"md_minus_theory_hs", "1",
+       "a2(md) - a2(theory-hs) = md_minus_dsmc_matched + forcing_bias - sonine_truncation"},
+      {"md_minus_theory_hs_se", "1", "standard error of md (theory: none)"},
+      {"sonine_truncation", "1", "a2(theory-hs) - a2(dsmc-hs): the Sonine truncation at theory.order"},
+      {"sonine_truncation_se", "1", "standard error of dsmc-hs"},
+      {"forcing_bias", "1", "a2(dsmc-matched) - a2(dsmc-hs): MD's kicks against white noise, in DSMC"},
+      {"forcing_bias_se", "1", "sqrt(se_dsmc_matched^2 + se_dsmc_hs^2)"},
+      {"forcing_bias_theory", "1",
+       "a2_theory(md's scheme, R) - a2_theory(white noise), discrete-forcing theory"},
+      {"finite_size", "1", "a2(md, N) - a2(md, N = inf) from data/finite_size.csv; empty: not measured"},
+      {"finite_size_se", "1", "|x(N)| slope_se of the fit"},
+      {"md_inf_minus_dsmc_matched", "1", "md_minus_dsmc_matched - finite_size: molecular chaos at N = inf"},
+      {"md_inf_minus_dsmc_matched_se", "1", "sqrt(se_md^2 + se_dsmc_matched^2 + finite_size_se^2)"},
+  };
+}
+
+void append_decomposition_cells(std::vector<Cell>& row, const Decomposition& d) {
+  for (const Estimate* x : {&d.md_minus_theory, &d.sonine_truncation, &d.forcing_bias}) {
+    row.push_back(x->value);
+    row.push_back(x->standard_error);
+  }
+  row.push_back(d.forcing_bias_theory);
+  for (const Estimate* x : {&d.finite_size, &d.chaos_inf}) {
+    row.push_back(x->value);
+    row.push_back(x->standard_error);
+  }
+}
+
+Table decomposition_table(const Scene& s, const std::vector<MethodResult>& results,
+                          const DecompositionInputs& in) {
+  Table t("decomposition", {{"e", "", "restitution"},
+                            {"nu", "", "volume fraction"},
+                            {"md-theory", "", "a2(md) - a2(theory-hs)"},
+                            {"chaos", "", "md - dsmc-matched"},
+                            {"forcing", "", "dsmc-matched - dsmc-hs"},
+                            {"forcing(theory)", "", "discrete-forcing theory"},
+                            {"sonine", "", "theory-hs - dsmc-hs"},
+                            {"finite_size", "", "md(N) - md(inf)"},
+                            {"chaos(N=inf)", "", "chaos - finite_size"}});
+  for (const auto& p : scene_points(s)) {
+    if (s.methods.empty() || !find(results, s.methods.front(), p.index)) {
+      // Not in this shard (no result of any method at this point): left out.
+      bool any = false;
+      for (const auto& r : results) any = any || r.point.index == p.index;
+      if (!any) continue;
+    }
+    const Decomposition d = decompose(s, p, results, in);
+    char th[32] = "–";
+    if (std::isfinite(d.forcing_bias_theory)) std::snprintf(th, sizeof th, "%.3e", d.forcing_bias_theory);
+    t.add_row({format_double(p.e), format_double(p.nu), pm(d.md_minus_theory), pm(d.chaos),
+               pm(d.forcing_bias), std::string(th), pm(d.sonine_truncation),
+               d.finite_size_measured ? pm(d.finite_size) : std::string("not measured"),
+               d.finite_size_measured ? pm(d.chaos_inf) : std::string("not measured")});
+  }
+  return t;
+}
+
+const char* decomposition_identity() {
+  return "md - theory = chaos + forcing - sonine;  chaos = finite_size + chaos(N=inf).  "
+         "Parts that share a run are correlated: their SEs do not add in quadrature.";
+}
+
+}  // namespace granular::compare
