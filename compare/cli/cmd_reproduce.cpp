@@ -217,7 +217,8 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
 // collisions = N (transient + snapshots x interval) / 2 at the measured rates
 // of md/README.md ("Current figures": reference box, lower ends of the
 // ranges, 1.6e5 collisions/s with synchronous kicks and 1.0e5 with random
-// pairs at R = 10; smaller boxes run faster) and dsmc/README.md (1e7
+// pairs at R = 10, the latter measured at N = 95,495 and used for every N;
+// smaller boxes run faster) and dsmc/README.md (1e7
 // accepted collisions/s with exact forcing; kicks at R = 10 add 170 ns
 // (sync) or 280 ns (pairs) per collision). Theory: nothing. The correlation
 // and structure-factor estimators are not included.
@@ -290,8 +291,7 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
                                                   : fmt(x.value, 3))
                : std::string("–");
   };
-  int forcing_agrees = 0, forcing_compared = 0, chaos_significant = 0, sonine_small = 0, points = 0,
-      fs_measured = 0;
+  int sonine_small = 0, points = 0, fs_measured = 0;
   std::ostringstream per_scheme;
   for (const auto& run : runs) {
     const compare::Scene& s = *run.scene;
@@ -323,14 +323,14 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
         ++share_n;
       }
     }
-    forcing_agrees += f_ok, forcing_compared += f_n, chaos_significant += c_sig;
     per_scheme << "With " << compare::md_kick_scheme(s) << " kicks (R = " << fmt(s.md.kick_ratio)
                << ") the measured forcing bias is within 2 SE of the discrete-forcing theory at " << f_ok
                << " of " << f_n << " points, and MD − DSMC(same kicks) exceeds 3 SE at " << c_sig << " of "
                << n << " points";
     if (share_n > 0)
       per_scheme << "; where MD − theory is resolved (> 3 SE, " << share_n
-                 << " points) the forcing is on average " << fmt(100 * share / share_n, 2) << " % of it";
+                 << (share_n == 1 ? " point" : " points") << ") the forcing is on average "
+                 << fmt(100 * share / share_n, 2) << " % of it (mean of forcing / (MD − theory))";
     per_scheme << ". ";
   }
   md << "\n**Findings.** " << per_scheme.str() << "The Sonine truncation is within 2 SE of zero at "
@@ -349,7 +349,7 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
 }  // namespace
 
 int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
-  std::string scale = "small", out_dir, finite_size;
+  std::string scale = "small", out_dir, finite_size, part_list;
   std::vector<std::string> sets;
   int jobs = 0;
   po::options_description desc(
@@ -362,7 +362,8 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
       "part. --scale full uses the scenes as they are (the reference box L = 105.3 where they say so);\n"
       "small replaces the sizes by md.particles=2000, dsmc.particles=20000, 10 snapshots (50 for the\n"
       "decomposition), a transient of 20 collision times. --set applies to every scene after the scale.\n"
-      "The estimated CPU time of each part is printed on stderr before it runs (--estimate: only that).\n"
+      "The estimated CPU time of each part (one idle core) is printed on stderr before it runs (--estimate:\n"
+      "only that). --parts runs some parts only, e.g. --parts decomposition for the decomposition alone.\n"
       "Defaults are shown as (=value).\n\noptions");
   desc.add_options()("help,h", "print this help and exit")(
       "scale", po::value(&scale)->default_value("small")->value_name("S"), "small or full")(
@@ -371,6 +372,9 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
       "tasks in parallel (0: one per hardware thread)")(
       "set", po::value(&sets)->value_name("KEY=VALUE")->composing(),
       "override a key of every scene (repeatable)")(
+      "parts", po::value(&part_list)->value_name("LIST"),
+      "run only these parts, comma separated: fig-distribution, fig-a2-vs-e, fig-density, fig-correlations, "
+      "decomposition (both protocols); default all")(
       "finite-size", po::value(&finite_size)->value_name("FILE"),
       "finite-size fits for the decomposition (default: data/finite_size.csv when it exists)")(
       "estimate",
@@ -390,10 +394,30 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
     throw compare::UsageError("--report-only: '" + out_dir + "' is not a directory of an earlier run");
   if (jobs < 0) throw compare::UsageError("--jobs: " + std::to_string(jobs) + " is outside [0, inf)");
   const int j = jobs == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : jobs;
+  // --parts: by scene file name (decomposition selects both of its parts).
+  std::vector<std::size_t> chosen;
+  {
+    std::set<std::string> names;
+    std::stringstream ls(part_list);
+    for (std::string name; std::getline(ls, name, ',');) {
+      name.erase(0, name.find_first_not_of(' '));
+      name.erase(name.find_last_not_of(' ') + 1);
+      bool known = false;
+      for (const auto& part : parts) known = known || name == part.scene;
+      if (!known)
+        throw compare::UsageError("--parts: '" + name +
+                                  "' is not one of fig-distribution, fig-a2-vs-e, fig-density, "
+                                  "fig-correlations, decomposition");
+      names.insert(name);
+    }
+    for (std::size_t k = 0; k < parts.size(); ++k)
+      if (part_list.empty() || names.count(parts[k].scene)) chosen.push_back(k);
+  }
   // Every scene is parsed before anything runs, so bad input writes nothing.
   std::vector<compare::Scene> scenes;
   std::vector<std::vector<std::string>> part_overrides;
-  for (const auto& part : parts) {
+  for (std::size_t k : chosen) {
+    const Part& part = parts[k];
     std::vector<std::string> o = scale == "small" ? small_scale : std::vector<std::string>{};
     if (scale == "small") o.insert(o.end(), part.small_sets.begin(), part.small_sets.end());
     o.insert(o.end(), part.sets.begin(), part.sets.end());
@@ -458,14 +482,15 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
                             : std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     total += wall;
     for (const auto& r : results) task_total += r.failed ? 0.0 : r.seconds;
-    std::string command = "granular compare " + std::string(parts[k].scene);
+    const Part& part = parts[chosen[k]];
+    std::string command = "granular compare " + std::string(part.scene);
     for (const auto& o : part_overrides[k]) command += " --set " + o;
-    report << section(parts[k], s, results, wall, reused, command);
+    report << section(part, s, results, wall, reused, command);
   }
   std::vector<DecompositionRun> runs;
-  for (std::size_t k = first_decomposition_part; k < scenes.size(); ++k)
-    runs.push_back({&scenes[k], &all_results[k], &inputs[k]});
-  report << decomposition_section(runs, finite_size_source);
+  for (std::size_t k = 0; k < scenes.size(); ++k)
+    if (chosen[k] >= first_decomposition_part) runs.push_back({&scenes[k], &all_results[k], &inputs[k]});
+  if (!runs.empty()) report << decomposition_section(runs, finite_size_source);
   report << "Total wall time: " << fmt(total, 4) << " s; total task time " << fmt(task_total, 4)
          << " s (sum over tasks of their own run times).\n";
   compare::write_file_atomic((fs::path(out_dir) / "report.md").string(), report.str());

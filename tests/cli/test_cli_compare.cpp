@@ -473,4 +473,13 @@ TEST_CASE("granular reproduce --estimate: the full scale's parts and their cost,
   CHECK_THAT(r.out, Contains("decomposition: 24 tasks") && Contains("decomposition-sync: 24 tasks") &&
                         Contains("fig-correlations: 6 tasks") && Contains("total: estimated CPU time"));
   CHECK(!fs::exists(dir));
+  // --parts decomposition: its two protocols only.
+  const auto d =
+      run_command(exe + " reproduce --scale full --estimate --parts decomposition --out " + dir.string());
+  REQUIRE(d.exit_code == 0);
+  CHECK_THAT(d.out, Contains("decomposition-sync: 24 tasks") && !Contains("fig-"));
+  const auto bad = run_command(exe + " reproduce --estimate --parts fig-x --out " + dir.string());
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.err, Contains("--parts: 'fig-x'"));
+  CHECK(!fs::exists(dir));
 }

@@ -1,7 +1,8 @@
 #pragma once
-// The finite-size fits of MD's a2 (data/finite_size.csv; format and meaning in
-// data/README.md): one row per (e, nu, kick_scheme, kick_ratio) with the
-// weighted least-squares fit a2(N) = a2_inf + slope x(N), x = 1/N or 1/L.
+// The finite-size fits of MD's a2 (data/finite_size.csv; its source and the
+// command that regenerates it: data/README.md): one row per (e, nu,
+// kick_scheme, kick_ratio) with the weighted least-squares fit
+// a2(N) = a2_inf + slope x(N), x = 1/N or 1/L.
 // This is the one reader of that file; the decomposition of MD - theory
 // (decomposition.hpp) takes its finite-size part from it.
 #include <cstdint>
