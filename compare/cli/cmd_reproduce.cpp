@@ -291,13 +291,13 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
                                                   : fmt(x.value, 3))
                : std::string("–");
   };
-  int sonine_small = 0, points = 0, fs_measured = 0;
+  int sonine_small = 0, points = 0, fs_measured = 0, md_points = 0;
   std::ostringstream per_scheme;
-  for (const auto& run : runs) {
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const DecompositionRun& run = runs[k];
     const compare::Scene& s = *run.scene;
-    int f_ok = 0, f_n = 0, c_sig = 0, n = 0;
+    int f_ok = 0, f_n = 0, f_sig = 0, c_sig = 0, c_n = 0, share_n = 0;
     double share = 0;
-    int share_n = 0;
     for (const auto& p : compare::scene_points(s)) {
       const compare::Decomposition d = compare::decompose(s, p, *run.results, *run.inputs);
       const auto* r = find(*run.results, Method::Md, p.index);
@@ -307,42 +307,52 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
          << pmx(d.sonine_truncation) << " | "
          << (d.finite_size_measured ? pmx(d.finite_size) : "not measured") << " | "
          << (d.finite_size_measured ? pmx(d.chaos_inf) : "not measured") << " |\n";
-      if (!std::isfinite(d.md_minus_theory.value)) continue;
-      ++n, ++points;
-      if (d.finite_size_measured) ++fs_measured;
-      if (std::isfinite(d.forcing_bias.value) && std::isfinite(d.forcing_bias_theory)) {
-        ++f_n;
-        if (std::abs(d.forcing_bias.value - d.forcing_bias_theory) <= 2 * d.forcing_bias.standard_error)
-          ++f_ok;
+      if (std::isfinite(d.forcing_bias.value)) {
+        if (std::abs(d.forcing_bias.value) > 3 * d.forcing_bias.standard_error) ++f_sig;
+        if (std::isfinite(d.forcing_bias_theory)) {
+          ++f_n;
+          if (std::abs(d.forcing_bias.value - d.forcing_bias_theory) <= 2 * d.forcing_bias.standard_error)
+            ++f_ok;
+        }
       }
+      // Every run has the same theory and exact-forcing DSMC (same seeds): counted once.
+      if (k == 0 && std::isfinite(d.sonine_truncation.value)) {
+        ++points;
+        if (std::abs(d.sonine_truncation.value) <= 2 * d.sonine_truncation.standard_error) ++sonine_small;
+      }
+      if (!std::isfinite(d.chaos.value)) continue;
+      ++c_n;
+      if (d.finite_size_measured) ++fs_measured;
       if (std::abs(d.chaos.value) > 3 * d.chaos.standard_error) ++c_sig;
-      if (std::abs(d.sonine_truncation.value) <= 2 * d.sonine_truncation.standard_error) ++sonine_small;
       if (std::isfinite(d.forcing_bias.value) &&
           std::abs(d.md_minus_theory.value) > 3 * d.md_minus_theory.standard_error) {
         share += d.forcing_bias.value / d.md_minus_theory.value;
         ++share_n;
       }
     }
+    md_points += c_n;
     per_scheme << "With " << compare::md_kick_scheme(s) << " kicks (R = " << fmt(s.md.kick_ratio)
-               << ") the measured forcing bias is within 2 SE of the discrete-forcing theory at " << f_ok
-               << " of " << f_n << " points, and MD − DSMC(same kicks) exceeds 3 SE at " << c_sig << " of "
-               << n << " points";
+               << ") the forcing bias is resolved (> 3 SE) at " << f_sig << " of " << f_n
+               << " points and within 2 SE of the discrete-forcing theory at " << f_ok << " of " << f_n
+               << "; MD − DSMC(same kicks) exceeds 3 SE at " << c_sig << " of " << c_n
+               << " points with an MD result";
     if (share_n > 0)
       per_scheme << "; where MD − theory is resolved (> 3 SE, " << share_n
                  << (share_n == 1 ? " point" : " points") << ") the forcing is on average "
                  << fmt(100 * share / share_n, 2) << " % of it (mean of forcing / (MD − theory))";
     per_scheme << ". ";
   }
-  md << "\n**Findings.** " << per_scheme.str() << "The Sonine truncation is within 2 SE of zero at "
-     << sonine_small << " of " << points << " points. The finite size is measured at " << fs_measured
-     << " of " << points << " points"
-     << (fs_measured < points
-             ? " (the others have no row of the finite-size table for their (e, nu, kicks, R) "
+  md << "\n**Findings.** " << per_scheme.str()
+     << "The Sonine truncation (K = " << (runs.empty() ? 0 : runs[0].scene->theory.order)
+     << ") is within 2 SE of zero at " << sonine_small << " of " << points
+     << " points. The finite size is measured at " << fs_measured << " of " << md_points << " MD points"
+     << (fs_measured < md_points
+             ? " (a point without it has no row of the finite-size table for its (e, nu, kicks, R) "
                "with N in its range)"
              : "")
      << ". Parts that share a run (the DSMC with exact forcing in Sonine and forcing, the kicked DSMC in "
-        "forcing "
-        "and chaos) are correlated, so their SEs do not add in quadrature to that of MD − theory.\n\n";
+        "forcing and chaos) are correlated, so their SEs do not add in quadrature to that of MD − "
+        "theory.\n\n";
   return md.str();
 }
 
