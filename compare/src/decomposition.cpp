@@ -145,15 +145,17 @@ std::vector<Column> decomposition_columns() {
   };
 }
 
+Cell part_cell(double x) { return std::isfinite(x) ? Cell(x) : Cell(std::string()); }
+
 void append_decomposition_cells(std::vector<Cell>& row, const Decomposition& d) {
   for (const Estimate* x : {&d.md_minus_theory, &d.sonine_truncation, &d.forcing_bias}) {
-    row.push_back(x->value);
-    row.push_back(x->standard_error);
+    row.push_back(part_cell(x->value));
+    row.push_back(part_cell(std::isfinite(x->value) ? x->standard_error : nan));
   }
-  row.push_back(d.forcing_bias_theory);
+  row.push_back(part_cell(d.forcing_bias_theory));
   for (const Estimate* x : {&d.finite_size, &d.chaos_inf}) {
-    row.push_back(x->value);
-    row.push_back(x->standard_error);
+    row.push_back(part_cell(x->value));
+    row.push_back(part_cell(std::isfinite(x->value) ? x->standard_error : nan));
   }
 }
 

@@ -706,9 +706,11 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results,
       const Estimate a = a2(Method::Md),
                      b = s.has(Method::DsmcMatched) ? a2(Method::DsmcMatched) : Estimate{nan, nan, 0};
       const double d = a.value - b.value, se = std::hypot(a.standard_error, b.standard_error);
-      row.push_back(d);
-      row.push_back(se);
-      row.push_back(d / se);
+      // Empty, not NaN, when a run is missing: with a decomposition these
+      // columns exist even when the scene has no dsmc-matched.
+      row.push_back(part_cell(d));
+      row.push_back(part_cell(std::isfinite(d) ? se : nan));
+      row.push_back(part_cell(d / se));
     }
     if (decomposition) append_decomposition_cells(row, decompose(s, p, results, in));
     if (s.has(Method::DsmcHs) && s.has(Method::TheoryHs))

@@ -206,7 +206,10 @@ TEST_CASE("The quick scene end to end at reduced size", "[cli][compare][e2e]") {
   std::getline(is, header);
   for (const char* col : {"a2_theory_hs", "a2_theory_mm", "a2_dsmc_hs", "a2_dsmc_hs_se", "a2_dsmc_mm",
                           "a2_md", "a2_md_se", "md_minus_dsmc", "md_minus_dsmc_pct", "md_minus_dsmc_nse",
-                          "dsmc_minus_theory_hs", "dsmc_minus_theory_mm", "nu_coll_ratio_md", "seconds_md"})
+                          "dsmc_minus_theory_hs", "dsmc_minus_theory_mm", "nu_coll_ratio_md", "seconds_md",
+                          // the decomposition of MD - theory (quick runs dsmc-hs and dsmc-matched)
+                          "md_minus_theory_hs", "sonine_truncation", "forcing_bias", "forcing_bias_theory",
+                          "md_minus_dsmc_matched", "finite_size", "md_inf_minus_dsmc_matched"})
     CHECK_THAT(header, Contains(col));
   int rows = 0;
   while (std::getline(is, line)) {
@@ -448,8 +451,9 @@ TEST_CASE("granular compare: the decomposition of MD - theory, with a finite-siz
   CHECK(num(1, "finite_size") == Approx(0.01).epsilon(1e-14));
   CHECK(num(1, "finite_size_se") == Approx(0.001).epsilon(1e-14));
   CHECK(num(1, "md_inf_minus_dsmc_matched") == Approx(num(1, "md_minus_dsmc_matched") - 0.01).margin(1e-15));
-  CHECK(csv_cell(rows, 2, "finite_size") == "nan");  // nu = 0.2: no row, not measured
-  CHECK(csv_cell(rows, 2, "md_inf_minus_dsmc_matched") == "nan");
+  CHECK(csv_cell(rows, 2, "finite_size").empty());  // nu = 0.2: no row, not measured (an empty cell)
+  CHECK(csv_cell(rows, 2, "finite_size_se").empty());
+  CHECK(csv_cell(rows, 2, "md_inf_minus_dsmc_matched").empty());
   // A malformed or missing finite-size file: one line naming it, exit 2, nothing run.
   { std::ofstream(dir / "bad.csv") << "e,nu\n"; }
   const auto bad = run_command(exe + " compare quick --set scene.methods=theory-hs,md --finite-size " +

@@ -62,6 +62,17 @@ double cell(const Table& t, const std::string& column, std::size_t row = 0) {
   FAIL("no column " << column);
   return 0;
 }
+// A part that is not available is an empty cell (not NaN) in the tables.
+bool empty(const Table& t, const std::string& column, std::size_t row = 0) {
+  const auto& cols = t.columns();
+  for (std::size_t k = 0; k < cols.size(); ++k)
+    if (cols[k].name == column) {
+      const std::string* text = std::get_if<std::string>(&t.rows().at(row).at(k));
+      return text && text->empty();
+    }
+  FAIL("no column " << column);
+  return false;
+}
 bool has_column(const Table& t, const std::string& column) {
   for (const auto& c : t.columns())
     if (c.name == column) return true;
@@ -240,10 +251,10 @@ TEST_CASE("decomposition: parts of absent methods and unmatched fits are empty",
     // No dsmc-matched in the scene: forcing and chaos are empty, Sonine is not.
     const Scene s = scene("theory-hs, dsmc-hs, md");
     const Table t = comparison_table(s, without(Method::DsmcMatched), in);
-    CHECK(std::isnan(cell(t, "forcing_bias")));
-    CHECK(std::isnan(cell(t, "forcing_bias_se")));
-    CHECK(std::isnan(cell(t, "md_minus_dsmc_matched")));
-    CHECK(std::isnan(cell(t, "md_inf_minus_dsmc_matched")));
+    CHECK(empty(t, "forcing_bias"));
+    CHECK(empty(t, "forcing_bias_se"));
+    CHECK(empty(t, "md_minus_dsmc_matched"));
+    CHECK(empty(t, "md_inf_minus_dsmc_matched"));
     CHECK(cell(t, "finite_size") == 0.03125);  // MD alone decides it
     CHECK(cell(t, "sonine_truncation") == 0.0078125);
     CHECK(cell(t, "md_minus_theory_hs") == 0.03125);
@@ -252,8 +263,8 @@ TEST_CASE("decomposition: parts of absent methods and unmatched fits are empty",
     // No dsmc-hs: Sonine and forcing are empty, chaos is not.
     const Scene s = scene("theory-hs, dsmc-matched, md");
     const Table t = comparison_table(s, without(Method::DsmcHs), in);
-    CHECK(std::isnan(cell(t, "sonine_truncation")));
-    CHECK(std::isnan(cell(t, "forcing_bias")));
+    CHECK(empty(t, "sonine_truncation"));
+    CHECK(empty(t, "forcing_bias"));
     CHECK(cell(t, "md_minus_dsmc_matched") == 0.0234375);
   }
   {

@@ -13,7 +13,8 @@
 //
 // and beside the measured forcing bias the discrete-forcing theory's own
 // a2_theory(scheme, R) - a2_theory(white noise) (theory/discrete_forcing.hpp).
-// A part whose method is absent from the scene, failed or not run is NaN.
+// A part whose method is absent from the scene, failed or not run is NaN
+// (an empty cell in the tables).
 #include <map>
 #include <vector>
 
@@ -66,6 +67,10 @@ struct Decomposition {
 /// The parts at one point of the scene's grid.
 Decomposition decompose(const Scene& s, const Point& p, const std::vector<MethodResult>& results,
                         const DecompositionInputs& in);
+
+/// A part's cell: the number, or an empty cell when it is not available
+/// (NaN: a method absent, failed or not run, a fit not matching).
+Cell part_cell(double x);
 
 /// The comparison.csv columns of the decomposition (md_minus_dsmc_matched
 /// itself is the chaos part and stays where it is), and one row's cells.
