@@ -185,7 +185,8 @@ MethodResult run_md(const Scene& s, const Task& t) {
   }
   if (sfac) {
     for (const auto& q : sfac->shells())
-      r.structure_factors.push_back({q.k, q.vectors, q.s_perp, q.s_par, q.s_nn});
+      r.structure_factors.push_back(
+          {q.k, q.vectors, q.s_perp, q.s_par, q.s_nn, q.tau_perp, q.tau_par, q.tau_nn, q.se_resolved});
     r.structure_factor_seconds = sf_seconds;
   }
   const Estimate P = pressure.estimate();

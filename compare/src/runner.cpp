@@ -235,7 +235,8 @@ std::string result_to_json(const Scene& s, const MethodResult& r) {
   if (!r.structure_factors.empty()) {
     auto& sf = j["structure_factors"] = json::array();
     for (const auto& q : r.structure_factors)
-      sf.push_back({q.k, q.vectors, estimate_json(q.s_perp), estimate_json(q.s_par), estimate_json(q.s_nn)});
+      sf.push_back({q.k, q.vectors, estimate_json(q.s_perp), estimate_json(q.s_par), estimate_json(q.s_nn),
+                    q.tau_perp, q.tau_par, q.tau_nn, q.se_resolved});
     j["structure_factor_seconds"] = r.structure_factor_seconds;
   }
   j["note"] = r.note;
@@ -335,9 +336,15 @@ bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r) 
                                   b.at(6).get<double>(), to_number(b.at(7)), to_number(b.at(8))});
   r.structure_factors.clear();
   if (j.contains("structure_factors")) {
-    for (const auto& q : j.at("structure_factors"))
-      r.structure_factors.push_back({q.at(0).get<double>(), q.at(1).get<int>(), estimate_from(q.at(2)),
-                                     estimate_from(q.at(3)), estimate_from(q.at(4))});
+    for (const auto& q : j.at("structure_factors")) {
+      StructureFactorRow row{q.at(0).get<double>(), q.at(1).get<int>(), estimate_from(q.at(2)),
+                             estimate_from(q.at(3)), estimate_from(q.at(4))};
+      if (q.size() > 5) {  // written since the autocorrelation times were added
+        row.tau_perp = q.at(5).get<double>(), row.tau_par = q.at(6).get<double>();
+        row.tau_nn = q.at(7).get<double>(), row.se_resolved = q.at(8).get<bool>();
+      }
+      r.structure_factors.push_back(row);
+    }
     r.structure_factor_seconds = j.at("structure_factor_seconds").get<double>();
   }
   r.note = j.at("note").get<std::string>();

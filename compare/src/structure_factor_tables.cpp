@@ -100,7 +100,12 @@ Table structure_factor_table(const Scene&, const std::vector<MethodResult>& resu
            {"S_par_theory", "m sigma^2/t^2", "fluctuating hydrodynamics"},
            {"S_nn", "1", "<|rho_k|^2>/N"},
            {"S_nn_se", "1", "standard error"},
-           {"S_nn_theory", "1", "fluctuating hydrodynamics"}});
+           {"S_nn_theory", "1", "fluctuating hydrodynamics"},
+           {"S_perp_tau", "1", "integrated autocorrelation time of the S_perp series [snapshot intervals]"},
+           {"S_par_tau", "1", "same, S_par"},
+           {"S_nn_tau", "1", "same, S_nn"},
+           {"se_resolved", "1",
+            "1: batches long enough that the SEs are short by at most 25 %; 0: understated"}});
   for (const auto& r : results) {
     if (!has_sf(r)) continue;
     const auto h = hydro_of(r);
@@ -108,7 +113,8 @@ Table structure_factor_table(const Scene&, const std::vector<MethodResult>& resu
       const auto l = h.longitudinal(q.k);
       t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, q.k, q.s_perp.value,
                  q.s_perp.standard_error, h.s_perp(q.k), q.s_par.value, q.s_par.standard_error, l.s_par,
-                 q.s_nn.value, q.s_nn.standard_error, l.s_nn});
+                 q.s_nn.value, q.s_nn.standard_error, l.s_nn, q.tau_perp, q.tau_par, q.tau_nn,
+                 q.se_resolved ? 1.0 : 0.0});
     }
   }
   return t;

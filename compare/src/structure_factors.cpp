@@ -180,9 +180,27 @@ void StructureFactorAccumulator::add(const VelocityView& p, const VelocityView& 
 std::vector<StructureFactorShell> StructureFactorAccumulator::shells() const {
   std::vector<StructureFactorShell> out;
   const double k1 = 2.0 * std::numbers::pi / o_.box;
-  for (std::size_t s = 0; s < shell_m2_.size(); ++s)
-    out.push_back({shell_m2_[s], k1 * std::sqrt(double(shell_m2_[s])), shell_vectors_[s], nn_[s].estimate(),
-                   par_[s].estimate(), perp_[s].estimate()});
+  // For exponentially decaying correlations rho(k) = phi^k, tau = (1 + phi)/(1 - phi),
+  // the mean of b consecutive values has variance (sigma^2/b) [tau - 2 phi (1 - phi^b)/
+  // (b (1 - phi)^2)] (the AR(1) sum of the autocovariances), so batches of b values
+  // understate the SE of the mean, sqrt(sigma^2 tau/n), by the factor
+  // sqrt(tau / [tau - 2 phi (1 - phi^b)/(b (1 - phi)^2)]): resolved while it is <= 1.25.
+  auto resolved = [](const BatchSeries& series) {
+    const double tau = series.autocorrelation_time(), b = static_cast<double>(series.batch_length());
+    const double phi = (tau - 1) / (tau + 1);
+    const double kept = tau - 2 * phi * (1 - std::pow(phi, b)) / (b * (1 - phi) * (1 - phi));
+    return kept > 0 && tau / kept <= 1.25 * 1.25;
+  };
+  for (std::size_t s = 0; s < shell_m2_.size(); ++s) {
+    StructureFactorShell q{shell_m2_[s],       k1 * std::sqrt(double(shell_m2_[s])),
+                           shell_vectors_[s],  nn_[s].estimate(),
+                           par_[s].estimate(), perp_[s].estimate()};
+    q.tau_nn = nn_[s].autocorrelation_time();
+    q.tau_par = par_[s].autocorrelation_time();
+    q.tau_perp = perp_[s].autocorrelation_time();
+    q.se_resolved = resolved(nn_[s]) && resolved(par_[s]) && resolved(perp_[s]);
+    out.push_back(q);
+  }
   return out;
 }
 

@@ -133,3 +133,60 @@ TEST_CASE("Structure factors: a planted transverse shear wave is recovered", "[c
     }
   }
 }
+
+TEST_CASE("Structure factors: the SE follows the correlation of the snapshots",
+          "[compare][structure_factors]") {
+  // A shear wave v_x = A_t cos(k1 z) on the first shell whose amplitude is an
+  // AR(1) series over the snapshots, A_t = phi A_{t-1} + sqrt(1 - phi^2) s G,
+  // phi = 0.8: the shell's S_perp series then has an integrated
+  // autocorrelation time near (1 + phi^2)/(1 - phi^2) = 4.6 snapshots (the
+  // square of a Gaussian AR(1) has correlations phi^(2k)), as the small-k
+  // transverse modes of a granular fluid do (docs/measurements/
+  // structure-factors.md). Its mean is known: T + s^2 (N/8 + 3/8)/3 (the
+  // planted-wave test above with E A^2 = s^2). Over 48 replicas of 512
+  // snapshots, z = (mean - expected)/SE has E z^2 = 15/13 for an SE from 16
+  // batches (Student t, 15 dof) with SD 1.84/sqrt(48) = 0.27 for the mean
+  // of z^2; allowed: 4 SD. The SE of independent snapshots would give
+  // E z^2 ~ 4.6 (13 SD away); an SE short by a factor 1.5 or more would fail.
+  const double T = 1.0, L = 20.0, s = 0.4;
+  const std::size_t n = 300;
+  const double k1 = 2 * std::numbers::pi / L;
+  const double expected = T + s * s * (n / 8.0 + 3.0 / 8) / 3;
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> g;
+  auto run = [&](int snapshots, double phi, bool wave) {
+    compare::StructureFactorAccumulator acc({.box = L, .k_max = 1.01 * k1});
+    double a = s * g(rng);
+    for (int t = 0; t < snapshots; ++t) {
+      a = phi * a + std::sqrt(1 - phi * phi) * s * g(rng);
+      const auto p = uniform_positions(n, L, rng);
+      auto v = test::maxwell_sample(n, T, rng);
+      if (wave)
+        for (std::size_t i = 0; i < n; ++i) v[i][0] += a * std::cos(k1 * p[i][2]);
+      acc.add(p, v);
+    }
+    const auto shells = acc.shells();
+    REQUIRE(shells.size() == 1);
+    return shells[0];
+  };
+  const int replicas = 48;
+  double z2 = 0, tau = 0;
+  for (int r = 0; r < replicas; ++r) {
+    const auto sh = run(512, 0.8, true);
+    CHECK(sh.se_resolved);
+    const double d = sh.s_perp.value - expected;
+    z2 += d * d / (sh.s_perp.standard_error * sh.s_perp.standard_error) / replicas;
+    tau += sh.tau_perp / replicas;
+  }
+  CHECK(z2 == Approx(15.0 / 13.0).margin(4 * 0.27));
+  // The measured correlation time is that of the wave's S_perp, diluted by
+  // the parts that are independent between snapshots (the ideal-gas noise
+  // and its cross term with the wave, ~10 % of the variance): about 4.2,
+  // between 3 and 5.
+  CHECK(tau > 3.0);
+  CHECK(tau < 5.0);
+  // 32 snapshots of a wave with phi = 0.95 (tau ~ 20): batches of at most 4
+  // snapshots cannot resolve it, flagged. Independent snapshots: not flagged.
+  CHECK_FALSE(run(32, 0.95, true).se_resolved);
+  CHECK(run(32, 0.0, false).se_resolved);
+}

@@ -70,6 +70,8 @@ struct StructureFactorRow {
   double k = 0;  ///< [1/sigma]
   int vectors = 0;
   Estimate s_perp, s_par, s_nn;
+  double tau_perp = 1, tau_par = 1, tau_nn = 1;  ///< autocorrelation times [snapshot intervals]
+  bool se_resolved = true;                       ///< StructureFactorShell::se_resolved
 };
 
 /// The result of one method at one point.

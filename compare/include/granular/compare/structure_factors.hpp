@@ -24,7 +24,15 @@
 // error ~1e-6, tested against a double-precision direct sum).
 // Per snapshot the value of a shell is the mean over its wavevectors; the
 // estimate is the mean over snapshots with the standard error of that mean
-// (compare::BatchMeans).
+// from batches of snapshots long enough to be independent
+// (compare::BatchSeries): at small k the transverse mode relaxes over many
+// snapshot intervals (docs/measurements/structure-factors.md), so the spread
+// of single snapshots understates the SE there. Each shell also reports the
+// integrated autocorrelation time tau of its series [snapshot intervals].
+// Batches of b snapshots, b not >> tau, understate the SE (by sqrt(2) at
+// b = 2 for tau = 3, exponential correlations), and b is at most S/16 for S
+// snapshots (fewer than 16: b = 1), so se_resolved says whether the
+// understatement is at most 25 % for all three series.
 #include <cstdint>
 #include <vector>
 
@@ -44,6 +52,8 @@ struct StructureFactorShell {
   double k = 0;     ///< [1/sigma]
   int vectors = 0;  ///< wavevectors in the shell (3, 6 or 4)
   Estimate s_nn, s_par, s_perp;
+  double tau_nn = 1, tau_par = 1, tau_perp = 1;  ///< autocorrelation times [snapshot intervals]
+  bool se_resolved = true;                       ///< the batches' SEs short by <= 25 % (all three)
 };
 
 /// The per-wavevector values of one snapshot (for tests and the theory comparison).
@@ -73,7 +83,7 @@ class StructureFactorAccumulator {
   std::vector<Ray> rays_;
   std::vector<int> shell_m2_, shell_vectors_;
   std::vector<int> mode_shell_;  // shell index of each mode (ray-major, j inner)
-  std::vector<BatchMeans> nn_, par_, perp_;
+  std::vector<BatchSeries> nn_, par_, perp_;
   StructureFactorModes modes_;
   std::size_t snapshots_ = 0;
 };
