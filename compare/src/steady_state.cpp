@@ -45,12 +45,32 @@ DriftTest drift_test(std::span<const double> x, std::uint64_t particles) {
   }
   d.lag1 = rss > 0 ? std::clamp(lag / rss, 0.0, 0.99) : 0.0;
   const double n_eff = double(n) * (1 - d.lag1) / (1 + d.lag1);
-  if (!(n_eff > 4) || !(rss > 0)) return d;
-  d.dof = n_eff - 3;
-  d.slope_se = std::sqrt(rss / d.dof / sxx);
-  d.t = d.slope / d.slope_se;
-  if (!std::isfinite(d.t)) return d;
-  d.p_value = 2 * gsl_cdf_tdist_Q(std::abs(d.t), d.dof);
+  if (!(rss > 0)) return d;
+  // Two tests of the slope, the more significant one counts (Bonferroni: its
+  // p doubled). (a) The least-squares slope against the quadratic fit's
+  // residuals with n_eff - 3 degrees of freedom (needs n_eff > 4). (b) The
+  // mean of the increments x_{k+1} - x_k against their spread, Student t
+  // with n - 2 degrees of freedom: the test for a gas that heats as a random
+  // walk with drift, each interval adding an independent increment (a TC
+  // model with tc too large), whose residuals of any smooth fit stay so
+  // correlated that (a) has almost no degrees of freedom left.
+  double best_p = 2.0;
+  if (n_eff > 4) {
+    const double dof = n_eff - 3, se = std::sqrt(rss / dof / sxx), t = d.slope / se;
+    const double p = std::isfinite(t) ? 2 * gsl_cdf_tdist_Q(std::abs(t), dof) : 2.0;
+    if (p < best_p) best_p = p, d.dof = dof, d.slope_se = se, d.t = t;
+  }
+  {
+    const double inc_mean = (x[n - 1] - x[0]) / double(n - 1);
+    double inc_ss = 0;
+    for (std::size_t k = 0; k + 1 < n; ++k)
+      inc_ss += (x[k + 1] - x[k] - inc_mean) * (x[k + 1] - x[k] - inc_mean);
+    const double dof = double(n) - 2, se = std::sqrt(inc_ss / dof / double(n - 1)), t = inc_mean / se;
+    const double p = inc_ss > 0 && std::isfinite(t) ? 2 * gsl_cdf_tdist_Q(std::abs(t), dof) : 2.0;
+    if (p < best_p) best_p = p, d.dof = dof, d.slope_se = se, d.t = t;
+  }
+  if (!(best_p <= 1)) return d;
+  d.p_value = std::min(1.0, 2 * best_p);
   // The fitted change over the run must also be large: beyond
   // drift_min_change of the mean and beyond 15 standard deviations of the T
   // of one Maxwellian snapshot of N particles, sqrt(2 / (3N)) T (the

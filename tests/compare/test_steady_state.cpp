@@ -74,6 +74,24 @@ TEST_CASE("Drift test: a heating series fires, short and constant ones do not", 
     INFO(d.describe());
     CHECK(d.drifting);
   }
+  // Heating as a random walk with drift, T_k = 12 + sum of k increments of
+  // mean 1.8 and SD 1 (the TC-model runaway of granular compare at
+  // e = 0.5, nu = 0.2, N = 500, tc = 0.5: T 12 -> 47 in 20 snapshots). The
+  // residuals of any smooth fit stay correlated (lag-1 often > 0.67, so
+  // n_eff <= 4); the increments' t is ~1.8 sqrt(19) = 7.8, far above the
+  // threshold (~4.0 at 18 degrees of freedom): every series must be found.
+  {
+    std::normal_distribution<double> z;
+    int walks = 0;
+    for (int m = 0; m < 200; ++m) {
+      std::vector<double> x{12.0};
+      for (int k = 1; k < 20; ++k) x.push_back(x.back() + 1.8 + z(rng));
+      const auto d = drift_test(x, 500);
+      if (!d.drifting) UNSCOPED_INFO("missed: " << d.describe() << ", lag1 " << d.lag1);
+      walks += d.drifting;
+    }
+    CHECK(walks == 200);
+  }
   // A significant but small trend (5 % of T over the run) is not a drift.
   {
     std::vector<double> x;

@@ -59,9 +59,15 @@ inline constexpr std::size_t min_drift_snapshots = 6;
 ///    finds no alarm in 960000 AR(1) series (N = 100 to 1e5, 10 to 100
 ///    snapshots, r up to 0.95, T fluctuations twice the Maxwellian ones;
 ///    with the factor 10 instead of 15 such series fired at ~5e-4).
+/// The slope is also tested as the mean of the increments x_{k+1} - x_k
+/// against their spread (Student t, n - 2 degrees of freedom): a gas that
+/// heats as a random walk with drift (each interval adds an independent
+/// increment, as under a TC model with tc too large) leaves residuals so
+/// correlated that n_eff has almost no degrees of freedom left. The more
+/// significant of the two tests counts, its p doubled (Bonferroni).
 /// The change is what matters physically: a drift of less than 10 % of T
-/// over the run is not reported. Fewer than min_drift_snapshots snapshots,
-/// or n_eff <= 4, cannot show a trend: never drifting.
+/// over the run is not reported. Fewer than min_drift_snapshots snapshots
+/// cannot show a trend: never drifting.
 DriftTest drift_test(std::span<const double> x, std::uint64_t particles);
 
 }  // namespace granular::compare
