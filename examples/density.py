@@ -26,10 +26,11 @@ def md_point(nu, seed, particles=2000, snapshots=80, interval=3.0, transient=30.
     sim.run_collisions(int(transient * particles / 2))
     s = sim.snapshot()
     t0, dt = s["time"], interval / s["collision_frequency"]
+    step = granular.md.kick_step(sim)  # snapshots uniform in the kick phase, as the CLI takes them
     sim.snapshot()
     a2 = []
     for k in range(1, snapshots + 1):
-        sim.run_until(t0 + k * dt)
+        sim.run_until(granular.md.snapshot_time(t0, dt, k, step, seed))
         a2.append(granular.stats.sonine(sim.snapshot()["v"], max_order=2)["a2"])
     return granular.stats.mean_and_se(a2)
 

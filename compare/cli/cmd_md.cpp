@@ -18,6 +18,7 @@
 #include "granular/compare/batch_means.hpp"
 #include "granular/compare/io.hpp"
 #include "granular/compare/runner.hpp"
+#include "granular/compare/snapshot_phase.hpp"
 #include "granular/compare/sonine_stats.hpp"
 #include "granular/compare/steady_state.hpp"
 #include "granular/compare/table.hpp"
@@ -48,6 +49,7 @@ constexpr int max_order = 5;
 struct Progress {
   int phase = 0;  // 0 transient, 1 sampling
   double t0 = 0, dt = 0;
+  double step = 0;  // kick step for the snapshot offsets (compare/snapshot_phase.hpp); 0: none
   int done = 0;
   std::uint64_t xyz_bytes = 0;
   std::vector<double> values;  // n_obs per finished snapshot
@@ -55,8 +57,8 @@ struct Progress {
   std::string encode() const {
     std::ostringstream os;
     os.precision(17);
-    os << "md-progress 1 " << phase << ' ' << std::hexfloat << t0 << ' ' << dt << ' ' << std::dec << done
-       << ' ' << xyz_bytes << ' ' << values.size();
+    os << "md-progress 2 " << phase << ' ' << std::hexfloat << t0 << ' ' << dt << ' ' << step << ' '
+       << std::dec << done << ' ' << xyz_bytes << ' ' << values.size();
     for (double v : values) os << ' ' << std::hexfloat << v;
     return os.str();
   }
@@ -66,12 +68,15 @@ struct Progress {
     int version = 0;
     Progress p;
     std::size_t n = 0;
-    std::string t0, dt;
-    is >> tag >> version >> p.phase >> t0 >> dt >> p.done >> p.xyz_bytes >> n;
-    if (!is || tag != "md-progress" || version != 1)
+    std::string t0, dt, step = "0";
+    is >> tag >> version >> p.phase >> t0 >> dt;
+    if (version == 2) is >> step;  // version 1 (no snapshot offsets) resumes without them
+    is >> p.done >> p.xyz_bytes >> n;
+    if (!is || tag != "md-progress" || (version != 1 && version != 2))
       throw std::runtime_error("checkpoint carries no md run progress");
     p.t0 = std::strtod(t0.c_str(), nullptr);
     p.dt = std::strtod(dt.c_str(), nullptr);
+    p.step = std::strtod(step.c_str(), nullptr);
     p.values.resize(n);
     for (auto& v : p.values) {
       std::string x;
@@ -336,6 +341,9 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
             "--transient = " + compare::format_double(transient) +
             " gave no collisions to measure the collision time over: give --transient >= 1");
       prog.dt = interval / s.collision_frequency;
+      // Snapshots a random fraction of a kick step late (uniform kick phase); the step is fixed
+      // here, so that a resumed run computes the same snapshot times.
+      prog.step = compare::kick_step(sim->params(), sim->kick_interval());
     }
     prog.phase = 1;
     (void)sim->snapshot();
@@ -344,7 +352,8 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
   std::vector<compare::BatchSeries> acc(n_obs);  // SE from batches of snapshots long enough to be independent
   for (std::size_t k = 0; k < prog.values.size(); ++k) acc[k % n_obs].add(prog.values[k]);
   for (int k = prog.done + 1; k <= snapshots; ++k) {
-    sim->run_until(prog.t0 + k * prog.dt);
+    // A random fraction of a kick period late: uniform in the phase of synchronous kicks.
+    sim->run_until(compare::snapshot_time(prog.t0, prog.dt, k, prog.step, sim->params().seed));
     if (sim->interrupted()) return stopped();
     const md::Snapshot s = sim->snapshot();
     const compare::VelocityView v(s.vx, s.vy, s.vz, s.particles, s.stride);

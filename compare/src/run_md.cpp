@@ -10,6 +10,7 @@
 #include "granular/compare/collision_stats.hpp"
 #include "granular/compare/correlations.hpp"
 #include "granular/compare/observables.hpp"
+#include "granular/compare/snapshot_phase.hpp"
 #include "granular/compare/structure_factors.hpp"
 #include "granular/md/params.hpp"
 #include "granular/md/simulation.hpp"
@@ -92,6 +93,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
         " gave no collisions to measure the collision time over: give sampling.transient >= 1");
   const double dt = s.sampling.interval / first.collision_frequency;
   const double t0 = sim.time();
+  const double step = kick_step(p, sim.kick_interval());  // snapshot offsets: uniform kick phase
 
   SnapshotObservables obs(s.max_order, s.wants("distribution") || s.wants("tail"));
   const bool chaos = s.wants("correlations");
@@ -121,7 +123,8 @@ MethodResult run_md(const Scene& s, const Task& t) {
   std::uint64_t collisions = 0, kicks = 0;
   double kick_interval = 0;
   for (int k = 1; k <= s.sampling.snapshots; ++k) {
-    sim.run_until(t0 + k * dt);
+    // A random fraction of a kick period late: uniform in the phase of synchronous kicks.
+    sim.run_until(snapshot_time(t0, dt, k, step, p.seed));
     if (sim.interrupted()) throw Interrupted("interrupted");
     const md::Snapshot snap = sim.snapshot();
     const VelocityView v(snap.vx, snap.vy, snap.vz, snap.particles, snap.stride);

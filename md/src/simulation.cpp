@@ -316,6 +316,7 @@ Snapshot Simulation::snapshot() {
     s.mean_temperature = s.temperature;
   }
   s.kick_interval = m.p.forcing > 0 ? m.kick_dt : 0.0;
+  s.next_kick = m.next_kick;
   s.tc = m.p.tc;
   s.x = &m.part[0].x;
   s.y = &m.part[0].y;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "bindings.hpp"
+#include "granular/compare/snapshot_phase.hpp"
 #include "granular/dsmc/gas.hpp"
 #include "granular/dsmc/params.hpp"
 #include "granular/md/params.hpp"
@@ -146,6 +147,7 @@ py::dict md_snapshot(const md::Snapshot& s, py::handle owner) {
   d["pressure"] = s.pressure;
   d["collisional_pressure"] = s.collisional_pressure;
   d["kick_interval"] = s.kick_interval;
+  d["next_kick"] = s.next_kick;
   d["tc"] = s.tc;
   d["momentum"] = py::make_tuple(s.momentum[0], s.momentum[1], s.momentum[2]);
   // x, y, z and vx, vy, vz are adjacent doubles of one particle record.
@@ -257,6 +259,16 @@ void bind_md(py::module_ m) {
       .def_property_readonly("interrupted", &md::Simulation::interrupted);
   m.def("enskog_collision_frequency", &md::enskog_collision_frequency, py::arg("n"), py::arg("chi"),
         py::arg("T"), "4 sqrt(pi) n chi sqrt(T) (docs/physics.md, Enskog theory, a2 = 0).");
+  m.def(
+      "kick_step", [](const md::Simulation& s) { return compare::kick_step(s.params(), s.kick_interval()); },
+      py::arg("sim"),
+      "The step between synchronous kick instants now [t]; 0 for pair kicks or no forcing "
+      "(compare/snapshot_phase.hpp).");
+  m.def("snapshot_time", &compare::snapshot_time, py::arg("t0"), py::arg("dt"), py::arg("k"), py::arg("step"),
+        py::arg("seed"),
+        "Time of the CLI's snapshot k >= 1: t0 + k dt plus a random fraction (a hash of seed and k) of "
+        "min(step, dt), so that snapshots sample the kick phase uniformly; the CLI takes step = "
+        "kick_step(sim) once, after the transient.");
 }
 
 }  // namespace granular::python

@@ -37,10 +37,11 @@ def test_md_replays_cli_bit_for_bit():
     sim.run_collisions(int(20 * 1000 / 2))
     s = sim.snapshot()
     t0, dt = s["time"], 2 / s["collision_frequency"]
+    step = granular.md.kick_step(sim)  # the CLI's snapshots sample the kick phase uniformly
     sim.snapshot()
     a2, T = [], []
     for k in range(1, 5):
-        sim.run_until(t0 + k * dt)
+        sim.run_until(granular.md.snapshot_time(t0, dt, k, step, 5))
         s = sim.snapshot()
         st = granular.stats.sonine(s["v"], max_order=5)
         a2.append(st["a2"])

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "granular/compare/batch_means.hpp"
+#include "granular/compare/snapshot_phase.hpp"
 #include "granular/compare/sonine_stats.hpp"
 #include "granular/md/simulation.hpp"
 #include "granular/theory/enskog.hpp"
@@ -210,7 +211,8 @@ Forced measure_forced(md::Simulation& sim, double transient, double interval, in
   };
   const double t0 = sim.time();
   for (int k = 1; k <= snapshots; ++k) {
-    sim.run_until(t0 + k * dt);
+    sim.run_until(compare::snapshot_time(t0, dt, k, compare::kick_step(sim.params(), sim.kick_interval()),
+                                         sim.params().seed));  // uniform in the kick phase
     const md::Snapshot s = sim.snapshot();
     const auto st = compare::sonine_statistics(compare::VelocityView(s.vx, s.vy, s.vz, s.particles, s.stride),
                                                {.max_order = 3});

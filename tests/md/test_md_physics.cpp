@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "granular/compare/batch_means.hpp"
+#include "granular/compare/snapshot_phase.hpp"
 #include "granular/compare/sonine_stats.hpp"
 #include "granular/md/simulation.hpp"
 #include "granular/theory/closed_forms.hpp"
@@ -55,7 +56,8 @@ Measured measure(md::Simulation& sim, double transient, double interval, int sna
   const double n = sim.geometry().number_density;
   const double t0 = sim.time();
   for (int k = 1; k <= snapshots; ++k) {
-    sim.run_until(t0 + k * dt);
+    sim.run_until(compare::snapshot_time(t0, dt, k, compare::kick_step(sim.params(), sim.kick_interval()),
+                                         sim.params().seed));  // uniform in the kick phase
     const md::Snapshot s = sim.snapshot();
     const auto st = compare::sonine_statistics(velocities(s), {.max_order = 2});
     T.add(s.mean_temperature);

@@ -70,6 +70,7 @@ struct Snapshot {
   double pressure = 0;
   double collisional_pressure = 0;   ///< the collision (virial) part alone
   double kick_interval = 0;          ///< the mean kick interval in use [t] (0: unforced)
+  double next_kick = 0;              ///< time of the next kick [t] (infinite: unforced)
   double tc = 0;                     ///< TC-model threshold in use [t] (0: off)
   std::array<double, 3> momentum{};  ///< total momentum [m sigma/t]
   const double* x = nullptr;
