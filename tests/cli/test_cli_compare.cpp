@@ -271,8 +271,9 @@ TEST_CASE("granular reproduce writes every part's tables, figures and a report (
         granular::test::csv_rows(slurp((dir / "fig-correlations" / "structure_factors.csv").string()));
     REQUIRE(rows.size() > 1);
     const std::vector<std::string> cols = {
-        "method", "e",        "nu",           "k",    "S_perp",  "S_perp_se",  "S_perp_theory",
-        "S_par",  "S_par_se", "S_par_theory", "S_nn", "S_nn_se", "S_nn_theory"};
+        "method",    "e",        "nu",           "k",    "S_perp",  "S_perp_se",   "S_perp_theory",
+        "S_par",     "S_par_se", "S_par_theory", "S_nn", "S_nn_se", "S_nn_theory", "S_perp_tau",
+        "S_par_tau", "S_nn_tau", "se_resolved"};
     CHECK(rows[0] == cols);
     // The theory is defined at every measured k (positive, finite).
     for (std::size_t i = 1; i < rows.size(); ++i)
