@@ -8,7 +8,7 @@
 //   sweep.cpp           the re-prediction sweep after a synchronous kick
 //   kick_schemes.hpp    the kick dispatch and the random-pair scheme (inline)
 //   kick_schemes.cpp    the synchronous schemes (all particles, a subset)
-//   forcing.hpp         the kick laws, pure functions without engine state
+//   core/kicks.hpp      the kick laws (shared with the DSMC), pure functions
 //   invariants.cpp      validate_state and the per-event overlap checks
 //   checkpoint.cpp      serialisation
 //   calendar.hpp, cells.hpp, records.hpp  the data structures

@@ -12,30 +12,11 @@ namespace granular::md {
 /// as for a pair kick.
 void Simulation::Impl::subset_kick() {
   const std::uint32_t nk = static_cast<std::uint32_t>(p.kicked_particles);
-  const bool complement = 2ull * nk > N;
-  const std::uint32_t draw = complement ? N - nk : nk;
-  if (kick_mark.size() != N) kick_mark.assign(N, 0);
-  kick_drawn.clear();
-  while (kick_drawn.size() < draw) {
-    const auto i = static_cast<std::uint32_t>(rng_forcing.below(N));
-    if (!kick_mark[i]) kick_mark[i] = 1, kick_drawn.push_back(i);
-  }
-  kick_chosen.clear();
-  if (complement) {
-    for (std::uint32_t i = 0; i < N; ++i)
-      if (!kick_mark[i]) kick_chosen.push_back(i);
-  } else {
-    kick_chosen = kick_drawn;
-  }
-  for (const std::uint32_t i : kick_drawn) kick_mark[i] = 0;  // O(draw), not O(N)
-  const double sd = forcing::mean_removed_kick_sd(p.forcing, kick_dt, nk);
-  double m[3] = {0, 0, 0}, before = 0, after = 0;
-  kick_w.resize(3 * static_cast<std::size_t>(nk));
-  for (std::uint32_t k = 0; k < nk; ++k) {
-    forcing::draw_kick(rng_forcing, sd, kick_w[3 * k], kick_w[3 * k + 1], kick_w[3 * k + 2]);
-    for (int c = 0; c < 3; ++c) m[c] += kick_w[3 * k + c];
-  }
-  forcing::mean_kick(m, nk);
+  core::kicks::draw_subset(
+      N, nk, [&](std::uint64_t n) { return rng_forcing.below(n); }, kick_mark, kick_drawn, kick_chosen);
+  const auto m = core::kicks::subset_kick_vectors(
+      nk, core::kicks::mean_removed_sd(p.forcing, kick_dt, nk), [&] { return rng_forcing.normal(); }, kick_w);
+  double before = 0, after = 0;
   for (std::uint32_t k = 0; k < nk; ++k) {
     Particle& q = part[kick_chosen[k]];
     advance(q);
@@ -59,16 +40,13 @@ void Simulation::Impl::synchronous_kick() {
   // component; the mean kick is removed (momentum conserved) and the
   // kicks scaled by sqrt(N/(N-1)) so that each still has that variance.
   sync_all();
-  const double sd = forcing::mean_removed_kick_sd(p.forcing, kick_dt, N);
-  double m[3] = {0, 0, 0};
-  for (auto& q : part) {
-    double wx, wy, wz;
-    forcing::draw_kick(rng_forcing, sd, wx, wy, wz);
-    q.vx += wx, q.vy += wy, q.vz += wz;
-    m[0] += wx, m[1] += wy, m[2] += wz;
-    ++q.count;
-  }
-  forcing::mean_kick(m, N);
+  const auto m = core::kicks::synchronous_kicks(
+      N, core::kicks::mean_removed_sd(p.forcing, kick_dt, N), [&] { return rng_forcing.normal(); },
+      [&](std::uint32_t i, double wx, double wy, double wz) {
+        Particle& q = part[i];
+        q.vx += wx, q.vy += wy, q.vz += wz;
+        ++q.count;
+      });
   for (auto& q : part) q.vx -= m[0], q.vy -= m[1], q.vz -= m[2];
   note_kinetic_change(recompute_kinetic() - kinetic);
   cnt.kicks += N;

@@ -1,9 +1,11 @@
 #pragma once
 // The kick schemes (docs/physics.md, "Forcing"), inline part: the dispatch
 // the event loop calls, and the random-pair scheme, which runs several times
-// per collision and must inline into the loop.
+// per collision and must inline into the loop. The kick laws themselves
+// (kick scale, pair, Poisson wait, subset step) are core/kicks.hpp's, shared
+// with the DSMC.
 #include "engine.hpp"
-#include "forcing.hpp"
+#include "granular/core/kicks.hpp"
 
 namespace granular::md {
 
@@ -20,7 +22,7 @@ inline void Simulation::Impl::schedule_first_kick() {
 }
 
 inline double Simulation::Impl::pair_kick_wait() {
-  return forcing::pair_kick_wait(rng_forcing.exponential(), kick_dt, N);
+  return core::kicks::pair_kick_wait(rng_forcing.exponential(), kick_dt, N);
 }
 
 inline void Simulation::Impl::pair_kick() {
@@ -29,14 +31,14 @@ inline void Simulation::Impl::pair_kick() {
   std::uint32_t i, j;
   draw_pair(rng_forcing, i, j);
   double wx, wy, wz;
-  forcing::draw_kick(rng_forcing, forcing::kick_sd(p.forcing, kick_dt), wx, wy, wz);
+  core::kicks::kick_vector(
+      core::kicks::kick_sd(p.forcing, kick_dt), [&] { return rng_forcing.normal(); }, wx, wy, wz);
   Particle& a = part[i];
   Particle& b = part[j];
   advance(a);
   advance(b);
   const double before = a.vx * a.vx + a.vy * a.vy + a.vz * a.vz + b.vx * b.vx + b.vy * b.vy + b.vz * b.vz;
-  a.vx += wx, a.vy += wy, a.vz += wz;
-  b.vx -= wx, b.vy -= wy, b.vz -= wz;
+  core::kicks::apply_pair_kick(a.vx, a.vy, a.vz, b.vx, b.vy, b.vz, wx, wy, wz);
   const double after = a.vx * a.vx + a.vy * a.vy + a.vz * a.vz + b.vx * b.vx + b.vy * b.vy + b.vz * b.vz;
   note_kinetic_change(0.5 * (after - before));
   ++a.count;
@@ -61,17 +63,18 @@ inline void Simulation::Impl::pair_kick() {
   }
 }
 
-/// A random pair i != j, uniform.
+/// A random pair i != j, uniform (core::kicks::draw_pair on the stream rng).
 inline void Simulation::Impl::draw_pair(detail::Rng& rng, std::uint32_t& i, std::uint32_t& j) const {
-  i = static_cast<std::uint32_t>(rng.below(N));
-  j = static_cast<std::uint32_t>(rng.below(N - 1));
-  if (j >= i) ++j;
+  core::kicks::draw_pair(
+      N, [&](std::uint64_t n) { return rng.below(n); }, i, j);
 }
 
 /// Interval between synchronous kick instants: kick_dt, or kick_dt N_k / N
 /// when only N_k particles are kicked per step.
 inline double Simulation::Impl::kick_step() const {
-  return subset_kicks() ? forcing::subset_step(kick_dt, static_cast<double>(p.kicked_particles), N) : kick_dt;
+  return subset_kicks()
+             ? core::kicks::subset_step_interval(kick_dt, static_cast<double>(p.kicked_particles), N)
+             : kick_dt;
 }
 
 inline bool Simulation::Impl::subset_kicks() const {

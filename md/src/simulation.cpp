@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "engine.hpp"
+#include "granular/core/enskog.hpp"
 #include "kick_schemes.hpp"
 
 namespace granular::md {
@@ -103,9 +104,9 @@ void Simulation::Impl::place_on_lattice() {
   if (T0 == 0) {
     if (p.forcing > 0 && p.restitution < 1)
       // Energy balance of the brief with a2 = 0: T^{3/2} = 3F / (2 sqrt(pi)(1-e^2) n chi).
-      T0 = std::pow(3.0 * p.forcing /
-                        (2.0 * std::sqrt(std::numbers::pi) * (1.0 - p.restitution * p.restitution) *
-                         g.number_density * g.chi),
+      // pow(., 2/3), not core::steady_temperature's cbrt(t32^2): they differ in
+      // the last bit, and the recorded trajectories pin this one.
+      T0 = std::pow(core::steady_temperature_three_halves(p.forcing, p.restitution, g.number_density, g.chi),
                     2.0 / 3.0);
     else
       T0 = 1.0;
@@ -136,7 +137,8 @@ void Simulation::Impl::start() {
     const double T = 2.0 * kinetic / (3.0 * N);
     kick_dt = p.kick_interval > 0
                   ? p.kick_interval
-                  : 1.0 / (p.kick_frequency_ratio * enskog_collision_frequency(g.number_density, g.chi, T));
+                  : core::kicks::kick_interval(p.kick_frequency_ratio,
+                                               enskog_collision_frequency(g.number_density, g.chi, T));
     schedule_first_kick();
   }
   predict_all();
@@ -191,14 +193,15 @@ void Simulation::Impl::window_check() {
     if (p.collapse_ratio > 0) collapse_error(inf);
     return;
   }
-  const double rate = 2.0 * coll / (N * dt);
+  const double rate = core::kicks::measured_collision_frequency(coll, N, dt);
   // Enskog's rate at the window's time-averaged temperature, so that fast
   // cooling alone does not look like a runaway.
   const double T = 2.0 * (est_ke_integral + kinetic * (now - ke_t)) / (3.0 * N * dt);
   est_ke_integral = -kinetic * (now - ke_t);  // the next window starts now
   const double enskog = enskog_collision_frequency(g.number_density, g.chi, T);
   if (p.collapse_ratio > 0 && rate > p.collapse_ratio * enskog) collapse_error(rate / enskog);
-  if (p.forcing > 0 && p.kick_interval == 0) kick_dt = 1.0 / (p.kick_frequency_ratio * rate);
+  if (p.forcing > 0 && p.kick_interval == 0)
+    kick_dt = core::kicks::kick_interval(p.kick_frequency_ratio, rate);
   cal.build(ev.data(), N, now);  // re-tune the bucket width to the present event rate
 }
 

@@ -36,16 +36,27 @@ inline double enskog_cooling_rate(double e, double n, double chi, double T, doub
          (1.0 + 3.0 * a2 / 16.0);
 }
 
-/// Steady temperature of the energy balance 2F = zeta T:
+/// T^{3/2} of the steady state of the energy balance 2F = zeta T:
 ///   T^{3/2} = 3F / (2 sqrt(pi)(1 - e^2) n chi (1 + 3 a2/16)),
 /// for F > 0 and e < 1 (e = 1 has no steady state: T grows as 2Ft).
 /// `kernel_factor` multiplies T^{3/2}: 1 for hard spheres, 4/3 for
 /// pseudo-Maxwell molecules, whose loss is 3/4 of the hard spheres' at the
 /// same T (dsmc/README.md).
+inline double steady_temperature_three_halves(double F, double e, double n, double chi, double a2 = 0.0,
+                                              double kernel_factor = 1.0) noexcept {
+  return kernel_factor * 3.0 * F /
+         (2.0 * std::sqrt(std::numbers::pi) * (1.0 - e * e) * n * chi * (1.0 + 3.0 * a2 / 16.0));
+}
+
+/// Steady temperature of the energy balance, T = (T^{3/2})^{2/3} taken as
+/// cbrt(t32^2) (steady_temperature_three_halves). md's initial temperature
+/// takes pow(t32, 2/3) of the same t32 instead, which rounds differently in
+/// the last bit for most arguments; its recorded trajectories
+/// (tests/md/test_md_trajectory.cpp) pin that choice, and the DSMC's results
+/// pinned by seed pin this one.
 inline double steady_temperature(double F, double e, double n, double chi, double a2 = 0.0,
                                  double kernel_factor = 1.0) noexcept {
-  const double t32 = kernel_factor * 3.0 * F /
-                     (2.0 * std::sqrt(std::numbers::pi) * (1.0 - e * e) * n * chi * (1.0 + 3.0 * a2 / 16.0));
+  const double t32 = steady_temperature_three_halves(F, e, n, chi, a2, kernel_factor);
   return std::cbrt(t32 * t32);
 }
 

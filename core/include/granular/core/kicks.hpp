@@ -21,10 +21,11 @@
 //
 // Pure inline functions without engine state. The random variates come from
 // the caller (`normal()`: a standard normal variate; `below(n)`: a uniform
-// integer in [0, n)), so either engine's generator feeds them. The arithmetic
-// is that of md/src/simulation.cpp (the same operations in the same order),
-// so that an engine calling these functions computes bit for bit what md/
-// computed before them; tests/core/test_kicks.cpp checks it.
+// integer in [0, n)), so either engine's generator feeds them. md/ and dsmc/
+// both call them. The arithmetic is that of md's engine before these were
+// factored out (the same operations in the same order), so that md's
+// recorded trajectories (tests/md/test_md_trajectory.cpp) are unchanged;
+// tests/core/test_kicks.cpp checks it against md's former expressions.
 #include <array>
 #include <cmath>
 #include <cstdint>
