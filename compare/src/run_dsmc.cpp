@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
-#include <numbers>
 #include <string>
 
 #include "engines.hpp"
@@ -33,7 +32,7 @@ dsmc::Params dsmc_params(const Scene& s, const Task& t) {
     p.kick_ratio = s.md.kick_ratio;
     if (s.md.kicked_particles != 0) {
       const double md_particles =
-          s.md.box ? std::round(t.point.nu * 6.0 * *s.md.box * *s.md.box * *s.md.box / std::numbers::pi)
+          s.md.box ? std::round(theory::number_density(t.point.nu) * *s.md.box * *s.md.box * *s.md.box)
                    : static_cast<double>(*s.md.particles);
       const double nk = std::round(static_cast<double>(s.md.kicked_particles) *
                                    static_cast<double>(p.particles) / md_particles);

@@ -50,6 +50,7 @@
 #include <immintrin.h>
 #endif
 
+#include "granular/core/enskog.hpp"
 #include "granular/core/kicks.hpp"
 #include "random.hpp"
 
@@ -237,8 +238,9 @@ struct Gas::Impl {
         kappa(params.majorant),
         bulk(rng),
         kicked(params.forcing_scheme != ForcingScheme::Exact && params.forcing > 0.0) {
-    const double n = 6.0 * p.volume_fraction / std::numbers::pi;
-    rate_prefactor = n * chi_carnahan_starling(p.volume_fraction) * std::numbers::pi;
+    const double n = core::number_density(p.volume_fraction),
+                 chi = core::chi_carnahan_starling(p.volume_fraction);
+    rate_prefactor = n * chi * std::numbers::pi;
     tau_ref = reference_collision_time(p);
     const double T0 = p.initial_temperature > 0.0 ? p.initial_temperature : reference_temperature(p);
     double mean[3] = {0, 0, 0};
@@ -270,9 +272,8 @@ struct Gas::Impl {
       // md's rule (core/kicks.hpp): Enskog's collision frequency at the
       // initial temperature, re-estimated from the measured rate every N
       // collisions (reestimate_kick_interval).
-      const double nu0 =
-          4.0 * std::sqrt(std::numbers::pi) * n * chi_carnahan_starling(p.volume_fraction) * std::sqrt(T0);
-      set_kick_interval(core::kicks::kick_interval(p.kick_ratio, nu0));
+      set_kick_interval(
+          core::kicks::kick_interval(p.kick_ratio, core::enskog_collision_frequency(n, chi, T0)));
       schedule_next_kick(0.0);
     }
   }
