@@ -1,5 +1,8 @@
 add_library(granular_dsmc
   src/gas.cpp
+  src/kicks.cpp
+  src/loop_hs.cpp
+  src/loop_mm.cpp
   src/params.cpp
   src/random.cpp
 )

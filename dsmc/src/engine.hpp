@@ -1,0 +1,320 @@
+#pragma once
+// The state-owning core of the DSMC engine (internal to dsmc/): the
+// parameters and particles, the random-number blocks, the energy
+// bookkeeping, the hot state of the event loops and the operations every
+// loop shares (pair choice, exact forcing increments, the collision rule),
+// inline so that they compile into the loops. The loops and the rest are
+// member functions defined beside their subject (dsmc/README.md, "Source
+// layout"):
+//   gas.cpp       setup (initial Maxwellian), temperature and majorant,
+//                 advance_to's dispatch, snapshots, the public API
+//   loop_hs.cpp   the hard-sphere loop in blocks of candidates
+//   loop_mm.cpp   the pseudo-Maxwell loop
+//   kicks.hpp     kick events inside a loop: schedule, dispatch, pair kicks
+//   kicks.cpp     synchronous steps, re-estimation of the kick interval
+//   store.hpp     particle records and their store
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <vector>
+
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
+#include "granular/dsmc/gas.hpp"
+#include "random.hpp"
+#include "store.hpp"
+
+namespace granular::dsmc {
+
+namespace detail {
+
+constexpr int ring_size =
+    16;  // pseudo-Maxwell: candidate pairs drawn ahead so their particles can be prefetched
+constexpr int hs_block = 16;  // hard spheres: candidates per block (Gas::Impl::loop_hs)
+
+/// How an event loop applies the forcing: not at all (F = 0), by exact
+/// increments of the candidates' particles, or by kick events (core/kicks.hpp).
+enum class Drive { None, Exact, Kicks };
+
+}  // namespace detail
+
+using detail::CompensatedSum;
+using detail::Drive;
+using detail::hs_block;
+using detail::Particle;
+using detail::ParticleStore;
+using detail::ring_size;
+
+/// The engine's state and the operations its event loops share.
+struct Gas::Impl {
+  Params p;
+  std::size_t N;
+  double e, F;
+  double sqrt_2F;
+  double invN;
+  double rate_prefactor;  ///< n chi pi
+  double tau_ref;
+  ParticleStore parts;
+  detail::Xoshiro256pp rng;
+  const detail::ZigguratTables& zn = detail::normal_tables();
+  const detail::ZigguratTables& ze = detail::exponential_tables();
+
+  double t = 0;
+  double C[3] = {0, 0, 0};
+  double energy = 0;  ///< E of the stored state up to the unfolded partial sums (pending forcing excluded)
+  double sum_t = 0;   ///< sum of the particles' t_i (pending forcing time = N t - sum_t)
+  double E0 = 0;
+  CompensatedSum injected, dissipated;
+  // Plain partial sums of up to `partial_len` terms, folded into the compensated
+  // sums: keeps Neumaier's data-dependent branch out of the hot loop while the
+  // rounding error stays that of 256-term sums.
+  double injected_partial = 0, dissipated_partial = 0;
+  unsigned partial_terms = 0;
+  static constexpr unsigned partial_len = 256;
+  std::uint64_t collisions = 0, candidates = 0, kicks = 0, violations = 0;
+  double g_max = 0;   ///< majorant: relative speed (hs) or gbar (mm)
+  double kappa;       ///< hs: g_max / sqrt(2 T) at each refresh (Params::majorant)
+  double excess = 0;  ///< sum over violations of (ratio - 1): the acceptance probability not applied
+  std::uint32_t ring[ring_size][2];  ///< pseudo-Maxwell
+  int ring_pos = 0;
+  std::uint32_t pairs[2][hs_block][2];  ///< hard spheres: this block's pairs and the next block's
+  int pairs_half = 0;
+  // Random numbers in blocks (src/random.hpp): raw words (pair indices,
+  // uniforms), normal and exponential variates, each refilled from the bulk
+  // lanes when used up. Blocks keep the ziggurat's rare slow paths (wedges,
+  // tail) and the generator's state out of the event loop.
+  detail::Xoshiro256ppX4 bulk;
+  static constexpr int block = 1024;
+  alignas(64) std::uint64_t words[block];
+  alignas(64) double normals[block];
+  alignas(64) double exponentials[block];
+  int word_pos = block, normal_pos = block, exponential_pos = block;
+
+  // Kicks (Params::forcing_scheme sync | pairs; core/kicks.hpp).
+  bool kicked;         ///< a kick scheme with F > 0 (no exact increments, nothing pending)
+  double kick_dt = 0;  ///< mean kick interval per particle
+  double kick_sd = 0;  ///< per-component standard deviation of a pair kick, sqrt(2 F kick_dt)
+  double next_kick = std::numeric_limits<double>::infinity();
+  std::uint32_t kick_pair_next[2] = {0, 0};  ///< the next pair kick's particles (drawn ahead, prefetched)
+  std::uint64_t kick_events = 0;
+  double est_t0 = 0;                    ///< start of the collision-rate window (re-estimation of kick_dt)
+  std::uint64_t est_coll0 = 0;          ///< collisions at est_t0
+  std::vector<std::uint8_t> kick_mark;  ///< subset steps: scratch of core::kicks::draw_subset
+  std::vector<std::uint32_t> kick_drawn, kick_chosen;
+  std::vector<double> kick_w;
+
+  [[gnu::noinline]] void refill_words() noexcept {
+    detail::fill_words(bulk, words, block);
+    word_pos = 0;
+  }
+  [[gnu::noinline]] void refill_normals() noexcept {
+    detail::fill_normals(bulk, rng, zn, normals, block);
+    normal_pos = 0;
+  }
+  [[gnu::noinline]] void refill_exponentials() noexcept {
+    detail::fill_exponentials(bulk, rng, ze, exponentials, block);
+    exponential_pos = 0;
+  }
+  std::uint64_t next_word() noexcept {
+    if (word_pos == block) [[unlikely]]
+      refill_words();
+    return words[word_pos++];
+  }
+  /// m consecutive words / normals (one bound check; a block's last < m
+  /// values are skipped, the same way in every run).
+  const std::uint64_t* take_words(int m) noexcept {
+    if (word_pos > block - m) [[unlikely]]
+      refill_words();
+    const std::uint64_t* r = words + word_pos;
+    word_pos += m;
+    return r;
+  }
+  const double* take_normals(int m) noexcept {
+    if (normal_pos > block - m) [[unlikely]]
+      refill_normals();
+    const double* r = normals + normal_pos;
+    normal_pos += m;
+    return r;
+  }
+  double next_normal() noexcept {
+    if (normal_pos == block) [[unlikely]]
+      refill_normals();
+    return normals[normal_pos++];
+  }
+  double next_exponential() noexcept {
+    if (exponential_pos == block) [[unlikely]]
+      refill_exponentials();
+    return exponentials[exponential_pos++];
+  }
+  const double* take_exponentials(int m) noexcept {
+    if (exponential_pos > block - m) [[unlikely]]
+      refill_exponentials();
+    const double* r = exponentials + exponential_pos;
+    exponential_pos += m;
+    return r;
+  }
+
+  static constexpr double mm_margin = 1.2;  ///< pseudo-Maxwell majorant gbar_max = 1.2 gbar(T)
+
+  // setup, temperature, majorant, dispatch and snapshots (gas.cpp)
+  explicit Impl(const Params& params);
+  double kinetic_energy() const noexcept;
+  double current_temperature() const noexcept;
+  void refresh_majorant() noexcept;
+  void advance_to(double t_stop);
+  Snapshot snapshot(std::size_t index);
+
+  static double gbar(double T) noexcept { return 4.0 * std::sqrt(T / std::numbers::pi); }
+
+  double majorant_rate() const noexcept { return 0.5 * double(N) * rate_prefactor * g_max; }
+
+  void draw_pair(std::uint32_t* r) noexcept { draw_pair(r, take_words(2)); }
+  void draw_pair(std::uint32_t* r, const std::uint64_t* w) noexcept {
+    const auto i = detail::uniform_index(w[0], N);
+    auto j = detail::uniform_index(w[1], N - 1);
+    j += (j >= i);
+    r[0] = static_cast<std::uint32_t>(i);
+    r[1] = static_cast<std::uint32_t>(j);
+  }
+
+  /// The floating-point state the event loop updates, held in locals of the
+  /// loop (registers) and written back to the members at its exits and
+  /// before the rare calls that read them.
+  struct Hot {
+    double t, C[3], sum_t, injected, dissipated;
+  };
+  Hot load_hot() const noexcept {
+    return {t, {C[0], C[1], C[2]}, sum_t, injected_partial, dissipated_partial};
+  }
+  void store_hot(const Hot& h) noexcept {
+    t = h.t;
+    C[0] = h.C[0], C[1] = h.C[1], C[2] = h.C[2];
+    sum_t = h.sum_t;
+    injected_partial = h.injected;
+    dissipated_partial = h.dissipated;
+  }
+  /// The majorant refreshed from the current temperature inside an event
+  /// loop: the loop's hot state is stored first, the loop's copies of g_max
+  /// and 1/R are updated.
+  void refresh_in_loop(const Hot& h, double& gm, double& inv_R) noexcept {
+    store_hot(h);
+    refresh_majorant();
+    gm = g_max;
+    inv_R = 1.0 / majorant_rate();
+  }
+
+  /// Exact white-noise increment of particle q up to the time h.t.
+  /// z: three standard normal variates. Returns the work on the gas.
+  double increment(Particle& __restrict q, double s, const double* __restrict z, Hot& h) noexcept {
+    double dE = 0, d2 = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double d = s * z[c];
+      dE += (q.v[c] - h.C[c]) * d;
+      d2 += d * d;
+      q.v[c] += d;
+      h.C[c] += d * invN;
+    }
+    // Work on the whole gas (particle i gains delta(1-1/N), every other particle
+    // loses delta/N, and sum v = 0): dE = v_i.delta + |delta|^2 (1 - 1/N)/2.
+    return dE + 0.5 * d2 * (1.0 - invN);
+  }
+  /// Exact white-noise increment of particle q up to the time h.t.
+  void kick(Particle& __restrict q, Hot& h, const double* __restrict z) noexcept {
+    const double dt = h.t - q.t;
+    q.t = h.t;
+    h.sum_t += dt;
+    h.injected += increment(q, sqrt_2F * std::sqrt(dt), z, h);
+    count_term(h);
+    ++kicks;
+  }
+  /// The same for both particles of a candidate (z: six normal variates); the
+  /// two square roots in one SSE2 instruction.
+  void kick_pair(Particle& __restrict a, Particle& __restrict b, Hot& h,
+                 const double* __restrict z) noexcept {
+    const double dta = h.t - a.t, dtb = h.t - b.t;
+    a.t = b.t = h.t;
+    h.sum_t += dta + dtb;
+#ifdef __SSE2__
+    double r[2];
+    _mm_storeu_pd(r, _mm_sqrt_pd(_mm_set_pd(dtb, dta)));
+    const double sa = sqrt_2F * r[0], sb = sqrt_2F * r[1];
+#else
+    const double sa = sqrt_2F * std::sqrt(dta), sb = sqrt_2F * std::sqrt(dtb);
+#endif
+    const double dE = increment(a, sa, z, h);
+    h.injected += dE + increment(b, sb, z + 3, h);
+    count_term(h, 2);
+    kicks += 2;
+  }
+
+  void count_term(Hot& h, unsigned terms = 1) noexcept {
+    partial_terms += terms;
+    if (partial_terms >= partial_len) [[unlikely]] {
+      store_hot(h);
+      fold_partials();
+      h.injected = h.dissipated = 0;
+    }
+  }
+  void fold_partials() noexcept {
+    energy += injected_partial - dissipated_partial;
+    injected.add(injected_partial);
+    dissipated.add(dissipated_partial);
+    injected_partial = dissipated_partial = 0;
+    partial_terms = 0;
+  }
+
+  void collide(Particle& __restrict a, Particle& __restrict b, const double* __restrict g, double g2,
+               Hot& h) noexcept {
+    const double gn = std::sqrt(g2);
+    // Uniform direction on the sphere: a standard normal 3-vector divided by
+    // its length (the Gaussian is rotation invariant; Muller, Commun. ACM 2
+    // (1959) 19). No rejection branch.
+    const double* z = take_normals(3);
+    const double zz = z[0] * z[0] + z[1] * z[1] + z[2] * z[2];
+    const double rz = zz > 0.0 ? 1.0 / std::sqrt(zz) : 0.0;  // zz = 0 has probability ~2^-156
+    const double u[3] = {z[0] * rz, z[1] * rz, zz > 0.0 ? z[2] * rz : 1.0};
+    const double k = 0.25 * (1.0 + e);
+    double gu = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double d = k * (g[c] - gn * u[c]);
+      gu += g[c] * u[c];
+      a.v[c] -= d;
+      b.v[c] += d;
+    }
+    const double loss = 0.125 * (1.0 - e * e) * (g2 - gn * gu);
+    h.dissipated += loss;
+    count_term(h);
+    ++collisions;
+  }
+
+  // hard spheres (loop_hs.cpp): run_hs dispatches to loop_hs<Drive>
+  void run_hs(double t_stop);
+  template <bool Forced>
+  void candidate(Particle& __restrict a, Particle& __restrict b, double U, double gm, const double* z,
+                 Hot& h);
+  [[gnu::noinline]] void count_violation(double g2, double gm) noexcept;
+  template <Drive D>
+  void loop_hs(double t_stop);
+  template <bool Forced>
+  void block_hs(const std::uint32_t (&pr)[hs_block][2], const double* __restrict tk,
+                const std::uint64_t* __restrict wu, const double* __restrict z, double gm, Hot& h) noexcept;
+
+  // pseudo-Maxwell molecules (loop_mm.cpp): run_mm dispatches to loop_mm<Drive>
+  void run_mm(double t_stop);
+  template <Drive D>
+  void loop_mm(double t_stop);
+
+  // kicks (kicks.hpp, kicks.cpp)
+  inline bool subset_kicks() const noexcept;
+  inline void set_kick_interval(double dt) noexcept;
+  inline void schedule_next_kick(double now) noexcept;
+  [[gnu::noinline]] void reestimate_kick_interval(double now) noexcept;
+  inline void kick_event(Hot& h) noexcept;
+  inline void pair_kick(Hot& h) noexcept;
+  [[gnu::noinline]] void synchronous_step();
+};
+
+}  // namespace granular::dsmc
