@@ -14,6 +14,7 @@
 //   kicks.cpp     synchronous steps, re-estimation of the kick interval
 //   store.hpp     particle records and their store
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <limits>
 #include <numbers>
@@ -105,6 +106,10 @@ struct Gas::Impl {
   std::vector<std::uint8_t> kick_mark;  ///< subset steps: scratch of core::kicks::draw_subset
   std::vector<std::uint32_t> kick_drawn, kick_chosen;
   std::vector<double> kick_w;
+
+  // Stop requests (Gas::set_stop_flag): read at the majorant refreshes.
+  const volatile std::sig_atomic_t* stop_flag = nullptr;
+  bool was_interrupted = false;  ///< the last advance_to returned at the stop flag
 
   [[gnu::noinline]] void refill_words() noexcept {
     detail::fill_words(bulk, words, block);
@@ -204,6 +209,14 @@ struct Gas::Impl {
     refresh_majorant();
     gm = g_max;
     inv_R = 1.0 / majorant_rate();
+  }
+  /// After a refresh in a loop: stop here? (The loop then leaves as at its
+  /// stop time; a restarted loop starts from the same refreshed majorant, so
+  /// the run continues bit for bit.)
+  bool stop_requested() noexcept {
+    if (stop_flag && *stop_flag) [[unlikely]]
+      return was_interrupted = true;
+    return false;
   }
 
   /// Exact white-noise increment of particle q up to the time h.t.

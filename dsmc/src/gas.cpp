@@ -126,6 +126,7 @@ void Gas::Impl::refresh_majorant() noexcept {
 
 void Gas::Impl::advance_to(double t_stop) {
   if (!(t_stop >= t)) throw ParameterError("t", t_stop, "[current time, inf)");
+  was_interrupted = false;
   if (p.kernel == Kernel::HardSpheres)
     run_hs(t_stop);
   else
@@ -195,6 +196,7 @@ void Gas::run(const std::function<void(const Snapshot&)>& callback) {
   for (std::size_t k = 0; k < impl_->p.snapshots; ++k) {
     // Times from the index (no accumulated rounding of the interval).
     impl_->advance_to(t0 + (impl_->p.transient + double(k) * impl_->p.interval) * tau);
+    if (impl_->was_interrupted) return;
     callback(impl_->snapshot(k));
   }
 }
@@ -202,6 +204,8 @@ void Gas::run(const std::function<void(const Snapshot&)>& callback) {
 void Gas::advance_to(double t) { impl_->advance_to(t); }
 Snapshot Gas::snapshot(std::size_t index) { return impl_->snapshot(index); }
 double Gas::time() const noexcept { return impl_->t; }
+void Gas::set_stop_flag(const volatile std::sig_atomic_t* flag) noexcept { impl_->stop_flag = flag; }
+bool Gas::interrupted() const noexcept { return impl_->was_interrupted; }
 const Params& Gas::params() const noexcept { return impl_->p; }
 double Gas::collision_time() const noexcept { return impl_->tau_ref; }
 

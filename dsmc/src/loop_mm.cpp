@@ -70,6 +70,7 @@ void Gas::Impl::loop_mm(double t_stop) {
     if (--until_refresh == 0) [[unlikely]] {
       until_refresh = refresh_every;
       refresh_in_loop(h, gm, inv_R);
+      if (stop_requested()) break;
     }
   }
   store_hot(h);

@@ -19,6 +19,7 @@
 // x86-64, no FMA contraction; the AVX-512 and the portable distinctness test
 // of a block give the same answer, so the hashes do not depend on the CPU).
 #include <catch2/catch.hpp>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -56,11 +57,24 @@ void hash_snapshot(Fnv& f, const dsmc::Snapshot& s) {
 }
 
 /// Runs p for five collision times, snapshots, runs five more, snapshots;
-/// the hash of both snapshots as 16 hex digits.
-std::string record(const dsmc::Params& p) {
+/// the hash of both snapshots as 16 hex digits. With `stop`, the first five
+/// collision times run with the stop flag raised, so that every advance_to
+/// returns at the loop's next majorant refresh and is called again; `stops`
+/// counts the returns.
+std::string record(const dsmc::Params& p, bool stop = false, int* stops = nullptr) {
   dsmc::Gas gas(p);
   Fnv f;
-  gas.advance_to(5.0 * gas.collision_time());
+  const double t1 = 5.0 * gas.collision_time();
+  volatile std::sig_atomic_t flag = stop ? 1 : 0;
+  gas.set_stop_flag(&flag);
+  for (double before = -1; gas.time() < t1;) {
+    REQUIRE(gas.time() > before);  // each call gets on
+    before = gas.time();
+    gas.advance_to(t1);
+    if (gas.interrupted() && stops) ++*stops;
+    REQUIRE(gas.interrupted() == (gas.time() < t1));
+  }
+  flag = 0;
   hash_snapshot(f, gas.snapshot(0));
   gas.advance_to(10.0 * gas.collision_time());
   const dsmc::Snapshot s = gas.snapshot(1);
@@ -120,4 +134,22 @@ TEST_CASE("Recorded DSMC runs are unchanged, bit for bit", "[dsmc][trajectory]")
     p.kicked_particles = 1500;
     CHECK(record(p) == (hs ? "01c286826fe1f625" : "2ecca807cf7abbe1"));
   }
+}
+
+// A stop request (Gas::set_stop_flag) returns at the loop's next majorant
+// refresh with the state exact, and calling advance_to again continues as if
+// uninterrupted: a run stopped at every refresh of its first half gives the
+// recorded hashes above bit for bit.
+TEST_CASE("Stopped at every majorant refresh, a DSMC run continues bit for bit", "[dsmc][trajectory]") {
+  const auto k = GENERATE(dsmc::Kernel::HardSpheres, dsmc::Kernel::PseudoMaxwell);
+  const auto scheme = GENERATE(dsmc::ForcingScheme::Exact, dsmc::ForcingScheme::RandomPairs,
+                               dsmc::ForcingScheme::Synchronous);
+  INFO("kernel " << dsmc::kernel_name(k) << ", forcing " << dsmc::forcing_scheme_name(scheme));
+  dsmc::Params p = base(k);
+  p.forcing_scheme = scheme;
+  int stops = 0;
+  CHECK(record(p, true, &stops) == record(p));
+  // Refreshes every N/8 candidates, several candidates per collision: tens
+  // of stops in five collision times.
+  CHECK(stops >= 10);
 }

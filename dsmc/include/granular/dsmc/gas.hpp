@@ -4,6 +4,7 @@
 // exact Brownian forcing, no time step; or md's discrete kicks) is described
 // in dsmc/README.md.
 #include <array>
+#include <csignal>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -55,10 +56,25 @@ class Gas {
 
   /// Runs the transient, then delivers p.snapshots snapshots p.interval
   /// reference collision times apart (the first one at the end of the transient).
+  /// Returns early, without the snapshot due, when the stop flag is raised
+  /// (interrupted()).
   void run(const std::function<void(const Snapshot&)>& callback);
 
-  /// Advances to time t >= time() (exact: no time step).
+  /// Advances to time t >= time() (exact: no time step). Returns early when
+  /// the stop flag is raised: see set_stop_flag.
   void advance_to(double t);
+
+  /// When *flag becomes non-zero (e.g. set by a signal handler), advance_to
+  /// and run return at the next majorant refresh of the event loop (every
+  /// ~N/8 candidates: under a millisecond at N = 1e5), with time() < t and the state
+  /// exact at time(); interrupted() is then true until the next advance_to.
+  /// A further advance_to (with the flag cleared) continues bit for bit as
+  /// the uninterrupted run (the stop falls where the loop refreshes its
+  /// majorant, which a restarted loop does too). nullptr: no flag. The flag
+  /// is read once per refresh, so it costs nothing measurable.
+  void set_stop_flag(const volatile std::sig_atomic_t* flag) noexcept;
+  /// Did the last advance_to (or run) stop at the stop flag?
+  bool interrupted() const noexcept;
   /// Applies all pending forcing and returns the current state.
   Snapshot snapshot(std::size_t index = 0);
 
