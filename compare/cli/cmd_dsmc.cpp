@@ -2,7 +2,6 @@
 // Sonine statistics and standard errors computed here in compare/.
 #include <charconv>
 #include <cmath>
-#include <csignal>
 #include <cstdint>
 #include <ctime>
 #include <iostream>
@@ -14,6 +13,7 @@
 #include "commands.hpp"
 #include "granular/compare/batch_means.hpp"
 #include "granular/compare/io.hpp"
+#include "granular/compare/runner.hpp"
 #include "granular/compare/sonine_stats.hpp"
 #include "granular/compare/steady_state.hpp"
 #include "granular/compare/table.hpp"
@@ -35,14 +35,6 @@ std::uint64_t parse_unsigned(const std::string& text, const char* option) {
 }
 
 double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
-
-// SIGINT/SIGTERM: the command writes no file, so it ends at once with the
-// documented code 130 (not 143, the shell's code for an unhandled SIGTERM).
-extern "C" void dsmc_on_signal(int) {
-  static const char msg[] = "granular dsmc: interrupted\n";
-  (void)!::write(STDERR_FILENO, msg, sizeof msg - 1);
-  ::_exit(130);
-}
 
 /// Per-snapshot observables, kept so that run-length prefixes can be analysed.
 struct Record {
@@ -97,7 +89,8 @@ int dsmc_command(const std::vector<std::string>& args, std::ostream& out) {
       "a2..a5 (projection estimator, each snapshot scaled with its own temperature) with standard errors\n"
       "of the mean over batches of snapshots. Units: sigma = m = 1; times in the unit fixed by F.\n"
       "Exit code 3: no steady state (T changes by more than 10 % over the snapshots, a least-squares\n"
-      "trend beyond its standard error; compare/steady_state.hpp); 130: interrupted (SIGINT/SIGTERM).\n"
+      "trend beyond its standard error; compare/steady_state.hpp); 130: interrupted (SIGINT/SIGTERM: the\n"
+      "run stops within ~N/8 collision candidates and prints no result).\n"
       "Defaults are shown as (=value).\n\noptions");
   desc.add_options()("help,h", "print this help and exit")(
       "e", po::value(&e_text)->default_value("0.5")->value_name("E"),
@@ -140,7 +133,8 @@ int dsmc_command(const std::vector<std::string>& args, std::ostream& out) {
       "print a ladder of run lengths (S/16, S/8, S/4, S/2, S snapshots of one run) with a2, its "
       "standard error and CPU seconds, instead of the summary row")(
       "format", po::value(&format_text)->default_value("table")->value_name("FMT"),
-      "output format: table, csv or json");
+      "output format: table, csv or json")(
+      "progress", "progress lines on stderr even when it is not a terminal (on a terminal always)");
   po::variables_map vm;
   if (parse_options(args, desc, vm, out)) return 0;
   const compare::Format format = compare::parse_format(format_text);
@@ -187,16 +181,18 @@ int dsmc_command(const std::vector<std::string>& args, std::ostream& out) {
   compare::require_memory("--snapshots " + std::to_string(p.snapshots),
                           double(p.snapshots) * double(sizeof(Record) + 4 * sizeof(double)));
   compare::require_memory("--particles " + std::to_string(p.particles), double(p.particles) * 32.0);
-  std::signal(SIGINT, dsmc_on_signal);
-  std::signal(SIGTERM, dsmc_on_signal);
-
-  const bool progress = ::isatty(STDERR_FILENO);
+  const bool tty = ::isatty(STDERR_FILENO);
+  // --progress off a terminal: whole lines (for logs, and for tests that wait for a line).
+  const bool lines = !tty && vm.count("progress") > 0;
   std::vector<Record> rec;
   rec.reserve(p.snapshots);
   const double c0 = cpu_seconds();
   double t_prev = 0;
   std::uint64_t k_prev = 0;
   dsmc::Gas gas(p);
+  compare::StopSignalScope guard;  // SIGINT/SIGTERM stop the run at the engine's next majorant refresh
+  gas.set_stop_flag(compare::stop_flag());
+  if (lines) std::cerr << "granular dsmc: transient..." << std::endl;
   gas.run([&](const dsmc::Snapshot& s) {
     const auto st = compare::sonine_statistics(compare::VelocityView(s.vx, s.vy, s.vz, s.count, s.stride),
                                                {.max_order = 5});
@@ -215,13 +211,19 @@ int dsmc_command(const std::vector<std::string>& args, std::ostream& out) {
     rec.push_back(r);
     t_prev = s.time;
     k_prev = s.collisions;
-    if (progress) {
+    if (tty || lines) {
       const double eta = r.cpu / double(rec.size()) * double(p.snapshots - rec.size());
-      std::cerr << "\rgranular dsmc: snapshot " << rec.size() << "/" << p.snapshots << ", ETA "
-                << std::lround(eta) << " s   " << std::flush;
+      std::cerr << (tty ? "\r" : "") << "granular dsmc: snapshot " << rec.size() << "/" << p.snapshots
+                << ", ETA " << std::lround(eta) << " s" << (tty ? "   " : "\n") << std::flush;
     }
   });
-  if (progress) std::cerr << "\r\033[K" << std::flush;
+  if (tty) std::cerr << "\r\033[K" << std::flush;
+  if (gas.interrupted()) {
+    // Nothing is printed on stdout: the snapshots taken are not the run asked for.
+    std::cerr << "granular dsmc: stopped at t = " << gas.time() << " after " << gas.snapshot().collisions
+              << " collisions (" << rec.size() << " of " << p.snapshots << " snapshots); no result printed\n";
+    return 130;
+  }
   {
     // A steady state has no trend of T across the snapshots (steady_state.hpp);
     // an elastic unforced gas conserves T, so the test does not fire there.

@@ -60,6 +60,7 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
   double last_time = 0;
   std::uint64_t last_collisions = 0, collisions = 0, violations = 0;
   dsmc::Gas gas(p);
+  gas.set_stop_flag(stop_flag());  // SIGINT/SIGTERM end the run at the engine's next majorant refresh
   gas.run([&](const dsmc::Snapshot& snap) {
     obs.add(VelocityView(snap.vx, snap.vy, snap.vz, snap.count, snap.stride));
     if (snap.index > 0)
@@ -69,6 +70,7 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
     last_collisions = collisions = snap.collisions;
     violations = snap.majorant_violations;
   });
+  if (gas.interrupted()) throw Interrupted("interrupted");
 
   obs.require_steady(method_name(t.method));
   MethodResult r = simulation_result(t, obs, frequency.estimate(), p.particles, collisions);

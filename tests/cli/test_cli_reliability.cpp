@@ -220,14 +220,18 @@ TEST_CASE("Small ones (17.22)", "[cli][reliability]") {
   check_usage_error("md --particles 2000000000 --nu 0.1", "bytes");
   // md --forcing 1e300 gave T_se = inf: refused.
   check_usage_error("md --particles 100 --nu 0.1 --forcing 1e300", "forcing");
-  // dsmc on SIGTERM (and SIGINT) exits 130 as documented, not 143.
+  // dsmc on SIGTERM (and SIGINT) exits 130 as documented, not 143, once its
+  // engine has stopped at the stop flag: it says where, and prints no result
+  // (the snapshots taken are not the run asked for). The signal goes once a
+  // snapshot's progress line has appeared (not after a sleep).
   for (const char* sig : {"TERM", "INT"}) {
-    const auto r =
-        run_command("( " + exe + " dsmc --particles 2000 --snapshots 1000000 & pid=$!; sleep 1; kill -" +
-                    sig + " $pid; wait $pid )");
+    const auto r = granular::test::signal_after_progress(
+        exe + " dsmc --particles 2000 --snapshots 1000000 --progress", "granular dsmc: snapshot 1/", sig);
     INFO(sig << ": " << r.err);
-    CHECK(r.exit_code == 130);
-    CHECK(count_lines(r.err) == 1);
+    CHECK_THAT(r.out, Contains("code=130"));
+    CHECK(count_lines(r.out) == 1);  // the exit code only: no table
+    CHECK_THAT(r.err, Contains("granular dsmc: stopped at t = "));
+    CHECK_THAT(r.err, Contains("of 1000000 snapshots); no result printed"));
   }
 }
 
