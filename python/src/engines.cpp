@@ -183,19 +183,16 @@ void bind_dsmc(py::module_ m) {
            "'hs'|'mm', forcing, initial_temperature, transient, interval, snapshots, seed, stream, "
            "majorant). Bad values raise ValueError with the CLI's message.")
       .def(
-          "advance_to",
-          [](dsmc::Gas& g, double t) {
-            py::gil_scoped_release release;
-            g.advance_to(t);
-          },
-          py::arg("t"), "Advance to time t >= time() (exact: no time step). Releases the GIL.")
+          "advance_to", [](dsmc::Gas& g, double t) { run_interruptible(g, [&] { g.advance_to(t); }); },
+          py::arg("t"),
+          "Advance to time t >= time() (exact: no time step). Releases the GIL; Ctrl-C stops within ~N/8 "
+          "candidates with the state exact at `time` < t, and raises KeyboardInterrupt (a further call "
+          "continues as the uninterrupted run).")
       .def(
-          "run_until",
-          [](dsmc::Gas& g, double t) {
-            py::gil_scoped_release release;
-            g.advance_to(t);
-          },
+          "run_until", [](dsmc::Gas& g, double t) { run_interruptible(g, [&] { g.advance_to(t); }); },
           py::arg("t"), "Same as advance_to (the name MD uses).")
+      .def_property_readonly("interrupted", &dsmc::Gas::interrupted,
+                             "did the last advance_to / run_until stop at Ctrl-C?")
       .def(
           "snapshot",
           [](py::object self, std::size_t index) {
