@@ -104,8 +104,8 @@ void Simulation::Impl::place_on_lattice() {
   if (T0 == 0) {
     if (p.forcing > 0 && p.restitution < 1)
       // Energy balance of the brief with a2 = 0: T^{3/2} = 3F / (2 sqrt(pi)(1-e^2) n chi).
-      // pow(., 2/3), not core::steady_temperature's cbrt(t32^2): they differ in
-      // the last bit, and the recorded trajectories pin this one.
+      // pow(., 2/3), not core::steady_temperature's cbrt(t32^2): the two differ
+      // in the last bit for most t32, and md's trajectories are kept bit for bit.
       T0 = std::pow(core::steady_temperature_three_halves(p.forcing, p.restitution, g.number_density, g.chi),
                     2.0 / 3.0);
     else

@@ -49,11 +49,11 @@ inline double steady_temperature_three_halves(double F, double e, double n, doub
 }
 
 /// Steady temperature of the energy balance, T = (T^{3/2})^{2/3} taken as
-/// cbrt(t32^2) (steady_temperature_three_halves). md's initial temperature
-/// takes pow(t32, 2/3) of the same t32 instead, which rounds differently in
-/// the last bit for most arguments; its recorded trajectories
-/// (tests/md/test_md_trajectory.cpp) pin that choice, and the DSMC's results
-/// pinned by seed pin this one.
+/// cbrt(t32^2) (steady_temperature_three_halves), as dsmc/ and theory/ use
+/// it. md's initial temperature takes pow(t32, 2/3) of the same t32 instead:
+/// the two differ in the last bit for about 4 in 5 arguments (t32 log-uniform
+/// over 1e-3 .. 1e3), so md keeps its pow to keep its trajectories bit for
+/// bit (the case its recorded hashes pin happens to round alike).
 inline double steady_temperature(double F, double e, double n, double chi, double a2 = 0.0,
                                  double kernel_factor = 1.0) noexcept {
   const double t32 = steady_temperature_three_halves(F, e, n, chi, a2, kernel_factor);
