@@ -56,7 +56,7 @@ add_dependencies(test_cli_theory granular)
 
 granular_add_test(test_dsmc
   SOURCES dsmc/test_random.cpp dsmc/test_gas.cpp dsmc/test_forcing_schemes.cpp dsmc/test_tail_dsmc.cpp
-          dsmc/test_calibration.cpp
+          dsmc/test_calibration.cpp dsmc/test_dsmc_trajectory.cpp
   LIBS granular::dsmc granular::compare granular::theory)
 # The engine's private random-number header is tested directly.
 target_include_directories(test_dsmc PRIVATE ${PROJECT_SOURCE_DIR}/dsmc/src)
@@ -68,6 +68,7 @@ target_compile_definitions(test_cli_dsmc PRIVATE GRANULAR_EXE="$<TARGET_FILE:gra
 add_dependencies(test_cli_dsmc granular)
 granular_add_test(test_md
   SOURCES md/test_md_physics.cpp md/test_md_engine.cpp md/test_md_inelastic.cpp md/test_md_correlations.cpp
+          md/test_md_kick_phase.cpp
   LIBS granular::md granular::theory granular::compare)
 
 # Pinned event-sequence hashes: any change of an MD trajectory fails here.
