@@ -10,7 +10,8 @@ function(granular_add_test name)
   add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:granular_catch_main>)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 granular_warnings ${T_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
-  catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60)
+  # A hung test (e.g. a signal that never stops a run) fails after 5 minutes instead of holding CI.
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
 granular_add_test(test_core
