@@ -33,6 +33,13 @@ add_custom_target(granular_version
   COMMENT "granular version from git describe")
 add_dependencies(granular_compare granular_version)
 target_include_directories(granular_compare PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# The gnuplot style every figure loads (compare/src/figure_style.gp), compiled
+# in: granular writes it beside the figure scripts of each result directory.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/figure_style.gp)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/src/figure_style.gp GRANULAR_FIGURE_STYLE)
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/figure_style.hpp
+  CONTENT "#pragma once\n// Generated from compare/src/figure_style.gp by compare/CMakeLists.txt.\nnamespace granular::compare {\ninline constexpr const char* figure_style = R\"granular_gp(@GRANULAR_FIGURE_STYLE@)granular_gp\";\n}\n"
+  @ONLY)
 target_compile_definitions(granular_compare PRIVATE
   GRANULAR_SOURCE_SCENES="${PROJECT_SOURCE_DIR}/data/scenes")
 
