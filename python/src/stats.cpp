@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -190,14 +191,25 @@ void bind_stats(py::module_ m) {
 
   m.def(
       "mean_and_se",
-      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& x) {
-        compare::BatchMeans b;
-        for (py::ssize_t i = 0; i < x.size(); ++i) b.add(x.data()[i]);
-        return estimate_dict(b.estimate());
+      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& x, const std::string& method) {
+        if (method != "batch" && method != "naive")
+          throw std::invalid_argument("method = '" + method + "' is not one of batch, naive");
+        compare::BatchSeries s;
+        for (py::ssize_t i = 0; i < x.size(); ++i) s.add(x.data()[i]);
+        py::dict d = estimate_dict(method == "batch" ? s.estimate() : s.naive_estimate());
+        d["batch_length"] = method == "batch" ? s.batch_length() : std::size_t(1);
+        d["autocorrelation_time"] = s.autocorrelation_time();
+        return d;
       },
-      py::arg("values"),
-      "Mean and standard error s/sqrt(n) of per-snapshot (or per-batch) values, as the runner computes "
-      "them (compare/batch_means.hpp).");
+      py::arg("values"), py::arg("method") = "batch",
+      "Mean and standard error of a time series of per-snapshot values, as the runner computes them "
+      "(compare/batch_means.hpp, BatchSeries).\n\n"
+      "method='batch' (default): batch means over batches of length batch_length, the smallest power of "
+      "two >= 4 tau (tau the integrated autocorrelation time, Sokal's window), at most n/8; series of "
+      "fewer than 16 values are taken as independent. Right for correlated series (snapshots closer "
+      "than the relaxation time). method='naive': s/sqrt(n), right only for independent values, too "
+      "small by about sqrt(tau) for correlated ones.\n\n"
+      "Returns a dict: value, se, samples, batch_length (1: no batching), autocorrelation_time.");
 }
 
 }  // namespace granular::python

@@ -1,6 +1,7 @@
 """granular.stats on numpy arrays: the estimators agree with direct numpy formulas
 (docs/physics.md, "Sonine expansion") and accept any strided (N, 3) layout."""
 import numpy as np
+import pytest
 
 import granular
 
@@ -54,3 +55,37 @@ def test_mean_and_se():
     e = granular.stats.mean_and_se([1.0, 2.0, 3.0, 4.0])
     assert e["value"] == 2.5 and e["samples"] == 4
     assert np.isclose(e["se"], np.std([1, 2, 3, 4], ddof=1) / 2)
+
+
+def test_mean_and_se_batch_means_on_ar1():
+    # AR(1) x_t = phi x_{t-1} + eps_t, eps ~ N(0, 1): the SE of the mean of n values is asymptotically
+    # 1/((1 - phi) sqrt(n)) (variance of the mean sigma_x^2 (1 + phi)/(1 - phi)/n, sigma_x^2 = 1/(1 - phi^2)).
+    # phi = 0.9 (tau = (1 + phi)/(1 - phi) = 19 values), n = 2^16: batches of b = 128, n_b = 512.
+    # Tolerance: 4 times the batch SE's own relative standard error 1/sqrt(2 (n_b - 1)) (= 3.1 %),
+    # i.e. 12.5 %; the known O(tau/b) shortfall of batch means at this b, 1 - sqrt(1 - 2 phi/(b (1 - phi^2)))
+    # = 3.8 %, lies inside it. The test would miss an SE error below ~9 %. The naive s/sqrt(n) is short
+    # by sqrt((1 - phi)/(1 + phi)) = 0.23 and must fall outside.
+    phi, n = 0.9, 1 << 16
+    eps = np.random.default_rng(20261218).standard_normal(n)
+    x = np.empty(n)
+    x[0] = eps[0] / np.sqrt(1 - phi * phi)  # start in the stationary distribution
+    for t in range(1, n):
+        x[t] = phi * x[t - 1] + eps[t]
+    exact = 1.0 / ((1 - phi) * np.sqrt(n))
+    batch = granular.stats.mean_and_se(x)
+    naive = granular.stats.mean_and_se(x, method="naive")
+    assert batch["value"] == naive["value"] == pytest.approx(x.mean())
+    assert batch["batch_length"] == 128 and naive["batch_length"] == 1
+    n_b = n // batch["batch_length"]
+    tol = 4 / np.sqrt(2 * (n_b - 1))
+    assert abs(batch["se"] / exact - 1) < tol
+    assert abs(naive["se"] / exact - 1) > tol
+    assert naive["se"] / exact == pytest.approx(np.sqrt((1 - phi) / (1 + phi)), rel=tol)
+    # tau from Sokal's window W ~ 5 tau: relative SD sqrt(2 (2W + 1)/n) (Sokal 1996, eq. 3.19) = 7.6 %; 4 SD.
+    tau = (1 + phi) / (1 - phi)
+    assert batch["autocorrelation_time"] == pytest.approx(tau, rel=4 * np.sqrt(2 * (10 * tau + 1) / n))
+
+
+def test_mean_and_se_bad_method():
+    with pytest.raises(ValueError, match="method = 'blocks' is not one of batch, naive"):
+        granular.stats.mean_and_se([1.0, 2.0], method="blocks")
