@@ -15,7 +15,8 @@ set datafile columnheaders
 set datafile missing NaN
 
 # Both outputs of every figure: SVG for papers, PNG at 1.5x for slides.
-# The legend's text is a size smaller than the rest.
+# The legend's text is a size smaller than the rest (setting its font turns
+# the key on: a figure without one unsets it after the terminal line).
 terminal_svg = "set terminal svg size 900,600 dynamic enhanced font 'DejaVu Sans,14' linewidth 1.2 background rgb 'white'; set key font ',11'"
 terminal_png = "set terminal pngcairo size 1350,900 enhanced font 'DejaVu Sans,20' linewidth 1.8 background rgb 'white'; set key font ',16'"
 

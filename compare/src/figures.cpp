@@ -269,10 +269,17 @@ FigureFiles figure_files(const std::string& dir_text) {
       }
       std::size_t i = 0;
       for (const auto& m : sim_methods)
-        for (const auto& nu : nus) {
-          c.push_back("'../sonine.csv' using (strcol('method') eq '" + m + "' && " + num_eq("nu", nu) +
-                      " ? column('e') : NaN):'a2':'a2_se' with yerrorbars" + lt(i++) + " title " +
-                      q(method_label(m) + (nus.size() > 1 ? ", ν = " + nu : "")));
+        if (nus.size() > 2) {
+          // A density scan: one series per method here (the density
+          // dependence is the figure a_vs_nu).
+          c.push_back("'../sonine.csv' using (strcol('method') eq '" + m +
+                      "' ? column('e') : NaN):'a2':'a2_se' with yerrorbars" + lt(i++) + " title " +
+                      q(method_label(m) + ", ν = " + *nus.begin() + " … " + *nus.rbegin()));
+        } else {
+          for (const auto& nu : nus)
+            c.push_back("'../sonine.csv' using (strcol('method') eq '" + m + "' && " + num_eq("nu", nu) +
+                        " ? column('e') : NaN):'a2':'a2_se' with yerrorbars" + lt(i++) + " title " +
+                        q(method_label(m) + (nus.size() > 1 ? ", ν = " + nu : "")));
         }
       figures.push_back({"a2_vs_e", "a_2 versus restitution", "e [1]", "a_2 [1]",
                          "sonine.csv, theory_curves.csv", "set xrange [0:1]\n" + key("top right"),
@@ -381,7 +388,7 @@ FigureFiles figure_files(const std::string& dir_text) {
     }
     figures.push_back({"tail_c32", "high-energy tail against c^{3/2}: exp(-A c^{3/2}) is a straight line",
                        "c^{3/2} [1]", "-ln(π^{3/2} f(c)) [1]", "distribution.csv",
-                       "set xrange [0:15]\n" + key("top left"), plot_of(t32)});
+                       "set xrange [0:*]\n" + key("top left"), plot_of(t32)});
     figures.push_back({"g_of_c", "deviation from Maxwell-Boltzmann: g(c) = f/f_{MB} - 1", "c [1]", "g(c) [1]",
                        "distribution.csv", "set xrange [0:4]\nset yrange [-1:3]\n" + key("top left"),
                        plot_of(g)});
@@ -422,9 +429,8 @@ FigureFiles figure_files(const std::string& dir_text) {
                            "set palette defined (-1 '#2166AC', 0 'white', 1 '#B2182B')\nset offsets 0.05, "
                            "0.05, 0.02, 0.02\n"
                            "set cbrange [" +
-                               fmt_num(-m) + ":" + fmt_num(m) + "]\nset cblabel " + q(what) +
-                               "\nset key off\n",
-                           "  plot '../comparison.csv' using 'e':'nu':'" + std::string(column) +
+                               fmt_num(-m) + ":" + fmt_num(m) + "]\nset cblabel " + q(what) + "\n",
+                           "  unset key\n  plot '../comparison.csv' using 'e':'nu':'" + std::string(column) +
                                "' with points pt 5 ps 6 palette notitle"});
       }
   }
@@ -520,7 +526,7 @@ FigureFiles figure_files(const std::string& dir_text) {
                     lt(i) + " notitle");
       ++i;
     }
-    c.push_back(legend_entry("points lt 15", "open: -C (where C < 0)"));
+    c.push_back(legend_entry("points lt 15", "open: -C (C < 0)"));
     if (!theory_series.empty()) c.push_back(legend_entry("lines lc 'black'", "box theory (lines)"));
     figures.push_back(
         {"correlation_long", "parallel velocity correlation, bins growing with r (10 per decade)", "r [σ]",
@@ -571,7 +577,7 @@ FigureFiles figure_files(const std::string& dir_text) {
         ++i;
       }
       p.push_back(legend_entry("points lt 7", "MD (points)"));
-      p.push_back(legend_entry("lines lc 'black'", "linear fluctuating hydrodynamics (lines)"));
+      p.push_back(legend_entry("lines lc 'black'", "theory (lines)"));
       figures.push_back({"structure_factor_" + col, sym + "(k): MD and linear fluctuating hydrodynamics",
                          "k [1/σ]", sym + (col == "S_nn" ? "(k) [1]" : "(k) [m σ^2/t^2]"),
                          "structure_factors.csv", log_axis('x') + log_axis('y') + key("outside"),
