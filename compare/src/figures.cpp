@@ -665,6 +665,8 @@ FigureFiles figure_files(const std::string& dir_text) {
   }
 
   if (fs::exists(dir / "convergence.csv")) {
+    // The error column is itself an SE (DSMC) or an SE and a bias combined
+    // (MD, theory truncation): no error bars on it; points joined per ladder.
     const Csv c = read_csv(dir / "convergence.csv");
     std::set<std::string> methods;
     for (const auto& r : c.rows) methods.insert(r[c.need("method")]);
@@ -672,11 +674,10 @@ FigureFiles figure_files(const std::string& dir_text) {
     std::size_t i = 0;
     for (const auto& m : methods)
       p.push_back("'../convergence.csv' using (strcol('method') eq '" + m +
-                  "' ? column('seconds') : NaN):'error':'a2_se' with yerrorlines" + lt(i++) + " title " +
+                  "' ? column('seconds') : NaN):'error' with linespoints" + lt(i++) + " title " +
                   q(method_label(m)));
-    figures.push_back({"convergence", "error of a_2 versus run time (bars: SE of a_2)", "CPU seconds [s]",
-                       "error of a_2 [1]", "convergence.csv",
-                       log_axis('x') + log_axis('y') + key("top right"), plot_of(p)});
+    figures.push_back({"convergence", "error of a_2 versus run time", "CPU seconds [s]", "error of a_2 [1]",
+                       "convergence.csv", log_axis('x') + log_axis('y') + key("top right"), plot_of(p)});
   }
 
   if (!figures.empty()) out.files["style.gp"] = figure_style;
