@@ -20,7 +20,20 @@ NUS = [0.02, 0.05, 0.1, 0.15, 0.214]
 
 
 def md_point(nu, seed, particles=2000, snapshots=80, interval=3.0, transient=30.0):
-    """a2 +- SE over snapshots `interval` collision times apart, after a transient (the CLI's schedule)."""
+    """a2 +- SE over snapshots `interval` collision times apart, after a transient (the CLI's schedule).
+
+    At e = 0.1 a small box can undergo inelastic collapse (md/README.md: the engine stops when the
+    collision rate runs away); that point then has no MD value, and the message says why."""
+    try:
+        return md_run(nu, seed, particles, snapshots, interval, transient)
+    except RuntimeError as err:
+        if "inelastic collapse" not in str(err):
+            raise
+        print(f"nu = {nu}: MD stopped: {err}", file=sys.stderr)
+        return {"value": float("nan"), "se": float("nan")}
+
+
+def md_run(nu, seed, particles, snapshots, interval, transient):
     sim = granular.md.Simulation(particles=particles, volume_fraction=nu, restitution=E, forcing=1.0, seed=seed,
                                  check_every_event=False)
     sim.run_collisions(int(transient * particles / 2))
