@@ -10,7 +10,8 @@ function(granular_add_test name)
   add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:granular_catch_main>)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 granular_warnings ${T_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
-  catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60)
+  # A hung test (e.g. a signal that never stops a run) fails after 5 minutes instead of holding CI.
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
 granular_add_test(test_core
@@ -26,7 +27,7 @@ granular_add_test(test_compare
           compare/test_scene.cpp compare/test_correlations.cpp
           compare/test_collision_stats.cpp compare/test_structure_factors.cpp compare/test_tail.cpp
           compare/test_steady_state.cpp compare/test_point_files.cpp compare/test_runner_tables.cpp
-          compare/test_batch_series.cpp compare/test_decomposition.cpp
+          compare/test_batch_series.cpp compare/test_decomposition.cpp compare/test_figures.cpp
   LIBS granular::compare GSL::gsl nlohmann_json::nlohmann_json)
 
 granular_add_test(test_cli
