@@ -5,13 +5,24 @@ add_library(granular_catch_main OBJECT catch_main.cpp)
 target_link_libraries(granular_catch_main PUBLIC Catch2::Catch2)
 
 # granular_add_test(NAME SOURCES... LIBS ...)
+# Tests tagged [heavy] are long statistical runs whose code paths shorter
+# tests also cover (e.g. the pinned DSMC and MD trajectories of every kick
+# scheme); the sanitizer build skips them, since they would only repeat those
+# paths ~5x slower. Every test runs in the release build.
+if(GRANULAR_SANITIZE)
+  set(granular_test_spec "~[heavy]")
+else()
+  set(granular_test_spec "")
+endif()
+
 function(granular_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:granular_catch_main>)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 granular_warnings ${T_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   # A hung test (e.g. a signal that never stops a run) fails after 5 minutes instead of holding CI.
-  catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  catch_discover_tests(${name} TEST_SPEC ${granular_test_spec} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300)
 endfunction()
 
 granular_add_test(test_core

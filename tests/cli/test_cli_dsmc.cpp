@@ -232,7 +232,8 @@ TEST_CASE("granular dsmc --forcing-scheme: md's kicks, the same run as the libra
 // 2000), DSMC's ~3e-4; 3 SE of their quadrature (~4e-3) is the largest
 // difference passed, so a forcing mismatch of more than ~15 % of the pair-kick
 // bias, or a molecular-chaos failure of that size at this density, fails it.
-TEST_CASE("Dilute MD with pair kicks equals DSMC with the same kicks (a2 within 3 SE)", "[cli][dsmc][md]") {
+TEST_CASE("Dilute MD with pair kicks equals DSMC with the same kicks (a2 within 3 SE)",
+          "[cli][dsmc][md][heavy]") {
   const auto md = run_command(exe +
                               " md --particles 2000 --nu 0.01 --e 0.5 --kick-scheme pairs --kick-ratio 2"
                               " --snapshots 400 --interval 2 --transient 20 --seed 5 --format csv");

@@ -63,7 +63,7 @@ double chi2_z(double x, double k) {
 }  // namespace
 
 TEST_CASE("Reported standard errors are calibrated over independent replicas, correlated snapshots included",
-          "[dsmc][calibration]") {
+          "[dsmc][calibration][heavy]") {
   // e = 0.5, where 128 snapshots one collision time apart are long enough for
   // the batches (integrated autocorrelation time of a2 ~4 snapshots, batches
   // of 16). At e = 0.2 it is ~5.5 snapshots with a slower tail and the

@@ -115,7 +115,8 @@ void check_injection(const SchemeRun& r, double expected) {
 
 }  // namespace
 
-TEST_CASE("pair kicks at R = 1000 agree with exact white noise, at R = 1 they do not", "[dsmc][forcing]") {
+TEST_CASE("pair kicks at R = 1000 agree with exact white noise, at R = 1 they do not",
+          "[dsmc][forcing][heavy]") {
   const SchemeRun& ex = exact();
   // 400 snapshots (40 batches): SE(a2) ~1.5e-3, of the difference ~1.6e-3, so
   // the 2-SE agreement would miss a bias below ~3e-3 (13% of a2 = 0.024); the
@@ -153,7 +154,7 @@ TEST_CASE("pair kicks at R = 1000 agree with exact white noise, at R = 1 they do
   CHECK(fine.last.kick_events * 2 == fine.last.kicks);
 }
 
-TEST_CASE("synchronous kicks at R = 100 agree with exact white noise", "[dsmc][forcing]") {
+TEST_CASE("synchronous kicks at R = 100 agree with exact white noise", "[dsmc][forcing][heavy]") {
   const SchemeRun& ex = exact();
   // 800 snapshots (80 batches): SE(a2) ~8e-4, of the difference ~9e-4: a
   // bias below ~1.8e-3 (7% of a2) is not resolved by the 2-SE check.
@@ -228,7 +229,8 @@ TEST_CASE("kick options are validated with typed errors", "[dsmc][forcing]") {
 // collision time apart after 10, batches of 10: SE(a2) ~3e-4. Within 3 SE:
 // misses a theory or kick error below ~1e-3, about 8 % of the pair-kick bias
 // at R = 2 and 1/12 of it at R = 5.
-TEST_CASE("pair-kick a2(R) of DSMC equals the moment theory of discrete forcing", "[dsmc][forcing][theory]") {
+TEST_CASE("pair-kick a2(R) of DSMC equals the moment theory of discrete forcing",
+          "[dsmc][forcing][theory][heavy]") {
   struct Point {
     dsmc::Kernel kernel;
     granular::theory::Model model;

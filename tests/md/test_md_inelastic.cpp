@@ -230,7 +230,7 @@ Forced measure_forced(md::Simulation& sim, double transient, double interval, in
 
 TEST_CASE(
     "Dilute forced inelastic gas: steady T, virial pressure with (1+e)/2, collision rate with (1 - a2/16)",
-    "[md][forced]") {
+    "[md][forced][heavy]") {
   const double e = 0.8, F = 1.0, nu = 0.03;
   const double n = theory::number_density(nu), chi = theory::chi_carnahan_starling(nu);
   for (const Scheme& sc : schemes) {
