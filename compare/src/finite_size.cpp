@@ -155,8 +155,7 @@ const FiniteSizeFit* match_finite_size(const std::vector<FiniteSizeFit>& fits, d
                                        std::uint64_t particles) {
   for (const auto& f : fits)
     if (std::abs(f.e - e) <= 1e-9 && std::abs(f.nu - nu) <= 1e-9 && f.kick_scheme == kick_scheme &&
-        std::abs(f.kick_ratio - kick_ratio) <= 1e-9 * kick_ratio && f.n_min <= particles &&
-        particles <= f.n_max)
+        std::abs(f.kick_ratio - kick_ratio) <= 1e-9 * kick_ratio && f.n_min <= particles)
       return &f;
   return nullptr;
 }

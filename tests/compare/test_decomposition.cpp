@@ -156,7 +156,7 @@ TEST_CASE("read_finite_size reads a file; a missing one is an error", "[compare]
   fs::remove_all(dir);
 }
 
-TEST_CASE("match_finite_size applies a fit only at its (e, nu, kicks, R) and inside [n_min, n_max]",
+TEST_CASE("match_finite_size applies a fit only at its (e, nu, kicks, R) and from n_min up",
           "[compare][finite_size]") {
   const std::vector<FiniteSizeFit> fits = {fit_1_over_n()};
   CHECK(match_finite_size(fits, 0.5, 0.1, "sync", 10, 2048) == &fits[0]);
@@ -168,7 +168,7 @@ TEST_CASE("match_finite_size applies a fit only at its (e, nu, kicks, R) and ins
   CHECK(match_finite_size(fits, 0.5, 0.1, "sync", 10, 1000) == &fits[0]);  // the range is inclusive
   CHECK(match_finite_size(fits, 0.5, 0.1, "sync", 10, 5000) == &fits[0]);
   CHECK(match_finite_size(fits, 0.5, 0.1, "sync", 10, 999) == nullptr);
-  CHECK(match_finite_size(fits, 0.5, 0.1, "sync", 10, 5001) == nullptr);
+  CHECK(match_finite_size(fits, 0.5, 0.1, "sync", 10, 5001) == &fits[0]);  // towards N = infinity
   // fs(N) = slope x(N), SE |x| slope_se, for x = 1/N and x = 1/L.
   const Estimate n = finite_size_part(fits[0], 2048, 99.0);
   CHECK(n.value == 0.03125);
@@ -278,7 +278,7 @@ TEST_CASE("decomposition: parts of absent methods and unmatched fits are empty",
     CHECK(d.sonine_truncation.value == 0.0078125);
   }
   {
-    // A fit for another kick scheme, or MD outside the fit's range: not measured.
+    // A fit for another kick scheme, or MD below the fit's sizes: not measured.
     const Scene pairs =
         scene("theory-hs, dsmc-hs, dsmc-matched, md", "particles = 2048\nkick_scheme = pairs\n");
     const Decomposition d = decompose(pairs, scene_points(pairs).at(0), all, in);
@@ -288,10 +288,13 @@ TEST_CASE("decomposition: parts of absent methods and unmatched fits are empty",
     const Table t = decomposition_table(pairs, all, in);
     CHECK(text_cell(t, "finite_size") == "not measured");
     CHECK(text_cell(t, "chaos(N=inf)") == "not measured");
-    auto big = all;
-    big[3].particles = 6000;
+    auto small = all;
+    small[3].particles = 999;
     const Scene s = scene("theory-hs, dsmc-hs, dsmc-matched, md");
-    CHECK(!decompose(s, scene_points(s).at(0), big, in).finite_size_measured);
+    CHECK(!decompose(s, scene_points(s).at(0), small, in).finite_size_measured);
+    auto big = all;  // above n_max: the fit's extrapolation towards N = infinity
+    big[3].particles = 6000;
+    CHECK(decompose(s, scene_points(s).at(0), big, in).finite_size_measured);
     CHECK(!decompose(s, scene_points(s).at(0), all, DecompositionInputs{}).finite_size_measured);
   }
   {

@@ -52,8 +52,10 @@ std::vector<FiniteSizeFit> read_finite_size(const std::string& path);
 std::string default_finite_size_file();
 
 /// The row that applies to an MD run: same (e, nu) to 1e-9, same kick scheme
-/// and kick ratio (relative 1e-9), and n_min <= particles <= n_max; nullptr
-/// when none does (not measured).
+/// and kick ratio (relative 1e-9), and particles >= n_min; nullptr when none
+/// does (not measured). Beyond n_max the fit's own extrapolation towards
+/// N = infinity applies (x(N) -> 0, the a2_inf the fit exists to give), e.g.
+/// at L = 105.3 and nu = 0.0429 (N = 95,663) for a fit measured up to 95,495.
 const FiniteSizeFit* match_finite_size(const std::vector<FiniteSizeFit>& fits, double e, double nu,
                                        const std::string& kick_scheme, double kick_ratio,
                                        std::uint64_t particles);
