@@ -8,6 +8,7 @@
 
 #include "engines.hpp"
 #include "granular/compare/observables.hpp"
+#include "granular/compare/sampling.hpp"
 #include "granular/dsmc/gas.hpp"
 #include "granular/dsmc/params.hpp"
 #include "granular/theory/enskog.hpp"
@@ -57,20 +58,19 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
 
   SnapshotObservables obs(s.max_order, s.wants("distribution") || s.wants("tail"));
   BatchSeries frequency;  // collisions per particle per unit time, per interval between snapshots
-  double last_time = 0;
-  std::uint64_t last_collisions = 0, collisions = 0, violations = 0;
+  std::uint64_t collisions = 0, violations = 0;
   dsmc::Gas gas(p);
-  gas.set_stop_flag(stop_flag());  // SIGINT/SIGTERM end the run at the engine's next majorant refresh
-  gas.run([&](const dsmc::Snapshot& snap) {
-    obs.add(VelocityView(snap.vx, snap.vy, snap.vz, snap.count, snap.stride));
-    if (snap.index > 0)
-      frequency.add(2.0 * static_cast<double>(snap.collisions - last_collisions) /
-                    (static_cast<double>(snap.count) * (snap.time - last_time)));
-    last_time = snap.time;
-    last_collisions = collisions = snap.collisions;
-    violations = snap.majorant_violations;
-  });
-  if (gas.interrupted()) throw Interrupted("interrupted");
+  DsmcSampler engine(gas);
+  engine.set_stop_flag(stop_flag());  // SIGINT/SIGTERM end the run at the engine's next majorant refresh
+  const Schedule schedule = dsmc_schedule(gas);
+  const SamplingEnd end =
+      compare::sample(engine, schedule, schedule.first, [&](const Sample<dsmc::Snapshot>& snap) {
+        obs.add(snap.velocities);
+        if (!std::isnan(snap.collision_frequency)) frequency.add(snap.collision_frequency);
+        collisions = snap.collisions;
+        violations = snap.native.majorant_violations;
+      });
+  if (end == SamplingEnd::Interrupted) throw Interrupted("interrupted");
 
   obs.require_steady(method_name(t.method));
   MethodResult r = simulation_result(t, obs, frequency.estimate(), p.particles, collisions);

@@ -10,6 +10,7 @@
 #include "granular/compare/collision_stats.hpp"
 #include "granular/compare/correlations.hpp"
 #include "granular/compare/observables.hpp"
+#include "granular/compare/sampling.hpp"
 #include "granular/compare/snapshot_phase.hpp"
 #include "granular/compare/structure_factors.hpp"
 #include "granular/md/params.hpp"
@@ -84,16 +85,17 @@ MethodResult run_md(const Scene& s, const Task& t) {
   // Transient in collisions per particle; then the snapshot interval in mean
   // collision times, the collision time measured over the transient.
   const std::uint64_t N = p.particles;
-  sim.run_collisions(static_cast<std::uint64_t>(s.sampling.transient * static_cast<double>(N) / 2.0));
-  if (sim.interrupted()) throw Interrupted("interrupted");
-  const md::Snapshot first = sim.snapshot();
-  if (!(first.collision_frequency > 0) || !std::isfinite(first.collision_frequency))
+  MdSampler engine(sim);
+  const std::optional<md::Snapshot> first =
+      engine.transient(static_cast<std::uint64_t>(s.sampling.transient * static_cast<double>(N) / 2.0));
+  if (!first) throw Interrupted("interrupted");
+  if (!(first->collision_frequency > 0) || !std::isfinite(first->collision_frequency))
     throw std::runtime_error(
         "sampling.transient = " + format_double(s.sampling.transient) +
         " gave no collisions to measure the collision time over: give sampling.transient >= 1");
-  const double dt = s.sampling.interval / first.collision_frequency;
-  const double t0 = sim.time();
-  const double step = kick_step(p, sim.kick_interval());  // snapshot offsets: uniform kick phase
+  // Snapshot offsets: uniform kick phase (snapshot_phase.hpp).
+  const Schedule schedule = md_schedule(sim.time(), s.sampling.interval / first->collision_frequency,
+                                        kick_step(p, sim.kick_interval()), p.seed, s.sampling.snapshots);
 
   SnapshotObservables obs(s.max_order, s.wants("distribution") || s.wants("tail"));
   const bool chaos = s.wants("correlations");
@@ -111,7 +113,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
                                     .r_short = 2.0,
                                     .reference_particles = 2000,
                                     .seed = p.seed});
-    recorder.temperature = first.temperature;
+    recorder.temperature = first->temperature;
     recorder.active = true;
     sim.set_collision_hook(md::collision_hook(recorder));
   }
@@ -122,31 +124,29 @@ MethodResult run_md(const Scene& s, const Task& t) {
   BatchSeries frequency, pressure;  // standard errors from independent batches of snapshots
   std::uint64_t collisions = 0, kicks = 0;
   double kick_interval = 0;
-  for (int k = 1; k <= s.sampling.snapshots; ++k) {
-    // A random fraction of a kick period late: uniform in the phase of synchronous kicks.
-    sim.run_until(snapshot_time(t0, dt, k, step, p.seed));
-    if (sim.interrupted()) throw Interrupted("interrupted");
-    const md::Snapshot snap = sim.snapshot();
-    const VelocityView v(snap.vx, snap.vy, snap.vz, snap.particles, snap.stride);
-    obs.add(v);
-    if (corr) {
-      corr->add(PositionView(snap.x, snap.y, snap.z, snap.particles, snap.stride), v);
-      recorder.temperature = snap.temperature;
-      // Molecular chaos for this snapshot's f: 2e5 random pairs (about 20 ms at N = 5e5).
-      recorder.stats.add_reference(v, snap.temperature, 200000, reference_rng);
-      recorder.stats.end_window();  // one window per snapshot interval (standard errors)
-    }
-    if (sfac) {
-      const auto s0 = std::chrono::steady_clock::now();
-      sfac->add(PositionView(snap.x, snap.y, snap.z, snap.particles, snap.stride), v);
-      sf_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
-    }
-    frequency.add(snap.collision_frequency);
-    pressure.add(snap.pressure);
-    collisions = snap.counters.collisions;
-    kicks = snap.counters.kicks;
-    kick_interval = snap.kick_interval;
-  }
+  const SamplingEnd end =
+      compare::sample(engine, schedule, schedule.first, [&](const Sample<md::Snapshot>& snap) {
+        const VelocityView& v = snap.velocities;
+        obs.add(v);
+        if (corr) {
+          corr->add(*snap.positions, v);
+          recorder.temperature = snap.temperature;
+          // Molecular chaos for this snapshot's f: 2e5 random pairs (about 20 ms at N = 5e5).
+          recorder.stats.add_reference(v, snap.temperature, 200000, reference_rng);
+          recorder.stats.end_window();  // one window per snapshot interval (standard errors)
+        }
+        if (sfac) {
+          const auto s0 = std::chrono::steady_clock::now();
+          sfac->add(*snap.positions, v);
+          sf_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+        }
+        frequency.add(snap.collision_frequency);
+        pressure.add(snap.native.pressure);
+        collisions = snap.collisions;
+        kicks = snap.native.counters.kicks;
+        kick_interval = snap.native.kick_interval;
+      });
+  if (end == SamplingEnd::Interrupted) throw Interrupted("interrupted");
 
   obs.require_steady("md");
   MethodResult r = simulation_result(t, obs, frequency.estimate(), N, collisions);
