@@ -18,6 +18,7 @@
 #include "granular/compare/batch_means.hpp"
 #include "granular/compare/io.hpp"
 #include "granular/compare/runner.hpp"
+#include "granular/compare/sampling.hpp"
 #include "granular/compare/snapshot_phase.hpp"
 #include "granular/compare/sonine_stats.hpp"
 #include "granular/compare/steady_state.hpp"
@@ -106,14 +107,18 @@ void write_xyz_frame(std::ostream& os, const md::Snapshot& s) {
   }
 }
 
-}  // namespace
-
-int md_command(const std::vector<std::string>& args, std::ostream& out) {
+/// The command line of `granular md`.
+struct MdOptions {
   double e = 0.9, nu = 0, box = 0, forcing = 1, interval = 10, transient = 50, kick_interval = 0, tc = 0,
          run_time = 0, kick_ratio = 10;
   std::uint64_t particles = 0, seed = 1, max_collisions = 0, kicked = 0;
   int snapshots = 50;
   std::string format_text, checkpoint, xyz, scheme_text, lattice_text;
+  bool resume = false, progress = false, has_particles = false, has_nu = false, has_box = false;
+};
+
+/// Parses args into o; false when --help was printed.
+bool parse_md_options(const std::vector<std::string>& args, std::ostream& out, MdOptions& o) {
   po::options_description desc(
       "usage: granular md --particles N (--nu NU | --box L) [options]\n\n"
       "Event-driven MD of smooth inelastic hard spheres (sigma = m = 1) in a cubic periodic box,\n"
@@ -128,278 +133,322 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
       "(T changes by more than 10 % over the snapshots, a least-squares trend beyond its standard\n"
       "error; compare/steady_state.hpp; nothing printed).\n\noptions");
   desc.add_options()("help,h", "print this help and exit")(
-      "e", po::value(&e)->default_value(0.9)->value_name("E"),
-      "normal coefficient of restitution [1], in [0, 1]")("particles", po::value(&particles)->value_name("N"),
-                                                          "number of particles N [1], >= 2 (required)")(
-      "nu", po::value(&nu)->value_name("NU"),
+      "e", po::value(&o.e)->default_value(0.9)->value_name("E"),
+      "normal coefficient of restitution [1], in [0, 1]")(
+      "particles", po::value(&o.particles)->value_name("N"), "number of particles N [1], >= 2 (required)")(
+      "nu", po::value(&o.nu)->value_name("NU"),
       "volume fraction N pi/(6 L^3) [1], in (0, 0.74); or give --box")(
-      "box", po::value(&box)->value_name("L"), "box side L [sigma]; or give --nu")(
-      "forcing", po::value(&forcing)->default_value(1.0)->value_name("F"),
+      "box", po::value(&o.box)->value_name("L"), "box side L [sigma]; or give --nu")(
+      "forcing", po::value(&o.forcing)->default_value(1.0)->value_name("F"),
       "white-noise strength F [sigma^2/t^3], >= 0 (0: unforced; needs --run-time unless e = 1)")(
-      "snapshots", po::value(&snapshots)->default_value(50)->value_name("S"),
+      "snapshots", po::value(&o.snapshots)->default_value(50)->value_name("S"),
       "number of snapshots [1], >= 2")(
-      "interval", po::value(&interval)->default_value(10.0)->value_name("X"),
+      "interval", po::value(&o.interval)->default_value(10.0)->value_name("X"),
       "snapshot interval [mean collision times], > 0 (time = X / nu_coll measured over the transient)")(
-      "transient", po::value(&transient)->default_value(50.0)->value_name("X"),
+      "transient", po::value(&o.transient)->default_value(50.0)->value_name("X"),
       "transient before the first snapshot [collisions per particle], >= 0")(
-      "kick-interval", po::value(&kick_interval)->default_value(0.0)->value_name("X"),
+      "kick-interval", po::value(&o.kick_interval)->default_value(0.0)->value_name("X"),
       "mean kick interval per particle [t], >= 0 (0: automatic, 1/(R nu_coll), re-estimated as nu_coll "
-      "changes)")("kick-ratio", po::value(&kick_ratio)->default_value(10.0)->value_name("R"),
+      "changes)")("kick-ratio", po::value(&o.kick_ratio)->default_value(10.0)->value_name("R"),
                   "automatic kick interval: R kicks per mean collision time [1], > 0")(
-      "kick-scheme", po::value(&scheme_text)->default_value("sync")->value_name("S"),
+      "kick-scheme", po::value(&o.scheme_text)->default_value("sync")->value_name("S"),
       "sync: every particle kicked at once, kick-interval apart, mean kick removed (unbiased a2 down to "
       "R = 1); pairs: random pairs kicked +w/-w at Poisson times (the reference study's scheme; a2 biased "
       "upwards ~ 1/R)")(
-      "kicked-particles", po::value(&kicked)->default_value(0)->value_name("NK"),
+      "kicked-particles", po::value(&o.kicked)->default_value(0)->value_name("NK"),
       "sync only: kick NK random particles per step, steps kick-interval NK/N apart (the global time-stepped "
       "scheme), NK in [2, N]; 0: all particles")(
-      "tc", po::value(&tc)->default_value(0.0)->value_name("X"),
+      "tc", po::value(&o.tc)->default_value(0.0)->value_name("X"),
       "TC model [t], >= 0: a collision is elastic when either particle collided less than tc ago (0: off)")(
-      "run-time", po::value(&run_time)->default_value(0.0)->value_name("X"),
+      "run-time", po::value(&o.run_time)->default_value(0.0)->value_name("X"),
       "fixed run time [t], >= 0: no transient, snapshots evenly spaced to this time (required for e = 1 with "
       "forcing and for unforced e < 1, which have no steady state)")(
-      "lattice", po::value(&lattice_text)->default_value("fcc")->value_name("L"),
-      "initial lattice: fcc or sc")("seed", po::value(&seed)->default_value(1)->value_name("S"),
+      "lattice", po::value(&o.lattice_text)->default_value("fcc")->value_name("L"),
+      "initial lattice: fcc or sc")("seed", po::value(&o.seed)->default_value(1)->value_name("S"),
                                     "random seed [1]")(
-      "checkpoint", po::value(&checkpoint)->value_name("FILE"),
+      "checkpoint", po::value(&o.checkpoint)->value_name("FILE"),
       "write the whole state to FILE (atomically) after every snapshot and on SIGINT/SIGTERM")(
       "resume", "continue from --checkpoint FILE; gives the numbers of the uninterrupted run bit for bit")(
-      "max-collisions", po::value(&max_collisions)->default_value(0)->value_name("C"),
+      "max-collisions", po::value(&o.max_collisions)->default_value(0)->value_name("C"),
       "stop as on SIGINT once C collisions in total have happened (with --checkpoint; 0: no limit)")(
-      "xyz", po::value(&xyz)->value_name("FILE"), "write every snapshot to FILE as extended XYZ (OVITO)")(
-      "format", po::value(&format_text)->default_value("table")->value_name("FMT"),
+      "xyz", po::value(&o.xyz)->value_name("FILE"), "write every snapshot to FILE as extended XYZ (OVITO)")(
+      "format", po::value(&o.format_text)->default_value("table")->value_name("FMT"),
       "output format: table, csv or json")(
       "progress", "progress lines on stderr even when it is not a terminal (on a terminal always)");
   po::variables_map vm;
-  if (parse_options(args, desc, vm, out)) return 0;
-  const compare::Format format = compare::parse_format(format_text);
-  const bool resume = vm.count("resume") > 0;
-  if (resume && checkpoint.empty()) throw compare::UsageError("--resume needs --checkpoint FILE");
-  if (max_collisions > 0 && checkpoint.empty())
+  if (parse_options(args, desc, vm, out)) return false;
+  o.resume = vm.count("resume") > 0;
+  o.progress = vm.count("progress") > 0;
+  o.has_particles = vm.count("particles") > 0;
+  o.has_nu = vm.count("nu") > 0;
+  o.has_box = vm.count("box") > 0;
+  return true;
+}
+
+/// The checks that need no engine (every option whatever --resume says).
+void check_run_options(const MdOptions& o) {
+  if (o.resume && o.checkpoint.empty()) throw compare::UsageError("--resume needs --checkpoint FILE");
+  if (o.max_collisions > 0 && o.checkpoint.empty())
     throw compare::UsageError("--max-collisions needs --checkpoint FILE");
-  if (snapshots < 2)
-    throw compare::UsageError("--snapshots = " + std::to_string(snapshots) + " is outside [2, inf)");
-  if (!(interval > 0) || !std::isfinite(interval)) throw compare::UsageError("--interval must be > 0");
-  if (!(transient >= 0) || !std::isfinite(transient)) throw compare::UsageError("--transient must be >= 0");
-  if (!(run_time >= 0) || !std::isfinite(run_time)) throw compare::UsageError("--run-time must be >= 0");
+  if (o.snapshots < 2)
+    throw compare::UsageError("--snapshots = " + std::to_string(o.snapshots) + " is outside [2, inf)");
+  if (!(o.interval > 0) || !std::isfinite(o.interval)) throw compare::UsageError("--interval must be > 0");
+  if (!(o.transient >= 0) || !std::isfinite(o.transient))
+    throw compare::UsageError("--transient must be >= 0");
+  if (!(o.run_time >= 0) || !std::isfinite(o.run_time)) throw compare::UsageError("--run-time must be >= 0");
   // Runs that cannot end are refused: the expected collisions, N/2 per mean
   // collision time, must fit the 64-bit counter (--interval 1e300 hung), and
   // kicks must not outnumber collisions by more than 1e6 per collision time.
-  if (!(0.5 * double(particles) * (transient + snapshots * interval) < 4e18))
+  if (!(0.5 * double(o.particles) * (o.transient + o.snapshots * o.interval) < 4e18))
     throw compare::UsageError("--transient + --snapshots x --interval = " +
-                              compare::format_double(transient + snapshots * interval) +
+                              compare::format_double(o.transient + o.snapshots * o.interval) +
                               " collision times: the collisions would overflow the 64-bit counter");
-  if (run_time > 1e12)
-    throw compare::UsageError("--run-time = " + compare::format_double(run_time) +
+  if (o.run_time > 1e12)
+    throw compare::UsageError("--run-time = " + compare::format_double(o.run_time) +
                               " is outside [0, 1e12] (a practical limit: the run would not end)");
-  if (!(kick_ratio > 0 && kick_ratio <= 1e6))
-    throw compare::UsageError("--kick-ratio = " + compare::format_double(kick_ratio) +
+  if (!(o.kick_ratio > 0 && o.kick_ratio <= 1e6))
+    throw compare::UsageError("--kick-ratio = " + compare::format_double(o.kick_ratio) +
                               " is outside (0, 1e6]");
-  if (!(kick_interval == 0 || (kick_interval >= 1e-9 && std::isfinite(kick_interval))))
-    throw compare::UsageError("--kick-interval = " + compare::format_double(kick_interval) +
+  if (!(o.kick_interval == 0 || (o.kick_interval >= 1e-9 && std::isfinite(o.kick_interval))))
+    throw compare::UsageError("--kick-interval = " + compare::format_double(o.kick_interval) +
                               " is outside [1e-9, inf) (or 0: automatic)");
+}
 
+/// The engine parameters of a new run (not --resume), every range checked.
+md::Params new_run_params(const MdOptions& o) {
+  if (!o.has_particles) throw compare::UsageError("--particles N is required");
+  if (o.has_nu == o.has_box) throw compare::UsageError("give exactly one of --nu and --box");
   md::Params p;
-  if (!resume) {
-    if (!vm.count("particles")) throw compare::UsageError("--particles N is required");
-    if (vm.count("nu") == vm.count("box")) throw compare::UsageError("give exactly one of --nu and --box");
-    p.particles = particles;
-    p.volume_fraction = nu;
-    p.box = box;
-    if (vm.count("box") && !(box > 0)) throw compare::UsageError("--box must be > 0");
-    if (vm.count("nu") && !(nu > 0)) throw compare::UsageError("--nu must be in (0, 0.74)");
-    p.restitution = e;
-    p.forcing = forcing;
-    p.kick_interval = kick_interval;
-    p.kick_frequency_ratio = kick_ratio;
-    if (scheme_text == "pairs")
-      p.kick_scheme = md::KickScheme::RandomPairs;
-    else if (scheme_text == "sync")
-      p.kick_scheme = md::KickScheme::Synchronous;
-    else
-      throw compare::UsageError("--kick-scheme = " + scheme_text + " is not one of pairs, sync");
-    p.kicked_particles = kicked;
-    if (lattice_text == "fcc")
-      p.lattice = md::Lattice::Fcc;
-    else if (lattice_text == "sc")
-      p.lattice = md::Lattice::SimpleCubic;
-    else
-      throw compare::UsageError("--lattice = " + lattice_text + " is not one of fcc, sc");
-    p.tc = tc;
-    p.seed = seed;
-    p.fixed_run_time = run_time > 0;
-    p.check_every_event = false;
-    {
-      // Every range first, so that a bad value is named (not reported as a
-      // missing steady state); the steady-state rule below is the CLI's.
-      md::Params ranges = p;
-      ranges.fixed_run_time = true;
-      (void)md::validate(ranges);
-    }
-    const bool steady = forcing > 0 && e < 1;
-    if (!steady && run_time == 0)
-      throw compare::UsageError(
-          forcing > 0
-              ? "e = 1 with forcing has no steady state (T grows as 2 F t): give --run-time"
-              : "an unforced gas has no steady state unless e = 1: give --run-time, or --forcing > 0");
+  p.particles = o.particles;
+  p.volume_fraction = o.nu;
+  p.box = o.box;
+  if (o.has_box && !(o.box > 0)) throw compare::UsageError("--box must be > 0");
+  if (o.has_nu && !(o.nu > 0)) throw compare::UsageError("--nu must be in (0, 0.74)");
+  p.restitution = o.e;
+  p.forcing = o.forcing;
+  p.kick_interval = o.kick_interval;
+  p.kick_frequency_ratio = o.kick_ratio;
+  if (o.scheme_text == "pairs")
+    p.kick_scheme = md::KickScheme::RandomPairs;
+  else if (o.scheme_text == "sync")
+    p.kick_scheme = md::KickScheme::Synchronous;
+  else
+    throw compare::UsageError("--kick-scheme = " + o.scheme_text + " is not one of pairs, sync");
+  p.kicked_particles = o.kicked;
+  if (o.lattice_text == "fcc")
+    p.lattice = md::Lattice::Fcc;
+  else if (o.lattice_text == "sc")
+    p.lattice = md::Lattice::SimpleCubic;
+  else
+    throw compare::UsageError("--lattice = " + o.lattice_text + " is not one of fcc, sc");
+  p.tc = o.tc;
+  p.seed = o.seed;
+  p.fixed_run_time = o.run_time > 0;
+  p.check_every_event = false;
+  {
+    // Every range first, so that a bad value is named (not reported as a
+    // missing steady state); the steady-state rule below is the CLI's.
+    md::Params ranges = p;
+    ranges.fixed_run_time = true;
+    (void)md::validate(ranges);
   }
+  const bool steady = o.forcing > 0 && o.e < 1;
+  if (!steady && o.run_time == 0)
+    throw compare::UsageError(
+        o.forcing > 0
+            ? "e = 1 with forcing has no steady state (T grows as 2 F t): give --run-time"
+            : "an unforced gas has no steady state unless e = 1: give --run-time, or --forcing > 0");
+  return p;
+}
 
-  // Output paths are checked before any computation: a directory as
-  // --checkpoint (or --xyz) and an unwritable place are refused up front.
+/// Output paths are checked before any computation: a directory as
+/// --checkpoint (or --xyz) and an unwritable place are refused up front.
+void check_output_paths(const MdOptions& o) {
   namespace fs = std::filesystem;
-  for (const auto& [option, file] : {std::pair<std::string, std::string>{"--checkpoint", checkpoint},
-                                     std::pair<std::string, std::string>{"--xyz", xyz}}) {
+  for (const auto& [option, file] : {std::pair<std::string, std::string>{"--checkpoint", o.checkpoint},
+                                     std::pair<std::string, std::string>{"--xyz", o.xyz}}) {
     if (file.empty()) continue;
     std::error_code ec;
     if (fs::is_directory(file, ec)) throw compare::UsageError(option + ": " + file + " is a directory");
     const fs::path parent = fs::path(file).parent_path();
     compare::require_writable_dir(parent.empty() ? "." : parent.string(), option);
   }
-  if (!resume) compare::require_memory("--particles " + std::to_string(particles), 128.0 * double(particles));
+}
 
-  std::unique_ptr<md::Simulation> sim;
-  Progress prog;
-  if (resume) {
-    std::string extra;
-    sim = std::make_unique<md::Simulation>(md::Simulation::load_checkpoint(checkpoint, &extra));
-    prog = Progress::decode(extra);
-    // The XYZ file must hold every frame or none: a run that wrote none
-    // cannot start one at --resume, and one that wrote some needs it again.
-    if (prog.done > 0 && !xyz.empty() && prog.xyz_bytes == 0)
-      throw compare::UsageError("--xyz at --resume: the interrupted run wrote no XYZ frames (" +
-                                std::to_string(prog.done) +
-                                " snapshots done), so the file would lack them; resume without --xyz");
-    if (prog.xyz_bytes > 0 && xyz.empty())
-      throw compare::UsageError(
-          "--resume: the interrupted run wrote an XYZ file: give the same --xyz FILE again");
-  } else {
-    sim = std::make_unique<md::Simulation>(p);
-  }
-  p = sim->params();  // on resume the checkpoint's parameters rule
-
-  compare::StopSignalScope guard;  // SIGINT/SIGTERM stop the run after the current event
-  sim->set_stop_flag(compare::stop_flag());
-  CollisionLimit limit{max_collisions, sim->counters().collisions};
-  if (max_collisions > 0) sim->set_collision_hook(md::collision_hook(limit));
-
-  const std::string xyz_tmp = xyz.empty() ? std::string() : xyz + ".tmp";
-  std::ofstream xyz_out;
-  if (!xyz.empty()) {
-    if (resume) {
-      if (::truncate(xyz_tmp.c_str(), static_cast<off_t>(prog.xyz_bytes)) != 0 && prog.xyz_bytes > 0)
-        throw std::runtime_error("cannot resume the XYZ file " + xyz_tmp);
-      xyz_out.open(xyz_tmp, std::ios::app);
+/// The --xyz file: frames go to FILE.tmp, renamed to FILE at success.
+/// Without a checkpoint to resume from, a partial file is of no use: removed
+/// on every exit but success.
+class XyzOutput {
+ public:
+  XyzOutput(const MdOptions& o, std::uint64_t resume_bytes)
+      : path_(o.xyz), tmp_(o.xyz.empty() ? std::string() : o.xyz + ".tmp"), keep_(!o.checkpoint.empty()) {
+    if (path_.empty()) return;
+    if (o.resume) {
+      if (::truncate(tmp_.c_str(), static_cast<off_t>(resume_bytes)) != 0 && resume_bytes > 0)
+        throw std::runtime_error("cannot resume the XYZ file " + tmp_);
+      out_.open(tmp_, std::ios::app);
     } else {
-      xyz_out.open(xyz_tmp, std::ios::trunc);
+      out_.open(tmp_, std::ios::trunc);
     }
-    if (!xyz_out) throw std::runtime_error("cannot write " + xyz_tmp);
+    if (!out_) throw std::runtime_error("cannot write " + tmp_);
+    armed_ = !keep_;
+  }
+  ~XyzOutput() {
+    if (armed_) std::remove(tmp_.c_str());
+  }
+  XyzOutput(const XyzOutput&) = delete;
+  XyzOutput& operator=(const XyzOutput&) = delete;
+
+  bool is_open() const { return out_.is_open(); }
+  /// Appends a frame; returns the bytes written so far (the checkpoint's resume point).
+  std::uint64_t write(const md::Snapshot& s) {
+    write_xyz_frame(out_, s);
+    out_.flush();
+    if (!out_) throw std::runtime_error("cannot write " + tmp_);
+    return static_cast<std::uint64_t>(out_.tellp());
+  }
+  /// On a stop: without a checkpoint the file goes (at destruction).
+  void stop() {
+    if (out_.is_open() && !keep_) out_.close();
+  }
+  void commit() {
+    if (!out_.is_open()) return;
+    out_.close();
+    if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
+      throw std::runtime_error("cannot rename to " + path_ + ": " + std::strerror(errno));
+    armed_ = false;
   }
 
-  // Without a checkpoint to resume from, a partial XYZ file is of no use:
-  // removed on every exit but success (the guard is disarmed by the rename).
-  struct TemporaryGuard {
-    std::string path;
-    ~TemporaryGuard() {
-      if (!path.empty()) std::remove(path.c_str());
-    }
-  } xyz_guard{checkpoint.empty() ? xyz_tmp : std::string()};
+ private:
+  std::string path_, tmp_;
+  bool keep_;
+  bool armed_ = false;
+  std::ofstream out_;
+};
 
-  const bool tty = ::isatty(2);
-  // --progress off a terminal: whole lines (for logs, and for tests that wait for a line).
-  const bool lines = !tty && vm.count("progress") > 0;
-  const auto wall0 = std::chrono::steady_clock::now();
-  auto stopped = [&]() -> int {
-    if (!checkpoint.empty()) sim->save_checkpoint(checkpoint, prog.encode());
-    if (xyz_out.is_open() && checkpoint.empty()) xyz_out.close();
-    std::cerr << (tty ? "\n" : "") << "granular md: stopped at t = " << sim->time() << " after "
-              << sim->counters().collisions << " collisions"
-              << (checkpoint.empty() ? std::string()
-                                     : "; checkpoint " + checkpoint + ", continue with --resume")
+/// A new engine, or the checkpoint's with its run progress (--resume).
+std::unique_ptr<md::Simulation> open_simulation(const MdOptions& o, Progress& prog) {
+  if (!o.resume) {
+    const md::Params p = new_run_params(o);
+    check_output_paths(o);
+    compare::require_memory("--particles " + std::to_string(o.particles), 128.0 * double(o.particles));
+    return std::make_unique<md::Simulation>(p);
+  }
+  check_output_paths(o);
+  std::string extra;
+  auto sim = std::make_unique<md::Simulation>(md::Simulation::load_checkpoint(o.checkpoint, &extra));
+  prog = Progress::decode(extra);
+  // The XYZ file must hold every frame or none: a run that wrote none
+  // cannot start one at --resume, and one that wrote some needs it again.
+  if (prog.done > 0 && !o.xyz.empty() && prog.xyz_bytes == 0)
+    throw compare::UsageError("--xyz at --resume: the interrupted run wrote no XYZ frames (" +
+                              std::to_string(prog.done) +
+                              " snapshots done), so the file would lack them; resume without --xyz");
+  if (prog.xyz_bytes > 0 && o.xyz.empty())
+    throw compare::UsageError(
+        "--resume: the interrupted run wrote an XYZ file: give the same --xyz FILE again");
+  return sim;
+}
+
+/// One `granular md` run: the engine, its progress, the outputs.
+struct MdRun {
+  const MdOptions& o;
+  md::Simulation& sim;
+  Progress& prog;
+  XyzOutput& xyz;
+  bool tty = false, lines = false;
+  std::chrono::steady_clock::time_point wall0 = std::chrono::steady_clock::now();
+
+  /// Stopped early (signal or --max-collisions): the checkpoint, one line, exit code 3.
+  int stopped() {
+    if (!o.checkpoint.empty()) sim.save_checkpoint(o.checkpoint, prog.encode());
+    xyz.stop();
+    std::cerr << (tty ? "\n" : "") << "granular md: stopped at t = " << sim.time() << " after "
+              << sim.counters().collisions << " collisions"
+              << (o.checkpoint.empty() ? std::string()
+                                       : "; checkpoint " + o.checkpoint + ", continue with --resume")
               << '\n';
     return 3;
-  };
+  }
 
-  const double N = static_cast<double>(p.particles);
-  if (prog.phase == 0) {
-    if (p.fixed_run_time) {
-      prog.t0 = sim->time();
-      prog.dt = run_time / snapshots;
+  /// The transient (unless --run-time) and the snapshot grid; false when stopped.
+  bool start(compare::MdSampler& engine) {
+    if (prog.phase != 0) return true;
+    if (sim.params().fixed_run_time) {
+      prog.t0 = sim.time();
+      prog.dt = o.run_time / o.snapshots;
     } else {
-      const std::uint64_t target = static_cast<std::uint64_t>(transient * N / 2);
-      const std::uint64_t done = sim->counters().collisions;
+      const std::uint64_t target =
+          static_cast<std::uint64_t>(o.transient * double(sim.params().particles) / 2);
       if (tty || lines)
         std::cerr << "granular md: transient (" << target << " collisions)..." << (lines ? "\n" : "")
                   << std::flush;
-      if (target > done) sim->run_collisions(target - done);
-      if (sim->interrupted()) return stopped();
-      const md::Snapshot s = sim->snapshot();  // starts the first window
-      prog.t0 = s.time;
+      const std::optional<md::Snapshot> s = engine.transient(target);  // starts the first window
+      if (!s) return false;
+      prog.t0 = s->time;
       // The interval is in collision times measured over the transient: a
       // transient without collisions (--transient 0) would give an endless run.
-      if (!(s.collision_frequency > 0) || !std::isfinite(s.collision_frequency))
+      if (!(s->collision_frequency > 0) || !std::isfinite(s->collision_frequency))
         throw compare::UsageError(
-            "--transient = " + compare::format_double(transient) +
+            "--transient = " + compare::format_double(o.transient) +
             " gave no collisions to measure the collision time over: give --transient >= 1");
-      prog.dt = interval / s.collision_frequency;
+      prog.dt = o.interval / s->collision_frequency;
       // Snapshots a random fraction of a kick step late (uniform kick phase); the step is fixed
       // here, so that a resumed run computes the same snapshot times.
-      prog.step = compare::kick_step(sim->params(), sim->kick_interval());
+      prog.step = compare::kick_step(sim.params(), sim.kick_interval());
     }
     prog.phase = 1;
-    (void)sim->snapshot();
+    (void)sim.snapshot();
+    return true;
   }
 
-  std::vector<compare::BatchSeries> acc(n_obs);  // SE from batches of snapshots long enough to be independent
-  for (std::size_t k = 0; k < prog.values.size(); ++k) acc[k % n_obs].add(prog.values[k]);
-  for (int k = prog.done + 1; k <= snapshots; ++k) {
-    // A random fraction of a kick period late: uniform in the phase of synchronous kicks.
-    sim->run_until(compare::snapshot_time(prog.t0, prog.dt, k, prog.step, sim->params().seed));
-    if (sim->interrupted()) return stopped();
-    const md::Snapshot s = sim->snapshot();
-    const compare::VelocityView v(s.vx, s.vy, s.vz, s.particles, s.stride);
-    const auto st = compare::sonine_statistics(v, {.max_order = max_order});
-    const double row[n_obs] = {st.temperature,     s.collision_frequency, st.a_projection[1],
-                               st.a_projection[2], st.a_projection[3],    st.a_projection[4],
-                               s.pressure};
-    for (int o = 0; o < n_obs; ++o) {
-      acc[o].add(row[o]);
-      prog.values.push_back(row[o]);
-    }
-    if (xyz_out.is_open()) {
-      write_xyz_frame(xyz_out, s);
-      xyz_out.flush();
-      if (!xyz_out) throw std::runtime_error("cannot write " + xyz_tmp);
-      prog.xyz_bytes = static_cast<std::uint64_t>(xyz_out.tellp());
-    }
-    prog.done = k;
-    if (!checkpoint.empty()) sim->save_checkpoint(checkpoint, prog.encode());
-    if (tty || lines) {
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-      std::fprintf(stderr,
-                   lines ? "granular md: snapshot %d/%d  t = %.4g  ETA %.0f s\n"
-                         : "\rgranular md: snapshot %d/%d  t = %.4g  ETA %.0f s   ",
-                   k, snapshots, s.time, el / k * (snapshots - k));
-    }
+  /// The snapshots still due, each checkpointed; false when stopped.
+  bool sample(compare::MdSampler& engine, std::vector<compare::BatchSeries>& acc) {
+    for (std::size_t k = 0; k < prog.values.size(); ++k) acc[k % n_obs].add(prog.values[k]);
+    const compare::Schedule schedule =
+        compare::md_schedule(prog.t0, prog.dt, prog.step, sim.params().seed, o.snapshots);
+    const auto end =
+        compare::sample(engine, schedule, prog.done + 1, [&](const compare::Sample<md::Snapshot>& s) {
+          const auto st = compare::sonine_statistics(s.velocities, {.max_order = max_order});
+          const double row[n_obs] = {st.temperature,     s.collision_frequency, st.a_projection[1],
+                                     st.a_projection[2], st.a_projection[3],    st.a_projection[4],
+                                     s.native.pressure};
+          for (int c = 0; c < n_obs; ++c) {
+            acc[c].add(row[c]);
+            prog.values.push_back(row[c]);
+          }
+          if (xyz.is_open()) prog.xyz_bytes = xyz.write(s.native);
+          prog.done = s.index;
+          if (!o.checkpoint.empty()) engine.save_checkpoint(o.checkpoint, prog.encode());
+          if (tty || lines) {
+            const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+            std::fprintf(stderr,
+                         lines ? "granular md: snapshot %d/%d  t = %.4g  ETA %.0f s\n"
+                               : "\rgranular md: snapshot %d/%d  t = %.4g  ETA %.0f s   ",
+                         s.index, o.snapshots, s.time, el / s.index * (o.snapshots - s.index));
+          }
+        });
+    if (end == compare::SamplingEnd::Interrupted) return false;
+    if (tty) std::cerr << '\n';
+    return true;
   }
-  if (tty) std::cerr << '\n';
-  if (xyz_out.is_open()) {
-    xyz_out.close();
-    if (std::rename(xyz_tmp.c_str(), xyz.c_str()) != 0)
-      throw std::runtime_error("cannot rename to " + xyz + ": " + std::strerror(errno));
-    xyz_guard.path.clear();
-  }
-  if (!p.fixed_run_time) {
-    // A steady state has no trend of T across the snapshots (steady_state.hpp).
+
+  /// A steady state has no trend of T across the snapshots (steady_state.hpp).
+  void require_steady() const {
+    if (sim.params().fixed_run_time) return;
     std::vector<double> T;
     for (std::size_t k = 0; k < prog.values.size(); k += n_obs) T.push_back(prog.values[k]);
-    const compare::DriftTest d = compare::drift_test(T, p.particles);
+    const compare::DriftTest d = compare::drift_test(T, sim.params().particles);
     if (d.drifting)
       throw compare::NoSteadyState("no steady state: " + d.describe() +
-                                   (p.tc > 0 ? "; is tc too large for the collision time?" : ""));
+                                   (sim.params().tc > 0 ? "; is tc too large for the collision time?" : ""));
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  const md::Counters c = sim->counters();
+};
 
+std::string md_table(const md::Simulation& sim, const std::vector<compare::BatchSeries>& acc, double seconds,
+                     compare::Format format) {
+  const md::Params& p = sim.params();
+  const md::Counters c = sim.counters();
   compare::Table table("md",
                        {{"e", "1", "normal coefficient of restitution"},
                         {"nu", "1", "volume fraction N pi/(6 L^3)"},
@@ -422,7 +471,7 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
                         {"collisions", "1", "collisions in the whole run"},
                         {"kicks", "1", "particle kicks in the whole run"},
                         {"seconds", "s", "wall-clock time of this invocation"}});
-  std::vector<compare::Cell> row{p.restitution, sim->geometry().volume_fraction,
+  std::vector<compare::Cell> row{p.restitution, sim.geometry().volume_fraction,
                                  static_cast<std::int64_t>(p.particles), p.tc};
   for (int o = 0; o < 6; ++o) {
     const auto est = acc[o].estimate();
@@ -436,7 +485,37 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
   row.push_back(static_cast<std::int64_t>(c.kicks));
   row.push_back(seconds);
   table.add_row(row);
-  out << table.render(format);
+  return table.render(format);
+}
+
+}  // namespace
+
+int md_command(const std::vector<std::string>& args, std::ostream& out) {
+  MdOptions o;
+  if (!parse_md_options(args, out, o)) return 0;
+  const compare::Format format = compare::parse_format(o.format_text);
+  check_run_options(o);
+  Progress prog;
+  const std::unique_ptr<md::Simulation> sim =
+      open_simulation(o, prog);  // on resume the checkpoint's parameters rule
+
+  compare::StopSignalScope guard;  // SIGINT/SIGTERM stop the run after the current event
+  compare::MdSampler engine(*sim);
+  engine.set_stop_flag(compare::stop_flag());
+  CollisionLimit limit{o.max_collisions, sim->counters().collisions};
+  if (o.max_collisions > 0) sim->set_collision_hook(md::collision_hook(limit));
+  XyzOutput xyz(o, prog.xyz_bytes);
+
+  const bool tty = ::isatty(2);
+  // --progress off a terminal: whole lines (for logs, and for tests that wait for a line).
+  MdRun run{.o = o, .sim = *sim, .prog = prog, .xyz = xyz, .tty = tty, .lines = !tty && o.progress};
+  if (!run.start(engine)) return run.stopped();
+  std::vector<compare::BatchSeries> acc(n_obs);  // SE from batches of snapshots long enough to be independent
+  if (!run.sample(engine, acc)) return run.stopped();
+  xyz.commit();
+  run.require_steady();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - run.wall0).count();
+  out << md_table(*sim, acc, seconds, format);
   return 0;
 }
 
