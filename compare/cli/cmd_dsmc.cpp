@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <ctime>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "granular/compare/batch_means.hpp"
 #include "granular/compare/io.hpp"
 #include "granular/compare/runner.hpp"
+#include "granular/compare/sampling.hpp"
 #include "granular/compare/sonine_stats.hpp"
 #include "granular/compare/steady_state.hpp"
 #include "granular/compare/table.hpp"
@@ -47,6 +49,8 @@ struct Record {
   double cpu;        ///< CPU seconds since the start of the run
 };
 
+constexpr std::size_t n_values = 6;  // a2..a5, T, nu_coll
+
 /// Estimates over the first m records, `batch` consecutive snapshots per batch mean.
 std::vector<compare::Estimate> estimate(const std::vector<Record>& rec, std::size_t m, std::size_t batch,
                                         std::size_t n_values) {
@@ -69,12 +73,16 @@ std::vector<compare::Estimate> estimate(const std::vector<Record>& rec, std::siz
   return out;
 }
 
-}  // namespace
-
-int dsmc_command(const std::vector<std::string>& args, std::ostream& out) {
+/// The command line of `granular dsmc`, as given (parsed in dsmc_setup).
+struct DsmcOptions {
   std::string e_text, nu_text, F_text, T0_text, transient_text, interval_text, majorant_text;
   std::string n_text, snapshots_text, seed_text, stream_text, batch_text, kernel_text, format_text;
   std::string scheme_text, kick_ratio_text, kicked_text;
+  bool ladder = false, progress = false, has_kick_ratio = false, has_kicked = false;
+};
+
+/// Parses args into o; false when --help was printed.
+bool parse_dsmc_options(const std::vector<std::string>& args, std::ostream& out, DsmcOptions& o) {
   po::options_description desc(
       "usage: granular dsmc [--e E] [--nu NU] [--particles N] [--kernel hs|mm] [--snapshots S]\n"
       "                     [--interval X] [--seed S] [--format table|csv|json] [--work-precision]\n"
@@ -93,85 +101,90 @@ int dsmc_command(const std::vector<std::string>& args, std::ostream& out) {
       "run stops within ~N/8 collision candidates and prints no result).\n"
       "Defaults are shown as (=value).\n\noptions");
   desc.add_options()("help,h", "print this help and exit")(
-      "e", po::value(&e_text)->default_value("0.5")->value_name("E"),
+      "e", po::value(&o.e_text)->default_value("0.5")->value_name("E"),
       "normal coefficient of restitution [1], in [0, 1] (1 only with --forcing 0)")(
-      "nu", po::value(&nu_text)->default_value("0.2145")->value_name("NU"),
+      "nu", po::value(&o.nu_text)->default_value("0.2145")->value_name("NU"),
       "volume fraction [1], in (0, 0.74); enters through n = 6nu/pi and chi(nu) only (time scale)")(
-      "particles", po::value(&n_text)->default_value("10000")->value_name("N"),
+      "particles", po::value(&o.n_text)->default_value("10000")->value_name("N"),
       "number of simulated particles [1], >= 2")(
-      "kernel", po::value(&kernel_text)->default_value("hs")->value_name("K"),
+      "kernel", po::value(&o.kernel_text)->default_value("hs")->value_name("K"),
       "collision kernel: hs (hard spheres, rate ~ |g.n|) or mm (pseudo-Maxwell, |g| -> 4 sqrt(T/pi))")(
-      "forcing", po::value(&F_text)->default_value("1")->value_name("F"),
+      "forcing", po::value(&o.F_text)->default_value("1")->value_name("F"),
       "white-noise strength F [sigma^2/t^3], >= 0: <Gamma_i Gamma_j> = 2F delta_ij delta(t-t')")(
-      "T0", po::value(&T0_text)->default_value("0")->value_name("T"),
+      "T0", po::value(&o.T0_text)->default_value("0")->value_name("T"),
       "initial temperature [m sigma^2/t^2], >= 0; 0: the reference (steady, a2 = 0) temperature, or 1 when F "
-      "= 0")("transient", po::value(&transient_text)->default_value("20")->value_name("X"),
+      "= 0")("transient", po::value(&o.transient_text)->default_value("20")->value_name("X"),
              "time before the first snapshot [reference collision times], >= 0")(
-      "snapshots", po::value(&snapshots_text)->default_value("50")->value_name("S"),
+      "snapshots", po::value(&o.snapshots_text)->default_value("50")->value_name("S"),
       "number of snapshots [1], >= 1")("interval",
-                                       po::value(&interval_text)->default_value("10")->value_name("X"),
+                                       po::value(&o.interval_text)->default_value("10")->value_name("X"),
                                        "time between snapshots [reference collision times], > 0")(
-      "batch", po::value(&batch_text)->default_value("1")->value_name("B"),
+      "batch", po::value(&o.batch_text)->default_value("1")->value_name("B"),
       "consecutive snapshots per batch mean for the standard errors [1], >= 1 (raise it when --interval is "
-      "below ~5)")("seed", po::value(&seed_text)->default_value("1")->value_name("S"),
+      "below ~5)")("seed", po::value(&o.seed_text)->default_value("1")->value_name("S"),
                    "random seed [1], integer >= 0")(
-      "stream", po::value(&stream_text)->default_value("0")->value_name("R"),
+      "stream", po::value(&o.stream_text)->default_value("0")->value_name("R"),
       "replica id [1]: independent stream of the same seed")(
-      "majorant", po::value(&majorant_text)->default_value("6")->value_name("K"),
+      "majorant", po::value(&o.majorant_text)->default_value("6")->value_name("K"),
       "hard-sphere majorant relative speed [sqrt(2T)], in [2, 20]; lower is faster but misses the collisions "
       "of pairs above it (column missed; dsmc/README.md, Bias)")(
-      "forcing-scheme", po::value(&scheme_text)->default_value("exact")->value_name("S"),
+      "forcing-scheme", po::value(&o.scheme_text)->default_value("exact")->value_name("S"),
       "exact: continuous white noise; sync: every particle kicked at instants 1/(R nu_coll) apart, mean "
       "kick removed; pairs: random pairs kicked +w/-w at Poisson times, each particle once per 1/(R "
       "nu_coll) on average (md's schemes; kicks of variance 2F/(R nu_coll) per component)")(
-      "kick-ratio", po::value(&kick_ratio_text)->value_name("R"),
+      "kick-ratio", po::value(&o.kick_ratio_text)->value_name("R"),
       "sync|pairs: kicks per particle per collision time [1], > 0 (=10; md's kick_frequency_ratio); "
       "nu_coll is Enskog's at T0, then the measured rate, re-estimated every N collisions")(
-      "kicked-particles", po::value(&kicked_text)->value_name("NK"),
+      "kicked-particles", po::value(&o.kicked_text)->value_name("NK"),
       "sync only: particles kicked per step [1], in [2, N] (=all); steps N_k/(N R nu_coll) apart")(
       "work-precision",
       "print a ladder of run lengths (S/16, S/8, S/4, S/2, S snapshots of one run) with a2, its "
       "standard error and CPU seconds, instead of the summary row")(
-      "format", po::value(&format_text)->default_value("table")->value_name("FMT"),
+      "format", po::value(&o.format_text)->default_value("table")->value_name("FMT"),
       "output format: table, csv or json")(
       "progress", "progress lines on stderr even when it is not a terminal (on a terminal always)");
   po::variables_map vm;
-  if (parse_options(args, desc, vm, out)) return 0;
-  const compare::Format format = compare::parse_format(format_text);
+  if (parse_options(args, desc, vm, out)) return false;
+  o.ladder = vm.count("work-precision") > 0;
+  o.progress = vm.count("progress") > 0;
+  o.has_kick_ratio = vm.count("kick-ratio") > 0;
+  o.has_kicked = vm.count("kicked-particles") > 0;
+  return true;
+}
+
+/// The engine parameters and the batch size, every value checked.
+dsmc::Params dsmc_setup(const DsmcOptions& o, std::uint64_t& batch) {
   dsmc::Params p;
-  p.restitution = compare::parse_double(e_text, "--e");
-  p.volume_fraction = compare::parse_double(nu_text, "--nu");
-  p.particles = parse_unsigned(n_text, "--particles");
-  p.kernel = dsmc::parse_kernel(kernel_text);
-  p.forcing = compare::parse_double(F_text, "--forcing");
-  p.initial_temperature = compare::parse_double(T0_text, "--T0");
-  p.transient = compare::parse_double(transient_text, "--transient");
-  p.snapshots = parse_unsigned(snapshots_text, "--snapshots");
-  p.interval = compare::parse_double(interval_text, "--interval");
-  p.seed = parse_unsigned(seed_text, "--seed");
-  p.stream = parse_unsigned(stream_text, "--stream");
-  p.majorant = compare::parse_double(majorant_text, "--majorant");
-  if (scheme_text != "exact" && scheme_text != "sync" && scheme_text != "pairs")
-    throw compare::UsageError("--forcing-scheme = '" + scheme_text + "' is not one of exact, sync, pairs");
-  p.forcing_scheme = dsmc::parse_forcing_scheme(scheme_text);
-  if (p.forcing_scheme == dsmc::ForcingScheme::Exact &&
-      (vm.count("kick-ratio") || vm.count("kicked-particles")))
-    throw compare::UsageError(std::string("--") +
-                              (vm.count("kick-ratio") ? "kick-ratio" : "kicked-particles") +
+  p.restitution = compare::parse_double(o.e_text, "--e");
+  p.volume_fraction = compare::parse_double(o.nu_text, "--nu");
+  p.particles = parse_unsigned(o.n_text, "--particles");
+  p.kernel = dsmc::parse_kernel(o.kernel_text);
+  p.forcing = compare::parse_double(o.F_text, "--forcing");
+  p.initial_temperature = compare::parse_double(o.T0_text, "--T0");
+  p.transient = compare::parse_double(o.transient_text, "--transient");
+  p.snapshots = parse_unsigned(o.snapshots_text, "--snapshots");
+  p.interval = compare::parse_double(o.interval_text, "--interval");
+  p.seed = parse_unsigned(o.seed_text, "--seed");
+  p.stream = parse_unsigned(o.stream_text, "--stream");
+  p.majorant = compare::parse_double(o.majorant_text, "--majorant");
+  if (o.scheme_text != "exact" && o.scheme_text != "sync" && o.scheme_text != "pairs")
+    throw compare::UsageError("--forcing-scheme = '" + o.scheme_text + "' is not one of exact, sync, pairs");
+  p.forcing_scheme = dsmc::parse_forcing_scheme(o.scheme_text);
+  if (p.forcing_scheme == dsmc::ForcingScheme::Exact && (o.has_kick_ratio || o.has_kicked))
+    throw compare::UsageError(std::string("--") + (o.has_kick_ratio ? "kick-ratio" : "kicked-particles") +
                               " needs --forcing-scheme sync or pairs (the exact scheme has no kicks)");
-  if (vm.count("kick-ratio")) p.kick_ratio = compare::parse_double(kick_ratio_text, "--kick-ratio");
-  if (vm.count("kicked-particles")) {
+  if (o.has_kick_ratio) p.kick_ratio = compare::parse_double(o.kick_ratio_text, "--kick-ratio");
+  if (o.has_kicked) {
     if (p.forcing_scheme != dsmc::ForcingScheme::Synchronous)
       throw compare::UsageError(
           "--kicked-particles needs --forcing-scheme sync (a subset of the synchronous step)");
-    p.kicked_particles = parse_unsigned(kicked_text, "--kicked-particles");
+    p.kicked_particles = parse_unsigned(o.kicked_text, "--kicked-particles");
     if (p.kicked_particles == 0) throw compare::UsageError("--kicked-particles = 0 is outside [2, N]");
   }
-  const std::uint64_t batch = parse_unsigned(batch_text, "--batch");
+  batch = parse_unsigned(o.batch_text, "--batch");
   if (batch < 1) throw compare::UsageError("--batch = 0 is outside [1, inf)");
-  const bool ladder = vm.count("work-precision") > 0;
   dsmc::validate(p);
-  if (ladder && p.snapshots < 2 * batch)
+  if (o.ladder && p.snapshots < 2 * batch)
     throw compare::UsageError(
         "--snapshots = " + std::to_string(p.snapshots) +
         " is too few for --work-precision: at least 2 batches (2 * --batch) are needed");
@@ -181,116 +194,117 @@ int dsmc_command(const std::vector<std::string>& args, std::ostream& out) {
   compare::require_memory("--snapshots " + std::to_string(p.snapshots),
                           double(p.snapshots) * double(sizeof(Record) + 4 * sizeof(double)));
   compare::require_memory("--particles " + std::to_string(p.particles), double(p.particles) * 32.0);
+  return p;
+}
+
+/// The run through compare::sample, one Record per snapshot; nullopt when a
+/// signal stopped it (reported on stderr).
+std::optional<std::vector<Record>> sample_records(const dsmc::Params& p, bool progress) {
   const bool tty = ::isatty(STDERR_FILENO);
   // --progress off a terminal: whole lines (for logs, and for tests that wait for a line).
-  const bool lines = !tty && vm.count("progress") > 0;
+  const bool lines = !tty && progress;
   std::vector<Record> rec;
   rec.reserve(p.snapshots);
   const double c0 = cpu_seconds();
-  double t_prev = 0;
-  std::uint64_t k_prev = 0;
   dsmc::Gas gas(p);
+  compare::DsmcSampler engine(gas);
   compare::StopSignalScope guard;  // SIGINT/SIGTERM stop the run at the engine's next majorant refresh
-  gas.set_stop_flag(compare::stop_flag());
+  engine.set_stop_flag(compare::stop_flag());
   if (lines) std::cerr << "granular dsmc: transient..." << std::endl;
-  gas.run([&](const dsmc::Snapshot& s) {
-    const auto st = compare::sonine_statistics(compare::VelocityView(s.vx, s.vy, s.vz, s.count, s.stride),
-                                               {.max_order = 5});
-    Record r;
-    r.a.assign(st.a_projection.begin() + 1, st.a_projection.end());
-    r.temperature = s.temperature;
-    r.nu_coll = s.index == 0 ? std::nan("")
-                             : 2.0 * double(s.collisions - k_prev) / (double(s.count) * (s.time - t_prev));
-    r.collisions = s.collisions;
-    r.violations = s.majorant_violations;
-    r.kicks = s.kicks;
-    r.kick_step = s.kick_interval / s.collision_time;
-    r.kick_events = s.kick_events;
-    r.missed = s.majorant_excess;
-    r.cpu = cpu_seconds() - c0;
-    rec.push_back(r);
-    t_prev = s.time;
-    k_prev = s.collisions;
-    if (tty || lines) {
-      const double eta = r.cpu / double(rec.size()) * double(p.snapshots - rec.size());
-      std::cerr << (tty ? "\r" : "") << "granular dsmc: snapshot " << rec.size() << "/" << p.snapshots
-                << ", ETA " << std::lround(eta) << " s" << (tty ? "   " : "\n") << std::flush;
-    }
-  });
+  const compare::Schedule schedule = compare::dsmc_schedule(gas);
+  const auto end =
+      compare::sample(engine, schedule, schedule.first, [&](const compare::Sample<dsmc::Snapshot>& snap) {
+        const dsmc::Snapshot& s = snap.native;
+        const auto st = compare::sonine_statistics(snap.velocities, {.max_order = 5});
+        Record r;
+        r.a.assign(st.a_projection.begin() + 1, st.a_projection.end());
+        r.temperature = s.temperature;
+        r.nu_coll = snap.collision_frequency;  // NaN for the first snapshot
+        r.collisions = s.collisions;
+        r.violations = s.majorant_violations;
+        r.kicks = s.kicks;
+        r.kick_step = s.kick_interval / s.collision_time;
+        r.kick_events = s.kick_events;
+        r.missed = s.majorant_excess;
+        r.cpu = cpu_seconds() - c0;
+        rec.push_back(r);
+        if (tty || lines) {
+          const double eta = r.cpu / double(rec.size()) * double(p.snapshots - rec.size());
+          std::cerr << (tty ? "\r" : "") << "granular dsmc: snapshot " << rec.size() << "/" << p.snapshots
+                    << ", ETA " << std::lround(eta) << " s" << (tty ? "   " : "\n") << std::flush;
+        }
+      });
   if (tty) std::cerr << "\r\033[K" << std::flush;
-  if (gas.interrupted()) {
+  if (end == compare::SamplingEnd::Interrupted) {
     // Nothing is printed on stdout: the snapshots taken are not the run asked for.
     std::cerr << "granular dsmc: stopped at t = " << gas.time() << " after " << gas.snapshot().collisions
               << " collisions (" << rec.size() << " of " << p.snapshots << " snapshots); no result printed\n";
-    return 130;
+    return std::nullopt;
   }
-  {
-    // A steady state has no trend of T across the snapshots (steady_state.hpp);
-    // an elastic unforced gas conserves T, so the test does not fire there.
-    std::vector<double> T;
-    for (const auto& r : rec) T.push_back(r.temperature);
-    const compare::DriftTest d = compare::drift_test(T, p.particles);
-    if (d.drifting) throw compare::NoSteadyState("no steady state: " + d.describe());
-  }
+  return rec;
+}
 
-  const std::size_t n_values = 6;  // a2..a5, T, nu_coll
-  if (!ladder) {
-    auto est = estimate(rec, rec.size(), batch, n_values);
-    if (est[5].samples == 0)
-      est[5] = {std::nan(""), std::nan(""), 0};  // one snapshot: no interval to count over
-    std::vector<compare::Column> cols = {
-        {"e", "1", "normal coefficient of restitution"},
-        {"nu", "1", "volume fraction"},
-        {"kernel", "-", "hs: hard spheres, mm: pseudo-Maxwell"},
-        {"N", "1", "simulated particles"},
-        {"forcing_scheme", "-", "exact, sync or pairs (--forcing-scheme)"},
-        {"kick_ratio", "1", "kicks per particle per collision time R (0: exact)"},
-        {"T", "m sigma^2/t^2", "mean granular temperature over snapshots"},
-        {"T_se", "m sigma^2/t^2", "standard error of T"},
-        {"nu_coll", "1/t", "measured collisions per particle per unit time"},
-        {"nu_coll_se", "1/t", "standard error of nu_coll"}};
-    for (const char* a : {"a2", "a3", "a4", "a5"}) {
-      const std::string name(a);
-      cols.push_back({name, "1", "Sonine coefficient " + name + " (projection)"});
-      cols.push_back({name + "_se", "1", "standard error of " + name});
-    }
-    cols.push_back({"snapshots", "1", "snapshots sampled"});
-    cols.push_back({"collisions", "1", "accepted collisions, transient included"});
-    cols.push_back({"violations", "1", "candidates that exceeded the majorant (see dsmc/README.md)"});
-    cols.push_back({"missed", "1", "collisions missed by violations, in expectation (sum of ratio - 1)"});
-    cols.push_back(
-        {"kicks", "1", "forcing increments (exact) or particle kicks (sync, pairs), transient included"});
-    cols.push_back({"kick_events", "1", "kick events: pair kicks or synchronous steps (0: exact)"});
-    cols.push_back({"seed", "1", "random seed"});
-    cols.push_back({"seconds", "s", "CPU seconds of the run"});
-    compare::Table table("dsmc_steady_state", cols);
-    std::vector<compare::Cell> row = {p.restitution,
-                                      p.volume_fraction,
-                                      std::string(dsmc::kernel_name(p.kernel)),
-                                      std::int64_t(p.particles),
-                                      std::string(dsmc::forcing_scheme_name(p.forcing_scheme)),
-                                      p.forcing_scheme == dsmc::ForcingScheme::Exact ? 0.0 : p.kick_ratio,
-                                      est[4].value,
-                                      est[4].standard_error,
-                                      est[5].value,
-                                      est[5].standard_error};
-    for (int k = 0; k < 4; ++k) {
-      row.push_back(est[k].value);
-      row.push_back(est[k].standard_error);
-    }
-    row.push_back(std::int64_t(rec.size()));
-    row.push_back(std::int64_t(rec.back().collisions));
-    row.push_back(std::int64_t(rec.back().violations));
-    row.push_back(rec.back().missed);
-    row.push_back(std::int64_t(rec.back().kicks));
-    row.push_back(std::int64_t(rec.back().kick_events));
-    row.push_back(std::int64_t(p.seed));
-    row.push_back(rec.back().cpu);
-    table.add_row(row);
-    out << table.render(format);
-    return 0;
+/// The summary row: every estimate over the whole run.
+std::string summary_table(const dsmc::Params& p, const std::vector<Record>& rec, std::size_t batch,
+                          compare::Format format) {
+  auto est = estimate(rec, rec.size(), batch, n_values);
+  if (est[5].samples == 0)
+    est[5] = {std::nan(""), std::nan(""), 0};  // one snapshot: no interval to count over
+  std::vector<compare::Column> cols = {
+      {"e", "1", "normal coefficient of restitution"},
+      {"nu", "1", "volume fraction"},
+      {"kernel", "-", "hs: hard spheres, mm: pseudo-Maxwell"},
+      {"N", "1", "simulated particles"},
+      {"forcing_scheme", "-", "exact, sync or pairs (--forcing-scheme)"},
+      {"kick_ratio", "1", "kicks per particle per collision time R (0: exact)"},
+      {"T", "m sigma^2/t^2", "mean granular temperature over snapshots"},
+      {"T_se", "m sigma^2/t^2", "standard error of T"},
+      {"nu_coll", "1/t", "measured collisions per particle per unit time"},
+      {"nu_coll_se", "1/t", "standard error of nu_coll"}};
+  for (const char* a : {"a2", "a3", "a4", "a5"}) {
+    const std::string name(a);
+    cols.push_back({name, "1", "Sonine coefficient " + name + " (projection)"});
+    cols.push_back({name + "_se", "1", "standard error of " + name});
   }
+  cols.push_back({"snapshots", "1", "snapshots sampled"});
+  cols.push_back({"collisions", "1", "accepted collisions, transient included"});
+  cols.push_back({"violations", "1", "candidates that exceeded the majorant (see dsmc/README.md)"});
+  cols.push_back({"missed", "1", "collisions missed by violations, in expectation (sum of ratio - 1)"});
+  cols.push_back(
+      {"kicks", "1", "forcing increments (exact) or particle kicks (sync, pairs), transient included"});
+  cols.push_back({"kick_events", "1", "kick events: pair kicks or synchronous steps (0: exact)"});
+  cols.push_back({"seed", "1", "random seed"});
+  cols.push_back({"seconds", "s", "CPU seconds of the run"});
+  compare::Table table("dsmc_steady_state", cols);
+  std::vector<compare::Cell> row = {p.restitution,
+                                    p.volume_fraction,
+                                    std::string(dsmc::kernel_name(p.kernel)),
+                                    std::int64_t(p.particles),
+                                    std::string(dsmc::forcing_scheme_name(p.forcing_scheme)),
+                                    p.forcing_scheme == dsmc::ForcingScheme::Exact ? 0.0 : p.kick_ratio,
+                                    est[4].value,
+                                    est[4].standard_error,
+                                    est[5].value,
+                                    est[5].standard_error};
+  for (int k = 0; k < 4; ++k) {
+    row.push_back(est[k].value);
+    row.push_back(est[k].standard_error);
+  }
+  row.push_back(std::int64_t(rec.size()));
+  row.push_back(std::int64_t(rec.back().collisions));
+  row.push_back(std::int64_t(rec.back().violations));
+  row.push_back(rec.back().missed);
+  row.push_back(std::int64_t(rec.back().kicks));
+  row.push_back(std::int64_t(rec.back().kick_events));
+  row.push_back(std::int64_t(p.seed));
+  row.push_back(rec.back().cpu);
+  table.add_row(row);
+  return table.render(format);
+}
 
+/// The work-precision ladder: prefixes of S/16 .. S snapshots of one run.
+std::string ladder_table(const dsmc::Params& p, const std::vector<Record>& rec, std::size_t batch,
+                         compare::Format format) {
   compare::Table table(
       "dsmc_work_precision",
       {{"snapshots", "1", "snapshots in the prefix of the run"},
@@ -314,7 +328,28 @@ int dsmc_command(const std::vector<std::string>& args, std::ostream& out) {
                    est[0].standard_error, last.cpu, est[0].standard_error * est[0].standard_error * last.cpu,
                    std::int64_t(last.violations), last.kick_step});
   }
-  out << table.render(format);
+  return table.render(format);
+}
+
+}  // namespace
+
+int dsmc_command(const std::vector<std::string>& args, std::ostream& out) {
+  DsmcOptions o;
+  if (!parse_dsmc_options(args, out, o)) return 0;
+  const compare::Format format = compare::parse_format(o.format_text);
+  std::uint64_t batch = 1;
+  const dsmc::Params p = dsmc_setup(o, batch);
+  const std::optional<std::vector<Record>> rec = sample_records(p, o.progress);
+  if (!rec) return 130;
+  {
+    // A steady state has no trend of T across the snapshots (steady_state.hpp);
+    // an elastic unforced gas conserves T, so the test does not fire there.
+    std::vector<double> T;
+    for (const auto& r : *rec) T.push_back(r.temperature);
+    const compare::DriftTest d = compare::drift_test(T, p.particles);
+    if (d.drifting) throw compare::NoSteadyState("no steady state: " + d.describe());
+  }
+  out << (o.ladder ? ladder_table(p, *rec, batch, format) : summary_table(p, *rec, batch, format));
   return 0;
 }
 
