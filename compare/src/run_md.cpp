@@ -40,6 +40,45 @@ Estimate safe_extrapolation(const std::vector<CorrelationBin>& bins) {
     return {std::nan(""), std::nan(""), 0};
   }
 }
+
+/// The correlation tables and the molecular-chaos summary of r (docs/physics.md, "Observables of the
+/// reference study").
+void add_correlations(MethodResult& r, const CorrelationAccumulator& corr, const CollisionStatistics& stats,
+                      double chi, double L) {
+  const auto par = corr.parallel(), app = corr.approaching(), sep = corr.separating(),
+             rdf = corr.radial_distribution();
+  for (std::size_t k = 0; k < par.size(); ++k) {
+    const Estimate none{std::nan(""), std::nan(""), 0};
+    r.correlations.push_back({par[k].r_mid, par[k].value, k < app.size() ? app[k].value : none,
+                              k < sep.size() ? sep[k].value : none, k < rdf.size() ? rdf[k].value : none});
+  }
+  ChaosSummary& c = r.chaos;
+  c.measured = true;
+  c.pre_first_shell = app.at(0).value;
+  c.post_first_shell = sep.at(0).value;
+  c.pre_contact = safe_extrapolation(app);
+  c.post_contact = safe_extrapolation(sep);
+  c.g_contact = safe_extrapolation(rdf);
+  c.chi = chi;
+  // Power law away from contact (r >= 2.5) and from the finite-size region (r <= L/4).
+  c.fit_from = 2.5;
+  c.fit_to = std::min(30.0, 0.25 * L);
+  c.decay_exponent = c.decay_exponent_se = std::nan("");
+  try {
+    const PowerLawFit f = fit_power_law(par, c.fit_from, c.fit_to);
+    c.decay_exponent = f.alpha;
+    c.decay_exponent_se = f.alpha_se;
+    c.fit_from = f.r_from;
+    c.fit_to = f.r_to;
+  } catch (const std::invalid_argument&) {
+    // too few resolved shells in the range: reported as NaN
+  }
+  c.mean_normal_speed = stats.mean_scaled_speed();
+  const double a2 = r.a.empty() ? 0.0 : r.a[0].value;
+  c.mean_normal_speed_chaos = chaos_mean_scaled_speed(a2);
+  c.mean_normal_speed_reference = stats.reference_mean_scaled_speed();
+  r.collision_speeds = stats.table(a2);
+}
 }  // namespace
 
 namespace {
@@ -150,42 +189,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
 
   obs.require_steady("md");
   MethodResult r = simulation_result(t, obs, frequency.estimate(), N, collisions);
-  const double chi = theory::chi_carnahan_starling(t.point.nu);
-  if (corr) {
-    const auto par = corr->parallel(), app = corr->approaching(), sep = corr->separating(),
-               rdf = corr->radial_distribution();
-    for (std::size_t k = 0; k < par.size(); ++k) {
-      const Estimate none{std::nan(""), std::nan(""), 0};
-      r.correlations.push_back({par[k].r_mid, par[k].value, k < app.size() ? app[k].value : none,
-                                k < sep.size() ? sep[k].value : none, k < rdf.size() ? rdf[k].value : none});
-    }
-    ChaosSummary& c = r.chaos;
-    c.measured = true;
-    c.pre_first_shell = app.at(0).value;
-    c.post_first_shell = sep.at(0).value;
-    c.pre_contact = safe_extrapolation(app);
-    c.post_contact = safe_extrapolation(sep);
-    c.g_contact = safe_extrapolation(rdf);
-    c.chi = chi;
-    // Power law away from contact (r >= 2.5) and from the finite-size region (r <= L/4).
-    c.fit_from = 2.5;
-    c.fit_to = std::min(30.0, 0.25 * L);
-    c.decay_exponent = c.decay_exponent_se = std::nan("");
-    try {
-      const PowerLawFit f = fit_power_law(par, c.fit_from, c.fit_to);
-      c.decay_exponent = f.alpha;
-      c.decay_exponent_se = f.alpha_se;
-      c.fit_from = f.r_from;
-      c.fit_to = f.r_to;
-    } catch (const std::invalid_argument&) {
-      // too few resolved shells in the range: reported as NaN
-    }
-    c.mean_normal_speed = recorder.stats.mean_scaled_speed();
-    const double a2 = r.a.empty() ? 0.0 : r.a[0].value;
-    c.mean_normal_speed_chaos = chaos_mean_scaled_speed(a2);
-    c.mean_normal_speed_reference = recorder.stats.reference_mean_scaled_speed();
-    r.collision_speeds = recorder.stats.table(a2);
-  }
+  if (corr) add_correlations(r, *corr, recorder.stats, theory::chi_carnahan_starling(t.point.nu), L);
   if (sfac) {
     for (const auto& q : sfac->shells())
       r.structure_factors.push_back(
