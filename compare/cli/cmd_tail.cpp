@@ -16,6 +16,7 @@
 
 #include "commands.hpp"
 #include "granular/compare/io.hpp"
+#include "granular/compare/sampling.hpp"
 #include "granular/compare/sonine_stats.hpp"
 #include "granular/compare/table.hpp"
 #include "granular/compare/tail.hpp"
@@ -144,8 +145,11 @@ int tail_command(const std::vector<std::string>& args, std::ostream& out) {
   std::uint64_t collisions = 0, violations = 0;
   double missed = 0;
   dsmc::Gas gas(p);
-  gas.run([&](const dsmc::Snapshot& s) {
-    const compare::VelocityView v(s.vx, s.vy, s.vz, s.count, s.stride);
+  compare::DsmcSampler engine(gas);  // no stop flag: the run is never interrupted
+  const compare::Schedule schedule = compare::dsmc_schedule(gas);
+  (void)compare::sample(engine, schedule, schedule.first, [&](const compare::Sample<dsmc::Snapshot>& snap) {
+    const dsmc::Snapshot& s = snap.native;
+    const compare::VelocityView& v = snap.velocities;
     const auto st = compare::sonine_statistics(v, {.max_order = 2});
     compare::scaled_speeds(v, st.mean_velocity, st.temperature, c);
     sampler.add_snapshot(c);

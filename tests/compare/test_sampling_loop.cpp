@@ -185,3 +185,36 @@ TEMPLATE_TEST_CASE("sampling loop: an interrupted run resumes to the same number
   REQUIRE(whole.size() == static_cast<std::size_t>(snapshots));
   CHECK(resumed == whole);  // bit for bit: time, T, collision frequency, collision count
 }
+
+TEST_CASE("sampling loop: DSMC's schedule is Gas::run's, bit for bit", "[sampling]") {
+  // dsmc_schedule restates Gas::run's snapshot times in compare/; both loops
+  // must give the same trajectory (here with md's synchronous kicks, whose
+  // kick clock also depends on the advance times).
+  dsmc::Params p;
+  p.particles = 1000;
+  p.volume_fraction = 0.2;
+  p.restitution = 0.7;
+  p.forcing = 1;
+  p.forcing_scheme = dsmc::ForcingScheme::Synchronous;
+  p.transient = 5;
+  p.interval = 1.5;
+  p.snapshots = 8;
+  p.seed = 5;
+  std::vector<Record> by_run, by_loop;
+  {
+    dsmc::Gas gas(p);
+    gas.run([&](const dsmc::Snapshot& s) {
+      by_run.push_back({static_cast<int>(s.index), s.time, s.temperature, 0.0, s.collisions});
+    });
+  }
+  {
+    dsmc::Gas gas(p);
+    compare::DsmcSampler engine(gas);
+    const Schedule schedule = compare::dsmc_schedule(gas);
+    REQUIRE(compare::sample(engine, schedule, schedule.first, [&](const auto& s) {
+              by_loop.push_back({s.index, s.time, s.temperature, 0.0, s.collisions});
+            }) == SamplingEnd::Finished);
+  }
+  REQUIRE(by_run.size() == p.snapshots);
+  CHECK(by_loop == by_run);
+}
