@@ -385,17 +385,17 @@ struct MdRun {
                   << std::flush;
       const std::optional<md::Snapshot> s = engine.transient(target);  // starts the first window
       if (!s) return false;
-      prog.t0 = s->time;
       // The interval is in collision times measured over the transient: a
       // transient without collisions (--transient 0) would give an endless run.
       if (!(s->collision_frequency > 0) || !std::isfinite(s->collision_frequency))
         throw compare::UsageError(
             "--transient = " + compare::format_double(o.transient) +
             " gave no collisions to measure the collision time over: give --transient >= 1");
-      prog.dt = o.interval / s->collision_frequency;
-      // Snapshots a random fraction of a kick step late (uniform kick phase); the step is fixed
-      // here, so that a resumed run computes the same snapshot times.
-      prog.step = compare::kick_step(sim.params(), sim.kick_interval());
+      // Snapshots a random fraction of a kick step late (uniform kick phase).
+      const compare::MdGrid g = compare::md_grid(sim, o.interval, s->collision_frequency);
+      prog.t0 = g.t0;
+      prog.dt = g.dt;
+      prog.step = g.step;
     }
     prog.phase = 1;
     (void)sim.snapshot();
@@ -406,7 +406,7 @@ struct MdRun {
   bool sample(compare::MdSampler& engine, std::vector<compare::BatchSeries>& acc) {
     for (std::size_t k = 0; k < prog.values.size(); ++k) acc[k % n_obs].add(prog.values[k]);
     const compare::Schedule schedule =
-        compare::md_schedule(prog.t0, prog.dt, prog.step, sim.params().seed, o.snapshots);
+        compare::md_schedule({prog.t0, prog.dt, prog.step}, sim.params().seed, o.snapshots);
     const auto end =
         compare::sample(engine, schedule, prog.done + 1, [&](const compare::Sample<md::Snapshot>& s) {
           const auto st = compare::sonine_statistics(s.velocities, {.max_order = max_order});

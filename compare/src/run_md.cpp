@@ -132,9 +132,8 @@ MethodResult run_md(const Scene& s, const Task& t) {
     throw std::runtime_error(
         "sampling.transient = " + format_double(s.sampling.transient) +
         " gave no collisions to measure the collision time over: give sampling.transient >= 1");
-  // Snapshot offsets: uniform kick phase (snapshot_phase.hpp).
-  const Schedule schedule = md_schedule(sim.time(), s.sampling.interval / first->collision_frequency,
-                                        kick_step(p, sim.kick_interval()), p.seed, s.sampling.snapshots);
+  const Schedule schedule = md_schedule(md_grid(sim, s.sampling.interval, first->collision_frequency), p.seed,
+                                        s.sampling.snapshots);
 
   SnapshotObservables obs(s.max_order, s.wants("distribution") || s.wants("tail"));
   const bool chaos = s.wants("correlations");

@@ -49,11 +49,12 @@ struct MdFixture {
     const auto first = sampler->transient(20 * p.particles / 2);
     REQUIRE(first);
     REQUIRE(first->collision_frequency > 0);
-    spacing = 2.0 / first->collision_frequency;
-    const double step = compare::kick_step(p, sim->kick_interval());
-    REQUIRE(step > 0);  // synchronous kicks: the offsets are exercised
-    jitter = std::min(step, spacing);
-    schedule = compare::md_schedule(sim->time(), spacing, step, p.seed, snapshots);
+    const compare::MdGrid g = compare::md_grid(*sim, 2.0, first->collision_frequency);
+    REQUIRE(g.step > 0);  // synchronous kicks: the offsets are exercised
+    REQUIRE(g.t0 == sim->time());
+    spacing = g.dt;
+    jitter = std::min(g.step, spacing);
+    schedule = compare::md_schedule(g, p.seed, snapshots);
   }
   ~MdFixture() { std::filesystem::remove(checkpoint); }
   /// Resumes as the CLI does: the state goes through a checkpoint file into a new engine.

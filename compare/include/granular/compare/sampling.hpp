@@ -128,9 +128,26 @@ class MdSampler {
   md::Simulation* sim_;
 };
 
-/// MD's grid: t0 + k dt plus a uniform fraction of a kick step (snapshot_phase.hpp), k = 1 .. snapshots.
-inline Schedule md_schedule(double t0, double dt, double step, std::uint64_t seed, int snapshots) {
-  return {.first = 1, .last = snapshots, .time = [=](int k) { return snapshot_time(t0, dt, k, step, seed); }};
+/// MD's snapshot grid: t0 + k dt, each snapshot a uniform fraction of a kick step late.
+struct MdGrid {
+  double t0 = 0, dt = 0;
+  double step = 0;  ///< kick step of the offsets (snapshot_phase.hpp); 0: none
+};
+
+/// The grid after the transient: from now, `interval` mean collision times
+/// apart (1 / collision_frequency of the transient's window), with the kick
+/// step in use now (fixed here, so that a resumed run computes the same times).
+inline MdGrid md_grid(const md::Simulation& sim, double interval, double collision_frequency) {
+  return {.t0 = sim.time(),
+          .dt = interval / collision_frequency,
+          .step = kick_step(sim.params(), sim.kick_interval())};
+}
+
+/// MD's schedule: snapshot k = 1 .. snapshots at snapshot_time(t0, dt, k, step, seed) (snapshot_phase.hpp).
+inline Schedule md_schedule(const MdGrid& g, std::uint64_t seed, int snapshots) {
+  return {.first = 1, .last = snapshots, .time = [=](int k) {
+            return snapshot_time(g.t0, g.dt, k, g.step, seed);
+          }};
 }
 
 /// DSMC through the interface (a view of the caller's Gas). DSMC keeps no
