@@ -10,6 +10,7 @@
 #include "granular/compare/collision_stats.hpp"
 #include "granular/compare/correlations.hpp"
 #include "granular/compare/observables.hpp"
+#include "granular/compare/sampling.hpp"
 #include "granular/compare/snapshot_phase.hpp"
 #include "granular/compare/structure_factors.hpp"
 #include "granular/md/params.hpp"
@@ -38,6 +39,45 @@ Estimate safe_extrapolation(const std::vector<CorrelationBin>& bins) {
   } catch (const std::invalid_argument&) {
     return {std::nan(""), std::nan(""), 0};
   }
+}
+
+/// The correlation tables and the molecular-chaos summary of r (docs/physics.md, "Observables of the
+/// reference study").
+void add_correlations(MethodResult& r, const CorrelationAccumulator& corr, const CollisionStatistics& stats,
+                      double chi, double L) {
+  const auto par = corr.parallel(), app = corr.approaching(), sep = corr.separating(),
+             rdf = corr.radial_distribution();
+  for (std::size_t k = 0; k < par.size(); ++k) {
+    const Estimate none{std::nan(""), std::nan(""), 0};
+    r.correlations.push_back({par[k].r_mid, par[k].value, k < app.size() ? app[k].value : none,
+                              k < sep.size() ? sep[k].value : none, k < rdf.size() ? rdf[k].value : none});
+  }
+  ChaosSummary& c = r.chaos;
+  c.measured = true;
+  c.pre_first_shell = app.at(0).value;
+  c.post_first_shell = sep.at(0).value;
+  c.pre_contact = safe_extrapolation(app);
+  c.post_contact = safe_extrapolation(sep);
+  c.g_contact = safe_extrapolation(rdf);
+  c.chi = chi;
+  // Power law away from contact (r >= 2.5) and from the finite-size region (r <= L/4).
+  c.fit_from = 2.5;
+  c.fit_to = std::min(30.0, 0.25 * L);
+  c.decay_exponent = c.decay_exponent_se = std::nan("");
+  try {
+    const PowerLawFit f = fit_power_law(par, c.fit_from, c.fit_to);
+    c.decay_exponent = f.alpha;
+    c.decay_exponent_se = f.alpha_se;
+    c.fit_from = f.r_from;
+    c.fit_to = f.r_to;
+  } catch (const std::invalid_argument&) {
+    // too few resolved shells in the range: reported as NaN
+  }
+  c.mean_normal_speed = stats.mean_scaled_speed();
+  const double a2 = r.a.empty() ? 0.0 : r.a[0].value;
+  c.mean_normal_speed_chaos = chaos_mean_scaled_speed(a2);
+  c.mean_normal_speed_reference = stats.reference_mean_scaled_speed();
+  r.collision_speeds = stats.table(a2);
 }
 }  // namespace
 
@@ -84,16 +124,16 @@ MethodResult run_md(const Scene& s, const Task& t) {
   // Transient in collisions per particle; then the snapshot interval in mean
   // collision times, the collision time measured over the transient.
   const std::uint64_t N = p.particles;
-  sim.run_collisions(static_cast<std::uint64_t>(s.sampling.transient * static_cast<double>(N) / 2.0));
-  if (sim.interrupted()) throw Interrupted("interrupted");
-  const md::Snapshot first = sim.snapshot();
-  if (!(first.collision_frequency > 0) || !std::isfinite(first.collision_frequency))
+  MdSampler engine(sim);
+  const std::optional<md::Snapshot> first =
+      engine.transient(static_cast<std::uint64_t>(s.sampling.transient * static_cast<double>(N) / 2.0));
+  if (!first) throw Interrupted("interrupted");
+  if (!(first->collision_frequency > 0) || !std::isfinite(first->collision_frequency))
     throw std::runtime_error(
         "sampling.transient = " + format_double(s.sampling.transient) +
         " gave no collisions to measure the collision time over: give sampling.transient >= 1");
-  const double dt = s.sampling.interval / first.collision_frequency;
-  const double t0 = sim.time();
-  const double step = kick_step(p, sim.kick_interval());  // snapshot offsets: uniform kick phase
+  const Schedule schedule = md_schedule(md_grid(sim, s.sampling.interval, first->collision_frequency), p.seed,
+                                        s.sampling.snapshots);
 
   SnapshotObservables obs(s.max_order, s.wants("distribution") || s.wants("tail"));
   const bool chaos = s.wants("correlations");
@@ -111,7 +151,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
                                     .r_short = 2.0,
                                     .reference_particles = 2000,
                                     .seed = p.seed});
-    recorder.temperature = first.temperature;
+    recorder.temperature = first->temperature;
     recorder.active = true;
     sim.set_collision_hook(md::collision_hook(recorder));
   }
@@ -122,70 +162,33 @@ MethodResult run_md(const Scene& s, const Task& t) {
   BatchSeries frequency, pressure;  // standard errors from independent batches of snapshots
   std::uint64_t collisions = 0, kicks = 0;
   double kick_interval = 0;
-  for (int k = 1; k <= s.sampling.snapshots; ++k) {
-    // A random fraction of a kick period late: uniform in the phase of synchronous kicks.
-    sim.run_until(snapshot_time(t0, dt, k, step, p.seed));
-    if (sim.interrupted()) throw Interrupted("interrupted");
-    const md::Snapshot snap = sim.snapshot();
-    const VelocityView v(snap.vx, snap.vy, snap.vz, snap.particles, snap.stride);
-    obs.add(v);
-    if (corr) {
-      corr->add(PositionView(snap.x, snap.y, snap.z, snap.particles, snap.stride), v);
-      recorder.temperature = snap.temperature;
-      // Molecular chaos for this snapshot's f: 2e5 random pairs (about 20 ms at N = 5e5).
-      recorder.stats.add_reference(v, snap.temperature, 200000, reference_rng);
-      recorder.stats.end_window();  // one window per snapshot interval (standard errors)
-    }
-    if (sfac) {
-      const auto s0 = std::chrono::steady_clock::now();
-      sfac->add(PositionView(snap.x, snap.y, snap.z, snap.particles, snap.stride), v);
-      sf_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
-    }
-    frequency.add(snap.collision_frequency);
-    pressure.add(snap.pressure);
-    collisions = snap.counters.collisions;
-    kicks = snap.counters.kicks;
-    kick_interval = snap.kick_interval;
-  }
+  const SamplingEnd end =
+      compare::sample(engine, schedule, schedule.first, [&](const Sample<md::Snapshot>& snap) {
+        const VelocityView& v = snap.velocities;
+        obs.add(v);
+        if (corr) {
+          corr->add(*snap.positions, v);
+          recorder.temperature = snap.temperature;
+          // Molecular chaos for this snapshot's f: 2e5 random pairs (about 20 ms at N = 5e5).
+          recorder.stats.add_reference(v, snap.temperature, 200000, reference_rng);
+          recorder.stats.end_window();  // one window per snapshot interval (standard errors)
+        }
+        if (sfac) {
+          const auto s0 = std::chrono::steady_clock::now();
+          sfac->add(*snap.positions, v);
+          sf_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+        }
+        frequency.add(snap.collision_frequency);
+        pressure.add(snap.native.pressure);
+        collisions = snap.collisions;
+        kicks = snap.native.counters.kicks;
+        kick_interval = snap.native.kick_interval;
+      });
+  if (end == SamplingEnd::Interrupted) throw Interrupted("interrupted");
 
   obs.require_steady("md");
   MethodResult r = simulation_result(t, obs, frequency.estimate(), N, collisions);
-  const double chi = theory::chi_carnahan_starling(t.point.nu);
-  if (corr) {
-    const auto par = corr->parallel(), app = corr->approaching(), sep = corr->separating(),
-               rdf = corr->radial_distribution();
-    for (std::size_t k = 0; k < par.size(); ++k) {
-      const Estimate none{std::nan(""), std::nan(""), 0};
-      r.correlations.push_back({par[k].r_mid, par[k].value, k < app.size() ? app[k].value : none,
-                                k < sep.size() ? sep[k].value : none, k < rdf.size() ? rdf[k].value : none});
-    }
-    ChaosSummary& c = r.chaos;
-    c.measured = true;
-    c.pre_first_shell = app.at(0).value;
-    c.post_first_shell = sep.at(0).value;
-    c.pre_contact = safe_extrapolation(app);
-    c.post_contact = safe_extrapolation(sep);
-    c.g_contact = safe_extrapolation(rdf);
-    c.chi = chi;
-    // Power law away from contact (r >= 2.5) and from the finite-size region (r <= L/4).
-    c.fit_from = 2.5;
-    c.fit_to = std::min(30.0, 0.25 * L);
-    c.decay_exponent = c.decay_exponent_se = std::nan("");
-    try {
-      const PowerLawFit f = fit_power_law(par, c.fit_from, c.fit_to);
-      c.decay_exponent = f.alpha;
-      c.decay_exponent_se = f.alpha_se;
-      c.fit_from = f.r_from;
-      c.fit_to = f.r_to;
-    } catch (const std::invalid_argument&) {
-      // too few resolved shells in the range: reported as NaN
-    }
-    c.mean_normal_speed = recorder.stats.mean_scaled_speed();
-    const double a2 = r.a.empty() ? 0.0 : r.a[0].value;
-    c.mean_normal_speed_chaos = chaos_mean_scaled_speed(a2);
-    c.mean_normal_speed_reference = recorder.stats.reference_mean_scaled_speed();
-    r.collision_speeds = recorder.stats.table(a2);
-  }
+  if (corr) add_correlations(r, *corr, recorder.stats, theory::chi_carnahan_starling(t.point.nu), L);
   if (sfac) {
     for (const auto& q : sfac->shells())
       r.structure_factors.push_back(
