@@ -105,7 +105,7 @@ void write_xyz_frame(std::ostream& os, const md::Snapshot& s) {
 
 int md_command(const std::vector<std::string>& args, std::ostream& out) {
   double e = 0.9, nu = 0, box = 0, forcing = 1, interval = 10, transient = 50, kick_interval = 0, tc = 0,
-         run_time = 0, kick_ratio = 10;
+         run_time = 0, kick_ratio = 10, collapse_ratio = 100;
   std::uint64_t particles = 0, seed = 1, max_collisions = 0, kicked = 0;
   int snapshots = 50;
   std::string format_text, checkpoint, xyz, scheme_text, lattice_text;
@@ -150,6 +150,10 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
       "scheme), NK in [2, N]; 0: all particles")(
       "tc", po::value(&tc)->default_value(0.0)->value_name("X"),
       "TC model [t], >= 0: a collision is elastic when either particle collided less than tc ago (0: off)")(
+      "collapse-ratio", po::value(&collapse_ratio)->default_value(100.0)->value_name("X"),
+      "inelastic-collapse detector [1], >= 0: stop when the collision rate over a window of N collisions "
+      "exceeds X times Enskog's rate (0: off). It only stops a run, never changes one; small boxes at low e "
+      "have bursts that trip 100")(
       "run-time", po::value(&run_time)->default_value(0.0)->value_name("X"),
       "fixed run time [t], >= 0: no transient, snapshots evenly spaced to this time (required for e = 1 with "
       "forcing and for unforced e < 1, which have no steady state)")(
@@ -221,6 +225,7 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
     else
       throw compare::UsageError("--lattice = " + lattice_text + " is not one of fcc, sc");
     p.tc = tc;
+    p.collapse_ratio = collapse_ratio;
     p.seed = seed;
     p.fixed_run_time = run_time > 0;
     p.check_every_event = false;

@@ -89,6 +89,17 @@ TEST_CASE("granular md --xyz writes extended XYZ frames", "[cli][md][xyz]") {
   CHECK(v[6] == 0.5);
 }
 
+// --collapse-ratio reaches the engine: a limit below 1 stops every run at its first window of N
+// collisions (they run at about Enskog's rate, not a tenth of it), naming the limit; 0 turns the
+// detector off and the same run finishes.
+TEST_CASE("granular md --collapse-ratio sets the inelastic-collapse detector", "[cli][md][errors]") {
+  const auto stopped = run_command(exe + small + " --collapse-ratio 0.1");
+  CHECK(stopped.exit_code == 1);
+  CHECK(stopped.out.empty());
+  CHECK_THAT(stopped.err, Contains("inelastic collapse") && Contains("collapse_ratio = 0.1"));
+  CHECK(run_command(exe + small + " --collapse-ratio 0 --format csv").exit_code == 0);
+}
+
 TEST_CASE("granular md: bad input gives one line on stderr and exit code 2", "[cli][md][errors]") {
   const char* bad[] = {
       " md --particles 500 --nu 0.1 --e 1.5",
@@ -103,9 +114,12 @@ TEST_CASE("granular md: bad input gives one line on stderr and exit code 2", "[c
       " md --particles 500 --nu 0.1 --snapshots 1",
       " md --particles 500 --nu 0.1 --resume",
       " md --particles 500 --nu 0.1 --format xml",
+      " md --particles 500 --nu 0.1 --collapse-ratio -1",
   };
   for (const auto& args : bad) GRANULAR_CHECK_USAGE_ERROR(exe + args);
   CHECK_THAT(run_command(exe + " md --particles 500 --nu 0.1 --e 1").err, Contains("no steady state"));
+  CHECK_THAT(run_command(exe + " md --particles 500 --nu 0.1 --collapse-ratio -1").err,
+             Contains("collapse_ratio"));
   const auto h = run_command(exe + " md --help");
   CHECK(h.exit_code == 0);
   CHECK_THAT(h.out,
