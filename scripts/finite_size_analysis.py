@@ -196,8 +196,28 @@ def fmt_n(n):
     return "-" if n is None else f"{int(math.ceil(n)):,}"
 
 
-def write_md(path, result):
+def read_failures(runs_dir):
+    """The runs that failed (OUT/runs/*.failed: the command, rc, and the CLI's error line)."""
     out = []
+    for path in sorted(glob.glob(os.path.join(runs_dir, "*.failed"))):
+        lines = [l.strip() for l in open(path) if l.strip()]
+        words = lines[0].lstrip("# ").split() if lines else []
+        opt = {words[i]: words[i + 1] for i in range(len(words) - 1) if words[i].startswith("--")}
+        out.append({"e": float(opt.get("--e", "nan")), "nu": float(opt.get("--nu", "nan")),
+                    "N": int(opt.get("--particles", 0)), "seed": int(opt.get("--seed", 0)),
+                    "error": lines[-1] if lines else ""})
+    return out
+
+
+def write_md(path, result, failures=()):
+    out = []
+    if failures:
+        out.append("Runs that failed (not in the fits):\n")
+        out.append("| e | nu | N | seed | error |")
+        out.append("|---:|---:|---:|---:|---|")
+        for f in sorted(failures, key=lambda f: (f["e"], -f["nu"], f["N"])):
+            out.append(f"| {f['e']:g} | {f['nu']:g} | {f['N']:,} | {f['seed']} | {f['error']} |")
+        out.append("")
     for p in result:
         e, nu, ref = p["e"], p["nu"], p["ref"]
         out.append(f"### e = {e:g}, nu = {nu:g}\n")
@@ -260,7 +280,7 @@ def main(argv=None):
               f"machine: {', '.join(machines)}",
               "fit: a2(N) = a2_inf + slope * x(N), x = 1/N or 1/L [1/sigma], weighted least squares on MD a2 +- SE"]
     write_csv(a.csv, result, source)
-    write_md(a.md, result)
+    write_md(a.md, result, read_failures(a.runs))
     print(open(a.md).read())
     return 0
 

@@ -87,3 +87,19 @@ granular_add_test(test_cli_reliability
   LIBS granular::compare)
 target_compile_definitions(test_cli_reliability PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_reliability granular)
+
+# Scripts' analyses: plain python3 + numpy scripts (no Python module needed, so they also run with
+# GRANULAR_PYTHON off). Debian's interpreter first, as for the module (scripts/setup installs numpy
+# for it); exit code 77 (numpy missing) is reported as skipped.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME script_finite_size_analysis
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_finite_size_analysis.py)
+  set_tests_properties(script_finite_size_analysis PROPERTIES
+    ENVIRONMENT "GRANULAR_SOURCE=${PROJECT_SOURCE_DIR}" SKIP_RETURN_CODE 77 TIMEOUT 60)
+else()
+  message(STATUS "granular: no python3 interpreter, script_finite_size_analysis not registered")
+endif()
