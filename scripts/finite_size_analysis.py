@@ -3,7 +3,7 @@
 
 Reads the run files OUT/runs/*.csv (each the output of `granular md --format csv`, after two
 comment lines naming the command and the machine), combines the seeds of each (e, nu, N) by
-inverse-variance weights, and per (e, nu) point fits a2(N) = a2_inf + slope * x(N) by weighted
+inverse-variance weights (the SE widened by the Birge ratio when the seeds disagree), and per (e, nu) point fits a2(N) = a2_inf + slope * x(N) by weighted
 least squares on a2 +- SE, with x = 1/N and with x = 1/L (L = (N pi / (6 nu))^(1/3), the box side
 in sigma). SEs and the covariance are those of the weights, (X^T W X)^-1, not rescaled by chi2
 (the per-size SEs come from independent batches, compare/batch_means.hpp); chi2/dof says whether
@@ -90,8 +90,14 @@ def combine(runs):
     table = []
     for (e, nu, n), rs in sorted(out.items()):
         w = np.array([1.0 / r["a2_se"] ** 2 for r in rs])
-        a2 = float(np.sum(w * np.array([r["a2"] for r in rs])) / np.sum(w))
-        table.append({"e": e, "nu": nu, "N": n, "a2": a2, "a2_se": float(1.0 / math.sqrt(np.sum(w))),
+        y = np.array([r["a2"] for r in rs])
+        a2 = float(np.sum(w * y) / np.sum(w))
+        # Seeds that scatter more than their SEs say (chi2 / dof > 1) widen the SE by the Birge
+        # ratio sqrt(chi2 / dof): the batch SE of one run misses fluctuations slower than its batches.
+        chi2 = float(np.sum(w * (y - a2) ** 2))
+        birge = math.sqrt(chi2 / (len(rs) - 1)) if len(rs) > 1 else 1.0
+        table.append({"e": e, "nu": nu, "N": n, "a2": a2,
+                      "a2_se": float(max(1.0, birge) / math.sqrt(np.sum(w))), "seeds_chi2": chi2,
                       "seeds": len(rs), "snapshots": sum(r["snapshots"] for r in rs),
                       "seconds": sum(r["seconds"] for r in rs),
                       "collisions": sum(r["collisions"] for r in rs), "L": box_side(n, nu)})
@@ -221,13 +227,17 @@ def write_md(path, result, failures=()):
     for p in result:
         e, nu, ref = p["e"], p["nu"], p["ref"]
         out.append(f"### e = {e:g}, nu = {nu:g}\n")
-        out.append("| N | L [sigma] | snapshots | a2 | SE | (a2 - a2_ref) / SE | wall [s] | collisions/s |")
-        out.append("|---:|---:|---:|---:|---:|---:|---:|---:|")
+        out.append("| N | L [sigma] | seeds | snapshots | a2 | SE | (a2 - a2_ref) / SE | SE^2 N S | wall [s] | "
+                   "collisions/s (wall) |")
+        out.append("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         for r in p["rows"]:
             d = "ref" if ref is None or r is ref else \
                 f"{(r['a2'] - ref['a2']) / math.hypot(r['a2_se'], ref['a2_se']):+.1f}"
-            out.append(f"| {r['N']:,} | {r['L']:.1f} | {r['snapshots']} | {r['a2']:.5f} | {r['a2_se']:.5f} | "
-                       f"{d} | {r['seconds']:.0f} | {r['collisions'] / r['seconds']:.3g} |")
+            c = r["a2_se"] ** 2 * r["N"] * r["snapshots"]
+            seeds = f"{r['seeds']}" if r["seeds"] == 1 else f"{r['seeds']} (chi2 {r['seeds_chi2']:.1f})"
+            out.append(f"| {r['N']:,} | {r['L']:.1f} | {seeds} | {r['snapshots']} | {r['a2']:.5f} | "
+                       f"{r['a2_se']:.5f} | {d} | {c:.2g} | {r['seconds']:.0f} | "
+                       f"{r['collisions'] / r['seconds']:.3g} |")
         out.append("")
         if p["fits"]:
             out.append("| model | a2_inf | SE | slope | SE | slope / SE | cov | chi2 / dof | "

@@ -96,7 +96,16 @@ rows = [ref] + [{"N": n, "a2": 0.08 + dv * math.hypot(3e-4, 3e-4), "a2_se": 3e-4
                 for n, dv in ((2000, 2.0), (4000, 0.9), (10000, -0.5), (30000, 0.2))]
 check(fsa.n_within_data(rows, ref) == 4000, "smallest N within 1 SE of the reference: 4000")
 
-# 5. The committed table parses with the documented columns.
+# 5. Seeds: inverse-variance mean; two seeds 6 SE apart widen the SE by the Birge ratio
+#    sqrt(chi2 / dof) = sqrt(18), which makes it half their difference (deterministic).
+two = [{"e": 0.1, "nu": nu, "N": 1000, "a2": v, "a2_se": 1e-4, "snapshots": 10, "seconds": 1.0,
+        "collisions": 1} for v in (0.0800, 0.0806)]
+(c,) = fsa.combine(two)
+check(abs(c["a2"] - 0.0803) < 1e-12 and abs(c["a2_se"] - 3e-4) < 1e-12, f"seeds: {c['a2']} +- {c['a2_se']}")
+(c,) = fsa.combine([dict(two[0]), dict(two[0], a2=0.08005)])  # 0.35 SE apart: the SE is not narrowed
+check(abs(c["a2_se"] - 1e-4 / math.sqrt(2)) < 1e-12, "seeds that agree keep the SE 1e-4 / sqrt(2)")
+
+# 6. The committed table parses with the documented columns.
 path = os.path.join(source, "data", "finite_size.csv")
 with open(path) as fh:
     first = [l for l in fh if not l.startswith("#")][0].strip()
