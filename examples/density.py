@@ -20,16 +20,30 @@ NUS = [0.02, 0.05, 0.1, 0.15, 0.214]
 
 
 def md_point(nu, seed, particles=2000, snapshots=80, interval=3.0, transient=30.0):
-    """a2 +- SE over snapshots `interval` collision times apart, after a transient (the CLI's schedule)."""
+    """a2 +- SE over snapshots `interval` collision times apart, after a transient (the CLI's schedule).
+
+    At e = 0.1 a small box can undergo inelastic collapse (md/README.md: the engine stops when the
+    collision rate runs away); that point then has no MD value, and the message says why."""
+    try:
+        return md_run(nu, seed, particles, snapshots, interval, transient)
+    except RuntimeError as err:
+        if "inelastic collapse" not in str(err):
+            raise
+        print(f"nu = {nu}: MD stopped: {err}", file=sys.stderr)
+        return {"value": float("nan"), "se": float("nan")}
+
+
+def md_run(nu, seed, particles, snapshots, interval, transient):
     sim = granular.md.Simulation(particles=particles, volume_fraction=nu, restitution=E, forcing=1.0, seed=seed,
                                  check_every_event=False)
     sim.run_collisions(int(transient * particles / 2))
     s = sim.snapshot()
     t0, dt = s["time"], interval / s["collision_frequency"]
+    step = granular.md.kick_step(sim)  # snapshots uniform in the kick phase, as the CLI takes them
     sim.snapshot()
     a2 = []
     for k in range(1, snapshots + 1):
-        sim.run_until(t0 + k * dt)
+        sim.run_until(granular.md.snapshot_time(t0, dt, k, step, seed))
         a2.append(granular.stats.sonine(sim.snapshot()["v"], max_order=2)["a2"])
     return granular.stats.mean_and_se(a2)
 

@@ -10,7 +10,8 @@ function(granular_add_test name)
   add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:granular_catch_main>)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 granular_warnings ${T_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
-  catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60)
+  # A hung test (e.g. a signal that never stops a run) fails after 5 minutes instead of holding CI.
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
 granular_add_test(test_core
@@ -26,7 +27,7 @@ granular_add_test(test_compare
           compare/test_scene.cpp compare/test_correlations.cpp
           compare/test_collision_stats.cpp compare/test_structure_factors.cpp compare/test_tail.cpp
           compare/test_steady_state.cpp compare/test_point_files.cpp compare/test_runner_tables.cpp
-          compare/test_batch_series.cpp
+          compare/test_batch_series.cpp compare/test_figures.cpp
   LIBS granular::compare GSL::gsl nlohmann_json::nlohmann_json)
 
 granular_add_test(test_cli
@@ -56,7 +57,7 @@ add_dependencies(test_cli_theory granular)
 
 granular_add_test(test_dsmc
   SOURCES dsmc/test_random.cpp dsmc/test_gas.cpp dsmc/test_forcing_schemes.cpp dsmc/test_tail_dsmc.cpp
-          dsmc/test_calibration.cpp
+          dsmc/test_calibration.cpp dsmc/test_dsmc_trajectory.cpp
   LIBS granular::dsmc granular::compare granular::theory)
 # The engine's private random-number header is tested directly.
 target_include_directories(test_dsmc PRIVATE ${PROJECT_SOURCE_DIR}/dsmc/src)
@@ -68,6 +69,7 @@ target_compile_definitions(test_cli_dsmc PRIVATE GRANULAR_EXE="$<TARGET_FILE:gra
 add_dependencies(test_cli_dsmc granular)
 granular_add_test(test_md
   SOURCES md/test_md_physics.cpp md/test_md_engine.cpp md/test_md_inelastic.cpp md/test_md_correlations.cpp
+          md/test_md_kick_phase.cpp
   LIBS granular::md granular::theory granular::compare)
 
 # Pinned event-sequence hashes: any change of an MD trajectory fails here.

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
-#include <numbers>
 #include <string>
 
 #include "engines.hpp"
@@ -33,7 +32,7 @@ dsmc::Params dsmc_params(const Scene& s, const Task& t) {
     p.kick_ratio = s.md.kick_ratio;
     if (s.md.kicked_particles != 0) {
       const double md_particles =
-          s.md.box ? std::round(t.point.nu * 6.0 * *s.md.box * *s.md.box * *s.md.box / std::numbers::pi)
+          s.md.box ? std::round(theory::number_density(t.point.nu) * *s.md.box * *s.md.box * *s.md.box)
                    : static_cast<double>(*s.md.particles);
       const double nk = std::round(static_cast<double>(s.md.kicked_particles) *
                                    static_cast<double>(p.particles) / md_particles);
@@ -61,6 +60,7 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
   double last_time = 0;
   std::uint64_t last_collisions = 0, collisions = 0, violations = 0;
   dsmc::Gas gas(p);
+  gas.set_stop_flag(stop_flag());  // SIGINT/SIGTERM end the run at the engine's next majorant refresh
   gas.run([&](const dsmc::Snapshot& snap) {
     obs.add(VelocityView(snap.vx, snap.vy, snap.vz, snap.count, snap.stride));
     if (snap.index > 0)
@@ -70,6 +70,7 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
     last_collisions = collisions = snap.collisions;
     violations = snap.majorant_violations;
   });
+  if (gas.interrupted()) throw Interrupted("interrupted");
 
   obs.require_steady(method_name(t.method));
   MethodResult r = simulation_result(t, obs, frequency.estimate(), p.particles, collisions);
