@@ -348,7 +348,7 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
      << " points. The finite size is measured at " << fs_measured << " of " << md_points << " MD points"
      << (fs_measured < md_points
              ? " (a point without it has no row of the finite-size table for its (e, nu, kicks, R) "
-               "with N in its range)"
+               "with N >= its n_min)"
              : "")
      << ". Parts that share a run (the DSMC with exact forcing in Sonine and forcing, the kicked DSMC in "
         "forcing and chaos) are correlated, so their SEs do not add in quadrature to that of MD − "
