@@ -12,6 +12,8 @@ add_library(granular_compare
   src/run_md.cpp
   src/run_theory.cpp
   src/runner.cpp
+  src/result_files.cpp
+  src/result_tables.cpp
   src/scene.cpp
   src/sonine_stats.cpp
   src/structure_factors.cpp

@@ -1,0 +1,313 @@
+// Result files: a task's MethodResult as JSON (point files, checksummed) and back,
+// and the scene as JSON for run.json (compare/runner.hpp).
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "engines.hpp"
+#include "granular/compare/decomposition.hpp"
+#include "granular/compare/io.hpp"
+#include "granular/compare/runner.hpp"
+#include "granular/theory/closed_forms.hpp"
+#include "granular/theory/moment_equations.hpp"
+#include "granular_version.hpp"
+
+namespace granular::compare {
+
+using json = nlohmann::ordered_json;
+namespace fs = std::filesystem;
+// ---------------------------------------------------------------------------
+// Serialisation
+// ---------------------------------------------------------------------------
+
+namespace {
+
+json number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+double to_number(const json& j) {
+  return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
+}
+json estimate_json(const Estimate& e) {
+  return {{"value", number(e.value)}, {"standard_error", number(e.standard_error)}, {"samples", e.samples}};
+}
+Estimate estimate_from(const json& j) {
+  return {to_number(j.at("value")), to_number(j.at("standard_error")), j.at("samples").get<std::size_t>()};
+}
+
+// The settings that decide a method's result at a point (not the grid, the
+// method list or the description): a stored result with another fingerprint
+// is stale.
+json method_settings(const Scene& s, Method m) {
+  json j;
+  j["seed"] = s.seed;
+  j["forcing.F"] = s.forcing;
+  j["max_order"] = s.max_order;
+  j["observables"] = s.observables;
+  switch (m) {
+    case Method::TheoryHs:
+    case Method::TheoryMm:
+      j["theory.order"] = s.theory.order;
+      j["theory.nonlinear"] = s.theory.nonlinear;
+      break;
+    case Method::DsmcHs:
+    case Method::DsmcMm:
+      j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
+      j["dsmc.particles"] = s.dsmc.particles;
+      break;
+    case Method::DsmcMatched:
+      j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
+      j["dsmc.particles"] = s.dsmc.particles;
+      j["md.kick_ratio"] = s.md.kick_ratio;
+      if (s.md.random_pairs) j["md.kick_scheme"] = "pairs";
+      if (s.md.kicked_particles != 0) {
+        j["md.kicked_particles"] = s.md.kicked_particles;
+        j["md.particles"] = s.md.particles ? json(*s.md.particles) : json(nullptr);
+        j["md.box"] = s.md.box ? json(*s.md.box) : json(nullptr);
+      }
+      break;
+    case Method::Md:
+      j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
+      j["md.particles"] = s.md.particles ? json(*s.md.particles) : json(nullptr);
+      j["md.box"] = s.md.box ? json(*s.md.box) : json(nullptr);
+      j["md.kick_ratio"] = s.md.kick_ratio;
+      j["md.tc"] = s.md.tc;
+      // Only when set, so that results stored before these keys stay valid.
+      if (s.md.random_pairs) j["md.kick_scheme"] = "pairs";
+      if (s.md.kicked_particles != 0) j["md.kicked_particles"] = s.md.kicked_particles;
+      break;
+  }
+  return j;
+}
+
+std::string token(double x) {
+  std::string t = format_double(x);
+  std::replace(t.begin(), t.end(), '.', 'p');
+  return t;
+}
+
+}  // namespace
+
+std::string result_file_name(const Task& t) {
+  return std::string(method_name(t.method)) + "_e" + token(t.point.e) + "_nu" + token(t.point.nu) + ".json";
+}
+
+namespace {
+bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r);
+// Version of the result-file layout: files of another version (or unreadable
+// ones) are stale, so their task runs again instead of failing the run.
+// Every file carries a checksum of its content: one without (written before
+// checksums) or with a wrong one (edited, damaged) is stale too.
+constexpr int result_format = 2;
+
+// FNV-1a 64 of the compact dump of everything but the checksum itself.
+std::string content_checksum(const json& j) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : j.dump()) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+}  // namespace
+
+std::string result_to_json(const Scene& s, const MethodResult& r) {
+  json j;
+  j["format"] = result_format;
+  j["version"] = r.version;
+  j["method"] = method_name(r.method);
+  j["e"] = r.point.e;
+  j["nu"] = r.point.nu;
+  j["index"] = r.point.index;
+  j["settings"] = method_settings(s, r.method);
+  j["seed"] = r.seed;
+  j["particles"] = r.particles;
+  j["temperature"] = estimate_json(r.temperature);
+  j["collision_frequency"] = estimate_json(r.collision_frequency);
+  j["enskog_frequency"] = number(r.enskog_frequency);
+  auto& a = j["a"] = json::array();
+  for (const auto& x : r.a) a.push_back(estimate_json(x));
+  j["collisions"] = r.collisions;
+  j["seconds"] = r.seconds;
+  auto& d = j["distribution"] = json::array();
+  for (const auto& b : r.distribution)
+    d.push_back({b.c_lo, b.c_mid, b.c_hi, b.fraction, b.f, b.f_se, b.f_mb, number(b.g), number(b.g_se),
+                 b.tail, b.tail_mb});
+  if (r.chaos.measured) {
+    const ChaosSummary& c = r.chaos;
+    j["chaos"] = {{"pre_first_shell", estimate_json(c.pre_first_shell)},
+                  {"post_first_shell", estimate_json(c.post_first_shell)},
+                  {"pre_contact", estimate_json(c.pre_contact)},
+                  {"post_contact", estimate_json(c.post_contact)},
+                  {"decay_exponent", number(c.decay_exponent)},
+                  {"decay_exponent_se", number(c.decay_exponent_se)},
+                  {"fit_from", c.fit_from},
+                  {"fit_to", c.fit_to},
+                  {"g_contact", estimate_json(c.g_contact)},
+                  {"chi", c.chi},
+                  {"mean_normal_speed", estimate_json(c.mean_normal_speed)},
+                  {"mean_normal_speed_chaos", number(c.mean_normal_speed_chaos)},
+                  {"mean_normal_speed_reference", estimate_json(c.mean_normal_speed_reference)}};
+  }
+  auto& corr = j["correlations"] = json::array();
+  for (const auto& c : r.correlations)
+    corr.push_back({c.r, estimate_json(c.parallel), estimate_json(c.approaching), estimate_json(c.separating),
+                    estimate_json(c.g)});
+  auto& speeds = j["collision_speeds"] = json::array();
+  for (const auto& b : r.collision_speeds)
+    speeds.push_back({b.x_lo, b.x_mid, b.x_hi, number(b.fraction), number(b.fraction_se), b.chaos, b.chaos_a2,
+                      number(b.chaos_f), number(b.chaos_f_se)});
+  if (!r.structure_factors.empty()) {
+    auto& sf = j["structure_factors"] = json::array();
+    for (const auto& q : r.structure_factors)
+      sf.push_back({q.k, q.vectors, estimate_json(q.s_perp), estimate_json(q.s_par), estimate_json(q.s_nn),
+                    q.tau_perp, q.tau_par, q.tau_nn, q.se_resolved});
+    j["structure_factor_seconds"] = r.structure_factor_seconds;
+  }
+  j["note"] = r.note;
+  j["checksum"] = content_checksum(j);
+  return j.dump(1) + "\n";
+}
+
+bool result_from_json(const Scene& s, const std::string& text, MethodResult& r) {
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return false;
+  try {
+    if (j.value("format", 0) != result_format || !j.contains("checksum") || !j.at("checksum").is_string())
+      return false;
+    const std::string sum = j.at("checksum").get<std::string>();
+    j.erase("checksum");
+    if (sum != content_checksum(j)) return false;  // edited or damaged: recomputed
+    MethodResult parsed;
+    if (!result_from_json_unchecked(s, j, parsed)) return false;
+    // Damage that still parses: every list the tables index must be whole.
+    if (parsed.a.size() != static_cast<std::size_t>(s.max_order - 1)) return false;
+    r = std::move(parsed);
+    return true;
+  } catch (const json::exception&) {
+    return false;  // a key missing or of the wrong type: stale
+  } catch (const std::out_of_range&) {
+    return false;
+  }
+}
+
+bool result_from_json(const Scene& s, const Task& t, const std::string& text, MethodResult& r) {
+  MethodResult parsed;
+  if (!result_from_json(s, text, parsed)) return false;
+  // A file whose own method and point disagree with the task's (copied over
+  // another point's file) belongs to another task: recomputed.
+  if (parsed.method != t.method || parsed.point.index != t.point.index || parsed.point.e != t.point.e ||
+      parsed.point.nu != t.point.nu || parsed.seed != point_seed(s.seed, t.point.e, t.point.nu, t.method))
+    return false;
+  r = std::move(parsed);
+  return true;
+}
+
+namespace {
+bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r) {
+  Method m{};
+  bool found = false;
+  for (Method c :
+       {Method::TheoryHs, Method::TheoryMm, Method::DsmcHs, Method::DsmcMm, Method::Md, Method::DsmcMatched})
+    if (j.at("method").get<std::string>() == method_name(c)) {
+      m = c;
+      found = true;
+    }
+  if (!found) return false;
+  if (j.at("settings") != method_settings(s, m)) return false;
+  r.method = m;
+  r.point = {j.at("index").get<std::size_t>(), j.at("e").get<double>(), j.at("nu").get<double>()};
+  r.seed = j.at("seed").get<std::uint64_t>();
+  r.particles = j.at("particles").get<std::uint64_t>();
+  r.temperature = estimate_from(j.at("temperature"));
+  r.collision_frequency = estimate_from(j.at("collision_frequency"));
+  r.enskog_frequency = to_number(j.at("enskog_frequency"));
+  r.a.clear();
+  for (const auto& x : j.at("a")) r.a.push_back(estimate_from(x));
+  r.collisions = j.at("collisions").get<std::uint64_t>();
+  r.seconds = j.at("seconds").get<double>();
+  r.distribution.clear();
+  for (const auto& b : j.at("distribution"))
+    r.distribution.push_back({b.at(0).get<double>(), b.at(1).get<double>(), b.at(2).get<double>(),
+                              b.at(3).get<double>(), b.at(4).get<double>(), b.at(5).get<double>(),
+                              b.at(6).get<double>(), to_number(b.at(7)), to_number(b.at(8)),
+                              b.at(9).get<double>(), b.at(10).get<double>()});
+  r.chaos = {};
+  if (j.contains("chaos")) {
+    const json& c = j.at("chaos");
+    r.chaos.measured = true;
+    r.chaos.pre_first_shell = estimate_from(c.at("pre_first_shell"));
+    r.chaos.post_first_shell = estimate_from(c.at("post_first_shell"));
+    r.chaos.pre_contact = estimate_from(c.at("pre_contact"));
+    r.chaos.post_contact = estimate_from(c.at("post_contact"));
+    r.chaos.decay_exponent = to_number(c.at("decay_exponent"));
+    r.chaos.decay_exponent_se = to_number(c.at("decay_exponent_se"));
+    r.chaos.fit_from = c.at("fit_from").get<double>();
+    r.chaos.fit_to = c.at("fit_to").get<double>();
+    r.chaos.g_contact = estimate_from(c.at("g_contact"));
+    r.chaos.chi = c.at("chi").get<double>();
+    r.chaos.mean_normal_speed = estimate_from(c.at("mean_normal_speed"));
+    r.chaos.mean_normal_speed_chaos = to_number(c.at("mean_normal_speed_chaos"));
+    r.chaos.mean_normal_speed_reference = estimate_from(c.at("mean_normal_speed_reference"));
+  }
+  r.correlations.clear();
+  for (const auto& c : j.at("correlations"))
+    r.correlations.push_back({c.at(0).get<double>(), estimate_from(c.at(1)), estimate_from(c.at(2)),
+                              estimate_from(c.at(3)), estimate_from(c.at(4))});
+  r.collision_speeds.clear();
+  for (const auto& b : j.at("collision_speeds"))
+    r.collision_speeds.push_back({b.at(0).get<double>(), b.at(1).get<double>(), b.at(2).get<double>(),
+                                  to_number(b.at(3)), to_number(b.at(4)), b.at(5).get<double>(),
+                                  b.at(6).get<double>(), to_number(b.at(7)), to_number(b.at(8))});
+  r.structure_factors.clear();
+  if (j.contains("structure_factors")) {
+    for (const auto& q : j.at("structure_factors")) {
+      StructureFactorRow row{q.at(0).get<double>(), q.at(1).get<int>(), estimate_from(q.at(2)),
+                             estimate_from(q.at(3)), estimate_from(q.at(4))};
+      if (q.size() > 5) {  // written since the autocorrelation times were added
+        row.tau_perp = q.at(5).get<double>(), row.tau_par = q.at(6).get<double>();
+        row.tau_nn = q.at(7).get<double>(), row.se_resolved = q.at(8).get<bool>();
+      }
+      r.structure_factors.push_back(row);
+    }
+    r.structure_factor_seconds = j.at("structure_factor_seconds").get<double>();
+  }
+  r.note = j.at("note").get<std::string>();
+  r.version = j.at("version").get<std::string>();
+  return true;
+}
+
+}  // namespace
+
+std::string scene_to_json(const Scene& s) {
+  json j;
+  j["name"] = s.name;
+  j["description"] = s.description;
+  j["source"] = s.source;
+  json methods = json::array();
+  for (Method m : s.methods) methods.push_back(method_name(m));
+  j["methods"] = methods;
+  j["e"] = s.e;
+  j["nu"] = s.nu;
+  j["seed"] = s.seed;
+  j["forcing.F"] = s.forcing;
+  j["max_order"] = s.max_order;
+  j["observables"] = s.observables;
+  j["sampling"] = {{"snapshots", s.sampling.snapshots},
+                   {"interval_collision_times", s.sampling.interval},
+                   {"transient_collision_times", s.sampling.transient}};
+  j["theory"] = {{"order", s.theory.order}, {"nonlinear", s.theory.nonlinear}};
+  j["dsmc"] = {{"particles", s.dsmc.particles}};
+  j["md"] = {{"particles", s.md.particles ? json(*s.md.particles) : json(nullptr)},
+             {"box", s.md.box ? json(*s.md.box) : json(nullptr)},
+             {"kick_ratio", s.md.kick_ratio},
+             {"tc", s.md.tc}};
+  return j.dump(2);
+}
+
+}  // namespace granular::compare
