@@ -152,9 +152,9 @@ bool parse_md_options(const std::vector<std::string>& args, std::ostream& out, M
       "changes)")("kick-ratio", po::value(&o.kick_ratio)->default_value(10.0)->value_name("R"),
                   "automatic kick interval: R kicks per mean collision time [1], > 0")(
       "kick-scheme", po::value(&o.scheme_text)->default_value("sync")->value_name("S"),
-      "sync: every particle kicked at once, kick-interval apart, mean kick removed (unbiased a2 down to "
-      "R = 1); pairs: random pairs kicked +w/-w at Poisson times (the reference study's scheme; a2 biased "
-      "upwards ~ 1/R)")(
+      "sync: every particle kicked at once, kick-interval apart, mean kick removed (a2 biased by "
+      "c(e)/R^2, c = 0.003 at e = 0.1); pairs: random pairs kicked +w/-w at Poisson times (the reference "
+      "study's scheme; a2 biased upwards by b(e)/R, b = 0.10 at e = 0.1)")(
       "kicked-particles", po::value(&o.kicked)->default_value(0)->value_name("NK"),
       "sync only: kick NK random particles per step, steps kick-interval NK/N apart (the global time-stepped "
       "scheme), NK in [2, N]; 0: all particles")(
