@@ -16,14 +16,7 @@
 using namespace granular;
 using compare::CorrelationBin;
 
-namespace {
-std::vector<std::array<double, 3>> uniform_positions(std::size_t n, double L, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(0.0, L);
-  std::vector<std::array<double, 3>> p(n);
-  for (auto& x : p) x = {u(rng), u(rng), u(rng)};
-  return p;
-}
-}  // namespace
+using test::uniform_positions;
 
 TEST_CASE("Ideal gas: no velocity correlation, g(r) = 1", "[compare][correlations]") {
   std::mt19937_64 rng(42);

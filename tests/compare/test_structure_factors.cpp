@@ -12,14 +12,7 @@
 
 using namespace granular;
 
-namespace {
-std::vector<std::array<double, 3>> uniform_positions(std::size_t n, double L, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(0.0, L);
-  std::vector<std::array<double, 3>> p(n);
-  for (auto& x : p) x = {u(rng), u(rng), u(rng)};
-  return p;
-}
-}  // namespace
+using test::uniform_positions;
 
 TEST_CASE("Structure factors: shells and wavevectors", "[compare][structure_factors]") {
   compare::StructureFactorAccumulator acc({.box = 20.0});

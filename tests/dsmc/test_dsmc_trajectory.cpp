@@ -25,25 +25,14 @@
 #include <cstring>
 #include <string>
 
+#include "fnv.hpp"
 #include "granular/dsmc/gas.hpp"
 
 namespace dsmc = granular::dsmc;
 
 namespace {
 
-struct Fnv {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  void bytes(const void* p, std::size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    for (std::size_t k = 0; k < n; ++k) h = (h ^ c[k]) * 0x100000001b3ull;
-  }
-  void f64(double x) {
-    std::uint64_t u;
-    std::memcpy(&u, &x, sizeof u);
-    bytes(&u, sizeof u);
-  }
-  void u64(std::uint64_t x) { bytes(&x, sizeof x); }
-};
+using granular::test::Fnv;
 
 void hash_snapshot(Fnv& f, const dsmc::Snapshot& s) {
   for (std::size_t i = 0; i < s.count; ++i)

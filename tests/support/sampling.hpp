@@ -11,6 +11,14 @@
 
 namespace granular::test {
 
+/// N positions uniform in the periodic cube [0, L)^3 (an ideal gas).
+inline std::vector<std::array<double, 3>> uniform_positions(std::size_t n, double L, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, L);
+  std::vector<std::array<double, 3>> p(n);
+  for (auto& x : p) x = {u(rng), u(rng), u(rng)};
+  return p;
+}
+
 /// N velocities with independent Gaussian components of variance T.
 inline std::vector<std::array<double, 3>> maxwell_sample(std::size_t n, double T, std::mt19937_64& rng) {
   std::normal_distribution<double> g(0.0, std::sqrt(T));
