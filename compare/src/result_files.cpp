@@ -2,6 +2,7 @@
 // and the scene as JSON for run.json (compare/runner.hpp).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -178,7 +179,10 @@ bool result_from_json(const Scene& s, const std::string& text, MethodResult& r) 
   json j = json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object()) return false;
   try {
-    if (j.value("format", 0) != result_format || !j.contains("checksum") || !j.at("checksum").is_string())
+    // An integer format only: value<int>() of a huge float would be undefined behaviour.
+    const auto format = j.find("format");
+    if (format == j.end() || !format->is_number_integer() || format->get<std::int64_t>() != result_format ||
+        !j.contains("checksum") || !j.at("checksum").is_string())
       return false;
     const std::string sum = j.at("checksum").get<std::string>();
     j.erase("checksum");

@@ -77,6 +77,15 @@ TEST_CASE("Point files of another task, edited or damaged are recomputed", "[com
     damages.push_back({"a short a list with a valid checksum", result_to_json(s, shortened)});
   }
   damages.push_back({"a truncated file", original.substr(0, original.size() / 2)});
+  {
+    // A format number no int can hold (found by fuzz_point_file): refused, and without
+    // the float-to-int conversion that UBSan reports.
+    std::string huge = original;
+    const auto at = huge.find("\"format\": ");
+    REQUIRE(at != std::string::npos);
+    huge.replace(at, huge.find(',', at) - at, "\"format\": 8.9e120");
+    damages.push_back({"a format no int can hold", huge});
+  }
   damages.push_back({"an empty file", ""});
   for (const auto& [what, text] : damages) {
     INFO(what);
