@@ -38,29 +38,6 @@ std::uint64_t parse_count(const std::string& text, const char* option) {
   return static_cast<std::uint64_t>(x);
 }
 
-struct Window {
-  double lo, hi;
-};
-
-std::vector<Window> parse_windows(const std::string& text) {
-  std::vector<Window> out;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const std::size_t end = std::min(text.find(',', start), text.size());
-    const std::string item = text.substr(start, end - start);
-    const std::size_t colon = item.find(':');
-    if (colon == std::string::npos)
-      throw compare::UsageError("--windows item '" + item + "' is not of the form CMIN:CMAX");
-    const double lo = compare::parse_double(item.substr(0, colon), "--windows");
-    const double hi = compare::parse_double(item.substr(colon + 1), "--windows");
-    if (!(lo >= 0) || !(hi > lo) || !std::isfinite(hi))
-      throw compare::UsageError("--windows item '" + item + "' needs 0 <= CMIN < CMAX < inf");
-    out.push_back({lo, hi});
-    start = end + 1;
-  }
-  return out;
-}
-
 double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
 
 }  // namespace
@@ -101,10 +78,7 @@ int tail_command(const std::vector<std::string>& args, std::ostream& out) {
       "rarely, so it must exceed the fastest relative speeds of the tail (default 12, not the engine's 6)")(
       "ratio", po::value(&ratio_text)->default_value("1.04")->value_name("R"),
       "ratio of consecutive bin edges above c = 0.5 [1], in (1, 10)")(
-      "windows",
-      po::value(&windows_text)
-          ->default_value("1.5:3,2:3.5,2.5:4,3:4.5,3.5:5,4:5.5,4.5:6,5:7")
-          ->value_name("LIST"),
+      "windows", po::value(&windows_text)->default_value(compare::default_tail_windows)->value_name("LIST"),
       "fit windows CMIN:CMAX in c, comma-separated")(
       "seed", po::value(&seed_text)->default_value("1")->value_name("S"), "random seed [1], integer >= 0")(
       "bins", po::value(&bins_path)->value_name("FILE"), "write the per-bin counts and f~ as CSV to FILE")(
@@ -132,12 +106,13 @@ int tail_command(const std::vector<std::string>& args, std::ostream& out) {
   const double ratio = compare::parse_double(ratio_text, "--ratio");
   if (!(ratio > 1.0 && ratio < 10.0))
     throw compare::UsageError("--ratio = " + ratio_text + " is outside (1, 10)");
-  const std::vector<Window> windows = parse_windows(windows_text);
+  const std::vector<compare::TailWindow> windows = compare::parse_tail_windows(windows_text);
   if (p.particles == 0) throw compare::UsageError("--particles = 0 is outside [2, 2^31]");
   p.snapshots = std::max<std::uint64_t>(batches, (samples + p.particles - 1) / p.particles);
   dsmc::validate(p);
 
-  compare::TailSampler sampler(compare::TailHistogram(0.5, ratio, 14.0), batches, p.snapshots);
+  compare::TailSampler sampler(compare::TailHistogram(compare::tail_c0, ratio, compare::tail_c_max), batches,
+                               p.snapshots);
   std::vector<double> c(p.particles);
   const bool progress = ::isatty(STDERR_FILENO);
   const double cpu0 = cpu_seconds();
@@ -165,59 +140,17 @@ int tail_command(const std::vector<std::string>& args, std::ostream& out) {
 
   const theory::TailAsymptote th = theory::tail_asymptote(p.restitution);
   const compare::TailHistogram total = sampler.total();
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-
-  compare::Table table(
-      "tail_fit", {{"method", "-", "dsmc-hs or dsmc-mm"},
-                   {"e", "1", "normal coefficient of restitution"},
-                   {"nu", "1", "volume fraction"},
-                   {"c_min", "1", "lower edge of the window (bin edge)"},
-                   {"c_max", "1", "upper edge of the window (bin edge)"},
-                   {"samples", "1", "samples in the window"},
-                   {"b", "1", "fitted exponent of -ln f~ = A c^b + B"},
-                   {"b_se", "1", "jackknife SE of b over the batches"},
-                   {"b_se_poisson", "1", "Poisson (Fisher) SE of b"},
-                   {"A", "1", "fitted amplitude with b free"},
-                   {"A_se", "1", "jackknife SE of A"},
-                   {"A_asym", "1", "A with b = 3/2 and the prefactor c^kappa of theory held fixed"},
-                   {"A_asym_se", "1", "jackknife SE of A_asym"},
-                   {"A_theory", "1", "asymptotic amplitude A_inf(e) (docs/physics.md, High-energy tail)"},
-                   {"deviance", "1", "Poisson deviance of the free fit (about dof if the model fits)"},
-                   {"dof", "1", "bins - 3"}});
+  compare::Table table("tail_fit", compare::tail_fit_columns());
   const std::string method = std::string("dsmc-") + dsmc::kernel_name(p.kernel);
-  for (const Window& w : windows) {
-    std::vector<compare::Cell> row{method, p.restitution, p.volume_fraction, w.lo, w.hi, std::int64_t(0)};
-    try {
-      const compare::TailFit f = compare::fit_tail(sampler.batches(), {.c_min = w.lo, .c_max = w.hi});
-      const compare::TailFit g = compare::fit_tail(
-          sampler.batches(), {.c_min = w.lo, .c_max = w.hi, .b_fixed = 1.5, .kappa = th.kappa});
-      row = {method,
-             p.restitution,
-             p.volume_fraction,
-             f.c_min,
-             f.c_max,
-             std::int64_t(f.samples),
-             f.b,
-             f.b_se,
-             f.b_se_poisson,
-             f.A,
-             f.A_se,
-             g.A,
-             g.A_se,
-             th.A,
-             f.deviance,
-             std::int64_t(f.dof)};
-    } catch (const std::exception&) {
-      // Too few bins or samples in the window, or no convergence: the row says so with NaN.
-      for (int k = 0; k < 10; ++k) row.push_back(k == 7 ? th.A : nan);
-    }
-    table.add_row(row);
-  }
+  const double reach = compare::tail_reach(total, 100);
+  for (const compare::TailWindowFit& w : compare::fit_tail_windows(sampler.batches(), windows, th.kappa))
+    table.add_row(
+        compare::tail_fit_row(method, p.restitution, p.volume_fraction, w, th.A, reach, total.total()));
   out << table.render(format);
   if (format == compare::Format::Table) {
     out << "\nsamples " << total.total() << " (" << p.snapshots << " snapshots of N = " << p.particles << ", "
         << p.interval << " tau_ref apart, " << batches
-        << " batches), largest c with >= 100 samples beyond: " << compare::tail_reach(total, 100) << "\n"
+        << " batches), largest c with >= 100 samples beyond: " << reach << "\n"
         << "collisions " << collisions << ", majorant " << p.majorant << " sqrt(2T): violations "
         << violations << ", missed collisions " << missed << "\n"
         << "CPU " << cpu << " s, wall " << wall << " s\n"

@@ -8,6 +8,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "granular/compare/values.hpp"
+
 namespace granular::compare {
 
 TailHistogram::TailHistogram(double c0, double ratio, double c_max) {
@@ -383,6 +385,117 @@ std::vector<LocalExponent> local_exponents(std::span<const TailHistogram> batche
     }
   }
   return out;
+}
+
+}  // namespace granular::compare
+
+namespace granular::compare {
+
+void TailHistogram::assign(const std::vector<std::uint64_t>& counts, std::uint64_t overflow) {
+  if (counts.size() != counts_.size())
+    throw std::invalid_argument("tail histogram: " + std::to_string(counts.size()) + " counts for " +
+                                std::to_string(counts_.size()) + " bins");
+  counts_ = counts;
+  overflow_ = overflow;
+  total_ = overflow;
+  for (std::uint64_t n : counts_) total_ += n;
+}
+
+std::size_t tail_batch_count(std::size_t snapshots) {
+  for (std::size_t b = std::min(tail_batches, snapshots); b >= 2; --b)
+    if (snapshots % b == 0) return b;
+  return std::max<std::size_t>(1, std::min(tail_batches, snapshots));
+}
+
+std::vector<TailWindow> parse_tail_windows(const std::string& text, const std::string& option) {
+  std::vector<TailWindow> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t end = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, end - start);
+    const std::size_t colon = item.find(':');
+    if (colon == std::string::npos)
+      throw UsageError(option + " item '" + item + "' is not of the form CMIN:CMAX");
+    const double lo = parse_double(item.substr(0, colon), option);
+    const double hi = parse_double(item.substr(colon + 1), option);
+    if (!(lo >= 0) || !(hi > lo) || !std::isfinite(hi))
+      throw UsageError(option + " item '" + item + "' needs 0 <= CMIN < CMAX < inf");
+    out.push_back({lo, hi});
+    start = end + 1;
+  }
+  return out;
+}
+
+std::vector<TailWindowFit> fit_tail_windows(std::span<const TailHistogram> batches,
+                                            std::span<const TailWindow> windows, double kappa) {
+  std::vector<TailWindowFit> out;
+  for (const TailWindow& w : windows) {
+    TailWindowFit f{.window = w};
+    try {
+      f.free = fit_tail(batches, {.c_min = w.lo, .c_max = w.hi});
+      f.asym = fit_tail(batches, {.c_min = w.lo, .c_max = w.hi, .b_fixed = 1.5, .kappa = kappa});
+    } catch (const std::exception&) {
+      // Too few bins or samples in the window, or no convergence: left empty (NaN in the tables).
+      f.free.reset();
+      f.asym.reset();
+    }
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+std::vector<Column> tail_fit_columns() {
+  return {{"method", "-", "method of the run"},
+          {"e", "1", "normal coefficient of restitution"},
+          {"nu", "1", "volume fraction"},
+          {"c_min", "1", "lower edge of the window (bin edge; as requested when the window is empty)"},
+          {"c_max", "1", "upper edge of the window (bin edge; as requested when the window is empty)"},
+          {"b", "1", "fitted exponent of -ln f~ = A c^b + B"},
+          {"b_se", "1", "jackknife SE of b over the batches"},
+          {"A", "1", "fitted amplitude with b free"},
+          {"A_se", "1", "jackknife SE of A"},
+          {"A_theory", "1", "asymptotic amplitude A_inf(e) (docs/physics.md, High-energy tail)"},
+          {"b_theory", "1", "asymptotic exponent 3/2"},
+          {"b_nse", "1", "(b - 3/2) / b_se"},
+          {"A_asym", "1", "A with b = 3/2 and the prefactor c^kappa of theory held fixed"},
+          {"A_asym_se", "1", "jackknife SE of A_asym"},
+          {"A_asym_pct", "%", "100 (A_asym / A_theory - 1)"},
+          {"b_se_poisson", "1", "Poisson (Fisher) SE of b"},
+          {"samples", "1", "samples in the window"},
+          {"deviance", "1", "Poisson deviance of the free fit (about dof if the model fits)"},
+          {"dof", "1", "bins - 3"},
+          {"c_reach", "1", "largest c with >= 100 samples at speeds >= c (bin edge)"},
+          {"total_samples", "1", "particle samples in the histogram"}};
+}
+
+std::vector<Cell> tail_fit_row(const std::string& method, double e, double nu, const TailWindowFit& w,
+                               double A_theory, double c_reach, std::uint64_t total_samples) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const bool ok = w.free && w.asym;
+  const TailFit f = ok ? *w.free : TailFit{};
+  const TailFit g = ok ? *w.asym : TailFit{};
+  const auto v = [&](double x) { return ok ? x : nan; };
+  return {method,
+          e,
+          nu,
+          ok ? f.c_min : w.window.lo,
+          ok ? f.c_max : w.window.hi,
+          v(f.b),
+          v(f.b_se),
+          v(f.A),
+          v(f.A_se),
+          A_theory,
+          1.5,
+          v((f.b - 1.5) / f.b_se),
+          v(g.A),
+          v(g.A_se),
+          v(100.0 * (g.A / A_theory - 1.0)),
+          v(f.b_se_poisson),
+          std::int64_t(ok ? f.samples : 0),
+          v(f.deviance),
+          std::int64_t(ok ? f.dof : 0),
+          c_reach,
+          static_cast<std::int64_t>(total_samples)};
 }
 
 }  // namespace granular::compare

@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+#include "granular/compare/table.hpp"
+
 namespace granular::compare {
 
 /// Counts of scaled speeds in bins [0, c0), then [c0 r^k, c0 r^{k+1}) up to
@@ -39,6 +41,9 @@ class TailHistogram {
   std::uint64_t overflow() const noexcept { return overflow_; }
   std::uint64_t total() const noexcept { return total_; }
   const std::vector<double>& edges() const noexcept { return edges_; }
+  /// Replaces the counts (one per bin) and the overflow, e.g. read back from a
+  /// result file; total() becomes their sum.
+  void assign(const std::vector<std::uint64_t>& counts, std::uint64_t overflow);
 
  private:
   std::vector<double> edges_;
@@ -121,5 +126,52 @@ struct LocalExponent {
 std::vector<LocalExponent> local_exponents(std::span<const TailHistogram> batches,
                                            std::span<const double> centres, double half_width_log = 0.25,
                                            std::uint64_t min_samples = 1000);
+
+// ---------------------------------------------------------------------------
+// The windowed fits shared by `granular tail` and the scene runner's "tail"
+// observable (compare/src/run_md.cpp, run_dsmc.cpp): one binning, one list of
+// windows, one table layout.
+// ---------------------------------------------------------------------------
+
+/// Binning of both: [0, 0.5), then edges 0.5 r^k, r = 1.04 (`granular tail --ratio`), up to 14.
+inline constexpr double tail_c0 = 0.5, tail_ratio = 1.04, tail_c_max = 14.0;
+/// Batches of consecutive snapshots for the jackknife: 20, or one per snapshot when there are fewer.
+inline constexpr std::size_t tail_batches = 20;
+/// Batches for `snapshots` snapshots: the largest count <= tail_batches that
+/// divides them (equal batches, as the delete-one jackknife assumes), or
+/// min(tail_batches, snapshots) when only 1 does.
+std::size_t tail_batch_count(std::size_t snapshots);
+/// Overlapping windows 1.5 wide stepping by 0.5 from c = 1.5 to 7: from where
+/// the Maxwellian core ends to beyond the reach of 1e9 samples (c = 4.9 at
+/// e = 0.1, docs/measurements/tail.md); unreachable ones are reported empty.
+inline constexpr const char* default_tail_windows = "1.5:3,2:3.5,2.5:4,3:4.5,3.5:5,4:5.5,4.5:6,5:7";
+
+struct TailWindow {
+  double lo = 0, hi = 0;
+};
+/// "CMIN:CMAX,..." with 0 <= CMIN < CMAX < inf; throws UsageError naming `option`.
+std::vector<TailWindow> parse_tail_windows(const std::string& text, const std::string& option = "--windows");
+
+/// The two fits of one window: b free (-ln f~ = A c^b + B), and b = 3/2 with
+/// the theory's prefactor c^kappa held fixed (A_asym, the amplitude to set
+/// against A_inf; docs/physics.md, "High-energy tail"). Empty when the window
+/// holds too few bins or samples, or the fit does not converge.
+struct TailWindowFit {
+  TailWindow window;  ///< as requested
+  std::optional<TailFit> free, asym;
+};
+std::vector<TailWindowFit> fit_tail_windows(std::span<const TailHistogram> batches,
+                                            std::span<const TailWindow> windows, double kappa);
+
+/// Columns of the tail-fit table (tail_fit.csv and `granular tail`): method,
+/// e, nu, c_min, c_max, b, b_se, A, A_se, A_theory, then b_theory, b_nse,
+/// A_asym, A_asym_se, A_asym_pct, b_se_poisson, samples, deviance, dof,
+/// c_reach, total_samples.
+std::vector<Column> tail_fit_columns();
+/// One row: the window's fits (NaN where empty; c_min, c_max the bin edges
+/// used, or the requested window when empty), the theory's A_inf, the reach
+/// (tail_reach with 100 samples) and the samples of the histogram.
+std::vector<Cell> tail_fit_row(const std::string& method, double e, double nu, const TailWindowFit& w,
+                               double A_theory, double c_reach, std::uint64_t total_samples);
 
 }  // namespace granular::compare
