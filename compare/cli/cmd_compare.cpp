@@ -97,6 +97,15 @@ std::string render_with_decomposition(const compare::Scene& scene,
         "\"Decomposition of MD - theory\"):\n" +
         compare::decomposition_table(scene, results, in).render(format) + compare::decomposition_identity() +
         "\n";
+  // The tail fits likewise (tail_fit.csv with --out).
+  if (format == compare::Format::Table && scene.wants("tail")) {
+    const compare::Table tail = compare::tail_fit_table(scene, results);
+    if (!tail.rows().empty())
+      text +=
+          "\nhigh-energy tail: fits of -ln f~ = A c^b + B per window (jackknife SE; A_asym with b = 3/2 and "
+          "c^kappa held; docs/physics.md, \"High-energy tail\"):\n" +
+          tail.render(format);
+  }
   return text;
 }
 

@@ -22,6 +22,7 @@
 #include "granular/compare/scene.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/enskog.hpp"
+#include "granular/theory/tail.hpp"
 
 namespace granular::cli {
 
@@ -42,7 +43,11 @@ struct Part {
 // workbench's (synchronous kicks), each with DSMC driven alike and by exact
 // white noise; the report sets them side by side (decomposition_section).
 const std::vector<Part> parts = {
-    {"fig-distribution", "1, 5", "Speed distribution f(c), g(c) and the high-energy tail"},
+    {"fig-distribution",
+     "1, 5",
+     "Speed distribution f(c), g(c) and the high-energy tail",
+     {},
+     {"dsmc.tail_samples=1e6"}},
     {"fig-a2-vs-e", "2, 3", "a2 (and a3..a5) versus e at nu = 0.214"},
     {"fig-density", "4", "a2 and a4 versus nu"},
     {"fig-correlations", "6, 7", "Velocity correlations: long range and at contact"},
@@ -81,6 +86,8 @@ const compare::MethodResult* find(const std::vector<compare::MethodResult>& rs, 
     if (r.method == m && r.point.index == i) return &r;
   return nullptr;
 }
+
+std::string tail_section(const compare::Scene& s, const std::vector<compare::MethodResult>& rs);
 
 // The report section of one part.
 std::string section(const Part& part, const compare::Scene& s, const std::vector<compare::MethodResult>& rs,
@@ -210,6 +217,167 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
        << "at " << slow << " of " << pre_measured << " points. ";
   if (s.wants("distribution")) md << "g(c) and the tail are in the figures `g_of_c` and `tail`. ";
   md << "\n\n";
+  if (s.wants("tail")) md << tail_section(s, rs);
+  return md.str();
+}
+
+// The high-energy tail of a part whose scene wants it (issue 23; docs/physics.md,
+// "High-energy tail"): the fits of every run in every window against theory,
+// the local exponent b(c) for the crossover, MD - DSMC in combined SE, and a
+// verdict worded from these numbers.
+std::string tail_section(const compare::Scene& s, const std::vector<compare::MethodResult>& rs) {
+  using compare::Method;
+  std::ostringstream md;
+  md << "### High-energy tail (brief item 5)\n\n"
+     << "Speeds of every snapshot scaled by its own T into bins [0, 0.5), then 0.5·1.04^k; Poisson "
+        "maximum-likelihood fits of −ln f̃ = A c^b + B (b free) and with b = 3/2 and the theory's c^κ held "
+        "(A_asym), standard errors by the jackknife over batches of consecutive snapshots "
+        "(docs/physics.md, \"High-energy tail\"); the windows of `granular tail`. DSMC: "
+     << (s.dsmc.tail_samples > 0
+             ? "dsmc.tail_samples = " + fmt(static_cast<double>(s.dsmc.tail_samples), 3) + " (" +
+                   std::to_string(compare::dsmc_tail_snapshots(s)) + " snapshots for the tail only, " +
+                   fmt(s.dsmc.tail_interval) + " reference collision times apart, after the sampling)"
+             : std::string("the sampling's snapshots only"))
+     << ", majorant " << fmt(compare::dsmc_tail_majorant) << " √(2T); MD: the sampling's "
+     << s.sampling.snapshots
+     << " snapshots. A row per window with samples whose upper edge is at most the reach c_reach "
+        "(largest c with ≥ 100 samples beyond); every window in `tail_fit.csv`, the counts per bin in "
+        "`tail_bins.csv`.\n\n"
+     << "| method | e | nu | samples | c_reach | window | samples in it | b | (b − 3/2)/SE | A | A_asym | "
+        "A_∞ "
+        "| A_asym/A_∞ − 1 |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  struct Deepest {
+    const compare::MethodResult* r = nullptr;
+    const compare::TailWindowFit* w = nullptr;
+    double reach = 0;
+  };
+  std::vector<Deepest> deepest;
+  for (const auto& r : rs) {
+    if (!r.tail.measured) continue;
+    const compare::TailHistogram total = r.tail.total();
+    const double reach = compare::tail_reach(total, 100);
+    const double A_inf = theory::tail_amplitude(r.point.e);
+    Deepest d{&r, nullptr, reach};
+    for (const auto& w : r.tail.fits) {
+      if (!w.free || !w.asym || w.free->c_max > reach * (1 + 1e-12)) continue;
+      d.w = &w;
+      const compare::TailFit &f = *w.free, &g = *w.asym;
+      md << "| " << compare::method_name(r.method) << " | " << fmt(r.point.e) << " | " << fmt(r.point.nu)
+         << " | " << fmt(static_cast<double>(total.total()), 3) << " | " << fmt(reach, 3) << " | "
+         << fmt(f.c_min, 3) << "–" << fmt(f.c_max, 3) << " | " << fmt(static_cast<double>(f.samples), 3)
+         << " | " << fmt(f.b, 4) << " ± " << fmt(f.b_se, 2) << " | " << fmt((f.b - 1.5) / f.b_se, 2) << " | "
+         << fmt(f.A, 4) << " ± " << fmt(f.A_se, 2) << " | " << fmt(g.A, 5) << " ± " << fmt(g.A_se, 2) << " | "
+         << fmt(A_inf, 5) << " | " << fmt(100 * (g.A / A_inf - 1), 2) << " % |\n";
+    }
+    deepest.push_back(d);
+  }
+  if (deepest.empty()) return md.str() + "\nNo run measured the tail (all failed or not run).\n\n";
+
+  // The crossover: the local exponent b(c) (fit over c e^-0.25 .. c e^0.25).
+  md << "\nLocal exponent b(c) (the b of the fit over c e^−0.25 … c e^0.25, windows with ≥ 1000 samples; "
+        "Maxwellian 2, asymptote 3/2):\n\n"
+     << "| method | e | nu | b at the first c | c where b(c) = 1.75 | smallest b(c) (at c) | A_∞² (where "
+        "A_∞ c^{3/2} = c²) |\n|---|---|---|---|---|---|---|\n";
+  std::ostringstream crossover;
+  for (const Deepest& d : deepest) {
+    const compare::MethodResult& r = *d.r;
+    std::vector<double> centres;
+    for (double x = 0.75; x < 12.0; x *= 1.1) centres.push_back(x);
+    const auto hs = r.tail.histograms();
+    const auto local = compare::local_exponents(hs, centres);
+    const double A_inf = theory::tail_amplitude(r.point.e);
+    double half = std::nan(""), smallest = std::nan(""), smallest_se = 0, smallest_c = 0;
+    for (std::size_t k = 0; k < local.size(); ++k) {
+      if (!(local[k].b >= smallest))
+        smallest = local[k].b, smallest_se = local[k].b_se, smallest_c = local[k].c;
+      if (std::isnan(half) && k > 0 && local[k - 1].b > 1.75 && local[k].b <= 1.75)
+        half = local[k - 1].c +
+               (local[k].c - local[k - 1].c) * (local[k - 1].b - 1.75) / (local[k - 1].b - local[k].b);
+    }
+    md << "| " << compare::method_name(r.method) << " | " << fmt(r.point.e) << " | " << fmt(r.point.nu)
+       << " | " << (local.empty() ? "–" : fmt(local.front().b, 4) + " (c = " + fmt(local.front().c, 3) + ")")
+       << " | "
+       << (std::isfinite(half)                         ? fmt(half, 3)
+           : !local.empty() && local.front().b <= 1.75 ? "below from the first c"
+           : !local.empty()                            ? "not reached (c ≤ " + fmt(local.back().c, 3) + ")"
+                                                       : "–")
+       << " | "
+       << (std::isfinite(smallest)
+               ? fmt(smallest, 4) + " ± " + fmt(smallest_se, 2) + " (c = " + fmt(smallest_c, 3) + ")"
+               : "–")
+       << " | " << fmt(A_inf * A_inf, 3) << " |\n";
+    if (r.method == Method::DsmcHs || (r.method == Method::Md && !s.has(Method::DsmcHs))) {
+      crossover << "e = " << fmt(r.point.e) << " (" << compare::method_name(r.method) << "): ";
+      if (std::isfinite(half))
+        crossover << "b(c) is halfway from 2 to 3/2 at c ≈ " << fmt(half, 3);
+      else if (!local.empty() && local.front().b > 1.75)
+        crossover << "b(c) stays above 1.75 up to c = " << fmt(local.back().c, 3)
+                  << " (crossover not reached)";
+      else
+        crossover << "b(c) is below 1.75 from the first c";
+      if (std::isfinite(smallest))
+        crossover << ", down to " << fmt(smallest, 4) << " ± " << fmt(smallest_se, 2)
+                  << " at c = " << fmt(smallest_c, 3) << " ("
+                  << (std::abs(smallest - 1.5) <= 2 * smallest_se ? "within" : "not within")
+                  << " 2 SE of 3/2); A_∞² = " << fmt(A_inf * A_inf, 3) << ". ";
+    }
+  }
+
+  // Verdict: the deepest resolved window of each run against theory, and MD - DSMC.
+  md << "\n**Tail verdict.** ";
+  for (const Deepest& d : deepest) {
+    const compare::MethodResult& r = *d.r;
+    md << compare::method_name(r.method) << " at e = " << fmt(r.point.e) << ", nu = " << fmt(r.point.nu)
+       << ": ";
+    if (!d.w) {
+      md << "no window fitted below c_reach = " << fmt(d.reach, 3) << ". ";
+      continue;
+    }
+    const compare::TailFit &f = *d.w->free, &g = *d.w->asym;
+    const double A_inf = theory::tail_amplitude(r.point.e), nse = (f.b - 1.5) / f.b_se;
+    md << "in " << fmt(f.c_min, 3) << "–" << fmt(f.c_max, 3) << " b = " << fmt(f.b, 4) << " ± "
+       << fmt(f.b_se, 2) << ", " << fmt(nse, 2) << " SE from 3/2 ("
+       << (std::abs(nse) <= 2 ? "consistent with" : "not") << " 3/2 within 2 SE), A_asym = " << fmt(g.A, 5)
+       << " ± " << fmt(g.A_se, 2) << ", " << fmt(100 * (g.A / A_inf - 1), 2)
+       << " % from A_∞ = " << fmt(A_inf, 5) << " (free A = " << fmt(f.A, 4) << " ± " << fmt(f.A_se, 2)
+       << "). ";
+  }
+  md << "Crossover: " << crossover.str();
+  if (s.has(Method::Md) && s.has(Method::DsmcHs)) {
+    int windows = 0, beyond_b = 0, beyond_A = 0;
+    std::ostringstream per_point;
+    for (const auto& p : compare::scene_points(s)) {
+      const auto *a = find(rs, Method::Md, p.index), *b = find(rs, Method::DsmcHs, p.index);
+      if (!a || !b || !a->tail.measured || !b->tail.measured) continue;
+      const double reach =
+          std::min(compare::tail_reach(a->tail.total(), 100), compare::tail_reach(b->tail.total(), 100));
+      const compare::TailWindowFit *wa = nullptr, *wb = nullptr;
+      for (std::size_t k = 0; k < std::min(a->tail.fits.size(), b->tail.fits.size()); ++k) {
+        const auto &x = a->tail.fits[k], &y = b->tail.fits[k];
+        if (!x.free || !y.free || !x.asym || !y.asym || x.free->c_max > reach * (1 + 1e-12) ||
+            y.free->c_max > reach * (1 + 1e-12))
+          continue;
+        ++windows;
+        const double nb = (x.free->b - y.free->b) / std::hypot(x.free->b_se, y.free->b_se);
+        const double nA = (x.asym->A - y.asym->A) / std::hypot(x.asym->A_se, y.asym->A_se);
+        if (std::abs(nb) > 3) ++beyond_b;
+        if (std::abs(nA) > 3) ++beyond_A;
+        wa = &x, wb = &y;
+      }
+      if (!wa) continue;
+      per_point << "e = " << fmt(p.e) << " in " << fmt(wa->free->c_min, 3) << "–" << fmt(wa->free->c_max, 3)
+                << ": Δb = " << fmt(wa->free->b - wb->free->b, 3) << " ("
+                << fmt((wa->free->b - wb->free->b) / std::hypot(wa->free->b_se, wb->free->b_se), 2)
+                << " SE), ΔA_asym = " << fmt(wa->asym->A - wb->asym->A, 3) << " ("
+                << fmt((wa->asym->A - wb->asym->A) / std::hypot(wa->asym->A_se, wb->asym->A_se), 2)
+                << " SE); ";
+    }
+    md << "MD − DSMC (combined SE, windows below both reaches): b differs by more than 3 SE in " << beyond_b
+       << " of " << windows << " windows, A_asym in " << beyond_A << " of " << windows
+       << " (overlapping windows are not independent)"
+       << (windows > 0 ? "; in the deepest common window " + per_point.str() : std::string(". "));
+  }
+  md << "\n\n";
   return md.str();
 }
 
@@ -220,8 +388,11 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
 // pairs at R = 10, the latter measured at N = 95,495 and used for every N;
 // smaller boxes run faster) and dsmc/README.md (1e7
 // accepted collisions/s with exact forcing; kicks at R = 10 add 170 ns
-// (sync) or 280 ns (pairs) per collision). Theory: nothing. The correlation
-// and structure-factor estimators are not included.
+// (sync) or 280 ns (pairs) per collision). Hard-sphere DSMC of a scene that
+// wants the tail runs with the majorant 12 and a histogram per snapshot:
+// 4.6e6 collisions/s (docs/measurements/tail.md), for its sampling and for
+// the dsmc.tail_samples snapshots (N tail_interval / 2 collisions each).
+// Theory: nothing. The correlation and structure-factor estimators are not included.
 double estimated_seconds(const compare::Scene& s, const compare::Task& t) {
   using compare::Method;
   const double per_particle = s.sampling.transient + s.sampling.snapshots * s.sampling.interval;
@@ -233,10 +404,14 @@ double estimated_seconds(const compare::Scene& s, const compare::Task& t) {
     }
     case Method::DsmcHs:
     case Method::DsmcMm:
-      return static_cast<double>(s.dsmc.particles) * per_particle / 2 / 1.0e7;
-    case Method::DsmcMatched:
-      return static_cast<double>(s.dsmc.particles) * per_particle / 2 *
-             (100e-9 + (s.md.random_pairs ? 280e-9 : 170e-9));
+    case Method::DsmcMatched: {
+      const double n = static_cast<double>(s.dsmc.particles);
+      const double collisions = n * per_particle / 2 + static_cast<double>(compare::dsmc_tail_snapshots(s)) *
+                                                           n * s.dsmc.tail_interval / 2;
+      const double per_collision = s.wants("tail") && t.method != Method::DsmcMm ? 1 / 4.6e6 : 1 / 1.0e7;
+      if (t.method != Method::DsmcMatched) return collisions * per_collision;
+      return collisions * (per_collision + (s.md.random_pairs ? 280e-9 : 170e-9));
+    }
     default:
       return 0.0;
   }

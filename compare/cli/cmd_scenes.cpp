@@ -75,6 +75,8 @@ int scenes_command(const std::vector<std::string>& args, std::ostream& out) {
     t.add_row({std::string("sampling.interval"), compare::format_double(s.sampling.interval)});
     t.add_row({std::string("sampling.transient"), compare::format_double(s.sampling.transient)});
     t.add_row({std::string("dsmc.particles"), std::to_string(s.dsmc.particles)});
+    t.add_row({std::string("dsmc.tail_samples"), std::to_string(s.dsmc.tail_samples)});
+    t.add_row({std::string("dsmc.tail_interval"), compare::format_double(s.dsmc.tail_interval)});
     t.add_row(
         {std::string("md.particles"), s.md.particles ? std::to_string(*s.md.particles) : std::string("-")});
     t.add_row({std::string("md.box"), s.md.box ? compare::format_double(*s.md.box) : std::string("-")});

@@ -1,5 +1,7 @@
 #include "granular/compare/observables.hpp"
 
+#include <algorithm>
+
 namespace granular::compare {
 
 SnapshotObservables::SnapshotObservables(int max_order, bool distribution)
@@ -13,11 +15,23 @@ void SnapshotObservables::add(const VelocityView& v) {
   temperatures_.push_back(s.temperature);
   particles_ = v.size();
   for (std::size_t k = 0; k < a_.size(); ++k) a_[k].add(s.a_projection[k + 1]);
-  if (histogram_) {
+  if (histogram_ || tail_) {
     speeds_.resize(v.size());
     scaled_speeds(v, s.mean_velocity, s.temperature, speeds_);
-    histogram_->add(speeds_);
+    if (histogram_) histogram_->add(speeds_);
+    if (tail_) tail_->add_snapshot(speeds_);
   }
+}
+
+void SnapshotObservables::enable_tail(std::size_t snapshots) {
+  tail_.emplace(TailHistogram(tail_c0, tail_ratio, tail_c_max), tail_batch_count(snapshots), snapshots);
+}
+
+void SnapshotObservables::add_tail_only(const VelocityView& v) {
+  const SonineSample s = sonine_statistics(v, {.max_order = 1});  // the mean velocity and T only
+  speeds_.resize(v.size());
+  scaled_speeds(v, s.mean_velocity, s.temperature, speeds_);
+  tail_.value().add_snapshot(speeds_);
 }
 
 std::vector<Estimate> SnapshotObservables::a() const {

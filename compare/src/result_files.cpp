@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -39,6 +40,110 @@ Estimate estimate_from(const json& j) {
   return {to_number(j.at("value")), to_number(j.at("standard_error")), j.at("samples").get<std::size_t>()};
 }
 
+// DSMC of a scene that wants the tail runs hard spheres with the majorant
+// dsmc_tail_majorant and may take dsmc.tail_samples snapshots more: recorded
+// only then, so that results of other scenes stay valid.
+void add_dsmc_tail_settings(json& j, const Scene& s, Method m) {
+  if (!s.wants("tail")) return;
+  if (m != Method::DsmcMm) j["dsmc.majorant"] = dsmc_tail_majorant;
+  if (s.dsmc.tail_samples > 0) {
+    j["dsmc.tail_samples"] = s.dsmc.tail_samples;
+    j["dsmc.tail_interval"] = s.dsmc.tail_interval;
+  }
+}
+
+json tail_fit_json(const std::optional<TailFit>& f) {
+  if (!f) return nullptr;
+  return {{"c_min", f->c_min},
+          {"c_max", f->c_max},
+          {"bins", f->bins},
+          {"samples", f->samples},
+          {"A", number(f->A)},
+          {"b", number(f->b)},
+          {"B", number(f->B)},
+          {"A_se", number(f->A_se)},
+          {"b_se", number(f->b_se)},
+          {"B_se", number(f->B_se)},
+          {"A_se_poisson", number(f->A_se_poisson)},
+          {"b_se_poisson", number(f->b_se_poisson)},
+          {"B_se_poisson", number(f->B_se_poisson)},
+          {"corr_Ab_poisson", number(f->corr_Ab_poisson)},
+          {"batches", f->batches},
+          {"deviance", number(f->deviance)},
+          {"dof", f->dof},
+          {"se_method", f->se_method}};
+}
+
+std::optional<TailFit> tail_fit_from(const json& j) {
+  if (j.is_null()) return std::nullopt;
+  TailFit f;
+  f.c_min = j.at("c_min").get<double>();
+  f.c_max = j.at("c_max").get<double>();
+  f.bins = j.at("bins").get<std::size_t>();
+  f.samples = j.at("samples").get<std::uint64_t>();
+  f.A = to_number(j.at("A"));
+  f.b = to_number(j.at("b"));
+  f.B = to_number(j.at("B"));
+  f.A_se = to_number(j.at("A_se"));
+  f.b_se = to_number(j.at("b_se"));
+  f.B_se = to_number(j.at("B_se"));
+  f.A_se_poisson = to_number(j.at("A_se_poisson"));
+  f.b_se_poisson = to_number(j.at("b_se_poisson"));
+  f.B_se_poisson = to_number(j.at("B_se_poisson"));
+  f.corr_Ab_poisson = to_number(j.at("corr_Ab_poisson"));
+  f.batches = j.at("batches").get<std::size_t>();
+  f.deviance = to_number(j.at("deviance"));
+  f.dof = j.at("dof").get<std::size_t>();
+  f.se_method = j.at("se_method").get<std::string>();
+  return f;
+}
+
+json tail_json(const TailResult& t) {
+  json fits = json::array();
+  for (const auto& w : t.fits)
+    fits.push_back({{"window", {w.window.lo, w.window.hi}},
+                    {"free", tail_fit_json(w.free)},
+                    {"asym", tail_fit_json(w.asym)}});
+  return {{"c0", t.c0},
+          {"ratio", t.ratio},
+          {"c_max", t.c_max},
+          {"snapshots", t.snapshots},
+          {"extra_snapshots", t.extra_snapshots},
+          {"extra_interval", t.extra_interval},
+          {"kappa", t.kappa},
+          {"counts", t.counts},
+          {"overflow", t.overflow},
+          {"fits", fits}};
+}
+
+// False (stale) unless the binning is the runner's and every batch has a count per bin.
+bool tail_from(const json& j, TailResult& t) {
+  t = {};
+  t.measured = true;
+  t.c0 = j.at("c0").get<double>();
+  t.ratio = j.at("ratio").get<double>();
+  t.c_max = j.at("c_max").get<double>();
+  if (t.c0 != tail_c0 || t.ratio != tail_ratio || t.c_max != tail_c_max) return false;
+  t.snapshots = j.at("snapshots").get<std::uint64_t>();
+  t.extra_snapshots = j.at("extra_snapshots").get<std::uint64_t>();
+  t.extra_interval = j.at("extra_interval").get<double>();
+  t.kappa = j.at("kappa").get<double>();
+  t.counts = j.at("counts").get<std::vector<std::vector<std::uint64_t>>>();
+  t.overflow = j.at("overflow").get<std::vector<std::uint64_t>>();
+  const std::size_t bins = TailHistogram(t.c0, t.ratio, t.c_max).bins();
+  if (t.counts.empty() || t.overflow.size() != t.counts.size()) return false;
+  for (const auto& c : t.counts)
+    if (c.size() != bins) return false;
+  for (const auto& w : j.at("fits")) {
+    TailWindowFit f;
+    f.window = {w.at("window").at(0).get<double>(), w.at("window").at(1).get<double>()};
+    f.free = tail_fit_from(w.at("free"));
+    f.asym = tail_fit_from(w.at("asym"));
+    t.fits.push_back(std::move(f));
+  }
+  return true;
+}
+
 // The settings that decide a method's result at a point (not the grid, the
 // method list or the description): a stored result with another fingerprint
 // is stale.
@@ -58,10 +163,12 @@ json method_settings(const Scene& s, Method m) {
     case Method::DsmcMm:
       j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
       j["dsmc.particles"] = s.dsmc.particles;
+      add_dsmc_tail_settings(j, s, m);
       break;
     case Method::DsmcMatched:
       j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
       j["dsmc.particles"] = s.dsmc.particles;
+      add_dsmc_tail_settings(j, s, m);
       j["md.kick_ratio"] = s.md.kick_ratio;
       if (s.md.random_pairs) j["md.kick_scheme"] = "pairs";
       if (s.md.kicked_particles != 0) {
@@ -170,6 +277,7 @@ std::string result_to_json(const Scene& s, const MethodResult& r) {
                     q.tau_perp, q.tau_par, q.tau_nn, q.se_resolved});
     j["structure_factor_seconds"] = r.structure_factor_seconds;
   }
+  if (r.tail.measured) j["tail"] = tail_json(r.tail);
   j["note"] = r.note;
   j["checksum"] = content_checksum(j);
   return j.dump(1) + "\n";
@@ -197,6 +305,8 @@ bool result_from_json(const Scene& s, const std::string& text, MethodResult& r) 
     return false;  // a key missing or of the wrong type: stale
   } catch (const std::out_of_range&) {
     return false;
+  } catch (const std::invalid_argument&) {
+    return false;  // e.g. a tail binning that cannot be rebuilt
   }
 }
 
@@ -281,6 +391,9 @@ bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r) 
     }
     r.structure_factor_seconds = j.at("structure_factor_seconds").get<double>();
   }
+  // Files written before the tail was fitted in the runner have none: no tail, not an error.
+  r.tail = {};
+  if (j.contains("tail") && !tail_from(j.at("tail"), r.tail)) return false;
   r.note = j.at("note").get<std::string>();
   r.version = j.at("version").get<std::string>();
   return true;
@@ -306,7 +419,9 @@ std::string scene_to_json(const Scene& s) {
                    {"interval_collision_times", s.sampling.interval},
                    {"transient_collision_times", s.sampling.transient}};
   j["theory"] = {{"order", s.theory.order}, {"nonlinear", s.theory.nonlinear}};
-  j["dsmc"] = {{"particles", s.dsmc.particles}};
+  j["dsmc"] = {{"particles", s.dsmc.particles},
+               {"tail_samples", s.dsmc.tail_samples},
+               {"tail_interval_collision_times", s.dsmc.tail_interval}};
   j["md"] = {{"particles", s.md.particles ? json(*s.md.particles) : json(nullptr)},
              {"box", s.md.box ? json(*s.md.box) : json(nullptr)},
              {"kick_ratio", s.md.kick_ratio},

@@ -16,6 +16,7 @@
 #include "granular/compare/runner.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/moment_equations.hpp"
+#include "granular/theory/tail.hpp"
 #include "granular_version.hpp"
 
 namespace granular::compare {
@@ -259,6 +260,77 @@ Table collision_speed_table(const Scene&, const std::vector<MethodResult>& resul
       t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, b.x_mid, b.x_lo, b.x_hi,
                  b.fraction, b.fraction_se, b.chaos, b.chaos_a2, b.chaos_f, b.chaos_f_se, ratio, ratio_se});
     }
+  return t;
+}
+
+std::vector<TailHistogram> TailResult::histograms() const {
+  std::vector<TailHistogram> out;
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    TailHistogram h(c0, ratio, c_max);
+    h.assign(counts[i], overflow.at(i));
+    out.push_back(std::move(h));
+  }
+  return out;
+}
+
+TailHistogram TailResult::total() const {
+  TailHistogram t(c0, ratio, c_max);
+  for (const auto& h : histograms()) t.merge(h);
+  return t;
+}
+
+TailResult tail_result(const TailSampler& sampler, double e) {
+  TailResult r;
+  r.measured = true;
+  r.c0 = sampler.batches().front().lo(1);
+  r.ratio = sampler.batches().front().lo(2) / r.c0;
+  r.c_max = tail_c_max;
+  for (const TailHistogram& h : sampler.batches()) {
+    std::vector<std::uint64_t> n(h.bins());
+    for (std::size_t k = 0; k < h.bins(); ++k) n[k] = h.count(k);
+    r.counts.push_back(std::move(n));
+    r.overflow.push_back(h.overflow());
+  }
+  r.snapshots = sampler.snapshots_added();
+  // -ln f~ = A c^{3/2} - kappa ln c + B (docs/physics.md, "High-energy tail").
+  r.kappa = theory::tail_prefactor_exponent(e);
+  const std::vector<TailWindow> windows = parse_tail_windows(default_tail_windows);
+  r.fits = fit_tail_windows(sampler.batches(), windows, r.kappa);
+  return r;
+}
+
+Table tail_fit_table(const Scene&, const std::vector<MethodResult>& results) {
+  Table t("tail_fit", tail_fit_columns());
+  for (const auto& r : results) {
+    if (!r.tail.measured) continue;
+    const TailHistogram total = r.tail.total();
+    const double reach = tail_reach(total, 100);
+    const double A_theory = theory::tail_amplitude(r.point.e);
+    for (const auto& w : r.tail.fits)
+      t.add_row(
+          tail_fit_row(method_name(r.method), r.point.e, r.point.nu, w, A_theory, reach, total.total()));
+  }
+  return t;
+}
+
+Table tail_bin_table(const Scene&, const std::vector<MethodResult>& results) {
+  Table t("tail_bins", {{"method", "-", "method of the run"},
+                        {"e", "1", "normal coefficient of restitution"},
+                        {"nu", "1", "volume fraction"},
+                        {"c_lo", "1", "lower bin edge"},
+                        {"c_hi", "1", "upper bin edge"},
+                        {"c_mid", "1", "geometric centre of the bin"},
+                        {"count", "1", "samples in the bin"},
+                        {"beyond", "1", "samples at c >= c_lo"},
+                        {"f3", "1", "f~ = count / (N shell volume)"},
+                        {"f3_se", "1", "Poisson SE of f~"},
+                        {"minus_log_f3", "1", "-ln f~"}});
+  for (const auto& r : results) {
+    if (!r.tail.measured) continue;
+    for (const auto& b : tail_table(r.tail.total()))
+      t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, b.c_lo, b.c_hi, b.c_mid,
+                 std::int64_t(b.count), std::int64_t(b.beyond), b.f3, b.f3_se, b.minus_log_f3});
+  }
   return t;
 }
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <limits>
 #include <string>
 
 #include "engines.hpp"
@@ -46,17 +47,31 @@ dsmc::Params dsmc_params(const Scene& s, const Task& t) {
   p.snapshots = static_cast<std::size_t>(s.sampling.snapshots);
   p.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
   p.stream = 0;
+  // The tail: pairs faster than the majorant kappa sqrt(2T) collide too rarely
+  // (dsmc/README.md, "Bias"), and those are the tail's fastest particles;
+  // kappa = 12 as `granular tail` (docs/measurements/tail.md: no violation in
+  // 1.5e9 collisions at e = 0.1, for half the throughput of the default 6).
+  if (s.wants("tail") && p.kernel == dsmc::Kernel::HardSpheres) p.majorant = dsmc_tail_majorant;
   return p;
 }
 }  // namespace
 
-void validate_dsmc(const Scene& s, const Task& t) { dsmc::validate(dsmc_params(s, t)); }
+void validate_dsmc(const Scene& s, const Task& t) {
+  dsmc::validate(dsmc_params(s, t));
+  const std::uint64_t extra = dsmc_tail_snapshots(s);
+  if (extra > static_cast<std::uint64_t>(std::numeric_limits<int>::max()) - s.sampling.snapshots)
+    throw UsageError("dsmc.tail_samples = " + std::to_string(s.dsmc.tail_samples) + " needs " +
+                     std::to_string(extra) + " snapshots of N = " + std::to_string(s.dsmc.particles) +
+                     " beyond the sampling's, more than 2^31 - 1 in all: raise dsmc.particles");
+}
 
 MethodResult run_dsmc(const Scene& s, const Task& t) {
   const auto start = std::chrono::steady_clock::now();
   const dsmc::Params p = dsmc_params(s, t);
 
   SnapshotObservables obs(s.max_order, s.wants("distribution") || s.wants("tail"));
+  const std::uint64_t extra = dsmc_tail_snapshots(s);
+  if (s.wants("tail")) obs.enable_tail(p.snapshots + extra);
   BatchSeries frequency;  // collisions per particle per unit time, per interval between snapshots
   std::uint64_t collisions = 0, violations = 0;
   dsmc::Gas gas(p);
@@ -71,15 +86,36 @@ MethodResult run_dsmc(const Scene& s, const Task& t) {
         violations = snap.native.majorant_violations;
       });
   if (end == SamplingEnd::Interrupted) throw Interrupted("interrupted");
+  if (extra > 0) {
+    // dsmc.tail_samples: snapshots for the tail histogram only, after the
+    // sampling (which is thus the same trajectory with or without them).
+    const double t0 = gas.time(), tau = gas.collision_time(), dt = s.dsmc.tail_interval;
+    const Schedule more{.first = 1, .last = static_cast<int>(extra), .time = [=](int k) {
+                          return t0 + double(k) * dt * tau;
+                        }};
+    if (compare::sample(engine, more, more.first, [&](const Sample<dsmc::Snapshot>& snap) {
+          obs.add_tail_only(snap.velocities);
+          collisions = snap.collisions;
+          violations = snap.native.majorant_violations;
+        }) == SamplingEnd::Interrupted)
+      throw Interrupted("interrupted");
+  }
 
   obs.require_steady(method_name(t.method));
   MethodResult r = simulation_result(t, obs, frequency.estimate(), p.particles, collisions);
+  if (r.tail.measured) {
+    r.tail.extra_snapshots = extra;
+    r.tail.extra_interval = extra > 0 ? s.dsmc.tail_interval : 0.0;
+  }
   r.note = std::string("event-driven DSMC, ") + dsmc::kernel_name(p.kernel) +
            " kernel, N = " + std::to_string(p.particles) + ", forcing " +
            dsmc::forcing_scheme_name(p.forcing_scheme) +
            (p.forcing_scheme == dsmc::ForcingScheme::Exact ? std::string()
                                                            : " (R = " + std::to_string(p.kick_ratio) + ")") +
-           ", majorant violations " + std::to_string(violations);
+           ", majorant " + format_double(p.majorant) + " sqrt(2T), violations " + std::to_string(violations) +
+           (extra > 0 ? ", " + std::to_string(extra) + " snapshots for the tail " +
+                            format_double(s.dsmc.tail_interval) + " tau_ref apart"
+                      : std::string());
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
@@ -96,6 +132,7 @@ MethodResult simulation_result(const Task& t, const SnapshotObservables& obs,
   r.enskog_frequency = theory::enskog_collision_frequency(n, chi, r.temperature.value, r.a.at(0).value);
   r.collisions = collisions;
   if (const SpeedHistogram* h = obs.histogram()) r.distribution = compare::distribution_table(*h);
+  if (const TailSampler* tail = obs.tail()) r.tail = tail_result(*tail, t.point.e);
   return r;
 }
 

@@ -136,6 +136,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
                                         s.sampling.snapshots);
 
   SnapshotObservables obs(s.max_order, s.wants("distribution") || s.wants("tail"));
+  if (s.wants("tail")) obs.enable_tail(static_cast<std::size_t>(s.sampling.snapshots));
   const bool chaos = s.wants("correlations");
   const double L = sim.geometry().box;
   std::optional<CorrelationAccumulator> corr;

@@ -369,6 +369,11 @@ void write_outputs(const Scene& s, const std::vector<MethodResult>& results, con
     write_file_atomic((fs::path(dir) / "structure_summary.csv").string(),
                       structure_summary_table(s, results).to_csv());
   }
+  const Table tail = tail_fit_table(s, results);
+  if (!tail.rows().empty()) {
+    write_file_atomic((fs::path(dir) / "tail_fit.csv").string(), tail.to_csv());
+    write_file_atomic((fs::path(dir) / "tail_bins.csv").string(), tail_bin_table(s, results).to_csv());
+  }
   const Table speeds = collision_speed_table(s, results);
   if (!speeds.rows().empty())
     write_file_atomic((fs::path(dir) / "collision_speeds.csv").string(), speeds.to_csv());

@@ -1,5 +1,7 @@
 #include "granular/compare/scene.hpp"
 
+#include "granular/compare/tail.hpp"
+
 #include <algorithm>
 #include <boost/program_options.hpp>
 #include <cerrno>
@@ -77,6 +79,13 @@ const std::vector<SceneKey>& scene_keys() {
       {"theory.order", "int", "6", "", "[2, 10]", "Sonine truncation order K of the moment equations"},
       {"theory.nonlinear", "bool", "true", "", "true false", "keep the bilinear a_i a_j terms"},
       {"dsmc.particles", "int", "100000", "", "[2, 1e8]", "DSMC particles"},
+      {"dsmc.tail_samples", "int", "0", "", "[0, 1e12], e.g. 1e9; needs scene.observables tail",
+       "particle samples wanted in the tail histogram of each DSMC run: the snapshots short of it are "
+       "taken after the sampling, dsmc.tail_interval apart, for the tail only (0: the sampling's "
+       "snapshots only); costs tail_samples x tail_interval / 2 collisions"},
+      {"dsmc.tail_interval", "real", "3", "reference collision times", "(0, 1000]",
+       "time between the tail-only snapshots of dsmc.tail_samples (a fast particle is replaced within "
+       "about 1/(pi c) of one)"},
       {"md.particles", "int", "", "", "[2, 1e8]",
        "MD particles (the box side follows from nu); excludes md.box; empty: unset (default 10000 without "
        "md.box)"},
@@ -379,6 +388,14 @@ Scene parse_scene(const std::string& text, const std::string& origin,
   s.theory.order = static_cast<int>(r.integer("theory.order", 2, 10));
   s.theory.nonlinear = r.boolean("theory.nonlinear");
   s.dsmc.particles = static_cast<std::uint64_t>(r.integer("dsmc.particles", 2, 1e8));
+  {
+    // An integer, in decimal or exponent notation (1e9): a count of samples.
+    const double x = r.real("dsmc.tail_samples", 0.0, 1e12, false, false);
+    if (std::floor(x) != x)
+      r.fail("dsmc.tail_samples", "'" + r.text("dsmc.tail_samples") + "' is not an integer");
+    s.dsmc.tail_samples = static_cast<std::uint64_t>(x);
+  }
+  s.dsmc.tail_interval = r.real("dsmc.tail_interval", 0.0, 1000.0, true, false);
   if (r.given("md.particles") && r.given("md.box"))
     r.fail("md.box", "conflicts with md.particles: give the box side or the particle number, not both");
   if (r.given("md.particles")) s.md.particles = static_cast<std::uint64_t>(r.integer("md.particles", 2, 1e8));
@@ -393,9 +410,25 @@ Scene parse_scene(const std::string& text, const std::string& origin,
   s.md.random_pairs = kick_scheme == "pairs";
   s.md.kicked_particles = static_cast<std::uint64_t>(r.integer("md.kicked_particles", 0, 1e8));
   if (s.md.kicked_particles == 1) r.fail("md.kicked_particles", "1 is outside 0 or [2, MD particles]");
+  if (s.dsmc.tail_samples > 0 && !s.wants("tail"))
+    r.fail("dsmc.tail_samples", "applies to scenes with the observable tail (scene.observables)");
+  if (s.dsmc.tail_samples > 0 && !s.has(Method::DsmcHs) && !s.has(Method::DsmcMm) &&
+      !s.has(Method::DsmcMatched))
+    r.fail("dsmc.tail_samples", "applies to DSMC methods, and this scene runs none");
   if (s.md.random_pairs && s.md.kicked_particles != 0)
     r.fail("md.kicked_particles", "applies to md.kick_scheme = sync only (pairs kick two particles)");
   return s;
+}
+
+std::uint64_t dsmc_tail_snapshots(const Scene& s) {
+  if (!s.wants("tail")) return 0;
+  const std::uint64_t n = s.dsmc.particles;
+  const std::uint64_t have = n * static_cast<std::uint64_t>(s.sampling.snapshots);
+  if (s.dsmc.tail_samples <= have) return 0;
+  // Rounded up so that the snapshots in all are a multiple of the tail's batches (equal batches).
+  const std::uint64_t extra = (s.dsmc.tail_samples - have + n - 1) / n;
+  const std::uint64_t all = extra + static_cast<std::uint64_t>(s.sampling.snapshots), b = tail_batches;
+  return extra + (b - all % b) % b;
 }
 
 std::string builtin_scene_dir() {

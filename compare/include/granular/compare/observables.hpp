@@ -12,6 +12,7 @@
 #include "granular/compare/distribution.hpp"
 #include "granular/compare/sonine_stats.hpp"
 #include "granular/compare/steady_state.hpp"
+#include "granular/compare/tail.hpp"
 
 namespace granular::compare {
 
@@ -21,6 +22,13 @@ class SnapshotObservables {
   /// (bin width 0.1) is accumulated too.
   SnapshotObservables(int max_order, bool distribution);
   void add(const VelocityView& v);
+  /// Accumulates the tail histogram too (compare/tail.hpp, binning tail_c0,
+  /// tail_ratio, tail_c_max), over `snapshots` snapshots in all in
+  /// tail_batch_count(snapshots) batches: those given to add() and add_tail_only().
+  void enable_tail(std::size_t snapshots);
+  /// A snapshot for the tail histogram only (scaled by its own T).
+  void add_tail_only(const VelocityView& v);
+  const TailSampler* tail() const { return tail_ ? &*tail_ : nullptr; }
   std::size_t snapshots() const noexcept { return temperature_.count(); }
   Estimate temperature() const { return temperature_.estimate(); }
   /// a_2..a_K (element k-2).
@@ -36,6 +44,7 @@ class SnapshotObservables {
   BatchSeries temperature_;
   std::vector<BatchSeries> a_;
   std::optional<SpeedHistogram> histogram_;
+  std::optional<TailSampler> tail_;
   std::vector<double> speeds_;
   std::vector<double> temperatures_;
   std::uint64_t particles_ = 0;

@@ -14,6 +14,7 @@
 #include "granular/compare/distribution.hpp"
 #include "granular/compare/scene.hpp"
 #include "granular/compare/table.hpp"
+#include "granular/compare/tail.hpp"
 
 namespace granular::compare {
 
@@ -74,6 +75,29 @@ struct StructureFactorRow {
   bool se_resolved = true;                       ///< StructureFactorShell::se_resolved
 };
 
+/// The high-energy tail of one run (scene observable "tail"; compare/tail.hpp):
+/// the batch histograms and the fits in the default windows. MD and DSMC feed
+/// it from every snapshot; DSMC adds the snapshots of dsmc.tail_samples.
+struct TailResult {
+  bool measured = false;
+  double c0 = tail_c0, ratio = tail_ratio, c_max = tail_c_max;  ///< binning (TailHistogram)
+  std::vector<std::vector<std::uint64_t>> counts;               ///< per batch, per bin
+  std::vector<std::uint64_t> overflow;                          ///< per batch
+  std::uint64_t snapshots = 0;                                  ///< snapshots in the histogram
+  std::uint64_t extra_snapshots = 0;  ///< of them taken for the tail only (dsmc.tail_samples)
+  double extra_interval = 0;          ///< their spacing [reference collision times]
+  double kappa = 0;                   ///< prefactor exponent held in the A_asym fits (theory/tail.hpp)
+  std::vector<TailWindowFit> fits;    ///< one per window of default_tail_windows
+  /// The batches as histograms (from c0, ratio, c_max and the counts).
+  std::vector<TailHistogram> histograms() const;
+  TailHistogram total() const;
+};
+/// Hard-sphere majorant kappa (g_max = kappa sqrt(2T)) of DSMC in scenes that
+/// want the tail, as `granular tail` (run_dsmc.cpp says why).
+inline constexpr double dsmc_tail_majorant = 12.0;
+/// The tail of a sampler's batches: histograms, fits (kappa of theory at e).
+TailResult tail_result(const TailSampler& sampler, double e);
+
 /// The result of one method at one point.
 struct MethodResult {
   Method method{};
@@ -92,6 +116,7 @@ struct MethodResult {
   std::vector<CollisionBin> collision_speeds;         ///< same: normal relative speed at collision
   std::vector<StructureFactorRow> structure_factors;  ///< MD with the "structure_factors" observable
   double structure_factor_seconds = 0;                ///< wall seconds spent on them
+  TailResult tail;                                    ///< with the "tail" observable (MD and DSMC)
   std::string note;     ///< e.g. the solver or scheme used; the error when failed
   std::string version;  ///< version of the program that computed it (git describe)
   bool failed = false;  ///< the task threw (RunOptions::keep_going)
@@ -184,6 +209,11 @@ Table correlation_theory_table(const Scene& s, const std::vector<MethodResult>& 
 /// structure_summary.csv: per point, fitted and theoretical correlation lengths,
 /// MD/theory at the smallest k, local slopes at r = 5 and 15 sigma.
 Table structure_summary_table(const Scene& s, const std::vector<MethodResult>& results);
+/// tail_fit.csv: per simulation, point and window, the fits of the tail
+/// against theory (tail_fit_columns); empty unless the scene wants "tail".
+Table tail_fit_table(const Scene& s, const std::vector<MethodResult>& results);
+/// tail_bins.csv: the counts per bin of every tail histogram (tail_table).
+Table tail_bin_table(const Scene& s, const std::vector<MethodResult>& results);
 /// Normal relative speed at collision per bin against molecular chaos, one
 /// row per (method, e, nu, bin); empty unless measured.
 Table collision_speed_table(const Scene& s, const std::vector<MethodResult>& results);
@@ -197,6 +227,7 @@ std::vector<MethodResult> available_results(const Scene& s, const std::vector<Ta
                                             const std::string& dir);
 
 /// Writes DIR/comparison.csv, DIR/sonine.csv, DIR/distribution.csv (if any),
+/// DIR/tail_fit.csv and DIR/tail_bins.csv (if any tail was measured),
 /// and DIR/run.json (scene, seeds, version, machine, timings), atomically.
 /// `in`: the decomposition's inputs (comparison_table).
 void write_outputs(const Scene& s, const std::vector<MethodResult>& results, const std::string& dir,

@@ -48,6 +48,11 @@ struct TheoryParams {
 
 struct DsmcParams {
   std::uint64_t particles = 100000;
+  /// With the "tail" observable: particle samples wanted in the tail histogram;
+  /// snapshots beyond the sampling's are taken for it alone, tail_interval
+  /// reference collision times apart, after the sampling (0: none beyond it).
+  std::uint64_t tail_samples = 0;
+  double tail_interval = 3.0;  ///< [reference collision times]
 };
 
 struct MdParams {
@@ -82,6 +87,12 @@ struct Scene {
   bool has(Method m) const;
   bool wants(const std::string& observable) const;
 };
+
+/// Snapshots each DSMC run takes for the tail histogram alone (dsmc.tail_samples):
+/// ceil((tail_samples - particles x snapshots) / particles), rounded up so that
+/// the snapshots in all are a multiple of tail_batches (compare/tail.hpp); 0 if
+/// the sampling already holds as many samples or the scene does not want the tail.
+std::uint64_t dsmc_tail_snapshots(const Scene& s);
 
 /// One documented scene key.
 struct SceneKey {
