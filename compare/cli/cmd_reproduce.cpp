@@ -546,7 +546,8 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
       "DIR/report.md that sets each measured number beside its theory value, with the run time of every\n"
       "part. --scale full uses the scenes as they are (the reference box L = 105.3 where they say so);\n"
       "small replaces the sizes by md.particles=2000, dsmc.particles=20000, 10 snapshots (50 for the\n"
-      "decomposition), a transient of 20 collision times. --set applies to every scene after the scale.\n"
+      "decomposition), a transient of 20 collision times, and dsmc.tail_samples=1e6 for fig-distribution.\n"
+      "--set applies to every scene after the scale.\n"
       "The estimated CPU time of each part (one idle core) is printed on stderr before it runs (--estimate:\n"
       "only that). --parts runs some parts only, e.g. --parts decomposition for the decomposition alone.\n"
       "Defaults are shown as (=value).\n\noptions");

@@ -278,6 +278,20 @@ TEST_CASE("granular reproduce writes every part's tables, figures and a report (
     CHECK_THAT(slurp((dir / "decomposition-sync" / "run.json").string()), Contains("forcing sync (R = 10"));
     CHECK_THAT(slurp((dir / "decomposition" / "run.json").string()), Contains("forcing pairs (R = 10"));
   }
+  {
+    // The tail fits: the issue's columns first, a row per simulation, point and window, and the verdict.
+    const auto rows = granular::test::csv_rows(slurp((dir / "fig-distribution" / "tail_fit.csv").string()));
+    REQUIRE(rows.size() > 1);
+    const std::vector<std::string> first = {"method", "e",    "nu", "c_min", "c_max",
+                                            "b",      "b_se", "A",  "A_se",  "A_theory"};
+    CHECK(std::vector<std::string>(rows[0].begin(), rows[0].begin() + 10) == first);
+    // 4 points x (dsmc-hs, md) x 8 windows, less the MD points that collapsed.
+    CHECK((rows.size() - 1) % 8 == 0);
+    CHECK(rows.size() - 1 >= 4 * 8);
+    CHECK(fs::exists(dir / "fig-distribution" / "tail_bins.csv"));
+    CHECK_THAT(report, Contains("### High-energy tail") && Contains("**Tail verdict.**") &&
+                           Contains("MD − DSMC (combined SE"));
+  }
   CHECK(fs::exists(dir / "fig-distribution" / "figures" / "g_of_c.png"));
   CHECK(fs::exists(dir / "fig-distribution" / "figures" / "tail_c32.svg"));
   CHECK(fs::exists(dir / "fig-correlations" / "correlations.csv"));
