@@ -274,9 +274,10 @@ std::string tail_section(const compare::Scene& s, const std::vector<compare::Met
   if (deepest.empty()) return md.str() + "\nNo run measured the tail (all failed or not run).\n\n";
 
   // The crossover: the local exponent b(c) (fit over c e^-0.25 .. c e^0.25).
-  md << "\nLocal exponent b(c) (the b of the fit over c e^−0.25 … c e^0.25, windows with ≥ 1000 samples; "
-        "Maxwellian 2, asymptote 3/2):\n\n"
-     << "| method | e | nu | b at the first c | c where b(c) = 1.75 | smallest b(c) (at c) | A_∞² (where "
+  md << "\nLocal exponent b(c) (the b of the fit over c e^−0.25 … c e^0.25, windows with ≥ 1000 samples and "
+        "b resolved to SE ≤ 0.05; Maxwellian 2, asymptote 3/2):\n\n"
+     << "| method | e | nu | b at the first c | c where b(c) = 1.75 | b(c) at the largest c resolved | A_∞² "
+        "(where "
         "A_∞ c^{3/2} = c²) |\n|---|---|---|---|---|---|---|\n";
   std::ostringstream crossover;
   for (const Deepest& d : deepest) {
@@ -284,12 +285,17 @@ std::string tail_section(const compare::Scene& s, const std::vector<compare::Met
     std::vector<double> centres;
     for (double x = 0.75; x < 12.0; x *= 1.1) centres.push_back(x);
     const auto hs = r.tail.histograms();
-    const auto local = compare::local_exponents(hs, centres);
+    const auto all = compare::local_exponents(hs, centres);
+    // The crossover from the b(c) resolved to SE <= 0.05 (a tenth of 2 - 3/2) only: noisier
+    // windows would place it anywhere. The deepest of them is reported, not the smallest b
+    // (a minimum over noisy values is biased low).
+    std::vector<compare::LocalExponent> local;
+    for (const auto& l : all)
+      if (l.b_se <= 0.05) local.push_back(l);
     const double A_inf = theory::tail_amplitude(r.point.e);
-    double half = std::nan(""), smallest = std::nan(""), smallest_se = 0, smallest_c = 0;
+    double half = std::nan(""), deepest = std::nan(""), deepest_se = 0, deepest_c = 0;
     for (std::size_t k = 0; k < local.size(); ++k) {
-      if (!(local[k].b >= smallest))
-        smallest = local[k].b, smallest_se = local[k].b_se, smallest_c = local[k].c;
+      if (k + 1 == local.size()) deepest = local[k].b, deepest_se = local[k].b_se, deepest_c = local[k].c;
       if (std::isnan(half) && k > 0 && local[k - 1].b > 1.75 && local[k].b <= 1.75)
         half = local[k - 1].c +
                (local[k].c - local[k - 1].c) * (local[k - 1].b - 1.75) / (local[k - 1].b - local[k].b);
@@ -302,8 +308,8 @@ std::string tail_section(const compare::Scene& s, const std::vector<compare::Met
            : !local.empty()                            ? "not reached (c ≤ " + fmt(local.back().c, 3) + ")"
                                                        : "–")
        << " | "
-       << (std::isfinite(smallest)
-               ? fmt(smallest, 4) + " ± " + fmt(smallest_se, 2) + " (c = " + fmt(smallest_c, 3) + ")"
+       << (std::isfinite(deepest)
+               ? fmt(deepest, 4) + " ± " + fmt(deepest_se, 2) + " (c = " + fmt(deepest_c, 3) + ")"
                : "–")
        << " | " << fmt(A_inf * A_inf, 3) << " |\n";
     if (r.method == Method::DsmcHs || (r.method == Method::Md && !s.has(Method::DsmcHs))) {
@@ -315,10 +321,10 @@ std::string tail_section(const compare::Scene& s, const std::vector<compare::Met
                   << " (crossover not reached)";
       else
         crossover << "b(c) is below 1.75 from the first c";
-      if (std::isfinite(smallest))
-        crossover << ", down to " << fmt(smallest, 4) << " ± " << fmt(smallest_se, 2)
-                  << " at c = " << fmt(smallest_c, 3) << " ("
-                  << (std::abs(smallest - 1.5) <= 2 * smallest_se ? "within" : "not within")
+      if (std::isfinite(deepest))
+        crossover << "; at c = " << fmt(deepest_c, 3)
+                  << " (the largest c resolved) b(c) = " << fmt(deepest, 4) << " ± " << fmt(deepest_se, 2)
+                  << " (" << (std::abs(deepest - 1.5) <= 2 * deepest_se ? "within" : "not within")
                   << " 2 SE of 3/2); A_∞² = " << fmt(A_inf * A_inf, 3) << ". ";
     }
   }
