@@ -101,7 +101,8 @@ TEST_CASE("Runner tail: DSMC's tail-only snapshots come after the sampling and l
   CHECK_THAT(a.note, Contains("36 snapshots for the tail"));
 }
 
-TEST_CASE("Point files carry the tail exactly; files without one have no tail", "[compare][tail][points]") {
+TEST_CASE("Point files carry the tail exactly, and files without one have no tail",
+          "[compare][tail][points]") {
   const Scene s = parse_scene(scene_text, "tail.ini");
   const Task t = task_of(s, Method::DsmcHs);
   const MethodResult r = run_task(s, t);
