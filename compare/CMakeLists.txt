@@ -5,6 +5,9 @@ add_library(granular_compare
   src/decomposition.cpp
   src/distribution.cpp
   src/figures.cpp
+  src/figure_specs_chaos.cpp
+  src/figure_specs_correlations.cpp
+  src/figure_specs_sonine.cpp
   src/finite_size.cpp
   src/io.cpp
   src/observables.cpp

@@ -1,0 +1,71 @@
+// The molecular-chaos figures: heat maps of comparison.csv over the (e, nu)
+// grid, and the collision speeds of collision_speeds.csv.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "figure_specs.hpp"
+
+namespace granular::compare::figure_detail {
+
+void chaos_map_figures(const fs::path& dir, std::vector<Figure>& figures) {
+  // Heat maps over the (e, nu) grid of the comparison table.
+  if (fs::exists(dir / "comparison.csv")) {
+    const Csv c = read_csv(dir / "comparison.csv");
+    std::set<std::string> es, nus;
+    for (const auto& r : c.rows) {
+      es.insert(r[c.need("e")]);
+      nus.insert(r[c.need("nu")]);
+    }
+    if (es.size() > 1 && nus.size() > 1)
+      for (const char* column : {"md_minus_dsmc", "md_minus_dsmc_nse", "pre_contact"}) {
+        if (c.col(column) < 0) continue;
+        const std::string name = std::string("chaos_map_") + column;
+        // Symmetric colour range: white is zero, the molecular-chaos value.
+        double m = 0;
+        for (const auto& r : c.rows) {
+          const double x = std::strtod(r[c.need(column)].c_str(), nullptr);
+          if (std::isfinite(x)) m = std::max(m, std::abs(x));
+        }
+        if (!(m > 0)) m = 1;
+        const std::string what =
+            std::string(column) == "md_minus_dsmc"
+                ? "a_2(MD) - a_2(DSMC)"
+                : (std::string(column) == "md_minus_dsmc_nse" ? "(a_2(MD) - a_2(DSMC)) / SE"
+                                                              : "pre-collisional correlation at contact");
+        figures.push_back({name, "molecular-chaos map: " + what + " (white: molecular chaos)", "e [1]",
+                           "ν [1]", "comparison.csv",
+                           "set palette defined (-1 '#2166AC', 0 'white', 1 '#B2182B')\nset offsets 0.05, "
+                           "0.05, 0.02, 0.02\n"
+                           "set cbrange [" +
+                               fmt_num(-m) + ":" + fmt_num(m) + "]\nset cblabel " + q(what) + "\n",
+                           "  unset key\n  plot '../comparison.csv' using 'e':'nu':'" + std::string(column) +
+                               "' with points pt 5 ps 6 palette notitle"});
+      }
+  }
+}
+
+void collision_speed_figures(const fs::path& dir, std::vector<Figure>& figures) {
+  if (fs::exists(dir / "collision_speeds.csv")) {
+    // Measured collision fractions over the molecular-chaos ones for the
+    // measured f: 1 everywhere if the colliding pairs are uncorrelated.
+    const Csv c = read_csv(dir / "collision_speeds.csv");
+    std::set<SeriesKey> series;
+    for (const auto& r : c.rows) series.insert({r[c.need("e")], r[c.need("nu")]});
+    std::vector<std::string> p{"1 with lines lc 'black' dt 2 title 'molecular chaos'"};
+    std::size_t i = 0;
+    for (const auto& k : series)
+      p.push_back("'../collision_speeds.csv' using (" + sel_of(k) +
+                  " && column('chaos_a2') > 1e-5 ? column('x') : NaN):'ratio':'ratio_se' with yerrorbars" +
+                  lt(i++) + " title " + q(series_label(k.first, k.second)));
+    figures.push_back({"collision_speeds",
+                       "normal relative speed at collision over molecular chaos (measured f)",
+                       "x = |g·n|/(2 √T) [1]", "P(x) / P_{chaos}(x) [1]", "collision_speeds.csv",
+                       "set xrange [0:3.5]\nset yrange [0:4]\n" + key("top center"), plot_of(p)});
+  }
+}
+
+}  // namespace granular::compare::figure_detail
