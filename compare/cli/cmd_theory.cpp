@@ -236,128 +236,146 @@ compare::Table work_precision_table(const theory::MomentParams& base, const std:
   return table;
 }
 
-}  // namespace
-
-int theory_command(const std::vector<std::string>& args, std::ostream& out) {
+// The command line of `granular theory`.
+struct TheoryArgs {
   std::string e_text, format_text, model_text, integrator_text, a0_text, scheme_text, ratio_text;
   int d = 3, order = 2, samples = 11;
   double F = 1.0, nu = 0.2145, rtol = 1e-10, atol = 1e-14, T0 = 0.0, t_end = 10.0;
   long max_steps = 2'000'000;
-  po::options_description desc(
-      "usage: granular theory [--e LIST] [--d D] [--format table|csv|json]\n"
-      "       granular theory --model hs|mm [--order K] [--nonlinear] [--e LIST]\n"
-      "                       [--evolve [--t-end X] [--samples N] [--T0 X] [--a0 LIST]]\n"
-      "                       [--integrator newton|cvode|explicit] [--format ...]\n"
-      "       granular theory --work-precision [--model hs|mm] [--order K] [--nonlinear] [--e LIST]\n"
-      "       granular theory --model hs|mm [--order K] [--nonlinear] [--e LIST]\n"
-      "                       --forcing-scheme pairs|sync [--kick-ratio LIST]\n\n"
-      "Without --model (and without --work-precision): closed-form steady a2 of the white-noise\n"
-      "heated gas in the first Sonine approximation, columns e, a2_hs, a2_mm:\n"
-      "  a2_hs  inelastic hard spheres, linear in a2 (van Noije & Ernst 1998),\n"
-      "         16(1-e)(1-2e^2) / (73 + 56d - 24de - 105e + 30(1-e)e^2)\n"
-      "  a2_mm  pseudo-Maxwell molecules, small inelasticity: (1-e^2)^2/4 (d = 3 model)\n"
-      "With --model: the Sonine-moment equations truncated at order K (d = 3), columns e, a2..aK,\n"
-      "T, a2_hs or a2_mm (the closed form above, for comparison), status; with --evolve the\n"
-      "relaxation e, t, T, a2..aK from a Maxwellian (or --a0);\n"
-      "with --work-precision the error of the steady a2 against run time for rtol = 1e-3..1e-12,\n"
-      "columns e, integrator, rtol, error, error_transient, seconds, steps, rhs_evals, jac_evals\n"
-      "(e defaults to 0.5).\n"
-      "With --forcing-scheme pairs|sync: the steady state under discrete kicks (docs/physics.md,\n"
-      "\"Discrete kicks\"), one row per (e, R): e, kick_ratio, a2..aK, T, nu_coll, kick_interval,\n"
-      "(sync: a2 just after and just before a kick), a2_white, a3_white, and the leading bias\n"
-      "a_k(R) - a_k(white) = b/R^n: bias_power n, b_a2, b_a3, b_method. pairs: random pairs at\n"
-      "Poisson times, steady state of the jump generator; sync: all particles every dt, the cycle\n"
-      "average over a uniformly random phase of the periodic orbit. dt = 1/(R nu_coll), nu_coll the\n"
-      "model's collision frequency per particle (cycle-averaged for sync).\n"
-      "Units: sigma = m = 1, the time unit is the one F is given in. Defaults are shown as (=value).\n\n"
-      "options");
+};
+
+const char* const theory_usage =
+    "usage: granular theory [--e LIST] [--d D] [--format table|csv|json]\n"
+    "       granular theory --model hs|mm [--order K] [--nonlinear] [--e LIST]\n"
+    "                       [--evolve [--t-end X] [--samples N] [--T0 X] [--a0 LIST]]\n"
+    "                       [--integrator newton|cvode|explicit] [--format ...]\n"
+    "       granular theory --work-precision [--model hs|mm] [--order K] [--nonlinear] [--e LIST]\n"
+    "       granular theory --model hs|mm [--order K] [--nonlinear] [--e LIST]\n"
+    "                       --forcing-scheme pairs|sync [--kick-ratio LIST]\n\n"
+    "Without --model (and without --work-precision): closed-form steady a2 of the white-noise\n"
+    "heated gas in the first Sonine approximation, columns e, a2_hs, a2_mm:\n"
+    "  a2_hs  inelastic hard spheres, linear in a2 (van Noije & Ernst 1998),\n"
+    "         16(1-e)(1-2e^2) / (73 + 56d - 24de - 105e + 30(1-e)e^2)\n"
+    "  a2_mm  pseudo-Maxwell molecules, small inelasticity: (1-e^2)^2/4 (d = 3 model)\n"
+    "With --model: the Sonine-moment equations truncated at order K (d = 3), columns e, a2..aK,\n"
+    "T, a2_hs or a2_mm (the closed form above, for comparison), status; with --evolve the\n"
+    "relaxation e, t, T, a2..aK from a Maxwellian (or --a0);\n"
+    "with --work-precision the error of the steady a2 against run time for rtol = 1e-3..1e-12,\n"
+    "columns e, integrator, rtol, error, error_transient, seconds, steps, rhs_evals, jac_evals\n"
+    "(e defaults to 0.5).\n"
+    "With --forcing-scheme pairs|sync: the steady state under discrete kicks (docs/physics.md,\n"
+    "\"Discrete kicks\"), one row per (e, R): e, kick_ratio, a2..aK, T, nu_coll, kick_interval,\n"
+    "(sync: a2 just after and just before a kick), a2_white, a3_white, and the leading bias\n"
+    "a_k(R) - a_k(white) = b/R^n: bias_power n, b_a2, b_a3, b_method. pairs: random pairs at\n"
+    "Poisson times, steady state of the jump generator; sync: all particles every dt, the cycle\n"
+    "average over a uniformly random phase of the periodic orbit. dt = 1/(R nu_coll), nu_coll the\n"
+    "model's collision frequency per particle (cycle-averaged for sync).\n"
+    "Units: sigma = m = 1, the time unit is the one F is given in. Defaults are shown as (=value).\n\n"
+    "options";
+
+void add_theory_options(po::options_description& desc, TheoryArgs& a) {
   // clang-format off
   desc.add_options()
       ("help,h", "print this help and exit")
-      ("e", po::value(&e_text)->default_value("0:1:0.1")->value_name("LIST"),
+      ("e", po::value(&a.e_text)->default_value("0:1:0.1")->value_name("LIST"),
        "normal coefficient of restitution [1], each in [0, 1]: a list 0.1,0.5,0.9, "
        "a range start:stop:step (inclusive), or both mixed")
-      ("d", po::value(&d)->default_value(3)->value_name("D"), "spatial dimension [1], integer >= 1 (a2_mm is the d = 3 model; moment equations: 3 only)")
-      ("format", po::value(&format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json")
-      ("model", po::value(&model_text)->value_name("M"), "moment equations of hs (inelastic hard spheres) or mm (pseudo-Maxwell molecules)")
-      ("order", po::value(&order)->default_value(2)->value_name("K"), "Sonine truncation order K [1], integer in [2, 12]")
+      ("d", po::value(&a.d)->default_value(3)->value_name("D"), "spatial dimension [1], integer >= 1 (a2_mm is the d = 3 model; moment equations: 3 only)")
+      ("format", po::value(&a.format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json")
+      ("model", po::value(&a.model_text)->value_name("M"), "moment equations of hs (inelastic hard spheres) or mm (pseudo-Maxwell molecules)")
+      ("order", po::value(&a.order)->default_value(2)->value_name("K"), "Sonine truncation order K [1], integer in [2, 12]")
       ("nonlinear", po::bool_switch(), "keep the bilinear a_i a_j terms of the collisional moments (default: linear)")
-      ("F", po::value(&F)->default_value(1.0)->value_name("X"), "white-noise strength F [sigma^2/t^3], <Gamma Gamma> = 2F delta, > 0")
-      ("nu", po::value(&nu)->default_value(0.2145)->value_name("X"),
+      ("F", po::value(&a.F)->default_value(1.0)->value_name("X"), "white-noise strength F [sigma^2/t^3], <Gamma Gamma> = 2F delta, > 0")
+      ("nu", po::value(&a.nu)->default_value(0.2145)->value_name("X"),
        "volume fraction [1] in (0, 0.74): n = 6 nu/pi, chi Carnahan-Starling (only time and T scales depend on it)")
-      ("integrator", po::value(&integrator_text)->value_name("I"),
+      ("integrator", po::value(&a.integrator_text)->value_name("I"),
        "newton (steady state by direct solve; default for steady states), cvode (BDF, Newton, dense; default for "
        "--evolve) or explicit (ARKODE ERK Dormand-Prince 5(4)); for steady states cvode|explicit integrate to the long-time limit")
-      ("rtol", po::value(&rtol)->default_value(1e-10)->value_name("X"), "integrator relative tolerance [1], > 0")
-      ("atol", po::value(&atol)->default_value(1e-14)->value_name("X"), "integrator absolute tolerance on ln T and a_k [1], > 0")
+      ("rtol", po::value(&a.rtol)->default_value(1e-10)->value_name("X"), "integrator relative tolerance [1], > 0")
+      ("atol", po::value(&a.atol)->default_value(1e-14)->value_name("X"), "integrator absolute tolerance on ln T and a_k [1], > 0")
       ("fd-jacobian", po::bool_switch(), "CVODE: difference-quotient Jacobian instead of the analytic one")
-      ("max-steps", po::value(&max_steps)->default_value(2'000'000)->value_name("N"), "cap on integrator steps [1]; reaching it is an error")
+      ("max-steps", po::value(&a.max_steps)->default_value(2'000'000)->value_name("N"), "cap on integrator steps [1]; reaching it is an error")
       ("evolve", po::bool_switch(), "print the time evolution instead of the steady state")
-      ("t-end", po::value(&t_end)->default_value(10.0)->value_name("X"), "--evolve: end time [t], > 0")
-      ("samples", po::value(&samples)->default_value(11)->value_name("N"), "--evolve: output times, evenly spaced in [0, t-end] [1], >= 2")
-      ("T0", po::value(&T0)->value_name("X"), "initial temperature [m sigma^2/t^2], > 0 (default: the steady T; for long-time steady states the balance with a = 0)")
-      ("a0", po::value(&a0_text)->value_name("LIST"), "initial a_2..a_K [1] (default: 0, a Maxwellian)")
+      ("t-end", po::value(&a.t_end)->default_value(10.0)->value_name("X"), "--evolve: end time [t], > 0")
+      ("samples", po::value(&a.samples)->default_value(11)->value_name("N"), "--evolve: output times, evenly spaced in [0, t-end] [1], >= 2")
+      ("T0", po::value(&a.T0)->value_name("X"), "initial temperature [m sigma^2/t^2], > 0 (default: the steady T; for long-time steady states the balance with a = 0)")
+      ("a0", po::value(&a.a0_text)->value_name("LIST"), "initial a_2..a_K [1] (default: 0, a Maxwellian)")
       ("work-precision", po::bool_switch(), "print the work-precision table of both integrators")
-      ("forcing-scheme", po::value(&scheme_text)->default_value("white")->value_name("S"),
+      ("forcing-scheme", po::value(&a.scheme_text)->default_value("white")->value_name("S"),
        "white (Gaussian white noise), pairs (random pairs at Poisson times) or sync (synchronous kicks)")
-      ("kick-ratio", po::value(&ratio_text)->default_value("10")->value_name("LIST"),
+      ("kick-ratio", po::value(&a.ratio_text)->default_value("10")->value_name("LIST"),
        "pairs|sync: kicks per particle per collision time R [1], each > 0 (a list or range as for --e)");
   // clang-format on
-  po::variables_map vm;
-  if (parse_options(args, desc, vm, out)) return 0;
-  const compare::Format format = compare::parse_format(format_text);
-  const bool work_precision = vm["work-precision"].as<bool>();
-  const bool moments = vm.count("model") || work_precision;
+}
 
-  if (!moments) {
-    for (const char* only :
-         {"order", "nonlinear", "F", "nu", "integrator", "rtol", "atol", "fd-jacobian", "max-steps", "evolve",
-          "t-end", "samples", "T0", "a0", "forcing-scheme", "kick-ratio"})
-      if (vm.count(only) && !vm[only].defaulted())
-        throw compare::UsageError(std::string("--") + only +
-                                  " belongs to the moment equations: give --model hs|mm");
-    const std::vector<double> es = compare::parse_values(e_text, "--e");
-    compare::Table table("theory_closed_forms",
-                         {{"e", "1", "normal coefficient of restitution"},
-                          {"a2_hs", "1", "a2 of inelastic hard spheres, first Sonine approximation"},
-                          {"a2_mm", "1", "a2 of pseudo-Maxwell molecules, (1-e^2)^2/4"}});
-    for (double e : es) table.add_row({e, theory::a2_hard_spheres(d, e), theory::a2_pseudo_maxwell(e)});
-    out << table.render(format);
-    return 0;
-  }
+// Without --model: the closed forms of the first Sonine approximation.
+int closed_forms(const TheoryArgs& a, const po::variables_map& vm, compare::Format format,
+                 std::ostream& out) {
+  for (const char* only :
+       {"order", "nonlinear", "F", "nu", "integrator", "rtol", "atol", "fd-jacobian", "max-steps", "evolve",
+        "t-end", "samples", "T0", "a0", "forcing-scheme", "kick-ratio"})
+    if (vm.count(only) && !vm[only].defaulted())
+      throw compare::UsageError(std::string("--") + only +
+                                " belongs to the moment equations: give --model hs|mm");
+  const std::vector<double> es = compare::parse_values(a.e_text, "--e");
+  compare::Table table("theory_closed_forms",
+                       {{"e", "1", "normal coefficient of restitution"},
+                        {"a2_hs", "1", "a2 of inelastic hard spheres, first Sonine approximation"},
+                        {"a2_mm", "1", "a2 of pseudo-Maxwell molecules, (1-e^2)^2/4"}});
+  for (double e : es) table.add_row({e, theory::a2_hard_spheres(a.d, e), theory::a2_pseudo_maxwell(e)});
+  out << table.render(format);
+  return 0;
+}
 
-  if (!vm["d"].defaulted() && d != 3)
+// Every option given is validated, whether or not the chosen solver uses it.
+void check_ranges(const TheoryArgs& a, const po::variables_map& vm) {
+  if (!vm["d"].defaulted() && a.d != 3)
     throw compare::UsageError("--d: the moment equations are for d = 3 only");
-  // Every option given is validated, whether or not the chosen solver uses it.
   for (const auto& [name, x] :
-       {std::pair<const char*, double>{"--rtol", rtol}, {"--atol", atol}, {"--t-end", t_end}})
+       {std::pair<const char*, double>{"--rtol", a.rtol}, {"--atol", a.atol}, {"--t-end", a.t_end}})
     if (!(x > 0) || !std::isfinite(x))
       throw compare::UsageError(std::string(name) + ": " + compare::format_double(x) +
                                 " is outside (0, inf)");
-  if (max_steps < 1)
-    throw compare::UsageError("--max-steps: " + std::to_string(max_steps) + " is outside [1, inf)");
+  if (a.max_steps < 1)
+    throw compare::UsageError("--max-steps: " + std::to_string(a.max_steps) + " is outside [1, inf)");
   // Scales far from 1 overflow T (F = 1e300 gave T = inf) or defeat the
   // integrator (T0 = 1e300, t-end = 1e300 failed inside CVODE).
   for (const auto& [name, x] :
-       {std::pair<const char*, double>{"--F", F}, {"--T0", vm.count("T0") ? T0 : 1.0}})
+       {std::pair<const char*, double>{"--F", a.F}, {"--T0", vm.count("T0") ? a.T0 : 1.0}})
     if (!(x >= 1e-100 && x <= 1e100))
       throw compare::UsageError(std::string(name) + ": " + compare::format_double(x) +
                                 " is outside [1e-100, 1e100]");
-  if (!(nu >= 1e-9 && nu < 0.74))
-    throw compare::UsageError("--nu: " + compare::format_double(nu) + " is outside [1e-9, 0.74)");
-  if (t_end > 1e12)
-    throw compare::UsageError("--t-end: " + compare::format_double(t_end) + " is outside (0, 1e12]");
+  if (!(a.nu >= 1e-9 && a.nu < 0.74))
+    throw compare::UsageError("--nu: " + compare::format_double(a.nu) + " is outside [1e-9, 0.74)");
+  if (a.t_end > 1e12)
+    throw compare::UsageError("--t-end: " + compare::format_double(a.t_end) + " is outside (0, 1e12]");
+}
+
+// The moment equations' run: parameters, integrator options and the points.
+struct MomentRun {
   theory::MomentParams p;
-  p.model = vm.count("model") ? theory::parse_model(model_text) : theory::Model::HardSpheres;
-  p.order = order;
+  theory::EvolveOptions opt;
+  std::string method;
+  bool evolve = false, kicks = false, T0_given = false;
+  std::vector<double> es, ratios;
+};
+
+MomentRun moment_run(const TheoryArgs& a, const po::variables_map& vm, bool work_precision) {
+  MomentRun run;
+  theory::MomentParams& p = run.p;
+  theory::EvolveOptions& opt = run.opt;
+  p.model = vm.count("model") ? theory::parse_model(a.model_text) : theory::Model::HardSpheres;
+  p.order = a.order;
   p.nonlinear = vm["nonlinear"].as<bool>();
-  p.F = F;
-  theory::require_positive("nu", nu);
-  p.n = theory::number_density(nu);
-  p.chi = theory::chi_carnahan_starling(nu);
-  const bool evolve = vm["evolve"].as<bool>();
+  p.F = a.F;
+  theory::require_positive("nu", a.nu);
+  p.n = theory::number_density(a.nu);
+  p.chi = theory::chi_carnahan_starling(a.nu);
+  run.evolve = vm["evolve"].as<bool>();
+  const bool evolve = run.evolve;
   if (evolve && work_precision) throw compare::UsageError("--evolve and --work-precision exclude each other");
-  const std::string method = vm.count("integrator") ? integrator_text : (evolve ? "cvode" : "newton");
+  run.method = vm.count("integrator") ? a.integrator_text : (evolve ? "cvode" : "newton");
+  const std::string& method = run.method;
   if (method != "newton" && method != "cvode" && method != "explicit")
     throw compare::UsageError("--integrator: '" + method + "' is not one of newton, cvode, explicit");
   if (evolve && method == "newton")
@@ -368,38 +386,37 @@ int theory_command(const std::vector<std::string>& args, std::ostream& out) {
     throw compare::UsageError(
         "--T0 and --a0 set an initial state: use them with --evolve or --integrator cvode|explicit");
 
-  theory::EvolveOptions opt;
-  opt.rtol = rtol, opt.atol = atol, opt.max_steps = max_steps;
+  opt.rtol = a.rtol, opt.atol = a.atol, opt.max_steps = a.max_steps;
   opt.analytic_jacobian = !vm["fd-jacobian"].as<bool>();
   opt.integrator = method == "explicit" ? theory::Integrator::Explicit : theory::Integrator::Cvode;
-  const bool T0_given = vm.count("T0") > 0;
-  if (T0_given) {
-    theory::require_positive("T0", T0);
-    opt.T0 = T0;
+  run.T0_given = vm.count("T0") > 0;
+  if (run.T0_given) {
+    theory::require_positive("T0", a.T0);
+    opt.T0 = a.T0;
   }
   if (vm.count("a0")) {
-    opt.a0 = compare::parse_values(a0_text, "--a0");
-    if (static_cast<int>(opt.a0.size()) != order - 1)
-      throw compare::UsageError("--a0: give a_2..a_K, " + std::to_string(order - 1) + " values for --order " +
-                                std::to_string(order));
+    opt.a0 = compare::parse_values(a.a0_text, "--a0");
+    if (static_cast<int>(opt.a0.size()) != a.order - 1)
+      throw compare::UsageError("--a0: give a_2..a_K, " + std::to_string(a.order - 1) +
+                                " values for --order " + std::to_string(a.order));
   }
-  if (!(t_end > 0)) throw compare::UsageError("--t-end: " + compare::format_double(t_end) + " is not > 0");
-  if (samples < 2) throw compare::UsageError("--samples: " + std::to_string(samples) + " is not >= 2");
+  if (!(a.t_end > 0))
+    throw compare::UsageError("--t-end: " + compare::format_double(a.t_end) + " is not > 0");
+  if (a.samples < 2) throw compare::UsageError("--samples: " + std::to_string(a.samples) + " is not >= 2");
 
-  const std::vector<double> es =
-      compare::parse_values(work_precision && vm["e"].defaulted() ? "0.5" : e_text, "--e");
-  for (double e : es) theory::require_in_closed("e", e, 0.0, 1.0);
-  p.forcing = theory::parse_forcing(scheme_text);
-  const bool kicks = p.forcing != theory::Forcing::WhiteNoise;
-  std::vector<double> ratios;
-  if (kicks) {
-    ratios = compare::parse_values(ratio_text, "--kick-ratio");
+  run.es = compare::parse_values(work_precision && vm["e"].defaulted() ? "0.5" : a.e_text, "--e");
+  for (double e : run.es) theory::require_in_closed("e", e, 0.0, 1.0);
+  p.forcing = theory::parse_forcing(a.scheme_text);
+  run.kicks = p.forcing != theory::Forcing::WhiteNoise;
+  std::vector<double>& ratios = run.ratios;
+  if (run.kicks) {
+    ratios = compare::parse_values(a.ratio_text, "--kick-ratio");
     for (double R : ratios) theory::require_positive("kick_ratio", R);
     p.kick_ratio = ratios.front();
     if (work_precision)
       throw compare::UsageError("--work-precision is for white-noise forcing: drop --forcing-scheme");
     if (method != "newton" && !evolve)
-      throw compare::UsageError("--forcing-scheme " + scheme_text +
+      throw compare::UsageError("--forcing-scheme " + a.scheme_text +
                                 ": steady states are solved directly (drop --integrator)");
     if (evolve && ratios.size() != 1) throw compare::UsageError("--evolve takes a single --kick-ratio");
   } else if (!vm["kick-ratio"].defaulted()) {
@@ -407,18 +424,37 @@ int theory_command(const std::vector<std::string>& args, std::ostream& out) {
   }
   const theory::MomentSystem validated(p);  // checks order, F, n, chi before any output
   (void)validated;
+  return run;
+}
 
-  if (kicks && !evolve) {
-    out << forcing_table(p, es, ratios).render(format);
+}  // namespace
+
+int theory_command(const std::vector<std::string>& args, std::ostream& out) {
+  TheoryArgs a;
+  po::options_description desc(theory_usage);
+  add_theory_options(desc, a);
+  po::variables_map vm;
+  if (parse_options(args, desc, vm, out)) return 0;
+  const compare::Format format = compare::parse_format(a.format_text);
+  const bool work_precision = vm["work-precision"].as<bool>();
+  const bool moments = vm.count("model") || work_precision;
+
+  if (!moments) return closed_forms(a, vm, format, out);
+
+  check_ranges(a, vm);
+  const MomentRun run = moment_run(a, vm, work_precision);
+
+  if (run.kicks && !run.evolve) {
+    out << forcing_table(run.p, run.es, run.ratios).render(format);
     return 0;
   }
 
   if (work_precision)
-    out << work_precision_table(p, es, opt).render(format);
-  else if (evolve)
-    out << evolve_table(p, es, opt, T0_given, t_end, samples).render(format);
+    out << work_precision_table(run.p, run.es, run.opt).render(format);
+  else if (run.evolve)
+    out << evolve_table(run.p, run.es, run.opt, run.T0_given, a.t_end, a.samples).render(format);
   else
-    out << steady_table(p, es, method, opt, T0_given).render(format);
+    out << steady_table(run.p, run.es, run.method, run.opt, run.T0_given).render(format);
   return 0;
 }
 
