@@ -191,91 +191,93 @@ double collision_frequency(const MomentParams& params, double T, std::span<const
   return collision_frequency(params, T) * mu.collision_rate(a, params.nonlinear);
 }
 
+namespace {
+
 // Scaled steady equations R_p(a) = mu_{2p}(a) - p(2p+1)/3 m_{p-1}(a) mu_2(a) = 0,
 // p = 2..K: dm_p/dt = 0 with d ln T/dt = 0, i.e. F/T = nu mu_2 / 3.
 // Pairs: R_p(a) = mu_{2p} - (mu_2/3) sum_{q<p} c_{p,q} eps^{p-1-q} m_q,
 // eps = mu_2 / (6 sqrt(2 pi) phi R) = F dt / T at the steady state (docs/physics.md,
 // "Discrete kicks"); the q = p-1 term is the white-noise one.
-SteadyState solve_steady(const MomentParams& params) {
-  detail::validate(params);
-  if (params.e == 1.0)
-    throw NoSteadyState("e = 1: no steady state (collisions conserve energy, T grows as 2Ft)");
-  if (params.forcing == Forcing::Synchronous) {
-    const PeriodicOrbit orbit = solve_periodic_orbit(params);
-    SteadyState out;
-    out.T = orbit.T_mean;
-    out.a = orbit.a_mean;
-    out.residual = orbit.residual;
-    out.stats = orbit.stats;
-    out.collision_frequency = orbit.collision_frequency;
-    out.kick_interval = orbit.kick_interval;
-    return out;
-  }
-  const auto start = std::chrono::steady_clock::now();
-  const int K = params.order, na = K - 1;
-  const CollisionalMoments mu(params.model, K, params.e);
-  const bool nl = params.nonlinear;
-  const bool pairs = params.forcing == Forcing::Pairs;
-  const double eps_unit = 1.0 / (6.0 * std::sqrt(2.0 * std::numbers::pi));
-  double eps_scale = eps_unit / params.kick_ratio;
-  double m[max_sonine_order + 1], g1[max_sonine_order], gp[max_sonine_order], gphi[max_sonine_order];
-  Eigen::VectorXd a = Eigen::VectorXd::Zero(na), r(na), trial(na), rt(na);
-  Eigen::MatrixXd J(na, na);
-  SteadyState out;
-  auto residual = [&](const Eigen::VectorXd& x, Eigen::VectorXd& res) {
+// Newton's method on them (white noise or random pairs), the work counted in
+// `stats`.
+class SteadyNewton {
+ public:
+  SteadyNewton(const MomentParams& params, SolverStats& stats)
+      : K(params.order),
+        na(K - 1),
+        mu(params.model, K, params.e),
+        nl(params.nonlinear),
+        pairs(params.forcing == Forcing::Pairs),
+        eps_unit(1.0 / (6.0 * std::sqrt(2.0 * std::numbers::pi))),
+        eps_scale(eps_unit / params.kick_ratio),
+        a(Eigen::VectorXd::Zero(na)),
+        r(na),
+        trial(na),
+        rt(na),
+        J(na, na),
+        stats_(stats) {}
+
+  /// Residual at x into res; returns mu_2(x) and leaves m = <c^{2p}>(x).
+  double residual(const Eigen::VectorXd& x, Eigen::VectorXd& res) {
     const std::span<const double> xs(x.data(), na);
     detail::scaled_moments(K, xs, std::span<double>(m, K + 1));
-    const double mu2 = mu.mu(1, xs, nl);
-    for (int p = 2; p <= K; ++p) res[p - 2] = mu.mu(p, xs, nl) - p * (2.0 * p + 1.0) / 3.0 * m[p - 1] * mu2;
+    const double mu2x = mu.mu(1, xs, nl);
+    for (int p = 2; p <= K; ++p) res[p - 2] = mu.mu(p, xs, nl) - p * (2.0 * p + 1.0) / 3.0 * m[p - 1] * mu2x;
     if (pairs) {
-      const double eps = mu2 * eps_scale / mu.collision_rate(xs, nl);
+      const double eps = mu2x * eps_scale / mu.collision_rate(xs, nl);
       for (int p = 2; p <= K; ++p) {
         double extra = 0.0, epsk = 1.0;
         for (int q = p - 2; q >= 0; --q) {
           epsk *= eps;
           extra += kick_coefficient(p, q) * epsk * m[q];
         }
-        res[p - 2] -= mu2 / 3.0 * extra;
+        res[p - 2] -= mu2x / 3.0 * extra;
       }
     }
-    ++out.stats.rhs_evals;
-    return mu2;
-  };
-  double mu2 = 0.0;
-  auto newton = [&]() {
+    ++stats_.rhs_evals;
+    return mu2x;
+  }
+
+  /// The Jacobian dR_p/da_j at a into J (m and mu2 those of a).
+  void jacobian() {
+    const std::span<const double> xs(a.data(), na);
+    mu.mu_gradient(1, xs, nl, std::span<double>(g1, na));
+    for (int p = 2; p <= K; ++p) {
+      mu.mu_gradient(p, xs, nl, std::span<double>(gp, na));
+      const double c = p * (2.0 * p + 1.0) / 3.0;
+      for (int j = 2; j <= K; ++j)
+        J(p - 2, j - 2) = gp[j - 2] - c * (dmoment(p - 1, j) * mu2 + m[p - 1] * g1[j - 2]);
+    }
+    if (pairs) {
+      // d/da_j of (mu_2/3) sum_{k>=1} c_{p,p-1-k} eps^k m_{p-1-k}, d eps/da_j = eps (g1_j/mu_2 -
+      // gphi_j/phi).
+      const double phi = mu.collision_rate(xs, nl);
+      mu.collision_rate_gradient(xs, nl, std::span<double>(gphi, na));
+      const double eps = mu2 * eps_scale / phi;
+      for (int p = 2; p <= K; ++p)
+        for (int j = 2; j <= K; ++j) {
+          const double deps = eps * (g1[j - 2] / mu2 - gphi[j - 2] / phi);
+          double s = 0.0, ds = 0.0, epsk = 1.0;
+          for (int k = 1; k <= p - 1; ++k) {
+            const int q = p - 1 - k;
+            const double c = kick_coefficient(p, q);
+            ds += c * (k * epsk * deps * m[q] + epsk * eps * dmoment(q, j));
+            epsk *= eps;
+            s += c * epsk * m[q];
+          }
+          J(p - 2, j - 2) -= g1[j - 2] / 3.0 * s + mu2 / 3.0 * ds;
+        }
+    }
+    ++stats_.jac_evals;
+  }
+
+  /// Damped Newton from a; true if it converged.
+  bool newton() {
     mu2 = residual(a, r);
     bool converged = false;
     for (int it = 0; it < 100 && !converged; ++it) {
-      ++out.stats.steps;
-      const std::span<const double> xs(a.data(), na);
-      mu.mu_gradient(1, xs, nl, std::span<double>(g1, na));
-      for (int p = 2; p <= K; ++p) {
-        mu.mu_gradient(p, xs, nl, std::span<double>(gp, na));
-        const double c = p * (2.0 * p + 1.0) / 3.0;
-        for (int j = 2; j <= K; ++j)
-          J(p - 2, j - 2) = gp[j - 2] - c * (dmoment(p - 1, j) * mu2 + m[p - 1] * g1[j - 2]);
-      }
-      if (pairs) {
-        // d/da_j of (mu_2/3) sum_{k>=1} c_{p,p-1-k} eps^k m_{p-1-k}, d eps/da_j = eps (g1_j/mu_2 -
-        // gphi_j/phi).
-        const double phi = mu.collision_rate(xs, nl);
-        mu.collision_rate_gradient(xs, nl, std::span<double>(gphi, na));
-        const double eps = mu2 * eps_scale / phi;
-        for (int p = 2; p <= K; ++p)
-          for (int j = 2; j <= K; ++j) {
-            const double deps = eps * (g1[j - 2] / mu2 - gphi[j - 2] / phi);
-            double s = 0.0, ds = 0.0, epsk = 1.0;
-            for (int k = 1; k <= p - 1; ++k) {
-              const int q = p - 1 - k;
-              const double c = kick_coefficient(p, q);
-              ds += c * (k * epsk * deps * m[q] + epsk * eps * dmoment(q, j));
-              epsk *= eps;
-              s += c * epsk * m[q];
-            }
-            J(p - 2, j - 2) -= g1[j - 2] / 3.0 * s + mu2 / 3.0 * ds;
-          }
-      }
-      ++out.stats.jac_evals;
+      ++stats_.steps;
+      jacobian();
       const Eigen::VectorXd step = -J.partialPivLu().solve(r);
       if (!step.allFinite()) break;
       // Damped Newton: halve the step until the residual does not grow.
@@ -296,18 +298,57 @@ SteadyState solve_steady(const MomentParams& params) {
                   r.lpNorm<Eigen::Infinity>() == 0.0;
     }
     return converged;
-  };
-  bool converged = newton();
+  }
+
+  const int K, na;
+  const CollisionalMoments mu;
+  const bool nl, pairs;
+  const double eps_unit;  // eps_scale at R = 1: 1/(6 sqrt(2 pi))
+  double eps_scale;       // eps_unit / R
+  double m[max_sonine_order + 1], g1[max_sonine_order], gp[max_sonine_order], gphi[max_sonine_order];
+  Eigen::VectorXd a, r, trial, rt;
+  Eigen::MatrixXd J;
+  double mu2 = 0.0;
+
+ private:
+  SolverStats& stats_;
+};
+
+SteadyState synchronous_steady(const MomentParams& params) {
+  const PeriodicOrbit orbit = solve_periodic_orbit(params);
+  SteadyState out;
+  out.T = orbit.T_mean;
+  out.a = orbit.a_mean;
+  out.residual = orbit.residual;
+  out.stats = orbit.stats;
+  out.collision_frequency = orbit.collision_frequency;
+  out.kick_interval = orbit.kick_interval;
+  return out;
+}
+
+}  // namespace
+
+SteadyState solve_steady(const MomentParams& params) {
+  detail::validate(params);
+  if (params.e == 1.0)
+    throw NoSteadyState("e = 1: no steady state (collisions conserve energy, T grows as 2Ft)");
+  if (params.forcing == Forcing::Synchronous) return synchronous_steady(params);
+  const auto start = std::chrono::steady_clock::now();
+  SteadyState out;
+  SteadyNewton sn(params, out.stats);
+  const int K = sn.K, na = sn.na;
+  const bool pairs = sn.pairs;
+  bool converged = sn.newton();
   if (!converged && pairs) {
     // Continuation in 1/R from R >= 64 (close to white noise) down to R,
     // doubling dt at each stage, each Newton solve starting from the last.
     int stages = 0;
     while (params.kick_ratio * std::pow(2.0, stages) < 64.0) ++stages;
-    a.setZero();
+    sn.a.setZero();
     converged = true;
     for (int j = stages; j >= 0 && converged; --j) {
-      eps_scale = eps_unit / (params.kick_ratio * std::pow(2.0, j));
-      converged = newton();
+      sn.eps_scale = sn.eps_unit / (params.kick_ratio * std::pow(2.0, j));
+      converged = sn.newton();
     }
   }
   if (!converged)
@@ -316,6 +357,7 @@ SteadyState solve_steady(const MomentParams& params) {
                       (pairs ? ", kick_ratio " + std::to_string(params.kick_ratio) +
                                    " (with continuation from kick_ratio >= 64)"
                              : std::string()));
+  const Eigen::VectorXd& a = sn.a;
   // <c^4> >= <c^2>^2 (Cauchy-Schwarz), i.e. a2 >= -2/5, holds for every
   // distribution; a root violating it is an artefact of the truncation (pair
   // kicks with R << 1 for hard spheres).
@@ -324,7 +366,7 @@ SteadyState solve_steady(const MomentParams& params) {
                       " < -2/5 violates <c^4> >= <c^2>^2 at e = " + std::to_string(params.e) + ", order " +
                       std::to_string(K) + ": the truncated Sonine series has no physical steady state here");
   out.a.assign(a.data(), a.data() + na);
-  out.residual = r.lpNorm<Eigen::Infinity>() / mu2;
+  out.residual = sn.r.lpNorm<Eigen::Infinity>() / sn.mu2;
   out.T = energy_balance_temperature(params, out.a);
   out.collision_frequency = collision_frequency(params, out.T, out.a);
   if (params.forcing != Forcing::WhiteNoise)
