@@ -69,9 +69,8 @@ py::dict bins_dict(const std::vector<compare::CorrelationBin>& bins) {
   return d;
 }
 
-}  // namespace
-
-void bind_stats(py::module_ m) {
+// sonine(), scaled_speeds()
+void bind_sonine(py::module_& m) {
   m.def(
       "sonine",
       [](const Array& v, int max_order, std::optional<double> temperature, bool subtract_mean_velocity) {
@@ -116,7 +115,10 @@ void bind_stats(py::module_ m) {
       },
       py::arg("v"), py::arg("temperature") = py::none(),
       "c_i = |v_i - <v>| / sqrt(2T), T the sample's own unless given.");
+}
 
+// SpeedHistogram
+void bind_distribution(py::module_& m) {
   py::class_<compare::SpeedHistogram>(
       m, "SpeedHistogram", "Counts of scaled speeds in bins of width w up to c_max, over snapshots.")
       .def(py::init<double, double>(), py::arg("bin_width") = 0.1, py::arg("c_max") = 6.0)
@@ -155,7 +157,10 @@ void bind_stats(py::module_ m) {
             return d;
           },
           "The distribution table (as distribution.csv): c, f, f_se, f_mb, g(c), g_se, tail, tail_mb.");
+}
 
+// Correlations
+void bind_correlations(py::module_& m) {
   py::class_<compare::CorrelationAccumulator>(
       m, "Correlations",
       "<c1|| c2||>(r), the approaching/separating split below r_short and g(r) near contact, over "
@@ -188,7 +193,10 @@ void bind_stats(py::module_ m) {
       .def("separating", [](const compare::CorrelationAccumulator& a) { return bins_dict(a.separating()); })
       .def("radial_distribution",
            [](const compare::CorrelationAccumulator& a) { return bins_dict(a.radial_distribution()); });
+}
 
+// mean_and_se()
+void bind_batch_means(py::module_& m) {
   m.def(
       "mean_and_se",
       [](const py::array_t<double, py::array::c_style | py::array::forcecast>& x, const std::string& method) {
@@ -210,6 +218,15 @@ void bind_stats(py::module_ m) {
       "than the relaxation time). method='naive': s/sqrt(n), right only for independent values, too "
       "small by about sqrt(tau) for correlated ones.\n\n"
       "Returns a dict: value, se, samples, batch_length (1: no batching), autocorrelation_time.");
+}
+
+}  // namespace
+
+void bind_stats(py::module_ m) {
+  bind_sonine(m);
+  bind_distribution(m);
+  bind_correlations(m);
+  bind_batch_means(m);
 }
 
 }  // namespace granular::python
