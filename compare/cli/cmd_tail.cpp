@@ -63,87 +63,112 @@ std::vector<Window> parse_windows(const std::string& text) {
 
 double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
 
-}  // namespace
-
-int tail_command(const std::vector<std::string>& args, std::ostream& out) {
+// The command line of `granular tail`.
+struct TailArgs {
   std::string e_text, nu_text, n_text, samples_text, interval_text, transient_text, batches_text;
   std::string majorant_text, seed_text, windows_text, ratio_text, kernel_text, format_text, bins_path,
       local_path;
-  po::options_description desc(
-      "usage: granular tail [--e E] [--samples S] [--particles N] [--interval X] [--windows A:B,...]\n"
-      "                     [--bins FILE] [--local FILE] [--format table|csv|json] ...\n\n"
-      "High-energy tail of the steady scaled speed distribution from one long DSMC run: every snapshot\n"
-      "(each scaled by its own temperature, c = v/sqrt(2T)) is added to a histogram with geometric bins;\n"
-      "nothing is stored per sample, so 1e9 samples cost only the collisions. For each window the binned\n"
-      "counts are fitted by Poisson maximum likelihood with -ln f~ = A c^b + B (f~ = f/(4 pi c^2)), and\n"
-      "with b = 3/2 and the theory's prefactor c^kappa held fixed (A_asym); standard errors by the\n"
-      "jackknife over batches of consecutive snapshots (the Poisson SE beside it). A_theory is the\n"
-      "asymptotic amplitude of docs/physics.md, \"High-energy tail\". Defaults are shown as (=value).\n\n"
-      "options");
+};
+
+const char* const tail_usage =
+    "usage: granular tail [--e E] [--samples S] [--particles N] [--interval X] [--windows A:B,...]\n"
+    "                     [--bins FILE] [--local FILE] [--format table|csv|json] ...\n\n"
+    "High-energy tail of the steady scaled speed distribution from one long DSMC run: every snapshot\n"
+    "(each scaled by its own temperature, c = v/sqrt(2T)) is added to a histogram with geometric bins;\n"
+    "nothing is stored per sample, so 1e9 samples cost only the collisions. For each window the binned\n"
+    "counts are fitted by Poisson maximum likelihood with -ln f~ = A c^b + B (f~ = f/(4 pi c^2)), and\n"
+    "with b = 3/2 and the theory's prefactor c^kappa held fixed (A_asym); standard errors by the\n"
+    "jackknife over batches of consecutive snapshots (the Poisson SE beside it). A_theory is the\n"
+    "asymptotic amplitude of docs/physics.md, \"High-energy tail\". Defaults are shown as (=value).\n\n"
+    "options";
+
+void add_tail_options(po::options_description& desc, TailArgs& a) {
   desc.add_options()("help,h", "print this help and exit")(
-      "e", po::value(&e_text)->default_value("0.1")->value_name("E"),
+      "e", po::value(&a.e_text)->default_value("0.1")->value_name("E"),
       "normal coefficient of restitution [1], in [0, 1)")(
-      "nu", po::value(&nu_text)->default_value("0.2145")->value_name("NU"),
+      "nu", po::value(&a.nu_text)->default_value("0.2145")->value_name("NU"),
       "volume fraction [1], in (0, 0.74); sets the time unit only")(
-      "particles", po::value(&n_text)->default_value("100000")->value_name("N"),
-      "simulated particles [1], >= 2")(
-      "kernel", po::value(&kernel_text)->default_value("hs")->value_name("K"), "collision kernel: hs or mm")(
-      "samples", po::value(&samples_text)->default_value("1e7")->value_name("S"),
+      "particles", po::value(&a.n_text)->default_value("100000")->value_name("N"),
+      "simulated particles [1], >= 2")("kernel",
+                                       po::value(&a.kernel_text)->default_value("hs")->value_name("K"),
+                                       "collision kernel: hs or mm")(
+      "samples", po::value(&a.samples_text)->default_value("1e7")->value_name("S"),
       "particle samples wanted [1]: snapshots = ceil(S / N), at least --batches")(
-      "interval", po::value(&interval_text)->default_value("3")->value_name("X"),
+      "interval", po::value(&a.interval_text)->default_value("3")->value_name("X"),
       "time between snapshots [reference collision times], > 0 (a fast particle is replaced within "
-      "~1/(pi c) of one)")("transient", po::value(&transient_text)->default_value("20")->value_name("X"),
+      "~1/(pi c) of one)")("transient", po::value(&a.transient_text)->default_value("20")->value_name("X"),
                            "time before the first snapshot [reference collision times], >= 0")(
-      "batches", po::value(&batches_text)->default_value("20")->value_name("B"),
+      "batches", po::value(&a.batches_text)->default_value("20")->value_name("B"),
       "batches of consecutive snapshots for the jackknife [1], >= 2")(
-      "majorant", po::value(&majorant_text)->default_value("12")->value_name("K"),
+      "majorant", po::value(&a.majorant_text)->default_value("12")->value_name("K"),
       "hard-sphere majorant relative speed [sqrt(2T)], in [2, 20]: pairs faster than it collide too "
       "rarely, so it must exceed the fastest relative speeds of the tail (default 12, not the engine's 6)")(
-      "ratio", po::value(&ratio_text)->default_value("1.04")->value_name("R"),
+      "ratio", po::value(&a.ratio_text)->default_value("1.04")->value_name("R"),
       "ratio of consecutive bin edges above c = 0.5 [1], in (1, 10)")(
       "windows",
-      po::value(&windows_text)
+      po::value(&a.windows_text)
           ->default_value("1.5:3,2:3.5,2.5:4,3:4.5,3.5:5,4:5.5,4.5:6,5:7")
           ->value_name("LIST"),
       "fit windows CMIN:CMAX in c, comma-separated")(
-      "seed", po::value(&seed_text)->default_value("1")->value_name("S"), "random seed [1], integer >= 0")(
-      "bins", po::value(&bins_path)->value_name("FILE"), "write the per-bin counts and f~ as CSV to FILE")(
-      "local", po::value(&local_path)->value_name("FILE"),
+      "seed", po::value(&a.seed_text)->default_value("1")->value_name("S"), "random seed [1], integer >= 0")(
+      "bins", po::value(&a.bins_path)->value_name("FILE"), "write the per-bin counts and f~ as CSV to FILE")(
+      "local", po::value(&a.local_path)->value_name("FILE"),
       "write the local exponent b(c) (fits over c e^-0.25 .. c e^0.25) as CSV to FILE")(
-      "format", po::value(&format_text)->default_value("table")->value_name("FMT"),
+      "format", po::value(&a.format_text)->default_value("table")->value_name("FMT"),
       "output format: table, csv or json");
-  po::variables_map vm;
-  if (parse_options(args, desc, vm, out)) return 0;
-  const compare::Format format = compare::parse_format(format_text);
+}
+
+// The run the options ask for: the DSMC parameters (validated), the batches,
+// the bin ratio and the fit windows.
+struct TailSetup {
   dsmc::Params p;
-  p.restitution = compare::parse_double(e_text, "--e");
+  std::uint64_t batches = 0;
+  double ratio = 0;
+  std::vector<Window> windows;
+};
+
+TailSetup tail_setup(const TailArgs& a) {
+  TailSetup setup;
+  dsmc::Params& p = setup.p;
+  p.restitution = compare::parse_double(a.e_text, "--e");
   if (!(p.restitution < 1.0))
-    throw compare::UsageError("--e = " + e_text + " is outside [0, 1): the elastic gas has no steady tail");
-  p.volume_fraction = compare::parse_double(nu_text, "--nu");
-  p.particles = parse_count(n_text, "--particles");
-  p.kernel = dsmc::parse_kernel(kernel_text);
-  p.interval = compare::parse_double(interval_text, "--interval");
-  p.transient = compare::parse_double(transient_text, "--transient");
-  p.majorant = compare::parse_double(majorant_text, "--majorant");
-  p.seed = parse_count(seed_text, "--seed");
-  const std::uint64_t samples = parse_count(samples_text, "--samples");
-  const std::uint64_t batches = parse_count(batches_text, "--batches");
-  if (batches < 2) throw compare::UsageError("--batches = " + batches_text + " is outside [2, inf)");
-  const double ratio = compare::parse_double(ratio_text, "--ratio");
+    throw compare::UsageError("--e = " + a.e_text + " is outside [0, 1): the elastic gas has no steady tail");
+  p.volume_fraction = compare::parse_double(a.nu_text, "--nu");
+  p.particles = parse_count(a.n_text, "--particles");
+  p.kernel = dsmc::parse_kernel(a.kernel_text);
+  p.interval = compare::parse_double(a.interval_text, "--interval");
+  p.transient = compare::parse_double(a.transient_text, "--transient");
+  p.majorant = compare::parse_double(a.majorant_text, "--majorant");
+  p.seed = parse_count(a.seed_text, "--seed");
+  const std::uint64_t samples = parse_count(a.samples_text, "--samples");
+  setup.batches = parse_count(a.batches_text, "--batches");
+  const std::uint64_t batches = setup.batches;
+  if (batches < 2) throw compare::UsageError("--batches = " + a.batches_text + " is outside [2, inf)");
+  setup.ratio = compare::parse_double(a.ratio_text, "--ratio");
+  const double ratio = setup.ratio;
   if (!(ratio > 1.0 && ratio < 10.0))
-    throw compare::UsageError("--ratio = " + ratio_text + " is outside (1, 10)");
-  const std::vector<Window> windows = parse_windows(windows_text);
+    throw compare::UsageError("--ratio = " + a.ratio_text + " is outside (1, 10)");
+  setup.windows = parse_windows(a.windows_text);
   if (p.particles == 0) throw compare::UsageError("--particles = 0 is outside [2, 2^31]");
   p.snapshots = std::max<std::uint64_t>(batches, (samples + p.particles - 1) / p.particles);
   dsmc::validate(p);
+  return setup;
+}
 
-  compare::TailSampler sampler(compare::TailHistogram(0.5, ratio, 14.0), batches, p.snapshots);
+// The DSMC run, every snapshot added to the batches of the tail histogram.
+struct TailRun {
+  compare::TailSampler sampler;
+  std::uint64_t collisions = 0, violations = 0;
+  double missed = 0;
+  double cpu = 0, wall = 0;
+};
+
+TailRun run_tail(const dsmc::Params& p, double ratio, std::uint64_t batches) {
+  TailRun run{compare::TailSampler(compare::TailHistogram(0.5, ratio, 14.0), batches, p.snapshots)};
   std::vector<double> c(p.particles);
   const bool progress = ::isatty(STDERR_FILENO);
   const double cpu0 = cpu_seconds();
   const auto wall0 = std::chrono::steady_clock::now();
-  std::uint64_t collisions = 0, violations = 0;
-  double missed = 0;
   dsmc::Gas gas(p);
   compare::DsmcSampler engine(gas);  // no stop flag: the run is never interrupted
   const compare::Schedule schedule = compare::dsmc_schedule(gas);
@@ -152,21 +177,23 @@ int tail_command(const std::vector<std::string>& args, std::ostream& out) {
     const compare::VelocityView& v = snap.velocities;
     const auto st = compare::sonine_statistics(v, {.max_order = 2});
     compare::scaled_speeds(v, st.mean_velocity, st.temperature, c);
-    sampler.add_snapshot(c);
-    collisions = s.collisions;
-    violations = s.majorant_violations;
-    missed = s.majorant_excess;
+    run.sampler.add_snapshot(c);
+    run.collisions = s.collisions;
+    run.violations = s.majorant_violations;
+    run.missed = s.majorant_excess;
     if (progress && s.index % 64 == 0)
       std::cerr << "\rgranular tail: snapshot " << s.index + 1 << "/" << p.snapshots << "   " << std::flush;
   });
   if (progress) std::cerr << "\r\033[K" << std::flush;
-  const double cpu = cpu_seconds() - cpu0;
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  run.cpu = cpu_seconds() - cpu0;
+  run.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return run;
+}
 
-  const theory::TailAsymptote th = theory::tail_asymptote(p.restitution);
-  const compare::TailHistogram total = sampler.total();
+// One row per window: the free fit, the fit with b = 3/2 and theory's kappa.
+compare::Table fit_table(const dsmc::Params& p, const compare::TailSampler& sampler,
+                         const std::vector<Window>& windows, const theory::TailAsymptote& th) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-
   compare::Table table(
       "tail_fit", {{"method", "-", "dsmc-hs or dsmc-mm"},
                    {"e", "1", "normal coefficient of restitution"},
@@ -213,44 +240,65 @@ int tail_command(const std::vector<std::string>& args, std::ostream& out) {
     }
     table.add_row(row);
   }
-  out << table.render(format);
+  return table;
+}
+
+void write_bins(const std::string& bins_path, const compare::TailHistogram& total) {
+  compare::Table bins("tail_bins", {{"c_lo", "1", "lower bin edge"},
+                                    {"c_hi", "1", "upper bin edge"},
+                                    {"c_mid", "1", "geometric centre of the bin"},
+                                    {"count", "1", "samples in the bin"},
+                                    {"beyond", "1", "samples at c >= c_lo"},
+                                    {"f3", "1", "f~ = count / (N shell volume)"},
+                                    {"f3_se", "1", "Poisson SE of f~"},
+                                    {"minus_log_f3", "1", "-ln f~"}});
+  for (const auto& b : compare::tail_table(total))
+    bins.add_row({b.c_lo, b.c_hi, b.c_mid, std::int64_t(b.count), std::int64_t(b.beyond), b.f3, b.f3_se,
+                  b.minus_log_f3});
+  compare::write_file_atomic(bins_path, bins.to_csv());
+}
+
+void write_local(const std::string& local_path, const compare::TailSampler& sampler) {
+  std::vector<double> centres;
+  for (double x = 0.75; x < 12.0; x *= 1.1) centres.push_back(x);
+  compare::Table local("tail_local_exponent", {{"c", "1", "centre of the window"},
+                                               {"c_lo", "1", "window lower edge"},
+                                               {"c_hi", "1", "window upper edge"},
+                                               {"b", "1", "local exponent (fit of A c^b + B in the window)"},
+                                               {"b_se", "1", "jackknife SE of b"},
+                                               {"samples", "1", "samples in the window"}});
+  for (const auto& l : compare::local_exponents(sampler.batches(), centres))
+    local.add_row({l.c, l.c_lo, l.c_hi, l.b, l.b_se, std::int64_t(l.samples)});
+  compare::write_file_atomic(local_path, local.to_csv());
+}
+
+}  // namespace
+
+int tail_command(const std::vector<std::string>& args, std::ostream& out) {
+  TailArgs a;
+  po::options_description desc(tail_usage);
+  add_tail_options(desc, a);
+  po::variables_map vm;
+  if (parse_options(args, desc, vm, out)) return 0;
+  const compare::Format format = compare::parse_format(a.format_text);
+  const TailSetup setup = tail_setup(a);
+  const dsmc::Params& p = setup.p;
+  const std::uint64_t batches = setup.batches;
+  const TailRun run = run_tail(p, setup.ratio, batches);
+  const theory::TailAsymptote th = theory::tail_asymptote(p.restitution);
+  const compare::TailHistogram total = run.sampler.total();
+  out << fit_table(p, run.sampler, setup.windows, th).render(format);
   if (format == compare::Format::Table) {
     out << "\nsamples " << total.total() << " (" << p.snapshots << " snapshots of N = " << p.particles << ", "
         << p.interval << " tau_ref apart, " << batches
         << " batches), largest c with >= 100 samples beyond: " << compare::tail_reach(total, 100) << "\n"
-        << "collisions " << collisions << ", majorant " << p.majorant << " sqrt(2T): violations "
-        << violations << ", missed collisions " << missed << "\n"
-        << "CPU " << cpu << " s, wall " << wall << " s\n"
+        << "collisions " << run.collisions << ", majorant " << p.majorant << " sqrt(2T): violations "
+        << run.violations << ", missed collisions " << run.missed << "\n"
+        << "CPU " << run.cpu << " s, wall " << run.wall << " s\n"
         << "theory: A_inf = " << th.A << " (a2 = " << th.a2 << "), b = 3/2, kappa = " << th.kappa << "\n";
   }
-  if (!bins_path.empty()) {
-    compare::Table bins("tail_bins", {{"c_lo", "1", "lower bin edge"},
-                                      {"c_hi", "1", "upper bin edge"},
-                                      {"c_mid", "1", "geometric centre of the bin"},
-                                      {"count", "1", "samples in the bin"},
-                                      {"beyond", "1", "samples at c >= c_lo"},
-                                      {"f3", "1", "f~ = count / (N shell volume)"},
-                                      {"f3_se", "1", "Poisson SE of f~"},
-                                      {"minus_log_f3", "1", "-ln f~"}});
-    for (const auto& b : compare::tail_table(total))
-      bins.add_row({b.c_lo, b.c_hi, b.c_mid, std::int64_t(b.count), std::int64_t(b.beyond), b.f3, b.f3_se,
-                    b.minus_log_f3});
-    compare::write_file_atomic(bins_path, bins.to_csv());
-  }
-  if (!local_path.empty()) {
-    std::vector<double> centres;
-    for (double x = 0.75; x < 12.0; x *= 1.1) centres.push_back(x);
-    compare::Table local("tail_local_exponent",
-                         {{"c", "1", "centre of the window"},
-                          {"c_lo", "1", "window lower edge"},
-                          {"c_hi", "1", "window upper edge"},
-                          {"b", "1", "local exponent (fit of A c^b + B in the window)"},
-                          {"b_se", "1", "jackknife SE of b"},
-                          {"samples", "1", "samples in the window"}});
-    for (const auto& l : compare::local_exponents(sampler.batches(), centres))
-      local.add_row({l.c, l.c_lo, l.c_hi, l.b, l.b_se, std::int64_t(l.samples)});
-    compare::write_file_atomic(local_path, local.to_csv());
-  }
+  if (!a.bins_path.empty()) write_bins(a.bins_path, total);
+  if (!a.local_path.empty()) write_local(a.local_path, run.sampler);
   return 0;
 }
 
