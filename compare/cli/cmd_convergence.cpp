@@ -31,43 +31,8 @@ struct Rung {
   compare::MethodResult result;
 };
 
-}  // namespace
-
-int convergence_command(const std::vector<std::string>& args, std::ostream& out) {
-  std::string scene_name = "quick", out_dir, format_text;
-  std::vector<std::string> sets;
-  std::size_t point = 0;
-  po::options_description desc(
-      "usage: granular convergence [SCENE] [--point I] [--set KEY=VALUE]... [--out DIR] [--format FMT]\n\n"
-      "Error of a2 against run time, per method, at point I of the scene's (e, nu) grid:\n"
-      "  theory-*  Sonine order K = 2..10 (nonlinear); error = |a2(K) - a2(10)|\n"
-      "  dsmc-*    snapshots S/8, S/4, S/2, S; error = standard error (no time step, no step bias)\n"
-      "  md        kick ratio R/4, R/2, R, 2R (R = md.kick_ratio, kicks per collision time); a2\n"
-      "            extrapolated linearly in 1/R to 1/R = 0; error = sqrt(SE^2 + (a2 - a2(0))^2)\n"
-      "seconds is the wall time of each run. Defaults are shown as (=value).\n\noptions");
-  desc.add_options()("help,h", "print this help and exit")(
-      "scene", po::value(&scene_name)->value_name("SCENE"),
-      "scene (also the positional argument; default quick)")(
-      "point", po::value(&point)->default_value(0)->value_name("I"),
-      "index of the (e, nu) point (e-major order)")(
-      "set", po::value(&sets)->value_name("KEY=VALUE")->composing(), "override a scene key (repeatable)")(
-      "out", po::value(&out_dir)->value_name("DIR"),
-      "write convergence.csv and its figure (figures/convergence.svg, .png)")(
-      "format", po::value(&format_text)->default_value("table")->value_name("FMT"),
-      "output format: table, csv or json");
-  po::positional_options_description pos;
-  pos.add("scene", 1);
-  po::variables_map vm;
-  if (parse_options(args, desc, vm, out, &pos)) return 0;
-  const compare::Format format = compare::parse_format(format_text);
-  const compare::Scene scene = compare::load_scene(scene_name, sets);
-  const auto points = compare::scene_points(scene);
-  if (point >= points.size())
-    throw compare::UsageError("--point: " + std::to_string(point) + " is outside [0, " +
-                              std::to_string(points.size() - 1) + "]");
-  const compare::Point pt = points[point];
-  if (!out_dir.empty()) compare::require_writable_dir(out_dir, "--out");
-
+// Every method's ladder of runs at the point, in the scene's method order.
+std::vector<Rung> run_ladders(const compare::Scene& scene, const compare::Point& pt) {
   std::vector<Rung> rungs;
   auto run = [&](compare::Scene s, compare::Method m, const std::string& parameter, double value) {
     rungs.push_back({m, parameter, value, compare::run_task(s, {m, pt})});
@@ -101,7 +66,12 @@ int convergence_command(const std::vector<std::string>& args, std::ostream& out)
         break;
     }
   }
+  return rungs;
+}
 
+// The error of each rung against its method's reference.
+compare::Table convergence_table(const compare::Scene& scene, const compare::Point& pt,
+                                 const std::vector<Rung>& rungs) {
   compare::Table t("convergence",
                    {{"method", "", ""},
                     {"parameter", "", "what the ladder varies"},
@@ -148,6 +118,48 @@ int convergence_command(const std::vector<std::string>& args, std::ostream& out)
                  a2.standard_error, ref, error, r->result.seconds});
     }
   }
+  return t;
+}
+
+}  // namespace
+
+int convergence_command(const std::vector<std::string>& args, std::ostream& out) {
+  std::string scene_name = "quick", out_dir, format_text;
+  std::vector<std::string> sets;
+  std::size_t point = 0;
+  po::options_description desc(
+      "usage: granular convergence [SCENE] [--point I] [--set KEY=VALUE]... [--out DIR] [--format FMT]\n\n"
+      "Error of a2 against run time, per method, at point I of the scene's (e, nu) grid:\n"
+      "  theory-*  Sonine order K = 2..10 (nonlinear); error = |a2(K) - a2(10)|\n"
+      "  dsmc-*    snapshots S/8, S/4, S/2, S; error = standard error (no time step, no step bias)\n"
+      "  md        kick ratio R/4, R/2, R, 2R (R = md.kick_ratio, kicks per collision time); a2\n"
+      "            extrapolated linearly in 1/R to 1/R = 0; error = sqrt(SE^2 + (a2 - a2(0))^2)\n"
+      "seconds is the wall time of each run. Defaults are shown as (=value).\n\noptions");
+  desc.add_options()("help,h", "print this help and exit")(
+      "scene", po::value(&scene_name)->value_name("SCENE"),
+      "scene (also the positional argument; default quick)")(
+      "point", po::value(&point)->default_value(0)->value_name("I"),
+      "index of the (e, nu) point (e-major order)")(
+      "set", po::value(&sets)->value_name("KEY=VALUE")->composing(), "override a scene key (repeatable)")(
+      "out", po::value(&out_dir)->value_name("DIR"),
+      "write convergence.csv and its figure (figures/convergence.svg, .png)")(
+      "format", po::value(&format_text)->default_value("table")->value_name("FMT"),
+      "output format: table, csv or json");
+  po::positional_options_description pos;
+  pos.add("scene", 1);
+  po::variables_map vm;
+  if (parse_options(args, desc, vm, out, &pos)) return 0;
+  const compare::Format format = compare::parse_format(format_text);
+  const compare::Scene scene = compare::load_scene(scene_name, sets);
+  const auto points = compare::scene_points(scene);
+  if (point >= points.size())
+    throw compare::UsageError("--point: " + std::to_string(point) + " is outside [0, " +
+                              std::to_string(points.size() - 1) + "]");
+  const compare::Point pt = points[point];
+  if (!out_dir.empty()) compare::require_writable_dir(out_dir, "--out");
+
+  const std::vector<Rung> rungs = run_ladders(scene, pt);
+  const compare::Table t = convergence_table(scene, pt, rungs);
   if (!out_dir.empty()) {
     compare::write_file_atomic(out_dir + "/convergence.csv", t.to_csv());
     compare::render_figures(out_dir);
