@@ -256,11 +256,9 @@ double page_grouped_probe(std::size_t bytes) {
   return ns;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  Case c;
-  bool suite = false, memory = false;
+// The command line into `c`, `suite` and `memory`; 0, or the exit code of a
+// bad option.
+int parse_args(int argc, char** argv, Case& c, bool& suite, bool& memory) {
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     auto val = [&]() -> const char* {
@@ -301,30 +299,95 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  return 0;
+}
+
+// --memory: load latency against working-set size and address translation.
+void memory_report() {
+  // The engine's arrays at nu = 0.214 (md/README.md): 140 bytes per particle.
+  std::printf("# one core; working set of N = 1e4 is 1.4 MB, of N = 1e6 140 MB\n");
+  std::printf("%12s %18s %22s %16s\n", "MB", "dependent ns/load", "prefetched ns/load", "ratio");
+  for (double mb : {1.4, 14.0, 140.0}) memory_probe(static_cast<std::size_t>(mb * 1e6));
+  std::printf(
+      "# address translation: a dependent chase through the same number of lines,\n"
+      "# contiguous or one per 4 kB page (2 MB pages advised); the difference is translation\n");
+  std::printf("%12s %14s %18s %18s %12s\n", "lines", "spread over MB", "contiguous ns/load",
+              "one per 4 kB ns/load", "difference");
+  double huge_mb = -1;
+  for (std::size_t lines : {1024u, 2048u, 4096u, 8192u, 16384u, 32768u}) {
+    const double dense = translation_probe(lines, 64);
+    const double spread = translation_probe(lines, 4096, lines == 32768 ? &huge_mb : nullptr);
+    std::printf("%12zu %14.1f %18.1f %18.1f %12.1f\n", lines, static_cast<double>(lines) * 4096 / 1e6, dense,
+                spread, spread - dense);
+  }
+  std::printf("# transparent huge pages granted during the last probe: %.0f MB of %.0f\n", huge_mb,
+              32768 * 4096 / 1e6);
+  std::printf(
+      "# 140 MB, every load a miss, each 4 kB page's 64 lines in a row (one translation per 64 loads):"
+      " %.1f ns/load\n",
+      page_grouped_probe(static_cast<std::size_t>(140e6)));
+}
+
+// --suite: the issue's sizes and the flatness of the cost per collision.
+void run_suite(const Case& c) {
+  // The issue's sizes, in increasing memory so that the peak-RSS column is
+  // that of each case: N = 1e4 and 1e6 at nu = 0.214 and at 0.0429
+  // (flatness of the cost), and the reference box L = 105.3 at nu0 = 0.0429
+  // (N = 95,495) and 5 nu0 = 0.214 (N = 477,500), elastic and forced
+  // (e = 0.9, both kick schemes).
+  std::vector<Case> cases;
+  auto at_nu = [&](std::uint64_t n, double nu) {
+    Case r = c;
+    r.n = n;
+    r.box = 0;
+    r.nu = nu;
+    return r;
+  };
+  const std::size_t small = cases.size();
+  cases.push_back(at_nu(10000, 0.214));
+  const std::size_t small_dilute = cases.size();
+  cases.push_back(at_nu(10000, 0.0429));
+  for (std::uint64_t n : {95495ull, 477500ull}) {
+    Case r = c;
+    r.n = n;
+    r.box = 105.3;
+    cases.push_back(r);
+    if (n == 95495) {  // against the automatic (larger) cells: side 1
+      Case unit = r;
+      unit.cell = 1;
+      cases.push_back(unit);
+    }
+    r.e = 0.9;
+    r.forcing = 1;
+    r.collisions = std::max<std::uint64_t>(c.collisions / 5, 1);  // kicks make these ~10x slower
+    r.scheme = KickScheme::RandomPairs;
+    cases.push_back(r);
+    r.scheme = KickScheme::Synchronous;
+    cases.push_back(r);
+  }
+  const std::size_t large = cases.size();
+  cases.push_back(at_nu(1000000, 0.214));
+  const std::size_t large_dilute = cases.size();
+  cases.push_back(at_nu(1000000, 0.0429));  // 155 B/particle against 140: after the dense one
+  std::vector<double> rate;
+  for (const Case& r : cases) rate.push_back(run(r));
+  // The issue's flatness target: cost per collision at N = 1e6 over that
+  // at N = 1e4 (elastic), at most 1.5; the issue names no density, so both.
+  std::printf("cost per collision, N = 1e6 over N = 1e4 (nu = 0.214, elastic; target <= 1.5): %.2f\n",
+              rate[small] / rate[large]);
+  std::printf("cost per collision, N = 1e6 over N = 1e4 (nu = 0.0429, elastic; target <= 1.5): %.2f\n",
+              rate[small_dilute] / rate[large_dilute]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Case c;
+  bool suite = false, memory = false;
+  if (const int code = parse_args(argc, argv, c, suite, memory)) return code;
   try {
     if (memory) {
-      // The engine's arrays at nu = 0.214 (md/README.md): 140 bytes per particle.
-      std::printf("# one core; working set of N = 1e4 is 1.4 MB, of N = 1e6 140 MB\n");
-      std::printf("%12s %18s %22s %16s\n", "MB", "dependent ns/load", "prefetched ns/load", "ratio");
-      for (double mb : {1.4, 14.0, 140.0}) memory_probe(static_cast<std::size_t>(mb * 1e6));
-      std::printf(
-          "# address translation: a dependent chase through the same number of lines,\n"
-          "# contiguous or one per 4 kB page (2 MB pages advised); the difference is translation\n");
-      std::printf("%12s %14s %18s %18s %12s\n", "lines", "spread over MB", "contiguous ns/load",
-                  "one per 4 kB ns/load", "difference");
-      double huge_mb = -1;
-      for (std::size_t lines : {1024u, 2048u, 4096u, 8192u, 16384u, 32768u}) {
-        const double dense = translation_probe(lines, 64);
-        const double spread = translation_probe(lines, 4096, lines == 32768 ? &huge_mb : nullptr);
-        std::printf("%12zu %14.1f %18.1f %18.1f %12.1f\n", lines, static_cast<double>(lines) * 4096 / 1e6,
-                    dense, spread, spread - dense);
-      }
-      std::printf("# transparent huge pages granted during the last probe: %.0f MB of %.0f\n", huge_mb,
-                  32768 * 4096 / 1e6);
-      std::printf(
-          "# 140 MB, every load a miss, each 4 kB page's 64 lines in a row (one translation per 64 loads):"
-          " %.1f ns/load\n",
-          page_grouped_probe(static_cast<std::size_t>(140e6)));
+      memory_report();
       return 0;
     }
     header();
@@ -332,53 +395,7 @@ int main(int argc, char** argv) {
       (void)run(c);
       return 0;
     }
-    // The issue's sizes, in increasing memory so that the peak-RSS column is
-    // that of each case: N = 1e4 and 1e6 at nu = 0.214 and at 0.0429
-    // (flatness of the cost), and the reference box L = 105.3 at nu0 = 0.0429
-    // (N = 95,495) and 5 nu0 = 0.214 (N = 477,500), elastic and forced
-    // (e = 0.9, both kick schemes).
-    std::vector<Case> cases;
-    auto at_nu = [&](std::uint64_t n, double nu) {
-      Case r = c;
-      r.n = n;
-      r.box = 0;
-      r.nu = nu;
-      return r;
-    };
-    const std::size_t small = cases.size();
-    cases.push_back(at_nu(10000, 0.214));
-    const std::size_t small_dilute = cases.size();
-    cases.push_back(at_nu(10000, 0.0429));
-    for (std::uint64_t n : {95495ull, 477500ull}) {
-      Case r = c;
-      r.n = n;
-      r.box = 105.3;
-      cases.push_back(r);
-      if (n == 95495) {  // against the automatic (larger) cells: side 1
-        Case unit = r;
-        unit.cell = 1;
-        cases.push_back(unit);
-      }
-      r.e = 0.9;
-      r.forcing = 1;
-      r.collisions = std::max<std::uint64_t>(c.collisions / 5, 1);  // kicks make these ~10x slower
-      r.scheme = KickScheme::RandomPairs;
-      cases.push_back(r);
-      r.scheme = KickScheme::Synchronous;
-      cases.push_back(r);
-    }
-    const std::size_t large = cases.size();
-    cases.push_back(at_nu(1000000, 0.214));
-    const std::size_t large_dilute = cases.size();
-    cases.push_back(at_nu(1000000, 0.0429));  // 155 B/particle against 140: after the dense one
-    std::vector<double> rate;
-    for (const Case& r : cases) rate.push_back(run(r));
-    // The issue's flatness target: cost per collision at N = 1e6 over that
-    // at N = 1e4 (elastic), at most 1.5; the issue names no density, so both.
-    std::printf("cost per collision, N = 1e6 over N = 1e4 (nu = 0.214, elastic; target <= 1.5): %.2f\n",
-                rate[small] / rate[large]);
-    std::printf("cost per collision, N = 1e6 over N = 1e4 (nu = 0.0429, elastic; target <= 1.5): %.2f\n",
-                rate[small_dilute] / rate[large_dilute]);
+    run_suite(c);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "md_bench: %s\n", e.what());
     return 1;
