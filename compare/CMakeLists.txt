@@ -58,6 +58,7 @@ add_library(granular_cli STATIC
   cli/cmd_compare.cpp
   cli/cmd_convergence.cpp
   cli/cmd_reproduce.cpp
+  cli/report_structure.cpp
   cli/cmd_dsmc.cpp
   cli/cmd_md.cpp
   cli/cmd_tail.cpp

@@ -39,8 +39,8 @@ granular_add_test(test_compare
           compare/test_collision_stats.cpp compare/test_structure_factors.cpp compare/test_tail.cpp
           compare/test_steady_state.cpp compare/test_point_files.cpp compare/test_runner_tables.cpp
           compare/test_batch_series.cpp compare/test_decomposition.cpp compare/test_figures.cpp
-          compare/test_sampling_loop.cpp
-  LIBS granular::compare GSL::gsl nlohmann_json::nlohmann_json)
+          compare/test_sampling_loop.cpp compare/test_structure_summary.cpp
+  LIBS granular::compare granular_cli GSL::gsl nlohmann_json::nlohmann_json)
 
 granular_add_test(test_cli
   SOURCES cli/test_cli.cpp cli/test_cli_compare.cpp

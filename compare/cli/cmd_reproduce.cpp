@@ -22,6 +22,7 @@
 #include "granular/compare/scene.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/enskog.hpp"
+#include "report_format.hpp"
 
 namespace granular::cli {
 
@@ -63,24 +64,9 @@ constexpr std::size_t first_decomposition_part = 4;
 const std::vector<std::string> small_scale = {"md.box=", "md.particles=2000", "dsmc.particles=20000",
                                               "sampling.snapshots=10", "sampling.transient=20"};
 
-std::string fmt(double x, int prec = 4) {
-  if (!std::isfinite(x)) return "–";
-  std::ostringstream os;
-  os.precision(prec);
-  os << x;
-  return os.str();
-}
-std::string pm(const compare::Estimate& e) {
-  if (!std::isfinite(e.value)) return "–";
-  if (!(e.standard_error > 0)) return fmt(e.value);
-  return fmt(e.value) + " ± " + fmt(e.standard_error, 2);
-}
-const compare::MethodResult* find(const std::vector<compare::MethodResult>& rs, compare::Method m,
-                                  std::size_t i) {
-  for (const auto& r : rs)
-    if (r.method == m && r.point.index == i) return &r;
-  return nullptr;
-}
+using report::find;
+using report::fmt;
+using report::pm;
 
 // The report section of one part.
 std::string section(const Part& part, const compare::Scene& s, const std::vector<compare::MethodResult>& rs,
@@ -193,6 +179,7 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
           "|g|) and given to first Sonine order, (√π/2)/(1 − a2/16) (Maxwellian: 0.8862); "
           "the distribution bin by bin is in `collision_speeds.csv` and the figure `collision_speeds`.\n\n";
   }
+  if (s.wants("structure_factors")) md << report::structure_factor_section(rs);
   for (const auto& r : rs)
     if (r.failed)
       md << "- " << compare::method_name(r.method) << " at e = " << fmt(r.point.e)

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <tuple>
+#include <utility>
 
 #include "granular/compare/correlations.hpp"
 #include "granular/compare/runner.hpp"
@@ -147,75 +149,149 @@ Table correlation_theory_table(const Scene&, const std::vector<MethodResult>& re
   return t;
 }
 
-Table structure_summary_table(const Scene&, const std::vector<MethodResult>& results) {
-  Table t("structure_summary",
-          {{"method", "", ""},
-           {"e", "1", ""},
-           {"nu", "1", ""},
-           {"T", "m sigma^2/t^2", "measured temperature"},
-           {"xi_perp_md", "sigma", "fit S_perp/T - 1 = (k xi)^-2 over k <= 1/sigma"},
-           {"xi_perp_md_se", "sigma", "standard error"},
-           {"xi_perp_theory", "sigma", "sqrt(2 eta/(n zeta))"},
-           {"xi_par_md", "sigma", "same fit of S_par"},
-           {"xi_par_md_se", "sigma", "standard error"},
-           {"xi_par_theory_fit", "sigma", "same fit through the theory's S_par at the same k"},
-           {"xi_par_theory", "sigma", "sqrt(2 D/zeta), the k -> 0 limit"},
-           {"k_min", "1/sigma", "2 pi/L"},
-           {"S_perp_ratio_kmin", "1", "S_perp(MD)/S_perp(theory) at k_min"},
-           {"S_perp_ratio_kmin_se", "1", "standard error"},
-           {"S_par_ratio_kmin", "1", "S_par(MD)/S_par(theory) at k_min"},
-           {"S_par_ratio_kmin_se", "1", "standard error"},
-           {"slope_md_r5", "1", "d ln C/d ln r at r = 5 sigma, MD"},
-           {"slope_md_r5_se", "1", "standard error"},
-           {"slope_theory_r5", "1", "same, box theory"},
-           {"slope_md_r15", "1", "d ln C/d ln r at r = 15 sigma, MD"},
-           {"slope_md_r15_se", "1", "standard error"},
-           {"slope_theory_r15", "1", "same, box theory"},
-           {"sf_seconds", "s", "wall seconds spent on the structure factors"},
-           {"run_seconds", "s", "wall seconds of the whole MD task"}});
+namespace {
+
+// C ~ r^-alpha over [from, to]: MD, and the box theory through the shells MD
+// uses (positive, above twice their SE) with MD's weights of ln C, so that the two
+// exponents differ only by the values. Returns {MD, theory}.
+std::pair<Estimate, double> exponents(const std::vector<CorrelationBin>& md,
+                                      const std::vector<double>& theory, double from, double to) {
+  std::vector<CorrelationBin> a, b;
+  for (std::size_t i = 0; i < md.size(); ++i) {
+    const Estimate& v = md[i].value;
+    if (!(v.value > 2.0 * v.standard_error && theory[i] > 0)) continue;
+    a.push_back(md[i]);
+    b.push_back(md[i]);
+    // The same relative SE, i.e. the same weight of ln C in the fit.
+    b.back().value = {theory[i], theory[i] * v.standard_error / v.value, v.samples};
+  }
+  try {
+    const PowerLawFit f = fit_power_law(a, from, to), g = fit_power_law(b, from, to);
+    return {{f.alpha, f.alpha_se, static_cast<std::size_t>(f.points)}, g.alpha};
+  } catch (const std::invalid_argument&) {
+    return {{nan, nan, 0}, nan};
+  }
+}
+
+}  // namespace
+
+std::vector<StructureSummary> structure_summaries(const std::vector<MethodResult>& results) {
+  std::vector<StructureSummary> out;
   for (const auto& r : results) {
     if (!has_sf(r)) continue;
     const auto h = hydro_of(r);
-    const double T = h.temperature();
+    StructureSummary m;
+    m.method = r.method;
+    m.point = r.point;
+    m.T = h.temperature();
     std::vector<double> par_theory;
     for (const auto& q : r.structure_factors) par_theory.push_back(h.s_par(q.k));
-    const Estimate xp = fit_xi(r.structure_factors, T, true, nullptr);
-    const Estimate xl = fit_xi(r.structure_factors, T, false, nullptr);
-    const Estimate xlt = fit_xi(r.structure_factors, T, false, &par_theory);
+    m.xi_perp = fit_xi(r.structure_factors, m.T, true, nullptr);
+    m.xi_perp_theory = h.xi_perp();
+    m.xi_par = fit_xi(r.structure_factors, m.T, false, nullptr);
+    m.xi_par_theory_fit = fit_xi(r.structure_factors, m.T, false, &par_theory).value;
+    m.xi_par_theory = h.xi_par();
     const auto& q0 = r.structure_factors.front();
     const double tp = h.s_perp(q0.k), tl = par_theory.front();
-    Estimate s5{nan, nan, 0}, s15 = s5, t5 = s5, t15 = s5;
+    m.k_min = q0.k;
+    m.s_perp_ratio_kmin = {q0.s_perp.value / tp, q0.s_perp.standard_error / tp, q0.s_perp.samples};
+    m.s_par_ratio_kmin = {q0.s_par.value / tl, q0.s_par.standard_error / tl, q0.s_par.samples};
+    m.s_perp_tau_kmin = q0.tau_perp;
+    m.se_resolved_kmin = q0.se_resolved;
+    m.slope_r5 = m.slope_r15 = m.exponent_2_10 = m.exponent_2_20 = {nan, nan, 0};
+    m.slope_theory_r5 = m.slope_theory_r15 = m.exponent_theory_2_10 = m.exponent_theory_2_20 = nan;
     if (!r.correlations.empty()) {
       const auto th = box_theory(r, h);
       const auto md_bins = bins_of(r, nullptr), th_bins = bins_of(r, &th);
-      s5 = local_slope(md_bins, 5.0), s15 = local_slope(md_bins, 15.0);
-      t5 = local_slope(th_bins, 5.0), t15 = local_slope(th_bins, 15.0);
+      // Only shells within half the box: beyond L/2 a shell meets its own
+      // periodic images, and neither a slope nor a fit means anything there.
+      const double half = 0.5 * box_of(r);
+      if (1.25 * 5.0 <= half) {
+        m.slope_r5 = local_slope(md_bins, 5.0);
+        m.slope_theory_r5 = local_slope(th_bins, 5.0).value;
+      }
+      if (1.25 * 15.0 <= half) {
+        m.slope_r15 = local_slope(md_bins, 15.0);
+        m.slope_theory_r15 = local_slope(th_bins, 15.0).value;
+      }
+      if (10.0 <= half) std::tie(m.exponent_2_10, m.exponent_theory_2_10) = exponents(md_bins, th, 2.0, 10.0);
+      if (20.0 <= half) std::tie(m.exponent_2_20, m.exponent_theory_2_20) = exponents(md_bins, th, 2.0, 20.0);
     }
-    t.add_row({std::string(method_name(r.method)),
-               r.point.e,
-               r.point.nu,
-               T,
-               xp.value,
-               xp.standard_error,
-               h.xi_perp(),
-               xl.value,
-               xl.standard_error,
-               xlt.value,
-               h.xi_par(),
-               q0.k,
-               q0.s_perp.value / tp,
-               q0.s_perp.standard_error / tp,
-               q0.s_par.value / tl,
-               q0.s_par.standard_error / tl,
-               s5.value,
-               s5.standard_error,
-               t5.value,
-               s15.value,
-               s15.standard_error,
-               t15.value,
-               r.structure_factor_seconds,
-               r.seconds});
+    m.sf_seconds = r.structure_factor_seconds;
+    m.run_seconds = r.seconds;
+    out.push_back(m);
   }
+  return out;
+}
+
+Table structure_summary_table(const Scene&, const std::vector<MethodResult>& results) {
+  Table t(
+      "structure_summary",
+      {{"method", "", ""},
+       {"e", "1", ""},
+       {"nu", "1", ""},
+       {"T", "m sigma^2/t^2", "measured temperature"},
+       {"xi_perp_md", "sigma", "fit S_perp/T - 1 = (k xi)^-2 over k <= 1/sigma"},
+       {"xi_perp_md_se", "sigma", "standard error"},
+       {"xi_perp_theory", "sigma", "sqrt(2 eta/(n zeta))"},
+       {"xi_par_md", "sigma", "same fit of S_par"},
+       {"xi_par_md_se", "sigma", "standard error"},
+       {"xi_par_theory_fit", "sigma", "same fit through the theory's S_par at the same k"},
+       {"xi_par_theory", "sigma", "sqrt(2 D/zeta), the k -> 0 limit"},
+       {"k_min", "1/sigma", "2 pi/L"},
+       {"S_perp_ratio_kmin", "1", "S_perp(MD)/S_perp(theory) at k_min"},
+       {"S_perp_ratio_kmin_se", "1", "standard error"},
+       {"S_par_ratio_kmin", "1", "S_par(MD)/S_par(theory) at k_min"},
+       {"S_par_ratio_kmin_se", "1", "standard error"},
+       {"slope_md_r5", "1", "d ln C/d ln r at r = 5 sigma, MD (NaN unless 1.25 r <= L/2)"},
+       {"slope_md_r5_se", "1", "standard error"},
+       {"slope_theory_r5", "1", "same, box theory"},
+       {"slope_md_r15", "1", "d ln C/d ln r at r = 15 sigma, MD (NaN unless 1.25 r <= L/2)"},
+       {"slope_md_r15_se", "1", "standard error"},
+       {"slope_theory_r15", "1", "same, box theory"},
+       {"sf_seconds", "s", "wall seconds spent on the structure factors"},
+       {"run_seconds", "s", "wall seconds of the whole MD task"},
+       {"S_perp_tau_kmin", "1", "autocorrelation time of S_perp(k_min) [snapshot intervals]"},
+       {"se_resolved_kmin", "1", "1: the SE at k_min is resolved by the batches; 0: understated"},
+       {"exponent_md_2_10", "1", "alpha of C ~ r^-alpha fitted over 2-10 sigma, MD (NaN unless 10 <= L/2)"},
+       {"exponent_md_2_10_se", "1", "standard error (shells taken as independent)"},
+       {"exponent_theory_2_10", "1", "same fit, box theory through the same shells"},
+       {"exponent_md_2_20", "1", "same over 2-20 sigma, MD (NaN unless 20 <= L/2)"},
+       {"exponent_md_2_20_se", "1", "standard error (shells taken as independent)"},
+       {"exponent_theory_2_20", "1", "same fit, box theory"}});
+  for (const auto& m : structure_summaries(results))
+    t.add_row({std::string(method_name(m.method)),
+               m.point.e,
+               m.point.nu,
+               m.T,
+               m.xi_perp.value,
+               m.xi_perp.standard_error,
+               m.xi_perp_theory,
+               m.xi_par.value,
+               m.xi_par.standard_error,
+               m.xi_par_theory_fit,
+               m.xi_par_theory,
+               m.k_min,
+               m.s_perp_ratio_kmin.value,
+               m.s_perp_ratio_kmin.standard_error,
+               m.s_par_ratio_kmin.value,
+               m.s_par_ratio_kmin.standard_error,
+               m.slope_r5.value,
+               m.slope_r5.standard_error,
+               m.slope_theory_r5,
+               m.slope_r15.value,
+               m.slope_r15.standard_error,
+               m.slope_theory_r15,
+               m.sf_seconds,
+               m.run_seconds,
+               m.s_perp_tau_kmin,
+               m.se_resolved_kmin ? 1.0 : 0.0,
+               m.exponent_2_10.value,
+               m.exponent_2_10.standard_error,
+               m.exponent_theory_2_10,
+               m.exponent_2_20.value,
+               m.exponent_2_20.standard_error,
+               m.exponent_theory_2_20});
   return t;
 }
 

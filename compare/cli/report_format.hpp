@@ -1,0 +1,43 @@
+#pragma once
+// Number formatting and look-ups shared by the sections of the `granular
+// reproduce` report (cmd_reproduce.cpp, report_structure.cpp).
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "granular/compare/runner.hpp"
+
+namespace granular::cli::report {
+
+/// x to `prec` significant digits; "–" when not finite.
+inline std::string fmt(double x, int prec = 4) {
+  if (!std::isfinite(x)) return "–";
+  std::ostringstream os;
+  os.precision(prec);
+  os << x;
+  return os.str();
+}
+
+/// "value ± SE" (the SE to 2 digits), the value alone without an SE.
+inline std::string pm(const compare::Estimate& e) {
+  if (!std::isfinite(e.value)) return "–";
+  if (!(e.standard_error > 0)) return fmt(e.value);
+  return fmt(e.value) + " ± " + fmt(e.standard_error, 2);
+}
+
+/// The result of method m at point index i, or nullptr.
+inline const compare::MethodResult* find(const std::vector<compare::MethodResult>& rs, compare::Method m,
+                                         std::size_t i) {
+  for (const auto& r : rs)
+    if (r.method == m && r.point.index == i) return &r;
+  return nullptr;
+}
+
+/// The structure-factor section of a part whose scene measures them: per
+/// point, MD against linear fluctuating hydrodynamics in the same box, the
+/// mode-coupling renormalisation at the smallest k, and the verdict on the
+/// reference study's decay exponent 1 + delta (report_structure.cpp).
+std::string structure_factor_section(const std::vector<compare::MethodResult>& rs);
+
+}  // namespace granular::cli::report
