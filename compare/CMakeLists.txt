@@ -5,6 +5,9 @@ add_library(granular_compare
   src/decomposition.cpp
   src/distribution.cpp
   src/figures.cpp
+  src/figure_specs_chaos.cpp
+  src/figure_specs_correlations.cpp
+  src/figure_specs_sonine.cpp
   src/finite_size.cpp
   src/io.cpp
   src/observables.cpp
@@ -58,6 +61,8 @@ add_library(granular_cli STATIC
   cli/cmd_compare.cpp
   cli/cmd_convergence.cpp
   cli/cmd_reproduce.cpp
+  cli/report_structure.cpp
+  cli/report_tail.cpp
   cli/cmd_dsmc.cpp
   cli/cmd_md.cpp
   cli/cmd_tail.cpp
