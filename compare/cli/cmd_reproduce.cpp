@@ -43,7 +43,11 @@ struct Part {
 // workbench's (synchronous kicks), each with DSMC driven alike and by exact
 // white noise; the report sets them side by side (decomposition_section).
 const std::vector<Part> parts = {
-    {"fig-distribution", "1, 5", "Speed distribution f(c), g(c) and the high-energy tail"},
+    {"fig-distribution",
+     "1, 5",
+     "Speed distribution f(c), g(c) and the high-energy tail",
+     {},
+     {"dsmc.tail_samples=1e6"}},
     {"fig-a2-vs-e", "2, 3", "a2 (and a3..a5) versus e at nu = 0.214"},
     {"fig-density", "4", "a2 and a4 versus nu"},
     {"fig-correlations", "6, 7", "Velocity correlations: long range and at contact"},
@@ -197,6 +201,7 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
        << "at " << slow << " of " << pre_measured << " points. ";
   if (s.wants("distribution")) md << "g(c) and the tail are in the figures `g_of_c` and `tail`. ";
   md << "\n\n";
+  if (s.wants("tail")) md << report::tail_section(s, rs);
   return md.str();
 }
 
@@ -207,8 +212,11 @@ std::string section(const Part& part, const compare::Scene& s, const std::vector
 // pairs at R = 10, the latter measured at N = 95,495 and used for every N;
 // smaller boxes run faster) and dsmc/README.md (1e7
 // accepted collisions/s with exact forcing; kicks at R = 10 add 170 ns
-// (sync) or 280 ns (pairs) per collision). Theory: nothing. The correlation
-// and structure-factor estimators are not included.
+// (sync) or 280 ns (pairs) per collision). Hard-sphere DSMC of a scene that
+// wants the tail runs with the majorant 12 and a histogram per snapshot:
+// 4.6e6 collisions/s (docs/measurements/tail.md), for its sampling and for
+// the dsmc.tail_samples snapshots (N tail_interval / 2 collisions each).
+// Theory: nothing. The correlation and structure-factor estimators are not included.
 double estimated_seconds(const compare::Scene& s, const compare::Task& t) {
   using compare::Method;
   const double per_particle = s.sampling.transient + s.sampling.snapshots * s.sampling.interval;
@@ -220,10 +228,14 @@ double estimated_seconds(const compare::Scene& s, const compare::Task& t) {
     }
     case Method::DsmcHs:
     case Method::DsmcMm:
-      return static_cast<double>(s.dsmc.particles) * per_particle / 2 / 1.0e7;
-    case Method::DsmcMatched:
-      return static_cast<double>(s.dsmc.particles) * per_particle / 2 *
-             (100e-9 + (s.md.random_pairs ? 280e-9 : 170e-9));
+    case Method::DsmcMatched: {
+      const double n = static_cast<double>(s.dsmc.particles);
+      const double collisions = n * per_particle / 2 + static_cast<double>(compare::dsmc_tail_snapshots(s)) *
+                                                           n * s.dsmc.tail_interval / 2;
+      const double per_collision = s.wants("tail") && t.method != Method::DsmcMm ? 1 / 4.6e6 : 1 / 1.0e7;
+      if (t.method != Method::DsmcMatched) return collisions * per_collision;
+      return collisions * (per_collision + (s.md.random_pairs ? 280e-9 : 170e-9));
+    }
     default:
       return 0.0;
   }
@@ -358,7 +370,8 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
       "DIR/report.md that sets each measured number beside its theory value, with the run time of every\n"
       "part. --scale full uses the scenes as they are (the reference box L = 105.3 where they say so);\n"
       "small replaces the sizes by md.particles=2000, dsmc.particles=20000, 10 snapshots (50 for the\n"
-      "decomposition), a transient of 20 collision times. --set applies to every scene after the scale.\n"
+      "decomposition), a transient of 20 collision times, and dsmc.tail_samples=1e6 for fig-distribution.\n"
+      "--set applies to every scene after the scale.\n"
       "The estimated CPU time of each part (one idle core) is printed on stderr before it runs (--estimate:\n"
       "only that). --parts runs some parts only, e.g. --parts decomposition for the decomposition alone.\n"
       "Defaults are shown as (=value).\n\noptions");

@@ -40,4 +40,9 @@ inline const compare::MethodResult* find(const std::vector<compare::MethodResult
 /// reference study's decay exponent 1 + delta (report_structure.cpp).
 std::string structure_factor_section(const std::vector<compare::MethodResult>& rs);
 
+/// The high-energy tail section of a part whose scene wants the tail: per
+/// run the fits below its reach against b = 3/2 and A_inf, b(c) and where it
+/// crosses 1.75, MD - DSMC in combined SE, and the verdict (report_tail.cpp).
+std::string tail_section(const compare::Scene& s, const std::vector<compare::MethodResult>& rs);
+
 }  // namespace granular::cli::report
