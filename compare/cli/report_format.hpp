@@ -1,12 +1,17 @@
 #pragma once
-// Number formatting and look-ups shared by the sections of the `granular
-// reproduce` report (cmd_reproduce.cpp, report_structure.cpp).
+// The sections of the `granular reproduce` report and the number formatting
+// and look-ups they share (report_sections.cpp, report_structure.cpp,
+// report_tail.cpp; cmd_reproduce.cpp assembles them).
 #include <cmath>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "granular/compare/runner.hpp"
+
+namespace granular::compare {
+struct DecompositionInputs;  // decomposition.hpp
+}
 
 namespace granular::cli::report {
 
@@ -33,6 +38,25 @@ inline const compare::MethodResult* find(const std::vector<compare::MethodResult
     if (r.method == m && r.point.index == i) return &r;
   return nullptr;
 }
+
+/// The section of one part: title (with the brief's observable numbers
+/// `items`, if any), scene, times and versions, a2 beside theory, the Sonine
+/// coefficients, the scene's own observables and the findings. `wall` is NaN
+/// or `reused` > 0 when the part's wall time is not this invocation's.
+std::string part_section(const std::string& title, const std::string& items, const compare::Scene& s,
+                         const std::vector<compare::MethodResult>& rs, double wall, std::size_t reused,
+                         const std::string& command);
+
+/// One protocol of the decomposition of MD - theory.
+struct DecompositionRun {
+  const compare::Scene* scene;
+  const std::vector<compare::MethodResult>* results;
+  const compare::DecompositionInputs* inputs;
+};
+/// MD - theory at each point of both protocols split into its causes
+/// (compare/decomposition.hpp), with the findings over all of them.
+std::string decomposition_section(const std::vector<DecompositionRun>& runs,
+                                  const std::string& finite_size_source);
 
 /// The structure-factor section of a part whose scene measures them: per
 /// point, MD against linear fluctuating hydrodynamics in the same box, the

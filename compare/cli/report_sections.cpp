@@ -1,0 +1,281 @@
+// The sections of the `granular reproduce` report that every part shares
+// (header, a2 beside theory, the Sonine coefficients, the contact values of
+// the correlations, the findings) and the decomposition of MD - theory over
+// both protocols (docs/physics.md, "Decomposition of MD - theory").
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "granular/compare/decomposition.hpp"
+#include "granular/theory/closed_forms.hpp"
+#include "report_format.hpp"
+
+namespace granular::cli::report {
+
+namespace {
+
+using compare::Method;
+
+// Counts behind the findings sentence of a part.
+struct Counts {
+  int significant = 0, compared = 0;                // MD - DSMC beyond 3 SE, of compared points
+  int pre_nonzero = 0, pre_measured = 0, slow = 0;  // contact values against molecular chaos
+};
+
+// Title, scene, seed, sampling, times, versions and the command of a part.
+std::string header(const std::string& title, const std::string& items, const compare::Scene& s,
+                   const std::vector<compare::MethodResult>& rs, double wall, std::size_t reused,
+                   const std::string& command) {
+  std::ostringstream md;
+  // Tasks finished by an earlier invocation are reused: their own run times
+  // and program versions, as recorded when they ran, are reported too.
+  double task_seconds = 0;
+  std::set<std::string> versions;
+  for (const auto& r : rs) {
+    task_seconds += r.seconds;
+    if (!r.version.empty()) versions.insert(r.version);
+  }
+  std::string version_list;
+  for (const auto& v : versions) version_list += (version_list.empty() ? "" : ", ") + v;
+  md << "## " << title << (!items.empty() ? " (brief items " + items + ")" : std::string()) << "\n\n"
+     << "Scene `" << s.name << "`, seed " << s.seed << ", " << s.sampling.snapshots << " snapshots "
+     << fmt(s.sampling.interval) << " collision times apart after " << fmt(s.sampling.transient)
+     << "; wall time "
+     << (reused > 0 ? "– (" + std::to_string(reused) + " of " + std::to_string(rs.size()) +
+                          " tasks reused from an earlier invocation)"
+                    : fmt(wall, 3) + " s")
+     << ", task time " << fmt(task_seconds, 4) << " s (sum over tasks as each ran; version " << version_list
+     << "). Tables and figures: `" << s.name << "/`. Command: `" << command << "`.\n\n"
+     << "Errors are standard errors of the mean over snapshots.\n\n";
+  return md.str();
+}
+
+// a2 of every method beside the first Sonine and the K-th order theory, per point.
+std::string a2_table(const compare::Scene& s, const std::vector<compare::MethodResult>& rs, Counts& n) {
+  std::ostringstream md;
+  md << "| e | nu | a2 first Sonine | a2 theory (K = " << s.theory.order << ") |";
+  for (Method m : s.methods)
+    if (m != Method::TheoryHs && m != Method::TheoryMm) md << " a2 " << compare::method_name(m) << " |";
+  const bool md_dsmc = s.has(Method::Md) && s.has(Method::DsmcHs);
+  if (md_dsmc) md << " MD − DSMC [SE] |";
+  if (s.has(Method::Md)) md << " ν_coll MD/Enskog |";
+  md << "\n|---|---|---|---|";
+  for (Method m : s.methods)
+    if (m != Method::TheoryHs && m != Method::TheoryMm) md << "---|";
+  if (md_dsmc) md << "---|";
+  if (s.has(Method::Md)) md << "---|";
+  md << "\n";
+  for (const auto& p : compare::scene_points(s)) {
+    md << "| " << fmt(p.e) << " | " << fmt(p.nu) << " | " << fmt(theory::a2_hard_spheres(3, p.e)) << " | ";
+    const auto* th = find(rs, Method::TheoryHs, p.index);
+    md << (th ? fmt(th->a.at(0).value) : "–") << " |";
+    for (Method m : s.methods) {
+      if (m == Method::TheoryHs || m == Method::TheoryMm) continue;
+      const auto* r = find(rs, m, p.index);
+      md << " " << (r ? pm(r->a.at(0)) : "–") << " |";
+    }
+    if (md_dsmc) {
+      const auto *a = find(rs, Method::Md, p.index), *b = find(rs, Method::DsmcHs, p.index);
+      if (a && b) {
+        const double nse =
+            (a->a[0].value - b->a[0].value) / std::hypot(a->a[0].standard_error, b->a[0].standard_error);
+        md << " " << fmt(nse, 2) << " |";
+        ++n.compared;
+        if (std::abs(nse) > 3) ++n.significant;
+      } else {
+        md << " – |";
+      }
+    }
+    if (s.has(Method::Md)) {
+      const auto* r = find(rs, Method::Md, p.index);
+      md << " " << (r ? fmt(r->collision_frequency.value / r->enskog_frequency) : "–") << " |";
+    }
+    md << "\n";
+  }
+  md << "\n";
+  return md.str();
+}
+
+// a_2..a_K of the simulations, one row per (method, point).
+std::string coefficient_table(const compare::Scene& s, const std::vector<compare::MethodResult>& rs) {
+  std::ostringstream md;
+  // Sonine coefficients a_2..a_K of the simulations (brief items 3, 4).
+  md << "| method | e | nu |";
+  for (int k = 2; k <= s.max_order; ++k) md << " a" << k << " |";
+  md << "\n|---|---|---|";
+  for (int k = 2; k <= s.max_order; ++k) md << "---|";
+  md << "\n";
+  for (const auto& r : rs) {
+    if (r.method == Method::TheoryHs || r.method == Method::TheoryMm) continue;
+    md << "| " << compare::method_name(r.method) << " | " << fmt(r.point.e) << " | " << fmt(r.point.nu)
+       << " |";
+    for (const auto& a : r.a) md << " " << pm(a) << " |";
+    md << "\n";
+  }
+  md << "\n";
+  return md.str();
+}
+
+// The correlations at contact against molecular chaos, per MD point.
+std::string contact_table(const compare::Scene& s, const std::vector<compare::MethodResult>& rs, Counts& n) {
+  std::ostringstream md;
+  md << "| e | nu | pre-collisional at r = 1.053 | pre at contact | post at contact | decay exponent (fit "
+        "range) | "
+        "g(σ)/χ | <|g·n|>/(2√T) at collision | molecular chaos, measured f | molecular chaos, first Sonine "
+        "|\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& p : compare::scene_points(s)) {
+    const auto* r = find(rs, Method::Md, p.index);
+    if (!r || !r->chaos.measured) continue;
+    const auto& c = r->chaos;
+    ++n.pre_measured;
+    if (std::abs(c.pre_first_shell.value) > 3 * c.pre_first_shell.standard_error) ++n.pre_nonzero;
+    if (c.mean_normal_speed_reference.value - c.mean_normal_speed.value >
+        3 * std::hypot(c.mean_normal_speed.standard_error, c.mean_normal_speed_reference.standard_error))
+      ++n.slow;
+    md << "| " << fmt(p.e) << " | " << fmt(p.nu) << " | " << pm(c.pre_first_shell) << " | "
+       << pm(c.pre_contact) << " | " << pm(c.post_contact) << " | " << fmt(c.decay_exponent, 3) << " ± "
+       << fmt(c.decay_exponent_se, 2) << " (" << fmt(c.fit_from, 3) << "–" << fmt(c.fit_to, 3) << ") | "
+       << fmt(c.g_contact.value / c.chi) << " | " << pm(c.mean_normal_speed) << " | "
+       << pm(c.mean_normal_speed_reference) << " | " << fmt(c.mean_normal_speed_chaos, 4) << " |\n";
+  }
+  md << "\nThe contact values are least-squares fifth-order polynomials over 1 < r/σ < 2 extrapolated to r "
+        "= σ; "
+        "their error bars cover the noise only, not the model error of the extrapolation. The "
+        "molecular-chaos "
+        "mean normal speed at collision is measured for the simulated f (random pairs of the snapshots "
+        "weighted by "
+        "|g|) and given to first Sonine order, (√π/2)/(1 − a2/16) (Maxwellian: 0.8862); "
+        "the distribution bin by bin is in `collision_speeds.csv` and the figure `collision_speeds`.\n\n";
+  return md.str();
+}
+
+// Failed tasks and the findings sentence.
+std::string findings(const compare::Scene& s, const std::vector<compare::MethodResult>& rs, const Counts& n) {
+  std::ostringstream md;
+  const bool md_dsmc = s.has(Method::Md) && s.has(Method::DsmcHs);
+  for (const auto& r : rs)
+    if (r.failed)
+      md << "- " << compare::method_name(r.method) << " at e = " << fmt(r.point.e)
+         << ", nu = " << fmt(r.point.nu) << ": " << r.note << "\n";
+  md << "\n**Findings.** ";
+  if (md_dsmc)
+    md << "a2(MD) differs from a2(DSMC) by more than 3 standard errors at " << n.significant << " of "
+       << n.compared << " points. ";
+  if (s.wants("correlations"))
+    md << "The pre-collisional correlation in the first shell is non-zero beyond 3 standard errors at "
+       << n.pre_nonzero << " of " << n.pre_measured
+       << " points (molecular chaos says it is zero), and the mean normal "
+       << "speed at collision is below the molecular-chaos value for the measured f by more than 3 standard "
+          "errors "
+       << "at " << n.slow << " of " << n.pre_measured << " points. ";
+  if (s.wants("distribution")) md << "g(c) and the tail are in the figures `g_of_c` and `tail`. ";
+  md << "\n\n";
+  return md.str();
+}
+
+}  // namespace
+
+std::string part_section(const std::string& title, const std::string& items, const compare::Scene& s,
+                         const std::vector<compare::MethodResult>& rs, double wall, std::size_t reused,
+                         const std::string& command) {
+  Counts n;
+  std::string md = header(title, items, s, rs, wall, reused, command);
+  md += a2_table(s, rs, n);
+  md += coefficient_table(s, rs);
+  if (s.wants("correlations")) md += contact_table(s, rs, n);
+  if (s.wants("structure_factors")) md += structure_factor_section(rs);
+  md += findings(s, rs, n);
+  if (s.wants("tail")) md += tail_section(s, rs);
+  return md;
+}
+
+std::string decomposition_section(const std::vector<DecompositionRun>& runs,
+                                  const std::string& finite_size_source) {
+  std::ostringstream md;
+  md << "## MD − theory split into its causes: Sonine truncation, forcing, finite size, molecular chaos\n\n"
+     << "Issue 19 item 4; definitions and the identity in docs/physics.md, \"Decomposition of MD − theory\". "
+     << "In a2, ± standard errors of the mean over snapshots (parts in quadrature):\n\n"
+     << "- MD − theory(K) = chaos + forcing − Sonine, and chaos = finite size + chaos(N = ∞);\n"
+     << "- Sonine = theory(K) − DSMC(exact white noise); forcing = DSMC(MD's kicks) − DSMC(exact), beside "
+        "the "
+     << "discrete-forcing theory's a2(kicks, R) − a2(white noise); chaos = MD − DSMC(MD's kicks); finite "
+        "size = "
+     << "MD(N) − MD(N → ∞) from " << finite_size_source << ".\n\n"
+     << "| kicks | e | nu | N (MD) | MD − theory | chaos | forcing | forcing, theory | Sonine | finite size "
+        "| "
+        "chaos at N = ∞ |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  auto pmx = [](const compare::Estimate& x) {
+    return std::isfinite(x.value)
+               ? (std::isfinite(x.standard_error) ? fmt(x.value, 3) + " ± " + fmt(x.standard_error, 2)
+                                                  : fmt(x.value, 3))
+               : std::string("–");
+  };
+  int sonine_small = 0, points = 0, fs_measured = 0, md_points = 0;
+  std::ostringstream per_scheme;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const DecompositionRun& run = runs[k];
+    const compare::Scene& s = *run.scene;
+    int f_ok = 0, f_n = 0, f_sig = 0, c_sig = 0, c_n = 0, share_n = 0;
+    double share = 0;
+    for (const auto& p : compare::scene_points(s)) {
+      const compare::Decomposition d = compare::decompose(s, p, *run.results, *run.inputs);
+      const auto* r = find(*run.results, Method::Md, p.index);
+      md << "| " << compare::md_kick_scheme(s) << " | " << fmt(p.e) << " | " << fmt(p.nu) << " | "
+         << (r && !r->failed ? std::to_string(r->particles) : "–") << " | " << pmx(d.md_minus_theory) << " | "
+         << pmx(d.chaos) << " | " << pmx(d.forcing_bias) << " | " << fmt(d.forcing_bias_theory, 3) << " | "
+         << pmx(d.sonine_truncation) << " | "
+         << (d.finite_size_measured ? pmx(d.finite_size) : "not measured") << " | "
+         << (d.finite_size_measured ? pmx(d.chaos_inf) : "not measured") << " |\n";
+      if (std::isfinite(d.forcing_bias.value)) {
+        if (std::abs(d.forcing_bias.value) > 3 * d.forcing_bias.standard_error) ++f_sig;
+        if (std::isfinite(d.forcing_bias_theory)) {
+          ++f_n;
+          if (std::abs(d.forcing_bias.value - d.forcing_bias_theory) <= 2 * d.forcing_bias.standard_error)
+            ++f_ok;
+        }
+      }
+      // Every run has the same theory and exact-forcing DSMC (same seeds): counted once.
+      if (k == 0 && std::isfinite(d.sonine_truncation.value)) {
+        ++points;
+        if (std::abs(d.sonine_truncation.value) <= 2 * d.sonine_truncation.standard_error) ++sonine_small;
+      }
+      if (!std::isfinite(d.chaos.value)) continue;
+      ++c_n;
+      if (d.finite_size_measured) ++fs_measured;
+      if (std::abs(d.chaos.value) > 3 * d.chaos.standard_error) ++c_sig;
+      if (std::isfinite(d.forcing_bias.value) &&
+          std::abs(d.md_minus_theory.value) > 3 * d.md_minus_theory.standard_error) {
+        share += d.forcing_bias.value / d.md_minus_theory.value;
+        ++share_n;
+      }
+    }
+    md_points += c_n;
+    per_scheme << "With " << compare::md_kick_scheme(s) << " kicks (R = " << fmt(s.md.kick_ratio)
+               << ") the forcing bias is resolved (> 3 SE) at " << f_sig << " of " << f_n
+               << " points and within 2 SE of the discrete-forcing theory at " << f_ok << " of " << f_n
+               << "; MD − DSMC(same kicks) exceeds 3 SE at " << c_sig << " of " << c_n
+               << " points with an MD result";
+    if (share_n > 0)
+      per_scheme << "; where MD − theory is resolved (> 3 SE, " << share_n
+                 << (share_n == 1 ? " point" : " points") << ") the forcing is on average "
+                 << fmt(100 * share / share_n, 2) << " % of it (mean of forcing / (MD − theory))";
+    per_scheme << ". ";
+  }
+  md << "\n**Findings.** " << per_scheme.str()
+     << "The Sonine truncation (K = " << (runs.empty() ? 0 : runs[0].scene->theory.order)
+     << ") is within 2 SE of zero at " << sonine_small << " of " << points
+     << " points. The finite size is measured at " << fs_measured << " of " << md_points << " MD points"
+     << (fs_measured < md_points
+             ? " (a point without it has no row of the finite-size table for its (e, nu, kicks, R) "
+               "with N >= its n_min)"
+             : "")
+     << ". Parts that share a run (the DSMC with exact forcing in Sonine and forcing, the kicked DSMC in "
+        "forcing and chaos) are correlated, so their SEs do not add in quadrature to that of MD − "
+        "theory.\n\n";
+  return md.str();
+}
+
+}  // namespace granular::cli::report
