@@ -226,8 +226,9 @@ TEST_CASE("granular dsmc --forcing-scheme: md's kicks, the same run as the libra
 // (issue: tests that would catch wrong physics, "a2 at low density against
 // DSMC with the same forcing"). At nu = 0.01 the mean free path is ~12 sigma;
 // random pairs at R = 2 kicks per collision time raise a2 from 0.025 (exact
-// white noise, e = 0.5) to ~0.056 (theory/README.md, discrete forcing), so
-// the check pins the forcing itself: DSMC with exact forcing lies ~25 SE away.
+// white noise, e = 0.5) to ~0.056 (docs/measurements/theory.md, "a2(R) and
+// a3(R)"), so the check pins the forcing itself: DSMC with exact forcing lies
+// ~25 SE away.
 // SE: MD's from independent batches of its 400 snapshots (~1.3e-3 at N =
 // 2000), DSMC's ~3e-4; 3 SE of their quadrature (~4e-3) is the largest
 // difference passed, so a forcing mismatch of more than ~15 % of the pair-kick

@@ -224,11 +224,11 @@ TEST_CASE("kick options are validated with typed errors", "[dsmc][forcing]") {
 // whose full table is docs/measurements/forcing-bias.md. Pseudo-Maxwell
 // molecules: the theory is exact (closed hierarchy), so the test is sharp;
 // hard spheres at R = 5, where the Sonine truncation (K = 6) moves a2 by less
-// than 4e-5 (theory/README.md), well below the SE. N = 2e4 (DSMC's finite-N
-// bias ~2.4/N = 1.2e-4 at e = 0.5, below the SE); 1200 snapshots one
-// collision time apart after 10, batches of 10: SE(a2) ~3e-4. Within 3 SE:
-// misses a theory or kick error below ~1e-3, about 8 % of the pair-kick bias
-// at R = 2 and 1/12 of it at R = 5.
+// than 4e-5 (docs/measurements/theory.md, "Truncation and R < 1"), well
+// below the SE. N = 2e4 (DSMC's finite-N bias ~2.4/N = 1.2e-4 at e = 0.5,
+// below the SE); 1200 snapshots one collision time apart after 10, batches
+// of 10: SE(a2) ~3e-4. Within 3 SE: misses a theory or kick error below
+// ~1e-3, about 8 % of the pair-kick bias at R = 2 and 1/12 of it at R = 5.
 TEST_CASE("pair-kick a2(R) of DSMC equals the moment theory of discrete forcing",
           "[dsmc][forcing][theory][heavy]") {
   struct Point {
