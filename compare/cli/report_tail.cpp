@@ -16,8 +16,20 @@
 
 namespace granular::cli::report {
 
-std::string tail_section(const compare::Scene& s, const std::vector<compare::MethodResult>& rs) {
-  using compare::Method;
+namespace {
+
+using compare::Method;
+
+// The deepest window fitted below a run's reach.
+struct Deepest {
+  const compare::MethodResult* r = nullptr;
+  const compare::TailWindowFit* w = nullptr;
+  double reach = 0;
+};
+
+// The method of the tail, and a row per run and window below its reach.
+std::string fits_table(const compare::Scene& s, const std::vector<compare::MethodResult>& rs,
+                       std::vector<Deepest>& deepest) {
   std::ostringstream md;
   md << "### High-energy tail (brief item 5)\n\n"
      << "Speeds of every snapshot scaled by its own T into bins [0, 0.5), then 0.5·1.04^k; Poisson "
@@ -37,12 +49,6 @@ std::string tail_section(const compare::Scene& s, const std::vector<compare::Met
      << "| method | e | nu | samples | c_reach | window | samples in it | b | (b − 3/2)/SE | A | A_asym | "
         "A_∞ "
         "| A_asym/A_∞ − 1 |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  struct Deepest {
-    const compare::MethodResult* r = nullptr;
-    const compare::TailWindowFit* w = nullptr;
-    double reach = 0;
-  };
-  std::vector<Deepest> deepest;
   for (const auto& r : rs) {
     if (!r.tail.measured) continue;
     const compare::TailHistogram total = r.tail.total();
@@ -62,8 +68,13 @@ std::string tail_section(const compare::Scene& s, const std::vector<compare::Met
     }
     deepest.push_back(d);
   }
-  if (deepest.empty()) return md.str() + "\nNo run measured the tail (all failed or not run).\n\n";
+  return md.str();
+}
 
+// The local exponent b(c) per run, and the crossover sentence of the verdict.
+std::string crossover_table(const compare::Scene& s, const std::vector<Deepest>& runs,
+                            std::string& crossover_text) {
+  std::ostringstream md;
   // The crossover: the local exponent b(c) (fit over c e^-0.25 .. c e^0.25).
   md << "\nLocal exponent b(c) (the b of the fit over c e^−0.25 … c e^0.25, windows with ≥ 1000 samples and "
         "b resolved to SE ≤ 0.05; Maxwellian 2, asymptote 3/2):\n\n"
@@ -71,7 +82,7 @@ std::string tail_section(const compare::Scene& s, const std::vector<compare::Met
         "(where "
         "A_∞ c^{3/2} = c²) |\n|---|---|---|---|---|---|---|\n";
   std::ostringstream crossover;
-  for (const Deepest& d : deepest) {
+  for (const Deepest& d : runs) {
     const compare::MethodResult& r = *d.r;
     std::vector<double> centres;
     for (double x = 0.75; x < 12.0; x *= 1.1) centres.push_back(x);
@@ -120,9 +131,15 @@ std::string tail_section(const compare::Scene& s, const std::vector<compare::Met
     }
   }
 
+  crossover_text = crossover.str();
+  return md.str();
+}
+
+// The deepest resolved window of each run against b = 3/2 and A_inf.
+std::string run_verdicts(const std::vector<Deepest>& runs) {
+  std::ostringstream md;
   // Verdict: the deepest resolved window of each run against theory, and MD - DSMC.
-  md << "\n**Tail verdict.** ";
-  for (const Deepest& d : deepest) {
+  for (const Deepest& d : runs) {
     const compare::MethodResult& r = *d.r;
     md << compare::method_name(r.method) << " at e = " << fmt(r.point.e) << ", nu = " << fmt(r.point.nu)
        << ": ";
@@ -139,43 +156,57 @@ std::string tail_section(const compare::Scene& s, const std::vector<compare::Met
        << " % from A_∞ = " << fmt(A_inf, 5) << " (free A = " << fmt(f.A, 4) << " ± " << fmt(f.A_se, 2)
        << "). ";
   }
-  md << "Crossover: " << crossover.str();
-  if (s.has(Method::Md) && s.has(Method::DsmcHs)) {
-    int windows = 0, beyond_b = 0, beyond_A = 0;
-    std::ostringstream per_point;
-    for (const auto& p : compare::scene_points(s)) {
-      const auto *a = find(rs, Method::Md, p.index), *b = find(rs, Method::DsmcHs, p.index);
-      if (!a || !b || !a->tail.measured || !b->tail.measured) continue;
-      const double reach =
-          std::min(compare::tail_reach(a->tail.total(), 100), compare::tail_reach(b->tail.total(), 100));
-      const compare::TailWindowFit *wa = nullptr, *wb = nullptr;
-      for (std::size_t k = 0; k < std::min(a->tail.fits.size(), b->tail.fits.size()); ++k) {
-        const auto &x = a->tail.fits[k], &y = b->tail.fits[k];
-        if (!x.free || !y.free || !x.asym || !y.asym || x.free->c_max > reach * (1 + 1e-12) ||
-            y.free->c_max > reach * (1 + 1e-12))
-          continue;
-        ++windows;
-        const double nb = (x.free->b - y.free->b) / std::hypot(x.free->b_se, y.free->b_se);
-        const double nA = (x.asym->A - y.asym->A) / std::hypot(x.asym->A_se, y.asym->A_se);
-        if (std::abs(nb) > 3) ++beyond_b;
-        if (std::abs(nA) > 3) ++beyond_A;
-        wa = &x, wb = &y;
-      }
-      if (!wa) continue;
-      per_point << "e = " << fmt(p.e) << " in " << fmt(wa->free->c_min, 3) << "–" << fmt(wa->free->c_max, 3)
-                << ": Δb = " << fmt(wa->free->b - wb->free->b, 3) << " ("
-                << fmt((wa->free->b - wb->free->b) / std::hypot(wa->free->b_se, wb->free->b_se), 2)
-                << " SE), ΔA_asym = " << fmt(wa->asym->A - wb->asym->A, 3) << " ("
-                << fmt((wa->asym->A - wb->asym->A) / std::hypot(wa->asym->A_se, wb->asym->A_se), 2)
-                << " SE); ";
-    }
-    md << "MD − DSMC (combined SE, windows below both reaches): b differs by more than 3 SE in " << beyond_b
-       << " of " << windows << " windows, A_asym in " << beyond_A << " of " << windows
-       << " (overlapping windows are not independent)"
-       << (windows > 0 ? "; in the deepest common window " + per_point.str() : std::string(". "));
-  }
-  md << "\n\n";
   return md.str();
+}
+
+// MD - DSMC in b and A_asym, in combined SE, over the windows below both reaches.
+std::string md_minus_dsmc(const compare::Scene& s, const std::vector<compare::MethodResult>& rs) {
+  std::ostringstream md;
+  int windows = 0, beyond_b = 0, beyond_A = 0;
+  std::ostringstream per_point;
+  for (const auto& p : compare::scene_points(s)) {
+    const auto *a = find(rs, Method::Md, p.index), *b = find(rs, Method::DsmcHs, p.index);
+    if (!a || !b || !a->tail.measured || !b->tail.measured) continue;
+    const double reach =
+        std::min(compare::tail_reach(a->tail.total(), 100), compare::tail_reach(b->tail.total(), 100));
+    const compare::TailWindowFit *wa = nullptr, *wb = nullptr;
+    for (std::size_t k = 0; k < std::min(a->tail.fits.size(), b->tail.fits.size()); ++k) {
+      const auto &x = a->tail.fits[k], &y = b->tail.fits[k];
+      if (!x.free || !y.free || !x.asym || !y.asym || x.free->c_max > reach * (1 + 1e-12) ||
+          y.free->c_max > reach * (1 + 1e-12))
+        continue;
+      ++windows;
+      const double nb = (x.free->b - y.free->b) / std::hypot(x.free->b_se, y.free->b_se);
+      const double nA = (x.asym->A - y.asym->A) / std::hypot(x.asym->A_se, y.asym->A_se);
+      if (std::abs(nb) > 3) ++beyond_b;
+      if (std::abs(nA) > 3) ++beyond_A;
+      wa = &x, wb = &y;
+    }
+    if (!wa) continue;
+    per_point << "e = " << fmt(p.e) << " in " << fmt(wa->free->c_min, 3) << "–" << fmt(wa->free->c_max, 3)
+              << ": Δb = " << fmt(wa->free->b - wb->free->b, 3) << " ("
+              << fmt((wa->free->b - wb->free->b) / std::hypot(wa->free->b_se, wb->free->b_se), 2)
+              << " SE), ΔA_asym = " << fmt(wa->asym->A - wb->asym->A, 3) << " ("
+              << fmt((wa->asym->A - wb->asym->A) / std::hypot(wa->asym->A_se, wb->asym->A_se), 2) << " SE); ";
+  }
+  md << "MD − DSMC (combined SE, windows below both reaches): b differs by more than 3 SE in " << beyond_b
+     << " of " << windows << " windows, A_asym in " << beyond_A << " of " << windows
+     << " (overlapping windows are not independent)"
+     << (windows > 0 ? "; in the deepest common window " + per_point.str() : std::string(". "));
+  return md.str();
+}
+
+}  // namespace
+
+std::string tail_section(const compare::Scene& s, const std::vector<compare::MethodResult>& rs) {
+  std::vector<Deepest> deepest;
+  std::string md = fits_table(s, rs, deepest);
+  if (deepest.empty()) return md + "\nNo run measured the tail (all failed or not run).\n\n";
+  std::string crossover;
+  md += crossover_table(s, deepest, crossover);
+  md += "\n**Tail verdict.** " + run_verdicts(deepest) + "Crossover: " + crossover;
+  if (s.has(Method::Md) && s.has(Method::DsmcHs)) md += md_minus_dsmc(s, rs);
+  return md + "\n\n";
 }
 
 }  // namespace granular::cli::report
