@@ -180,23 +180,13 @@ compare::Table fit_table(const dsmc::Params& p, const compare::TailSampler& samp
 }
 
 void write_bins(const std::string& bins_path, const compare::TailHistogram& total) {
-  compare::Table bins("tail_bins", {{"c_lo", "1", "lower bin edge"},
-                                    {"c_hi", "1", "upper bin edge"},
-                                    {"c_mid", "1", "geometric centre of the bin"},
-                                    {"count", "1", "samples in the bin"},
-                                    {"beyond", "1", "samples at c >= c_lo"},
-                                    {"f3", "1", "f~ = count / (N shell volume)"},
-                                    {"f3_se", "1", "Poisson SE of f~"},
-                                    {"minus_log_f3", "1", "-ln f~"}});
-  for (const auto& b : compare::tail_table(total))
-    bins.add_row({b.c_lo, b.c_hi, b.c_mid, std::int64_t(b.count), std::int64_t(b.beyond), b.f3, b.f3_se,
-                  b.minus_log_f3});
+  compare::Table bins("tail_bins", compare::tail_bin_columns());
+  for (const auto& b : compare::tail_table(total)) bins.add_row(compare::tail_bin_cells(b));
   compare::write_file_atomic(bins_path, bins.to_csv());
 }
 
 void write_local(const std::string& local_path, const compare::TailSampler& sampler) {
-  std::vector<double> centres;
-  for (double x = 0.75; x < 12.0; x *= 1.1) centres.push_back(x);
+  const std::vector<double> centres = compare::local_exponent_centres();
   compare::Table local("tail_local_exponent", {{"c", "1", "centre of the window"},
                                                {"c_lo", "1", "window lower edge"},
                                                {"c_hi", "1", "window upper edge"},

@@ -84,8 +84,7 @@ std::string crossover_table(const compare::Scene& s, const std::vector<Deepest>&
   std::ostringstream crossover;
   for (const Deepest& d : runs) {
     const compare::MethodResult& r = *d.r;
-    std::vector<double> centres;
-    for (double x = 0.75; x < 12.0; x *= 1.1) centres.push_back(x);
+    const std::vector<double> centres = compare::local_exponent_centres();
     const auto hs = r.tail.histograms();
     const auto all = compare::local_exponents(hs, centres);
     // The crossover from the b(c) resolved to SE <= 0.05 (a tenth of 2 - 3/2) only: noisier

@@ -314,22 +314,18 @@ Table tail_fit_table(const Scene&, const std::vector<MethodResult>& results) {
 }
 
 Table tail_bin_table(const Scene&, const std::vector<MethodResult>& results) {
-  Table t("tail_bins", {{"method", "-", "method of the run"},
-                        {"e", "1", "normal coefficient of restitution"},
-                        {"nu", "1", "volume fraction"},
-                        {"c_lo", "1", "lower bin edge"},
-                        {"c_hi", "1", "upper bin edge"},
-                        {"c_mid", "1", "geometric centre of the bin"},
-                        {"count", "1", "samples in the bin"},
-                        {"beyond", "1", "samples at c >= c_lo"},
-                        {"f3", "1", "f~ = count / (N shell volume)"},
-                        {"f3_se", "1", "Poisson SE of f~"},
-                        {"minus_log_f3", "1", "-ln f~"}});
+  std::vector<Column> columns = {{"method", "-", "method of the run"},
+                                 {"e", "1", "normal coefficient of restitution"},
+                                 {"nu", "1", "volume fraction"}};
+  for (auto& c : tail_bin_columns()) columns.push_back(std::move(c));
+  Table t("tail_bins", std::move(columns));
   for (const auto& r : results) {
     if (!r.tail.measured) continue;
-    for (const auto& b : tail_table(r.tail.total()))
-      t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, b.c_lo, b.c_hi, b.c_mid,
-                 std::int64_t(b.count), std::int64_t(b.beyond), b.f3, b.f3_se, b.minus_log_f3});
+    for (const auto& b : tail_table(r.tail.total())) {
+      std::vector<Cell> row = {std::string(method_name(r.method)), r.point.e, r.point.nu};
+      for (auto& c : tail_bin_cells(b)) row.push_back(std::move(c));
+      t.add_row(std::move(row));
+    }
   }
   return t;
 }

@@ -91,6 +91,28 @@ namespace {
 double shell_volume(double a, double b) { return 4.0 * std::numbers::pi / 3.0 * (b * b * b - a * a * a); }
 }  // namespace
 
+std::vector<Column> tail_bin_columns() {
+  return {{"c_lo", "1", "lower bin edge"},
+          {"c_hi", "1", "upper bin edge"},
+          {"c_mid", "1", "geometric centre of the bin"},
+          {"count", "1", "samples in the bin"},
+          {"beyond", "1", "samples at c >= c_lo"},
+          {"f3", "1", "f~ = count / (N shell volume)"},
+          {"f3_se", "1", "Poisson SE of f~"},
+          {"minus_log_f3", "1", "-ln f~"}};
+}
+
+std::vector<Cell> tail_bin_cells(const TailBin& b) {
+  return {b.c_lo, b.c_hi,  b.c_mid,       std::int64_t(b.count), std::int64_t(b.beyond),
+          b.f3,   b.f3_se, b.minus_log_f3};
+}
+
+std::vector<double> local_exponent_centres() {
+  std::vector<double> centres;
+  for (double x = 0.75; x < 12.0; x *= 1.1) centres.push_back(x);
+  return centres;
+}
+
 std::vector<TailBin> tail_table(const TailHistogram& h) {
   std::vector<TailBin> out(h.bins());
   const double N = static_cast<double>(h.total());

@@ -79,6 +79,13 @@ struct TailBin {
   double minus_log_f3 = 0;   ///< -ln f~ (inf for an empty bin)
 };
 std::vector<TailBin> tail_table(const TailHistogram& h);
+/// The columns of one bin of tail_bins.csv (and `granular tail --bins`).
+std::vector<Column> tail_bin_columns();
+/// The cells of one bin, in the order of tail_bin_columns().
+std::vector<Cell> tail_bin_cells(const TailBin& b);
+/// The window centres at which reports give the local exponent b(c):
+/// 0.75 * 1.1^k below c = 12.
+std::vector<double> local_exponent_centres();
 
 /// Largest c reached with at least `min_count` samples at speeds >= c, to the
 /// bin resolution: the lower edge of the highest bin whose `beyond` count is
