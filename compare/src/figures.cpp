@@ -226,15 +226,30 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
   if (files.figures.empty()) return {};
   fs::create_directories(figs);
   for (const auto& [name, content] : files.files) write_file_atomic((figs / name).string(), content);
+  std::vector<std::string> drawn;
   for (const auto& name : files.figures) {
+    const fs::path log = figs / (name + ".log");
     const std::string cmd =
         "cd '" + figs.string() + "' && gnuplot '" + name + ".gp' >'" + name + ".log' 2>&1";
-    if (std::system(cmd.c_str()) != 0)
+    if (std::system(cmd.c_str()) != 0) {
+      // A figure whose series hold no finite value (every task of a part not
+      // run yet, or failed) is left out, its log saying why; any other
+      // failure is an error.
+      const std::string text = fs::exists(log) ? read_file(log.string()) : std::string();
+      const bool empty = text.find("no valid points") != std::string::npos &&
+                         (text.find("value undefined") != std::string::npos ||
+                          text.find("range is invalid") != std::string::npos);
+      if (empty) {
+        for (const char* ext : {".svg", ".png"}) fs::remove(figs / (name + ext));
+        continue;
+      }
       throw std::runtime_error("gnuplot failed on " + (figs / (name + ".gp")).string() + " (see " +
-                               (figs / (name + ".log")).string() + "; is gnuplot-nox installed?)");
-    fs::remove(figs / (name + ".log"));
+                               log.string() + "; is gnuplot-nox installed?)");
+    }
+    fs::remove(log);
+    drawn.push_back(name);
   }
-  return files.figures;
+  return drawn;
 }
 
 }  // namespace granular::compare

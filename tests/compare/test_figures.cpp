@@ -78,3 +78,30 @@ TEST_CASE("figure scripts: powers of ten on log axes, error bars from SE columns
   CHECK_THAT(bins, Contains("\n0.5,0.1,1,"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("render_figures: a figure with no finite value is left out, not an error", "[figures]") {
+  // The tables of a part whose tasks have not run (reproduce --report-only on
+  // an unfinished run): every value NaN. gnuplot finds nothing to plot.
+  const fs::path dir = fs::temp_directory_path() / "granular_test_figures_empty";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    std::ofstream f(dir / "sonine.csv");
+    f << "# units: ...\nmethod,e,nu,particles,T,T_se,nu_coll,nu_coll_se,nu_coll_enskog,a2,a2_se,a3,a3_se,a4,"
+         "a4_se,a5,a5_se,collisions,seconds,seed\n";
+    for (const char* m : {"dsmc-hs", "md"})
+      for (const char* e : {"0.1", "0.5"})
+        f << m << ',' << e << ",0.214,0,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,0,0,1\n";
+  }
+  const auto files = granular::compare::figure_files(dir.string());
+  REQUIRE_FALSE(files.figures.empty());
+  std::vector<std::string> drawn;
+  REQUIRE_NOTHROW(drawn = granular::compare::render_figures(dir.string()));
+  CHECK(drawn.size() < files.figures.size());
+  for (const auto& name : files.figures) {
+    const bool was_drawn = std::find(drawn.begin(), drawn.end(), name) != drawn.end();
+    CHECK(fs::exists(dir / "figures" / (name + ".svg")) == was_drawn);
+    CHECK(fs::exists(dir / "figures" / (name + ".log")) == !was_drawn);  // the log says why
+  }
+  fs::remove_all(dir);
+}

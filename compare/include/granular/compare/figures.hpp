@@ -53,8 +53,10 @@ FigureFiles figure_files(const std::string& dir);
 
 /// Writes the scripts for every figure the tables in `dir` support and runs
 /// gnuplot on them, producing NAME.svg and NAME.png in dir/figures. Returns
-/// the figure names. Throws std::runtime_error if gnuplot is missing or fails
-/// (the message names the script).
+/// the names of the figures drawn. A figure with no finite value to plot
+/// (e.g. every task of a part not run yet) is not drawn: its NAME.log in
+/// dir/figures says why. Throws std::runtime_error if gnuplot is missing or
+/// fails otherwise (the message names the script).
 std::vector<std::string> render_figures(const std::string& dir);
 
 }  // namespace granular::compare
