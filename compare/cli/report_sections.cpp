@@ -176,6 +176,50 @@ std::string findings(const compare::Scene& s, const std::vector<compare::MethodR
   return md.str();
 }
 
+// Do forcing and chaos add? With two protocols (the reference protocol's
+// kicks and the workbench's), the change of kick scheme in MD against the
+// same change in DSMC (compare::scheme_contrast; docs/physics.md,
+// "Decomposition of MD - theory").
+std::string contrast_section(const DecompositionRun& a, const DecompositionRun& b) {
+  const std::string na = compare::md_kick_scheme(*a.scene), nb = compare::md_kick_scheme(*b.scene);
+  std::ostringstream md;
+  md << "**Do forcing and chaos add?** If they did, changing the kicks from " << nb << " to " << na
+     << " would move MD's a2 as much as DSMC's. Per point, MD(" << na << ") − MD(" << nb << ") against DSMC("
+     << na << ") − DSMC(" << nb << ") (both with MD's kicks); their difference, the excess, is chaos(" << na
+     << ") − chaos(" << nb << "). SEs in quadrature (the protocols' runs are independent):\n\n"
+     << "| e | nu | MD: " << na << " − " << nb << " | DSMC: " << na << " − " << nb
+     << " | excess | excess / SE | MD / DSMC |\n|---|---|---|---|---|---|---|\n";
+  int resolved = 0, compared = 0, below = 0;
+  for (const auto& pa : compare::scene_points(*a.scene))
+    for (const auto& pb : compare::scene_points(*b.scene)) {
+      if (pa.e != pb.e || pa.nu != pb.nu) continue;
+      const compare::SchemeContrast c =
+          compare::scheme_contrast(*a.scene, *a.results, pa, *b.scene, *b.results, pb);
+      if (!std::isfinite(c.excess.value)) continue;
+      const double z = c.excess.value / c.excess.standard_error;
+      // The ratio's SE to first order (delta method), shown where DSMC's change is resolved.
+      std::string ratio = "–";
+      if (std::abs(c.dsmc.value) > 3 * c.dsmc.standard_error) {
+        const double r = c.md.value / c.dsmc.value;
+        const double se =
+            std::abs(r) * std::hypot(c.md.standard_error / c.md.value, c.dsmc.standard_error / c.dsmc.value);
+        ratio = fmt(r, 3) + " ± " + fmt(se, 2);
+      }
+      md << "| " << fmt(pa.e) << " | " << fmt(pa.nu) << " | " << pm(c.md) << " | " << pm(c.dsmc) << " | "
+         << pm(c.excess) << " | " << fmt(z, 3) << " | " << ratio << " |\n";
+      ++compared;
+      if (std::abs(z) > 3) {
+        ++resolved;
+        if (c.excess.value * c.dsmc.value < 0) ++below;
+      }
+    }
+  md << "\nThe excess is beyond 3 SE at " << resolved << " of " << compared << " points";
+  if (resolved > 0) md << " (at " << below << " of them the kicks move MD less than DSMC)";
+  md << ". Where it is, the forcing bias measured in DSMC is not the forcing's effect on MD, and the "
+        "split of MD − theory is exact only with the unbiased kicks, whose forcing part is zero.\n\n";
+  return md.str();
+}
+
 }  // namespace
 
 std::string part_section(const std::string& title, const std::string& items, const compare::Scene& s,
@@ -275,6 +319,7 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
      << ". Parts that share a run (the DSMC with exact forcing in Sonine and forcing, the kicked DSMC in "
         "forcing and chaos) are correlated, so their SEs do not add in quadrature to that of MD − "
         "theory.\n\n";
+  if (runs.size() == 2) md << contrast_section(runs[0], runs[1]);
   return md.str();
 }
 

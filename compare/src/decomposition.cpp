@@ -127,6 +127,16 @@ Decomposition decompose(const Scene& s, const Point& p, const std::vector<Method
   return d;
 }
 
+SchemeContrast scheme_contrast(const Scene& a, const std::vector<MethodResult>& results_a, const Point& pa,
+                               const Scene& b, const std::vector<MethodResult>& results_b, const Point& pb) {
+  SchemeContrast c;
+  c.md = difference(a2_of(a, results_a, Method::Md, pa.index), a2_of(b, results_b, Method::Md, pb.index));
+  c.dsmc = difference(a2_of(a, results_a, Method::DsmcMatched, pa.index),
+                      a2_of(b, results_b, Method::DsmcMatched, pb.index));
+  c.excess = difference(c.md, c.dsmc);
+  return c;
+}
+
 std::vector<Column> decomposition_columns() {
   return {
       {"md_minus_theory_hs", "1",

@@ -269,6 +269,10 @@ TEST_CASE("granular reproduce writes every part's tables, figures and a report (
     // The decomposition: both protocols, every point, in the report and in comparison.csv.
     CHECK_THAT(report, Contains("MD − theory split into its causes") && Contains("| pairs | 0.5 | 0.1 |") &&
                            Contains("| sync | 0.9 | 0.2 |") && Contains("**Findings.** With pairs kicks"));
+    // Do forcing and chaos add: one row per point of both protocols (values: test_decomposition.cpp).
+    CHECK_THAT(report, Contains("**Do forcing and chaos add?**") &&
+                           Contains("| e | nu | MD: pairs − sync |") &&
+                           Contains("The excess is beyond 3 SE at ") && Contains(" of 4 points"));
     for (const char* part : {"decomposition", "decomposition-sync"}) {
       const auto rows = granular::test::csv_rows(slurp((dir / part / "comparison.csv").string()));
       REQUIRE(rows.size() == 5);

@@ -217,6 +217,34 @@ TEST_CASE("decomposition: parts, SEs in quadrature and the identity, exactly", "
   CHECK(text_cell(d, "forcing(theory)") == "1.250e-02");
 }
 
+TEST_CASE("scheme_contrast: the kick scheme's effect on MD against DSMC, exactly",
+          "[compare][decomposition]") {
+  const Scene pairs =
+      scene("theory-hs, dsmc-hs, dsmc-matched, md", "particles = 2048\nkick_scheme = pairs\n");
+  const Scene sync = scene("theory-hs, dsmc-hs, dsmc-matched, md", "particles = 2048\nkick_scheme = sync\n");
+  const auto ra = dyadic_results();  // md 3/32 (SE 0.003), dsmc-matched 9/128 (SE 0.004)
+  const std::vector<MethodResult> rb = {
+      result(Method::TheoryHs, 0.0625, 0), result(Method::DsmcHs, 0.0546875, 0.003),
+      result(Method::DsmcMatched, 0.0546875, 0.003), result(Method::Md, 0.0859375, 0.004, 2048)};
+  const Point p{0, 0.5, 0.1};
+  const SchemeContrast c = scheme_contrast(pairs, ra, p, sync, rb, p);
+  CHECK(c.md.value == 0.0078125);  // 3/32 - 11/128
+  CHECK(c.md.standard_error == Approx(0.005).epsilon(1e-15));
+  CHECK(c.dsmc.value == 0.015625);  // 9/128 - 7/128: the forcing biases' difference
+  CHECK(c.dsmc.standard_error == Approx(0.005).epsilon(1e-15));
+  CHECK(c.excess.value == -0.0078125);  // = chaos(pairs) - chaos(sync)
+  CHECK(c.excess.standard_error == Approx(std::sqrt(0.00005)).epsilon(1e-15));
+  const Decomposition da = decompose(pairs, p, ra, {}), db = decompose(sync, p, rb, {});
+  CHECK(c.excess.value == da.chaos.value - db.chaos.value);
+  CHECK(c.dsmc.value == da.forcing_bias.value - db.forcing_bias.value);
+  // A protocol without its kicked DSMC: the DSMC change and the excess are empty.
+  const Scene bare = scene("theory-hs, md", "particles = 2048\nkick_scheme = sync\n");
+  const SchemeContrast e = scheme_contrast(pairs, ra, p, bare, rb, p);
+  CHECK(e.md.value == 0.0078125);
+  CHECK(std::isnan(e.dsmc.value));
+  CHECK(std::isnan(e.excess.value));
+}
+
 TEST_CASE("decomposition: the identity holds to rounding for arbitrary values", "[compare][decomposition]") {
   const Scene s = scene("theory-hs, dsmc-hs, dsmc-matched, md");
   std::mt19937_64 rng(19);

@@ -68,6 +68,24 @@ struct Decomposition {
 Decomposition decompose(const Scene& s, const Point& p, const std::vector<MethodResult>& results,
                         const DecompositionInputs& in);
 
+/// How the kick scheme moves MD and DSMC at one point: protocol a against
+/// protocol b (the same (e, nu) under two kick schemes, e.g. pairs against
+/// sync; docs/physics.md, "Decomposition of MD - theory", "Do forcing and
+/// chaos add?"):
+///   md     = a2(md, a) - a2(md, b)
+///   dsmc   = a2(dsmc-matched, a) - a2(dsmc-matched, b)  (= forcing(a) - forcing(b))
+///   excess = md - dsmc                                    (= chaos(a) - chaos(b))
+/// The excess is zero when the forcing bias measured in DSMC adds to the
+/// molecular-chaos failure in MD. SEs in quadrature: the two protocols' runs
+/// are independent (other kicks; with equal seeds they decorrelate in the
+/// transient). NaN where a method is absent, failed or not run.
+struct SchemeContrast {
+  Estimate md;
+  Estimate dsmc;
+  Estimate excess;
+};
+SchemeContrast scheme_contrast(const Scene& a, const std::vector<MethodResult>& results_a, const Point& pa,
+                               const Scene& b, const std::vector<MethodResult>& results_b, const Point& pb);
 /// A part's cell: the number, or an empty cell when it is not available
 /// (NaN: a method absent, failed or not run, a fit not matching).
 Cell part_cell(double x);
