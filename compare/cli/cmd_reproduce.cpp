@@ -220,6 +220,12 @@ std::string run_parts(const std::vector<PartScene>& scenes,
     for (const auto& o : scenes[k].overrides) command += " --set " + o;
     report << report::part_section(part.title, part.items, s, results, wall, reused, command);
   }
+  // MD's tail at the reference size (fig-correlations) against DSMC's (fig-distribution).
+  for (std::size_t m = 0; m < scenes.size(); ++m)
+    for (std::size_t d = 0; d < scenes.size(); ++d)
+      if (scenes[m].scene.name == "fig-correlations" && scenes[d].scene.name == "fig-distribution")
+        report << report::tail_across_section(scenes[m].scene, all_results[m], scenes[d].scene,
+                                              all_results[d]);
   std::vector<report::DecompositionRun> runs;
   for (std::size_t k = 0; k < scenes.size(); ++k)
     if (scenes[k].part >= first_decomposition_part)

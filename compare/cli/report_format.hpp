@@ -69,4 +69,12 @@ std::string structure_factor_section(const std::vector<compare::MethodResult>& r
 /// crosses 1.75, MD - DSMC in combined SE, and the verdict (report_tail.cpp).
 std::string tail_section(const compare::Scene& s, const std::vector<compare::MethodResult>& rs);
 
+/// MD's tail in one part (fig-correlations: the reference boxes) against the
+/// DSMC of another (fig-distribution) at the same e, in the deepest window
+/// below both reaches; "" when no point has both (report_tail.cpp).
+std::string tail_across_section(const compare::Scene& md_scene,
+                                const std::vector<compare::MethodResult>& md_rs,
+                                const compare::Scene& dsmc_scene,
+                                const std::vector<compare::MethodResult>& dsmc_rs);
+
 }  // namespace granular::cli::report

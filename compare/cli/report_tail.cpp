@@ -2,7 +2,8 @@
 // docs/physics.md, "High-energy tail"): the fits of every run in every window
 // against theory (compare/tail.hpp, TailResult of the runner), the local
 // exponent b(c) for the crossover, MD - DSMC in combined SE, and a verdict
-// worded from these numbers.
+// worded from these numbers; and MD's tail of one part (the reference boxes
+// of fig-correlations) against the DSMC of another (fig-distribution).
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -158,7 +159,32 @@ std::string run_verdicts(const std::vector<Deepest>& runs) {
   return md.str();
 }
 
-// MD - DSMC in b and A_asym, in combined SE, over the windows below both reaches.
+// One MD run against one DSMC run in b and A_asym, in combined SE, over the
+// windows below both reaches (the same requested windows, index by index).
+struct TailContrast {
+  int windows = 0, beyond_b = 0, beyond_A = 0;
+  const compare::TailWindowFit *md = nullptr, *dsmc = nullptr;  ///< the deepest common window
+  double nb() const { return (md->free->b - dsmc->free->b) / std::hypot(md->free->b_se, dsmc->free->b_se); }
+  double nA() const { return (md->asym->A - dsmc->asym->A) / std::hypot(md->asym->A_se, dsmc->asym->A_se); }
+};
+TailContrast tail_contrast(const compare::MethodResult& a, const compare::MethodResult& b) {
+  TailContrast c;
+  const double reach =
+      std::min(compare::tail_reach(a.tail.total(), 100), compare::tail_reach(b.tail.total(), 100));
+  for (std::size_t k = 0; k < std::min(a.tail.fits.size(), b.tail.fits.size()); ++k) {
+    const auto &x = a.tail.fits[k], &y = b.tail.fits[k];
+    if (!x.free || !y.free || !x.asym || !y.asym || x.free->c_max > reach * (1 + 1e-12) ||
+        y.free->c_max > reach * (1 + 1e-12))
+      continue;
+    ++c.windows;
+    c.md = &x, c.dsmc = &y;
+    if (std::abs(c.nb()) > 3) ++c.beyond_b;
+    if (std::abs(c.nA()) > 3) ++c.beyond_A;
+  }
+  return c;
+}
+
+// MD - DSMC at each point of a scene that runs both.
 std::string md_minus_dsmc(const compare::Scene& s, const std::vector<compare::MethodResult>& rs) {
   std::ostringstream md;
   int windows = 0, beyond_b = 0, beyond_A = 0;
@@ -166,27 +192,13 @@ std::string md_minus_dsmc(const compare::Scene& s, const std::vector<compare::Me
   for (const auto& p : compare::scene_points(s)) {
     const auto *a = find(rs, Method::Md, p.index), *b = find(rs, Method::DsmcHs, p.index);
     if (!a || !b || !a->tail.measured || !b->tail.measured) continue;
-    const double reach =
-        std::min(compare::tail_reach(a->tail.total(), 100), compare::tail_reach(b->tail.total(), 100));
-    const compare::TailWindowFit *wa = nullptr, *wb = nullptr;
-    for (std::size_t k = 0; k < std::min(a->tail.fits.size(), b->tail.fits.size()); ++k) {
-      const auto &x = a->tail.fits[k], &y = b->tail.fits[k];
-      if (!x.free || !y.free || !x.asym || !y.asym || x.free->c_max > reach * (1 + 1e-12) ||
-          y.free->c_max > reach * (1 + 1e-12))
-        continue;
-      ++windows;
-      const double nb = (x.free->b - y.free->b) / std::hypot(x.free->b_se, y.free->b_se);
-      const double nA = (x.asym->A - y.asym->A) / std::hypot(x.asym->A_se, y.asym->A_se);
-      if (std::abs(nb) > 3) ++beyond_b;
-      if (std::abs(nA) > 3) ++beyond_A;
-      wa = &x, wb = &y;
-    }
-    if (!wa) continue;
-    per_point << "e = " << fmt(p.e) << " in " << fmt(wa->free->c_min, 3) << "–" << fmt(wa->free->c_max, 3)
-              << ": Δb = " << fmt(wa->free->b - wb->free->b, 3) << " ("
-              << fmt((wa->free->b - wb->free->b) / std::hypot(wa->free->b_se, wb->free->b_se), 2)
-              << " SE), ΔA_asym = " << fmt(wa->asym->A - wb->asym->A, 3) << " ("
-              << fmt((wa->asym->A - wb->asym->A) / std::hypot(wa->asym->A_se, wb->asym->A_se), 2) << " SE); ";
+    const TailContrast c = tail_contrast(*a, *b);
+    windows += c.windows, beyond_b += c.beyond_b, beyond_A += c.beyond_A;
+    if (!c.md) continue;
+    per_point << "e = " << fmt(p.e) << " in " << fmt(c.md->free->c_min, 3) << "–" << fmt(c.md->free->c_max, 3)
+              << ": Δb = " << fmt(c.md->free->b - c.dsmc->free->b, 3) << " (" << fmt(c.nb(), 2)
+              << " SE), ΔA_asym = " << fmt(c.md->asym->A - c.dsmc->asym->A, 3) << " (" << fmt(c.nA(), 2)
+              << " SE); ";
   }
   md << "MD − DSMC (combined SE, windows below both reaches): b differs by more than 3 SE in " << beyond_b
      << " of " << windows << " windows, A_asym in " << beyond_A << " of " << windows
@@ -206,6 +218,47 @@ std::string tail_section(const compare::Scene& s, const std::vector<compare::Met
   md += "\n**Tail verdict.** " + run_verdicts(deepest) + "Crossover: " + crossover;
   if (s.has(Method::Md) && s.has(Method::DsmcHs)) md += md_minus_dsmc(s, rs);
   return md + "\n\n";
+}
+
+std::string tail_across_section(const compare::Scene& md_scene,
+                                const std::vector<compare::MethodResult>& md_rs,
+                                const compare::Scene& dsmc_scene,
+                                const std::vector<compare::MethodResult>& dsmc_rs) {
+  std::ostringstream md, rows;
+  int compared = 0, beyond = 0;
+  for (const auto& p : compare::scene_points(md_scene)) {
+    const auto* a = find(md_rs, Method::Md, p.index);
+    if (!a || a->failed || !a->tail.measured) continue;
+    // The homogeneous Enskog-Boltzmann f(c) does not depend on nu: DSMC at the same e.
+    const compare::MethodResult* b = nullptr;
+    for (const auto& q : compare::scene_points(dsmc_scene))
+      if (q.e == p.e && !b)
+        if (const auto* r = find(dsmc_rs, Method::DsmcHs, q.index); r && !r->failed && r->tail.measured)
+          b = r;
+    if (!b) continue;
+    const TailContrast c = tail_contrast(*a, *b);
+    if (!c.md) continue;
+    ++compared;
+    if (std::abs(c.nA()) > 3) ++beyond;
+    rows << "| " << fmt(p.e) << " | " << fmt(p.nu) << " | " << a->particles << " | "
+         << fmt(c.md->free->c_min, 3) << "–" << fmt(c.md->free->c_max, 3) << " | " << fmt(c.md->asym->A, 5)
+         << " ± " << fmt(c.md->asym->A_se, 2) << " | " << fmt(c.dsmc->asym->A, 5) << " ± "
+         << fmt(c.dsmc->asym->A_se, 2) << " | " << fmt(c.md->asym->A - c.dsmc->asym->A, 3) << " ("
+         << fmt(c.nA(), 3) << " SE) | " << fmt(c.md->free->b - c.dsmc->free->b, 3) << " (" << fmt(c.nb(), 2)
+         << " SE) |\n";
+  }
+  if (compared == 0) return "";
+  md << "### The MD tail of `" << md_scene.name << "` against the DSMC of `" << dsmc_scene.name << "`\n\n"
+     << "MD's tail in the boxes of `" << md_scene.name
+     << "` against DSMC's (exact white noise) at the same e: "
+     << "the homogeneous Enskog–Boltzmann f(c) does not depend on nu, so one DSMC run per e serves every "
+        "density. The deepest window below both reaches; A_asym with b = 3/2 held, combined SE:\n\n"
+     << "| e | nu | N (MD) | window | A_asym MD | A_asym DSMC | MD − DSMC | Δb (free fits) |\n"
+     << "|---|---|---|---|---|---|---|---|\n"
+     << rows.str() << "\nA_asym(MD) differs from DSMC's by more than 3 SE at " << beyond << " of " << compared
+     << " points: a more populated (A lower) or emptier MD tail is a failure of molecular chaos in the "
+        "tail.\n\n";
+  return md.str();
 }
 
 }  // namespace granular::cli::report

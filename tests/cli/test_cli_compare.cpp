@@ -369,6 +369,54 @@ TEST_CASE("granular reproduce writes every part's tables, figures and a report (
   fs::remove_all(dir);
 }
 
+TEST_CASE("granular reproduce: MD's tail of fig-correlations against the DSMC of fig-distribution",
+          "[cli][reproduce][tail]") {
+  // Small scale at one point, MD N = 10,000 so that a window lies below both
+  // reaches (~8 s). The row's numbers are those of the two parts' tail_fit.csv.
+  const fs::path dir = fresh_dir("tail-across");
+  const auto r = run_command(exe + " reproduce --jobs 2 --parts fig-distribution,fig-correlations --out " +
+                             dir.string() +
+                             " --set scene.e=0.5 --set scene.nu=0.2 --set sampling.transient=5"
+                             " --set md.particles=10000");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const std::string report = slurp((dir / "report.md").string());
+  REQUIRE_THAT(report,
+               Contains("### The MD tail of `fig-correlations` against the DSMC of `fig-distribution`"));
+  // The deepest window below both reaches, and A_asym of each part there.
+  auto a_asym = [&](const char* part, const char* method, double& c_max, double& se) {
+    const auto rows = granular::test::csv_rows(slurp((dir / part / "tail_fit.csv").string()));
+    double best = std::nan(""), chosen = c_max;
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+      using granular::test::csv_cell;
+      if (csv_cell(rows, i, "method") != method) continue;
+      const double hi = std::stod(csv_cell(rows, i, "c_max")),
+                   reach = std::stod(csv_cell(rows, i, "c_reach"));
+      const double A = std::stod(csv_cell(rows, i, "A_asym")), b = std::stod(csv_cell(rows, i, "b"));
+      if (hi <= reach * (1 + 1e-12) && std::isfinite(A) && std::isfinite(b) && hi <= c_max * (1 + 1e-12)) {
+        best = A;
+        se = std::stod(csv_cell(rows, i, "A_asym_se"));
+        chosen = hi;
+      }
+    }
+    c_max = chosen;
+    return best;
+  };
+  double c_max = 1e9, se_md = 0, se_dsmc = 0;
+  // MD's reach is the smaller one: its deepest window bounds DSMC's.
+  const double md = a_asym("fig-correlations", "md", c_max, se_md);
+  const double dsmc = a_asym("fig-distribution", "dsmc-hs", c_max, se_dsmc);
+  REQUIRE(std::isfinite(md));
+  REQUIRE(std::isfinite(dsmc));
+  std::ostringstream diff, z;
+  diff.precision(3);
+  z.precision(3);
+  diff << md - dsmc;
+  z << (md - dsmc) / std::hypot(se_md, se_dsmc);  // combined SE
+  CHECK_THAT(report, Contains("| 0.5 | 0.2 | 10000 | ") && Contains(diff.str() + " (" + z.str() + " SE)"));
+  CHECK_THAT(report, Contains("A_asym(MD) differs from DSMC's by more than 3 SE at "));
+}
+
 TEST_CASE("Progress option writes one line per finished task to a non-terminal stderr", "[cli][compare]") {
   const auto quiet = run_command(exe + " compare quick --set scene.methods=theory-hs --format csv");
   REQUIRE(quiet.exit_code == 0);
