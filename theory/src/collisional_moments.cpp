@@ -38,21 +38,30 @@ namespace detail {
 // So the quadrature is exact up to rounding. The e-dependence enters through
 // z1'^2 = [(w+u)^2 - 2 delta u (w+u) + delta^2 u^2]/2, delta = 1-e, so each
 // coefficient is a polynomial of degree 2p in delta, computed once.
+// The u nodes and weights for int_0^inf u e^{-u^2} h(u) du with nt nodes of
+// each Laguerre rule: with t = u^2, the even part of h is a polynomial in t
+// (weight e^{-t}/2, alpha = 0) and the odd part u q(t) (weight t^{1/2}
+// e^{-t}/2, alpha = 1/2); each node stands at +u and -u, so that h is
+// evaluated as it is (see above).
+static GaussRule half_line_u_rule(int nt) {
+  const GaussRule r0 = gauss_laguerre(nt, 0.0), rh = gauss_laguerre(nt, 0.5);
+  GaussRule u;
+  for (int i = 0; i < nt; ++i) {
+    const double r = std::sqrt(r0.x[i]);
+    u.x.push_back(r), u.w.push_back(0.25 * r0.w[i]);
+    u.x.push_back(-r), u.w.push_back(0.25 * r0.w[i]);
+    const double q = std::sqrt(rh.x[i]);
+    u.x.push_back(q), u.w.push_back(0.25 * rh.w[i] / q);
+    u.x.push_back(-q), u.w.push_back(-0.25 * rh.w[i] / q);
+  }
+  return u;
+}
+
 HardSphereTable compute_hard_sphere_table(int K, int extra_nodes) {
   const GaussRule rs = gauss_laguerre(K + 1 + extra_nodes, 0.0);
   const GaussRule rw = gauss_hermite(3 * K + 1 + extra_nodes);
   const int nt = (3 * K + 2) / 2 + extra_nodes;
-  const GaussRule r0 = gauss_laguerre(nt, 0.0), rh = gauss_laguerre(nt, 0.5);
-  // u nodes and weights for int_0^inf u e^{-u^2} h(u) du (see above).
-  std::vector<double> uu, wu;
-  for (int i = 0; i < nt; ++i) {
-    const double r = std::sqrt(r0.x[i]);
-    uu.push_back(r), wu.push_back(0.25 * r0.w[i]);
-    uu.push_back(-r), wu.push_back(0.25 * r0.w[i]);
-    const double q = std::sqrt(rh.x[i]);
-    uu.push_back(q), wu.push_back(0.25 * rh.w[i] / q);
-    uu.push_back(-q), wu.push_back(-0.25 * rh.w[i] / q);
-  }
+  const auto [uu, wu] = half_line_u_rule(nt);
 
   HardSphereTable tab;
   tab.K = K;
@@ -168,16 +177,7 @@ std::vector<double> hard_sphere_rate_coefficients(int K, int extra_nodes) {
   const GaussRule rs = gauss_laguerre(K + 1 + extra_nodes, 0.0);
   const GaussRule rw = gauss_hermite(2 * K + 1 + extra_nodes);
   const int nt = K + 1 + extra_nodes;
-  const GaussRule r0 = gauss_laguerre(nt, 0.0), rh = gauss_laguerre(nt, 0.5);
-  std::vector<double> uu, wu;
-  for (int i = 0; i < nt; ++i) {
-    const double r = std::sqrt(r0.x[i]);
-    uu.push_back(r), wu.push_back(0.25 * r0.w[i]);
-    uu.push_back(-r), wu.push_back(0.25 * r0.w[i]);
-    const double q = std::sqrt(rh.x[i]);
-    uu.push_back(q), wu.push_back(0.25 * rh.w[i] / q);
-    uu.push_back(-q), wu.push_back(-0.25 * rh.w[i] / q);
-  }
+  const auto [uu, wu] = half_line_u_rule(nt);
   const std::size_t n1 = static_cast<std::size_t>(K) + 1;
   std::vector<double> psi(n1 * n1, 0.0), b1(n1), b2(n1), tmp(n1);
   const double inv_sqrt2 = 1.0 / std::numbers::sqrt2;
