@@ -5,22 +5,15 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <random>
 #include <vector>
 
 #include "granular/compare/correlations.hpp"
+#include "ideal_gas_snapshot.hpp"
 
 int main(int argc, char** argv) {
   const std::size_t n = argc > 1 ? std::strtoul(argv[1], nullptr, 10) : 477500;
   const double L = 105.3;
-  std::mt19937_64 rng(1);
-  std::uniform_real_distribution<double> u(0.0, L);
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::vector<std::array<double, 3>> p(n), v(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    p[i] = {u(rng), u(rng), u(rng)};
-    v[i] = {g(rng), g(rng), g(rng)};
-  }
+  const auto [p, v] = granular::compare::bench::ideal_gas_snapshot(n, L);
   std::printf("N = %zu, L = %.1f, r_max = 30, dr = 0.1053\n", n, L);
   std::printf("%10s %14s %18s\n", "M", "seconds", "pairs(r<30)/snap");
   for (std::size_t m : {500ul, 2000ul, 8000ul}) {

@@ -8,23 +8,16 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <random>
 #include <vector>
 
 #include "granular/compare/structure_factors.hpp"
+#include "ideal_gas_snapshot.hpp"
 
 int main(int argc, char** argv) {
   const std::size_t n = argc > 1 ? std::strtoul(argv[1], nullptr, 10) : 477500;
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 5;
   const double L = 105.3;
-  std::mt19937_64 rng(1);
-  std::uniform_real_distribution<double> u(0.0, L);
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::vector<std::array<double, 3>> p(n), v(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    p[i] = {u(rng), u(rng), u(rng)};
-    v[i] = {g(rng), g(rng), g(rng)};
-  }
+  const auto [p, v] = granular::compare::bench::ideal_gas_snapshot(n, L);
   granular::compare::StructureFactorAccumulator acc({.box = L});
   std::vector<double> t;
   for (int r = 0; r < repeats; ++r) {
