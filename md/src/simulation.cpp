@@ -286,6 +286,10 @@ void Simulation::run_until(double t) {
 void Simulation::run_collisions(std::uint64_t count) {
   Impl& m = *impl_;
   m.loop(inf, m.cnt.collisions + count);
+  // Not when interrupted, as run_until: bringing every particle to now is
+  // a rounding step that the uninterrupted run does not take, so a resume
+  // from a checkpoint written here would not continue bit for bit.
+  if (m.was_interrupted) return;
   m.sync_all();
 }
 

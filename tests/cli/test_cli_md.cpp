@@ -52,17 +52,22 @@ TEST_CASE("granular md --resume after a stop gives the uninterrupted numbers bit
   const std::string ck = tmp("ck");
   const auto full = run_command(exe + small + " --format json");
   REQUIRE(full.exit_code == 0);
-  // Stop in the middle of the sampling (the transient is ~1250 collisions).
-  const auto part = run_command(exe + small + " --format json --checkpoint " + ck + " --max-collisions 2200");
-  CHECK(part.exit_code == 3);
-  CHECK(part.out.empty());
-  CHECK_THAT(part.err, Contains("--resume"));
-  const auto rest = run_command(exe + small + " --format json --checkpoint " + ck + " --resume");
-  REQUIRE(rest.exit_code == 0);
-  auto a = first_row(full.out), b = first_row(rest.out);
-  a.erase("seconds"), b.erase("seconds");
-  CHECK(a == b);
-  std::remove(ck.c_str());
+  // Stopped in the middle of the transient (~1250 collisions; a stop there
+  // once brought every particle to the stop time, a rounding step the
+  // uninterrupted run does not take) and of the sampling.
+  for (const char* stop : {"600", "2200"}) {
+    const auto part =
+        run_command(exe + small + " --format json --checkpoint " + ck + " --max-collisions " + stop);
+    CHECK(part.exit_code == 3);
+    CHECK(part.out.empty());
+    CHECK_THAT(part.err, Contains("--resume"));
+    const auto rest = run_command(exe + small + " --format json --checkpoint " + ck + " --resume");
+    REQUIRE(rest.exit_code == 0);
+    auto a = first_row(full.out), b = first_row(rest.out);
+    a.erase("seconds"), b.erase("seconds");
+    CHECK(a == b);
+    std::remove(ck.c_str());
+  }
 }
 
 TEST_CASE("granular md --xyz writes extended XYZ frames", "[cli][md][xyz]") {

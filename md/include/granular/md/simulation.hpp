@@ -95,7 +95,9 @@ class Simulation {
   /// Processes every event up to time t, then brings all particles to t.
   void run_until(double t);
   /// Processes events until `count` more collisions have happened, then
-  /// brings all particles to the time of the last one.
+  /// brings all particles to the time of the last one (not when the stop
+  /// flag ended it, as run_until: the state is then left as the last event
+  /// left it, so that a checkpoint resumes bit for bit).
   void run_collisions(std::uint64_t count);
   /// The state now, and averages over the window since the last snapshot();
   /// starts a new window.
