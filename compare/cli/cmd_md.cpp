@@ -51,6 +51,9 @@ struct Progress {
   int phase = 0;  // 0 transient, 1 sampling
   double t0 = 0, dt = 0;
   double step = 0;  // kick step for the snapshot offsets (compare/snapshot_phase.hpp); 0: none
+  // The coarse transient (--transient-kick-ratio; 0: none), the run's own
+  // kick ratio and the settle [collision times], kept for a resume.
+  double coarse_ratio = 0, sampling_ratio = 0, settle = 0;
   int done = 0;
   std::uint64_t xyz_bytes = 0;
   std::vector<double> values;  // n_obs per finished snapshot
@@ -58,8 +61,9 @@ struct Progress {
   std::string encode() const {
     std::ostringstream os;
     os.precision(17);
-    os << "md-progress 2 " << phase << ' ' << std::hexfloat << t0 << ' ' << dt << ' ' << step << ' '
-       << std::dec << done << ' ' << xyz_bytes << ' ' << values.size();
+    os << "md-progress 3 " << phase << ' ' << std::hexfloat << t0 << ' ' << dt << ' ' << step << ' '
+       << coarse_ratio << ' ' << sampling_ratio << ' ' << settle << ' ' << std::dec << done << ' '
+       << xyz_bytes << ' ' << values.size();
     for (double v : values) os << ' ' << std::hexfloat << v;
     return os.str();
   }
@@ -69,15 +73,19 @@ struct Progress {
     int version = 0;
     Progress p;
     std::size_t n = 0;
-    std::string t0, dt, step = "0";
+    std::string t0, dt, step = "0", coarse = "0", sampling = "0", settle = "0";
     is >> tag >> version >> p.phase >> t0 >> dt;
-    if (version == 2) is >> step;  // version 1 (no snapshot offsets) resumes without them
+    if (version >= 2) is >> step;  // version 1 (no snapshot offsets) resumes without them
+    if (version >= 3) is >> coarse >> sampling >> settle;  // earlier versions: no coarse transient
     is >> p.done >> p.xyz_bytes >> n;
-    if (!is || tag != "md-progress" || (version != 1 && version != 2))
+    if (!is || tag != "md-progress" || version < 1 || version > 3)
       throw std::runtime_error("checkpoint carries no md run progress");
     p.t0 = std::strtod(t0.c_str(), nullptr);
     p.dt = std::strtod(dt.c_str(), nullptr);
     p.step = std::strtod(step.c_str(), nullptr);
+    p.coarse_ratio = std::strtod(coarse.c_str(), nullptr);
+    p.sampling_ratio = std::strtod(sampling.c_str(), nullptr);
+    p.settle = std::strtod(settle.c_str(), nullptr);
     p.values.resize(n);
     for (auto& v : p.values) {
       std::string x;
@@ -110,7 +118,7 @@ void write_xyz_frame(std::ostream& os, const md::Snapshot& s) {
 /// The command line of `granular md`.
 struct MdOptions {
   double e = 0.9, nu = 0, box = 0, forcing = 1, interval = 10, transient = 50, kick_interval = 0, tc = 0,
-         run_time = 0, kick_ratio = 10, collapse_ratio = 100;
+         run_time = 0, kick_ratio = 10, collapse_ratio = 100, transient_kick_ratio = 0, transient_settle = 20;
   std::uint64_t particles = 0, seed = 1, max_collisions = 0, kicked = 0;
   int snapshots = 50;
   std::string format_text, checkpoint, xyz, scheme_text, lattice_text;
@@ -151,6 +159,12 @@ bool parse_md_options(const std::vector<std::string>& args, std::ostream& out, M
       "mean kick interval per particle [t], >= 0 (0: automatic, 1/(R nu_coll), re-estimated as nu_coll "
       "changes)")("kick-ratio", po::value(&o.kick_ratio)->default_value(10.0)->value_name("R"),
                   "automatic kick interval: R kicks per mean collision time [1], > 0")(
+      "transient-kick-ratio", po::value(&o.transient_kick_ratio)->default_value(0.0)->value_name("R"),
+      "kick ratio of the transient but for its last --transient-settle collision times, in [0, 1e6] (0: "
+      "the whole transient at --kick-ratio). A coarse transient is cheaper (the kicks are most of a forced "
+      "run) and reaches the same hydrodynamic state; automatic kick interval only")(
+      "transient-settle", po::value(&o.transient_settle)->default_value(20.0)->value_name("X"),
+      "with --transient-kick-ratio: the end of the transient at --kick-ratio [collision times], >= 0")(
       "kick-scheme", po::value(&o.scheme_text)->default_value("sync")->value_name("S"),
       "sync: every particle kicked at once, kick-interval apart, mean kick removed (a2 biased by "
       "c(e)/R^2, c = 0.003 at e = 0.1); pairs: random pairs kicked +w/-w at Poisson times (the reference "
@@ -216,6 +230,21 @@ void check_run_options(const MdOptions& o) {
   if (!(o.kick_interval == 0 || (o.kick_interval >= 1e-9 && std::isfinite(o.kick_interval))))
     throw compare::UsageError("--kick-interval = " + compare::format_double(o.kick_interval) +
                               " is outside [1e-9, inf) (or 0: automatic)");
+  if (!(o.transient_kick_ratio >= 0 && o.transient_kick_ratio <= 1e6))
+    throw compare::UsageError("--transient-kick-ratio = " + compare::format_double(o.transient_kick_ratio) +
+                              " is outside [0, 1e6] (0: off)");
+  if (!(o.transient_settle >= 0) || !std::isfinite(o.transient_settle))
+    throw compare::UsageError("--transient-settle must be >= 0");
+  if (o.transient_kick_ratio > 0 && !o.resume) {
+    if (o.kick_interval > 0)
+      throw compare::UsageError(
+          "--transient-kick-ratio changes the automatic kick interval: it excludes "
+          "--kick-interval");
+    if (o.run_time > 0 || !(o.forcing > 0))
+      throw compare::UsageError(
+          "--transient-kick-ratio applies to forced runs with a transient (not "
+          "--run-time, not --forcing 0)");
+  }
 }
 
 /// The engine parameters of a new run (not --resume), every range checked.
@@ -335,6 +364,9 @@ class XyzOutput {
 std::unique_ptr<md::Simulation> open_simulation(const MdOptions& o, Progress& prog) {
   if (!o.resume) {
     const md::Params p = new_run_params(o);
+    prog.coarse_ratio = o.transient_kick_ratio;
+    prog.sampling_ratio = o.kick_ratio;
+    prog.settle = o.transient_settle;
     check_output_paths(o);
     compare::require_memory("--particles " + std::to_string(o.particles), 128.0 * double(o.particles));
     return std::make_unique<md::Simulation>(p);
@@ -388,7 +420,11 @@ struct MdRun {
       if (tty || lines)
         std::cerr << "granular md: transient (" << target << " collisions)..." << (lines ? "\n" : "")
                   << std::flush;
-      const std::optional<md::Snapshot> s = engine.transient(target);  // starts the first window
+      const double half_n = double(sim.params().particles) / 2;
+      const std::optional<md::Snapshot> s =  // starts the first window
+          engine.transient(target, {.ratio = prog.coarse_ratio,
+                                    .sampling_ratio = prog.sampling_ratio,
+                                    .settle = static_cast<std::uint64_t>(prog.settle * half_n)});
       if (!s) return false;
       // The interval is in collision times measured over the transient: a
       // transient without collisions (--transient 0) would give an endless run.

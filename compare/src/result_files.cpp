@@ -186,6 +186,10 @@ json method_settings(const Scene& s, Method m) {
       // Only when set, so that results stored before these keys stay valid.
       if (s.md.random_pairs) j["md.kick_scheme"] = "pairs";
       if (s.md.kicked_particles != 0) j["md.kicked_particles"] = s.md.kicked_particles;
+      if (s.md.transient_kick_ratio > 0) {
+        j["md.transient_kick_ratio"] = s.md.transient_kick_ratio;
+        j["md.transient_settle"] = s.md.transient_settle;
+      }
       break;
   }
   return j;
@@ -425,6 +429,8 @@ std::string scene_to_json(const Scene& s) {
   j["md"] = {{"particles", s.md.particles ? json(*s.md.particles) : json(nullptr)},
              {"box", s.md.box ? json(*s.md.box) : json(nullptr)},
              {"kick_ratio", s.md.kick_ratio},
+             {"transient_kick_ratio", s.md.transient_kick_ratio},
+             {"transient_settle_collision_times", s.md.transient_settle},
              {"tc", s.md.tc}};
   return j.dump(2);
 }

@@ -125,8 +125,11 @@ MethodResult run_md(const Scene& s, const Task& t) {
   // collision times, the collision time measured over the transient.
   const std::uint64_t N = p.particles;
   MdSampler engine(sim);
-  const std::optional<md::Snapshot> first =
-      engine.transient(static_cast<std::uint64_t>(s.sampling.transient * static_cast<double>(N) / 2.0));
+  const std::optional<md::Snapshot> first = engine.transient(
+      static_cast<std::uint64_t>(s.sampling.transient * static_cast<double>(N) / 2.0),
+      {.ratio = s.md.transient_kick_ratio,
+       .sampling_ratio = s.md.kick_ratio,
+       .settle = static_cast<std::uint64_t>(s.md.transient_settle * static_cast<double>(N) / 2.0)});
   if (!first) throw Interrupted("interrupted");
   if (!(first->collision_frequency > 0) || !std::isfinite(first->collision_frequency))
     throw std::runtime_error(

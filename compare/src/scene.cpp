@@ -94,6 +94,13 @@ const std::vector<SceneKey>& scene_keys() {
       {"md.kick_ratio", "real", "10", "1", "(0, 1e6]",
        "kick ratio R: kicks per particle per mean collision time (kick interval 1/(R nu_coll)); replaces "
        "md.kick_interval = 1/R"},
+      {"md.transient_kick_ratio", "real", "0", "1", "0 or (0, 1e6]",
+       "kick ratio of the transient but for its last md.transient_settle collision times, which run at "
+       "md.kick_ratio: a coarse transient is cheaper (the kicks are most of a forced run's cost) and reaches "
+       "the same hydrodynamic state (0: the whole transient at md.kick_ratio)"},
+      {"md.transient_settle", "real", "20", "collision times", "[0, inf)",
+       "the end of the transient that runs at md.kick_ratio after md.transient_kick_ratio, so that a2 and T "
+       "settle at the sampling's forcing"},
       {"md.kick_scheme", "text", "sync", "", "sync pairs",
        "MD kicks: synchronous steps (all particles, or md.kicked_particles per step) or random pairs at "
        "Poisson times; dsmc-matched uses the same"},
@@ -404,6 +411,8 @@ Scene parse_scene(const std::string& text, const std::string& origin,
   // At most 1e6 kicks per collision time, as `granular md --kick-ratio`: beyond, a run is all kicks.
   s.md.kick_ratio = r.real("md.kick_ratio", 0.0, 1e6, true, false);
   s.md.tc = r.real("md.tc", 0.0, inf, false, true);
+  s.md.transient_kick_ratio = r.real("md.transient_kick_ratio", 0.0, 1e6, false, false);
+  s.md.transient_settle = r.real("md.transient_settle", 0.0, inf, false, true);
   const std::string kick_scheme = r.text("md.kick_scheme");
   if (kick_scheme != "sync" && kick_scheme != "pairs")
     r.fail("md.kick_scheme", "'" + kick_scheme + "' is not one of sync, pairs");

@@ -238,6 +238,10 @@ void bind_md(py::module_ m) {
           },
           (std::string("State now and window averages since the last snapshot, as a dict. ") + view_note)
               .c_str())
+      .def("set_kick_frequency_ratio", &md::Simulation::set_kick_frequency_ratio, py::arg("R"),
+           "Change the kick ratio R from now on (a coarse transient before fine sampling): the automatic "
+           "kick interval is scaled by R_old/R at once; the same R again changes nothing. Raises ValueError "
+           "for R outside (0, inf) or with a fixed kick_interval.")
       .def("validate_state", &md::Simulation::validate_state,
            "Invariant check (no overlap, cells, calendar, energy); raises RuntimeError.")
       .def("checkpoint", &md::Simulation::save_checkpoint, py::arg("path"), py::arg("extra") = "",

@@ -26,6 +26,25 @@ const std::string small =
 std::string tmp(const char* tag) { return "/tmp/granular_cli_md_" + std::to_string(::getpid()) + "_" + tag; }
 
 nlohmann::json first_row(const std::string& json_text) { return nlohmann::json::parse(json_text)["rows"][0]; }
+
+// Runs `args` stopped (as by SIGINT) after `stop` collisions with a
+// checkpoint, then `resume_args --resume`, and checks the result row
+// against that of the uninterrupted run, bit for bit but for the seconds.
+void check_resume(const std::string& args, const std::string& resume_args, const char* stop,
+                  const std::string& uninterrupted) {
+  const std::string ck = tmp("resume");
+  const auto part =
+      run_command(exe + args + " --format json --checkpoint " + ck + " --max-collisions " + stop);
+  CHECK(part.exit_code == 3);
+  CHECK(part.out.empty());
+  CHECK_THAT(part.err, Contains("--resume"));
+  const auto rest = run_command(exe + resume_args + " --format json --checkpoint " + ck + " --resume");
+  REQUIRE(rest.exit_code == 0);
+  auto a = first_row(uninterrupted), b = first_row(rest.out);
+  a.erase("seconds"), b.erase("seconds");
+  CHECK(a == b);
+  std::remove(ck.c_str());
+}
 }  // namespace
 
 TEST_CASE("granular md prints the DSMC columns plus kicks and pressure", "[cli][md]") {
@@ -49,25 +68,28 @@ TEST_CASE("granular md prints the DSMC columns plus kicks and pressure", "[cli][
 
 TEST_CASE("granular md --resume after a stop gives the uninterrupted numbers bit for bit",
           "[cli][md][checkpoint]") {
-  const std::string ck = tmp("ck");
   const auto full = run_command(exe + small + " --format json");
   REQUIRE(full.exit_code == 0);
   // Stopped in the middle of the transient (~1250 collisions; a stop there
   // once brought every particle to the stop time, a rounding step the
   // uninterrupted run does not take) and of the sampling.
-  for (const char* stop : {"600", "2200"}) {
-    const auto part =
-        run_command(exe + small + " --format json --checkpoint " + ck + " --max-collisions " + stop);
-    CHECK(part.exit_code == 3);
-    CHECK(part.out.empty());
-    CHECK_THAT(part.err, Contains("--resume"));
-    const auto rest = run_command(exe + small + " --format json --checkpoint " + ck + " --resume");
-    REQUIRE(rest.exit_code == 0);
-    auto a = first_row(full.out), b = first_row(rest.out);
-    a.erase("seconds"), b.erase("seconds");
-    CHECK(a == b);
-    std::remove(ck.c_str());
-  }
+  for (const char* stop : {"600", "2200"}) check_resume(small, small, stop, full.out);
+}
+
+TEST_CASE("granular md --transient-kick-ratio: resumed in either part of the transient, bit for bit",
+          "[cli][md][checkpoint][ratio]") {
+  // 5,000 collisions of transient: up to 3,750 at R = 1, then 1,250 at R = 10.
+  const std::string run =
+      " md --particles 500 --nu 0.1 --e 0.7 --snapshots 4 --interval 2 --transient 20 --seed 3";
+  const std::string coarse = " --transient-kick-ratio 1 --transient-settle 5";
+  const auto full = run_command(exe + run + coarse + " --format json");
+  REQUIRE(full.exit_code == 0);
+  const auto plain = run_command(exe + run + " --format json");
+  REQUIRE(plain.exit_code == 0);
+  // Fewer kicks than the plain run: 3,750 collisions at 2 kicks per collision instead of 20.
+  CHECK(first_row(full.out)["kicks"].get<double>() < first_row(plain.out)["kicks"].get<double>() - 50000);
+  // The checkpoint carries the coarse transient: the resume does not repeat it.
+  for (const char* stop : {"2000", "4500"}) check_resume(run + coarse, run, stop, full.out);
 }
 
 TEST_CASE("granular md --xyz writes extended XYZ frames", "[cli][md][xyz]") {
@@ -120,6 +142,10 @@ TEST_CASE("granular md: bad input gives one line on stderr and exit code 2", "[c
       " md --particles 500 --nu 0.1 --resume",
       " md --particles 500 --nu 0.1 --format xml",
       " md --particles 500 --nu 0.1 --collapse-ratio -1",
+      " md --particles 500 --nu 0.1 --transient-kick-ratio -1",
+      " md --particles 500 --nu 0.1 --transient-kick-ratio 2 --kick-interval 0.1",
+      " md --particles 500 --nu 0.1 --transient-kick-ratio 2 --e 1 --run-time 5",
+      " md --particles 500 --nu 0.1 --transient-kick-ratio 2 --transient-settle -1",
   };
   for (const auto& args : bad) GRANULAR_CHECK_USAGE_ERROR(exe + args);
   CHECK_THAT(run_command(exe + " md --particles 500 --nu 0.1 --e 1").err, Contains("no steady state"));

@@ -83,6 +83,19 @@ SamplingEnd sample(E& engine, const Schedule& schedule, int from, OnSample&& on_
   return SamplingEnd::Finished;
 }
 
+/// A coarse transient. The kicks are most of a forced MD run's cost (linear
+/// in the kick ratio R: docs/measurements/md.md), and the state a transient
+/// must reach, the hydrodynamic fluctuations of the box, is driven by the
+/// noise's strength F at any R; only a2 and T carry the forcing bias of R
+/// (theory/README.md, discrete forcing), and they relax within a few
+/// collision times. So the transient may run at a smaller R but for its
+/// last `settle` collisions, which run at the sampling's R.
+struct TransientKicks {
+  double ratio = 0;           ///< R of the coarse part; 0: none (the whole transient at the sampling's R)
+  double sampling_ratio = 0;  ///< the run's own R, restored for the settle
+  std::uint64_t settle = 0;   ///< collisions at the end of the transient at sampling_ratio
+};
+
 /// Event-driven MD through the interface (a view of the caller's Simulation).
 class MdSampler {
  public:
@@ -102,8 +115,20 @@ class MdSampler {
   /// Runs until `target` collisions in all (those done count), then takes
   /// the snapshot that starts the first window (its collision_frequency is
   /// that of the transient: 0 or NaN when there were none); nullopt when the
-  /// stop flag ended the run.
-  std::optional<md::Snapshot> transient(std::uint64_t target) {
+  /// stop flag ended the run. With `kicks` (ratio > 0 and target > settle)
+  /// the collisions up to target - settle run at kicks.ratio; a run resumed
+  /// in either part continues bit for bit (the ratio is checkpointed, and
+  /// setting the one in use changes nothing).
+  std::optional<md::Snapshot> transient(std::uint64_t target, const TransientKicks& kicks = {}) {
+    if (kicks.ratio > 0 && target > kicks.settle) {
+      const std::uint64_t coarse_end = target - kicks.settle, before = sim_->counters().collisions;
+      if (before < coarse_end) {
+        sim_->set_kick_frequency_ratio(kicks.ratio);
+        sim_->run_collisions(coarse_end - before);
+        if (sim_->interrupted()) return std::nullopt;
+      }
+      sim_->set_kick_frequency_ratio(kicks.sampling_ratio);
+    }
     const std::uint64_t done = sim_->counters().collisions;
     if (target > done) sim_->run_collisions(target - done);
     if (sim_->interrupted()) return std::nullopt;

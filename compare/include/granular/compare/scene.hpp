@@ -63,6 +63,11 @@ struct MdParams {
   /// Kick ratio R: kicks per particle per mean collision time [1] (the kick
   /// interval is 1/(R nu_coll), nu_coll re-measured as the run goes).
   double kick_ratio = 10.0;
+  /// A coarse transient: kick ratio of the transient but for its last
+  /// `transient_settle` collision times, which run at kick_ratio (0: off;
+  /// compare/sampling.hpp, TransientKicks).
+  double transient_kick_ratio = 0.0;
+  double transient_settle = 20.0;      ///< [collision times]
   bool random_pairs = false;           ///< md.kick_scheme = pairs (else sync)
   std::uint64_t kicked_particles = 0;  ///< sync: particles kicked per step; 0 = all
   double tc = 0.0;                     ///< TC-model collision interval [time units]; 0 = off

@@ -116,6 +116,16 @@ class Simulation {
   const Geometry& geometry() const noexcept;
   Counters counters() const noexcept;
   double kick_interval() const noexcept;  ///< the mean kick interval in use [t]
+  /// Changes the kick ratio R (Params::kick_frequency_ratio) from now on,
+  /// e.g. a coarse transient before fine sampling (compare/sampling.hpp,
+  /// TransientKicks). The automatic kick interval in use is scaled by
+  /// R_old / R at once (the same collision-rate estimate), and every later
+  /// re-estimate uses R; the kick already scheduled stays where it is
+  /// (moving it later would pass collisions that the last re-prediction
+  /// sweep did not look for). The same R again changes nothing, bit for
+  /// bit. R is checkpointed with the parameters. Throws ParameterError for
+  /// R outside (0, inf), or with a fixed kick interval (Params::kick_interval > 0).
+  void set_kick_frequency_ratio(double R);
   int cells_per_side() const noexcept;
   /// Bytes held by the engine's per-particle and per-cell arrays.
   std::size_t memory_bytes() const noexcept;
