@@ -161,8 +161,9 @@ bool parse_md_options(const std::vector<std::string>& args, std::ostream& out, M
                   "automatic kick interval: R kicks per mean collision time [1], > 0")(
       "transient-kick-ratio", po::value(&o.transient_kick_ratio)->default_value(0.0)->value_name("R"),
       "kick ratio of the transient but for its last --transient-settle collision times, in [0, 1e6] (0: "
-      "the whole transient at --kick-ratio). A coarse transient is cheaper (the kicks are most of a forced "
-      "run) and reaches the same hydrodynamic state; automatic kick interval only")(
+      "the whole transient at --kick-ratio). Cheaper (the kicks are most of a forced run), with the same a_k "
+      "and T; the box's longitudinal modes need the full transient (docs/measurements/md.md); automatic kick "
+      "interval only")(
       "transient-settle", po::value(&o.transient_settle)->default_value(20.0)->value_name("X"),
       "with --transient-kick-ratio: the end of the transient at --kick-ratio [collision times], >= 0")(
       "kick-scheme", po::value(&o.scheme_text)->default_value("sync")->value_name("S"),

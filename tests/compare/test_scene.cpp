@@ -90,6 +90,13 @@ TEST_CASE("Scene errors name the file, the line and the key", "[compare][scene][
   CHECK_THROWS_WITH(parse_scene("", "o.ini", {"md.transient_kick_ratio=-1"}),
                     Contains("md.transient_kick_ratio") && Contains("outside [0, 1e+06]"));
   CHECK_THROWS_WITH(parse_scene("", "o.ini", {"md.transient_settle=-1"}), Contains("md.transient_settle"));
+  // Not with structure observables, whose longitudinal modes it leaves unrelaxed.
+  for (const char* o : {"correlations", "structure_factors"})
+    CHECK_THROWS_WITH(
+        parse_scene("", "o.ini", {"md.transient_kick_ratio=2", std::string("scene.observables=a_k, ") + o}),
+        Contains("md.transient_kick_ratio") && Contains("longitudinal"));
+  CHECK(parse_scene("", "o.ini", {"md.transient_kick_ratio=2", "scene.observables=a_k, distribution, tail"})
+            .md.transient_kick_ratio == 2);
 }
 
 TEST_CASE("Point seeds depend on the point only", "[compare][scene]") {

@@ -84,12 +84,13 @@ SamplingEnd sample(E& engine, const Schedule& schedule, int from, OnSample&& on_
 }
 
 /// A coarse transient. The kicks are most of a forced MD run's cost (linear
-/// in the kick ratio R: docs/measurements/md.md), and the state a transient
-/// must reach, the hydrodynamic fluctuations of the box, is driven by the
-/// noise's strength F at any R; only a2 and T carry the forcing bias of R
-/// (theory/README.md, discrete forcing), and they relax within a few
-/// collision times. So the transient may run at a smaller R but for its
-/// last `settle` collisions, which run at the sampling's R.
+/// in the kick ratio R: docs/measurements/md.md). The one-particle
+/// observables carry the forcing bias of R (theory/README.md, discrete
+/// forcing) and relax within a few collision times, so for them the
+/// transient may run at a smaller R but for its last `settle` collisions,
+/// which run at the sampling's R. The box's longitudinal modes do not
+/// relax in that settle (measured at the reference box: docs/physics.md,
+/// "A coarse transient"), so the scenes refuse it with structure observables.
 struct TransientKicks {
   double ratio = 0;           ///< R of the coarse part; 0: none (the whole transient at the sampling's R)
   double sampling_ratio = 0;  ///< the run's own R, restored for the settle
