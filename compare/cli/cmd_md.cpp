@@ -416,16 +416,14 @@ struct MdRun {
       prog.t0 = sim.time();
       prog.dt = o.run_time / o.snapshots;
     } else {
-      const std::uint64_t target =
-          static_cast<std::uint64_t>(o.transient * double(sim.params().particles) / 2);
+      const std::uint64_t N = sim.params().particles, target = compare::md_collisions(o.transient, N);
       if (tty || lines)
         std::cerr << "granular md: transient (" << target << " collisions)..." << (lines ? "\n" : "")
                   << std::flush;
-      const double half_n = double(sim.params().particles) / 2;
       const std::optional<md::Snapshot> s =  // starts the first window
           engine.transient(target, {.ratio = prog.coarse_ratio,
                                     .sampling_ratio = prog.sampling_ratio,
-                                    .settle = static_cast<std::uint64_t>(prog.settle * half_n)});
+                                    .settle = compare::md_collisions(prog.settle, N)});
       if (!s) return false;
       // The interval is in collision times measured over the transient: a
       // transient without collisions (--transient 0) would give an endless run.

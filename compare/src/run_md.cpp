@@ -126,10 +126,9 @@ MethodResult run_md(const Scene& s, const Task& t) {
   const std::uint64_t N = p.particles;
   MdSampler engine(sim);
   const std::optional<md::Snapshot> first = engine.transient(
-      static_cast<std::uint64_t>(s.sampling.transient * static_cast<double>(N) / 2.0),
-      {.ratio = s.md.transient_kick_ratio,
-       .sampling_ratio = s.md.kick_ratio,
-       .settle = static_cast<std::uint64_t>(s.md.transient_settle * static_cast<double>(N) / 2.0)});
+      md_collisions(s.sampling.transient, N), {.ratio = s.md.transient_kick_ratio,
+                                               .sampling_ratio = s.md.kick_ratio,
+                                               .settle = md_collisions(s.md.transient_settle, N)});
   if (!first) throw Interrupted("interrupted");
   if (!(first->collision_frequency > 0) || !std::isfinite(first->collision_frequency))
     throw std::runtime_error(

@@ -83,6 +83,13 @@ SamplingEnd sample(E& engine, const Schedule& schedule, int from, OnSample&& on_
   return SamplingEnd::Finished;
 }
 
+/// Collisions in `collision_times` mean collision times of N particles:
+/// N/2 per collision time (each collision serves two particles), truncated.
+/// The unit of MD's transient and settle.
+inline std::uint64_t md_collisions(double collision_times, std::uint64_t particles) {
+  return static_cast<std::uint64_t>(collision_times * static_cast<double>(particles) / 2.0);
+}
+
 /// A coarse transient. The kicks are most of a forced MD run's cost (linear
 /// in the kick ratio R: docs/measurements/md.md). The one-particle
 /// observables carry the forcing bias of R (theory/README.md, discrete
