@@ -9,22 +9,12 @@
 #include <vector>
 
 #include "granular/md/simulation.hpp"
+#include "md_state.hpp"
 
 using namespace granular;
+using granular::test::md_state;
 
 namespace {
-
-std::vector<double> state(const md::Snapshot& s) {
-  std::vector<double> v;
-  for (std::size_t i = 0; i < s.particles; ++i)
-    for (const double* a : {s.x, s.y, s.z, s.vx, s.vy, s.vz}) v.push_back(a[i * s.stride]);
-  v.push_back(s.time);
-  v.push_back(s.pressure);
-  v.push_back(s.mean_temperature);
-  v.push_back(static_cast<double>(s.counters.collisions));
-  v.push_back(static_cast<double>(s.counters.kicks));
-  return v;
-}
 
 md::Params forced_params() {
   return md::Params{
@@ -97,12 +87,12 @@ TEST_CASE("Same seed gives the same numbers bit for bit, another seed differs", 
   md::Simulation a(forced_params()), b(forced_params());
   a.run_until(2.0);
   b.run_until(2.0);
-  CHECK(state(a.snapshot()) == state(b.snapshot()));
+  CHECK(md_state(a.snapshot()) == md_state(b.snapshot()));
   md::Params p = forced_params();
   p.seed = 43;
   md::Simulation c(p);
   c.run_until(2.0);
-  CHECK(state(a.snapshot()) != state(c.snapshot()));
+  CHECK(md_state(a.snapshot()) != md_state(c.snapshot()));
 }
 
 TEST_CASE("Checkpoint and resume reproduce the uninterrupted run bit for bit", "[md][checkpoint]") {
@@ -117,7 +107,7 @@ TEST_CASE("Checkpoint and resume reproduce the uninterrupted run bit for bit", "
     reference.run_until(1.0);
     (void)reference.snapshot();
     reference.run_until(3.0);
-    const auto want = state(reference.snapshot());
+    const auto want = md_state(reference.snapshot());
 
     // Interrupted in the middle of an event sequence by the stop flag (as
     // the signal handler does), checkpointed there, resumed in a new object.
@@ -146,7 +136,7 @@ TEST_CASE("Checkpoint and resume reproduce the uninterrupted run bit for bit", "
     resumed.validate_state();
     resumed.run_until(3.0);
     CHECK_FALSE(resumed.interrupted());
-    CHECK(state(resumed.snapshot()) == want);
+    CHECK(md_state(resumed.snapshot()) == want);
   }
 }
 
@@ -228,7 +218,7 @@ TEST_CASE("The sweep's horizon changes no executed event", "[md][invariants]") {
     fast.run_collisions(20 * c.n);
     full.run_collisions(20 * c.n);
     CHECK(fast.counters().kick_events > 20);
-    CHECK(state(fast.snapshot()) == state(full.snapshot()));
+    CHECK(md_state(fast.snapshot()) == md_state(full.snapshot()));
     CHECK(fast.counters().cell_crossings == full.counters().cell_crossings);
     CHECK(fast.counters().invalid_events == full.counters().invalid_events);
   }

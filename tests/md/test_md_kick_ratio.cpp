@@ -12,8 +12,10 @@
 #include "granular/compare/sampling.hpp"
 #include "granular/compare/sonine_stats.hpp"
 #include "granular/md/simulation.hpp"
+#include "md_state.hpp"
 
 using namespace granular;
+using granular::test::md_state;
 
 namespace {
 
@@ -27,16 +29,6 @@ md::Params params(md::KickScheme scheme) {
   p.kick_frequency_ratio = 10;
   p.seed = 11;
   return p;
-}
-
-std::vector<double> state(md::Simulation& sim) {
-  const md::Snapshot s = sim.snapshot();
-  std::vector<double> v;
-  for (std::size_t i = 0; i < s.particles; ++i)
-    for (const double* a : {s.x, s.y, s.z, s.vx, s.vy, s.vz}) v.push_back(a[i * s.stride]);
-  v.push_back(s.time);
-  v.push_back(static_cast<double>(s.counters.kicks));
-  return v;
 }
 
 // Kicks per collision over the next `collisions` collisions. Synchronous
@@ -97,7 +89,7 @@ TEST_CASE("The kick ratio is checkpointed: a run resumed after a change continue
   reference.set_kick_frequency_ratio(2);
   reference.run_collisions(3000);
   reference.run_collisions(6000);
-  const auto want = state(reference);
+  const auto want = md_state(reference.snapshot());
 
   md::Simulation first(p);
   first.run_collisions(5000);
@@ -109,7 +101,7 @@ TEST_CASE("The kick ratio is checkpointed: a run resumed after a change continue
   std::remove(path.c_str());
   CHECK(resumed.params().kick_frequency_ratio == 2);
   resumed.run_collisions(6000);
-  CHECK(state(resumed) == want);
+  CHECK(md_state(resumed.snapshot()) == want);
 }
 
 TEST_CASE("A coarse transient runs at its ratio, then settles at the sampling's", "[md][kicks][ratio]") {
