@@ -102,6 +102,13 @@ granular_add_test(test_cli_reliability
 target_compile_definitions(test_cli_reliability PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_reliability granular)
 
+# Regression tests of issue 32, item 3: exit code 130 on SIGINT and SIGTERM, for every command.
+granular_add_test(test_cli_signals
+  SOURCES cli/test_cli_signals.cpp
+  LIBS granular::compare)
+target_compile_definitions(test_cli_signals PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli_signals granular)
+
 # Scripts' analyses: plain python3 + numpy scripts (no Python module needed, so they also run with
 # GRANULAR_PYTHON off). Debian's interpreter first, as for the module (scripts/setup installs numpy
 # for it); exit code 77 (numpy missing) is reported as skipped.

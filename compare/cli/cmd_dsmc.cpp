@@ -208,7 +208,8 @@ std::optional<std::vector<Record>> sample_records(const dsmc::Params& p, bool pr
   const double c0 = cpu_seconds();
   dsmc::Gas gas(p);
   compare::DsmcSampler engine(gas);
-  compare::StopSignalScope guard;  // SIGINT/SIGTERM stop the run at the engine's next majorant refresh
+  // SIGINT/SIGTERM (dispatch's StopSignalScope, for the whole command) stop the run
+  // at the engine's next majorant refresh.
   engine.set_stop_flag(compare::stop_flag());
   if (lines) std::cerr << "granular dsmc: transient..." << std::endl;
   const compare::Schedule schedule = compare::dsmc_schedule(gas);

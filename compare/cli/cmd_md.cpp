@@ -136,7 +136,8 @@ bool parse_md_options(const std::vector<std::string>& args, std::ostream& out, M
       "averaged over snapshots, with standard errors of the mean (_se) from batches of snapshots\n"
       "long enough to be independent (automated blocking, compare/batch_means.hpp).\n"
       "Units: sigma = m = 1, t the time unit of F. Defaults are shown as (=value).\n"
-      "Exit code 3: stopped early (SIGINT/SIGTERM or --max-collisions), checkpoint written;\n"
+      "Exit code 3: stopped early with --checkpoint (SIGINT/SIGTERM or --max-collisions), checkpoint\n"
+      "written; 130: SIGINT/SIGTERM without --checkpoint (nothing printed, nothing kept);\n"
       "--resume takes every engine parameter from the checkpoint. Exit code 3 also: no steady state\n"
       "(T changes by more than 10 % over the snapshots, a least-squares trend beyond its standard\n"
       "error; compare/steady_state.hpp; nothing printed).\n\noptions");
@@ -397,7 +398,8 @@ struct MdRun {
   bool tty = false, lines = false;
   std::chrono::steady_clock::time_point wall0 = std::chrono::steady_clock::now();
 
-  /// Stopped early (signal or --max-collisions): the checkpoint, one line, exit code 3.
+  /// Stopped early (signal or --max-collisions): the checkpoint, one line, exit
+  /// code 3; without --checkpoint (only a signal stops such a run) the interrupt's 130.
   int stopped() {
     if (!o.checkpoint.empty()) sim.save_checkpoint(o.checkpoint, prog.encode());
     xyz.stop();
@@ -406,7 +408,7 @@ struct MdRun {
               << (o.checkpoint.empty() ? std::string()
                                        : "; checkpoint " + o.checkpoint + ", continue with --resume")
               << '\n';
-    return 3;
+    return o.checkpoint.empty() ? 130 : 3;
   }
 
   /// The transient (unless --run-time) and the snapshot grid; false when stopped.
@@ -539,8 +541,9 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
   const std::unique_ptr<md::Simulation> sim =
       open_simulation(o, prog);  // on resume the checkpoint's parameters rule
 
-  compare::StopSignalScope guard;  // SIGINT/SIGTERM stop the run after the current event
   compare::MdSampler engine(*sim);
+  // SIGINT/SIGTERM (dispatch's StopSignalScope, installed for the whole command so
+  // that none arriving before this point is lost) stop the run after the current event.
   engine.set_stop_flag(compare::stop_flag());
   CollisionLimit limit{o.max_collisions, sim->counters().collisions};
   if (o.max_collisions > 0) sim->set_collision_hook(md::collision_hook(limit));

@@ -16,6 +16,7 @@
 
 #include "commands.hpp"
 #include "granular/compare/io.hpp"
+#include "granular/compare/runner.hpp"
 #include "granular/compare/sampling.hpp"
 #include "granular/compare/sonine_stats.hpp"
 #include "granular/compare/table.hpp"
@@ -145,21 +146,32 @@ TailRun run_tail(const dsmc::Params& p, double ratio, std::uint64_t batches) {
   const double cpu0 = cpu_seconds();
   const auto wall0 = std::chrono::steady_clock::now();
   dsmc::Gas gas(p);
-  compare::DsmcSampler engine(gas);  // no stop flag: the run is never interrupted
+  compare::DsmcSampler engine(gas);
+  // SIGINT/SIGTERM (dispatch's StopSignalScope) stop the run at the engine's next
+  // majorant refresh; the histogram of part of the run is not the one asked for.
+  engine.set_stop_flag(compare::stop_flag());
   const compare::Schedule schedule = compare::dsmc_schedule(gas);
-  (void)compare::sample(engine, schedule, schedule.first, [&](const compare::Sample<dsmc::Snapshot>& snap) {
-    const dsmc::Snapshot& s = snap.native;
-    const compare::VelocityView& v = snap.velocities;
-    const auto st = compare::sonine_statistics(v, {.max_order = 2});
-    compare::scaled_speeds(v, st.mean_velocity, st.temperature, c);
-    run.sampler.add_snapshot(c);
-    run.collisions = s.collisions;
-    run.violations = s.majorant_violations;
-    run.missed = s.majorant_excess;
-    if (progress && s.index % 64 == 0)
-      std::cerr << "\rgranular tail: snapshot " << s.index + 1 << "/" << p.snapshots << "   " << std::flush;
-  });
+  std::uint64_t taken = 0;
+  const compare::SamplingEnd end =
+      compare::sample(engine, schedule, schedule.first, [&](const compare::Sample<dsmc::Snapshot>& snap) {
+        const dsmc::Snapshot& s = snap.native;
+        const compare::VelocityView& v = snap.velocities;
+        const auto st = compare::sonine_statistics(v, {.max_order = 2});
+        compare::scaled_speeds(v, st.mean_velocity, st.temperature, c);
+        run.sampler.add_snapshot(c);
+        run.collisions = s.collisions;
+        run.violations = s.majorant_violations;
+        run.missed = s.majorant_excess;
+        ++taken;
+        if (progress && s.index % 64 == 0)
+          std::cerr << "\rgranular tail: snapshot " << s.index + 1 << "/" << p.snapshots << "   "
+                    << std::flush;
+      });
   if (progress) std::cerr << "\r\033[K" << std::flush;
+  if (end == compare::SamplingEnd::Interrupted)
+    throw compare::Interrupted("stopped at t = " + compare::format_double(gas.time()) + " (" +
+                               std::to_string(taken) + " of " + std::to_string(p.snapshots) +
+                               " snapshots); no result printed or written");
   run.cpu = cpu_seconds() - cpu0;
   run.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return run;

@@ -1,6 +1,9 @@
 // granular theory: closed-form first-Sonine a2 versus the restitution e, and
 // (with --model or --work-precision) the Sonine-moment equations of theory/:
 // steady states, time evolution, and a work-precision table of the integrators.
+#include <signal.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -427,6 +430,39 @@ MomentRun moment_run(const TheoryArgs& a, const po::variables_map& vm, bool work
   return run;
 }
 
+// The moment equations' solvers cannot poll a stop flag, and nothing is printed
+// or written before the whole table is done: on SIGINT/SIGTERM the process ends
+// at once with the interrupted exit code 130 (README "Exit codes"), instead of
+// finishing the solve first (or dying with 143 on SIGTERM). Only
+// async-signal-safe calls (write, _exit).
+extern "C" void exit_interrupted(int) {
+  static const char message[] = "granular theory: interrupted\n";
+  [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, message, sizeof message - 1);
+  ::_exit(130);
+}
+
+/// exit_interrupted for the length of the command; the previous handlers back on exit.
+class ExitOnSignal {
+ public:
+  ExitOnSignal() {
+    struct sigaction sa {};
+    sa.sa_handler = exit_interrupted;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~ExitOnSignal() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  ExitOnSignal(const ExitOnSignal&) = delete;
+  ExitOnSignal& operator=(const ExitOnSignal&) = delete;
+
+ private:
+  struct sigaction old_int_ {
+  }, old_term_{};
+};
+
 }  // namespace
 
 int theory_command(const std::vector<std::string>& args, std::ostream& out) {
@@ -435,6 +471,7 @@ int theory_command(const std::vector<std::string>& args, std::ostream& out) {
   add_theory_options(desc, a);
   po::variables_map vm;
   if (parse_options(args, desc, vm, out)) return 0;
+  const ExitOnSignal exit_on_signal;
   const compare::Format format = compare::parse_format(a.format_text);
   const bool work_precision = vm["work-precision"].as<bool>();
   const bool moments = vm.count("model") || work_precision;

@@ -58,6 +58,15 @@ int dispatch(std::vector<std::string> args, std::ostream& stdout_, std::ostream&
     std::ostringstream out;
     const std::vector<std::string> rest(args.begin() + 1, args.end());
     int code = 1;
+    // SIGINT and SIGTERM set the stop flag for the whole command (runner.hpp), so that
+    // every command ends with 130 on them (README "Exit codes"), never with the
+    // default action's 143 for SIGTERM: engines polling the flag stop early, and a
+    // command that cannot stop mid-way (merge, plot) finishes, its output dropped.
+    const compare::StopSignalScope stop_signals;
+    const auto interrupted = [&] {
+      stderr_ << "granular " << c.name << ": interrupted\n";
+      return 130;
+    };
     try {
       code = c.run(rest, out);
     } catch (const boost::program_options::error& e) {
@@ -74,9 +83,14 @@ int dispatch(std::vector<std::string> args, std::ostream& stdout_, std::ostream&
       stderr_ << "granular " << c.name << ": error: " << e.what() << '\n';
       return 2;
     } catch (const std::exception& e) {
+      // A failure after a signal (a child such as gnuplot got it too) is the interrupt.
+      if (compare::stop_signalled()) return interrupted();
       stderr_ << "granular " << c.name << ": failed: " << e.what() << '\n';
       return 1;
     }
+    // Finished although a signal came: the run was not asked to go on, so nothing is
+    // printed. Other codes (md's 3 and 130, dsmc's 130) already say how it ended.
+    if (code == 0 && compare::stop_signalled()) return interrupted();
     stdout_ << out.str() << std::flush;
     return stdout_ ? code : 1;
   }

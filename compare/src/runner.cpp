@@ -98,7 +98,13 @@ MethodResult run_task(const Scene& s, const Task& t) {
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
-extern "C" void on_stop_signal(int) { g_stop = 1; }
+// Set only by the signals, not by request_stop(): dispatch tells an interrupt (exit 130) from a
+// run that stopped itself (md --max-collisions, exit 3).
+volatile std::sig_atomic_t g_signalled = 0;
+extern "C" void on_stop_signal(int) {
+  g_stop = 1;
+  g_signalled = 1;
+}
 }  // namespace
 
 void install_stop_handlers() {
@@ -107,6 +113,7 @@ void install_stop_handlers() {
 }
 const volatile std::sig_atomic_t* stop_flag() { return &g_stop; }
 bool stop_requested() { return g_stop != 0; }
+bool stop_signalled() { return g_signalled != 0; }
 void request_stop() noexcept { g_stop = 1; }
 
 namespace {
@@ -116,6 +123,7 @@ struct sigaction g_old_int {
 
 StopSignalScope::StopSignalScope() {
   g_stop = 0;
+  g_signalled = 0;
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);

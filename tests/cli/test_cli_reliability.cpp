@@ -128,12 +128,12 @@ TEST_CASE("md leaves no temporaries and refuses what it cannot honour (17.14, 17
   check_usage_error("md --particles 100 --nu 0.1 --snapshots 2 --checkpoint " + dir.string(),
                     "is a directory");
   check_usage_error("md --particles 100 --nu 0.1 --snapshots 2 --xyz " + dir.string(), "is a directory");
-  // SIGINT without --checkpoint: the partial XYZ file is removed.
+  // SIGINT without --checkpoint: the partial XYZ file is removed, exit 130 (issue 32.3).
   const std::string xyz = (dir / "x.xyz").string();
   // The signal goes once the run prints progress (not after a sleep, which flakes under load).
   const auto r = granular::test::signal_after_progress(
       exe + " md --particles 500 --nu 0.1 --snapshots 100000 --progress --xyz " + xyz, "transient", "INT");
-  CHECK_THAT(r.out, Contains("code=3"));
+  CHECK_THAT(r.out, Contains("code=130"));
   CHECK(!fs::exists(xyz + ".tmp"));
   CHECK(!fs::exists(xyz));
   // --xyz added at --resume would lack the frames already taken: refused.

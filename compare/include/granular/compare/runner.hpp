@@ -152,10 +152,13 @@ void install_stop_handlers();
 /// The flag itself (for engines that poll it); non-zero once a stop was asked.
 const volatile std::sig_atomic_t* stop_flag();
 bool stop_requested();
+/// True once SIGINT or SIGTERM set the flag (request_stop() alone does not).
+bool stop_signalled();
 /// Sets the flag as a signal would (e.g. when a collision limit is reached).
 void request_stop() noexcept;
-/// The same handlers for the length of one command (granular md): the flag is
-/// cleared on entry and the previous handlers come back on exit.
+/// The same handlers for the length of one command (cli::dispatch wraps every
+/// command in one): the flag is cleared on entry and the previous handlers come
+/// back on exit.
 class StopSignalScope {
  public:
   StopSignalScope();
