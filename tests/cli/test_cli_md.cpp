@@ -159,15 +159,26 @@ TEST_CASE("granular md: bad input gives one line on stderr and exit code 2", "[c
 
 TEST_CASE("granular md stops on SIGINT with a checkpoint that resumes", "[cli][md][checkpoint]") {
   const std::string ck = tmp("sigint");
-  // A transient far longer than the test: the signal always arrives mid-run.
+  // Snapshots far more than the test waits for: the signal always arrives mid-run.
   const std::string args =
-      " md --particles 2000 --nu 0.1 --e 0.7 --transient 1000000 --snapshots 2 --seed 4 --checkpoint " + ck;
-  // The signal is sent once the transient's progress line is on stderr (the run has started).
-  const auto r = signal_after_progress(exe + args + " --progress", "transient", "INT");
+      " md --particles 2000 --nu 0.1 --e 0.7 --transient 5 --interval 2 --snapshots 1000000 --seed 4"
+      " --checkpoint " +
+      ck;
+  // The signal goes once snapshot 1 is on stderr, after the transient's ~5000 collisions
+  // (issue 32.1: waiting for the transient's line let it arrive before the first collision).
+  const auto r = signal_after_progress(exe + args + " --progress", "granular md: snapshot 1/", "INT");
+  INFO(r.err);
   CHECK_THAT(r.out, Contains("code=3"));
   CHECK_THAT(r.err, Contains("stopped at t =") && Contains("--resume"));
   // The checkpoint is whole and loads; resuming with a signal again stops cleanly.
-  const auto again = signal_after_progress(exe + args + " --resume --progress", "transient", "TERM");
+  // The first stop came before snapshot k + 1 (k the last one printed), so waiting for
+  // snapshot k + 2 puts the second stop a whole interval (~2000 collisions) later.
+  const auto last = r.err.rfind("granular md: snapshot ");
+  REQUIRE(last != std::string::npos);
+  const int k = std::stoi(r.err.substr(last + 22));
+  const auto again = signal_after_progress(exe + args + " --resume --progress",
+                                           "granular md: snapshot " + std::to_string(k + 2) + "/", "TERM");
+  INFO(again.err);
   CHECK_THAT(again.out, Contains("code=3"));
   // It continued from the checkpoint: more collisions than at the first stop.
   auto collisions = [](const std::string& err) {

@@ -4,7 +4,10 @@
 // exactly one line on stderr). The documented exit 3 ("no steady state",
 // one line) is also accepted, and so is MD's named inelastic collapse (exit
 // 1, one line). Runs are kept short by tiny sizes given
-// alongside; each invocation is killed after 20 s, which fails the case.
+// alongside (well under a second each); an invocation still running after
+// 120 s is killed, which fails the case. That bound only turns a hang into a
+// named failure: it is far above any run's time on a loaded machine (it was
+// 20 s, close enough to race the load of the parallel suite; issue 32.1).
 #include <unistd.h>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -41,7 +44,7 @@ void drive(const std::string& command, std::map<std::string, std::string> base, 
   for (const auto& v : values) {
     auto opts = base;
     opts[option] = v;
-    std::string cmd = "timeout -s KILL 20 " + exe + " " + command;
+    std::string cmd = "timeout -s KILL 120 " + exe + " " + command;
     for (const auto& [k, x] : opts) cmd += " " + k + (x.empty() ? "" : " '" + x + "'");
     if (command.rfind("scenes", 0) != 0) cmd += " --format csv";
     const auto r = run_command(cmd);
@@ -109,7 +112,7 @@ TEST_CASE("Property: every numeric scene key and option of compare, sweep, conve
                           "sampling.snapshots", "sampling.interval", "sampling.transient", "theory.order",
                           "dsmc.particles", "md.particles", "md.box", "md.kick_interval", "md.tc"})
     for (const auto& v : values) {
-      const std::string cmd = "timeout -s KILL 20 " + exe + " compare " + scene + " --jobs 1 --set '" + key +
+      const std::string cmd = "timeout -s KILL 120 " + exe + " compare " + scene + " --jobs 1 --set '" + key +
                               "=" + v + "'" + (std::string(key) == "md.box" ? " --set md.particles=" : "") +
                               " --format csv";
       const auto r = run_command(cmd);

@@ -288,11 +288,16 @@ TEST_CASE("An interrupt counts only finished tasks (17.20)", "[cli][reliability]
   INFO(r.err);
   CHECK_THAT(r.out, Contains("code=130"));
   CHECK_THAT(r.err, Contains("1 of 2 tasks finished") && Contains((dir / "points").string()));
-  const auto none = run_command("( " + exe +
-                                " compare quick --set scene.methods=md --set scene.e=0.5 --set scene.nu=0.1"
-                                " --set md.particles=500 --set sampling.snapshots=100000 --jobs 1 --out " +
-                                (dir / "other").string() + " & pid=$!; sleep 1; kill -INT $pid; wait $pid )");
-  CHECK(none.exit_code == 130);
+  // Without --progress there is no line to wait for: the signal goes once the process
+  // catches SIGINT (issue 32.1: a fixed sleep raced the handler's installation).
+  const auto none = granular::test::signal_when_caught(
+      exe +
+          " compare quick --set scene.methods=md --set scene.e=0.5 --set scene.nu=0.1"
+          " --set md.particles=500 --set sampling.snapshots=100000 --jobs 1 --out " +
+          (dir / "other").string(),
+      "INT");
+  INFO(none.err);
+  CHECK_THAT(none.out, Contains("code=130"));
   CHECK_THAT(none.err, Contains("0 of 1 tasks finished"));
   CHECK_THAT(none.err, !Contains("kept in"));
   fs::remove_all(dir);
