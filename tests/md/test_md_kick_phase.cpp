@@ -48,7 +48,9 @@ double rayleigh(const std::vector<double>& ph) {
 }
 }  // namespace
 
-TEST_CASE("Snapshot offsets: stateless, in [0, 1), increasing times", "[md][kicks][phase]") {
+// Not "in [0, 1)": an unbalanced "[" in a name makes CMake's list of the discovered
+// tests swallow the following names, so that ctest ran none of them (issue 32.2).
+TEST_CASE("Snapshot offsets: stateless, in 0 <= u < 1, increasing times", "[md][kicks][phase]") {
   double mean = 0;
   const int n = 4096;
   for (int k = 1; k <= n; ++k) {
