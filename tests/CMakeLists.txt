@@ -124,3 +124,11 @@ if(Python3_Interpreter_FOUND)
 else()
   message(STATUS "granular: no python3 interpreter, script_finite_size_analysis not registered")
 endif()
+
+# Every test name, with its "exe: " prefix, stays within 80 characters (ctest pads
+# its log lines to the longest name; issue 32, item 2): checked on the names ctest
+# itself lists, so `ctest` and .ci/run (through scripts/setup test) fail on a long one.
+add_test(NAME test_names_fit_80
+  COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DMAX=80
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_test_names.cmake)
+set_tests_properties(test_names_fit_80 PROPERTIES TIMEOUT 60)

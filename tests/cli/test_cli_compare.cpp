@@ -124,7 +124,8 @@ TEST_CASE("compare writes tables and metadata, and a rerun skips finished points
   fs::remove_all(dir);
 }
 
-TEST_CASE("Figures: every table is drawn as SVG and PNG from scripts that read the CSV", "[cli][figures]") {
+// Figures: every table is drawn as SVG and PNG from scripts that read the CSV.
+TEST_CASE("Figures: every table drawn as SVG and PNG from CSV-reading scripts", "[cli][figures]") {
   const fs::path dir = fresh_dir("figures");
   const auto r = run_command(exe + " compare quick" + fast + " --out " + dir.string() + " --figures");
   INFO(r.err);
@@ -144,7 +145,8 @@ TEST_CASE("Figures: every table is drawn as SVG and PNG from scripts that read t
   fs::remove_all(dir);
 }
 
-TEST_CASE("Three shards in parallel processes merge to exactly the single-process numbers", "[cli][sweep]") {
+// Three shards in parallel processes merge to exactly the single-process numbers.
+TEST_CASE("Three parallel shards merge to the single-process numbers exactly", "[cli][sweep]") {
   const fs::path dir = fresh_dir("sweep");
   // Theory and a small stochastic method: DSMC's numbers depend on the seed of
   // each point, which must not depend on how the points are split.
@@ -248,8 +250,8 @@ TEST_CASE("An interrupted comparison leaves only whole files and resumes", "[cli
   fs::remove_all(dir);
 }
 
-TEST_CASE("granular reproduce writes every part's tables, figures and a report (cut-down)",
-          "[cli][reproduce]") {
+// granular reproduce writes every part's tables, figures and a report (cut-down).
+TEST_CASE("granular reproduce writes tables, figures and a report (cut-down)", "[cli][reproduce]") {
   const fs::path dir = fresh_dir("reproduce");
   const std::string tiny =
       " --set md.particles=300 --set dsmc.particles=500 --set sampling.snapshots=3 --set sampling.transient=3"
@@ -369,8 +371,8 @@ TEST_CASE("granular reproduce writes every part's tables, figures and a report (
   fs::remove_all(dir);
 }
 
-TEST_CASE("granular reproduce: MD's tail of fig-correlations against the DSMC of fig-distribution",
-          "[cli][reproduce][tail]") {
+// granular reproduce: MD's tail of fig-correlations against the DSMC of fig-distribution.
+TEST_CASE("granular reproduce: MD tail of fig-correlations vs DSMC", "[cli][reproduce][tail]") {
   // Small scale at one point, MD N = 10,000 so that a window lies below both
   // reaches (~8 s). The row's numbers are those of the two parts' tail_fit.csv.
   const fs::path dir = fresh_dir("tail-across");
@@ -417,7 +419,8 @@ TEST_CASE("granular reproduce: MD's tail of fig-correlations against the DSMC of
   CHECK_THAT(report, Contains("A_asym(MD) differs from DSMC's by more than 3 SE at "));
 }
 
-TEST_CASE("Progress option writes one line per finished task to a non-terminal stderr", "[cli][compare]") {
+// Progress option writes one line per finished task to a non-terminal stderr.
+TEST_CASE("--progress writes one line per finished task to non-tty stderr", "[cli][compare]") {
   const auto quiet = run_command(exe + " compare quick --set scene.methods=theory-hs --format csv");
   REQUIRE(quiet.exit_code == 0);
   CHECK(quiet.err.empty());  // not a terminal, no --progress: nothing
@@ -428,7 +431,8 @@ TEST_CASE("Progress option writes one line per finished task to a non-terminal s
         quiet.out.substr(0, quiet.out.find('\n', quiet.out.find('\n') + 1)));  // same table header
 }
 
-TEST_CASE("dsmc-matched runs DSMC with the MD's kicks, comparison has md - dsmc-matched", "[cli][compare]") {
+// dsmc-matched runs DSMC with the MD's kicks, comparison has md - dsmc-matched.
+TEST_CASE("dsmc-matched: DSMC with the MD's kicks, md - dsmc-matched column", "[cli][compare]") {
   const fs::path dir = fresh_dir("matched");
   const auto r =
       run_command(exe +
@@ -477,7 +481,8 @@ TEST_CASE("dsmc-matched runs DSMC with the MD's kicks, comparison has md - dsmc-
   }
 }
 
-TEST_CASE("granular compare: the decomposition of MD - theory, with a finite-size file (tiny run)",
+// granular compare: the decomposition of MD - theory, with a finite-size file (tiny run).
+TEST_CASE("granular compare: decomposition of MD - theory, finite-size file",
           "[cli][compare][decomposition]") {
   const fs::path dir = fresh_dir("decomposition");
   fs::create_directories(dir);
@@ -535,7 +540,8 @@ TEST_CASE("granular compare: the decomposition of MD - theory, with a finite-siz
   fs::remove_all(dir);
 }
 
-TEST_CASE("granular reproduce --estimate: the full scale's parts and their cost, nothing run",
+// granular reproduce --estimate: the full scale's parts and their cost, nothing run.
+TEST_CASE("granular reproduce --estimate: parts and their cost, nothing run",
           "[cli][reproduce][decomposition]") {
   const fs::path dir = fresh_dir("estimate");
   const auto r = run_command(exe + " reproduce --scale full --estimate --jobs 2 --out " + dir.string());

@@ -104,8 +104,8 @@ TEST_CASE("granular dsmc help lists every option with units and defaults", "[cli
   CHECK_THAT(top.out, Contains("dsmc"));
 }
 
-TEST_CASE("granular dsmc bad input: one line on stderr, exit code 2, nothing on stdout",
-          "[cli][dsmc][errors]") {
+// granular dsmc bad input: one line on stderr, exit code 2, nothing on stdout.
+TEST_CASE("granular dsmc bad input: one stderr line, exit 2, no stdout", "[cli][dsmc][errors]") {
   const char* bad[] = {
       " dsmc --particles 1",
       " dsmc --particles 0",
@@ -145,7 +145,8 @@ TEST_CASE("granular dsmc bad input: one line on stderr, exit code 2, nothing on 
         0);
 }
 
-TEST_CASE("granular dsmc --forcing-scheme: md's kicks, the same run as the library's", "[cli][dsmc]") {
+// granular dsmc --forcing-scheme: md's kicks, the same run as the library's.
+TEST_CASE("granular dsmc --forcing-scheme: md's kicks, the library's run", "[cli][dsmc]") {
   const auto r =
       run_command(exe +
                   " dsmc --e 0.4 --particles 300 --snapshots 4 --interval 1 --transient 1 --seed 5 "
@@ -233,8 +234,8 @@ TEST_CASE("granular dsmc --forcing-scheme: md's kicks, the same run as the libra
 // 2000), DSMC's ~3e-4; 3 SE of their quadrature (~4e-3) is the largest
 // difference passed, so a forcing mismatch of more than ~15 % of the pair-kick
 // bias, or a molecular-chaos failure of that size at this density, fails it.
-TEST_CASE("Dilute MD with pair kicks equals DSMC with the same kicks (a2 within 3 SE)",
-          "[cli][dsmc][md][heavy]") {
+// Dilute MD with pair kicks equals DSMC with the same kicks (a2 within 3 SE).
+TEST_CASE("Dilute MD with pair kicks equals DSMC with them (a2 in 3 SE)", "[cli][dsmc][md][heavy]") {
   const auto md = run_command(exe +
                               " md --particles 2000 --nu 0.01 --e 0.5 --kick-scheme pairs --kick-ratio 2"
                               " --snapshots 400 --interval 2 --transient 20 --seed 5 --format csv");

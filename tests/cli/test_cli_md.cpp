@@ -66,8 +66,8 @@ TEST_CASE("granular md prints the DSMC columns plus kicks and pressure", "[cli][
   CHECK(a == b);
 }
 
-TEST_CASE("granular md --resume after a stop gives the uninterrupted numbers bit for bit",
-          "[cli][md][checkpoint]") {
+// granular md --resume after a stop gives the uninterrupted numbers bit for bit.
+TEST_CASE("granular md --resume after a stop: the uninterrupted numbers", "[cli][md][checkpoint]") {
   const auto full = run_command(exe + small + " --format json");
   REQUIRE(full.exit_code == 0);
   // Stopped in the middle of the transient (~1250 collisions; a stop there
@@ -76,8 +76,8 @@ TEST_CASE("granular md --resume after a stop gives the uninterrupted numbers bit
   for (const char* stop : {"600", "2200"}) check_resume(small, small, stop, full.out);
 }
 
-TEST_CASE("granular md --transient-kick-ratio: resumed in either part of the transient, bit for bit",
-          "[cli][md][checkpoint][ratio]") {
+// granular md --transient-kick-ratio: resumed in either part of the transient, bit for bit.
+TEST_CASE("granular md --transient-kick-ratio: resumed in either part", "[cli][md][checkpoint][ratio]") {
   // 5,000 collisions of transient: up to 3,750 at R = 1, then 1,250 at R = 10.
   const std::string run =
       " md --particles 500 --nu 0.1 --e 0.7 --snapshots 4 --interval 2 --transient 20 --seed 3";

@@ -101,7 +101,8 @@ TEST_CASE("Property: every numeric option of theory", "[cli][property]") {
     drive("theory", {{"--model", "hs"}, {"--e", "0.5"}, {"--evolve", ""}, {"--t-end", "1"}}, o);
 }
 
-TEST_CASE("Property: every numeric scene key and option of compare, sweep, convergence", "[cli][property]") {
+// Property: every numeric scene key and option of compare, sweep, convergence.
+TEST_CASE("Property: numeric keys of compare, sweep, convergence", "[cli][property]") {
   const std::string scene =
       "quick --set scene.methods=theory-hs,dsmc-hs,md --set scene.e=0.5 --set scene.nu=0.1"
       " --set dsmc.particles=100 --set md.particles=50 --set sampling.snapshots=3 --set sampling.interval=1"

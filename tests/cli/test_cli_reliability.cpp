@@ -41,7 +41,8 @@ void check_usage_error(const std::string& args, const std::string& expect = "") 
 }
 }  // namespace
 
-TEST_CASE("An empty method list is a usage error everywhere (issue 17.1)", "[cli][reliability]") {
+// An empty method list is a usage error everywhere (issue 17.1).
+TEST_CASE("An empty method list is a usage error everywhere (17.1)", "[cli][reliability]") {
   const fs::path dir = fresh("methods");
   const fs::path ini = fresh("methods_ini").string() + ".ini";
   std::ofstream(ini) << "[scene]\nmethods =\ne = 0.5\n";
@@ -55,8 +56,8 @@ TEST_CASE("An empty method list is a usage error everywhere (issue 17.1)", "[cli
   fs::remove(ini);
 }
 
-TEST_CASE("Scene files: only regular files under the size cap, named causes (17.3, 17.21)",
-          "[cli][reliability]") {
+// Scene files: only regular files under the size cap, named causes (17.3, 17.21).
+TEST_CASE("Scene files: regular, under the size cap (17.3, 17.21)", "[cli][reliability]") {
   check_usage_error("compare /dev/zero", "not a regular file");
   check_usage_error("compare /dev/null", "not a regular file");
   check_usage_error("compare /tmp", "not a regular file");
@@ -77,7 +78,8 @@ TEST_CASE("Scene files: only regular files under the size cap, named causes (17.
   fs::remove(spaced);
 }
 
-TEST_CASE("Text that is not UTF-8 is refused before anything runs (17.9)", "[cli][reliability]") {
+// Text that is not UTF-8 is refused before anything runs (17.9).
+TEST_CASE("Non-UTF-8 text is refused before anything runs (17.9)", "[cli][reliability]") {
   const fs::path dir = fresh("utf8");
   check_usage_error("compare quick" + theory_only +
                         " --set \"$(printf 'scene.description=caf\\351')\" --out " + dir.string(),
@@ -106,7 +108,8 @@ TEST_CASE("Text that is not UTF-8 is refused before anything runs (17.9)", "[cli
   fs::remove_all(dir);
 }
 
-TEST_CASE("Unwritable output places are refused before any computation (17.13)", "[cli][reliability]") {
+// Unwritable output places are refused before any computation (17.13).
+TEST_CASE("Unwritable outputs are refused before computing (17.13)", "[cli][reliability]") {
   const fs::path file = fresh("regular");
   std::ofstream(file) << "x";
   for (const std::string& out :
@@ -121,7 +124,8 @@ TEST_CASE("Unwritable output places are refused before any computation (17.13)",
   fs::remove(file);
 }
 
-TEST_CASE("md leaves no temporaries and refuses what it cannot honour (17.14, 17.15)", "[cli][reliability]") {
+// md leaves no temporaries and refuses what it cannot honour (17.14, 17.15).
+TEST_CASE("md leaves no temporaries, refuses the impossible (17.15)", "[cli][reliability]") {
   const fs::path dir = fresh("md_tmp");
   fs::create_directories(dir);
   // A directory as --checkpoint is refused up front, not after a run.
@@ -159,8 +163,8 @@ TEST_CASE("md leaves no temporaries and refuses what it cannot honour (17.14, 17
   fs::remove_all(dir);
 }
 
-TEST_CASE("A checkpoint that cannot be written leaves nothing and says why (17.14, full disk)",
-          "[cli][reliability]") {
+// A checkpoint that cannot be written leaves nothing and says why (17.14, full disk).
+TEST_CASE("An unwritable checkpoint leaves nothing, says why (17.14)", "[cli][reliability]") {
   // A full disk, without filling one: the checkpoint's temporary name is a
   // symbolic link to /dev/full, where every write fails with ENOSPC.
   REQUIRE(fs::exists("/dev/full"));  // Linux provides it
@@ -235,7 +239,8 @@ TEST_CASE("Small ones (17.22)", "[cli][reliability]") {
   }
 }
 
-TEST_CASE("DSMC refuses a gas without a steady state or a time scale (17.2, 17.5)", "[cli][reliability]") {
+// DSMC refuses a gas without a steady state or a time scale (17.2, 17.5).
+TEST_CASE("DSMC without steady state or time scale refused (17.2, 5)", "[cli][reliability]") {
   for (const std::string& c : std::vector<std::string>{
            "--kernel mm --particles 500 --snapshots 3 --forcing 1e300",
            "--kernel mm --particles 500 --snapshots 3 --forcing 1e-300",

@@ -32,7 +32,8 @@ th::MomentParams cli_defaults(th::Model m, int K, bool nl, double e) {
 }
 }  // namespace
 
-TEST_CASE("theory --model hs --order 2: linear steady a2 is a2^HS, T the brief's balance", "[cli][theory]") {
+// theory --model hs --order 2: linear steady a2 is a2^HS, T the brief's balance.
+TEST_CASE("theory --model hs --order 2: a2^HS and the brief's T balance", "[cli][theory]") {
   const auto r = run_command(exe + " theory --model hs --order 2 --e 0:0.9:0.3 --format csv");
   REQUIRE(r.exit_code == 0);
   CHECK(r.err.empty());
@@ -50,7 +51,8 @@ TEST_CASE("theory --model hs --order 2: linear steady a2 is a2^HS, T the brief's
   }
 }
 
-TEST_CASE("theory --model hs --order 6 --nonlinear prints a2..a6 equal to solve_steady", "[cli][theory]") {
+// theory --model hs --order 6 --nonlinear prints a2..a6 equal to solve_steady.
+TEST_CASE("theory --model hs --order 6 --nonlinear equals solve_steady", "[cli][theory]") {
   const auto r = run_command(exe + " theory --model hs --order 6 --nonlinear --e 0.2,1 --format csv");
   REQUIRE(r.exit_code == 0);
   const auto rows = csv_rows(r.out);
@@ -64,7 +66,8 @@ TEST_CASE("theory --model hs --order 6 --nonlinear prints a2..a6 equal to solve_
   CHECK_THAT(rows[2][8], Contains("none"));
 }
 
-TEST_CASE("theory --model mm with a long-time integrator agrees with Newton", "[cli][theory]") {
+// theory --model mm with a long-time integrator agrees with Newton.
+TEST_CASE("theory --model mm: long-time integrator agrees with Newton", "[cli][theory]") {
   const auto r =
       run_command(exe + " theory --model mm --order 3 --nonlinear --e 0.5 --integrator cvode --format json");
   REQUIRE(r.exit_code == 0);
@@ -76,7 +79,8 @@ TEST_CASE("theory --model mm with a long-time integrator agrees with Newton", "[
   CHECK(doc["rows"][0]["a2_mm"].get<double>() == th::a2_pseudo_maxwell(0.5));
 }
 
-TEST_CASE("theory --evolve prints T(t), a_k(t) from a Maxwellian at the steady T", "[cli][theory]") {
+// theory --evolve prints T(t), a_k(t) from a Maxwellian at the steady T.
+TEST_CASE("theory --evolve: T(t), a_k(t) from a Maxwellian at steady T", "[cli][theory]") {
   const auto r = run_command(
       exe + " theory --model hs --order 3 --nonlinear --e 0.5 --evolve --t-end 5 --samples 6 --format csv");
   REQUIRE(r.exit_code == 0);
@@ -97,8 +101,8 @@ TEST_CASE("theory --evolve prints T(t), a_k(t) from a Maxwellian at the steady T
   }
 }
 
-TEST_CASE("theory --work-precision: both integrators, rtol 1e-3..1e-12, documented columns",
-          "[cli][theory]") {
+// theory --work-precision: both integrators, rtol 1e-3..1e-12, documented columns.
+TEST_CASE("theory --work-precision: both integrators, documented columns", "[cli][theory]") {
   const auto r = run_command(exe + " theory --work-precision --order 3 --format json");
   REQUIRE(r.exit_code == 0);
   const auto doc = nlohmann::json::parse(r.out);
@@ -123,7 +127,8 @@ TEST_CASE("theory --help documents the moment modes", "[cli][theory]") {
                         Contains("--work-precision") && Contains("(=2)"));
 }
 
-TEST_CASE("theory moment modes: bad input is one line on stderr, exit code 2", "[cli][theory][errors]") {
+// theory moment modes: bad input is one line on stderr, exit code 2.
+TEST_CASE("theory moment modes: bad input is one line, exit code 2", "[cli][theory][errors]") {
   const char* bad[] = {
       " theory --order 3",
       " theory --model lj",
@@ -144,8 +149,8 @@ TEST_CASE("theory moment modes: bad input is one line on stderr, exit code 2", "
   for (const auto& args : bad) GRANULAR_CHECK_USAGE_ERROR(exe + args);
 }
 
-TEST_CASE("theory --forcing-scheme pairs|sync prints the library's a_k(R), T and leading bias",
-          "[cli][theory][kicks]") {
+// theory --forcing-scheme pairs|sync prints the library's a_k(R), T and leading bias.
+TEST_CASE("theory --forcing-scheme pairs|sync: a_k(R), T, leading bias", "[cli][theory][kicks]") {
   for (const char* scheme : {"pairs", "sync"}) {
     const auto r = run_command(exe + " theory --model hs --order 3 --nonlinear --e 0.5 --forcing-scheme " +
                                scheme + " --kick-ratio 2,20 --format csv");

@@ -49,8 +49,8 @@ Calibration calibrate(double phi, int n, int R, std::uint64_t seed) {
 }
 }  // namespace
 
-TEST_CASE("BatchSeries: calibrated standard errors for independent and for correlated values",
-          "[compare][batch]") {
+// BatchSeries: calibrated standard errors for independent and for correlated values.
+TEST_CASE("BatchSeries: calibrated SEs, independent and correlated values", "[compare][batch]") {
   // R = 400 replicas: the chi-square test (spread of the means against the
   // mean reported SE^2, 4 normal deviates) misses an SE error below ~15 %;
   // the binomial test (fraction within 2 SE, sd sqrt(R 0.95 0.05) = 4.4)

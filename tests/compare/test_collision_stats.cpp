@@ -46,8 +46,8 @@ TEST_CASE("Molecular-chaos collisions reproduce P(x) = 2x exp(-x^2)", "[compare]
 // The first-Sonine molecular-chaos prediction: its bin masses integrate the
 // stated density (quadrature), sum to one, reduce to the Maxwellian ones at
 // a2 = 0, and give the stated mean.
-TEST_CASE("Molecular-chaos normal-speed law with a2: masses and mean are consistent",
-          "[compare][collisions]") {
+// Molecular-chaos normal-speed law with a2: masses and mean are consistent.
+TEST_CASE("Molecular-chaos normal-speed law with a2: masses and mean", "[compare][collisions]") {
   for (double a2 : {0.0, 0.05, -0.03, 0.2}) {
     const double A = 0.25 * a2;
     const auto density = [&](double x) {
@@ -95,8 +95,8 @@ TEST_CASE("Molecular-chaos normal-speed law with a2: masses and mean are consist
 // collisions agree with it within 4 combined standard errors (the shared
 // samples correlate the two errors positively, so the combined error
 // sqrt(se^2 + se_f^2) is conservative).
-TEST_CASE("Molecular-chaos collisions of a non-Maxwellian gas follow the first-Sonine law",
-          "[compare][collisions]") {
+// Molecular-chaos collisions of a non-Maxwellian gas follow the first-Sonine law.
+TEST_CASE("Molecular-chaos collisions, non-Maxwellian gas: first Sonine", "[compare][collisions]") {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const double T = 1.3, a2 = 0.1;
@@ -144,8 +144,8 @@ TEST_CASE("Molecular-chaos collisions of a non-Maxwellian gas follow the first-S
 // first-order a2 effect (A |x^4 - 3x^2 + 3/4| with A = a2/4: up to 1% of a
 // bin's mass, ~5e-4) is resolved against the Maxwellian law in at least 10
 // bins.
-TEST_CASE("The molecular-chaos reference from velocity snapshots matches the first-Sonine law",
-          "[compare][collisions]") {
+// The molecular-chaos reference from velocity snapshots matches the first-Sonine law.
+TEST_CASE("Molecular-chaos reference from velocity snapshots: first Sonine", "[compare][collisions]") {
   std::mt19937_64 rng(5);
   const double T = 0.8, a2 = 0.03;
   CollisionStatistics stats;

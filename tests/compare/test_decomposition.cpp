@@ -156,8 +156,8 @@ TEST_CASE("read_finite_size reads a file; a missing one is an error", "[compare]
   fs::remove_all(dir);
 }
 
-TEST_CASE("match_finite_size applies a fit only at its (e, nu, kicks, R) and from n_min up",
-          "[compare][finite_size]") {
+// match_finite_size applies a fit only at its (e, nu, kicks, R) and from n_min up.
+TEST_CASE("match_finite_size: a fit only at its (e, nu, kicks, R), n_min", "[compare][finite_size]") {
   const std::vector<FiniteSizeFit> fits = {fit_1_over_n()};
   CHECK(match_finite_size(fits, 0.5, 0.1, "sync", 10, 2048) == &fits[0]);
   CHECK(match_finite_size(fits, 0.5 + 5e-10, 0.1 - 5e-10, "sync", 10, 2048) == &fits[0]);  // within 1e-9
@@ -217,8 +217,8 @@ TEST_CASE("decomposition: parts, SEs in quadrature and the identity, exactly", "
   CHECK(text_cell(d, "forcing(theory)") == "1.250e-02");
 }
 
-TEST_CASE("scheme_contrast: the kick scheme's effect on MD against DSMC, exactly",
-          "[compare][decomposition]") {
+// scheme_contrast: the kick scheme's effect on MD against DSMC, exactly.
+TEST_CASE("scheme_contrast: the kick scheme's effect on MD against DSMC", "[compare][decomposition]") {
   const Scene pairs =
       scene("theory-hs, dsmc-hs, dsmc-matched, md", "particles = 2048\nkick_scheme = pairs\n");
   const Scene sync = scene("theory-hs, dsmc-hs, dsmc-matched, md", "particles = 2048\nkick_scheme = sync\n");
@@ -265,7 +265,8 @@ TEST_CASE("decomposition: the identity holds to rounding for arbitrary values", 
   }
 }
 
-TEST_CASE("decomposition: parts of absent methods and unmatched fits are empty", "[compare][decomposition]") {
+// decomposition: parts of absent methods and unmatched fits are empty.
+TEST_CASE("decomposition: absent methods, unmatched fits give empty parts", "[compare][decomposition]") {
   const auto all = dyadic_results();
   auto without = [&](Method m) {
     std::vector<MethodResult> rs;
@@ -333,8 +334,8 @@ TEST_CASE("decomposition: parts of absent methods and unmatched fits are empty",
   }
 }
 
-TEST_CASE("forcing_bias_theory follows the MD's scheme and R (discrete-forcing theory)",
-          "[compare][decomposition][theory]") {
+// forcing_bias_theory follows the MD's scheme and R (discrete-forcing theory).
+TEST_CASE("forcing_bias_theory follows the MD's scheme and R", "[compare][decomposition][theory]") {
   // Pairs: a2(R) - a2(white) = b/R + O(1/R^2) with b analytic (leading_bias):
   // at R = 1e4 the O(1/R^2) rest is ~1e-4 of the leading term; a wrong R or
   // scheme would be off by orders of magnitude.

@@ -25,8 +25,8 @@ TEST_CASE("Maxwell speed CDF matches quadrature of f_MB", "[compare][distributio
   CHECK(compare::maxwell_speed_cdf(10.0) == Approx(1.0).epsilon(1e-15));
 }
 
-TEST_CASE("g(c) of a Maxwell-Boltzmann sample is zero within 4 SE in every populated bin",
-          "[compare][distribution]") {
+// g(c) of a Maxwell-Boltzmann sample is zero within 4 SE in every populated bin.
+TEST_CASE("g(c) of a Maxwell-Boltzmann sample is zero within 4 SE per bin", "[compare][distribution]") {
   std::mt19937_64 rng(99);
   compare::SpeedHistogram h(0.1, 4.0);
   for (int snap = 0; snap < 5; ++snap) {

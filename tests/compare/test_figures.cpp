@@ -11,7 +11,8 @@
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
 
-TEST_CASE("grow_bins: log-spaced bins with the inverse-variance mean and SE (known answer)", "[figures]") {
+// grow_bins: log-spaced bins with the inverse-variance mean and SE (known answer).
+TEST_CASE("grow_bins: log-spaced bins, inverse-variance mean and SE", "[figures]") {
   // Shells of width 0.1 centred at 1.05, 1.15, ...: with ratio 1.25 the first
   // bin [1.0, 1.25] takes the two shells with upper edges 1.1 and 1.2 (1.3 >
   // 1.25); the second starts at 1.2 and takes shells up to 1.5 (= 1.2 * 1.25).
@@ -36,7 +37,8 @@ TEST_CASE("grow_bins: log-spaced bins with the inverse-variance mean and SE (kno
   CHECK_THROWS(granular::compare::grow_bins(shells, 0.1, 1.0));
 }
 
-TEST_CASE("figure scripts: powers of ten on log axes, error bars from SE columns, PNG and SVG", "[figures]") {
+// figure scripts: powers of ten on log axes, error bars from SE columns, PNG and SVG.
+TEST_CASE("figure scripts: log axes, SE error bars, PNG and SVG", "[figures]") {
   const fs::path dir = fs::temp_directory_path() / "granular_test_figures";
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -79,7 +81,8 @@ TEST_CASE("figure scripts: powers of ten on log axes, error bars from SE columns
   fs::remove_all(dir);
 }
 
-TEST_CASE("render_figures: a figure with no finite value is left out, not an error", "[figures]") {
+// render_figures: a figure with no finite value is left out, not an error.
+TEST_CASE("render_figures: a figure with no finite value is left out", "[figures]") {
   // The tables of a part whose tasks have not run (reproduce --report-only on
   // an unfinished run): every value NaN. gnuplot finds nothing to plot.
   const fs::path dir = fs::temp_directory_path() / "granular_test_figures_empty";

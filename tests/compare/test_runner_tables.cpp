@@ -44,8 +44,8 @@ double cell(const Table& t, const std::string& column, std::size_t row = 0) {
 
 }  // namespace
 
-TEST_CASE("comparison_table: md - dsmc, its n-SE from SEs in quadrature, ratios and the chaos columns",
-          "[compare][runner][table]") {
+// comparison_table: md - dsmc, its n-SE from SEs in quadrature, ratios and the chaos columns.
+TEST_CASE("comparison_table: md - dsmc, n-SE, ratios and chaos columns", "[compare][runner][table]") {
   const Scene s = headline_scene();
   std::vector<MethodResult> rs = {result(Method::TheoryHs, 0.025, 0), result(Method::TheoryMm, 0.0870, 0),
                                   result(Method::DsmcHs, 0.020, 0.003), result(Method::DsmcMm, 0.0900, 0.001),
@@ -83,8 +83,8 @@ TEST_CASE("comparison_table: md - dsmc, its n-SE from SEs in quadrature, ratios 
   CHECK(cell(comparison_table(s, rs), "md_minus_dsmc_pct") == Approx(240.0).epsilon(1e-14));
 }
 
-TEST_CASE("The Enskog collision frequency at the measured T and a2 carries (1 - a2/16)",
-          "[compare][runner]") {
+// The Enskog collision frequency at the measured T and a2 carries (1 - a2/16).
+TEST_CASE("Enskog collision frequency at measured T and a2: (1 - a2/16)", "[compare][runner]") {
   // docs/physics.md, "Enskog theory": 4 sqrt(pi) n chi sqrt(T) (1 - a2/16).
   const double nu = 0.1, n = granular::theory::number_density(nu),
                chi = granular::theory::chi_carnahan_starling(nu);
@@ -94,8 +94,8 @@ TEST_CASE("The Enskog collision frequency at the measured T and a2 carries (1 - 
         Approx(4 * std::sqrt(std::numbers::pi) * n * chi * 2.0 * 0.99).epsilon(1e-15));
 }
 
-TEST_CASE("SnapshotObservables: T and a_k over snapshots, their means and standard errors",
-          "[compare][observables]") {
+// SnapshotObservables: T and a_k over snapshots, their means and standard errors.
+TEST_CASE("SnapshotObservables: T and a_k over snapshots, means and SEs", "[compare][observables]") {
   // One velocity sample scaled by sqrt(k), k = 1..4: the snapshots' own T are
   // k T1 (mean 2.5 T1, SE of the mean sd/sqrt(4) = sqrt(5/3)/2 T1), and their
   // a_k are identical (scale-free): SE 0.
@@ -122,8 +122,8 @@ TEST_CASE("SnapshotObservables: T and a_k over snapshots, their means and standa
   CHECK(a[0].standard_error < 1e-13);
 }
 
-TEST_CASE("decay_exponent and the contact value: exact on a power law and on a polynomial",
-          "[compare][runner]") {
+// decay_exponent and the contact value: exact on a power law and on a polynomial.
+TEST_CASE("decay_exponent and contact value: exact on known functions", "[compare][runner]") {
   // C(r) = 0.3 r^-1.7 on shells 2.5 .. 12, SE 1 % of each value: the fitted
   // exponent is 1.7 to rounding. g(r) = 1.4 + 0.2 (r - 1) - 0.1 (r - 1)^2 on
   // 1 < r < 2: the degree-5 extrapolation to contact is 1.4 to rounding.

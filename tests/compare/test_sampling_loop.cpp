@@ -178,7 +178,8 @@ TEMPLATE_TEST_CASE("sampling loop: the same behaviour from each engine", "[sampl
   }
 }
 
-TEMPLATE_TEST_CASE("sampling loop: an interrupted run resumes to the same numbers", "[sampling]", MdFixture,
+// An interrupted run resumes to the same numbers (Catch2 appends " - <fixture>").
+TEMPLATE_TEST_CASE("sampling loop: a resumed run gives the same numbers", "[sampling]", MdFixture,
                    DsmcFixture) {
   TestType a("test_sampling_loop_a"), b("test_sampling_loop_b");
   const std::vector<Record> whole = run(a);

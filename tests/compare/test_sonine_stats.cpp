@@ -28,7 +28,8 @@ double rounding_bound(const compare::SonineSample& s, int k) {
 }
 }  // namespace
 
-TEST_CASE("Maxwell-Boltzmann sample: every a_k within 4 SE of 0, estimators agree", "[compare][sonine]") {
+// Maxwell-Boltzmann sample: every a_k within 4 SE of 0, estimators agree.
+TEST_CASE("Maxwell-Boltzmann sample: every a_k within 4 SE of 0", "[compare][sonine]") {
   std::mt19937_64 rng(20261213);
   BatchMeansVector proj(K);
   const int batches = 40;
@@ -86,7 +87,8 @@ TEST_CASE("A given scaling temperature shows up as a_1 = 1 - T_sample/T", "[comp
   CHECK(s.a_recursion[0] == Approx(s.a_projection[0]).epsilon(1e-12));
 }
 
-TEST_CASE("Views over array-of-structs and struct-of-arrays give identical statistics", "[compare][sonine]") {
+// Views over array-of-structs and struct-of-arrays give identical statistics.
+TEST_CASE("AoS and SoA views give identical statistics", "[compare][sonine]") {
   std::mt19937_64 rng(11);
   const auto v = test::maxwell_sample(1000, 2.0, rng);
   std::vector<double> x, y, z;

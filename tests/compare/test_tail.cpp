@@ -134,7 +134,8 @@ TEST_CASE("Maxwell-Boltzmann speeds give b = 2 and A = 1", "[compare][tail]") {
   CHECK(reach < 3.8);
 }
 
-TEST_CASE("local exponent of a stretched exponential is b at every c within 4 SE", "[compare][tail]") {
+// local exponent of a stretched exponential is b at every c within 4 SE.
+TEST_CASE("local exponent of a stretched exponential is b within 4 SE", "[compare][tail]") {
   const auto batches = stretched_batches(20, 100000, 2.0, 1.5, 0.0, 991);
   const std::vector<double> centres{1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 6.0, 9.0};
   // Windows c e^{-0.25} .. c e^{0.25}; those with fewer than 1000 samples (c >= 4

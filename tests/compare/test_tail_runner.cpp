@@ -86,8 +86,8 @@ TEST_CASE("Runner tail: the stored fits are the fits of the stored histograms", 
   }
 }
 
-TEST_CASE("Runner tail: DSMC's tail-only snapshots come after the sampling and leave it unchanged",
-          "[compare][tail][runner]") {
+// Runner tail: DSMC's tail-only snapshots come after the sampling and leave it unchanged.
+TEST_CASE("Runner tail: tail-only DSMC snapshots leave the sampling alone", "[compare][tail][runner]") {
   const Scene with = parse_scene(scene_text, "tail.ini");
   const Scene without = parse_scene(scene_text, "tail.ini", {"dsmc.tail_samples=0"});
   CHECK(dsmc_tail_snapshots(without) == 0);
@@ -101,8 +101,8 @@ TEST_CASE("Runner tail: DSMC's tail-only snapshots come after the sampling and l
   CHECK_THAT(a.note, Contains("36 snapshots for the tail"));
 }
 
-TEST_CASE("Point files carry the tail exactly, and files without one have no tail",
-          "[compare][tail][points]") {
+// Point files carry the tail exactly, and files without one have no tail.
+TEST_CASE("Point files carry the tail exactly; files without one have none", "[compare][tail][points]") {
   const Scene s = parse_scene(scene_text, "tail.ini");
   const Task t = task_of(s, Method::DsmcHs);
   const MethodResult r = run_task(s, t);

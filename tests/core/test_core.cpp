@@ -39,7 +39,8 @@ TEST_CASE("chi and n: hand values", "[core][enskog]") {
   CHECK(number_density(0.0) == 0.0);
 }
 
-TEST_CASE("Enskog collision frequency, cooling rate and steady temperature: hand values", "[core][enskog]") {
+// Enskog collision frequency, cooling rate and steady temperature: hand values.
+TEST_CASE("Enskog collision frequency, cooling rate, steady T: hand values", "[core][enskog]") {
   const double sp = std::sqrt(pi);
   // n = chi = T = 1, a2 = 0: nu_coll = 4 sqrt(pi); a2 = 0.16 takes 1% off.
   CHECK(rel(enskog_collision_frequency(1, 1, 1), 4 * sp) < 1e-15);
@@ -107,7 +108,8 @@ TEST_CASE("require helpers: bounds, NaN and infinity", "[core][errors]") {
   CHECK_THROWS_WITH(require_non_negative("T", -1e-3), "T = -0.001 is outside [0, inf)");
 }
 
-TEST_CASE("Stream registry: ids unique per variant, names unique, first words distinct", "[core][rng]") {
+// Stream registry: ids unique per variant, names unique, first words distinct.
+TEST_CASE("Stream registry: unique ids per variant, names and first words", "[core][rng]") {
   std::set<std::pair<stream::Variant, std::uint64_t>> ids;
   std::set<std::string_view> names;
   for (const auto& s : stream::all) {

@@ -62,8 +62,8 @@ double chi2_z(double x, double k) {
 
 }  // namespace
 
-TEST_CASE("Reported standard errors are calibrated over independent replicas, correlated snapshots included",
-          "[dsmc][calibration][heavy]") {
+// Reported standard errors are calibrated over independent replicas, correlated snapshots included.
+TEST_CASE("Reported standard errors are calibrated over replicas", "[dsmc][calibration][heavy]") {
   // e = 0.5, where 128 snapshots one collision time apart are long enough for
   // the batches (integrated autocorrelation time of a2 ~4 snapshots, batches
   // of 16). At e = 0.2 it is ~5.5 snapshots with a slower tail and the
@@ -116,7 +116,8 @@ TEST_CASE("Reported standard errors are calibrated over independent replicas, co
   CHECK(z_naive > 4.0);
 }
 
-TEST_CASE("Heated pseudo-Maxwell molecules at e = 0.2: exact a2 and a3 over replicas", "[dsmc][physics]") {
+// Heated pseudo-Maxwell molecules at e = 0.2: exact a2 and a3 over replicas.
+TEST_CASE("Heated pseudo-Maxwell at e = 0.2: exact a2 and a3 over replicas", "[dsmc][physics]") {
   // Strong inelasticity, where the small-eps a2 = (1 - e^2)^2/4 = 0.23 is
   // far from the exact 0.1368. SE from the spread of R = 30 replicas
   // (~1.2e-3 for a2): misses a2 errors below ~5e-3 (3.5 %).

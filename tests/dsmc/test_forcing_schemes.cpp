@@ -115,8 +115,8 @@ void check_injection(const SchemeRun& r, double expected) {
 
 }  // namespace
 
-TEST_CASE("pair kicks at R = 1000 agree with exact white noise, at R = 1 they do not",
-          "[dsmc][forcing][heavy]") {
+// pair kicks at R = 1000 agree with exact white noise, at R = 1 they do not.
+TEST_CASE("pair kicks: white noise at R = 1000, not at R = 1", "[dsmc][forcing][heavy]") {
   const SchemeRun& ex = exact();
   // 400 snapshots (40 batches): SE(a2) ~1.5e-3, of the difference ~1.6e-3, so
   // the 2-SE agreement would miss a bias below ~3e-3 (13% of a2 = 0.024); the
@@ -171,7 +171,8 @@ TEST_CASE("synchronous kicks at R = 100 agree with exact white noise", "[dsmc][f
   CHECK(sync.last.kicks == sync.last.kick_events * 2000);
 }
 
-TEST_CASE("subset steps and pseudo-Maxwell kicks inject 3F per particle per unit time", "[dsmc][forcing]") {
+// subset steps and pseudo-Maxwell kicks inject 3F per particle per unit time.
+TEST_CASE("subset steps and pseudo-Maxwell kicks inject 3F per particle", "[dsmc][forcing]") {
   {
     dsmc::Params p = params(dsmc::ForcingScheme::Synchronous, 10, 400, 105);
     p.kicked_particles = 100;

@@ -124,8 +124,8 @@ dsmc::Params heated(dsmc::Kernel kernel, double e, double nu, std::uint64_t seed
 
 }  // namespace
 
-TEST_CASE("Elastic unforced hard spheres stay Maxwellian and collide at 4 sqrt(pi) n chi sqrt(T)",
-          "[dsmc][physics]") {
+// Elastic unforced hard spheres stay Maxwellian and collide at 4 sqrt(pi) n chi sqrt(T).
+TEST_CASE("Elastic unforced hard spheres: Maxwellian, Enskog collision rate", "[dsmc][physics]") {
   dsmc::Params p;
   p.particles = 2000;
   p.restitution = 1.0;
@@ -169,8 +169,8 @@ std::vector<double> theory_steady(theory::Model model, double e, int order) {
 }
 }  // namespace
 
-TEST_CASE("Heated hard spheres: steady T of the energy balance, best theory a2, no nu dependence",
-          "[dsmc][physics]") {
+// Heated hard spheres: steady T of the energy balance, best theory a2, no nu dependence.
+TEST_CASE("Heated hard spheres: steady T, best theory a2, no nu dependence", "[dsmc][physics]") {
   const double e = 0.5;
   // The theory's best hard-sphere a2 (K = 6, nonlinear); its Sonine
   // truncation uncertainty is taken as the change from K = 5 to K = 6.
@@ -220,8 +220,8 @@ TEST_CASE("Heated hard spheres: steady T of the energy balance, best theory a2, 
         4 * std::hypot(runs[0].a2.standard_error, runs[1].a2.standard_error));
 }
 
-TEST_CASE("Heated pseudo-Maxwell molecules: a2 near e = 1 and the exact degree-4 moment balance",
-          "[dsmc][physics]") {
+// Heated pseudo-Maxwell molecules: a2 near e = 1 and the exact degree-4 moment balance.
+TEST_CASE("Heated pseudo-Maxwell: a2 near e = 1, exact degree-4 balance", "[dsmc][physics]") {
   // The closed forms below (derived in dsmc/README.md from the degree-4 and
   // degree-6 moment equations of this kernel) are checked against the theory
   // library's exact pseudo-Maxwell hierarchy, an independent derivation.
@@ -290,7 +290,8 @@ TEST_CASE("Heated pseudo-Maxwell molecules: a2 near e = 1 and the exact degree-4
   }
 }
 
-TEST_CASE("Momentum and energy bookkeeping close to rounding in a small forced gas", "[dsmc][conservation]") {
+// Momentum and energy bookkeeping close to rounding in a small forced gas.
+TEST_CASE("Momentum and energy bookkeeping close to rounding (forced gas)", "[dsmc][conservation]") {
   for (auto kernel : {dsmc::Kernel::HardSpheres, dsmc::Kernel::PseudoMaxwell}) {
     dsmc::Params p;
     p.kernel = kernel;
@@ -310,7 +311,8 @@ TEST_CASE("Momentum and energy bookkeeping close to rounding in a small forced g
   }
 }
 
-TEST_CASE("Runs are deterministic for a seed, and replicas have independent streams", "[dsmc]") {
+// Runs are deterministic for a seed, and replicas have independent streams.
+TEST_CASE("Runs are deterministic per seed; replicas have other streams", "[dsmc]") {
   dsmc::Params p;
   p.particles = 500;
   p.restitution = 0.7;
@@ -337,7 +339,8 @@ TEST_CASE("Runs are deterministic for a seed, and replicas have independent stre
   CHECK(a.first != c.first);
 }
 
-TEST_CASE("Invalid parameters throw ParameterError naming the parameter and range", "[dsmc][errors]") {
+// Invalid parameters throw ParameterError naming the parameter and range.
+TEST_CASE("Invalid parameters throw ParameterError naming the parameter", "[dsmc][errors]") {
   auto bad = [](auto modify, const char* needle) {
     dsmc::Params p;
     modify(p);

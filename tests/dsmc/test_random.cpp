@@ -64,7 +64,8 @@ TEST_CASE("Ziggurat exponential variates: moments and tail beyond r", "[dsmc][ra
   CHECK(std::fabs(double(tail) - n * p_tail) < 4.0 * std::sqrt(n * p_tail));
 }
 
-TEST_CASE("Streams: same seed and stream repeat bit for bit, other streams differ", "[dsmc][random]") {
+// Streams: same seed and stream repeat bit for bit, other streams differ.
+TEST_CASE("Streams: same seed and stream repeat exactly, others differ", "[dsmc][random]") {
   Xoshiro256pp a(42, 5), b(42, 5), c(42, 6), d(43, 5);
   int same_c = 0, same_d = 0;
   for (int k = 0; k < 1000; ++k) {
@@ -91,7 +92,8 @@ TEST_CASE("uniform_index covers 0 .. n-1 uniformly", "[dsmc][random]") {
   for (long c : counts) CHECK(std::fabs(double(c) - m * p) < 4.0 * std::sqrt(m * p * (1 - p)));
 }
 
-TEST_CASE("Bulk blocks: the SIMD code gives the scalar algorithm's values bit for bit", "[dsmc][random]") {
+// Bulk blocks: the SIMD code gives the scalar algorithm's values bit for bit.
+TEST_CASE("Bulk blocks: SIMD gives the scalar algorithm's values exactly", "[dsmc][random]") {
   const auto& zn = normal_tables();
   const auto& ze = exponential_tables();
   // Every instruction set the processor has (the engine takes the last), at
@@ -296,8 +298,8 @@ TEST_CASE("Ziggurat tables: equal layer areas, monotone, closed top layer", "[ds
       ze, [](long double x) { return std::exp(-x); }, std::exp((long double)-ze.x[1]), 9.256164544265544);
 }
 
-TEST_CASE("Ziggurat variates: exact CDF in fine bins and the tail, four moments, first-attempt failures",
-          "[dsmc][random]") {
+// Ziggurat variates: exact CDF in fine bins and the tail, four moments, first-attempt failures.
+TEST_CASE("Ziggurat variates: exact CDF, tail, moments, first attempts", "[dsmc][random]") {
   // 10240 blocks of 1024 (>= 1e7 variates) by the engine's bulk path; the
   // same words from a copy of the lanes give the first-attempt failures.
   constexpr std::size_t block = 1024;

@@ -55,8 +55,8 @@ TailRun tail_run(double e, std::uint64_t seed) {
 
 }  // namespace
 
-TEST_CASE("DSMC tail at e = 0.1: not Maxwellian, b -> 3/2 and A -> A_inf within 5 % by c ~ 3.5",
-          "[dsmc][tail][heavy]") {
+// DSMC tail at e = 0.1: not Maxwellian, b -> 3/2 and A -> A_inf within 5 % by c ~ 3.5.
+TEST_CASE("DSMC tail at e = 0.1: b -> 3/2 and A -> A_inf within 5 %", "[dsmc][tail][heavy]") {
   const theory::TailAsymptote th = theory::tail_asymptote(0.1);
   const TailRun r = tail_run(0.1, 2023);
   CHECK(r.violations == 0);
@@ -80,7 +80,8 @@ TEST_CASE("DSMC tail at e = 0.1: not Maxwellian, b -> 3/2 and A -> A_inf within 
   CHECK(a.A < th.A + 4 * a.A_se);
 }
 
-TEST_CASE("DSMC tail at e = 0.5: not Maxwellian, A_asym grows towards A_inf with c", "[dsmc][tail][heavy]") {
+// DSMC tail at e = 0.5: not Maxwellian, A_asym grows towards A_inf with c.
+TEST_CASE("DSMC tail at e = 0.5: not Maxwellian, A_asym grows to A_inf", "[dsmc][tail][heavy]") {
   const theory::TailAsymptote th = theory::tail_asymptote(0.5);
   const TailRun r = tail_run(0.5, 2024);
   CHECK(r.violations == 0);

@@ -69,8 +69,8 @@ Brute brute_force(const md::Snapshot& s, double r_max, double r_short, double dr
 
 }  // namespace
 
-TEST_CASE("Correlations on a strongly correlated MD snapshot equal a brute-force pair sum",
-          "[md][correlations]") {
+// Correlations on a strongly correlated MD snapshot equal a brute-force pair sum.
+TEST_CASE("Correlations of a strongly correlated snapshot equal a pair sum", "[md][correlations]") {
   md::Params p{.particles = 5000, .volume_fraction = 0.214, .restitution = 0.1, .forcing = 1.0, .seed = 31};
   md::Simulation sim(p);
   sim.run_collisions(5000 * 25);  // 50 collisions per particle: the forced steady state

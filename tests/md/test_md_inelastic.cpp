@@ -95,8 +95,8 @@ std::array<double, 3> separation(const md::Snapshot& s, std::uint32_t i, std::ui
 }
 }  // namespace
 
-TEST_CASE("Every collision, from the velocities and positions before and after: momentum, e, energy loss",
-          "[md][hook][collision]") {
+// Every collision, from the velocities and positions before and after: momentum, e, energy loss.
+TEST_CASE("Every collision: momentum, e and energy loss from before and after", "[md][hook][collision]") {
   // One collision at a time (run_collisions(1)); the hook names the pair, the
   // snapshots before and after give its velocities and the positions at
   // contact. Where no kick happened in between (kick events unchanged), the
@@ -228,9 +228,8 @@ Forced measure_forced(md::Simulation& sim, double transient, double interval, in
 }
 }  // namespace
 
-TEST_CASE(
-    "Dilute forced inelastic gas: steady T, virial pressure with (1+e)/2, collision rate with (1 - a2/16)",
-    "[md][forced][heavy]") {
+// Dilute forced inelastic gas: steady T, virial pressure with (1+e)/2, collision rate with (1 - a2/16).
+TEST_CASE("Dilute forced inelastic gas: steady T, pressure, collision rate", "[md][forced][heavy]") {
   const double e = 0.8, F = 1.0, nu = 0.03;
   const double n = theory::number_density(nu), chi = theory::chi_carnahan_starling(nu);
   for (const Scheme& sc : schemes) {

@@ -43,8 +43,8 @@ double kicks_per_collision(md::Simulation& sim, std::uint64_t collisions) {
 
 }  // namespace
 
-TEST_CASE("A change of the kick ratio scales the kick interval at once and is checked",
-          "[md][kicks][ratio]") {
+// A change of the kick ratio scales the kick interval at once and is checked.
+TEST_CASE("A kick-ratio change scales the kick interval at once, checked", "[md][kicks][ratio]") {
   md::Simulation sim(params(md::KickScheme::Synchronous));
   sim.run_collisions(5000);
   const double before = sim.kick_interval();
@@ -81,8 +81,8 @@ TEST_CASE("After a change of the kick ratio the kicks follow the new ratio", "[m
   }
 }
 
-TEST_CASE("The kick ratio is checkpointed: a run resumed after a change continues bit for bit",
-          "[md][kicks][ratio][checkpoint]") {
+// The kick ratio is checkpointed: a run resumed after a change continues bit for bit.
+TEST_CASE("The kick ratio is checkpointed: resumed after a change, exact", "[md][kicks][ratio][checkpoint]") {
   const md::Params p = params(md::KickScheme::Synchronous);
   md::Simulation reference(p);
   reference.run_collisions(5000);

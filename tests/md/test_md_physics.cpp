@@ -88,8 +88,8 @@ TEST_CASE("Elastic, unforced: energy and momentum conserved to 1e-10 relative", 
   for (double m : s.momentum) CHECK(std::abs(m) <= 1e-10 * p_scale);
 }
 
-TEST_CASE("Elastic, unforced: Maxwellian a2, Carnahan-Starling pressure and Enskog collision rate",
-          "[md][equilibrium]") {
+// Elastic, unforced: Maxwellian a2, Carnahan-Starling pressure and Enskog collision rate.
+TEST_CASE("Elastic, unforced: Maxwellian a2, CS pressure, Enskog rate", "[md][equilibrium]") {
   const int snapshots = sanitized ? 20 : 50;
   for (double nu : {0.1, 0.2, 0.3}) {
     md::Params p{.particles = 2000, .volume_fraction = nu, .restitution = 1.0, .seed = 7};

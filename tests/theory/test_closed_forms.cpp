@@ -35,7 +35,8 @@ TEST_CASE("a2^HS vanishes at e = 1/sqrt(2) for every d and at e = 1 for d >= 2",
   }
 }
 
-TEST_CASE("a2^HS follows from mu_4 = (d+2) mu_2 to 1e-12 (pins the (1-e) numerator)", "[theory][closed]") {
+// a2^HS follows from mu_4 = (d+2) mu_2 to 1e-12 (pins the (1-e) numerator).
+TEST_CASE("a2^HS follows from mu_4 = (d+2) mu_2 to 1e-12", "[theory][closed]") {
   // The collisional moments of the brief are affine in a2; the steady condition
   // r(a2) = mu_4 - (d+2) mu_2 = 0 is solved from r(0) and r(1).
   for (int d = 1; d <= 5; ++d)

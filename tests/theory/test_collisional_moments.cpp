@@ -76,7 +76,8 @@ double reference_coefficient(Model model, int p, int k, int l, double e) {
 }
 }  // namespace
 
-TEST_CASE("Hard spheres: linear mu_2, mu_4 equal the brief's closed forms to 1e-12", "[theory][moments]") {
+// Hard spheres: linear mu_2, mu_4 equal the brief's closed forms to 1e-12.
+TEST_CASE("Hard spheres: linear mu_2, mu_4 equal the closed forms", "[theory][moments]") {
   // Common prefactor sqrt(2 pi) (van Noije & Ernst 1998, d = 3).
   for (int i = 0; i <= 20; ++i) {
     const double e = i / 20.0;
@@ -96,8 +97,8 @@ TEST_CASE("Hard spheres: linear mu_2, mu_4 equal the brief's closed forms to 1e-
   }
 }
 
-TEST_CASE("Hard spheres: the a2^2 term of mu_2 is 9/1024 (Brilliantov & Poeschel 2000)",
-          "[theory][moments]") {
+// Hard spheres: the a2^2 term of mu_2 is 9/1024 (Brilliantov & Poeschel 2000).
+TEST_CASE("Hard spheres: the a2^2 term of mu_2 is 9/1024", "[theory][moments]") {
   // Brilliantov & Poeschel, Phys. Rev. E 61, 5573 (2000): zeta ~ 1 + 3a2/16 + 9a2^2/1024
   // (the coefficient as quoted from that paper; computed here independently).
   for (double e : {0.0, 0.4, 0.8, 0.95}) {
@@ -106,7 +107,8 @@ TEST_CASE("Hard spheres: the a2^2 term of mu_2 is 9/1024 (Brilliantov & Poeschel
   }
 }
 
-TEST_CASE("Hard-sphere quadrature is exact: more nodes change nothing beyond rounding", "[theory][moments]") {
+// Hard-sphere quadrature is exact: more nodes change nothing beyond rounding.
+TEST_CASE("Hard-sphere quadrature is exact: more nodes change nothing", "[theory][moments]") {
   for (int K : {3, 6}) {
     const auto base = detail::compute_hard_sphere_table(K, 0);
     const auto more = detail::compute_hard_sphere_table(K, 3);
@@ -120,8 +122,8 @@ TEST_CASE("Hard-sphere quadrature is exact: more nodes change nothing beyond rou
   }
 }
 
-TEST_CASE("Both kernels agree with an independent quadrature in centre-of-mass coordinates",
-          "[theory][moments]") {
+// Both kernels agree with an independent quadrature in centre-of-mass coordinates.
+TEST_CASE("Both kernels agree with a centre-of-mass quadrature", "[theory][moments]") {
   // Exact rules on both sides, so the agreement is at rounding level; the
   // bound 1e-11 of each p-block's largest coefficient leaves room for the
   // accumulated rounding of ~1e5 terms.
@@ -147,7 +149,8 @@ TEST_CASE("Both kernels agree with an independent quadrature in centre-of-mass c
     }
 }
 
-TEST_CASE("Elastic limit: Maxwellian moments vanish exactly, energy is conserved", "[theory][moments]") {
+// Elastic limit: Maxwellian moments vanish exactly, energy is conserved.
+TEST_CASE("Elastic limit: Maxwellian moments vanish, energy conserved", "[theory][moments]") {
   for (Model model : {Model::HardSpheres, Model::PseudoMaxwell}) {
     const CollisionalMoments mu(model, 6, 1.0);
     for (int p = 1; p <= 6; ++p) CHECK(mu.coefficient(p, 0, 0) == 0.0);
@@ -165,7 +168,8 @@ TEST_CASE("Pseudo-Maxwell: mu_2 = (3/4) sqrt(2 pi)(1-e^2) for every a", "[theory
   }
 }
 
-TEST_CASE("Bad orders and restitution are rejected with the parameter named", "[theory][moments]") {
+// Bad orders and restitution are rejected with the parameter named.
+TEST_CASE("Bad orders and restitution are rejected, parameter named", "[theory][moments]") {
   CHECK_THROWS_AS(CollisionalMoments(Model::HardSpheres, 1, 0.5), ParameterError);
   CHECK_THROWS_AS(CollisionalMoments(Model::HardSpheres, max_sonine_order + 1, 0.5), ParameterError);
   CHECK_THROWS_AS(CollisionalMoments(Model::PseudoMaxwell, 3, 1.5), ParameterError);

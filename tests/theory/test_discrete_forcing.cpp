@@ -32,8 +32,8 @@ MomentParams white_of(MomentParams p) {
 }
 }  // namespace
 
-TEST_CASE("Kick coefficients: exact values, the white-noise term, and Gaussian moments by Monte Carlo",
-          "[theory][kicks]") {
+// Kick coefficients: exact values, the white-noise term, and Gaussian moments by Monte Carlo.
+TEST_CASE("Kick coefficients: exact values, Monte Carlo moments", "[theory][kicks]") {
   // E|v+w|^{2p} = sum_q c_{p,q} s^{2(p-q)} |v|^{2q}: by hand from the noncentral
   // chi-square moments (k = 3): E X = 3 + L, E X^2 = 15 + 10 L + L^2,
   // E X^3 = 105 + 105 L + 21 L^2 + L^3, L = |v|^2/s^2.
@@ -84,8 +84,8 @@ TEST_CASE("Kick coefficients: exact values, the white-noise term, and Gaussian m
   }
 }
 
-TEST_CASE("The kick map: a Maxwellian stays Maxwellian at T + s^2, moments map by c_{p,q}",
-          "[theory][kicks]") {
+// The kick map: a Maxwellian stays Maxwellian at T + s^2, moments map by c_{p,q}.
+TEST_CASE("Kick map: Maxwellian stays Maxwellian, moments by c_pq", "[theory][kicks]") {
   // A Gaussian convolved with a Gaussian is Gaussian: exact.
   const MomentState m{0.0, 1.3, std::vector<double>(5, 0.0)};
   const MomentState k = apply_kick(m, 0.4);
@@ -102,8 +102,8 @@ TEST_CASE("The kick map: a Maxwellian stays Maxwellian at T + s^2, moments map b
   CHECK(h.T == Approx(g.T + s2).epsilon(1e-15));
 }
 
-TEST_CASE("Hard-sphere collision rate phi(a): -a2/16, exact quadrature, independent 1D/2D integrals",
-          "[theory][kicks]") {
+// Hard-sphere collision rate phi(a): -a2/16, exact quadrature, independent 1D/2D integrals.
+TEST_CASE("Hard-sphere collision rate phi(a): -a2/16, quadrature", "[theory][kicks]") {
   // Brief, "Enskog theory": nu_coll = 4 sqrt(pi) n chi sqrt(T) (1 - a2/16).
   const int K = 6;
   const CollisionalMoments mu(Model::HardSpheres, K, 0.3);
@@ -161,8 +161,8 @@ TEST_CASE("White noise is unchanged by the new fields, bit for bit", "[theory][k
   }
 }
 
-TEST_CASE("Pairs: energy equation is the white-noise one, the extra terms vanish as 1/R, analytic Jacobian",
-          "[theory][kicks]") {
+// Pairs: energy equation is the white-noise one, the extra terms vanish as 1/R, analytic Jacobian.
+TEST_CASE("Pairs: white-noise energy equation, extras vanish as 1/R", "[theory][kicks]") {
   for (Model m : {Model::HardSpheres, Model::PseudoMaxwell}) {
     const int K = 5;
     const std::vector<double> y = {std::log(0.8), 0.04, -0.01, 0.012, -0.004};
@@ -208,8 +208,8 @@ TEST_CASE("Pairs: energy equation is the white-noise one, the extra terms vanish
   }
 }
 
-TEST_CASE("Pairs: Newton steady state equals the long-time limit of the jump-generator ODE",
-          "[theory][kicks]") {
+// Pairs: Newton steady state equals the long-time limit of the jump-generator ODE.
+TEST_CASE("Pairs: Newton steady state is the jump ODE's limit", "[theory][kicks]") {
   for (Model m : {Model::HardSpheres, Model::PseudoMaxwell})
     for (double R : {1.0, 5.0}) {
       const MomentParams p = params(m, 4, true, 0.2, Forcing::Pairs, R);
@@ -224,8 +224,8 @@ TEST_CASE("Pairs: Newton steady state equals the long-time limit of the jump-gen
     }
 }
 
-TEST_CASE("Pseudo-Maxwell pairs: exact a2(R) from the independent degree-4 balance, K-independent",
-          "[theory][kicks]") {
+// Pseudo-Maxwell pairs: exact a2(R) from the independent degree-4 balance, K-independent.
+TEST_CASE("Pseudo-Maxwell pairs: exact a2(R), K-independent", "[theory][kicks]") {
   // dsmc/README.md, "Exact pseudo-Maxwell moment balance": per collision
   // <d|v1|^4> = A m4 + B m2^2, A = (1+e)(e^3-e^2+9e-13)/24, B = 5(1+e)^2(e^2-2e+3)/72,
   // rate nu = 4 sqrt(pi) n chi sqrt(T). Pair kicks add 20F m2 + lambda E|w|^4 =
@@ -246,8 +246,8 @@ TEST_CASE("Pseudo-Maxwell pairs: exact a2(R) from the independent degree-4 balan
     }
 }
 
-TEST_CASE("Pairs: R -> infinity recovers white noise with R (a2(R) - a2(white)) -> b (analytic)",
-          "[theory][kicks]") {
+// Pairs: R -> infinity recovers white noise with R (a2(R) - a2(white)) -> b (analytic).
+TEST_CASE("Pairs: R -> infinity recovers white noise, bias -> b/R", "[theory][kicks]") {
   for (Model m : {Model::HardSpheres, Model::PseudoMaxwell})
     for (double e : {0.1, 0.5, 0.9}) {
       const MomentParams p = params(m, 6, true, e, Forcing::Pairs, 1.0);
@@ -272,8 +272,8 @@ TEST_CASE("Pairs: R -> infinity recovers white noise with R (a2(R) - a2(white)) 
     }
 }
 
-TEST_CASE("Sync: the orbit is a fixed point of one period, iterating the period map converges to it",
-          "[theory][kicks]") {
+// Sync: the orbit is a fixed point of one period, iterating the period map converges to it.
+TEST_CASE("Sync: the orbit is a fixed point of one period", "[theory][kicks]") {
   for (Model m : {Model::HardSpheres, Model::PseudoMaxwell}) {
     const MomentParams p = params(m, 4, true, 0.3, Forcing::Synchronous, 2.0);
     const PeriodicOrbit o = solve_periodic_orbit(p);
@@ -303,8 +303,8 @@ TEST_CASE("Sync: the orbit is a fixed point of one period, iterating the period 
   }
 }
 
-TEST_CASE("Sync: the cycle average (Gauss-Legendre) against Simpson's rule on 2000 intervals",
-          "[theory][kicks]") {
+// Sync: the cycle average (Gauss-Legendre) against Simpson's rule on 2000 intervals.
+TEST_CASE("Sync: Gauss-Legendre cycle average against Simpson", "[theory][kicks]") {
   for (Model m : {Model::HardSpheres, Model::PseudoMaxwell}) {
     const MomentParams p = params(m, 4, true, 0.1, Forcing::Synchronous, 1.0);
     const PeriodicOrbit o = solve_periodic_orbit(p);
@@ -340,8 +340,8 @@ TEST_CASE("Sync: the cycle average (Gauss-Legendre) against Simpson's rule on 20
   }
 }
 
-TEST_CASE("Sync: no 1/R term, R^2 (a2(R) - a2(white)) converges to the Richardson coefficient",
-          "[theory][kicks]") {
+// Sync: no 1/R term, R^2 (a2(R) - a2(white)) converges to the Richardson coefficient.
+TEST_CASE("Sync: no 1/R term, R^2 bias converges to Richardson b", "[theory][kicks]") {
   for (Model m : {Model::HardSpheres, Model::PseudoMaxwell})
     for (double e : {0.1, 0.7}) {
       const MomentParams p = params(m, 4, true, e, Forcing::Synchronous, 1.0);
@@ -366,8 +366,8 @@ TEST_CASE("Sync: no 1/R term, R^2 (a2(R) - a2(white)) converges to the Richardso
     }
 }
 
-TEST_CASE("Pseudo-Maxwell sync: the orbit's a2, a3 do not depend on K (closed hierarchy, triangular kicks)",
-          "[theory][kicks]") {
+// Pseudo-Maxwell sync: the orbit's a2, a3 do not depend on K (closed hierarchy, triangular kicks).
+TEST_CASE("Pseudo-Maxwell sync: orbit's a2, a3 do not depend on K", "[theory][kicks]") {
   for (double R : {1.0, 5.0}) {
     const PeriodicOrbit o3 =
         solve_periodic_orbit(params(Model::PseudoMaxwell, 3, false, 0.2, Forcing::Synchronous, R));

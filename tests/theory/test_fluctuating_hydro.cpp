@@ -64,7 +64,8 @@ TEST_CASE("Fluctuating hydrodynamics: small-k asymptotics", "[theory][hydro]") {
     }
 }
 
-TEST_CASE("Fluctuating hydrodynamics: the Lyapunov solution satisfies its equation", "[theory][hydro]") {
+// Fluctuating hydrodynamics: the Lyapunov solution satisfies its equation.
+TEST_CASE("Fluctuating hydro: Lyapunov solution satisfies its equation", "[theory][hydro]") {
   for (double e : {0.0, 0.1, 0.5, 0.9, 0.99})
     for (double k : {1e-3, 0.01, 0.1, 1.0, 6.0}) {
       const FluctuatingHydro h({.e = e, .nu = 0.214, .T = 2.0});

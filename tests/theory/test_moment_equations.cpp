@@ -22,8 +22,8 @@ MomentParams params(Model model, int K, bool nonlinear, double e, double F = 1.0
 }
 }  // namespace
 
-TEST_CASE("Hard spheres, K = 2, linear: steady a2 is a2^HS(3, e) to 1e-12 for e = 0 .. 0.99",
-          "[theory][ode]") {
+// Hard spheres, K = 2, linear: steady a2 is a2^HS(3, e) to 1e-12 for e = 0 .. 0.99.
+TEST_CASE("Hard spheres, K = 2, linear: steady a2 is a2^HS(3, e)", "[theory][ode]") {
   for (int i = 0; i < 100; ++i) {
     const double e = i / 100.0;
     const SteadyState s = solve_steady(params(Model::HardSpheres, 2, false, e));
@@ -37,7 +37,8 @@ TEST_CASE("Hard spheres, K = 2, linear: steady a2 is a2^HS(3, e) to 1e-12 for e 
   }
 }
 
-TEST_CASE("Steady T obeys the energy balance of the brief (K = 2 linear) and of the model", "[theory][ode]") {
+// Steady T obeys the energy balance of the brief (K = 2 linear) and of the model.
+TEST_CASE("Steady T obeys the energy balance (brief and model)", "[theory][ode]") {
   for (double e : {0.0, 0.3, 0.7, 0.95}) {
     const MomentParams p = params(Model::HardSpheres, 2, false, e, 2.5, 0.3, 1.9);
     const SteadyState s = solve_steady(p);
@@ -65,7 +66,8 @@ TEST_CASE("Steady T obeys the energy balance of the brief (K = 2 linear) and of 
         Approx((4.0 / 3.0) * std::pow(steady_temperature(1.0, 0.5, 0.4, 1.7, 0.0), 1.5)).epsilon(1e-13));
 }
 
-TEST_CASE("Newton agrees with the long-time limit of CVODE and of the explicit method", "[theory][ode]") {
+// Newton agrees with the long-time limit of CVODE and of the explicit method.
+TEST_CASE("Newton agrees with long-time CVODE and explicit", "[theory][ode]") {
   for (Model m : {Model::HardSpheres, Model::PseudoMaxwell})
     for (int K : {2, 3, 6})
       for (bool nl : {false, true})
@@ -86,7 +88,8 @@ TEST_CASE("Newton agrees with the long-time limit of CVODE and of the explicit m
         }
 }
 
-TEST_CASE("CVODE with difference-quotient Jacobians reaches the same steady state", "[theory][ode]") {
+// CVODE with difference-quotient Jacobians reaches the same steady state.
+TEST_CASE("CVODE with difference-quotient Jacobians: same steady state", "[theory][ode]") {
   const MomentParams p = params(Model::HardSpheres, 5, true, 0.6);
   const SteadyState s = solve_steady(p);
   EvolveOptions o;
@@ -98,7 +101,8 @@ TEST_CASE("CVODE with difference-quotient Jacobians reaches the same steady stat
   CHECK(r.stats.rhs_evals > r.stats.steps);
 }
 
-TEST_CASE("Pseudo-Maxwell: the hierarchy closes and a2 -> 4 eps^2 as e -> 1", "[theory][ode]") {
+// Pseudo-Maxwell: the hierarchy closes and a2 -> 4 eps^2 as e -> 1.
+TEST_CASE("Pseudo-Maxwell: hierarchy closes, a2 -> 4 eps^2 as e -> 1", "[theory][ode]") {
   // Closure: a_k of a truncation K is exact, so it cannot change with K.
   for (double e : {0.0, 0.5, 0.9}) {
     const SteadyState s3 = solve_steady(params(Model::PseudoMaxwell, 3, true, e));
@@ -119,7 +123,8 @@ TEST_CASE("Pseudo-Maxwell: the hierarchy closes and a2 -> 4 eps^2 as e -> 1", "[
   CHECK(prev_dev < 1e-3);
 }
 
-TEST_CASE("Doubling F only rescales time: a_k(t) collapse in collision times", "[theory][ode]") {
+// Doubling F only rescales time: a_k(t) collapse in collision times.
+TEST_CASE("Doubling F only rescales time (collapse in collision times)", "[theory][ode]") {
   // T -> lambda T, t -> t / sqrt(lambda), F -> lambda^{3/2} F leaves the
   // equations invariant; with T0 a fixed fraction of the steady T the
   // curves a_k(t nu_coll) coincide.
@@ -159,8 +164,8 @@ TEST_CASE("e = 1: no steady state is reported, and T grows as T0 + 2Ft", "[theor
   }
 }
 
-TEST_CASE("Stiff and extreme starts converge with CVODE, and the step cap stops the explicit method",
-          "[theory][ode]") {
+// Stiff and extreme starts converge with CVODE, and the step cap stops the explicit method.
+TEST_CASE("Stiff starts converge with CVODE; step cap stops explicit", "[theory][ode]") {
   const MomentParams p = params(Model::HardSpheres, 10, true, 0.0);
   const SteadyState s = solve_steady(p);
   struct Case {
@@ -199,7 +204,8 @@ TEST_CASE("Stiff and extreme starts converge with CVODE, and the step cap stops 
   CHECK(rs.T == Approx(solve_steady(slow).T).epsilon(1e-6));
 }
 
-TEST_CASE("A truncation without bounded solution is reported, not integrated forever", "[theory][ode]") {
+// A truncation without bounded solution is reported, not integrated forever.
+TEST_CASE("A truncation without bounded solution is reported", "[theory][ode]") {
   // K = 10, e = 0, T0 = 1e6 T_steady: while forcing is negligible the high
   // a_k of the truncated hierarchy grow without bound (the cooling term
   // p m_p zeta outgrows their collisional relaxation); the RHS becomes

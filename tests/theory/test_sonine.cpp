@@ -86,7 +86,8 @@ TEST_CASE("Orthogonality and norms by GSL quadrature for k, m <= 8", "[theory][s
     }
 }
 
-TEST_CASE("Projection weight and Maxwell moments are the double-factorial forms", "[theory][sonine]") {
+// Projection weight and Maxwell moments are the double-factorial forms.
+TEST_CASE("Projection weight and Maxwell moments: double-factorial forms", "[theory][sonine]") {
   CHECK(maxwell_moment(0) == 1.0);
   CHECK(maxwell_moment(1) == 1.5);
   CHECK(maxwell_moment(2) == Approx(15.0 / 4.0).epsilon(1e-15));
@@ -98,7 +99,8 @@ TEST_CASE("Projection weight and Maxwell moments are the double-factorial forms"
           Approx(1.0).epsilon(1e-13));
 }
 
-TEST_CASE("Moments of f_MB (1 + sum a_k S_k) agree with quadrature and invert exactly", "[theory][sonine]") {
+// Moments of f_MB (1 + sum a_k S_k) agree with quadrature and invert exactly.
+TEST_CASE("Moments of f_MB (1 + sum a_k S_k): quadrature, exact inverse", "[theory][sonine]") {
   const std::vector<double> a = {0.0, 0.08, -0.03, 0.012, -0.004, 0.002};  // a_1..a_6
   const auto m = moments_from_coefficients(a);
   REQUIRE(m.size() == a.size() + 1);
@@ -117,7 +119,8 @@ TEST_CASE("Moments of f_MB (1 + sum a_k S_k) agree with quadrature and invert ex
   for (std::size_t j = 0; j < a.size(); ++j) CHECK(back[j] == Approx(a[j]).margin(1e-13));
 }
 
-TEST_CASE("Nonzero a_1 (temperature mismatch) is handled by the general recursion", "[theory][sonine]") {
+// Nonzero a_1 (temperature mismatch) is handled by the general recursion.
+TEST_CASE("Nonzero a_1 (temperature mismatch): the general recursion", "[theory][sonine]") {
   const std::vector<double> a = {0.1, 0.05, 0.01};
   const auto m = moments_from_coefficients(a);
   CHECK(m[1] == Approx(1.5 * (1 - 0.1)).epsilon(1e-15));

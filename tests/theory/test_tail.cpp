@@ -56,8 +56,8 @@ TEST_CASE("tail amplitude: e-dependence and limits", "[theory][tail]") {
   CHECK(tail_prefactor_exponent(0.3) < tail_prefactor_exponent(0.2));
 }
 
-TEST_CASE("tail diffusion equals F / (n chi (2T)^{3/2}) at the moment-equation steady state",
-          "[theory][tail]") {
+// tail diffusion equals F / (n chi (2T)^{3/2}) at the moment-equation steady state.
+TEST_CASE("tail diffusion F / (n chi (2T)^{3/2}) at the steady state", "[theory][tail]") {
   // The scaled diffusion coefficient is fixed by the energy balance; at the
   // linear K = 2 steady state (T, a2) of the moment ODEs the two must agree to rounding.
   for (double e : {0.1, 0.5, 0.9}) {
@@ -75,7 +75,8 @@ TEST_CASE("tail diffusion equals F / (n chi (2T)^{3/2}) at the moment-equation s
   }
 }
 
-TEST_CASE("tail functions reject out-of-range input, naming the parameter", "[theory][tail]") {
+// tail functions reject out-of-range input, naming the parameter.
+TEST_CASE("tail functions reject out-of-range input, naming it", "[theory][tail]") {
   CHECK_THROWS_AS(tail_amplitude(1.0), ParameterError);
   CHECK_THROWS_AS(tail_amplitude(-0.1, 0.0), ParameterError);
   CHECK_THROWS_AS(tail_amplitude(0.5, -6.0), ParameterError);
