@@ -420,7 +420,7 @@ TEST_CASE("granular reproduce: MD tail of fig-correlations vs DSMC", "[cli][repr
 }
 
 // Progress option writes one line per finished task to a non-terminal stderr.
-TEST_CASE("--progress writes one line per finished task to non-tty stderr", "[cli][compare]") {
+TEST_CASE("Progress option: one line per finished task to non-tty stderr", "[cli][compare]") {
   const auto quiet = run_command(exe + " compare quick --set scene.methods=theory-hs --format csv");
   REQUIRE(quiet.exit_code == 0);
   CHECK(quiet.err.empty());  // not a terminal, no --progress: nothing
