@@ -3,8 +3,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -33,6 +36,10 @@ struct CommonOptions {
   std::string finite_size;
 };
 
+const char* const wide_help =
+    "print every column of the comparison (and decomposition) table, as comparison.csv has them; by "
+    "default the text format prints a summary that fits 120 columns (csv and json are always complete)";
+
 void add_common(po::options_description& desc, CommonOptions& o, bool out_required) {
   desc.add_options()("help,h", "print this help and exit")(
       "set", po::value(&o.sets)->value_name("KEY=VALUE")->composing(),
@@ -50,7 +57,7 @@ void add_common(po::options_description& desc, CommonOptions& o, bool out_requir
       "on a terminal always)")(
       "finite-size", po::value(&o.finite_size)->value_name("FILE"),
       "finite-size fits of MD's a2 for the decomposition (default: data/finite_size.csv when it exists; "
-      "format in data/README.md)");
+      "format in data/README.md)")("wide", wide_help);
   if (!out_required)
     desc.add_options()("figures",
                        "also draw every table as SVG and PNG into DIR/figures (needs --out; gnuplot)");
@@ -85,18 +92,165 @@ json read_sweep_record(const std::string& file) {
   return rec;
 }
 
+// ---- the compact terminal tables (issue 32 item A) --------------------------
+// The full comparison table has up to 40 columns (about 600 characters a
+// row); on a terminal the default is a summary that fits 120 columns, with
+// a2 and its differences in units of 10^-3 so that "value ± SE" stays short.
+// --wide prints the full tables; csv and json are always complete.
+constexpr double milli = 1e3;
+
+// x * milli to the SE's second significant digit, "value ± SE"; the value
+// alone (4 significant digits) without an SE, "–" without a value.
+std::string milli_pm(double value, double se) {
+  if (!std::isfinite(value)) return "–";
+  char buf[64];
+  if (!(se > 0) || !std::isfinite(se)) {
+    std::snprintf(buf, sizeof buf, "%.4g", value * milli);
+    return buf;
+  }
+  const int decimals = std::clamp(1 - static_cast<int>(std::floor(std::log10(se * milli))), 0, 6);
+  std::snprintf(buf, sizeof buf, "%.*f ± %.*f", decimals, value * milli, decimals, se * milli);
+  return buf;
+}
+std::string milli_pm(const compare::Estimate& x) { return milli_pm(x.value, x.standard_error); }
+
+// x to `digits` significant digits as a number cell (right-aligned).
+compare::Cell rounded(double x, int digits) {
+  if (!std::isfinite(x) || x == 0) return x;
+  const double scale = std::pow(10.0, digits - 1 - static_cast<int>(std::floor(std::log10(std::abs(x)))));
+  return std::round(x * scale) / scale;
+}
+
+const compare::MethodResult* find_result(const std::vector<compare::MethodResult>& rs, compare::Method m,
+                                         std::size_t index) {
+  for (const auto& r : rs)
+    if (r.method == m && r.point.index == index && !r.failed) return &r;
+  return nullptr;
+}
+
+// e, nu, a2 of each method ± SE, MD - DSMC in SEs, nu_coll(MD)/Enskog and
+// the wall seconds of all the point's tasks: the numbers of comparison_table
+// (result_tables.cpp), rounded for reading.
+compare::Table summary_table(const compare::Scene& s, const std::vector<compare::MethodResult>& results) {
+  using compare::Method;
+  std::vector<compare::Column> cols = {{"e", "1", ""}, {"nu", "1", ""}};
+  for (Method m : s.methods) cols.push_back({compare::method_name(m), "1e-3", ""});
+  const bool md_dsmc = s.has(Method::Md) && s.has(Method::DsmcHs);
+  if (md_dsmc) cols.push_back({"md-dsmc", "SE", ""});
+  // The unit line says what nu_coll is over: a narrower column than the name nu_coll/Enskog.
+  if (s.has(Method::Md)) cols.push_back({"nu_coll", "Enskog", ""});
+  cols.push_back({"seconds", "s", ""});
+  compare::Table t("comparison", cols);
+  for (const auto& p : compare::scene_points(s)) {
+    bool any = false;
+    for (const auto& r : results) any = any || r.point.index == p.index;
+    if (!any) continue;  // not in this shard
+    std::vector<compare::Cell> row = {p.e, p.nu};
+    double seconds = 0;
+    for (const auto& r : results)
+      if (r.point.index == p.index) seconds += r.seconds;
+    for (Method m : s.methods) {
+      const compare::MethodResult* r = find_result(results, m, p.index);
+      row.push_back(r ? milli_pm(r->a.at(0)) : std::string("–"));
+    }
+    if (md_dsmc) {
+      const auto *a = find_result(results, Method::Md, p.index),
+                 *b = find_result(results, Method::DsmcHs, p.index);
+      const double nse = a && b ? (a->a.at(0).value - b->a.at(0).value) /
+                                      std::hypot(a->a.at(0).standard_error, b->a.at(0).standard_error)
+                                : std::nan("");
+      row.push_back(rounded(nse, 3));
+    }
+    if (s.has(Method::Md)) {
+      const compare::MethodResult* r = find_result(results, Method::Md, p.index);
+      row.push_back(rounded(r ? r->collision_frequency.value / r->enskog_frequency : std::nan(""), 4));
+    }
+    row.push_back(rounded(seconds, 3));
+    t.add_row(std::move(row));
+  }
+  return t;
+}
+
+// The decomposition's parts (compare::decompose) in units of 10^-3.
+compare::Table decomposition_summary(const compare::Scene& s,
+                                     const std::vector<compare::MethodResult>& results,
+                                     const compare::DecompositionInputs& in) {
+  compare::Table t("decomposition", {{"e", "1", ""},
+                                     {"nu", "1", ""},
+                                     {"md-theory", "1e-3", ""},
+                                     {"chaos", "1e-3", ""},
+                                     {"forcing", "1e-3", ""},
+                                     {"forcing(theory)", "1e-3", ""},
+                                     {"sonine", "1e-3", ""},
+                                     {"finite_size", "1e-3", ""},
+                                     {"chaos(N=inf)", "1e-3", ""}});
+  for (const auto& p : compare::scene_points(s)) {
+    bool any = false;
+    for (const auto& r : results) any = any || r.point.index == p.index;
+    if (!any) continue;  // not in this shard
+    const compare::Decomposition d = compare::decompose(s, p, results, in);
+    char th[32] = "–";
+    if (std::isfinite(d.forcing_bias_theory))
+      std::snprintf(th, sizeof th, "%.3g", d.forcing_bias_theory * milli);
+    const std::string none = "not measured";
+    t.add_row({p.e, p.nu, milli_pm(d.md_minus_theory), milli_pm(d.chaos), milli_pm(d.forcing_bias),
+               std::string(th), milli_pm(d.sonine_truncation),
+               d.finite_size_measured ? milli_pm(d.finite_size) : none,
+               d.finite_size_measured ? milli_pm(d.chaos_inf) : none});
+  }
+  return t;
+}
+
+// Prose wrapped at 120 terminal columns (at spaces), so that the compact
+// output fits a terminal line for line.
+std::string wrapped(const std::string& text) {
+  constexpr std::size_t columns = 120;
+  std::string out, line;
+  std::istringstream is(text);
+  for (std::string word; is >> word;) {
+    auto width = [](const std::string& s) {
+      std::size_t n = 0;
+      for (unsigned char ch : s) n += (ch & 0xC0) != 0x80;
+      return n;
+    };
+    if (!line.empty() && width(line) + 1 + width(word) > columns) {
+      out += line + "\n";
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+  }
+  return out + line + "\n";
+}
+
 std::string render_with_decomposition(const compare::Scene& scene,
                                       const std::vector<compare::MethodResult>& results,
-                                      const compare::DecompositionInputs& in, compare::Format format) {
-  std::string text = compare::comparison_table(scene, results, in).render(format);
+                                      const compare::DecompositionInputs& in, compare::Format format,
+                                      bool wide) {
+  const bool text_format = format == compare::Format::Table;
+  std::string text =
+      text_format && !wide
+          ? wrapped(
+                "a2 of each method in units of 10^-3 ± standard error of the mean over snapshots; "
+                "md-dsmc: a2(md) - a2(dsmc-hs) in standard errors (--wide: every column):") +
+                summary_table(scene, results).render(format)
+          : compare::comparison_table(scene, results, in).render(format);
   // The decomposition is in comparison.csv's columns; as a table of its own
   // only in the text format (csv and json stay one table).
-  if (format == compare::Format::Table && compare::has_decomposition(scene))
-    text +=
-        "\ndecomposition of a2(md) - a2(theory-hs) (value ± standard error; docs/physics.md, "
-        "\"Decomposition of MD - theory\"):\n" +
-        compare::decomposition_table(scene, results, in).render(format) + compare::decomposition_identity() +
-        "\n";
+  if (text_format && compare::has_decomposition(scene)) {
+    if (wide)
+      text +=
+          "\ndecomposition of a2(md) - a2(theory-hs) (value ± standard error; docs/physics.md, "
+          "\"Decomposition of MD - theory\"):\n" +
+          compare::decomposition_table(scene, results, in).render(format) +
+          compare::decomposition_identity() + "\n";
+    else
+      text += "\n" +
+              wrapped(
+                  "decomposition of a2(md) - a2(theory-hs) (in units of 10^-3, value ± standard error; "
+                  "docs/physics.md, \"Decomposition of MD - theory\"):") +
+              decomposition_summary(scene, results, in).render(format) +
+              wrapped(compare::decomposition_identity());
+  }
   // The tail fits likewise (tail_fit.csv with --out).
   if (format == compare::Format::Table && scene.wants("tail")) {
     const compare::Table tail = compare::tail_fit_table(scene, results);
@@ -116,9 +270,11 @@ int compare_command(const std::vector<std::string>& args, std::ostream& out) {
   po::options_description desc(
       "usage: granular compare [SCENE] [--set KEY=VALUE]... [--out DIR] [--jobs J] [--format FMT]\n\n"
       "Runs every method of the scene (default: quick) at every (e, nu) point and prints one row per\n"
-      "point: a2 of each method with standard errors (of the mean over snapshots), MD - DSMC in\n"
-      "absolute terms, in percent and in standard errors, DSMC - theory, nu_coll(MD)/Enskog, and wall\n"
-      "seconds per method. SCENE is a built-in name (granular scenes) or an .ini file.\n"
+      "point: a2 of each method with its standard error (of the mean over snapshots), MD - DSMC in\n"
+      "standard errors, nu_coll(MD)/Enskog and the wall seconds of the point, in a table that fits 120\n"
+      "columns. --wide (and --format csv|json, --out) give every column: MD - DSMC also in absolute\n"
+      "terms and in percent, DSMC - theory, the seconds per method and more (compare/README.md).\n"
+      "SCENE is a built-in name (granular scenes) or an .ini file.\n"
       "Defaults are shown as (=value).\n\noptions");
   add_common(desc, o, false);
   desc.add_options()("scene", po::value(&o.scene)->value_name("SCENE"),
@@ -139,7 +295,7 @@ int compare_command(const std::vector<std::string>& args, std::ostream& out) {
   const auto results = compare::run_tasks(scene, tasks, ro);
   if (!o.out.empty()) compare::write_outputs(scene, results, o.out, in);
   maybe_figures(vm, o.out);
-  out << render_with_decomposition(scene, results, in, format);
+  out << render_with_decomposition(scene, results, in, format, vm.count("wide") > 0);
   return 0;
 }
 
@@ -187,7 +343,7 @@ int sweep_command(const std::vector<std::string>& args, std::ostream& out) {
   compare::RunOptions ro{o.out, jobs, ::isatty(2) || vm.count("progress") > 0};
   compare::install_stop_handlers();
   const auto results = compare::run_tasks(scene, tasks, ro);
-  out << render_with_decomposition(scene, results, in, format);
+  out << render_with_decomposition(scene, results, in, format, vm.count("wide") > 0);
   return 0;
 }
 
@@ -205,7 +361,8 @@ int merge_command(const std::vector<std::string>& args, std::ostream& out) {
       "output format: table, csv or json")(
       "figures", "also draw the tables as SVG and PNG into OUT/figures (needs --out; gnuplot)")(
       "finite-size", po::value(&finite_size)->value_name("FILE"),
-      "finite-size fits for the decomposition (default: data/finite_size.csv when it exists)");
+      "finite-size fits for the decomposition (default: data/finite_size.csv when it exists)")("wide",
+                                                                                               wide_help);
   po::positional_options_description pos;
   pos.add("dirs", -1);
   po::variables_map vm;
@@ -232,7 +389,7 @@ int merge_command(const std::vector<std::string>& args, std::ostream& out) {
   const auto results = compare::load_results(scene, tasks, dirs);
   if (!out_dir.empty()) compare::write_outputs(scene, results, out_dir, in);
   maybe_figures(vm, out_dir);
-  out << render_with_decomposition(scene, results, in, format);
+  out << render_with_decomposition(scene, results, in, format, vm.count("wide") > 0);
   return 0;
 }
 

@@ -46,6 +46,13 @@ std::string exact_text(const Cell& c) {
   if (const auto* i = std::get_if<std::int64_t>(&c)) return std::to_string(*i);
   return std::get<std::string>(c);
 }
+// Terminal columns of UTF-8 text (one per code point: the tables' non-ASCII
+// characters, ± and –, are one column wide but two or three bytes long).
+std::size_t text_width(const std::string& s) {
+  std::size_t n = 0;
+  for (unsigned char ch : s) n += (ch & 0xC0) != 0x80;
+  return n;
+}
 std::string csv_escape(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string out = "\"";
@@ -82,13 +89,13 @@ std::string Table::to_text() const {
   }
   std::vector<std::size_t> width(nc, 0);
   for (const auto& line : cells)
-    for (std::size_t j = 0; j < nc; ++j) width[j] = std::max(width[j], line[j].size());
+    for (std::size_t j = 0; j < nc; ++j) width[j] = std::max(width[j], text_width(line[j]));
   std::ostringstream os;
   for (const auto& line : cells) {
     std::string text;
     for (std::size_t j = 0; j < nc; ++j) {
       if (j) text += "  ";
-      const std::string pad(width[j] - line[j].size(), ' ');
+      const std::string pad(width[j] - text_width(line[j]), ' ');
       text += left[j] ? line[j] + pad : pad + line[j];
     }
     while (!text.empty() && text.back() == ' ') text.pop_back();
