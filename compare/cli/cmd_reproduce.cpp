@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <set>
 #include <sstream>
@@ -180,6 +181,21 @@ void print_estimate(const std::vector<PartScene>& scenes, int j, std::ostream& o
       << j << " jobs\n";
 }
 
+// A relative path as a Markdown link target: spaces and parentheses
+// escaped, which a scene name (scene.name) may hold.
+std::string markdown_path(const std::string& path) {
+  std::string out;
+  for (char ch : path) {
+    if (ch == ' ')
+      out += "%20";
+    else if (ch == '(' || ch == ')')
+      out += ch == '(' ? "%28" : "%29";
+    else
+      out += ch;
+  }
+  return out;
+}
+
 // Runs (or with report_only, loads) every part, writes its tables and
 // figures, and returns the report's sections with the decomposition and the
 // total times.
@@ -206,7 +222,7 @@ std::string run_parts(const std::vector<PartScene>& scenes,
     const auto& results = all_results.back();
     fs::create_directories(dir);
     compare::write_outputs(s, results, dir, inputs[k]);
-    compare::render_figures(dir);
+    const std::vector<std::string> figures = compare::render_figures(dir);
     // --report-only ran nothing, and a resumed part ran only some tasks:
     // their wall time would not be the part's (the task times in each
     // section are those recorded when the tasks ran).
@@ -218,7 +234,8 @@ std::string run_parts(const std::vector<PartScene>& scenes,
     const Part& part = parts[scenes[k].part];
     std::string command = "granular compare " + std::string(part.scene);
     for (const auto& o : scenes[k].overrides) command += " --set " + o;
-    report << report::part_section(part.title, part.items, s, results, wall, reused, command);
+    report << report::part_section(part.title, part.items, s, results, wall, reused, command,
+                                   {figures, markdown_path(s.name) + "/figures"});
   }
   // MD's tail at the reference size (fig-correlations) against DSMC's (fig-distribution).
   for (std::size_t m = 0; m < scenes.size(); ++m)
@@ -234,6 +251,39 @@ std::string run_parts(const std::vector<PartScene>& scenes,
   report << "Total wall time: " << fmt(total, 4) << " s; total task time " << fmt(task_total, 4)
          << " s (sum over tasks of their own run times).\n";
   return report.str();
+}
+
+// The first line of every report.md that reproduce writes: how a report of
+// its own is told from someone else's file of the same name.
+const std::string report_title = "# Reproduction of the reference study's observables";
+
+bool written_by_reproduce(const fs::path& report) {
+  std::ifstream f(report);
+  std::string first;
+  return std::getline(f, first) && first == report_title;
+}
+
+// Issue 32 item 24: --out DIR must not lose a report.md that reproduce did
+// not write, and --report-only reads only an earlier reproduction (its
+// report, or the directory of one of its parts with results in it), so that
+// a compare output directory is refused before anything is written there.
+void check_out_dir(const std::string& out_dir, const std::vector<PartScene>& scenes, bool report_only) {
+  const fs::path report = fs::path(out_dir) / "report.md";
+  if (fs::exists(report) && !written_by_reproduce(report))
+    throw compare::UsageError("--out " + out_dir + ": " + report.string() +
+                              " was not written by granular reproduce (its first line is not \"" +
+                              report_title + "\"); refusing to overwrite it, use another directory");
+  if (!report_only || fs::exists(report)) return;
+  std::string names;
+  for (const auto& p : scenes) {
+    const fs::path dir = fs::path(out_dir) / p.scene.name;
+    if (fs::exists(dir / "run.json") || fs::is_directory(dir / "points")) return;
+    names += (names.empty() ? "" : ", ") + p.scene.name + "/";
+  }
+  throw compare::UsageError("--report-only: '" + out_dir +
+                            "' is not the output of granular reproduce (no report.md of it, and no part "
+                            "directory with results: " +
+                            names + ")");
 }
 
 }  // namespace
@@ -299,12 +349,13 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
                                          : fs::is_regular_file(compare::default_finite_size_file())
                                              ? std::string("`data/finite_size.csv`")
                                              : std::string("`data/finite_size.csv` (absent)");
+  check_out_dir(out_dir, scenes, report_only);
   compare::require_writable_dir(out_dir, "--out");
 
   compare::install_stop_handlers();
   std::ostringstream report;
   report
-      << "# Reproduction of the reference study's observables\n\n"
+      << report_title << "\n\n"
       << "Moon, Shattuck & Swift, Phys. Rev. E 64, 031303 (2001): white-noise heated inelastic hard spheres; "
       << "observables as numbered in docs/physics.md. Scale: " << scale
       << ". Version: see each `run.json`.\n\n";

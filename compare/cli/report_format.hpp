@@ -39,13 +39,21 @@ inline const compare::MethodResult* find(const std::vector<compare::MethodResult
   return nullptr;
 }
 
+/// The figures of a part drawn by compare::render_figures: their names, and
+/// the directory of the PNGs relative to report.md (e.g. "fig-a2-vs-e/figures").
+struct Figures {
+  std::vector<std::string> names;
+  std::string dir;
+};
+
 /// The section of one part: title (with the brief's observable numbers
 /// `items`, if any), scene, times and versions, a2 beside theory, the Sonine
-/// coefficients, the scene's own observables and the findings. `wall` is NaN
-/// or `reused` > 0 when the part's wall time is not this invocation's.
+/// coefficients, the scene's own observables and the findings, each figure
+/// embedded after its table. `wall` is NaN or `reused` > 0 when the part's
+/// wall time is not this invocation's.
 std::string part_section(const std::string& title, const std::string& items, const compare::Scene& s,
                          const std::vector<compare::MethodResult>& rs, double wall, std::size_t reused,
-                         const std::string& command);
+                         const std::string& command, const Figures& figures);
 
 /// One protocol of the decomposition of MD - theory.
 struct DecompositionRun {

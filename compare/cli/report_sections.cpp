@@ -220,19 +220,52 @@ std::string contrast_section(const DecompositionRun& a, const DecompositionRun& 
   return md.str();
 }
 
+// Markdown images of the figures drawn (report_format.hpp, part_section)
+// that `belongs` selects and that are not yet placed, one paragraph each:
+// PNG, which every Markdown viewer shows, by a path relative to report.md.
+template <class Belongs>
+std::string figure_block(const Figures& f, std::set<std::string>& placed, Belongs belongs) {
+  std::string md;
+  for (const auto& name : f.names) {
+    if (placed.count(name) || !belongs(name)) continue;
+    placed.insert(name);
+    md += "![" + name + "](" + f.dir + "/" + name + ".png)\n\n";
+  }
+  return md;
+}
+
+bool starts(const std::string& name, const char* prefix) { return name.rfind(prefix, 0) == 0; }
+
 }  // namespace
 
 std::string part_section(const std::string& title, const std::string& items, const compare::Scene& s,
                          const std::vector<compare::MethodResult>& rs, double wall, std::size_t reused,
-                         const std::string& command) {
+                         const std::string& command, const Figures& figures) {
   Counts n;
+  // Each figure beside the table it draws (issue 32 item B): the Sonine
+  // coefficients and the maps of MD - DSMC after their tables, the
+  // correlation figures after the contact values, the structure factors
+  // after theirs, the distribution and the tail (and any other) at the end.
+  std::set<std::string> placed;
   std::string md = header(title, items, s, rs, wall, reused, command);
   md += a2_table(s, rs, n);
   md += coefficient_table(s, rs);
-  if (s.wants("correlations")) md += contact_table(s, rs, n);
-  if (s.wants("structure_factors")) md += structure_factor_section(rs);
+  md += figure_block(figures, placed, [](const std::string& f) {
+    return f == "a2_vs_e" || f == "ak_vs_e" || f == "a_vs_nu" || starts(f, "chaos_map_md_minus_dsmc");
+  });
+  if (s.wants("correlations")) {
+    md += contact_table(s, rs, n);
+    md += figure_block(figures, placed, [](const std::string& f) {
+      return starts(f, "correlation_") || f == "collision_speeds" || f == "chaos_map_pre_contact";
+    });
+  }
+  if (s.wants("structure_factors")) {
+    md += structure_factor_section(rs);
+    md += figure_block(figures, placed, [](const std::string& f) { return starts(f, "structure_factor_"); });
+  }
   md += findings(s, rs, n);
   if (s.wants("tail")) md += tail_section(s, rs);
+  md += figure_block(figures, placed, [](const std::string&) { return true; });
   return md;
 }
 
