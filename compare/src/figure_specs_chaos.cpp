@@ -41,7 +41,11 @@ void chaos_map_figures(const fs::path& dir, std::vector<Figure>& figures) {
                            "set palette defined (-1 '#2166AC', 0 'white', 1 '#B2182B')\nset offsets 0.05, "
                            "0.05, 0.02, 0.02\n"
                            "set cbrange [" +
-                               fmt_num(-m) + ":" + fmt_num(m) + "]\nset cblabel " + q(what) + "\n",
+                               fmt_num(-m) + ":" + fmt_num(m) + "]\nset cblabel " + q(what) +
+                               "\n"
+                               // The automatic right margin leaves no room for the colour bar's
+                               // rotated label beyond its tic labels: it was cut off at the edge.
+                               "set rmargin 14\n",
                            "  unset key\n  plot '../comparison.csv' using 'e':'nu':'" + std::string(column) +
                                "' with points pt 5 ps 6 palette notitle"});
       }
