@@ -95,6 +95,13 @@ granular_add_test(test_cli_md
 target_compile_definitions(test_cli_md PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_md granular)
 
+# Regression tests of issue 32 (the terminal table, the report's figures, reproduce's directories).
+granular_add_test(test_cli_report
+  SOURCES cli/test_cli_report.cpp
+  LIBS granular::compare)
+target_compile_definitions(test_cli_report PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli_report granular)
+
 # Regression tests of issue 17 (reliability of the command line and the harness).
 granular_add_test(test_cli_reliability
   SOURCES cli/test_cli_reliability.cpp cli/test_cli_properties.cpp
