@@ -299,7 +299,9 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
       "protocol, pair kicks at R = 10 in the box L = 105.3, and again with synchronous kicks as\n"
       "decomposition-sync), writes each one's tables and figures into DIR/<scene>/ and a Markdown report\n"
       "DIR/report.md that sets each measured number beside its theory value, with the run time of every\n"
-      "part. --scale full uses the scenes as they are (the reference box L = 105.3 where they say so);\n"
+      "part and each figure (DIR/<scene>/figures/NAME.png) embedded beside its table. DIR must not hold\n"
+      "a report.md that reproduce did not write.\n"
+      "--scale full uses the scenes as they are (the reference box L = 105.3 where they say so);\n"
       "small replaces the sizes by md.particles=2000, dsmc.particles=20000, 10 snapshots (50 for the\n"
       "decomposition), a transient of 20 collision times, and dsmc.tail_samples=1e6 for fig-distribution.\n"
       "--set applies to every scene after the scale.\n"
@@ -323,7 +325,8 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
       "measured rates of md/README.md and dsmc/README.md) and exit")(
       "report-only",
       "run nothing: write the tables, figures and report from the results already in DIR "
-      "(tasks without one are listed as not run), e.g. while a long reproduction is unfinished");
+      "(tasks without one are listed as not run), e.g. while a long reproduction is unfinished; DIR "
+      "must be the output of reproduce (its report.md, or a part directory with results)");
   po::variables_map vm;
   if (parse_options(args, desc, vm, out)) return 0;
   if (scale != "small" && scale != "full")
