@@ -116,7 +116,7 @@ TEST_CASE("sweep and merge: the compact table by default, every column with --wi
   fs::remove_all(dir);
 }
 
-TEST_CASE("reproduce embeds each figure as a PNG link; --report-only rewrites", "[cli][report][figures]") {
+TEST_CASE("reproduce embeds each figure as a PNG link, and --report-only again", "[cli][report][figures]") {
   const fs::path dir = fresh_dir("figures");
   const auto r = run_command(exe + " reproduce" + tiny_part + " --out " + dir.string());
   INFO(r.err);
