@@ -42,6 +42,11 @@ granular_add_test(test_compare
           compare/test_sampling_loop.cpp compare/test_structure_summary.cpp compare/test_tail_runner.cpp
   LIBS granular::compare granular_cli GSL::gsl nlohmann_json::nlohmann_json)
 
+# Issue 32: the shared estimators on input they must refuse or handle.
+granular_add_test(test_stats_reliability
+  SOURCES compare/test_stats_reliability.cpp
+  LIBS granular::compare)
+
 granular_add_test(test_cli
   SOURCES cli/test_cli.cpp cli/test_cli_compare.cpp
   LIBS granular::compare)

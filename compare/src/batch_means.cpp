@@ -53,6 +53,31 @@ std::vector<double> batch_means(const std::vector<double>& x, std::size_t b) {
 }
 
 constexpr std::size_t min_batches = 8;
+
+// A series of finite values whose sums or squares overflow (|x| near 1e308:
+// [1e308, -1e308] gave NaN +- 0) is handled as the same series divided by a
+// power of two, which is exact, with the mean and SE multiplied back. Only
+// then: every other series keeps its arithmetic bit for bit.
+bool all_finite(const std::vector<double>& x) {
+  return std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); });
+}
+// x 2^-k with |x| 2^-k < 1 (k as an exponent: 2^k itself may overflow).
+BatchSeries scaled_down(const std::vector<double>& x, int& k) {
+  double m = 0;
+  for (double v : x) m = std::max(m, std::abs(v));
+  k = std::ilogb(m) + 1;
+  BatchSeries s;
+  for (double v : x) s.add(std::ldexp(v, -k));
+  return s;
+}
+bool finite(const Estimate& e) {
+  return std::isfinite(e.value) && (e.samples < 2 || std::isfinite(e.standard_error));
+}
+Estimate scaled_up(Estimate e, int k) {
+  e.value = std::ldexp(e.value, k);
+  e.standard_error = std::ldexp(e.standard_error, k);
+  return e;
+}
 }  // namespace
 
 double BatchSeries::autocorrelation_time() const {
@@ -70,6 +95,10 @@ double BatchSeries::autocorrelation_time() const {
     return s / static_cast<double>(n);
   };
   const double g0 = gamma(0);
+  if (!std::isfinite(g0) && all_finite(values_)) {  // tau does not depend on the scale
+    int k;
+    return scaled_down(values_, k).autocorrelation_time();
+  }
   if (!(g0 > 0)) return 1.0;
   double tau = 1.0;
   for (std::size_t W = 1; W < n / 2; ++W) {
@@ -95,7 +124,11 @@ std::size_t BatchSeries::batch_length() const {
 Estimate BatchSeries::naive_estimate() const {
   BatchMeans b;
   for (double v : values_) b.add(v);
-  return b.estimate();
+  const Estimate e = b.estimate();
+  if (finite(e) || !all_finite(values_)) return e;
+  int k;
+  const BatchSeries scaled = scaled_down(values_, k);  // sets k: before scaled_up reads it
+  return scaled_up(scaled.naive_estimate(), k);
 }
 
 Estimate BatchSeries::estimate() const {
@@ -105,7 +138,10 @@ Estimate BatchSeries::estimate() const {
   BatchMeans batches;
   for (double m : batch_means(values_, b)) batches.add(m);
   all.standard_error = batches.estimate().standard_error;
-  return all;
+  if (finite(all) || !all_finite(values_)) return all;
+  int k;
+  const BatchSeries scaled = scaled_down(values_, k);  // sets k: before scaled_up reads it
+  return scaled_up(scaled.estimate(), k);
 }
 
 void BatchMeansVector::add(const std::vector<double>& x) {

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <random>
 #include <stdexcept>
+#include <string>
 
 #include "granular/compare/sonine_stats.hpp"
 
@@ -29,9 +30,12 @@ struct CellGrid {
     const std::size_t n = p.size();
     std::vector<int> cell_of(n);
     start.assign(static_cast<std::size_t>(nc) * nc * nc + 1, 0);
+    // Into [0, L) for any finite a (add() refuses the rest): fmod is exact,
+    // but a tiny negative remainder plus L can round up to L itself.
     auto wrap = [L](double a) {
       a = std::fmod(a, L);
-      return a < 0 ? a + L : (a >= L ? a - L : a);
+      if (a < 0) a += L;
+      return a >= L ? 0.0 : a;
     };
     std::vector<double> wx(n), wy(n), wz(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -169,7 +173,17 @@ void CorrelationAccumulator::add(const PositionView& p, const VelocityView& v) {
     throw std::invalid_argument("correlations: need N >= 2 positions and velocities");
   const std::size_t n = p.size();
   const double L = o_.box;
-  const MeanAndTemperature mt = mean_and_temperature(v);
+  // A non-finite coordinate has no cell (its cell index would be garbage and
+  // the grid written out of bounds); refuse the snapshot before counting it.
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(p(i, c)))
+        throw std::invalid_argument("correlations: position " + std::to_string(i) + " component " +
+                                    std::to_string(c) + " is " + std::to_string(p(i, c)) +
+                                    ": positions must be finite");
+  // The velocities are scaled by the snapshot's own temperature, as sonine():
+  // the same refusal of non-finite or thermally unresolved samples.
+  const MeanAndTemperature mt = thermal_mean_and_temperature(v);
   ++snapshots_;
 
   // Long range: reference subset, cells of side >= r_max / 8.

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 
 namespace granular::compare {
 
@@ -15,12 +16,20 @@ SpeedHistogram::SpeedHistogram(double bin_width, double c_max) : width_(bin_widt
 }
 
 void SpeedHistogram::add(std::span<const double> c) {
+  // All or nothing: validate every speed before counting any, so that a
+  // refused call leaves counts and total consistent (fractions summing to 1).
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (!(c[i] >= 0.0))
+      throw std::invalid_argument("scaled speed " + std::to_string(i) + " is " + std::to_string(c[i]) +
+                                  ": scaled speeds must be non-negative (inf counts as overflow)");
   const double inv = 1.0 / width_;
+  const double bins = static_cast<double>(counts_.size());
   for (double x : c) {
-    if (!(x >= 0.0)) throw std::invalid_argument("scaled speed must be non-negative");
-    const auto k = static_cast<std::size_t>(x * inv);
-    if (k < counts_.size())
-      ++counts_[k];
+    // Compare before converting: a double beyond size_t's range (x >= ~1e18
+    // here, or inf) has no defined conversion and used to land in bin 0.
+    const double q = x * inv;
+    if (q < bins)
+      ++counts_[static_cast<std::size_t>(q)];
     else
       ++overflow_;
   }

@@ -1,6 +1,9 @@
 #include "granular/compare/sonine_stats.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -25,6 +28,46 @@ MeanAndTemperature mean_and_temperature(const VelocityView& v) {
   return r;
 }
 
+namespace {
+std::string number(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", x);
+  return b;
+}
+// max |v_ic|; throws for an empty sample or a non-finite component.
+double finite_max_abs(const VelocityView& v) {
+  if (v.size() == 0) throw std::invalid_argument("velocity sample is empty");
+  double vmax = 0.0;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      const double a = v(i, c);
+      if (!std::isfinite(a))
+        throw std::invalid_argument("velocity " + std::to_string(i) + " component " + std::to_string(c) +
+                                    " is " + number(a) + ": velocities must be finite");
+      vmax = std::max(vmax, std::abs(a));
+    }
+  return vmax;
+}
+}  // namespace
+
+MeanAndTemperature thermal_mean_and_temperature(const VelocityView& v) {
+  const double vmax = finite_max_abs(v);
+  const std::size_t n = v.size();
+  const MeanAndTemperature mt = mean_and_temperature(v);
+  // The mean of n values is rounded by up to n eps max|v| per component
+  // (Higham, "Accuracy and Stability of Numerical Algorithms", 2nd ed.,
+  // sec. 4.2), so a spread below that is rounding noise, not a temperature:
+  // scaling by it gives numbers (a2 = -0.4 for identical velocities) that
+  // mean nothing.
+  const double noise = static_cast<double>(n) * std::numeric_limits<double>::epsilon() * vmax;
+  if (!(mt.temperature > noise * noise))
+    throw std::invalid_argument(
+        "velocity sample has no thermal spread: its own temperature T = " + number(mt.temperature) +
+        " is zero or rounding noise next to its velocities (max |v| = " + number(vmax) +
+        "); give a sample with T > 0");
+  return mt;
+}
+
 void scaled_speeds(const VelocityView& v, const std::array<double, 3>& u, double T, std::span<double> out) {
   if (out.size() != v.size()) throw std::invalid_argument("scaled_speeds: output size mismatch");
   if (!(T > 0.0)) throw std::invalid_argument("scaled_speeds: temperature must be positive");
@@ -42,7 +85,12 @@ void scaled_speeds(const VelocityView& v, const std::array<double, 3>& u, double
 SonineSample sonine_statistics(const VelocityView& v, const SonineOptions& options) {
   const int K = options.max_order;
   if (K < 1) throw std::invalid_argument("Sonine order K = " + std::to_string(K) + " is outside [1, inf)");
-  const MeanAndTemperature mt = mean_and_temperature(v);
+  // The own temperature about the mean scales c unless a temperature is
+  // given or speeds are about zero; only then may the sample lack a
+  // resolved spread (e.g. identical velocities have c = |v|/sqrt(2T)).
+  const bool own = options.subtract_mean_velocity && !options.temperature;
+  if (!own) finite_max_abs(v);
+  const MeanAndTemperature mt = own ? thermal_mean_and_temperature(v) : mean_and_temperature(v);
   SonineSample s;
   s.count = v.size();
   s.mean_velocity = options.subtract_mean_velocity ? mt.mean_velocity : std::array<double, 3>{};
@@ -85,6 +133,15 @@ SonineSample sonine_statistics(const VelocityView& v, const SonineOptions& optio
   s.a_projection.resize(K);
   for (int k = 1; k <= K; ++k) s.a_projection[k - 1] = theory::projection_weight(k) * s.sonine_means[k];
   s.a_recursion = theory::coefficients_from_moments(s.moments);
+  // A scaling temperature far below the sample's spread makes c^{2K}
+  // overflow (1e-300 gives a2 = inf): refuse rather than return inf or NaN.
+  for (const auto* values : {&s.moments, &s.a_projection, &s.a_recursion})
+    for (double x : *values)
+      if (!std::isfinite(x))
+        throw std::invalid_argument(
+            "scaling temperature T = " + number(s.scaling_temperature) +
+            " makes the moments <c^2k> up to k = " + std::to_string(K) +
+            " overflow: give a temperature near the sample's own T = " + number(s.temperature));
   return s;
 }
 

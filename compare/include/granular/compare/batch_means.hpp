@@ -42,7 +42,9 @@ class BatchMeans {
 /// most n/8 so that at least 8 batches remain. The value is the mean of all
 /// values; the standard error s_b / sqrt(n_b) over the n_b = floor(n/b)
 /// batches (the earliest n mod b values left out of the batches). Series of
-/// fewer than 16 values are taken as independent.
+/// fewer than 16 values are taken as independent. Finite values whose sums
+/// or squares would overflow (|x| ~ 1e308) are handled exactly, scaled by a
+/// power of two.
 class BatchSeries {
  public:
   void add(double x) { values_.push_back(x); }

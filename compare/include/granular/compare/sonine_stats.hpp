@@ -45,9 +45,17 @@ struct MeanAndTemperature {
 };
 MeanAndTemperature mean_and_temperature(const VelocityView& v);
 
+/// As mean_and_temperature, for a sample whose own T is to scale speeds:
+/// throws std::invalid_argument for an empty sample, a non-finite component,
+/// or a T that is zero or rounding noise (T <= (N eps max|v_ic|)^2, the
+/// rounding bound of the mean), where c = |v - u|/sqrt(2T) means nothing.
+MeanAndTemperature thermal_mean_and_temperature(const VelocityView& v);
+
 /// All Sonine statistics of one sample, in two passes over the velocities.
-/// Throws std::invalid_argument for an empty sample, K < 1 or a non-positive
-/// scaling temperature.
+/// Throws std::invalid_argument for an empty sample, a non-finite velocity,
+/// K < 1, a non-positive scaling temperature, an own temperature that is
+/// rounding noise (when it scales; thermal_mean_and_temperature) or moments
+/// that overflow (a given temperature far below the sample's spread).
 SonineSample sonine_statistics(const VelocityView& v, const SonineOptions& options = {});
 
 /// Scaled speeds c_i = |v_i - u| / sqrt(2T) written to out (out.size() == v.size()).
