@@ -5,8 +5,9 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <system_error>
 
 #include "engine.hpp"
 
@@ -174,12 +175,28 @@ void Simulation::save_checkpoint(const std::string& path, const std::string& ext
 }
 
 Simulation Simulation::load_checkpoint(const std::string& path, std::string* extra) {
+  // Only a regular file has a size to bound the read by: /dev/zero or a pipe
+  // would be read until memory runs out, a directory reads as empty ("bad
+  // magic"). Symbolic links are followed.
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(st))
+    throw SimulationError("cannot open checkpoint " + path + ": no such file");
+  if (!std::filesystem::is_regular_file(st))
+    throw SimulationError("cannot read checkpoint " + path + ": not a regular file (" +
+                          (std::filesystem::is_directory(st) ? "a directory" : "a device, pipe or socket") +
+                          ")");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw SimulationError("cannot read checkpoint " + path + ": " + ec.message());
   std::ifstream f(path, std::ios::binary);
   if (!f) throw SimulationError("cannot open checkpoint " + path);
-  std::stringstream ss;
-  ss << f.rdbuf();
+  // At most the size seen above (a file growing meanwhile is cut there; its
+  // checksum then fails); the counts inside are checked against it.
+  std::string data(static_cast<std::size_t>(size), '\0');
+  f.read(data.data(), static_cast<std::streamsize>(size));
+  data.resize(static_cast<std::size_t>(f.gcount()));
   auto impl = std::make_unique<Impl>();
-  impl->deserialize(ss.str(), extra);
+  impl->deserialize(data, extra);
   return Simulation(std::move(impl));
 }
 
