@@ -43,6 +43,11 @@ enum class KickScheme {
   Synchronous,
 };
 
+/// Upper bound of Params::kick_frequency_ratio (and of the CLI's --kick-ratio):
+/// a run whose kicks outnumber its collisions by more than 1e6 per collision
+/// time would in practice not end (the CLI's rule; compare/cli/cmd_md.cpp).
+inline constexpr double max_kick_frequency_ratio = 1e6;
+
 struct Params {
   std::uint64_t particles = 0;  ///< N, >= 2
   double box = 0;               ///< box side L [sigma]; 0: from volume_fraction
@@ -54,7 +59,8 @@ struct Params {
   /// 1 / (kick_frequency_ratio * nu_coll), re-estimated from the measured
   /// collision rate every N collisions (Enskog's nu_coll at the start).
   double kick_interval = 0;
-  double kick_frequency_ratio = 10;  ///< kicks per collision time in automatic mode, > 0
+  double kick_frequency_ratio =
+      10;  ///< kicks per collision time in automatic mode, (0, max_kick_frequency_ratio]
   /// Synchronous scheme only: particles kicked per step, N_k in [2, N]; 0 = all
   /// N. Steps are kick_interval N_k / N apart and each kick has variance
   /// 2 F kick_interval per component (the subset's mean kick removed, the
