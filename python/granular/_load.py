@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import os
 import re
@@ -10,17 +12,50 @@ from dataclasses import dataclass, field
 _UNITS = re.compile(r"\s*([^,\[]+?)\s*\[([^\]]*)\]")
 
 
+def _read_text(path: str) -> str:
+    """The whole file as UTF-8 text; any failure is a ValueError that names the path."""
+    if os.path.islink(path) and not os.path.exists(path):
+        raise ValueError(f"{path}: a dangling symbolic link, not a table of the workbench")
+    if not os.path.isfile(path):
+        raise ValueError(f"{path}: not a regular file, not a table of the workbench")
+    try:
+        with open(path, encoding="utf-8", newline="") as f:
+            return f.read()
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not UTF-8 text, not a table of the workbench ({exc.reason} at byte "
+                         f"{exc.start})") from None
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+
+
+def _check_complete(path: str, text: str) -> None:
+    """The workbench writes every row whole with a final newline: a file cut off (a run killed while
+    writing, a partial copy) ends without one or with a short row, and pandas would load the rows
+    before the cut silently."""
+    rows = [r for r in csv.reader(io.StringIO(text)) if r and not r[0].startswith("#")]
+    if not rows:
+        return
+    if not text.endswith("\n"):
+        raise ValueError(f"{path}: cut off mid-row (no newline after the last row, {len(rows) - 1} rows "
+                         f"read): not a complete table")
+    width = len(rows[0])
+    for k, r in enumerate(rows[1:], start=1):
+        if len(r) != width:
+            raise ValueError(f"{path}: row {k} has {len(r)} fields, the header {width}: not a complete table")
+
+
 def _read_csv(path: str):
     import pandas as pd
 
+    text = _read_text(path)
+    _check_complete(path, text)
     units: dict[str, str] = {}
-    with open(path, encoding="utf-8") as f:
-        first = f.readline()
+    first = text.split("\n", 1)[0]
     if first.startswith("# units:"):
         for m in _UNITS.finditer(first[len("# units:"):]):
             units[m.group(1)] = m.group(2)
     try:
-        df = pd.read_csv(path, comment="#")
+        df = pd.read_csv(io.StringIO(text), comment="#")
     except Exception as exc:  # pandas raises several types; name the file
         raise ValueError(f"{path}: not a table of the workbench ({exc})") from None
     df.attrs["units"] = units
@@ -63,11 +98,10 @@ def load(path: str) -> Run:
         if parts:
             return parts
         raise ValueError(f"{path}: no run.json here or in a subdirectory: not a result directory")
-    with open(os.path.join(path, "run.json"), encoding="utf-8") as f:
-        try:
-            run = json.load(f)
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"{os.path.join(path, 'run.json')}: {exc}") from None
+    try:
+        run = json.loads(_read_text(os.path.join(path, "run.json")))
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{os.path.join(path, 'run.json')}: {exc}") from None
     r = Run(path=path, run=run)
     for name in sorted(os.listdir(path)):
         if name.endswith(".csv"):
