@@ -7,8 +7,10 @@
 #include <csignal>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <set>
 #include <string>
+#include <type_traits>
 
 namespace granular::python {
 
@@ -28,7 +30,7 @@ class Kwargs {
   template <class T>
   Kwargs& field(const char* key, T& target) {
     known_.insert(key);
-    if (kw_.contains(key)) target = kw_[key].cast<T>();
+    if (kw_.contains(key)) target = convert<T>(key, kw_[key]);
     return *this;
   }
   /// A string-valued key parsed by `parse` (which throws ValueError-mapped
@@ -36,7 +38,11 @@ class Kwargs {
   template <class T, class Parse>
   Kwargs& choice(const char* key, T& target, Parse parse) {
     known_.insert(key);
-    if (kw_.contains(key)) target = parse(kw_[key].cast<std::string>());
+    if (kw_.contains(key)) {
+      const py::object v = kw_[key];
+      if (!py::isinstance<py::str>(v)) throw type_error(key, v, "a str");
+      target = parse(v.cast<std::string>());
+    }
     return *this;
   }
   /// Throws TypeError for any key not declared above.
@@ -53,6 +59,45 @@ class Kwargs {
   }
 
  private:
+  static py::type_error type_error(const char* key, py::handle v, const char* want) {
+    return py::type_error(std::string(key) + " = " + std::string(py::repr(v)) + " (" +
+                          std::string(py::str(v.get_type().attr("__name__"))) + ") is not " + want);
+  }
+  /// Python's own conversions, stricter than pybind11's defaults, with an
+  /// error naming the key (pybind11 says only "Unable to cast Python instance
+  /// to C++ type"): bool takes only True/False (nan would be True); integers
+  /// take int or anything with __index__ but not bool or float, and one out of
+  /// range is a ValueError naming it; floats take int or float, not str or bool.
+  template <class T>
+  static T convert(const char* key, py::handle v) {
+    if constexpr (std::is_same_v<T, bool>) {
+      if (!PyBool_Check(v.ptr()) && !py::isinstance(v, py::module_::import("numpy").attr("bool_")))
+        throw type_error(key, v, "a bool (True or False)");
+      return v.cast<bool>();
+    } else if constexpr (std::is_integral_v<T>) {
+      static_assert(std::is_unsigned_v<T>, "every integer parameter is a count or a seed");
+      if (PyBool_Check(v.ptr()) || !PyIndex_Check(v.ptr())) throw type_error(key, v, "an int");
+      const auto i = py::reinterpret_steal<py::int_>(PyNumber_Index(v.ptr()));
+      if (!i) throw py::error_already_set();
+      const py::int_ hi(std::numeric_limits<T>::max());
+      if (i < py::int_(0) || i > hi)
+        throw py::value_error(std::string(key) + " = " + std::string(py::repr(i)) + " is outside [0, " +
+                              std::to_string(std::numeric_limits<T>::max()) + "]");
+      return i.cast<T>();
+    } else if constexpr (std::is_floating_point_v<T>) {
+      if (PyBool_Check(v.ptr()) || !(PyFloat_Check(v.ptr()) || PyIndex_Check(v.ptr()) ||
+                                     py::isinstance(v, py::module_::import("numpy").attr("floating"))))
+        throw type_error(key, v, "a number");
+      return v.cast<T>();
+    } else {
+      try {
+        return v.cast<T>();
+      } catch (const py::cast_error&) {
+        throw type_error(key, v, "of the accepted type");
+      }
+    }
+  }
+
   const py::kwargs& kw_;
   std::set<std::string> known_;
 };
@@ -69,9 +114,13 @@ inline py::array_t<double> view3(const double* first, std::size_t count, std::si
   return a;
 }
 
-/// While alive, SIGINT sets `flag` instead of reaching Python's handler (which
-/// cannot run while a long call holds no GIL); the previous handler is put
-/// back on destruction. raise_if_interrupted() then raises KeyboardInterrupt.
+/// While any guard is alive, SIGINT sets `flag` instead of reaching Python's
+/// handler (which cannot run while a long call holds no GIL). Guards are
+/// reference counted (created and destroyed with the GIL held): the first
+/// installs the handler and clears the flag, the last puts the previous
+/// handler back, so that overlapping calls in several threads all see one
+/// Ctrl-C and Python's handler is restored whichever call ends last.
+/// raise_if_interrupted() then raises KeyboardInterrupt in every such call.
 class InterruptGuard {
  public:
   InterruptGuard();
@@ -80,12 +129,13 @@ class InterruptGuard {
   InterruptGuard& operator=(const InterruptGuard&) = delete;
   static const volatile std::sig_atomic_t* flag() noexcept;
   static bool interrupted() noexcept;
-  /// Restores the handler first, then raises KeyboardInterrupt if SIGINT came.
+  /// Leaves the guard (the last one restores the handler), then raises
+  /// KeyboardInterrupt if SIGINT came during the call.
   void raise_if_interrupted();
 
  private:
-  struct sigaction previous_ {};
-  bool installed_ = false;
+  void leave() noexcept;
+  bool active_ = false;
 };
 
 }  // namespace granular::python

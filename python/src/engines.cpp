@@ -3,6 +3,8 @@
 // positions and velocities as numpy views of the engine's memory.
 #include <pybind11/stl.h>
 
+#include <set>
+#include <stdexcept>
 #include <string>
 
 #include "bindings.hpp"
@@ -17,25 +19,44 @@ namespace granular::python {
 namespace {
 volatile std::sig_atomic_t sigint_flag = 0;
 extern "C" void on_sigint(int) { sigint_flag = 1; }
+// Guards alive, and the handler the first one replaced. Only touched with the
+// GIL held (guards are made before the GIL is released and left after it is
+// taken back), so the GIL orders them.
+int guards = 0;
+bool handler_installed = false;
+struct sigaction previous_handler {};
 }  // namespace
 
 InterruptGuard::InterruptGuard() {
-  sigint_flag = 0;
-  struct sigaction sa {};
-  sa.sa_handler = on_sigint;
-  sigemptyset(&sa.sa_mask);
-  installed_ = ::sigaction(SIGINT, &sa, &previous_) == 0;
+  if (guards++ == 0) {
+    sigint_flag = 0;  // a Ctrl-C before any call began is not this call's
+    struct sigaction sa {};
+    sa.sa_handler = on_sigint;
+    sigemptyset(&sa.sa_mask);
+    handler_installed = ::sigaction(SIGINT, &sa, &previous_handler) == 0;
+  }
+  active_ = true;
+}
+void InterruptGuard::leave() noexcept {
+  if (!active_) return;
+  active_ = false;
+  if (--guards == 0 && handler_installed) {
+    ::sigaction(SIGINT, &previous_handler, nullptr);
+    handler_installed = false;
+  }
 }
 InterruptGuard::~InterruptGuard() {
-  if (installed_) ::sigaction(SIGINT, &previous_, nullptr);
+  leave();
+  if (guards == 0) sigint_flag = 0;
 }
 const volatile std::sig_atomic_t* InterruptGuard::flag() noexcept { return &sigint_flag; }
 bool InterruptGuard::interrupted() noexcept { return sigint_flag != 0; }
 void InterruptGuard::raise_if_interrupted() {
-  if (installed_) ::sigaction(SIGINT, &previous_, nullptr);
-  installed_ = false;
+  leave();
+  // The flag stays set while other calls still run, so that each of them
+  // stops and raises too; the last one out clears it.
   if (sigint_flag) {
-    sigint_flag = 0;
+    if (guards == 0) sigint_flag = 0;
     PyErr_SetNone(PyExc_KeyboardInterrupt);
     throw py::error_already_set();
   }
@@ -156,10 +177,75 @@ py::dict md_snapshot(const md::Snapshot& s, py::handle owner) {
   return d;
 }
 
+/// The engine of a Python object, or RuntimeError if its __init__ never ran
+/// (Simulation.__new__(Simulation) has no engine: its methods would use
+/// unconstructed memory).
+template <class E>
+E& engine_of(py::handle self, const char* cls) {
+  if (!py::isinstance<E>(self))
+    throw py::type_error(std::string("expected a ") + cls + ", got " +
+                         std::string(py::str(self.get_type().attr("__name__"))));
+  // The holder is made only once __init__ has constructed the engine; the
+  // value pointer alone does not tell (it is not cleared for __new__).
+  auto* inst = reinterpret_cast<py::detail::instance*>(self.ptr());
+  const auto vh = inst->get_value_and_holder(py::detail::get_type_info(typeid(E)));
+  if (!vh || !vh.holder_constructed() || !vh.value_ptr())
+    throw std::runtime_error(std::string(cls) +
+                             " object is not initialised (its __init__ never ran): create it as " + cls +
+                             "(...)");
+  return *static_cast<E*>(vh.value_ptr());
+}
+
+// Engines inside a call that released the GIL. Only read and written with
+// the GIL held, so the GIL orders every access.
+std::set<const void*>& busy_engines() {
+  static std::set<const void*> busy;
+  return busy;
+}
+
+/// Replaces the class's __init__ by one that refuses an initialised object:
+/// pybind11 ignores a second __init__ silently (the object stays as it was,
+/// whatever the new arguments said).
+template <class E, class Class>
+void refuse_reinit(Class& c, const char* cls) {
+  const py::object init = c.attr("__init__");
+  c.attr("__init__") = py::cpp_function(
+      [init, cls](py::handle self, const py::args& args, const py::kwargs& kw) {
+        auto* inst = reinterpret_cast<py::detail::instance*>(self.ptr());
+        if (py::isinstance<E>(self) &&
+            inst->get_value_and_holder(py::detail::get_type_info(typeid(E))).holder_constructed())
+          throw std::runtime_error(std::string(cls) + ".__init__ on an initialised object: create a new " +
+                                   cls + "(...) instead");
+        init(self, *args, **kw);
+      },
+      // Not named "__init__": pybind11 would treat it as a constructor and
+      // skip it for an initialised object, the very case to refuse.
+      py::name("init"), py::is_method(c), py::doc(py::str(init.attr("__doc__")).cast<std::string>().c_str()));
+}
+
+/// The engine of `self`, refused while another thread runs it: nothing in
+/// an engine is guarded, so a snapshot during a run reads a half-made state
+/// ("state corrupt") and two runs at once corrupt it or hang.
+template <class E>
+E& idle_engine(py::handle self, const char* cls) {
+  E& e = engine_of<E>(self, cls);
+  if (busy_engines().count(&e))
+    throw std::runtime_error(std::string(cls) +
+                             ": engine is in use by another thread (one engine runs one call at a time; use "
+                             "one engine per thread)");
+  return e;
+}
+
 /// Runs `step` (which advances the engine) with the GIL released and SIGINT
 /// turned into the engine's stop flag; raises KeyboardInterrupt afterwards.
+/// The engine is marked busy meanwhile (idle_engine refuses it).
 template <class Sim, class Step>
 void run_interruptible(Sim& sim, Step step) {
+  struct Busy {
+    const void* e;
+    explicit Busy(const void* p) : e(p) { busy_engines().insert(e); }
+    ~Busy() { busy_engines().erase(e); }  // runs with the GIL held again
+  } busy(&sim);
   InterruptGuard guard;
   sim.set_stop_flag(InterruptGuard::flag());
   {
@@ -178,34 +264,49 @@ constexpr const char* view_note =
 }  // namespace
 
 void bind_dsmc(py::module_ m) {
-  py::class_<dsmc::Gas>(
-      m, "Gas", "DSMC of the homogeneous heated inelastic Enskog-Boltzmann equation (dsmc/README.md).")
-      .def(py::init([](const py::kwargs& kw) { return dsmc::Gas(dsmc_params(kw)); }),
-           "Gas(**params): the fields of dsmc::Params (particles, restitution, volume_fraction, kernel "
-           "'hs'|'mm', forcing, initial_temperature, transient, interval, snapshots, seed, stream, "
-           "majorant). Bad values raise ValueError with the CLI's message.")
+  using dsmc::Gas;
+  constexpr const char* cls = "Gas";
+  const auto gas = [](py::handle self) -> Gas& { return idle_engine<Gas>(self, cls); };
+  py::class_<Gas> c(m, "Gas",
+                    "DSMC of the homogeneous heated inelastic Enskog-Boltzmann equation (dsmc/README.md).");
+  c.def(py::init([](const py::kwargs& kw) { return Gas(dsmc_params(kw)); }),
+        "Gas(**params): the fields of dsmc::Params (particles, restitution, volume_fraction, kernel "
+        "'hs'|'mm', forcing, initial_temperature, transient, interval, snapshots, seed, stream, "
+        "majorant). Bad values raise ValueError with the CLI's message, a wrong type TypeError naming "
+        "the key.")
       .def(
-          "advance_to", [](dsmc::Gas& g, double t) { run_interruptible(g, [&] { g.advance_to(t); }); },
+          "advance_to",
+          [gas](py::handle self, double t) {
+            Gas& g = gas(self);
+            run_interruptible(g, [&] { g.advance_to(t); });
+          },
           py::arg("t"),
           "Advance to time t >= time() (exact: no time step). Releases the GIL; Ctrl-C stops within ~N/8 "
           "candidates with the state exact at `time` < t, and raises KeyboardInterrupt (a further call "
-          "continues as the uninterrupted run).")
+          "continues as the uninterrupted run). One call at a time per engine: another thread's call on "
+          "the same engine meanwhile raises RuntimeError.")
       .def(
-          "run_until", [](dsmc::Gas& g, double t) { run_interruptible(g, [&] { g.advance_to(t); }); },
+          "run_until",
+          [gas](py::handle self, double t) {
+            Gas& g = gas(self);
+            run_interruptible(g, [&] { g.advance_to(t); });
+          },
           py::arg("t"), "Same as advance_to (the name MD uses).")
-      .def_property_readonly("interrupted", &dsmc::Gas::interrupted,
-                             "did the last advance_to / run_until stop at Ctrl-C?")
+      .def_property_readonly(
+          "interrupted", [gas](py::handle self) { return gas(self).interrupted(); },
+          "did the last advance_to / run_until stop at Ctrl-C?")
       .def(
           "snapshot",
-          [](py::object self, std::size_t index) {
-            auto& g = self.cast<dsmc::Gas&>();
-            return dsmc_snapshot(g.snapshot(index), self);
+          [gas](py::handle self, std::size_t index) {
+            return dsmc_snapshot(gas(self).snapshot(index), self);
           },
           py::arg("index") = 0,
           (std::string("Apply pending forcing and return the state as a dict. ") + view_note).c_str())
-      .def_property_readonly("time", &dsmc::Gas::time)
-      .def_property_readonly("collision_time", &dsmc::Gas::collision_time,
-                             "reference collision time tau_ref (the unit of transient and interval)");
+      .def_property_readonly("time", [gas](py::handle self) { return gas(self).time(); })
+      .def_property_readonly(
+          "collision_time", [gas](py::handle self) { return gas(self).collision_time(); },
+          "reference collision time tau_ref (the unit of transient and interval)");
+  refuse_reinit<Gas>(c, cls);
   m.def(
       "reference_temperature",
       [](const py::kwargs& kw) { return dsmc::reference_temperature(dsmc_params(kw)); },
@@ -213,55 +314,77 @@ void bind_dsmc(py::module_ m) {
 }
 
 void bind_md(py::module_ m) {
-  py::class_<md::Simulation>(
-      m, "Simulation", "Event-driven MD of inelastic hard spheres with white-noise kicks (md/README.md).")
-      .def(py::init([](const py::kwargs& kw) { return md::Simulation(md_params(kw)); }),
-           "Simulation(**params): the fields of md::Params (particles, box, volume_fraction, "
-           "restitution, forcing, kick_scheme 'sync'|'pairs', kick_interval, kick_frequency_ratio, "
-           "kicked_particles, initial_temperature, tc, collapse_ratio, fixed_run_time, lattice "
-           "'fcc'|'sc', min_cell_size, spatial_sort, seed, check_every_event). Bad values raise "
-           "ValueError.")
+  using md::Simulation;
+  constexpr const char* cls = "Simulation";
+  const auto sim = [](py::handle self) -> Simulation& { return idle_engine<Simulation>(self, cls); };
+  py::class_<Simulation> c(
+      m, "Simulation", "Event-driven MD of inelastic hard spheres with white-noise kicks (md/README.md).");
+  c.def(py::init([](const py::kwargs& kw) { return Simulation(md_params(kw)); }),
+        "Simulation(**params): the fields of md::Params (particles, box, volume_fraction, "
+        "restitution, forcing, kick_scheme 'sync'|'pairs', kick_interval, kick_frequency_ratio, "
+        "kicked_particles, initial_temperature, tc, collapse_ratio, fixed_run_time, lattice "
+        "'fcc'|'sc', min_cell_size, spatial_sort, seed, check_every_event). Bad values raise "
+        "ValueError, a wrong type TypeError naming the key.")
       .def(
-          "run_until", [](md::Simulation& s, double t) { run_interruptible(s, [&] { s.run_until(t); }); },
+          "run_until",
+          [sim](py::handle self, double t) {
+            Simulation& s = sim(self);
+            run_interruptible(s, [&] { s.run_until(t); });
+          },
           py::arg("t"),
           "Process every event up to time t (GIL released; Ctrl-C stops after the current event with the "
-          "state exact, and raises KeyboardInterrupt).")
+          "state exact, and raises KeyboardInterrupt). One call at a time per engine: another thread's "
+          "call on the same engine meanwhile raises RuntimeError.")
       .def(
           "run_collisions",
-          [](md::Simulation& s, std::uint64_t n) { run_interruptible(s, [&] { s.run_collisions(n); }); },
+          [sim](py::handle self, std::uint64_t n) {
+            Simulation& s = sim(self);
+            run_interruptible(s, [&] { s.run_collisions(n); });
+          },
           py::arg("count"), "Process events until `count` more collisions happened (as run_until).")
       .def(
-          "snapshot",
-          [](py::object self) {
-            auto& s = self.cast<md::Simulation&>();
-            return md_snapshot(s.snapshot(), self);
-          },
+          "snapshot", [sim](py::handle self) { return md_snapshot(sim(self).snapshot(), self); },
           (std::string("State now and window averages since the last snapshot, as a dict. ") + view_note)
               .c_str())
-      .def("set_kick_frequency_ratio", &md::Simulation::set_kick_frequency_ratio, py::arg("R"),
-           "Change the kick ratio R from now on (a coarse transient before fine sampling): the automatic "
-           "kick interval is scaled by R_old/R at once; the same R again changes nothing. Raises ValueError "
-           "for R outside (0, inf) or with a fixed kick_interval.")
-      .def("validate_state", &md::Simulation::validate_state,
-           "Invariant check (no overlap, cells, calendar, energy); raises RuntimeError.")
-      .def("checkpoint", &md::Simulation::save_checkpoint, py::arg("path"), py::arg("extra") = "",
-           "Write the whole state to path (temporary file, then rename); resuming is bit for bit.")
+      .def(
+          "set_kick_frequency_ratio",
+          [sim](py::handle self, double R) { sim(self).set_kick_frequency_ratio(R); }, py::arg("R"),
+          "Change the kick ratio R from now on (a coarse transient before fine sampling): the automatic "
+          "kick interval is scaled by R_old/R at once; the same R again changes nothing. Raises ValueError "
+          "for R outside (0, 1e6] or with a fixed kick_interval.")
+      .def(
+          "validate_state", [sim](py::handle self) { sim(self).validate_state(); },
+          "Invariant check (no overlap, cells, calendar, energy); raises RuntimeError.")
+      .def(
+          "checkpoint",
+          [sim](py::handle self, const std::string& path, const std::string& extra) {
+            sim(self).save_checkpoint(path, extra);
+          },
+          py::arg("path"), py::arg("extra") = "",
+          "Write the whole state to path (temporary file, then rename); resuming is bit for bit.")
       .def_static(
-          "load_checkpoint", [](const std::string& path) { return md::Simulation::load_checkpoint(path); },
-          py::arg("path"), "Restore a checkpoint written by checkpoint().")
-      .def_property_readonly("time", &md::Simulation::time)
-      .def_property_readonly("kick_interval", &md::Simulation::kick_interval)
-      .def_property_readonly("box", [](const md::Simulation& s) { return s.geometry().box; })
+          "load_checkpoint", [](const std::string& path) { return Simulation::load_checkpoint(path); },
+          py::arg("path"),
+          "Restore a checkpoint written by checkpoint(); a path that is not a regular file, or a file that "
+          "is not a checkpoint, raises RuntimeError naming it.")
+      .def_property_readonly("time", [sim](py::handle self) { return sim(self).time(); })
+      .def_property_readonly("kick_interval", [sim](py::handle self) { return sim(self).kick_interval(); })
+      .def_property_readonly("box", [sim](py::handle self) { return sim(self).geometry().box; })
       .def_property_readonly("volume_fraction",
-                             [](const md::Simulation& s) { return s.geometry().volume_fraction; })
+                             [sim](py::handle self) { return sim(self).geometry().volume_fraction; })
       .def_property_readonly("number_density",
-                             [](const md::Simulation& s) { return s.geometry().number_density; })
-      .def_property_readonly("chi", [](const md::Simulation& s) { return s.geometry().chi; })
-      .def_property_readonly("interrupted", &md::Simulation::interrupted);
+                             [sim](py::handle self) { return sim(self).geometry().number_density; })
+      .def_property_readonly("chi", [sim](py::handle self) { return sim(self).geometry().chi; })
+      .def_property_readonly("interrupted", [sim](py::handle self) { return sim(self).interrupted(); });
+  refuse_reinit<Simulation>(c, cls);
   m.def("enskog_collision_frequency", &md::enskog_collision_frequency, py::arg("n"), py::arg("chi"),
         py::arg("T"), "4 sqrt(pi) n chi sqrt(T) (docs/physics.md, Enskog theory, a2 = 0).");
   m.def(
-      "kick_step", [](const md::Simulation& s) { return compare::kick_step(s.params(), s.kick_interval()); },
+      "kick_step",
+      [](py::handle self) {
+        const auto& s = idle_engine<md::Simulation>(self, "Simulation");
+        return compare::kick_step(s.params(), s.kick_interval());
+      },
       py::arg("sim"),
       "The step between synchronous kick instants now [t]; 0 for pair kicks or no forcing "
       "(compare/snapshot_phase.hpp).");

@@ -4,6 +4,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -107,7 +108,9 @@ void bind_sonine(py::module_& m) {
       [](const Array& v, std::optional<double> temperature) {
         Array keep;
         const auto view = as_view(v, keep, "v");
-        const auto mt = compare::mean_and_temperature(view);
+        // As sonine(): the own T scales only a sample with a resolved spread.
+        const auto mt =
+            temperature ? compare::mean_and_temperature(view) : compare::thermal_mean_and_temperature(view);
         py::array_t<double> out(view.size());
         compare::scaled_speeds(view, mt.mean_velocity, temperature.value_or(mt.temperature),
                                std::span<double>(out.mutable_data(), view.size()));
@@ -202,8 +205,18 @@ void bind_batch_means(py::module_& m) {
       [](const py::array_t<double, py::array::c_style | py::array::forcecast>& x, const std::string& method) {
         if (method != "batch" && method != "naive")
           throw std::invalid_argument("method = '" + method + "' is not one of batch, naive");
+        // An empty series has no mean (it gave 0.0), a non-finite value none
+        // either (every result NaN): refuse both.
+        if (x.size() == 0) throw std::invalid_argument("values is empty: a mean needs at least one value");
         compare::BatchSeries s;
-        for (py::ssize_t i = 0; i < x.size(); ++i) s.add(x.data()[i]);
+        for (py::ssize_t i = 0; i < x.size(); ++i) {
+          const double xi = x.data()[i];
+          if (!std::isfinite(xi))
+            throw std::invalid_argument("values[" + std::to_string(i) +
+                                        "] = " + py::repr(py::float_(xi)).cast<std::string>() +
+                                        ": values must be finite");
+          s.add(xi);
+        }
         py::dict d = estimate_dict(method == "batch" ? s.estimate() : s.naive_estimate());
         d["batch_length"] = method == "batch" ? s.batch_length() : std::size_t(1);
         d["autocorrelation_time"] = s.autocorrelation_time();

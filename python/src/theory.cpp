@@ -39,10 +39,22 @@ std::string a_name(std::size_t k) { return "a" + std::to_string(k + 2); }
 }  // namespace
 
 void bind_theory(py::module_ m) {
-  m.def("a2_hs", py::vectorize([](double e, int d) { return theory::a2_hard_spheres(d, e); }), py::arg("e"),
-        py::arg("d") = 3,
-        "a2 of inelastic hard spheres, first Sonine approximation, linear (van Noije & Ernst 1998); "
-        "column a2_hs of `granular theory`. Vectorised over numpy arrays.");
+  m.def(
+      "a2_hs",
+      [](const py::array_t<double, py::array::forcecast>& e, const py::object& d) {
+        // d is a dimension: numpy's cast to int would take 2.5 as 2 silently.
+        if (PyBool_Check(d.ptr()) || !PyIndex_Check(d.ptr()))
+          throw py::type_error("d = " + std::string(py::repr(d)) + " is not an int (the dimension)");
+        const py::int_ di = py::reinterpret_steal<py::int_>(PyNumber_Index(d.ptr()));
+        if (!di) throw py::error_already_set();
+        if (di < py::int_(1) || di > py::int_(std::numeric_limits<int>::max()))
+          throw py::value_error("d = " + std::string(py::repr(di)) + " is outside [1, inf) (integer)");
+        const int dim = di.cast<int>();
+        return py::vectorize([dim](double x) { return theory::a2_hard_spheres(dim, x); })(e);
+      },
+      py::arg("e"), py::arg("d") = 3,
+      "a2 of inelastic hard spheres, first Sonine approximation, linear (van Noije & Ernst 1998); "
+      "column a2_hs of `granular theory`. Vectorised over numpy arrays.");
   m.def("a2_mm", py::vectorize([](double e) { return theory::a2_pseudo_maxwell(e); }), py::arg("e"),
         "a2 of pseudo-Maxwell molecules at small inelasticity, (1-e^2)^2/4; column a2_mm.");
 
