@@ -18,8 +18,7 @@ md_opts = dict(particles=2000, volume_fraction=0.1, restitution=0.9, forcing=1.0
 
 
 def run_python(code):
-    env = dict(os.environ)
-    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
 
 
 # Item 1 (and 14): an inf or NaN position wrote outside the cell grid (boxes 21, 23, 25.5, 27) or moved
@@ -48,10 +47,13 @@ for bad in (np.inf, np.nan):
 def test_correlations_refuse_velocities_without_temperature():
     rng = np.random.default_rng(2)
     r = rng.uniform(0, 21.0, (400, 3))
+    # Identical velocities (no temperature) and one NaN component: every bin was NaN, while sonine()
+    # refused the same samples.
     for v in (np.full((400, 3), 0.3), np.where(np.arange(1200).reshape(400, 3) == 7, np.nan, 1.0)):
         c = granular.stats.Correlations(21.0, r_max=8.0)
         with pytest.raises(ValueError, match="velocit"):
-            c.add(r, v + 0 * rng.normal(size=(400, 3)))
+            c.add(r, v)
+        assert c.snapshots == 0
         with pytest.raises(ValueError):
             granular.stats.sonine(v)
     v = rng.normal(size=(400, 3))
