@@ -101,7 +101,9 @@ void bind_sonine(py::module_& m) {
       py::arg("subtract_mean_velocity") = true,
       "Sonine statistics of one velocity sample (N, 3): T, <c^2k>, a1..aK by projection (keys a1..aK, "
       "as the CLI's columns) and by the moment recursion (aK_recursion). The sample's own T scales c "
-      "unless `temperature` is given (compare/sonine_stats.hpp).");
+      "unless `temperature` is given (compare/sonine_stats.hpp). Raises ValueError for a non-finite "
+      "velocity, an own T that is zero or rounding noise (identical velocities), or a given temperature "
+      "whose moments overflow.");
 
   m.def(
       "scaled_speeds",
@@ -131,7 +133,9 @@ void bind_distribution(py::module_& m) {
              const py::array_t<double, py::array::c_style | py::array::forcecast>& c) {
             h.add(std::span<const double>(c.data(), std::size_t(c.size())));
           },
-          py::arg("scaled_speeds"))
+          py::arg("scaled_speeds"),
+          "Count the speeds (inf counts as overflow). All or nothing: a negative or NaN speed raises "
+          "ValueError and counts none of them.")
       .def_property_readonly("total", &compare::SpeedHistogram::total)
       .def_property_readonly("overflow", &compare::SpeedHistogram::overflow)
       .def(
@@ -189,7 +193,9 @@ void bind_correlations(py::module_& m) {
             py::gil_scoped_release release;
             acc.add(rv, vv);
           },
-          py::arg("r"), py::arg("v"), "Add one snapshot (positions and velocities, both (N, 3)).")
+          py::arg("r"), py::arg("v"),
+          "Add one snapshot (positions and velocities, both (N, 3)). Raises ValueError, counting nothing, "
+          "for a non-finite position or velocity or velocities without thermal spread (as sonine()).")
       .def_property_readonly("snapshots", &compare::CorrelationAccumulator::snapshots)
       .def("parallel", [](const compare::CorrelationAccumulator& a) { return bins_dict(a.parallel()); })
       .def("approaching", [](const compare::CorrelationAccumulator& a) { return bins_dict(a.approaching()); })
@@ -230,7 +236,9 @@ void bind_batch_means(py::module_& m) {
       "fewer than 16 values are taken as independent. Right for correlated series (snapshots closer "
       "than the relaxation time). method='naive': s/sqrt(n), right only for independent values, too "
       "small by about sqrt(tau) for correlated ones.\n\n"
-      "Returns a dict: value, se, samples, batch_length (1: no batching), autocorrelation_time.");
+      "Returns a dict: value, se, samples, batch_length (1: no batching), autocorrelation_time. An empty "
+      "series or a non-finite value raises ValueError; finite values up to the double range (1e308) are "
+      "handled without overflow.");
 }
 
 }  // namespace
