@@ -4,6 +4,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -100,14 +101,18 @@ void bind_sonine(py::module_& m) {
       py::arg("subtract_mean_velocity") = true,
       "Sonine statistics of one velocity sample (N, 3): T, <c^2k>, a1..aK by projection (keys a1..aK, "
       "as the CLI's columns) and by the moment recursion (aK_recursion). The sample's own T scales c "
-      "unless `temperature` is given (compare/sonine_stats.hpp).");
+      "unless `temperature` is given (compare/sonine_stats.hpp). Raises ValueError for a non-finite "
+      "velocity, an own T that is zero or rounding noise (identical velocities), or a given temperature "
+      "whose moments overflow.");
 
   m.def(
       "scaled_speeds",
       [](const Array& v, std::optional<double> temperature) {
         Array keep;
         const auto view = as_view(v, keep, "v");
-        const auto mt = compare::mean_and_temperature(view);
+        // As sonine(): the own T scales only a sample with a resolved spread.
+        const auto mt =
+            temperature ? compare::mean_and_temperature(view) : compare::thermal_mean_and_temperature(view);
         py::array_t<double> out(view.size());
         compare::scaled_speeds(view, mt.mean_velocity, temperature.value_or(mt.temperature),
                                std::span<double>(out.mutable_data(), view.size()));
@@ -128,7 +133,9 @@ void bind_distribution(py::module_& m) {
              const py::array_t<double, py::array::c_style | py::array::forcecast>& c) {
             h.add(std::span<const double>(c.data(), std::size_t(c.size())));
           },
-          py::arg("scaled_speeds"))
+          py::arg("scaled_speeds"),
+          "Count the speeds (inf counts as overflow). All or nothing: a negative or NaN speed raises "
+          "ValueError and counts none of them.")
       .def_property_readonly("total", &compare::SpeedHistogram::total)
       .def_property_readonly("overflow", &compare::SpeedHistogram::overflow)
       .def(
@@ -186,7 +193,9 @@ void bind_correlations(py::module_& m) {
             py::gil_scoped_release release;
             acc.add(rv, vv);
           },
-          py::arg("r"), py::arg("v"), "Add one snapshot (positions and velocities, both (N, 3)).")
+          py::arg("r"), py::arg("v"),
+          "Add one snapshot (positions and velocities, both (N, 3)). Raises ValueError, counting nothing, "
+          "for a non-finite position or velocity or velocities without thermal spread (as sonine()).")
       .def_property_readonly("snapshots", &compare::CorrelationAccumulator::snapshots)
       .def("parallel", [](const compare::CorrelationAccumulator& a) { return bins_dict(a.parallel()); })
       .def("approaching", [](const compare::CorrelationAccumulator& a) { return bins_dict(a.approaching()); })
@@ -202,8 +211,18 @@ void bind_batch_means(py::module_& m) {
       [](const py::array_t<double, py::array::c_style | py::array::forcecast>& x, const std::string& method) {
         if (method != "batch" && method != "naive")
           throw std::invalid_argument("method = '" + method + "' is not one of batch, naive");
+        // An empty series has no mean (it gave 0.0), a non-finite value none
+        // either (every result NaN): refuse both.
+        if (x.size() == 0) throw std::invalid_argument("values is empty: a mean needs at least one value");
         compare::BatchSeries s;
-        for (py::ssize_t i = 0; i < x.size(); ++i) s.add(x.data()[i]);
+        for (py::ssize_t i = 0; i < x.size(); ++i) {
+          const double xi = x.data()[i];
+          if (!std::isfinite(xi))
+            throw std::invalid_argument("values[" + std::to_string(i) +
+                                        "] = " + py::repr(py::float_(xi)).cast<std::string>() +
+                                        ": values must be finite");
+          s.add(xi);
+        }
         py::dict d = estimate_dict(method == "batch" ? s.estimate() : s.naive_estimate());
         d["batch_length"] = method == "batch" ? s.batch_length() : std::size_t(1);
         d["autocorrelation_time"] = s.autocorrelation_time();
@@ -217,7 +236,9 @@ void bind_batch_means(py::module_& m) {
       "fewer than 16 values are taken as independent. Right for correlated series (snapshots closer "
       "than the relaxation time). method='naive': s/sqrt(n), right only for independent values, too "
       "small by about sqrt(tau) for correlated ones.\n\n"
-      "Returns a dict: value, se, samples, batch_length (1: no batching), autocorrelation_time.");
+      "Returns a dict: value, se, samples, batch_length (1: no batching), autocorrelation_time. An empty "
+      "series or a non-finite value raises ValueError; finite values up to the double range (1e308) are "
+      "handled without overflow.");
 }
 
 }  // namespace
