@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -73,6 +74,7 @@ Period run_period(const MomentParams& flow, const CollisionalMoments& mu, std::s
   times.push_back(dt);
   EvolveOptions eo;
   eo.rtol = opt.rtol, eo.atol = opt.atol;
+  eo.max_steps = opt.max_steps_per_period;
   eo.T0 = std::exp(x[0]);
   eo.a0.assign(x.begin() + 1, x.begin() + 1 + na);
   const Trajectory tr = detail::integrate(MomentSystem(flow), eo, times);
@@ -95,12 +97,28 @@ Period run_period(const MomentParams& flow, const CollisionalMoments& mu, std::s
 
 // Residual of the period map in x = (ln T0, a_2..a_K, ln dt):
 // (ln T(dt+) - ln T0, a(dt+) - a0, ln(R * collisions per period)).
+// A point where one period cannot be computed (T0 or dt overflowing, a flow
+// beyond the step cap, a kick interval too short for a Gauss rule) has a NaN
+// residual: the line search then shortens the step, and a NaN Jacobian or
+// first residual ends Newton with a SolverError that names e and R, not the
+// inner failure (which named values the user never gave, e.g. "T0 = inf").
 Eigen::VectorXd period_residual(const MomentParams& flow, const CollisionalMoments& mu,
                                 const Eigen::VectorXd& x, const OrbitOptions& opt, Period* keep) {
   const int na = flow.order - 1;
-  const Period per =
-      run_period(flow, mu, std::span<const double>(x.data(), na + 1), std::exp(x[na + 1]), opt);
   Eigen::VectorXd r(na + 2);
+  const double T0 = std::exp(x[0]), dt = std::exp(x[na + 1]);
+  Period per;
+  try {
+    if (!(T0 > 0 && std::isfinite(T0) && dt > 0 && std::isfinite(dt) && x.allFinite()))
+      throw SolverError("period map: state out of range");
+    per = run_period(flow, mu, std::span<const double>(x.data(), na + 1), dt, opt);
+  } catch (const SolverError&) {
+    r.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return r;
+  } catch (const ParameterError&) {
+    r.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return r;
+  }
   r[0] = std::log(per.after.T) - x[0];
   for (int k = 0; k < na; ++k) r[k + 1] = per.after.a[k] - x[k + 1];
   r[na + 1] = std::log(flow.kick_ratio * per.collisions);
@@ -116,6 +134,10 @@ PeriodicOrbit solve_periodic_orbit(const MomentParams& params, const OrbitOption
   if (options.phase_nodes < 2) throw ParameterError("phase_nodes", options.phase_nodes, "[2, inf) (integer)");
   require_positive("rtol", options.rtol);
   require_positive("atol", options.atol);
+  if (options.max_steps_per_period < 1)
+    throw ParameterError("max_steps_per_period", static_cast<double>(options.max_steps_per_period),
+                         "[1, inf) (integer)");
+  require_in_closed("kick_ratio", flow.kick_ratio, min_sync_kick_ratio, max_sync_kick_ratio);
   if (flow.e == 1.0)
     throw NoSteadyState("e = 1: no steady state (collisions conserve energy, T grows as 2Ft)");
   const auto start = std::chrono::steady_clock::now();
@@ -134,18 +156,27 @@ PeriodicOrbit solve_periodic_orbit(const MomentParams& params, const OrbitOption
   Period per;
   Eigen::VectorXd r = period_residual(flow, mu, x, options, &per);
   ++out.stats.rhs_evals;
+  const std::string where =
+      " at e = " + core::shortest(flow.e) + ", kick_ratio " + core::shortest(flow.kick_ratio);
+  if (!r.allFinite())
+    throw SolverError("periodic orbit: one period from the white-noise state cannot be computed" + where);
   Eigen::MatrixXd J(nx, nx);
   bool converged = false;
   for (int it = 0; it < options.max_iterations && !converged; ++it) {
     ++out.stats.steps;
-    // Forward differences; the step is well above the flow's tolerance.
-    for (int j = 0; j < nx; ++j) {
+    // Forward differences; the step is well above the flow's tolerance. A
+    // column that cannot be computed ends Newton at once (it would give a
+    // NaN step; the remaining columns cost up to a step cap each).
+    bool finite = true;
+    for (int j = 0; j < nx && finite; ++j) {
       Eigen::VectorXd xh = x;
       const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
       xh[j] += h;
       J.col(j) = (period_residual(flow, mu, xh, options, nullptr) - r) / h;
       ++out.stats.rhs_evals;
+      finite = J.col(j).allFinite();
     }
+    if (!finite) break;
     const Eigen::VectorXd step = -J.partialPivLu().solve(r);
     if (!step.allFinite()) break;
     double lambda = 1.0;
@@ -168,8 +199,7 @@ PeriodicOrbit solve_periodic_orbit(const MomentParams& params, const OrbitOption
   }
   if (!converged)
     throw SolverError("periodic orbit (Newton on the period map): no convergence after " +
-                      std::to_string(out.stats.steps) + " iterations at e = " + std::to_string(flow.e) +
-                      ", R = " + std::to_string(flow.kick_ratio));
+                      std::to_string(out.stats.steps) + " iterations" + where);
   const double dt = std::exp(x[na + 1]);
   out.kick_interval = dt;
   out.collision_frequency = per.collisions / dt;

@@ -32,7 +32,20 @@ struct OrbitOptions {
   double rtol = 1e-12;   ///< CVODE tolerances of the flow between kicks
   double atol = 1e-15;
   int max_iterations = 40;  ///< Newton iterations on the period map
+  /// CVODE steps allowed for the flow over one period. A period of an orbit
+  /// takes a few hundred steps; a Newton trial point whose flow is stiff or
+  /// blows up took up to 2e6 steps per period (--model mm --order 12
+  /// --nonlinear at R = 0.01 had no answer in 200 s): beyond the cap the
+  /// point counts as out of range.
+  long max_steps_per_period = 20'000;
 };
+
+/// The kick ratios at which the periodic orbit is solved. Above 1e6 the
+/// kick interval nears rounding (dt = 1/(R nu): at R = 1e16 below 2e-16, and
+/// the phase average's Gauss rule cannot be built) while the orbit is white
+/// noise to ~1e-12; below 0.01 (fewer than one kick per 100 collision times)
+/// Newton from the white-noise state does not find the orbit.
+inline constexpr double min_sync_kick_ratio = 0.01, max_sync_kick_ratio = 1e6;
 
 /// Periodic orbit of the synchronous scheme: between kicks the collisional
 /// flow (MomentSystem with Forcing::Synchronous), at t = dt the kick of
@@ -54,8 +67,9 @@ struct PeriodicOrbit {
 
 /// Solves for the periodic orbit (Newton on the period map, difference-quotient
 /// Jacobian, starting from the white-noise steady state). params.forcing is
-/// ignored (treated as Synchronous). Throws NoSteadyState for e = 1,
-/// SolverError if Newton does not converge.
+/// ignored (treated as Synchronous). Throws ParameterError for a kick ratio
+/// outside [min_sync_kick_ratio, max_sync_kick_ratio], NoSteadyState for
+/// e = 1, SolverError if Newton does not converge.
 PeriodicOrbit solve_periodic_orbit(const MomentParams& params, const OrbitOptions& options = {});
 
 /// One period of the synchronous scheme from `start` (just after a kick):
