@@ -102,6 +102,12 @@ granular_add_test(test_cli_reliability
 target_compile_definitions(test_cli_reliability PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_reliability granular)
 
+# Issue 32, second pass: the theory library's typed failures.
+granular_add_test(test_theory_reliability
+  SOURCES theory/test_theory_reliability.cpp
+  LIBS granular::theory GSL::gsl)
+target_include_directories(test_theory_reliability PRIVATE ${PROJECT_SOURCE_DIR}/theory/src)
+
 # Scripts' analyses: plain python3 + numpy scripts (no Python module needed, so they also run with
 # GRANULAR_PYTHON off). Debian's interpreter first, as for the module (scripts/setup installs numpy
 # for it); exit code 77 (numpy missing) is reported as skipped.

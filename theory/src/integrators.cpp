@@ -187,7 +187,7 @@ class Stepper {
  private:
   [[noreturn]] void throw_cap(double tout) const {
     throw SolverError(std::string(integrator_name(opt_.integrator)) + ": step cap of " +
-                      std::to_string(opt_.max_steps) + " steps reached before t = " + std::to_string(tout));
+                      std::to_string(opt_.max_steps) + " steps reached before t = " + core::shortest(tout));
   }
 
   EvolveOptions opt_;
@@ -220,6 +220,11 @@ std::vector<double> initial_state(const MomentParams& params, const EvolveOption
   }
   return y;
 }
+
+// The scale of T0 the integrators handle: T0 = 1e-300 (and 1e300) failed
+// inside CVODE with its own flag message; the same bounds as the command
+// line's --T0 (compare/cli/cmd_theory.cpp).
+void require_initial_temperature(double T0) { require_in_closed("T0", T0, 1e-100, 1e100); }
 
 MomentState to_state(double t, std::span<const double> y) {
   return MomentState{t, std::exp(y[0]), std::vector<double>(y.begin() + 1, y.end())};
@@ -255,7 +260,17 @@ Trajectory integrate(const MomentSystem& system, const EvolveOptions& options,
 
 Trajectory evolve(const MomentParams& params, const EvolveOptions& options, std::span<const double> times) {
   const MomentSystem system(params);
-  if (params.forcing != Forcing::Synchronous) return detail::integrate(system, options, times);
+  require_initial_temperature(options.T0);
+  if (params.forcing != Forcing::Synchronous) {
+    try {
+      return detail::integrate(system, options, times);
+    } catch (const SolverError& err) {
+      // Inside the bounds a start far from the steady T can still defeat the
+      // integrator (T0 = 1e-60 at F = 1): the message names the start given.
+      throw SolverError("evolve from T0 = " + core::shortest(options.T0) +
+                        " at e = " + core::shortest(params.e) + ": " + err.what());
+    }
+  }
   // Synchronous: the collisional flow, restarted after each kick at t = k dt
   // (dt of the periodic orbit); an output at a kick time is the post-kick state.
   (void)initial_state(params, options);
@@ -281,7 +296,7 @@ Trajectory evolve(const MomentParams& params, const EvolveOptions& options, std:
     if (o.max_steps < 1)
       throw SolverError(std::string(integrator_name(options.integrator)) + ": step cap of " +
                         std::to_string(options.max_steps) +
-                        " steps reached before t = " + std::to_string(t1));
+                        " steps reached before t = " + core::shortest(t1));
     const Trajectory piece = detail::integrate(system, o, local);
     for (std::size_t j = 0; j + 1 < piece.states.size(); ++j, ++first) {
       MomentState s = piece.states[j];
@@ -313,6 +328,7 @@ SteadyState steady_by_relaxation(const MomentParams& params, const EvolveOptions
   if (params.e == 1.0)
     throw NoSteadyState("e = 1: no steady state (collisions conserve energy, T grows as 2Ft)");
   const MomentSystem system(params);
+  require_initial_temperature(options.T0);
   const std::vector<double> y0 = initial_state(params, options);
   const std::vector<double> zero(params.order - 1, 0.0);
   const double zeta = 2.0 * params.F / energy_balance_temperature(params, zero);

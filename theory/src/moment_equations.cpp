@@ -353,8 +353,8 @@ SteadyState solve_steady(const MomentParams& params) {
   }
   if (!converged)
     throw SolverError("steady state (Newton): no convergence after " + std::to_string(out.stats.steps) +
-                      " iterations at e = " + std::to_string(params.e) + ", order " + std::to_string(K) +
-                      (pairs ? ", kick_ratio " + std::to_string(params.kick_ratio) +
+                      " iterations at e = " + core::shortest(params.e) + ", order " + std::to_string(K) +
+                      (pairs ? ", kick_ratio " + core::shortest(params.kick_ratio) +
                                    " (with continuation from kick_ratio >= 64)"
                              : std::string()));
   const Eigen::VectorXd& a = sn.a;
@@ -362,8 +362,8 @@ SteadyState solve_steady(const MomentParams& params) {
   // distribution; a root violating it is an artefact of the truncation (pair
   // kicks with R << 1 for hard spheres).
   if (a[0] < -0.4)
-    throw SolverError("steady state (Newton): the root a2 = " + std::to_string(a[0]) +
-                      " < -2/5 violates <c^4> >= <c^2>^2 at e = " + std::to_string(params.e) + ", order " +
+    throw SolverError("steady state (Newton): the root a2 = " + core::shortest(a[0]) +
+                      " < -2/5 violates <c^4> >= <c^2>^2 at e = " + core::shortest(params.e) + ", order " +
                       std::to_string(K) + ": the truncated Sonine series has no physical steady state here");
   out.a.assign(a.data(), a.data() + na);
   out.residual = sn.r.lpNorm<Eigen::Infinity>() / sn.mu2;

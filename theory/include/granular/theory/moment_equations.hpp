@@ -124,7 +124,7 @@ struct EvolveOptions {
   double atol = 1e-14;            ///< on ln T and on each a_k
   bool analytic_jacobian = true;  ///< CVODE only; false: difference quotients
   long max_steps = 2'000'000;     ///< cap on the total number of internal steps
-  double T0 = 1.0;                ///< initial temperature, > 0
+  double T0 = 1.0;                ///< initial temperature, in [1e-100, 1e100] (evolve, steady_by_relaxation)
   std::vector<double> a0;         ///< initial a_2..a_K; empty: Maxwellian (all zero)
 };
 
