@@ -279,7 +279,8 @@ void add_theory_options(po::options_description& desc, TheoryArgs& a) {
       ("help,h", "print this help and exit")
       ("e", po::value(&a.e_text)->default_value("0:1:0.1")->value_name("LIST"),
        "normal coefficient of restitution [1], each in [0, 1]: a list 0.1,0.5,0.9, "
-       "a range start:stop:step (inclusive), or both mixed")
+       "a range start:stop:step (inclusive), or both mixed (--forcing-scheme pairs|sync: default 0:0.9:0.1, "
+       "e = 1 has no steady state)")
       ("d", po::value(&a.d)->default_value(3)->value_name("D"), "spatial dimension [1], integer >= 1 (a2_mm is the d = 3 model; moment equations: 3 only)")
       ("format", po::value(&a.format_text)->default_value("table")->value_name("FMT"), "output format: table, csv or json")
       ("model", po::value(&a.model_text)->value_name("M"), "moment equations of hs (inelastic hard spheres) or mm (pseudo-Maxwell molecules)")
@@ -304,7 +305,8 @@ void add_theory_options(po::options_description& desc, TheoryArgs& a) {
       ("forcing-scheme", po::value(&a.scheme_text)->default_value("white")->value_name("S"),
        "white (Gaussian white noise), pairs (random pairs at Poisson times) or sync (synchronous kicks)")
       ("kick-ratio", po::value(&a.ratio_text)->default_value("10")->value_name("LIST"),
-       "pairs|sync: kicks per particle per collision time R [1], each > 0 (a list or range as for --e)");
+       "pairs|sync: kicks per particle per collision time R [1], each > 0, sync: in [0.01, 1e6] (a list or "
+       "range as for --e)");
   // clang-format on
 }
 
@@ -404,14 +406,22 @@ MomentRun moment_run(const TheoryArgs& a, const po::variables_map& vm, bool work
     throw compare::UsageError("--t-end: " + compare::format_double(a.t_end) + " is not > 0");
   if (a.samples < 2) throw compare::UsageError("--samples: " + std::to_string(a.samples) + " is not >= 2");
 
-  run.es = compare::parse_values(work_precision && vm["e"].defaulted() ? "0.5" : a.e_text, "--e");
-  for (double e : run.es) theory::require_in_closed("e", e, 0.0, 1.0);
   p.forcing = theory::parse_forcing(a.scheme_text);
   run.kicks = p.forcing != theory::Forcing::WhiteNoise;
+  // Discrete kicks have no steady state at e = 1 (the forcing table has no
+  // status column): their default range stops at 0.9 (the default 0:1:0.1
+  // was refused with --forcing-scheme, because of its last value).
+  const char* e_default = work_precision ? "0.5" : run.kicks ? "0:0.9:0.1" : nullptr;
+  run.es = compare::parse_values(vm["e"].defaulted() && e_default ? e_default : a.e_text, "--e");
+  for (double e : run.es) theory::require_in_closed("e", e, 0.0, 1.0);
   std::vector<double>& ratios = run.ratios;
   if (run.kicks) {
     ratios = compare::parse_values(a.ratio_text, "--kick-ratio");
-    for (double R : ratios) theory::require_positive("kick_ratio", R);
+    for (double R : ratios)
+      if (p.forcing == theory::Forcing::Synchronous)
+        theory::require_in_closed("kick_ratio", R, theory::min_sync_kick_ratio, theory::max_sync_kick_ratio);
+      else
+        theory::require_positive("kick_ratio", R);
     p.kick_ratio = ratios.front();
     if (work_precision)
       throw compare::UsageError("--work-precision is for white-noise forcing: drop --forcing-scheme");

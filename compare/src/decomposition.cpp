@@ -70,6 +70,9 @@ double forcing_bias_theory(const Scene& s, double e) {
       return theory::solve_steady(p).a.at(0) - white;
     }
     p.forcing = theory::Forcing::Synchronous;
+    // Outside the range the orbit is solved in there is no prediction.
+    if (!(p.kick_ratio >= theory::min_sync_kick_ratio && p.kick_ratio <= theory::max_sync_kick_ratio))
+      return nan;
     return theory::solve_periodic_orbit(p).a_mean.at(0) - white;
   } catch (const theory::NoSteadyState&) {
     return nan;  // e = 1
