@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <ctime>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <string>
@@ -76,12 +77,12 @@ void add_tail_options(po::options_description& desc, TailArgs& a) {
       "~1/(pi c) of one)")("transient", po::value(&a.transient_text)->default_value("20")->value_name("X"),
                            "time before the first snapshot [reference collision times], >= 0")(
       "batches", po::value(&a.batches_text)->default_value("20")->value_name("B"),
-      "batches of consecutive snapshots for the jackknife [1], >= 2")(
+      "batches of consecutive snapshots for the jackknife [1], in [2, 1000]")(
       "majorant", po::value(&a.majorant_text)->default_value("12")->value_name("K"),
       "hard-sphere majorant relative speed [sqrt(2T)], in [2, 20]: pairs faster than it collide too "
       "rarely, so it must exceed the fastest relative speeds of the tail (default 12, not the engine's 6)")(
       "ratio", po::value(&a.ratio_text)->default_value("1.04")->value_name("R"),
-      "ratio of consecutive bin edges above c = 0.5 [1], in (1, 10)")(
+      "ratio of consecutive bin edges above c = 0.5 [1], in [1.0034, 10) (at most 1000 bins up to c = 14)")(
       "windows", po::value(&a.windows_text)->default_value(compare::default_tail_windows)->value_name("LIST"),
       "fit windows CMIN:CMAX in c, comma-separated")(
       "seed", po::value(&a.seed_text)->default_value("1")->value_name("S"), "random seed [1], integer >= 0")(
@@ -90,6 +91,24 @@ void add_tail_options(po::options_description& desc, TailArgs& a) {
       "write the local exponent b(c) (fits over c e^-0.25 .. c e^0.25) as CSV to FILE")(
       "format", po::value(&a.format_text)->default_value("table")->value_name("FMT"),
       "output format: table, csv or json");
+}
+
+constexpr std::uint64_t max_batches = 1000;
+constexpr std::size_t max_bins = 1000;
+// The smallest bin ratio with at most max_bins bins on [tail_c0, tail_c_max]
+// (28^(1/999) = 1.003341, rounded up).
+constexpr double min_ratio = 1.0034;
+
+// The results are written after the run: an output file that cannot be
+// written is refused before it (it was found only after the run, the
+// results lost).
+void check_output_path(const std::string& option, const std::string& file) {
+  namespace fs = std::filesystem;
+  if (file.empty()) return;
+  std::error_code ec;
+  if (fs::is_directory(file, ec)) throw compare::UsageError(option + ": " + file + " is a directory");
+  const fs::path parent = fs::path(file).parent_path();
+  compare::require_writable_dir(parent.empty() ? "." : parent.string(), option);
 }
 
 // The run the options ask for: the DSMC parameters (validated), the batches,
@@ -117,15 +136,41 @@ TailSetup tail_setup(const TailArgs& a) {
   const std::uint64_t samples = parse_count(a.samples_text, "--samples");
   setup.batches = parse_count(a.batches_text, "--batches");
   const std::uint64_t batches = setup.batches;
-  if (batches < 2) throw compare::UsageError("--batches = " + a.batches_text + " is outside [2, inf)");
+  // Each batch holds a histogram and costs a refit of every window (the
+  // jackknife): --batches 1e9 died with std::bad_alloc. 1000 batches are far
+  // more than the jackknife's SE needs.
+  if (batches < 2 || batches > max_batches)
+    throw compare::UsageError("--batches = " + a.batches_text + " is outside [2, " +
+                              std::to_string(max_batches) + "]");
   setup.ratio = compare::parse_double(a.ratio_text, "--ratio");
   const double ratio = setup.ratio;
-  if (!(ratio > 1.0 && ratio < 10.0))
-    throw compare::UsageError("--ratio = " + a.ratio_text + " is outside (1, 10)");
+  // The fits' cost grows with the bin count (--ratio 1.00001, 333,220 bins,
+  // ran for minutes): the ratio is bounded so that [c0, c_max] holds at most
+  // max_bins bins (983 bins at 1.0034).
+  if (!(ratio >= min_ratio && ratio < 10.0)) {
+    std::string count;
+    if (ratio > 1.0 && ratio < min_ratio)
+      count = " (this ratio gives " +
+              compare::format_double(
+                  std::ceil(std::log(compare::tail_c_max / compare::tail_c0) / std::log(ratio)) + 1) +
+              ")";
+    throw compare::UsageError("--ratio = " + a.ratio_text + " is outside [" +
+                              compare::format_double(min_ratio) + ", 10): at most " +
+                              std::to_string(max_bins) + " bins on [" +
+                              compare::format_double(compare::tail_c0) + ", " +
+                              compare::format_double(compare::tail_c_max) + "]" + count);
+  }
   setup.windows = compare::parse_tail_windows(a.windows_text);
   if (p.particles == 0) throw compare::UsageError("--particles = 0 is outside [2, 2^31]");
   p.snapshots = std::max<std::uint64_t>(batches, (samples + p.particles - 1) / p.particles);
   dsmc::validate(p);
+  // Memory before anything is allocated, as granular dsmc does (--particles
+  // 1e9 died with std::bad_alloc after 26 s): a lower bound, the gas and the
+  // scaled speeds of one snapshot.
+  compare::require_memory("--particles " + std::to_string(p.particles),
+                          double(p.particles) * double(dsmc::Gas::bytes_per_particle() + sizeof(double)));
+  check_output_path("--bins", a.bins_path);
+  check_output_path("--local", a.local_path);
   return setup;
 }
 
