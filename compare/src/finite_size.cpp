@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 
 #include "granular/compare/scene.hpp"
@@ -110,22 +111,51 @@ std::vector<FiniteSizeFit> parse_finite_size(const std::string& text, const std:
       r.fail(2, "'" + f.kick_scheme + "' is not sync or pairs");
     f.kick_ratio = r.number(3);
     if (!(f.kick_ratio > 0)) r.fail(3, format_double(f.kick_ratio) + " is outside (0, inf)");
-    if (r.text(4) == "1/N")
-      f.model = FiniteSizeFit::Model::InverseN;
-    else if (r.text(4) == "1/L")
-      f.model = FiniteSizeFit::Model::InverseL;
-    else
-      r.fail(4, "'" + r.text(4) + "' is not 1/N or 1/L");
-    f.a2_inf = r.number(5);
-    f.a2_inf_se = r.non_negative(6);
-    f.slope = r.number(7);
-    f.slope_se = r.non_negative(8);
-    f.cov_a2_inf_slope = r.number(9);
+    if (r.text(4) != "1/N" && r.text(4) != "1/L") r.fail(4, "'" + r.text(4) + "' is not 1/N or 1/L");
+    // R: MD's range (md/src/params.cpp, kick_ratio in [1e-3, 1e6]).
+    if (f.kick_ratio < 1e-3 || f.kick_ratio > 1e6)
+      r.fail(3, format_double(f.kick_ratio) + " is outside [0.001, 1e6]");
     f.n_min = r.count(10, 2);
     f.n_max = r.count(11, 2);
+    // MD's particle range (md/src/params.cpp: [2, 2^31]).
+    const std::uint64_t n_cap = std::uint64_t{1} << 31;
+    if (f.n_min > n_cap) r.fail(10, std::to_string(f.n_min) + " is outside [2, 2147483648]");
+    if (f.n_max > n_cap) r.fail(11, std::to_string(f.n_max) + " is outside [2, 2147483648]");
     if (f.n_max < f.n_min)
       r.fail(11, std::to_string(f.n_max) + " is below n_min = " + std::to_string(f.n_min));
+    // a2 is a correction to the Maxwellian: <c^4> >= <c^2>^2 (Cauchy-Schwarz)
+    // gives a2 >= -2/5 in d = 3; |a2| of a granular gas stays well below 1
+    // (docs/physics.md), so [-0.4, 1] holds every physical fit. Its SE is
+    // at most that range.
+    f.a2_inf = r.number(5);
+    if (f.a2_inf < -0.4 || f.a2_inf > 1) r.fail(5, format_double(f.a2_inf) + " is outside [-0.4, 1]");
+    f.a2_inf_se = r.number(6);
+    if (f.a2_inf_se < 0 || f.a2_inf_se > 1) r.fail(6, format_double(f.a2_inf_se) + " is outside [0, 1]");
+    // The slope is bounded by what it does to a2: the finite-size part
+    // slope x(N) at the smallest fitted size n_min (x largest there) is a
+    // change of a2, so it lies in [-1, 1]; its SE likewise (a slope of 1e308
+    // printed finite_size = 5e304).
+    f.model = r.text(4) == "1/N" ? FiniteSizeFit::Model::InverseN : FiniteSizeFit::Model::InverseL;
+    const double x_max = finite_size_x(f, f.n_min);
+    const double slope_cap = 1.0 / x_max;
+    f.slope = r.number(7);
+    if (std::abs(f.slope) > slope_cap)
+      r.fail(7, format_double(f.slope) + " is outside [" + format_double(-slope_cap) + ", " +
+                    format_double(slope_cap) + "] (|slope x(n_min)| <= 1)");
+    f.slope_se = r.number(8);
+    if (f.slope_se < 0 || f.slope_se > slope_cap)
+      r.fail(8, format_double(f.slope_se) + " is outside [0, " + format_double(slope_cap) +
+                    "] (slope_se x(n_min) <= 1)");
+    // A covariance is bounded by the product of the SEs (Cauchy-Schwarz); 1%
+    // slack for the rounding of the printed values.
+    f.cov_a2_inf_slope = r.number(9);
+    const double cov_cap = 1.01 * f.a2_inf_se * f.slope_se;
+    if (std::abs(f.cov_a2_inf_slope) > cov_cap)
+      r.fail(9, format_double(f.cov_a2_inf_slope) + " is outside [" + format_double(-cov_cap) + ", " +
+                    format_double(cov_cap) + "] (|cov| <= 1.01 a2_inf_se slope_se)");
     f.chi2 = r.non_negative(12);
+    // chi2 of a fit over at most 2^31 sizes; dof likewise.
+    if (f.chi2 > 1e15) r.fail(12, format_double(f.chi2) + " is outside [0, 1e15]");
     f.dof = static_cast<int>(r.count(13, 0));
     for (const auto& g : fits)
       if (g.e == f.e && g.nu == f.nu && g.kick_scheme == f.kick_scheme && g.kick_ratio == f.kick_ratio)
@@ -158,6 +188,13 @@ const FiniteSizeFit* match_finite_size(const std::vector<FiniteSizeFit>& fits, d
         std::abs(f.kick_ratio - kick_ratio) <= 1e-9 * kick_ratio && f.n_min <= particles)
       return &f;
   return nullptr;
+}
+
+double finite_size_x(const FiniteSizeFit& fit, std::uint64_t particles) {
+  const double N = static_cast<double>(particles);
+  if (fit.model == FiniteSizeFit::Model::InverseN) return 1.0 / N;
+  // The box side at volume fraction nu: L^3 = N / n, n = 6 nu / pi.
+  return 1.0 / std::cbrt(N * std::numbers::pi / (6.0 * fit.nu));
 }
 
 Estimate finite_size_part(const FiniteSizeFit& fit, std::uint64_t particles, double box) {

@@ -39,10 +39,14 @@ const std::vector<std::string>& finite_size_columns();
 
 /// Parses the file's text (`origin` names it in errors). Lines starting with
 /// '#' and blank lines are skipped; the first other line is the header and
-/// must list finite_size_columns() in order. Every value is checked (finite
-/// numbers, SEs >= 0, 2 <= n_min <= n_max, model 1/N or 1/L, kick_scheme sync
-/// or pairs, kick_ratio > 0, dof >= 0); two rows for the same (e, nu,
-/// kick_scheme, kick_ratio) are an error. Throws FiniteSizeError.
+/// must list finite_size_columns() in order. Every value is checked against
+/// its physical range (finite numbers; e in [0, 1], nu in (0, 0.74),
+/// kick_scheme sync or pairs, kick_ratio in (0, 1e6], model 1/N or 1/L;
+/// 2 <= n_min <= n_max <= 2^31; a2_inf in [-0.4, 1], a2_inf_se in [0, 1];
+/// |slope| and slope_se at most 1/x(n_min), so that the finite-size part
+/// stays a change of a2 of at most 1; |cov| <= 1.01 a2_inf_se slope_se;
+/// chi2 in [0, 1e15], dof >= 0); two rows for the same (e, nu, kick_scheme,
+/// kick_ratio) are an error. Throws FiniteSizeError.
 std::vector<FiniteSizeFit> parse_finite_size(const std::string& text, const std::string& origin);
 
 /// Reads and parses a file; a missing or unreadable file is a FiniteSizeError.
@@ -59,6 +63,10 @@ std::string default_finite_size_file();
 const FiniteSizeFit* match_finite_size(const std::vector<FiniteSizeFit>& fits, double e, double nu,
                                        const std::string& kick_scheme, double kick_ratio,
                                        std::uint64_t particles);
+
+/// x(N) of the fit's model at N particles: 1/N, or 1/L with L the side of the
+/// cubic box at the fit's nu, L^3 = N pi / (6 nu) [sigma].
+double finite_size_x(const FiniteSizeFit& fit, std::uint64_t particles);
 
 /// The finite-size part of MD at N particles in a box of side L [sigma]:
 /// fs(N) = a2(N) - a2_inf = slope x(N), SE |x(N)| slope_se (the fit's own
