@@ -3,9 +3,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+
+#include <unistd.h>
 
 #include "figure_specs.hpp"
 #include "figure_style.hpp"
@@ -180,6 +183,85 @@ void distribution_figures(const fs::path& dir, std::vector<Figure>& figures) {
 
 namespace {
 
+// The columns a figure's script reads from the tables of the result
+// directory: in each plot clause that starts with '../FILE' (clauses are one
+// line each, plot_of), column('X') and the using specifiers 'X' (after
+// "using " or ':') are numbers, strcol('X') is text.
+struct TableUse {
+  std::set<std::string> numeric, text;
+};
+
+void collect(const std::string& clause, const std::string& open, std::set<std::string>& into) {
+  for (std::size_t at = clause.find(open); at != std::string::npos; at = clause.find(open, at + 1)) {
+    const std::size_t from = at + open.size(), to = clause.find('\'', from);
+    if (to != std::string::npos) into.insert(clause.substr(from, to - from));
+  }
+}
+
+std::map<std::string, TableUse> table_uses(const std::string& body) {
+  std::map<std::string, TableUse> uses;
+  const std::string mark = "'../";
+  for (std::size_t at = body.find(mark); at != std::string::npos; at = body.find(mark, at + 1)) {
+    const std::size_t name_end = body.find('\'', at + mark.size());
+    if (name_end == std::string::npos) break;
+    const std::string file = body.substr(at + mark.size(), name_end - at - mark.size());
+    const std::size_t end = std::min(body.find('\n', name_end), body.find(mark, name_end));
+    const std::string clause =
+        body.substr(name_end, end == std::string::npos ? std::string::npos : end - name_end);
+    TableUse& u = uses[file];
+    collect(clause, "column('", u.numeric);
+    collect(clause, "using '", u.numeric);
+    collect(clause, ":'", u.numeric);
+    collect(clause, "strcol('", u.text);
+  }
+  return uses;
+}
+
+// Every table a figure reads is checked before anything is written: the
+// columns its script uses exist (gnuplot drew a figure without them, exit 0
+// and no message), and each cell it reads as a number is one. NaN (and an
+// empty cell) marks a missing value and is left out by gnuplot; text and
+// +-inf are refused, naming file, row and column (inf made gnuplot fail
+// half-way through the figures).
+void check_tables(const fs::path& dir, const std::vector<Figure>& figures) {
+  std::map<std::string, Csv> tables;
+  for (const Figure& f : figures)
+    for (const auto& [file, use] : table_uses(f.body)) {
+      auto it = tables.find(file);
+      if (it == tables.end()) it = tables.emplace(file, read_csv(dir / file)).first;
+      const Csv& c = it->second;
+      for (const std::string& name : use.text) (void)c.need(name);
+      for (const std::string& name : use.numeric) {
+        const std::size_t col = c.need(name);
+        for (std::size_t k = 0; k < c.rows.size(); ++k) {
+          const std::string& t = c.rows[k][col];
+          if (t.empty()) continue;
+          char* end = nullptr;
+          const double x = std::strtod(t.c_str(), &end);
+          const std::string where = c.file + ": row " + std::to_string(k + 1) + ", column " + name + ": ";
+          if (end != t.c_str() + t.size()) throw UsageError(where + "'" + t + "' is not a number");
+          if (std::isinf(x))
+            throw UsageError(where + t +
+                             " is not finite (figures draw finite values; nan marks a missing one)");
+        }
+      }
+    }
+}
+
+// gnuplot on PATH, as std::system's shell would find it.
+bool gnuplot_found() {
+  const char* path = std::getenv("PATH");
+  std::string p = path ? path : "";
+  std::size_t start = 0;
+  while (start <= p.size()) {
+    const std::size_t end = std::min(p.find(':', start), p.size());
+    const fs::path candidate = fs::path(start == end ? "." : p.substr(start, end - start)) / "gnuplot";
+    if (::access(candidate.c_str(), X_OK) == 0) return true;
+    start = end + 1;
+  }
+  return false;
+}
+
 std::string script(const Figure& f) {
   std::ostringstream os;
   os << "# " << f.name << ": drawn by granular from " << f.reads << ".\n"
@@ -212,6 +294,7 @@ FigureFiles figure_files(const std::string& dir_text) {
   collision_speed_figures(dir, figures);
   convergence_figures(dir, figures);
 
+  check_tables(dir, figures);
   if (!figures.empty()) out.files["style.gp"] = figure_style;
   for (const auto& f : figures) {
     out.files[f.name + ".gp"] = script(f);
@@ -224,6 +307,9 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
   const fs::path figs = fs::path(dir_text) / "figures";
   const FigureFiles files = figure_files(dir_text);
   if (files.figures.empty()) return {};
+  if (!figure_detail::gnuplot_found())
+    throw std::runtime_error("gnuplot is not on PATH: install gnuplot-nox to draw the figures of " +
+                             dir_text);
   fs::create_directories(figs);
   for (const auto& [name, content] : files.files) write_file_atomic((figs / name).string(), content);
   std::vector<std::string> drawn;
@@ -243,8 +329,12 @@ std::vector<std::string> render_figures(const std::string& dir_text) {
         for (const char* ext : {".svg", ".png"}) fs::remove(figs / (name + ext));
         continue;
       }
+      // Never a partial set: the figures drawn so far go too.
+      for (const auto& done : drawn)
+        for (const char* ext : {".svg", ".png"}) fs::remove(figs / (done + ext));
+      for (const char* ext : {".svg", ".png"}) fs::remove(figs / (name + ext));
       throw std::runtime_error("gnuplot failed on " + (figs / (name + ".gp")).string() + " (see " +
-                               log.string() + "; is gnuplot-nox installed?)");
+                               log.string() + ")");
     }
     fs::remove(log);
     drawn.push_back(name);
