@@ -102,6 +102,13 @@ granular_add_test(test_cli_reliability
 target_compile_definitions(test_cli_reliability PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_reliability granular)
 
+# Regression tests of issue 32, second pass (theory, tail, plot, finite-size tables).
+granular_add_test(test_cli_reliability_analysis
+  SOURCES cli/test_cli_reliability_analysis.cpp
+  LIBS granular::compare)
+target_compile_definitions(test_cli_reliability_analysis PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli_reliability_analysis granular)
+
 # Issue 32, second pass: the theory library's typed failures.
 granular_add_test(test_theory_reliability
   SOURCES theory/test_theory_reliability.cpp
