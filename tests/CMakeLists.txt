@@ -121,6 +121,19 @@ granular_add_test(test_cli_signals
 target_compile_definitions(test_cli_signals PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_signals granular)
 
+# Regression tests of issue 32, second pass (theory, tail, plot, finite-size tables).
+granular_add_test(test_cli_reliability_analysis
+  SOURCES cli/test_cli_reliability_analysis.cpp
+  LIBS granular::compare)
+target_compile_definitions(test_cli_reliability_analysis PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli_reliability_analysis granular)
+
+# Issue 32, second pass: the theory library's typed failures.
+granular_add_test(test_theory_reliability
+  SOURCES theory/test_theory_reliability.cpp
+  LIBS granular::theory GSL::gsl)
+target_include_directories(test_theory_reliability PRIVATE ${PROJECT_SOURCE_DIR}/theory/src)
+
 # Scripts' analyses: plain python3 + numpy scripts (no Python module needed, so they also run with
 # GRANULAR_PYTHON off). Debian's interpreter first, as for the module (scripts/setup installs numpy
 # for it); exit code 77 (numpy missing) is reported as skipped.
