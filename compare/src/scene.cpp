@@ -1,6 +1,7 @@
 #include "granular/compare/scene.hpp"
 
 #include "granular/compare/tail.hpp"
+#include "granular/core/kicks.hpp"
 
 #include <algorithm>
 #include <boost/program_options.hpp>
@@ -91,10 +92,10 @@ const std::vector<SceneKey>& scene_keys() {
        "md.box)"},
       {"md.box", "real", "", "sigma", "(0, inf)",
        "MD box side L (N follows from nu); excludes md.particles; empty: unset"},
-      {"md.kick_ratio", "real", "10", "1", "(0, 1e6]",
+      {"md.kick_ratio", "real", "10", "1", "[1, 1e6]",
        "kick ratio R: kicks per particle per mean collision time (kick interval 1/(R nu_coll)); replaces "
        "md.kick_interval = 1/R"},
-      {"md.transient_kick_ratio", "real", "0", "1", "[0, 1e6]",
+      {"md.transient_kick_ratio", "real", "0", "1", "0 or [1, md.kick_ratio]",
        "kick ratio of the transient but for its last md.transient_settle collision times, which run at "
        "md.kick_ratio: cheaper (the kicks are most of a forced run's cost), and a_k, T and the tail come out "
        "the same; not with the observables correlations or structure_factors, whose longitudinal modes it "
@@ -409,10 +410,18 @@ Scene parse_scene(const std::string& text, const std::string& origin,
   if (r.given("md.particles")) s.md.particles = static_cast<std::uint64_t>(r.integer("md.particles", 2, 1e8));
   if (r.given("md.box")) s.md.box = r.real("md.box", 0.0, inf, true, true);
   if (!s.md.particles && !s.md.box) s.md.particles = 10000;
-  // At most 1e6 kicks per collision time, as `granular md --kick-ratio`: beyond, a run is all kicks.
-  s.md.kick_ratio = r.real("md.kick_ratio", 0.0, 1e6, true, false);
+  // The engines' kick-ratio range, as `granular md --kick-ratio` (core/kicks.hpp
+  // explains it; md.kick_ratio also drives dsmc-matched's kicks).
+  s.md.kick_ratio =
+      r.real("md.kick_ratio", core::kicks::min_kick_ratio, core::kicks::max_kick_ratio, false, false);
   s.md.tc = r.real("md.tc", 0.0, inf, false, true);
-  s.md.transient_kick_ratio = r.real("md.transient_kick_ratio", 0.0, 1e6, false, false);
+  // 0 (off) or a coarse transient in [1, md.kick_ratio], as `granular md
+  // --transient-kick-ratio` (cmd_md.cpp says why).
+  s.md.transient_kick_ratio = r.real("md.transient_kick_ratio", 0.0, s.md.kick_ratio, false, false);
+  if (s.md.transient_kick_ratio > 0 && s.md.transient_kick_ratio < core::kicks::min_kick_ratio)
+    r.fail("md.transient_kick_ratio", core::shortest(s.md.transient_kick_ratio) +
+                                          " is outside 0 (off) or [1, md.kick_ratio] (at least one kick per "
+                                          "collision time)");
   s.md.transient_settle = r.real("md.transient_settle", 0.0, inf, false, true);
   const std::string kick_scheme = r.text("md.kick_scheme");
   if (kick_scheme != "sync" && kick_scheme != "pairs")

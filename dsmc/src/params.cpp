@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "granular/core/enskog.hpp"
+#include "granular/core/kicks.hpp"
 
 namespace granular::dsmc {
 
@@ -109,7 +110,23 @@ void validate(const Params& p) {
   const std::string scheme = std::string("'") + forcing_scheme_name(p.forcing_scheme) + "'";
   if (p.forcing_scheme != ForcingScheme::Exact && !(F > 0.0))
     throw ParameterError("forcing_scheme", scheme, "{exact} when F = 0 (kicks need forcing)");
-  require(p.kick_ratio > 0.0 && std::isfinite(p.kick_ratio), "kick_ratio", p.kick_ratio, "(0, inf)");
+  core::kicks::require_kick_ratio("kick_ratio", p.kick_ratio);
+  // The kicks, N R per collision time, are the cost of a kicked run (each
+  // draws 3 normals): at most 1e12 particle kicks in a run, about an hour
+  // (3e8 particle kicks per second measured with sync, N = 5000, R = 1000:
+  // dsmc/README.md, "Forcing schemes"), so that a large R with a long run is
+  // refused rather than left to run for days.
+  if (p.forcing_scheme != ForcingScheme::Exact) {
+    const double kicks = double(p.particles) * p.kick_ratio * span * speedup;
+    if (!(kicks <= 1e12))
+      throw ParameterError(
+          "kick_ratio", p.kick_ratio,
+          "[1, 1e12 / (N (transient + snapshots interval))] = [1, " +
+              shortest(std::floor(1e12 / (double(p.particles) * span * speedup))) +
+              "] for this run: it would kick " + shortest(std::round(kicks)) +
+              " particles (at most 1e12, about an hour); use fewer particles or snapshots, or "
+              "a smaller kick_ratio");
+  }
   require(p.kicked_particles == 0 || (p.kicked_particles >= 2 && p.kicked_particles <= p.particles),
           "kicked_particles", double(p.kicked_particles), "[2, N] (0: all particles)");
   if (p.kicked_particles != 0 && p.forcing_scheme != ForcingScheme::Synchronous)

@@ -3,6 +3,7 @@
 #include <numbers>
 
 #include "granular/core/enskog.hpp"
+#include "granular/core/kicks.hpp"
 #include "granular/md/params.hpp"
 
 namespace granular::md {
@@ -26,8 +27,7 @@ Geometry validate(const Params& p) {
           "0 or [1e-100, 1e100]");
   require(p.kick_interval >= 0 && std::isfinite(p.kick_interval), "kick_interval", p.kick_interval,
           "[0, inf) (0: automatic)");
-  require(p.kick_frequency_ratio > 0 && std::isfinite(p.kick_frequency_ratio), "kick_frequency_ratio",
-          p.kick_frequency_ratio, "(0, inf)");
+  core::kicks::require_kick_ratio("kick_frequency_ratio", p.kick_frequency_ratio);
   require(p.kicked_particles == 0 || (p.kicked_particles >= 2 && p.kicked_particles <= p.particles),
           "kicked_particles", static_cast<double>(p.kicked_particles), "[2, N] (0: all particles)");
   require(p.kicked_particles == 0 || p.kick_scheme == KickScheme::Synchronous, "kicked_particles",

@@ -348,7 +348,7 @@ Counters Simulation::counters() const noexcept { return impl_->cnt; }
 double Simulation::kick_interval() const noexcept { return impl_->p.forcing > 0 ? impl_->kick_dt : 0.0; }
 void Simulation::set_kick_frequency_ratio(double R) {
   Impl& m = *impl_;
-  core::require(R > 0 && std::isfinite(R), "kick_frequency_ratio", R, "(0, inf)");
+  core::kicks::require_kick_ratio("kick_frequency_ratio", R);
   core::require(m.p.kick_interval == 0, "kick_interval", m.p.kick_interval,
                 "0 (automatic) for a change of the kick ratio");
   if (m.p.forcing > 0) m.kick_dt *= m.p.kick_frequency_ratio / R;

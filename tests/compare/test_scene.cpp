@@ -79,7 +79,7 @@ TEST_CASE("Scene errors name the file, the line and the key", "[compare][scene][
                     Contains("m.ini:2") && Contains("md.kick_interval") && Contains("md.kick_ratio = 1/X"));
   CHECK_THROWS_WITH(parse_scene("", "m.ini", {"md.kick_interval=0.2"}), Contains("renamed md.kick_ratio"));
   CHECK_THROWS_WITH(parse_scene("[md]\nkick_ratio = 0\n", "n.ini"),
-                    Contains("md.kick_ratio") && Contains("outside (0, 1e+06]"));
+                    Contains("md.kick_ratio") && Contains("outside [1, 1e+06]"));
   // The coarse transient: off by default, its settle 20 collision times.
   const Scene plain = parse_scene("", "o.ini");
   CHECK(plain.md.transient_kick_ratio == 0);
@@ -88,7 +88,7 @@ TEST_CASE("Scene errors name the file, the line and the key", "[compare][scene][
   CHECK(coarse.md.transient_kick_ratio == 2);
   CHECK(coarse.md.transient_settle == 30);
   CHECK_THROWS_WITH(parse_scene("", "o.ini", {"md.transient_kick_ratio=-1"}),
-                    Contains("md.transient_kick_ratio") && Contains("outside [0, 1e+06]"));
+                    Contains("md.transient_kick_ratio") && Contains("outside [0, 10]"));
   CHECK_THROWS_WITH(parse_scene("", "o.ini", {"md.transient_settle=-1"}), Contains("md.transient_settle"));
   // Not with structure observables, whose longitudinal modes it leaves unrelaxed.
   for (const char* o : {"correlations", "structure_factors"})

@@ -200,7 +200,9 @@ TEST_CASE("kick options are validated with typed errors", "[dsmc][forcing]") {
   dsmc::Params p;
   p.forcing_scheme = dsmc::ForcingScheme::RandomPairs;
   p.kick_ratio = 0;
-  CHECK(message(p) == "kick_ratio = 0 is outside (0, inf)");
+  CHECK(message(p) ==
+        "kick_ratio = 0 is outside [1, 1e6] kicks per collision time (below 1 a kick carries up to "
+        "a third of the thermal energy)");
   p.kick_ratio = 10;
   p.kicked_particles = 100;
   CHECK(message(p) ==

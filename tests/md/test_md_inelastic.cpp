@@ -120,7 +120,7 @@ TEST_CASE("Every collision, from the velocities and positions before and after: 
                  .restitution = e,
                  .forcing = 1.0,
                  .kick_scheme = sc.scheme,
-                 .kick_frequency_ratio = 0.5,  // few kicks per collision: most collisions are kick-free
+                 .kick_frequency_ratio = 1,  // the fewest kicks per collision: most collisions are kick-free
                  .kicked_particles = kicked_of(sc, 400),
                  .spatial_sort = false,  // the hook's indices are the snapshot's
                  .seed = 17};

@@ -128,10 +128,12 @@ TEST_CASE("A coarse transient runs at its ratio, then settles at the sampling's"
 
 TEST_CASE("After a coarse transient a2 and T are those of the sampling's kicks",
           "[md][kicks][ratio][heavy]") {
-  // e = 0.3, nu = 0.1, N = 2000, synchronous kicks. The transient runs at
-  // R = 0.25, whose own a2 is far from that at R = 10 (the control below:
-  // more than 5 SE; its T, kicked every 4 collision times, fluctuates too
-  // much for a sharp control), and settles for 20 collision times at R = 10
+  // e = 0.3, nu = 0.1, N = 2000, random-pair kicks. The transient runs at
+  // R = 1, the smallest R the engine takes (core/kicks.hpp), whose own a2
+  // is far from that at R = 10 (the control below: more than 5 SE, the
+  // pairs' bias b/R; synchronous kicks have almost none at R = 1, and
+  // R = 0.25, which showed it with them, is refused since issue 32), and
+  // settles for 20 collision times at R = 10
   // (T relaxes in about 2/(1 - e^2) = 2.2 collision times). Then the
   // sampling's a2 and T agree with those of a run at R = 10 throughout
   // within 3 SE of the difference (batch-means SEs of 400 snapshots 2
@@ -140,7 +142,7 @@ TEST_CASE("After a coarse transient a2 and T are those of the sampling's kicks",
     compare::Estimate a2, T;
   };
   auto run = [](double coarse, double sampling, std::uint64_t seed) {
-    md::Params p = params(md::KickScheme::Synchronous);
+    md::Params p = params(md::KickScheme::RandomPairs);
     p.restitution = 0.3;
     p.kick_frequency_ratio = sampling;
     p.seed = seed;
@@ -160,16 +162,16 @@ TEST_CASE("After a coarse transient a2 and T are those of the sampling's kicks",
     });
     return Result{a2.estimate(), T.estimate()};
   };
-  const Result coarse = run(0.25, 10, 21), plain = run(0, 10, 22), control = run(0, 0.25, 23);
+  const Result coarse = run(1, 10, 21), plain = run(0, 10, 22), control = run(0, 1, 23);
   auto z = [](const compare::Estimate& a, const compare::Estimate& b) {
     return std::abs(a.value - b.value) / std::hypot(a.standard_error, b.standard_error);
   };
   INFO("a2: coarse " << coarse.a2.value << " +- " << coarse.a2.standard_error << ", plain " << plain.a2.value
-                     << " +- " << plain.a2.standard_error << ", R = 0.25 throughout " << control.a2.value
+                     << " +- " << plain.a2.standard_error << ", R = 1 throughout " << control.a2.value
                      << " +- " << control.a2.standard_error);
   INFO("T: coarse " << coarse.T.value << " +- " << coarse.T.standard_error << ", plain " << plain.T.value
-                    << " +- " << plain.T.standard_error << ", R = 0.25 throughout " << control.T.value
-                    << " +- " << control.T.standard_error);
+                    << " +- " << plain.T.standard_error << ", R = 1 throughout " << control.T.value << " +- "
+                    << control.T.standard_error);
   CHECK(z(control.a2, plain.a2) > 5);
   CHECK(z(coarse.a2, plain.a2) < 3);
   CHECK(z(coarse.T, plain.T) < 3);

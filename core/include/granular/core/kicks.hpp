@@ -31,7 +31,37 @@
 #include <cstdint>
 #include <vector>
 
+#include "granular/core/error.hpp"
+
 namespace granular::core::kicks {
+
+/// Smallest kick ratio R (kicks per particle per collision time) md and dsmc
+/// accept. In the steady state of the energy balance dT/dt = 2F - zeta T
+/// (docs/physics.md, "Enskog theory") a kick interval dt injects 2F dt =
+/// zeta T dt of temperature, a fraction zeta dt = zeta / (R nu_coll) =
+/// (1 - e^2) / (3R) of T (zeta / nu_coll = (1 - e^2)/3 from the same
+/// section). R >= 1 keeps every kick below a third of the thermal energy at
+/// any e, so that T follows the energy balance between kicks instead of a
+/// sawtooth of single kicks; far below it a run (or a coarse transient) is
+/// a few huge kicks (R = 0.01: T = 70 +- 73 from two kicks; a transient at
+/// R = 1e-15 ended at T = 2e6) and a tiny R overflows the kick interval
+/// (R = 5e-324 crashed md).
+inline constexpr double min_kick_ratio = 1.0;
+/// Largest R: beyond 1e6 kicks per collision time a run is all kicks (2R
+/// particle kicks per collision) and no longer ends (dsmc's synchronous
+/// step at R = 1e300 never left its loop).
+inline constexpr double max_kick_ratio = 1e6;
+/// The accepted range, as ParameterError writes it.
+inline constexpr const char* kick_ratio_range =
+    "[1, 1e6] kicks per collision time (below 1 a kick carries up to a third of the thermal energy)";
+
+/// Throws ParameterError(name, R, kick_ratio_range) unless R is in
+/// [min_kick_ratio, max_kick_ratio]: the one check md's Params, md's
+/// set_kick_frequency_ratio and dsmc's Params make (the CLI, the scenes and
+/// Python all pass through them).
+inline void require_kick_ratio(const char* name, double R) {
+  require(R >= min_kick_ratio && R <= max_kick_ratio, name, R, kick_ratio_range);
+}
 
 /// Standard deviation per component of the kick that replaces the white noise
 /// over a mean interval dt per particle: sqrt(2 F dt).

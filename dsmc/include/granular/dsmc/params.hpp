@@ -58,7 +58,8 @@ struct Params {
   double majorant = 6.0;  ///< hard-sphere majorant kappa: g_max = kappa sqrt(2T), in [2, 20] (see README,
                           ///< "Bias") (raised automatically when a pair exceeds it).
   ForcingScheme forcing_scheme = ForcingScheme::Exact;  ///< kicks need F > 0
-  /// Kick schemes: kicks per collision time R in (0, inf), md's kick_frequency_ratio: the mean kick
+  /// Kick schemes: kicks per collision time R in [1, 1e6] (core::kicks::require_kick_ratio),
+  /// md's kick_frequency_ratio: the mean kick
   /// interval per particle is dt = 1 / (R nu_coll), nu_coll Enskog's 4 sqrt(pi) n chi sqrt(T0) at the
   /// start, then the measured collision frequency, re-estimated every N collisions (as in md).
   double kick_ratio = 10.0;

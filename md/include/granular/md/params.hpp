@@ -54,7 +54,10 @@ struct Params {
   /// 1 / (kick_frequency_ratio * nu_coll), re-estimated from the measured
   /// collision rate every N collisions (Enskog's nu_coll at the start).
   double kick_interval = 0;
-  double kick_frequency_ratio = 10;  ///< kicks per collision time in automatic mode, > 0
+  /// Kicks per collision time in automatic mode, in [1, 1e6]
+  /// (core::kicks::require_kick_ratio: below 1 a kick carries up to a third
+  /// of the thermal energy, above 1e6 a run is all kicks).
+  double kick_frequency_ratio = 10;
   /// Synchronous scheme only: particles kicked per step, N_k in [2, N]; 0 = all
   /// N. Steps are kick_interval N_k / N apart and each kick has variance
   /// 2 F kick_interval per component (the subset's mean kick removed, the

@@ -124,7 +124,8 @@ class Simulation {
   /// (moving it later would pass collisions that the last re-prediction
   /// sweep did not look for). The same R again changes nothing, bit for
   /// bit. R is checkpointed with the parameters. Throws ParameterError for
-  /// R outside (0, inf), or with a fixed kick interval (Params::kick_interval > 0).
+  /// R outside [1, 1e6] (core::kicks::require_kick_ratio), or with a fixed kick interval
+  /// (Params::kick_interval > 0).
   void set_kick_frequency_ratio(double R);
   int cells_per_side() const noexcept;
   /// Bytes held by the engine's per-particle and per-cell arrays.
