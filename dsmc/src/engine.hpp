@@ -107,9 +107,11 @@ struct Gas::Impl {
   std::vector<std::uint32_t> kick_drawn, kick_chosen;
   std::vector<double> kick_w;
 
-  // Stop requests (Gas::set_stop_flag): read at the majorant refreshes.
+  // Stop requests (Gas::set_stop_flag): read at the majorant refreshes, and
+  // inside long runs of kicks (stop_in_kicks).
   const volatile std::sig_atomic_t* stop_flag = nullptr;
-  bool was_interrupted = false;  ///< the last advance_to returned at the stop flag
+  bool was_interrupted = false;      ///< the last advance_to returned at the stop flag
+  std::uint64_t kicks_at_check = 0;  ///< kicks at the loop's start, last refresh or last stop_in_kicks read
 
   [[gnu::noinline]] void refill_words() noexcept {
     detail::fill_words(bulk, words, block);
@@ -205,6 +207,7 @@ struct Gas::Impl {
   /// loop: the loop's hot state is stored first, the loop's copies of g_max
   /// and 1/R are updated.
   void refresh_in_loop(const Hot& h, double& gm, double& inv_R) noexcept {
+    kicks_at_check = kicks;
     store_hot(h);
     refresh_majorant();
     gm = g_max;
@@ -217,6 +220,23 @@ struct Gas::Impl {
     if (stop_flag && *stop_flag) [[unlikely]]
       return was_interrupted = true;
     return false;
+  }
+  /// Inside a run of kick events between two candidates: stop here? The
+  /// kicks between two refreshes (every ~N/8 candidates) grow with the kick
+  /// ratio, about R/4 synchronous steps of N kicks: at R = 1e6 that is
+  /// minutes of work, during which SIGINT went unanswered. So the flag is
+  /// also read once 8 N particle kicks have passed since the loop's start,
+  /// its last refresh or the last read here, which happens only above R ~ 30;
+  /// below, stops fall at the refreshes alone, as before. A stop here leaves
+  /// the state exact at the last kick; the rest of the block's candidates
+  /// are dropped, so that a further advance_to continues a run of the same
+  /// law (the candidates are a Poisson process, memoryless) but not bit for
+  /// bit the uninterrupted one.
+  bool stop_in_kicks() noexcept {
+    if (kicks - kicks_at_check < 8 * std::uint64_t(N)) [[likely]]
+      return false;
+    kicks_at_check = kicks;
+    return stop_requested();
   }
 
   /// Exact white-noise increment of particle q up to the time h.t.

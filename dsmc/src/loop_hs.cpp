@@ -134,6 +134,7 @@ void Gas::Impl::loop_hs(double t_stop) {
   Hot h = load_hot();
   double gm = g_max;
   double inv_R = 1.0 / majorant_rate();
+  kicks_at_check = kicks;
 #if defined(__x86_64__) || defined(__i386__)
   const bool cd = has_avx512cd();
 #endif
@@ -172,7 +173,13 @@ void Gas::Impl::loop_hs(double t_stop) {
         std::uint64_t uc[B];
         for (int k = 0; k < B; ++k) uc[k] = wu[k];
         for (int k = 0; k < m; ++k) {
-          while (next_kick <= tk[k]) kick_event(h);
+          while (next_kick <= tk[k]) {
+            kick_event(h);
+            if (stop_in_kicks()) [[unlikely]] {
+              candidates += std::uint64_t(k);
+              goto stopped;
+            }
+          }
           h.t = tk[k];
           candidate<false>(P[cur[k][0]], P[cur[k][1]], detail::unit52(uc[k]), gm, z, h);
         }
@@ -194,7 +201,11 @@ void Gas::Impl::loop_hs(double t_stop) {
     candidates += std::uint64_t(m);
     if (m < B) {
       if constexpr (D == Drive::Kicks)
-        while (next_kick <= t_stop) kick_event(h);
+        while (next_kick <= t_stop) {
+          kick_event(h);
+          if (stop_in_kicks()) [[unlikely]]
+            goto stopped;
+        }
       h.t = t_stop;
       break;
     }
@@ -209,7 +220,8 @@ void Gas::Impl::loop_hs(double t_stop) {
       if (stop_requested()) break;
     }
   }
-  store_hot(h);
+  [[maybe_unused]] stopped :  // reached from the kick runs only (Drive::Kicks)
+                              store_hot(h);
 }
 
 /// The three passes of a block of distinct pairs (loop_hs). Normals: z[c B

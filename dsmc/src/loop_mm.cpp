@@ -20,18 +20,27 @@ void Gas::Impl::loop_mm(double t_stop) {
   Hot h = load_hot();
   double gm = g_max;
   double inv_R = 1.0 / majorant_rate();
+  kicks_at_check = kicks;
   for (;;) {
     const double dt = next_exponential() * inv_R;
     if (h.t + dt > t_stop) {
       // Memoryless: the process restarts afresh at t_stop.
       if constexpr (D == Drive::Kicks)
-        while (next_kick <= t_stop) kick_event(h);
+        while (next_kick <= t_stop) {
+          kick_event(h);
+          if (stop_in_kicks()) [[unlikely]]
+            goto stopped;
+        }
       h.t = t_stop;
       break;
     }
     if constexpr (D == Drive::Kicks) {
       const double tc = h.t + dt;
-      while (next_kick <= tc) kick_event(h);
+      while (next_kick <= tc) {
+        kick_event(h);
+        if (stop_in_kicks()) [[unlikely]]
+          goto stopped;
+      }
       h.t = tc;
     } else {
       h.t += dt;
@@ -73,7 +82,8 @@ void Gas::Impl::loop_mm(double t_stop) {
       if (stop_requested()) break;
     }
   }
-  store_hot(h);
+  [[maybe_unused]] stopped :  // reached from the kick runs only (Drive::Kicks)
+                              store_hot(h);
 }
 
 void Gas::Impl::run_mm(double t_stop) {

@@ -71,7 +71,12 @@ class Gas {
   /// A further advance_to (with the flag cleared) continues bit for bit as
   /// the uninterrupted run (the stop falls where the loop refreshes its
   /// majorant, which a restarted loop does too). nullptr: no flag. The flag
-  /// is read once per refresh, so it costs nothing measurable.
+  /// is read once per refresh, so it costs nothing measurable. Kick schemes
+  /// at a large kick ratio (above ~30) also read it every 8 N particle kicks
+  /// (a refresh can be minutes of kicks apart at R = 1e6); a stop there
+  /// leaves the state exact at time(), after the last kick, and a further
+  /// advance_to continues with the same law (Poisson candidates are
+  /// memoryless) but not bit for bit.
   void set_stop_flag(const volatile std::sig_atomic_t* flag) noexcept;
   /// Did the last advance_to (or run) stop at the stop flag?
   bool interrupted() const noexcept;
