@@ -208,6 +208,10 @@ int tail_command(const std::vector<std::string>& args, std::ostream& out) {
   if (parse_options(args, desc, vm, out)) return 0;
   const compare::Format format = compare::parse_format(a.format_text);
   const TailSetup setup = tail_setup(a);
+  // Before the run: the files are replaced by a rename, which refuses a
+  // FIFO or a device and writes through a link (compare/io.hpp).
+  if (!a.bins_path.empty()) compare::require_output_file(a.bins_path, "--bins");
+  if (!a.local_path.empty()) compare::require_output_file(a.local_path, "--local");
   const dsmc::Params& p = setup.p;
   const std::uint64_t batches = setup.batches;
   const TailRun run = run_tail(p, setup.ratio, batches);

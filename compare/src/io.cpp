@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "granular/compare/values.hpp"
+#include "granular/core/output_file.hpp"
 
 namespace granular::compare {
 
@@ -30,7 +31,9 @@ std::atomic<unsigned long> temporary_counter{0};
 
 void write_file_atomic(const std::string& path, const std::string& content) {
   namespace fs = std::filesystem;
-  const fs::path target(path);
+  // Through a link to its target, never onto a FIFO or a device
+  // (core/output_file.hpp).
+  const fs::path target(core::rename_target(path));
   if (target.has_parent_path()) fs::create_directories(target.parent_path());
   // Unique per host, process and call: concurrent processes (shards on a
   // shared filesystem) and threads never share a temporary.
@@ -106,6 +109,14 @@ void require_writable_dir(const std::string& dir, const std::string& option) {
   if (fd < 0) throw UsageError(option + ": cannot write in " + dir + ": " + std::strerror(errno));
   ::close(fd);
   ::unlink(probe.c_str());
+}
+
+void require_output_file(const std::string& path, const std::string& option) {
+  try {
+    (void)core::rename_target(path);
+  } catch (const std::runtime_error& e) {
+    throw UsageError(option + ": " + e.what());
+  }
 }
 
 void require_memory(const std::string& what, double bytes) {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "engine.hpp"
+#include "granular/core/output_file.hpp"
 
 namespace granular::md {
 
@@ -154,7 +155,15 @@ void Simulation::Impl::deserialize(const std::string& s, std::string* extra) {
 
 void Simulation::save_checkpoint(const std::string& path, const std::string& extra) const {
   const std::string data = impl_->serialize(extra);
-  const std::string tmp = path + ".tmp";
+  // A link is written through to its target, a FIFO or a device is refused
+  // (core/output_file.hpp): a rename would replace the node itself.
+  std::string target;
+  try {
+    target = core::rename_target(path);
+  } catch (const std::runtime_error& e) {
+    throw SimulationError(std::string("cannot write checkpoint ") + e.what());
+  }
+  const std::string tmp = target + ".tmp";
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     f.write(data.data(), static_cast<std::streamsize>(data.size()));
@@ -166,10 +175,10 @@ void Simulation::save_checkpoint(const std::string& path, const std::string& ext
       throw SimulationError("cannot write checkpoint " + tmp + ": " + std::strerror(err));
     }
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+  if (std::rename(tmp.c_str(), target.c_str()) != 0) {
     const int err = errno;
     std::remove(tmp.c_str());
-    throw SimulationError("cannot rename checkpoint to " + path + ": " + std::strerror(err));
+    throw SimulationError("cannot rename checkpoint to " + target + ": " + std::strerror(err));
   }
 }
 

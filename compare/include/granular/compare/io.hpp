@@ -1,6 +1,7 @@
 #pragma once
 // Output files are written whole or not at all: to a temporary file in the
-// same directory, flushed, then renamed over the target.
+// same directory, flushed, then renamed over the target (through a link to
+// its target; a FIFO or a device is refused: core/output_file.hpp).
 #include <cstddef>
 #include <string>
 
@@ -26,6 +27,12 @@ void require_writable_dir(const std::string& dir, const std::string& option);
 
 /// Throws UsageError when `bytes` exceed the machine's physical memory,
 /// naming `what` and the bytes.
+/// Throws UsageError naming `option` unless `path` may be written by
+/// write_file_atomic: absent, a regular file, or a link to one (or to
+/// nothing); a FIFO, a device or a directory is refused
+/// (core/output_file.hpp). For the checks before any computation.
+void require_output_file(const std::string& path, const std::string& option);
+
 void require_memory(const std::string& what, double bytes);
 
 /// Reads a whole file; throws std::runtime_error naming the path on failure.
