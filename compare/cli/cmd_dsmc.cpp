@@ -133,10 +133,15 @@ bool parse_dsmc_options(const std::vector<std::string>& args, std::ostream& out,
       "kick removed; pairs: random pairs kicked +w/-w at Poisson times, each particle once per 1/(R "
       "nu_coll) on average (md's schemes; kicks of variance 2F/(R nu_coll) per component)")(
       "kick-ratio", po::value(&o.kick_ratio_text)->value_name("R"),
-      "sync|pairs: kicks per particle per collision time [1], > 0 (=10; md's kick_frequency_ratio); "
-      "nu_coll is Enskog's at T0, then the measured rate, re-estimated every N collisions")(
+      "sync|pairs: kicks per particle per collision time [1], in [1, 1e6] (=10; md's kick_frequency_ratio; "
+      "below 1 a kick carries up to a third of the thermal energy, core/kicks.hpp), and at most 1e12 "
+      "particle "
+      "kicks in the run (about an hour); nu_coll is Enskog's at T0, then the measured rate, re-estimated "
+      "every "
+      "N collisions")(
       "kicked-particles", po::value(&o.kicked_text)->value_name("NK"),
-      "sync only: particles kicked per step [1], in [2, N] (=all); steps N_k/(N R nu_coll) apart")(
+      "sync only: kick NK random particles per step [1], steps NK/(N R nu_coll) apart, NK in [2, N]; 0: all "
+      "particles (=0)")(
       "work-precision",
       "print a ladder of run lengths (S/16, S/8, S/4, S/2, S snapshots of one run) with a2, its "
       "standard error and CPU seconds, instead of the summary row")(
@@ -170,16 +175,22 @@ dsmc::Params dsmc_setup(const DsmcOptions& o, std::uint64_t& batch) {
   if (o.scheme_text != "exact" && o.scheme_text != "sync" && o.scheme_text != "pairs")
     throw compare::UsageError("--forcing-scheme = '" + o.scheme_text + "' is not one of exact, sync, pairs");
   p.forcing_scheme = dsmc::parse_forcing_scheme(o.scheme_text);
-  if (p.forcing_scheme == dsmc::ForcingScheme::Exact && (o.has_kick_ratio || o.has_kicked))
-    throw compare::UsageError(std::string("--") + (o.has_kick_ratio ? "kick-ratio" : "kicked-particles") +
-                              " needs --forcing-scheme sync or pairs (the exact scheme has no kicks)");
+  if (p.forcing_scheme == dsmc::ForcingScheme::Exact && o.has_kick_ratio)
+    throw compare::UsageError(
+        "--kick-ratio needs --forcing-scheme sync or pairs (the exact scheme has no kicks)");
   if (o.has_kick_ratio) p.kick_ratio = compare::parse_double(o.kick_ratio_text, "--kick-ratio");
   if (o.has_kicked) {
-    if (p.forcing_scheme != dsmc::ForcingScheme::Synchronous)
-      throw compare::UsageError(
-          "--kicked-particles needs --forcing-scheme sync (a subset of the synchronous step)");
+    // As `granular md --kicked-particles` and Python's kicked_particles: 0
+    // (all particles, the default) with any scheme, a subset with sync only.
     p.kicked_particles = parse_unsigned(o.kicked_text, "--kicked-particles");
-    if (p.kicked_particles == 0) throw compare::UsageError("--kicked-particles = 0 is outside [2, N]");
+    if (p.kicked_particles != 0 && p.forcing_scheme != dsmc::ForcingScheme::Synchronous)
+      throw compare::UsageError("--kicked-particles = " + std::to_string(p.kicked_particles) +
+                                " is outside {0} with --forcing-scheme " + o.scheme_text +
+                                " (0: all particles; a subset in [2, N] needs --forcing-scheme sync)");
+    if (p.kicked_particles == 1 || p.kicked_particles > p.particles)
+      throw compare::UsageError("--kicked-particles = " + std::to_string(p.kicked_particles) +
+                                " is outside 0 (all particles) or [2, N = " + std::to_string(p.particles) +
+                                "]");
   }
   batch = parse_unsigned(o.batch_text, "--batch");
   if (batch < 1) throw compare::UsageError("--batch = 0 is outside [1, inf)");

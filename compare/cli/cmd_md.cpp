@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -24,6 +25,9 @@
 #include "granular/compare/steady_state.hpp"
 #include "granular/compare/table.hpp"
 #include "granular/compare/values.hpp"
+#include "granular/core/enskog.hpp"
+#include "granular/core/kicks.hpp"
+#include "granular/core/output_file.hpp"
 #include "granular/md/simulation.hpp"
 
 namespace granular::cli {
@@ -118,7 +122,8 @@ void write_xyz_frame(std::ostream& os, const md::Snapshot& s) {
 /// The command line of `granular md`.
 struct MdOptions {
   double e = 0.9, nu = 0, box = 0, forcing = 1, interval = 10, transient = 50, kick_interval = 0, tc = 0,
-         run_time = 0, kick_ratio = 10, collapse_ratio = 100, transient_kick_ratio = 0, transient_settle = 20;
+         run_time = 0, kick_ratio = 10, collapse_ratio = 100, transient_kick_ratio = 0, transient_settle = 20,
+         max_events = 1e11;
   std::uint64_t particles = 0, seed = 1, max_collisions = 0, kicked = 0;
   int snapshots = 50;
   std::string format_text, checkpoint, xyz, scheme_text, lattice_text;
@@ -158,10 +163,13 @@ bool parse_md_options(const std::vector<std::string>& args, std::ostream& out, M
       "kick-interval", po::value(&o.kick_interval)->default_value(0.0)->value_name("X"),
       "mean kick interval per particle [t], >= 0 (0: automatic, 1/(R nu_coll), re-estimated as nu_coll "
       "changes)")("kick-ratio", po::value(&o.kick_ratio)->default_value(10.0)->value_name("R"),
-                  "automatic kick interval: R kicks per mean collision time [1], > 0")(
+                  "automatic kick interval: R kicks per mean collision time [1], in [1, 1e6] (below 1 a kick "
+                  "carries up to a third of the thermal energy, core/kicks.hpp; the cost grows as R: see "
+                  "--max-events)")(
       "transient-kick-ratio", po::value(&o.transient_kick_ratio)->default_value(0.0)->value_name("R"),
-      "kick ratio of the transient but for its last --transient-settle collision times, in [0, 1e6] (0: "
-      "the whole transient at --kick-ratio). Cheaper (the kicks are most of a forced run), with the same a_k "
+      "kick ratio of the transient but for its last --transient-settle collision times, 0 or in [1, "
+      "--kick-ratio] (0: the whole transient at --kick-ratio). Cheaper (the kicks are most of a forced run), "
+      "with the same a_k "
       "and T; the box's longitudinal modes need the full transient (docs/measurements/md.md); automatic kick "
       "interval only")(
       "transient-settle", po::value(&o.transient_settle)->default_value(20.0)->value_name("X"),
@@ -186,14 +194,21 @@ bool parse_md_options(const std::vector<std::string>& args, std::ostream& out, M
       "initial lattice: fcc or sc")("seed", po::value(&o.seed)->default_value(1)->value_name("S"),
                                     "random seed [1]")(
       "checkpoint", po::value(&o.checkpoint)->value_name("FILE"),
-      "write the whole state to FILE (atomically) after every snapshot and on SIGINT/SIGTERM")(
+      "write the whole state to FILE (atomically) after every snapshot and on SIGINT/SIGTERM; a FILE that "
+      "exists is refused unless --resume (remove it for a new run); a link is written through, a FIFO or "
+      "device refused")(
       "resume", "continue from --checkpoint FILE; gives the numbers of the uninterrupted run bit for bit")(
       "max-collisions", po::value(&o.max_collisions)->default_value(0)->value_name("C"),
       "stop as on SIGINT once C collisions in total have happened (with --checkpoint; 0: no limit)")(
       "xyz", po::value(&o.xyz)->value_name("FILE"), "write every snapshot to FILE as extended XYZ (OVITO)")(
       "format", po::value(&o.format_text)->default_value("table")->value_name("FMT"),
       "output format: table, csv or json")(
-      "progress", "progress lines on stderr even when it is not a terminal (on a terminal always)");
+      "progress", "progress lines on stderr even when it is not a terminal (on a terminal always)")(
+      "max-events", po::value(&o.max_events)->default_value(1e11)->value_name("E"),
+      "refuse a new run whose estimated cost exceeds E events (collisions, particle kicks and cell "
+      "crossings, counted up front from N, the run length, R and the mean free path), >= 0; 1e11 is about "
+      "5 hours at the 5.6e6 events per second of docs/measurements/md.md's reference run. Raise it for a "
+      "run meant to be that long");
   po::variables_map vm;
   if (parse_options(args, desc, vm, out)) return false;
   o.resume = vm.count("resume") > 0;
@@ -225,15 +240,30 @@ void check_run_options(const MdOptions& o) {
   if (o.run_time > 1e12)
     throw compare::UsageError("--run-time = " + compare::format_double(o.run_time) +
                               " is outside [0, 1e12] (a practical limit: the run would not end)");
-  if (!(o.kick_ratio > 0 && o.kick_ratio <= 1e6))
-    throw compare::UsageError("--kick-ratio = " + compare::format_double(o.kick_ratio) +
-                              " is outside (0, 1e6]");
+  // The kick ratios' range is the engines' (core::kicks::require_kick_ratio,
+  // which explains it), named here by option.
+  namespace kicks = core::kicks;
+  if (!(o.kick_ratio >= kicks::min_kick_ratio && o.kick_ratio <= kicks::max_kick_ratio))
+    throw compare::UsageError("--kick-ratio = " + compare::format_double(o.kick_ratio) + " is outside " +
+                              kicks::kick_ratio_range);
   if (!(o.kick_interval == 0 || (o.kick_interval >= 1e-9 && std::isfinite(o.kick_interval))))
     throw compare::UsageError("--kick-interval = " + compare::format_double(o.kick_interval) +
                               " is outside [1e-9, inf) (or 0: automatic)");
-  if (!(o.transient_kick_ratio >= 0 && o.transient_kick_ratio <= 1e6))
-    throw compare::UsageError("--transient-kick-ratio = " + compare::format_double(o.transient_kick_ratio) +
-                              " is outside [0, 1e6] (0: off)");
+  // A coarse transient is one at fewer kicks than the run's: above
+  // --kick-ratio it would only cost more (--transient-kick-ratio 1e6 made a
+  // 5 s run one of hours), and below 1 it is a few huge kicks, the same
+  // bound as --kick-ratio's (core/kicks.hpp: at 1e-15 the transient ended
+  // at T = 2e6 instead of 2.9, which the settle does not undo).
+  if (!(o.transient_kick_ratio == 0 ||
+        (o.transient_kick_ratio >= kicks::min_kick_ratio && o.transient_kick_ratio <= o.kick_ratio)))
+    throw compare::UsageError(
+        "--transient-kick-ratio = " + compare::format_double(o.transient_kick_ratio) +
+        " is outside 0 (off) or [1, --kick-ratio = " + compare::format_double(o.kick_ratio) +
+        "] (a coarse transient has fewer kicks than the run, and at least one per "
+        "collision time)");
+  if (!(o.max_events >= 0) || !std::isfinite(o.max_events))
+    throw compare::UsageError("--max-events = " + compare::format_double(o.max_events) +
+                              " is outside [0, inf)");
   if (!(o.transient_settle >= 0) || !std::isfinite(o.transient_settle))
     throw compare::UsageError("--transient-settle must be >= 0");
   if (o.transient_kick_ratio > 0 && !o.resume) {
@@ -268,6 +298,16 @@ md::Params new_run_params(const MdOptions& o) {
     p.kick_scheme = md::KickScheme::Synchronous;
   else
     throw compare::UsageError("--kick-scheme = " + o.scheme_text + " is not one of pairs, sync");
+  // As `granular dsmc --kicked-particles` and Python's: 0 (all particles,
+  // the default) with any scheme, a subset with sync only.
+  if (o.kicked != 0 && p.kick_scheme != md::KickScheme::Synchronous)
+    throw compare::UsageError("--kicked-particles = " + std::to_string(o.kicked) +
+                              " is outside {0} with --kick-scheme " + o.scheme_text +
+                              " (0: all particles; a subset in [2, N] needs --kick-scheme sync)");
+  if (o.kicked == 1 || o.kicked > o.particles)
+    throw compare::UsageError("--kicked-particles = " + std::to_string(o.kicked) +
+                              " is outside 0 (all particles) or [2, N = " + std::to_string(o.particles) +
+                              "]");
   p.kicked_particles = o.kicked;
   if (o.lattice_text == "fcc")
     p.lattice = md::Lattice::Fcc;
@@ -296,6 +336,36 @@ md::Params new_run_params(const MdOptions& o) {
   return p;
 }
 
+/// The cost of a new run in events, counted before it starts: per particle
+/// and mean collision time 1/2 collision (two particles each), R kicks
+/// (the coarse transient's R over its part) and the cell crossings of a
+/// free flight, 1.5 lambda / cell side (a path of length d crosses d
+/// (|u_x| + |u_y| + |u_z|) / side cell planes, 3/2 on average over
+/// directions), with the Enskog mean free path lambda = 1 / (sqrt(2) pi n
+/// chi) (docs/physics.md, "Enskog theory": mean speed sqrt(8T/pi) over
+/// nu_coll). At nu = 1e-9 the crossings are 1e5 per collision.
+double estimated_events(const MdOptions& o, const md::Params& p, const md::Geometry& g) {
+  const double N = static_cast<double>(p.particles);
+  const double T0 = p.initial_temperature > 0 ? p.initial_temperature
+                    : (p.forcing > 0 && p.restitution < 1)
+                        ? core::steady_temperature(p.forcing, p.restitution, g.number_density, g.chi)
+                        : 1.0;
+  // A fixed run time in collision times, at the final temperature when e = 1
+  // heats the gas (T = T0 + 2 F t): the faster end counts.
+  const double T_end = p.restitution == 1 && p.forcing > 0 ? T0 + 2.0 * p.forcing * o.run_time : T0;
+  const double nu_coll = core::enskog_collision_frequency(g.number_density, g.chi, std::max(T0, T_end));
+  const double span = o.run_time > 0 ? o.run_time * nu_coll : o.transient + o.snapshots * o.interval;
+  const double side = g.box / std::floor(g.box / g.min_cell_size);
+  const double lambda = 1.0 / (std::sqrt(2.0) * std::numbers::pi * g.number_density * g.chi);
+  double kick_span = 0;  // collision times x kicks per collision time
+  if (p.forcing > 0) {
+    const double R = p.kick_interval > 0 ? 1.0 / (p.kick_interval * nu_coll) : o.kick_ratio;
+    const double coarse = o.transient_kick_ratio > 0 ? std::max(0.0, o.transient - o.transient_settle) : 0.0;
+    kick_span = coarse * o.transient_kick_ratio + (span - coarse) * R;
+  }
+  return N * (kick_span + span * (0.5 + 1.5 * lambda / side));
+}
+
 /// Output paths are checked before any computation: a directory as
 /// --checkpoint (or --xyz) and an unwritable place are refused up front.
 void check_output_paths(const MdOptions& o) {
@@ -305,9 +375,22 @@ void check_output_paths(const MdOptions& o) {
     if (file.empty()) continue;
     std::error_code ec;
     if (fs::is_directory(file, ec)) throw compare::UsageError(option + ": " + file + " is a directory");
-    const fs::path parent = fs::path(file).parent_path();
+    // Replaced by a rename at the end: a FIFO or a device is refused, a link
+    // is written through (core/output_file.hpp), into its target's directory.
+    compare::require_output_file(file, option);
+    const fs::path parent = fs::path(core::rename_target(file)).parent_path();
     compare::require_writable_dir(parent.empty() ? "." : parent.string(), option);
   }
+  // A fresh run would overwrite the checkpoint of another (perhaps long)
+  // one without a word: continuing it needs --resume, replacing it a
+  // deliberate removal.
+  // (A link to nothing is a new file: its target is what would be replaced.)
+  std::error_code ec;
+  if (!o.resume && !o.checkpoint.empty() &&
+      fs::exists(fs::symlink_status(core::rename_target(o.checkpoint), ec)))
+    throw compare::UsageError(
+        "--checkpoint: " + o.checkpoint +
+        " exists: pass --resume to continue that run, or remove the file for a new one");
 }
 
 /// The --xyz file: frames go to FILE.tmp, renamed to FILE at success.
@@ -316,7 +399,9 @@ void check_output_paths(const MdOptions& o) {
 class XyzOutput {
  public:
   XyzOutput(const MdOptions& o, std::uint64_t resume_bytes)
-      : path_(o.xyz), tmp_(o.xyz.empty() ? std::string() : o.xyz + ".tmp"), keep_(!o.checkpoint.empty()) {
+      : path_(o.xyz.empty() ? std::string() : core::rename_target(o.xyz)),  // through a link, as the writer
+        tmp_(o.xyz.empty() ? std::string() : path_ + ".tmp"),
+        keep_(!o.checkpoint.empty()) {
     if (path_.empty()) return;
     if (o.resume) {
       if (::truncate(tmp_.c_str(), static_cast<off_t>(resume_bytes)) != 0 && resume_bytes > 0)
@@ -368,6 +453,20 @@ std::unique_ptr<md::Simulation> open_simulation(const MdOptions& o, Progress& pr
     prog.coarse_ratio = o.transient_kick_ratio;
     prog.sampling_ratio = o.kick_ratio;
     prog.settle = o.transient_settle;
+    // Legal input of absurd cost (--kick-ratio 1e6: ten collisions a
+    // minute; --nu 1e-9: 1e5 cell crossings per collision) is refused with
+    // the estimate, rather than started.
+    const double events = estimated_events(o, p, md::validate(p));
+    if (!(events <= o.max_events)) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf,
+                    "estimated cost = %.2g events is outside [0, --max-events = %.3g] (about %.2g h", events,
+                    o.max_events, events / 5.6e6 / 3600);
+      throw compare::UsageError(
+          std::string(buf) +
+          " at 5.6e6 events/s): use fewer particles or snapshots, a smaller --kick-ratio, a "
+          "larger --nu, or raise --max-events");
+    }
     check_output_paths(o);
     compare::require_memory("--particles " + std::to_string(o.particles), 128.0 * double(o.particles));
     return std::make_unique<md::Simulation>(p);

@@ -211,7 +211,6 @@ TEST_CASE("granular dsmc --forcing-scheme: md's kicks, the same run as the libra
       " dsmc --forcing-scheme pairs --kick-ratio nan",
       " dsmc --forcing-scheme pairs --kicked-particles 10",
       " dsmc --forcing-scheme sync --kicked-particles 1",
-      " dsmc --forcing-scheme sync --kicked-particles 0",
       " dsmc --forcing-scheme sync --particles 100 --kicked-particles 101",
       " dsmc --forcing-scheme sync --forcing 0",
   };
@@ -219,7 +218,7 @@ TEST_CASE("granular dsmc --forcing-scheme: md's kicks, the same run as the libra
   CHECK_THAT(run_command(exe + " dsmc --kick-ratio 5").err,
              Contains("--kick-ratio") && Contains("sync or pairs"));
   CHECK_THAT(run_command(exe + " dsmc --forcing-scheme pairs --kick-ratio 0").err,
-             Contains("kick_ratio = 0") && Contains("(0, inf)"));
+             Contains("kick_ratio = 0") && Contains("[1, 1e6]"));
 }
 
 // MD and DSMC driven by the same kicks agree where molecular chaos holds

@@ -144,7 +144,9 @@ TEST_CASE("md leaves no temporaries and refuses what it cannot honour (17.14, 17
   check_usage_error("md --checkpoint " + ck + " --resume --snapshots 6 --xyz " + xyz, "--xyz");
   CHECK(!fs::exists(xyz + ".tmp"));
   CHECK(run_command(exe + " md --checkpoint " + ck + " --resume --snapshots 6").exit_code == 0);
-  // And the reverse: a run that wrote XYZ frames needs the file again.
+  // And the reverse: a run that wrote XYZ frames needs the file again (a new
+  // run, so the finished run's checkpoint goes first: issue 32.25).
+  fs::remove(ck);
   const auto with_xyz = run_command(exe + " md --particles 200 --nu 0.1 --snapshots 6 --checkpoint " + ck +
                                     " --max-collisions 6000 --xyz " + xyz);
   REQUIRE(with_xyz.exit_code == 3);
