@@ -102,6 +102,13 @@ granular_add_test(test_cli_reliability
 target_compile_definitions(test_cli_reliability PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_reliability granular)
 
+# Regression tests of issue 32 (the md and dsmc command lines, the writes by rename).
+granular_add_test(test_cli_reliability_engines
+  SOURCES cli/test_cli_reliability_engines.cpp
+  LIBS granular::compare)
+target_compile_definitions(test_cli_reliability_engines PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli_reliability_engines granular)
+
 # Scripts' analyses: plain python3 + numpy scripts (no Python module needed, so they also run with
 # GRANULAR_PYTHON off). Debian's interpreter first, as for the module (scripts/setup installs numpy
 # for it); exit code 77 (numpy missing) is reported as skipped.
