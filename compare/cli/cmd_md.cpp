@@ -453,6 +453,7 @@ std::unique_ptr<md::Simulation> open_simulation(const MdOptions& o, Progress& pr
     prog.coarse_ratio = o.transient_kick_ratio;
     prog.sampling_ratio = o.kick_ratio;
     prog.settle = o.transient_settle;
+    compare::require_memory("--particles " + std::to_string(o.particles), 128.0 * double(o.particles));
     // Legal input of absurd cost (--kick-ratio 1e6: ten collisions a
     // minute; --nu 1e-9: 1e5 cell crossings per collision) is refused with
     // the estimate, rather than started.
@@ -468,7 +469,6 @@ std::unique_ptr<md::Simulation> open_simulation(const MdOptions& o, Progress& pr
           "larger --nu, or raise --max-events");
     }
     check_output_paths(o);
-    compare::require_memory("--particles " + std::to_string(o.particles), 128.0 * double(o.particles));
     return std::make_unique<md::Simulation>(p);
   }
   check_output_paths(o);
