@@ -351,7 +351,7 @@ void bind_md(py::module_ m) {
           [sim](py::handle self, double R) { sim(self).set_kick_frequency_ratio(R); }, py::arg("R"),
           "Change the kick ratio R from now on (a coarse transient before fine sampling): the automatic "
           "kick interval is scaled by R_old/R at once; the same R again changes nothing. Raises ValueError "
-          "for R outside (0, 1e6] or with a fixed kick_interval.")
+          "for R outside [1, 1e6] or with a fixed kick_interval.")
       .def(
           "validate_state", [sim](py::handle self) { sim(self).validate_state(); },
           "Invariant check (no overlap, cells, calendar, energy); raises RuntimeError.")

@@ -342,7 +342,7 @@ def test_a2_hs_refuses_a_non_integer_dimension():
 
 
 def test_kick_frequency_ratio_is_capped_as_the_cli():
-    with pytest.raises(ValueError, match=r"kick_frequency_ratio = 1e\+07 is outside \(0, 1e6\]"):
+    with pytest.raises(ValueError, match=r"kick_frequency_ratio = 1e\+07 is outside \[1, 1e6\]"):
         granular.md.Simulation(particles=500, volume_fraction=0.1, forcing=1.0, kick_frequency_ratio=1e7)
     sim = granular.md.Simulation(particles=500, volume_fraction=0.1, forcing=1.0, restitution=0.9,
                                  kick_frequency_ratio=1e6)

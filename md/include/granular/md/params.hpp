@@ -7,6 +7,7 @@
 #include <string>
 
 #include "granular/core/error.hpp"
+#include "granular/core/kicks.hpp"
 
 namespace granular::md {
 
@@ -44,9 +45,8 @@ enum class KickScheme {
 };
 
 /// Upper bound of Params::kick_frequency_ratio (and of the CLI's --kick-ratio):
-/// a run whose kicks outnumber its collisions by more than 1e6 per collision
-/// time would in practice not end (the CLI's rule; compare/cli/cmd_md.cpp).
-inline constexpr double max_kick_frequency_ratio = 1e6;
+/// core's one range of the kick ratio (core/kicks.hpp, require_kick_ratio).
+inline constexpr double max_kick_frequency_ratio = core::kicks::max_kick_ratio;
 
 struct Params {
   std::uint64_t particles = 0;  ///< N, >= 2
@@ -59,8 +59,10 @@ struct Params {
   /// 1 / (kick_frequency_ratio * nu_coll), re-estimated from the measured
   /// collision rate every N collisions (Enskog's nu_coll at the start).
   double kick_interval = 0;
-  double kick_frequency_ratio =
-      10;  ///< kicks per collision time in automatic mode, (0, max_kick_frequency_ratio]
+  /// Kicks per collision time in automatic mode, in [1, 1e6]
+  /// (core::kicks::require_kick_ratio: below 1 a kick carries up to a third
+  /// of the thermal energy, above 1e6 a run is all kicks).
+  double kick_frequency_ratio = 10;
   /// Synchronous scheme only: particles kicked per step, N_k in [2, N]; 0 = all
   /// N. Steps are kick_interval N_k / N apart and each kick has variance
   /// 2 F kick_interval per component (the subset's mean kick removed, the
