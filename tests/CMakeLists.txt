@@ -121,25 +121,20 @@ granular_add_test(test_cli_signals
 target_compile_definitions(test_cli_signals PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_signals granular)
 
-# Regression tests of issue 32, second pass (theory, tail, plot, finite-size tables).
-granular_add_test(test_cli_reliability_analysis
-  SOURCES cli/test_cli_reliability_analysis.cpp
+# Regression tests of issue 32, second pass: the theory, tail, plot and finite-size-table
+# faults (test_cli_reliability_analysis.cpp) and those of the md and dsmc command lines and
+# the writes by rename (test_cli_reliability_engines.cpp).
+granular_add_test(test_cli_faults
+  SOURCES cli/test_cli_reliability_analysis.cpp cli/test_cli_reliability_engines.cpp
   LIBS granular::compare)
-target_compile_definitions(test_cli_reliability_analysis PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
-add_dependencies(test_cli_reliability_analysis granular)
+target_compile_definitions(test_cli_faults PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli_faults granular)
 
 # Issue 32, second pass: the theory library's typed failures.
-granular_add_test(test_theory_reliability
+granular_add_test(test_theory_faults
   SOURCES theory/test_theory_reliability.cpp
   LIBS granular::theory GSL::gsl)
-target_include_directories(test_theory_reliability PRIVATE ${PROJECT_SOURCE_DIR}/theory/src)
-
-# Regression tests of issue 32 (the md and dsmc command lines, the writes by rename).
-granular_add_test(test_cli_reliability_engines
-  SOURCES cli/test_cli_reliability_engines.cpp
-  LIBS granular::compare)
-target_compile_definitions(test_cli_reliability_engines PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
-add_dependencies(test_cli_reliability_engines granular)
+target_include_directories(test_theory_faults PRIVATE ${PROJECT_SOURCE_DIR}/theory/src)
 
 # Scripts' analyses: plain python3 + numpy scripts (no Python module needed, so they also run with
 # GRANULAR_PYTHON off). Debian's interpreter first, as for the module (scripts/setup installs numpy

@@ -86,15 +86,16 @@ TEST_CASE("theory sync: GSL never aborts; R outside [0.01, 1e6] is refused (32.3
 // period (profile: CVode inside run_period); the step cap per period makes
 // such a point out of range and Newton ends with a message (11 s here, no
 // answer in 200 s before).
-TEST_CASE("theory sync order 12 at R = 0.01 fails with a message, not a hang (32.8)",
-          "[cli][reliability32]") {
+// theory sync order 12 at R = 0.01 fails with a message, not a hang (32.8)
+TEST_CASE("theory sync order 12, R 0.01: message, no hang", "[cli][reliability32]") {
   check_failure("theory --model mm --order 12 --nonlinear --forcing-scheme sync --e 0.5 --kick-ratio 0.01",
                 {"periodic orbit", "no convergence", "kick_ratio 0.01"});
 }
 
 // 32.18: messages name what the user gave: no "T0 = inf" for a kick ratio,
 // no "kick_ratio 0.000000".
-TEST_CASE("theory kicks: failures name e and the kick ratio as given (32.18)", "[cli][reliability32]") {
+// theory kicks: failures name e and the kick ratio as given (32.18)
+TEST_CASE("theory kicks: failures name e and R as given", "[cli][reliability32]") {
   check_failure("theory --model hs --forcing-scheme sync --e 0.5 --kick-ratio 0.01",
                 {"e = 0.5", "kick_ratio 0.01"});
   check_failure("theory --model hs --forcing-scheme pairs --e 0.5 --kick-ratio 1e-5",
@@ -104,8 +105,8 @@ TEST_CASE("theory kicks: failures name e and the kick ratio as given (32.18)", "
 // 32.18: compare with md.kick_ratio = 0.01 (and below the theory's range)
 // failed on "T0 = inf is outside (0, inf)": the discrete-forcing prediction
 // is now NaN (no prediction) there instead of an error.
-TEST_CASE("The forcing-bias prediction is NaN where the orbit is not solved (32.18)",
-          "[cli][reliability32]") {
+// The forcing-bias prediction is NaN where the orbit is not solved (32.18)
+TEST_CASE("Forcing-bias theory NaN where no orbit", "[cli][reliability32]") {
   granular::compare::Scene s = granular::compare::load_scene("quick");
   s.md.random_pairs = false;
   s.md.kicked_particles = 0;
@@ -122,7 +123,8 @@ TEST_CASE("The forcing-bias prediction is NaN where the orbit is not solved (32.
 // 32.27: the default --e range 0:1:0.1 holds e = 1, which has no steady state
 // under kicks; with --forcing-scheme it defaults to 0:0.9:0.1. An e = 1 the
 // user gives is still refused.
-TEST_CASE("theory --forcing-scheme runs with its default --e (32.27)", "[cli][reliability32]") {
+// theory --forcing-scheme runs with its default --e (32.27)
+TEST_CASE("theory forcing scheme runs at its default e", "[cli][reliability32]") {
   for (const char* scheme : {"sync", "pairs"}) {
     const auto r = run_command(exe + " theory --model hs --format csv --forcing-scheme " + scheme);
     INFO(r.err);
@@ -135,8 +137,8 @@ TEST_CASE("theory --forcing-scheme runs with its default --e (32.27)", "[cli][re
 
 // 32.9: --ratio 1.00001 made 333,224 bins and ran for minutes; the bin count
 // is bounded (at most 1000 bins, ratio >= 1.0034).
-TEST_CASE("tail: the bin ratio is bounded so that there are at most 1000 bins (32.9)",
-          "[cli][reliability32]") {
+// tail: the bin ratio is bounded so that there are at most 1000 bins (32.9)
+TEST_CASE("tail: at most 1000 bins", "[cli][reliability32]") {
   for (const char* R : {"1.00001", "1.003", "1"})
     check_usage_error(std::string("tail --particles 20000 --samples 2e5 --ratio ") + R,
                       {"--ratio", "[1.0034, 10)", "1000 bins"});
@@ -149,8 +151,8 @@ TEST_CASE("tail: the bin ratio is bounded so that there are at most 1000 bins (3
 }
 
 // 32.19: outputs are checked before the run; sizes before any allocation.
-TEST_CASE("tail: unwritable outputs, too many particles or batches refused up front (32.19)",
-          "[cli][reliability32]") {
+// tail: unwritable outputs, too many particles or batches refused up front (32.19)
+TEST_CASE("tail: bad outputs, sizes refused up front", "[cli][reliability32]") {
   const fs::path dir = fresh("tail");
   fs::create_directories(dir);
   const std::string run = "tail --e 0.3 --particles 1000 --samples 1e4 --batches 5 --transient 1";
@@ -179,8 +181,8 @@ TEST_CASE("tail: unwritable outputs, too many particles or batches refused up fr
 
 // 32.16: a row's values must lie in their physical range; slope 1e308 was
 // read and printed finite_size = 5e304.
-TEST_CASE("--finite-size: each column is checked against its physical range (32.16)",
-          "[cli][reliability32]") {
+// --finite-size: each column is checked against its physical range (32.16)
+TEST_CASE("finite-size table: each column in its range", "[cli][reliability32]") {
   const fs::path file = fresh("fs").string() + ".csv";
   const std::string header =
       "e,nu,kick_scheme,kick_ratio,model,a2_inf,a2_inf_se,slope,slope_se,cov_a2_inf_slope,n_min,n_max,chi2,"
@@ -218,7 +220,8 @@ TEST_CASE("--finite-size: each column is checked against its physical range (32.
 
 // 32.22: plot validates the tables before drawing; never a partial set of
 // figures; the gnuplot-nox hint only when gnuplot is missing.
-TEST_CASE("plot: tables checked before drawing, no partial figure sets (32.22)", "[cli][reliability32]") {
+// plot: tables checked before drawing, no partial figure sets (32.22)
+TEST_CASE("plot: tables checked, no partial figure sets", "[cli][reliability32]") {
   const std::string gnuplot = find_on_path("gnuplot");
   if (gnuplot.empty()) {
     WARN("gnuplot not installed: plot is not exercised");

@@ -44,7 +44,8 @@ void check_usage_error(const std::string& args, const std::string& expect = "") 
 const std::string md_small = "md --particles 200 --nu 0.1 --e 0.5 --snapshots 2 --interval 2 --transient 5";
 }  // namespace
 
-TEST_CASE("Kick ratios outside [1, 1e6] never reach md (32.2, 32.12)", "[cli][reliability32]") {
+// Kick ratios outside [1, 1e6] never reach md (32.2, 32.12)
+TEST_CASE("Kick ratios out of range never reach md", "[cli][reliability32]") {
   // The issue's reproducers: 5e-324 crashed, 1e-100 corrupted the state,
   // 0.01 gave T = 70 +- 73 from two kicks, 1e-300 no kick at all.
   const std::string md = "md --particles 2000 --nu 0.1 --e 0.5 --snapshots 10 --interval 5";
@@ -71,7 +72,8 @@ TEST_CASE("Kick ratios outside [1, 1e6] never reach md (32.2, 32.12)", "[cli][re
   CHECK_NOTHROW(sim.set_kick_frequency_ratio(1));
 }
 
-TEST_CASE("DSMC's kick ratio has md's bounds and a cost bound (32.6, 32.12)", "[cli][reliability32]") {
+// DSMC's kick ratio has md's bounds and a cost bound (32.6, 32.12)
+TEST_CASE("DSMC kick ratio: md's bounds, a cost bound", "[cli][reliability32]") {
   check_usage_error("dsmc --particles 5000 --forcing-scheme sync --kick-ratio 1e300", "kick_ratio = 1e+300");
   check_usage_error("dsmc --forcing-scheme pairs --kick-ratio 2e6", "[1, 1e6]");
   for (const char* R : {"0.01", "1e-300"})
@@ -87,7 +89,8 @@ TEST_CASE("DSMC's kick ratio has md's bounds and a cost bound (32.6, 32.12)", "[
   CHECK_NOTHROW(granular::dsmc::validate(p));
 }
 
-TEST_CASE("DSMC's kick loops read the stop flag inside a burst of kicks (32.6)", "[reliability32]") {
+// DSMC's kick loops read the stop flag inside a burst of kicks (32.6)
+TEST_CASE("DSMC kick loops read the stop flag in a burst", "[reliability32]") {
   // The flag is raised before the call, so that nothing races: the gas must
   // stop within the 8 N particle kicks between two reads of it (plus the
   // step under way), not at the next majorant refresh, which at R = 1e5 is
@@ -124,7 +127,8 @@ TEST_CASE("DSMC's kick loops read the stop flag inside a burst of kicks (32.6)",
   }
 }
 
-TEST_CASE("md refuses a run of absurd cost with its estimate (32.10)", "[cli][reliability32]") {
+// md refuses a run of absurd cost with its estimate (32.10)
+TEST_CASE("md refuses a run of absurd cost", "[cli][reliability32]") {
   // --kick-ratio 1e6: 1.1e12 events (54 h); --nu 1e-9: 1e5 cell crossings per
   // collision, 4e11 events (21 h).
   check_usage_error("md --particles 2000 --nu 0.1 --e 0.5 --kick-ratio 1e6", "--max-events");
@@ -141,7 +145,8 @@ TEST_CASE("md refuses a run of absurd cost with its estimate (32.10)", "[cli][re
   CHECK_THAT(run_command(exe + " md --help").out, Contains("--max-events") && Contains("hours"));
 }
 
-TEST_CASE("Writes by rename go through links and never replace FIFOs (32.23)", "[cli][reliability32]") {
+// Writes by rename go through links and never replace FIFOs (32.23)
+TEST_CASE("Writes follow links, never replace FIFOs", "[cli][reliability32]") {
   const fs::path dir = fresh("rename");
   const fs::path fifo = dir / "fifo";
   REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
@@ -206,7 +211,8 @@ TEST_CASE("Writes by rename go through links and never replace FIFOs (32.23)", "
   fs::remove_all(dir);
 }
 
-TEST_CASE("md --checkpoint refuses an existing file without --resume (32.25)", "[cli][reliability32]") {
+// md --checkpoint refuses an existing file without --resume (32.25)
+TEST_CASE("md checkpoint: existing file needs resume", "[cli][reliability32]") {
   const fs::path dir = fresh("existing");
   const fs::path ck = dir / "ck";
   std::ofstream(ck) << "another run's checkpoint";
@@ -222,8 +228,8 @@ TEST_CASE("md --checkpoint refuses an existing file without --resume (32.25)", "
   fs::remove_all(dir);
 }
 
-TEST_CASE("--kicked-particles: 0 is all particles, a subset needs sync, everywhere (32.29)",
-          "[cli][reliability32]") {
+// --kicked-particles: 0 is all particles, a subset needs sync, everywhere (32.29)
+TEST_CASE("kicked particles: 0 is all, subset needs sync", "[cli][reliability32]") {
   // 0 is the default, "all particles": accepted by md, dsmc and Python's
   // kicked_particles alike, and the same run bit for bit (but the seconds).
   const std::string dsmc = "dsmc --particles 1000 --snapshots 3 --interval 2 --transient 2 --format csv";

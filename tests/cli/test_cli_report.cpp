@@ -68,7 +68,8 @@ const std::string tiny_part =
     " --set sampling.snapshots=3 --set sampling.transient=2 --set sampling.interval=2 --jobs 2";
 }  // namespace
 
-TEST_CASE("compare quick: the default table fits 120 columns, --wide has all", "[cli][report][table]") {
+// compare quick: the default table fits 120 columns, --wide has all
+TEST_CASE("compare quick: default table fits 120 columns", "[cli][report][table]") {
   const fs::path dir = fresh_dir("table");
   const auto r = run_command(exe + " compare" + quick_small + " --out " + dir.string());
   INFO(r.err);
@@ -96,7 +97,8 @@ TEST_CASE("compare quick: the default table fits 120 columns, --wide has all", "
   fs::remove_all(dir);
 }
 
-TEST_CASE("sweep and merge: the compact table by default, every column with --wide", "[cli][report][table]") {
+// sweep and merge: the compact table by default, every column with --wide
+TEST_CASE("sweep and merge: compact table, all with --wide", "[cli][report][table]") {
   const fs::path dir = fresh_dir("merge");
   const auto s = run_command(exe + " sweep" + quick_small + " --out " + dir.string());
   INFO(s.err);
@@ -116,7 +118,8 @@ TEST_CASE("sweep and merge: the compact table by default, every column with --wi
   fs::remove_all(dir);
 }
 
-TEST_CASE("reproduce embeds each figure as a PNG link, and --report-only again", "[cli][report][figures]") {
+// reproduce embeds each figure as a PNG link, and --report-only again
+TEST_CASE("reproduce embeds each figure as a PNG link", "[cli][report][figures]") {
   const fs::path dir = fresh_dir("figures");
   const auto r = run_command(exe + " reproduce" + tiny_part + " --out " + dir.string());
   INFO(r.err);
@@ -139,7 +142,8 @@ TEST_CASE("reproduce embeds each figure as a PNG link, and --report-only again",
   fs::remove_all(dir);
 }
 
-TEST_CASE("reproduce --report-only refuses a compare directory and its report.md", "[cli][report][errors]") {
+// reproduce --report-only refuses a compare directory and its report.md
+TEST_CASE("report-only refuses a compare dir and report.md", "[cli][report][errors]") {
   // Issue 32 item 24: this wrote report.md and six part directories into a
   // compare output directory, over an unrelated report.md, with exit 0.
   const fs::path dir = fresh_dir("foreign");

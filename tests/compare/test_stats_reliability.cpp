@@ -32,7 +32,8 @@ std::vector<double> radial(const compare::CorrelationAccumulator& acc) {
 
 // Item 1: boxes 21, 23, 25.5 and 27 crashed (the cell index of NaN is
 // garbage), box 20 moved g(r) at contact from 1.03 to 1.17 silently.
-TEST_CASE("Correlations: a non-finite position is refused, not binned", "[compare][reliability]") {
+// Correlations: a non-finite position is refused, not binned
+TEST_CASE("Correlations: a non-finite position is refused", "[compare][reliability]") {
   for (double L : {20.0, 21.0, 23.0, 25.5, 27.0})
     for (double bad : {inf, -inf, not_a_number})
       for (int component : {0, 1, 2}) {
@@ -49,7 +50,8 @@ TEST_CASE("Correlations: a non-finite position is refused, not binned", "[compar
 
 // Positions on any periodic image (and a tiny negative one, whose remainder
 // plus L rounds to L) are binned as the same positions wrapped by hand.
-TEST_CASE("Correlations: positions on other images give the same bins", "[compare][reliability]") {
+// Correlations: positions on other images give the same bins
+TEST_CASE("Correlations: periodic images give the same bins", "[compare][reliability]") {
   const double L = 21.0;
   std::mt19937_64 rng(11);
   auto p = test::uniform_positions(600, L, rng);
@@ -67,7 +69,8 @@ TEST_CASE("Correlations: positions on other images give the same bins", "[compar
 }
 
 // Item 14: every bin became NaN; sonine() already refused the same sample.
-TEST_CASE("Correlations: velocities without a finite temperature are refused", "[compare][reliability]") {
+// Correlations: velocities without a finite temperature are refused
+TEST_CASE("Correlations: velocities without finite T refused", "[compare][reliability]") {
   const double L = 21.0;
   std::mt19937_64 rng(3);
   const auto p = test::uniform_positions(300, L, rng);
@@ -86,7 +89,8 @@ TEST_CASE("Correlations: velocities without a finite temperature are refused", "
 
 // Item 13: the conversion of x / w to size_t is undefined beyond its range;
 // 1e18, 1e300 and inf fell into bin 0.
-TEST_CASE("Speed histogram: huge and infinite speeds go to the overflow", "[compare][reliability]") {
+// Speed histogram: huge and infinite speeds go to the overflow
+TEST_CASE("Speed histogram: huge and inf speeds overflow", "[compare][reliability]") {
   compare::SpeedHistogram h(0.1, 6.0);
   const std::vector<double> c{0.05, 5.95, 6.0, 1e17, 1e18, 1e19, 1e300, inf};
   h.add(c);
@@ -112,7 +116,8 @@ TEST_CASE("Speed histogram: a refused add counts nothing", "[compare][reliabilit
 // Item 15: [1e308, -1e308] x 20 gave NaN +- 0 (the Welford difference
 // overflows). The fix scales by a power of two, which is exact, so a series
 // scaled into the overflow range must give exactly the scaled estimates.
-TEST_CASE("Batch series: values near the double range give exact estimates", "[compare][reliability]") {
+// Batch series: values near the double range give exact estimates
+TEST_CASE("Batch series: values near the double range exact", "[compare][reliability]") {
   compare::BatchSeries alt;
   for (int i = 0; i < 20; ++i) alt.add(1e308), alt.add(-1e308);
   const auto naive = alt.naive_estimate();

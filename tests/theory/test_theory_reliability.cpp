@@ -30,7 +30,8 @@ MomentParams sync_params(Model model, int order, double e, double R) {
 // 32.3: GSL's default handler aborted the process on a Gauss-Legendre rule
 // over an interval below 2e-16 (legendre.c: "|b - a| too small"). The
 // library switches it off and reports the failure as a SolverError.
-TEST_CASE("A Gauss rule GSL cannot build is a SolverError, not an abort (32.3)", "[theory][reliability32]") {
+// A Gauss rule GSL cannot build is a SolverError, not an abort (32.3)
+TEST_CASE("GSL failure is a SolverError, not an abort", "[theory][reliability32]") {
   CHECK_THROWS_AS(detail::gauss_legendre(24, 0.0, 1e-17), SolverError);
   CHECK_THROWS_WITH(detail::gauss_legendre(24, 0.0, 1e-17), Contains("24 nodes"));
   CHECK_THROWS_AS(detail::gauss_legendre(24, 1.0, 1.0), SolverError);
@@ -40,8 +41,8 @@ TEST_CASE("A Gauss rule GSL cannot build is a SolverError, not an abort (32.3)",
 
 // 32.3: R = 1e16 gave a kick interval below rounding; the orbit is solved
 // for R in [0.01, 1e6] only (ParameterError naming kick_ratio outside).
-TEST_CASE("solve_periodic_orbit: kick_ratio outside [0.01, 1e6] is a ParameterError (32.3)",
-          "[theory][reliability32]") {
+// solve_periodic_orbit: kick_ratio outside [0.01, 1e6] is a ParameterError (32.3)
+TEST_CASE("Periodic orbit: R out of range is a ParameterError", "[theory][reliability32]") {
   for (double R : {1e16, 1.000001e6, 0.0099, 1e-300}) {
     INFO("R = " << R);
     CHECK_THROWS_AS(solve_periodic_orbit(sync_params(Model::HardSpheres, 2, 0.5, R)), ParameterError);
@@ -56,8 +57,8 @@ TEST_CASE("solve_periodic_orbit: kick_ratio outside [0.01, 1e6] is a ParameterEr
 // "T0 = inf is outside (0, inf)", a value nobody gave; and the old message
 // printed R with std::to_string. Now the period map treats such a point as
 // out of range and the failure names e and R in shortest form.
-TEST_CASE("Periodic orbit failures name e and kick_ratio, not inner values (32.18)",
-          "[theory][reliability32]") {
+// Periodic orbit failures name e and kick_ratio, not inner values (32.18)
+TEST_CASE("Periodic orbit failures name e and R as given", "[theory][reliability32]") {
   for (const auto& [model, order] : {std::pair{Model::HardSpheres, 2}, std::pair{Model::PseudoMaxwell, 4}}) {
     try {
       (void)solve_periodic_orbit(sync_params(model, order, 0.5, 0.01));
@@ -90,7 +91,8 @@ TEST_CASE("The flow of one period is capped; beyond it the orbit fails with a me
 
 // 32.18: evolve(T0 = 1e-300) failed inside CVODE with its raw flag message;
 // T0 is bounded as on the command line.
-TEST_CASE("evolve and steady_by_relaxation take T0 in [1e-100, 1e100] (32.18)", "[theory][reliability32]") {
+// evolve and steady_by_relaxation take T0 in [1e-100, 1e100] (32.18)
+TEST_CASE("evolve, relaxation: T0 range checked", "[theory][reliability32]") {
   MomentParams p;
   p.e = 0.5;
   const std::vector<double> times = {0.0, 1.0};
@@ -112,7 +114,8 @@ TEST_CASE("evolve and steady_by_relaxation take T0 in [1e-100, 1e100] (32.18)", 
 }
 
 // 32.18: Newton's message printed "kick_ratio 0.000000" (std::to_string).
-TEST_CASE("Newton's failure prints e and kick_ratio in shortest form (32.18)", "[theory][reliability32]") {
+// Newton's failure prints e and kick_ratio in shortest form (32.18)
+TEST_CASE("Newton's failure prints e and R shortest", "[theory][reliability32]") {
   MomentParams p;
   p.e = 0.5;
   p.forcing = Forcing::Pairs;
