@@ -1,3 +1,5 @@
+add_subdirectory(base)
+
 add_library(granular_compare
   src/batch_means.cpp
   src/collision_stats.cpp
@@ -9,7 +11,6 @@ add_library(granular_compare
   src/figure_specs_correlations.cpp
   src/figure_specs_sonine.cpp
   src/finite_size.cpp
-  src/io.cpp
   src/observables.cpp
   src/run_dsmc.cpp
   src/run_md.cpp
@@ -22,14 +23,12 @@ add_library(granular_compare
   src/structure_factors.cpp
   src/structure_factor_tables.cpp
   src/steady_state.cpp
-  src/table.cpp
   src/tail.cpp
-  src/values.cpp
 )
 add_library(granular::compare ALIAS granular_compare)
 target_include_directories(granular_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(granular_compare
-  PUBLIC granular::theory granular::dsmc granular::md
+  PUBLIC granular::base granular::theory granular::dsmc granular::md
   PRIVATE granular_warnings nlohmann_json::nlohmann_json Boost::program_options Eigen3::Eigen GSL::gsl)
 # The version recorded in every run.json: git describe, refreshed at every build.
 set(GRANULAR_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/granular_version.hpp)

@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "granular/compare/base/io.hpp"
 #include "granular/compare/decomposition.hpp"
 #include "granular/compare/figures.hpp"
-#include "granular/compare/io.hpp"
 #include "granular/compare/runner.hpp"
 #include "granular/compare/scene.hpp"
 

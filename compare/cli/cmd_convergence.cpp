@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "granular/compare/base/io.hpp"
 #include "granular/compare/figures.hpp"
-#include "granular/compare/io.hpp"
 #include "granular/compare/runner.hpp"
 #include "granular/compare/scene.hpp"
 

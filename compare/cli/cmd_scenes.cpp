@@ -4,8 +4,8 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "granular/compare/base/table.hpp"
 #include "granular/compare/scene.hpp"
-#include "granular/compare/table.hpp"
 
 namespace granular::cli {
 

@@ -16,13 +16,13 @@
 #include <unistd.h>
 
 #include "commands.hpp"
-#include "granular/compare/io.hpp"
+#include "granular/compare/base/io.hpp"
 #include "granular/compare/runner.hpp"
 #include "granular/compare/sampling.hpp"
 #include "granular/compare/sonine_stats.hpp"
-#include "granular/compare/table.hpp"
+#include "granular/compare/base/table.hpp"
 #include "granular/compare/tail.hpp"
-#include "granular/compare/values.hpp"
+#include "granular/compare/base/values.hpp"
 #include "granular/dsmc/gas.hpp"
 #include "granular/theory/tail.hpp"
 

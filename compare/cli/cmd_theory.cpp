@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "granular/compare/table.hpp"
-#include "granular/compare/values.hpp"
+#include "granular/compare/base/table.hpp"
+#include "granular/compare/base/values.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/discrete_forcing.hpp"
 #include "granular/theory/enskog.hpp"

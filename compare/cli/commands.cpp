@@ -2,7 +2,7 @@
 
 #include <typeinfo>
 
-#include "granular/compare/values.hpp"
+#include "granular/compare/base/values.hpp"
 
 namespace granular::cli {
 

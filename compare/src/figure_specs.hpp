@@ -14,8 +14,8 @@
 #include <utility>
 #include <vector>
 
+#include "granular/compare/base/values.hpp"
 #include "granular/compare/figures.hpp"
-#include "granular/compare/values.hpp"
 
 namespace granular::compare::figure_detail {
 

@@ -12,9 +12,9 @@
 
 #include "figure_specs.hpp"
 #include "figure_style.hpp"
-#include "granular/compare/io.hpp"
-#include "granular/compare/table.hpp"
-#include "granular/compare/values.hpp"
+#include "granular/compare/base/io.hpp"
+#include "granular/compare/base/table.hpp"
+#include "granular/compare/base/values.hpp"
 
 namespace granular::compare {
 

@@ -8,8 +8,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "granular/compare/base/table.hpp"
 #include "granular/compare/scene.hpp"
-#include "granular/compare/table.hpp"
 
 namespace granular::compare {
 

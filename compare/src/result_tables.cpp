@@ -11,8 +11,8 @@
 #include <string>
 
 #include "engines.hpp"
+#include "granular/compare/base/io.hpp"
 #include "granular/compare/decomposition.hpp"
-#include "granular/compare/io.hpp"
 #include "granular/compare/runner.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/moment_equations.hpp"

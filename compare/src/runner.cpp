@@ -16,8 +16,8 @@
 #include <thread>
 
 #include "engines.hpp"
+#include "granular/compare/base/io.hpp"
 #include "granular/compare/decomposition.hpp"
-#include "granular/compare/io.hpp"
 #include "granular/compare/steady_state.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/moment_equations.hpp"

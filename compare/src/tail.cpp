@@ -8,7 +8,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "granular/compare/values.hpp"
+#include "granular/compare/base/values.hpp"
 
 namespace granular::compare {
 

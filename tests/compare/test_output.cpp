@@ -3,8 +3,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "granular/compare/table.hpp"
-#include "granular/compare/values.hpp"
+#include "granular/compare/base/table.hpp"
+#include "granular/compare/base/values.hpp"
 
 using namespace granular::compare;
 using Catch::Matchers::Contains;

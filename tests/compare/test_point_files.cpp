@@ -10,7 +10,7 @@
 #include <sstream>
 #include <string>
 
-#include "granular/compare/io.hpp"
+#include "granular/compare/base/io.hpp"
 #include "granular/compare/runner.hpp"
 
 using namespace granular::compare;

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "granular/compare/table.hpp"
+#include "granular/compare/base/table.hpp"
 
 namespace granular::test {
 

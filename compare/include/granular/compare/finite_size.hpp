@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "granular/compare/base/values.hpp"
 #include "granular/compare/batch_means.hpp"
-#include "granular/compare/values.hpp"
 
 namespace granular::compare {
 

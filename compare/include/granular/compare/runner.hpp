@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "granular/compare/base/table.hpp"
 #include "granular/compare/batch_means.hpp"
 #include "granular/compare/collision_stats.hpp"
 #include "granular/compare/distribution.hpp"
 #include "granular/compare/scene.hpp"
-#include "granular/compare/table.hpp"
 #include "granular/compare/tail.hpp"
 
 namespace granular::compare {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "granular/compare/values.hpp"
+#include "granular/compare/base/values.hpp"
 
 namespace granular::compare {
 

@@ -1,4 +1,4 @@
-#include "granular/compare/table.hpp"
+#include "granular/compare/base/table.hpp"
 
 #include <algorithm>
 #include <cmath>

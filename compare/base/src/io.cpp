@@ -1,4 +1,4 @@
-#include "granular/compare/io.hpp"
+#include "granular/compare/base/io.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -12,7 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "granular/compare/values.hpp"
+#include "granular/compare/base/values.hpp"
 #include "granular/core/output_file.hpp"
 
 namespace granular::compare {

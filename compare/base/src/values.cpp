@@ -1,4 +1,4 @@
-#include "granular/compare/values.hpp"
+#include "granular/compare/base/values.hpp"
 
 #include <charconv>
 #include <cmath>
