@@ -1,17 +1,13 @@
 add_subdirectory(base)
+add_subdirectory(stats)
 
 add_library(granular_compare
-  src/batch_means.cpp
-  src/collision_stats.cpp
-  src/correlations.cpp
   src/decomposition.cpp
-  src/distribution.cpp
   src/figures.cpp
   src/figure_specs_chaos.cpp
   src/figure_specs_correlations.cpp
   src/figure_specs_sonine.cpp
   src/finite_size.cpp
-  src/observables.cpp
   src/run_dsmc.cpp
   src/run_md.cpp
   src/run_theory.cpp
@@ -19,16 +15,12 @@ add_library(granular_compare
   src/result_files.cpp
   src/result_tables.cpp
   src/scene.cpp
-  src/sonine_stats.cpp
-  src/structure_factors.cpp
   src/structure_factor_tables.cpp
-  src/steady_state.cpp
-  src/tail.cpp
 )
 add_library(granular::compare ALIAS granular_compare)
 target_include_directories(granular_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(granular_compare
-  PUBLIC granular::base granular::theory granular::dsmc granular::md
+  PUBLIC granular::base granular::stats granular::theory granular::dsmc granular::md
   PRIVATE granular_warnings nlohmann_json::nlohmann_json Boost::program_options Eigen3::Eigen GSL::gsl)
 # The version recorded in every run.json: git describe, refreshed at every build.
 set(GRANULAR_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/granular_version.hpp)

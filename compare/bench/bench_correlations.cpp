@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <vector>
 
-#include "granular/compare/correlations.hpp"
+#include "granular/compare/stats/correlations.hpp"
 #include "ideal_gas_snapshot.hpp"
 
 int main(int argc, char** argv) {

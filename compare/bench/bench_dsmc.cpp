@@ -21,9 +21,9 @@
 #include <ctime>
 #include <vector>
 
-#include "granular/compare/batch_means.hpp"
-#include "granular/compare/sonine_stats.hpp"
-#include "granular/compare/velocity_view.hpp"
+#include "granular/compare/stats/batch_means.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
+#include "granular/compare/stats/velocity_view.hpp"
 #include "granular/dsmc/gas.hpp"
 
 namespace {

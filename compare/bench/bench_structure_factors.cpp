@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <vector>
 
-#include "granular/compare/structure_factors.hpp"
+#include "granular/compare/stats/structure_factors.hpp"
 #include "ideal_gas_snapshot.hpp"
 
 int main(int argc, char** argv) {

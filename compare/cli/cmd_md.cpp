@@ -16,13 +16,13 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "granular/compare/batch_means.hpp"
+#include "granular/compare/stats/batch_means.hpp"
 #include "granular/compare/base/io.hpp"
 #include "granular/compare/runner.hpp"
 #include "granular/compare/sampling.hpp"
 #include "granular/compare/snapshot_phase.hpp"
-#include "granular/compare/sonine_stats.hpp"
-#include "granular/compare/steady_state.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
+#include "granular/compare/stats/steady_state.hpp"
 #include "granular/compare/base/table.hpp"
 #include "granular/compare/base/values.hpp"
 #include "granular/core/enskog.hpp"

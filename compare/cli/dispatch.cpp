@@ -9,7 +9,7 @@
 
 #include "commands.hpp"
 #include "granular/compare/runner.hpp"
-#include "granular/compare/steady_state.hpp"
+#include "granular/compare/stats/steady_state.hpp"
 
 namespace {
 

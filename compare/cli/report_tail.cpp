@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "granular/compare/scene.hpp"
-#include "granular/compare/tail.hpp"
+#include "granular/compare/stats/tail.hpp"
 #include "granular/theory/tail.hpp"
 #include "report_format.hpp"
 

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "engines.hpp"
-#include "granular/compare/observables.hpp"
 #include "granular/compare/sampling.hpp"
+#include "granular/compare/stats/observables.hpp"
 #include "granular/dsmc/gas.hpp"
 #include "granular/dsmc/params.hpp"
 #include "granular/theory/enskog.hpp"

@@ -7,12 +7,12 @@
 #include <string>
 
 #include "engines.hpp"
-#include "granular/compare/collision_stats.hpp"
-#include "granular/compare/correlations.hpp"
-#include "granular/compare/observables.hpp"
 #include "granular/compare/sampling.hpp"
 #include "granular/compare/snapshot_phase.hpp"
-#include "granular/compare/structure_factors.hpp"
+#include "granular/compare/stats/collision_stats.hpp"
+#include "granular/compare/stats/correlations.hpp"
+#include "granular/compare/stats/observables.hpp"
+#include "granular/compare/stats/structure_factors.hpp"
 #include "granular/md/params.hpp"
 #include "granular/md/simulation.hpp"
 #include "granular/theory/enskog.hpp"

@@ -18,7 +18,7 @@
 #include "engines.hpp"
 #include "granular/compare/base/io.hpp"
 #include "granular/compare/decomposition.hpp"
-#include "granular/compare/steady_state.hpp"
+#include "granular/compare/stats/steady_state.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/moment_equations.hpp"
 #include "granular_version.hpp"

@@ -1,6 +1,6 @@
 #include "granular/compare/scene.hpp"
 
-#include "granular/compare/tail.hpp"
+#include "granular/compare/stats/tail.hpp"
 #include "granular/core/kicks.hpp"
 
 #include <algorithm>

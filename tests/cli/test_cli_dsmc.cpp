@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "csv_rows.hpp"
-#include "granular/compare/batch_means.hpp"
-#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/stats/batch_means.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
 #include "granular/dsmc/gas.hpp"
 #include "run_command.hpp"
 

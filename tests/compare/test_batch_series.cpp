@@ -7,7 +7,7 @@
 #include <cmath>
 #include <random>
 
-#include "granular/compare/batch_means.hpp"
+#include "granular/compare/stats/batch_means.hpp"
 
 using granular::compare::BatchMeans;
 using granular::compare::BatchSeries;

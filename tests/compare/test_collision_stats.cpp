@@ -10,7 +10,7 @@
 #include <numbers>
 #include <random>
 
-#include "granular/compare/collision_stats.hpp"
+#include "granular/compare/stats/collision_stats.hpp"
 #include "sampling.hpp"
 
 using namespace granular::compare;

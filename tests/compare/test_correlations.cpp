@@ -9,8 +9,8 @@
 #include <cmath>
 #include <random>
 
-#include "granular/compare/correlations.hpp"
-#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/stats/correlations.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
 #include "sampling.hpp"
 
 using namespace granular;

@@ -5,8 +5,8 @@
 #include <numbers>
 #include <random>
 
-#include "granular/compare/distribution.hpp"
-#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/stats/distribution.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
 #include "sampling.hpp"
 
 using namespace granular;

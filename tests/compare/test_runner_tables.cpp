@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "granular/compare/correlations.hpp"
-#include "granular/compare/observables.hpp"
 #include "granular/compare/runner.hpp"
 #include "granular/compare/scene.hpp"
+#include "granular/compare/stats/correlations.hpp"
+#include "granular/compare/stats/observables.hpp"
 #include "granular/theory/enskog.hpp"
 
 using namespace granular::compare;

@@ -16,7 +16,7 @@
 
 #include "granular/compare/sampling.hpp"
 #include "granular/compare/snapshot_phase.hpp"
-#include "granular/compare/steady_state.hpp"
+#include "granular/compare/stats/steady_state.hpp"
 
 using namespace granular;
 using compare::Sample;

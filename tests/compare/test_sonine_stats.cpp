@@ -7,8 +7,8 @@
 #include <limits>
 #include <random>
 
-#include "granular/compare/batch_means.hpp"
-#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/stats/batch_means.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
 #include "granular/theory/sonine.hpp"
 #include "sampling.hpp"
 

@@ -11,10 +11,10 @@
 #include <stdexcept>
 #include <vector>
 
-#include "granular/compare/batch_means.hpp"
-#include "granular/compare/correlations.hpp"
-#include "granular/compare/distribution.hpp"
-#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/stats/batch_means.hpp"
+#include "granular/compare/stats/correlations.hpp"
+#include "granular/compare/stats/distribution.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
 #include "sampling.hpp"
 
 using namespace granular;

@@ -5,7 +5,7 @@
 #include <random>
 #include <vector>
 
-#include "granular/compare/steady_state.hpp"
+#include "granular/compare/stats/steady_state.hpp"
 
 using granular::compare::drift_test;
 

@@ -7,7 +7,7 @@
 #include <numbers>
 #include <random>
 
-#include "granular/compare/structure_factors.hpp"
+#include "granular/compare/stats/structure_factors.hpp"
 #include "sampling.hpp"
 
 using namespace granular;

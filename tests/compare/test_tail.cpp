@@ -8,8 +8,8 @@
 #include <random>
 #include <vector>
 
-#include "granular/compare/sonine_stats.hpp"
-#include "granular/compare/tail.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
+#include "granular/compare/stats/tail.hpp"
 #include "sampling.hpp"
 
 using namespace granular;

@@ -10,7 +10,7 @@
 
 #include "granular/compare/runner.hpp"
 #include "granular/compare/scene.hpp"
-#include "granular/compare/tail.hpp"
+#include "granular/compare/stats/tail.hpp"
 #include "granular/theory/tail.hpp"
 
 using namespace granular::compare;

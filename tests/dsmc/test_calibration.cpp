@@ -11,8 +11,8 @@
 #include <cmath>
 #include <vector>
 
-#include "granular/compare/batch_means.hpp"
-#include "granular/compare/observables.hpp"
+#include "granular/compare/stats/batch_means.hpp"
+#include "granular/compare/stats/observables.hpp"
 #include "granular/dsmc/gas.hpp"
 
 using namespace granular;

@@ -10,8 +10,8 @@
 #include <cmath>
 #include <string>
 
-#include "granular/compare/batch_means.hpp"
-#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/stats/batch_means.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
 #include "granular/dsmc/gas.hpp"
 #include "granular/theory/moment_equations.hpp"
 

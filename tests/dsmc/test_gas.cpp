@@ -10,8 +10,8 @@
 #include <numbers>
 #include <vector>
 
-#include "granular/compare/batch_means.hpp"
-#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/stats/batch_means.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
 #include "granular/dsmc/gas.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/enskog.hpp"

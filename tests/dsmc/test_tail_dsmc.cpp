@@ -12,8 +12,8 @@
 #include <cmath>
 #include <vector>
 
-#include "granular/compare/sonine_stats.hpp"
-#include "granular/compare/tail.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
+#include "granular/compare/stats/tail.hpp"
 #include "granular/dsmc/gas.hpp"
 #include "granular/theory/tail.hpp"
 

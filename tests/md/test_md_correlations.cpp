@@ -11,8 +11,8 @@
 #include <numbers>
 #include <vector>
 
-#include "granular/compare/correlations.hpp"
-#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/stats/correlations.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
 #include "granular/md/simulation.hpp"
 
 using namespace granular;

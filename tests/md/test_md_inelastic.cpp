@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "granular/compare/batch_means.hpp"
 #include "granular/compare/snapshot_phase.hpp"
-#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/stats/batch_means.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
 #include "granular/md/simulation.hpp"
 #include "granular/theory/enskog.hpp"
 

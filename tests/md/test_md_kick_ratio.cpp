@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "granular/compare/batch_means.hpp"
 #include "granular/compare/sampling.hpp"
-#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/stats/batch_means.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
 #include "granular/md/simulation.hpp"
 #include "md_state.hpp"
 

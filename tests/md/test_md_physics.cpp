@@ -7,9 +7,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "granular/compare/batch_means.hpp"
 #include "granular/compare/snapshot_phase.hpp"
-#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/stats/batch_means.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
 #include "granular/md/simulation.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/enskog.hpp"

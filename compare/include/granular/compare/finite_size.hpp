@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "granular/compare/base/values.hpp"
-#include "granular/compare/batch_means.hpp"
+#include "granular/compare/stats/batch_means.hpp"
 
 namespace granular::compare {
 

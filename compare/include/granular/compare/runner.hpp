@@ -10,11 +10,11 @@
 #include <vector>
 
 #include "granular/compare/base/table.hpp"
-#include "granular/compare/batch_means.hpp"
-#include "granular/compare/collision_stats.hpp"
-#include "granular/compare/distribution.hpp"
 #include "granular/compare/scene.hpp"
-#include "granular/compare/tail.hpp"
+#include "granular/compare/stats/batch_means.hpp"
+#include "granular/compare/stats/collision_stats.hpp"
+#include "granular/compare/stats/distribution.hpp"
+#include "granular/compare/stats/tail.hpp"
 
 namespace granular::compare {
 

@@ -25,7 +25,7 @@
 #include <string>
 
 #include "granular/compare/snapshot_phase.hpp"
-#include "granular/compare/velocity_view.hpp"
+#include "granular/compare/stats/velocity_view.hpp"
 #include "granular/dsmc/gas.hpp"
 #include "granular/md/simulation.hpp"
 

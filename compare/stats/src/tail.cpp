@@ -1,4 +1,4 @@
-#include "granular/compare/tail.hpp"
+#include "granular/compare/stats/tail.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>

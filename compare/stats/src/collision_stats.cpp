@@ -1,4 +1,4 @@
-#include "granular/compare/collision_stats.hpp"
+#include "granular/compare/stats/collision_stats.hpp"
 
 #include <algorithm>
 #include <cmath>

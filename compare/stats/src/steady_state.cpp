@@ -1,4 +1,4 @@
-#include "granular/compare/steady_state.hpp"
+#include "granular/compare/stats/steady_state.hpp"
 
 #include <gsl/gsl_cdf.h>
 

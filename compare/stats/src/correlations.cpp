@@ -1,4 +1,4 @@
-#include "granular/compare/correlations.hpp"
+#include "granular/compare/stats/correlations.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
 
 namespace granular::compare {
 

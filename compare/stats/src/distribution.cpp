@@ -1,4 +1,4 @@
-#include "granular/compare/distribution.hpp"
+#include "granular/compare/stats/distribution.hpp"
 
 #include <cmath>
 #include <numbers>

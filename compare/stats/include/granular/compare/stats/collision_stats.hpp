@@ -43,8 +43,8 @@
 #include <random>
 #include <vector>
 
-#include "granular/compare/batch_means.hpp"
-#include "granular/compare/velocity_view.hpp"
+#include "granular/compare/stats/batch_means.hpp"
+#include "granular/compare/stats/velocity_view.hpp"
 
 namespace granular::compare {
 

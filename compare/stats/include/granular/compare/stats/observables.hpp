@@ -8,11 +8,11 @@
 #include <optional>
 #include <vector>
 
-#include "granular/compare/batch_means.hpp"
-#include "granular/compare/distribution.hpp"
-#include "granular/compare/sonine_stats.hpp"
-#include "granular/compare/steady_state.hpp"
-#include "granular/compare/tail.hpp"
+#include "granular/compare/stats/batch_means.hpp"
+#include "granular/compare/stats/distribution.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
+#include "granular/compare/stats/steady_state.hpp"
+#include "granular/compare/stats/tail.hpp"
 
 namespace granular::compare {
 

@@ -1,4 +1,4 @@
-#include "granular/compare/batch_means.hpp"
+#include "granular/compare/stats/batch_means.hpp"
 
 #include <algorithm>
 #include <cmath>

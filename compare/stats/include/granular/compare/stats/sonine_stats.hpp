@@ -17,7 +17,7 @@
 #include <span>
 #include <vector>
 
-#include "granular/compare/velocity_view.hpp"
+#include "granular/compare/stats/velocity_view.hpp"
 
 namespace granular::compare {
 

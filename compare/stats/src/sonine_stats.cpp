@@ -1,4 +1,4 @@
-#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "granular/compare/structure_factors.hpp"
+#include "granular/compare/stats/structure_factors.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "granular/compare/sonine_stats.hpp"
+#include "granular/compare/stats/sonine_stats.hpp"
 
 namespace granular::compare {
 

@@ -1,4 +1,4 @@
-#include "granular/compare/observables.hpp"
+#include "granular/compare/stats/observables.hpp"
 
 #include <algorithm>
 

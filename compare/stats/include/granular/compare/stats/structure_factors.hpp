@@ -36,8 +36,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "granular/compare/batch_means.hpp"
-#include "granular/compare/velocity_view.hpp"
+#include "granular/compare/stats/batch_means.hpp"
+#include "granular/compare/stats/velocity_view.hpp"
 
 namespace granular::compare {
 
