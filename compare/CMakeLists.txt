@@ -1,5 +1,20 @@
+# The version recorded in every run.json and point file: git describe,
+# refreshed at every build; granular_use_version_header(TARGET) gives a target
+# the generated granular_version.hpp.
+set(GRANULAR_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/granular_version.hpp)
+add_custom_target(granular_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${GRANULAR_VERSION_HEADER}
+          -DFALLBACK=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${GRANULAR_VERSION_HEADER}
+  COMMENT "granular version from git describe")
+function(granular_use_version_header target)
+  add_dependencies(${target} granular_version)
+  target_include_directories(${target} PRIVATE ${PROJECT_BINARY_DIR}/compare/generated)
+endfunction()
+
 add_subdirectory(base)
 add_subdirectory(stats)
+add_subdirectory(harness)
 
 add_library(granular_compare
   src/decomposition.cpp
@@ -8,29 +23,16 @@ add_library(granular_compare
   src/figure_specs_correlations.cpp
   src/figure_specs_sonine.cpp
   src/finite_size.cpp
-  src/run_dsmc.cpp
-  src/run_md.cpp
-  src/run_theory.cpp
-  src/runner.cpp
-  src/result_files.cpp
+  src/outputs.cpp
   src/result_tables.cpp
-  src/scene.cpp
   src/structure_factor_tables.cpp
 )
 add_library(granular::compare ALIAS granular_compare)
 target_include_directories(granular_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(granular_compare
-  PUBLIC granular::base granular::stats granular::theory granular::dsmc granular::md
+  PUBLIC granular::base granular::stats granular::harness granular::theory granular::dsmc granular::md
   PRIVATE granular_warnings nlohmann_json::nlohmann_json Boost::program_options Eigen3::Eigen GSL::gsl)
-# The version recorded in every run.json: git describe, refreshed at every build.
-set(GRANULAR_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/granular_version.hpp)
-add_custom_target(granular_version
-  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${GRANULAR_VERSION_HEADER}
-          -DFALLBACK=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
-  BYPRODUCTS ${GRANULAR_VERSION_HEADER}
-  COMMENT "granular version from git describe")
-add_dependencies(granular_compare granular_version)
-target_include_directories(granular_compare PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+granular_use_version_header(granular_compare)
 # The gnuplot style every figure loads (compare/src/figure_style.gp), compiled
 # in: granular writes it beside the figure scripts of each result directory.
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/figure_style.gp)
@@ -38,8 +40,6 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/src/figure_style.gp GRANULAR_FIGURE_STYLE)
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/figure_style.hpp
   CONTENT "#pragma once\n// Generated from compare/src/figure_style.gp by compare/CMakeLists.txt.\nnamespace granular::compare {\ninline constexpr const char* figure_style = R\"granular_gp(@GRANULAR_FIGURE_STYLE@)granular_gp\";\n}\n"
   @ONLY)
-target_compile_definitions(granular_compare PRIVATE
-  GRANULAR_SOURCE_SCENES="${PROJECT_SOURCE_DIR}/data/scenes")
 
 # The command-line front end. Each subcommand lives in its own file and is
 # listed once in cli/commands.cpp; everything but main() is a static library

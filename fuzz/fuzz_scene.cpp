@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "granular/compare/scene.hpp"
+#include "granular/compare/harness/scene.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string input(reinterpret_cast<const char*>(data), size);

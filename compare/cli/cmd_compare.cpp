@@ -16,8 +16,9 @@
 #include "granular/compare/base/io.hpp"
 #include "granular/compare/decomposition.hpp"
 #include "granular/compare/figures.hpp"
-#include "granular/compare/runner.hpp"
-#include "granular/compare/scene.hpp"
+#include "granular/compare/harness/runner.hpp"
+#include "granular/compare/harness/scene.hpp"
+#include "granular/compare/tables.hpp"
 
 namespace granular::cli {
 

@@ -15,8 +15,8 @@
 #include "commands.hpp"
 #include "granular/compare/base/io.hpp"
 #include "granular/compare/figures.hpp"
-#include "granular/compare/runner.hpp"
-#include "granular/compare/scene.hpp"
+#include "granular/compare/harness/runner.hpp"
+#include "granular/compare/harness/scene.hpp"
 
 namespace granular::cli {
 

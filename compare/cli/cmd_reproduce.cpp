@@ -19,8 +19,9 @@
 #include "granular/compare/base/io.hpp"
 #include "granular/compare/decomposition.hpp"
 #include "granular/compare/figures.hpp"
-#include "granular/compare/runner.hpp"
-#include "granular/compare/scene.hpp"
+#include "granular/compare/harness/runner.hpp"
+#include "granular/compare/harness/scene.hpp"
+#include "granular/compare/tables.hpp"
 #include "granular/theory/enskog.hpp"
 #include "report_format.hpp"
 

@@ -5,7 +5,7 @@
 
 #include "commands.hpp"
 #include "granular/compare/base/table.hpp"
-#include "granular/compare/scene.hpp"
+#include "granular/compare/harness/scene.hpp"
 
 namespace granular::cli {
 

@@ -17,8 +17,8 @@
 
 #include "commands.hpp"
 #include "granular/compare/base/io.hpp"
-#include "granular/compare/runner.hpp"
-#include "granular/compare/sampling.hpp"
+#include "granular/compare/harness/runner.hpp"
+#include "granular/compare/harness/sampling.hpp"
 #include "granular/compare/stats/sonine_stats.hpp"
 #include "granular/compare/base/table.hpp"
 #include "granular/compare/stats/tail.hpp"

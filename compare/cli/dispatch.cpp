@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "granular/compare/runner.hpp"
+#include "granular/compare/harness/runner.hpp"
 #include "granular/compare/stats/steady_state.hpp"
 
 namespace {

@@ -7,7 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "granular/compare/runner.hpp"
+#include "granular/compare/harness/runner.hpp"
+#include "granular/compare/tables.hpp"
 
 namespace granular::compare {
 struct DecompositionInputs;  // decomposition.hpp

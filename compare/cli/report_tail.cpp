@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "granular/compare/scene.hpp"
+#include "granular/compare/harness/scene.hpp"
 #include "granular/compare/stats/tail.hpp"
 #include "granular/theory/tail.hpp"
 #include "report_format.hpp"

@@ -2,6 +2,7 @@
 // finite size and molecular chaos (docs/physics.md, "Decomposition of
 // MD - theory"; compare/include/granular/compare/decomposition.hpp).
 #include "granular/compare/decomposition.hpp"
+#include "granular/compare/harness/runner.hpp"
 
 #include <cmath>
 #include <cstdio>

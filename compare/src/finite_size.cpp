@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "granular/compare/base/table.hpp"
-#include "granular/compare/scene.hpp"
+#include "granular/compare/harness/scene.hpp"
 
 namespace granular::compare {
 

@@ -1,6 +1,6 @@
 // The tables of a run built from its results: comparison (with the decomposition of
 // MD - theory), Sonine coefficients, distributions, correlations, collision speeds
-// (compare/runner.hpp).
+// (compare/tables.hpp).
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -10,14 +10,12 @@
 #include <sstream>
 #include <string>
 
-#include "engines.hpp"
 #include "granular/compare/base/io.hpp"
 #include "granular/compare/decomposition.hpp"
-#include "granular/compare/runner.hpp"
+#include "granular/compare/tables.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/moment_equations.hpp"
 #include "granular/theory/tail.hpp"
-#include "granular_version.hpp"
 
 namespace granular::compare {
 
@@ -261,42 +259,6 @@ Table collision_speed_table(const Scene&, const std::vector<MethodResult>& resul
                  b.fraction, b.fraction_se, b.chaos, b.chaos_a2, b.chaos_f, b.chaos_f_se, ratio, ratio_se});
     }
   return t;
-}
-
-std::vector<TailHistogram> TailResult::histograms() const {
-  std::vector<TailHistogram> out;
-  for (std::size_t i = 0; i < counts.size(); ++i) {
-    TailHistogram h(c0, ratio, c_max);
-    h.assign(counts[i], overflow.at(i));
-    out.push_back(std::move(h));
-  }
-  return out;
-}
-
-TailHistogram TailResult::total() const {
-  TailHistogram t(c0, ratio, c_max);
-  for (const auto& h : histograms()) t.merge(h);
-  return t;
-}
-
-TailResult tail_result(const TailSampler& sampler, double e) {
-  TailResult r;
-  r.measured = true;
-  r.c0 = sampler.batches().front().lo(1);
-  r.ratio = sampler.batches().front().lo(2) / r.c0;
-  r.c_max = tail_c_max;
-  for (const TailHistogram& h : sampler.batches()) {
-    std::vector<std::uint64_t> n(h.bins());
-    for (std::size_t k = 0; k < h.bins(); ++k) n[k] = h.count(k);
-    r.counts.push_back(std::move(n));
-    r.overflow.push_back(h.overflow());
-  }
-  r.snapshots = sampler.snapshots_added();
-  // -ln f~ = A c^{3/2} - kappa ln c + B (docs/physics.md, "High-energy tail").
-  r.kappa = theory::tail_prefactor_exponent(e);
-  const std::vector<TailWindow> windows = parse_tail_windows(default_tail_windows);
-  r.fits = fit_tail_windows(sampler.batches(), windows, r.kappa);
-  return r;
 }
 
 Table tail_fit_table(const Scene&, const std::vector<MethodResult>& results) {

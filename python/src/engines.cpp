@@ -8,7 +8,7 @@
 #include <string>
 
 #include "bindings.hpp"
-#include "granular/compare/snapshot_phase.hpp"
+#include "granular/compare/harness/snapshot_phase.hpp"
 #include "granular/dsmc/gas.hpp"
 #include "granular/dsmc/params.hpp"
 #include "granular/md/params.hpp"

@@ -11,7 +11,7 @@
 
 #include "csv_rows.hpp"
 #include "granular/compare/decomposition.hpp"
-#include "granular/compare/scene.hpp"
+#include "granular/compare/harness/scene.hpp"
 #include "run_command.hpp"
 
 using Catch::Matchers::Contains;

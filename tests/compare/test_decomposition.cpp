@@ -15,8 +15,9 @@
 
 #include "granular/compare/decomposition.hpp"
 #include "granular/compare/finite_size.hpp"
-#include "granular/compare/runner.hpp"
-#include "granular/compare/scene.hpp"
+#include "granular/compare/harness/runner.hpp"
+#include "granular/compare/harness/scene.hpp"
+#include "granular/compare/tables.hpp"
 #include "granular/theory/discrete_forcing.hpp"
 #include "granular/theory/moment_equations.hpp"
 

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "granular/compare/base/io.hpp"
-#include "granular/compare/runner.hpp"
+#include "granular/compare/harness/runner.hpp"
 
 using namespace granular::compare;
 namespace fs = std::filesystem;

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "granular/compare/sampling.hpp"
-#include "granular/compare/snapshot_phase.hpp"
+#include "granular/compare/harness/sampling.hpp"
+#include "granular/compare/harness/snapshot_phase.hpp"
 #include "granular/compare/stats/steady_state.hpp"
 
 using namespace granular;

@@ -1,7 +1,7 @@
 // Scene files: every built-in scene parses; every error names file, line and key.
 #include <catch2/catch.hpp>
 
-#include "granular/compare/scene.hpp"
+#include "granular/compare/harness/scene.hpp"
 
 using namespace granular::compare;
 using Catch::Matchers::Contains;

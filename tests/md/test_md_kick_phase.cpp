@@ -6,7 +6,7 @@
 #include <numbers>
 #include <vector>
 
-#include "granular/compare/snapshot_phase.hpp"
+#include "granular/compare/harness/snapshot_phase.hpp"
 #include "granular/md/simulation.hpp"
 
 using namespace granular;

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "granular/compare/sampling.hpp"
+#include "granular/compare/harness/sampling.hpp"
 #include "granular/compare/stats/batch_means.hpp"
 #include "granular/compare/stats/sonine_stats.hpp"
 #include "granular/md/simulation.hpp"

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "granular/compare/snapshot_phase.hpp"
+#include "granular/compare/harness/snapshot_phase.hpp"
 #include "granular/compare/stats/batch_means.hpp"
 #include "granular/compare/stats/sonine_stats.hpp"
 #include "granular/md/simulation.hpp"

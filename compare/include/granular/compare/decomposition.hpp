@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "granular/compare/finite_size.hpp"
-#include "granular/compare/runner.hpp"
+#include "granular/compare/harness/results.hpp"
 
 namespace granular::compare {
 

@@ -7,8 +7,8 @@
 #include <string>
 
 #include "engines.hpp"
-#include "granular/compare/sampling.hpp"
-#include "granular/compare/snapshot_phase.hpp"
+#include "granular/compare/harness/sampling.hpp"
+#include "granular/compare/harness/snapshot_phase.hpp"
 #include "granular/compare/stats/collision_stats.hpp"
 #include "granular/compare/stats/correlations.hpp"
 #include "granular/compare/stats/observables.hpp"

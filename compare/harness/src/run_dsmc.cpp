@@ -8,7 +8,7 @@
 #include <string>
 
 #include "engines.hpp"
-#include "granular/compare/sampling.hpp"
+#include "granular/compare/harness/sampling.hpp"
 #include "granular/compare/stats/observables.hpp"
 #include "granular/dsmc/gas.hpp"
 #include "granular/dsmc/params.hpp"

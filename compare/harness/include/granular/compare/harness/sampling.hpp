@@ -24,7 +24,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "granular/compare/snapshot_phase.hpp"
+#include "granular/compare/harness/snapshot_phase.hpp"
 #include "granular/compare/stats/velocity_view.hpp"
 #include "granular/dsmc/gas.hpp"
 #include "granular/md/simulation.hpp"

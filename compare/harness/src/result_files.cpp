@@ -11,13 +11,8 @@
 #include <sstream>
 #include <string>
 
-#include "engines.hpp"
 #include "granular/compare/base/io.hpp"
-#include "granular/compare/decomposition.hpp"
-#include "granular/compare/runner.hpp"
-#include "granular/theory/closed_forms.hpp"
-#include "granular/theory/moment_equations.hpp"
-#include "granular_version.hpp"
+#include "granular/compare/harness/result_files.hpp"
 
 namespace granular::compare {
 

@@ -1,7 +1,7 @@
 #pragma once
 // Adaptors from a scene to each engine's own parameters (engines never see a
 // scene). One function per engine family; run_task dispatches on the method.
-#include "granular/compare/runner.hpp"
+#include "granular/compare/harness/runner.hpp"
 #include "granular/compare/stats/observables.hpp"
 
 namespace granular::compare::detail {

@@ -1,4 +1,4 @@
-#include "granular/compare/scene.hpp"
+#include "granular/compare/harness/scene.hpp"
 
 #include "granular/compare/stats/tail.hpp"
 #include "granular/core/kicks.hpp"
