@@ -15,31 +15,27 @@ endfunction()
 add_subdirectory(base)
 add_subdirectory(stats)
 add_subdirectory(harness)
+add_subdirectory(analysis)
 
+# granular::compare: every layer of compare/ at once, for the command line,
+# the fuzzers and tests that span layers.
 add_library(granular_compare
-  src/decomposition.cpp
   src/figures.cpp
   src/figure_specs_chaos.cpp
   src/figure_specs_correlations.cpp
   src/figure_specs_sonine.cpp
-  src/finite_size.cpp
-  src/outputs.cpp
-  src/result_tables.cpp
-  src/structure_factor_tables.cpp
 )
 add_library(granular::compare ALIAS granular_compare)
 target_include_directories(granular_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(granular_compare
-  PUBLIC granular::base granular::stats granular::harness granular::theory granular::dsmc granular::md
-  PRIVATE granular_warnings nlohmann_json::nlohmann_json Boost::program_options Eigen3::Eigen GSL::gsl)
-granular_use_version_header(granular_compare)
-# The gnuplot style every figure loads (compare/src/figure_style.gp), compiled
-# in: granular writes it beside the figure scripts of each result directory.
+  PUBLIC granular::analysis granular::harness granular::stats granular::base
+  PRIVATE granular_warnings)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/figure_style.gp)
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/src/figure_style.gp GRANULAR_FIGURE_STYLE)
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/figure_style.hpp
   CONTENT "#pragma once\n// Generated from compare/src/figure_style.gp by compare/CMakeLists.txt.\nnamespace granular::compare {\ninline constexpr const char* figure_style = R\"granular_gp(@GRANULAR_FIGURE_STYLE@)granular_gp\";\n}\n"
   @ONLY)
+target_include_directories(granular_compare PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 # The command-line front end. Each subcommand lives in its own file and is
 # listed once in cli/commands.cpp; everything but main() is a static library

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <string>
 
+#include "granular/compare/analysis/tables.hpp"
 #include "granular/compare/harness/runner.hpp"
-#include "granular/compare/tables.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const granular::compare::Scene scene = granular::compare::parse_scene(

@@ -16,12 +16,12 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "granular/compare/analysis/decomposition.hpp"
+#include "granular/compare/analysis/tables.hpp"
 #include "granular/compare/base/io.hpp"
-#include "granular/compare/decomposition.hpp"
 #include "granular/compare/figures.hpp"
 #include "granular/compare/harness/runner.hpp"
 #include "granular/compare/harness/scene.hpp"
-#include "granular/compare/tables.hpp"
 #include "granular/theory/enskog.hpp"
 #include "report_format.hpp"
 

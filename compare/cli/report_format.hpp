@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "granular/compare/analysis/tables.hpp"
 #include "granular/compare/harness/runner.hpp"
-#include "granular/compare/tables.hpp"
 
 namespace granular::compare {
 struct DecompositionInputs;  // decomposition.hpp

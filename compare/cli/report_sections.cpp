@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "granular/compare/decomposition.hpp"
+#include "granular/compare/analysis/decomposition.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "report_format.hpp"
 

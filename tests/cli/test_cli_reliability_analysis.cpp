@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "csv_rows.hpp"
-#include "granular/compare/decomposition.hpp"
+#include "granular/compare/analysis/decomposition.hpp"
 #include "granular/compare/harness/scene.hpp"
 #include "run_command.hpp"
 

@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "granular/compare/decomposition.hpp"
-#include "granular/compare/finite_size.hpp"
+#include "granular/compare/analysis/decomposition.hpp"
+#include "granular/compare/analysis/finite_size.hpp"
+#include "granular/compare/analysis/tables.hpp"
 #include "granular/compare/harness/runner.hpp"
 #include "granular/compare/harness/scene.hpp"
-#include "granular/compare/tables.hpp"
 #include "granular/theory/discrete_forcing.hpp"
 #include "granular/theory/moment_equations.hpp"
 

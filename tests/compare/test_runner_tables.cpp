@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "granular/compare/analysis/tables.hpp"
 #include "granular/compare/harness/runner.hpp"
 #include "granular/compare/harness/scene.hpp"
 #include "granular/compare/stats/correlations.hpp"
 #include "granular/compare/stats/observables.hpp"
-#include "granular/compare/tables.hpp"
 #include "granular/theory/enskog.hpp"
 
 using namespace granular::compare;

@@ -11,8 +11,8 @@
 #include <numbers>
 #include <string>
 
+#include "granular/compare/analysis/tables.hpp"
 #include "granular/compare/harness/runner.hpp"
-#include "granular/compare/tables.hpp"
 #include "granular/theory/enskog.hpp"
 #include "granular/theory/fluctuating_hydro.hpp"
 #include "report_format.hpp"

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "granular/compare/analysis/tables.hpp"
 #include "granular/compare/harness/runner.hpp"
 #include "granular/compare/harness/scene.hpp"
 #include "granular/compare/stats/tail.hpp"
-#include "granular/compare/tables.hpp"
 #include "granular/theory/tail.hpp"
 
 using namespace granular::compare;

@@ -7,8 +7,8 @@
 #include <tuple>
 #include <utility>
 
+#include "granular/compare/analysis/tables.hpp"
 #include "granular/compare/stats/correlations.hpp"
-#include "granular/compare/tables.hpp"
 #include "granular/theory/fluctuating_hydro.hpp"
 
 namespace granular::compare {

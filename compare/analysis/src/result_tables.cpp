@@ -10,9 +10,9 @@
 #include <sstream>
 #include <string>
 
+#include "granular/compare/analysis/decomposition.hpp"
+#include "granular/compare/analysis/tables.hpp"
 #include "granular/compare/base/io.hpp"
-#include "granular/compare/decomposition.hpp"
-#include "granular/compare/tables.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/moment_equations.hpp"
 #include "granular/theory/tail.hpp"

@@ -1,4 +1,4 @@
-#include "granular/compare/finite_size.hpp"
+#include "granular/compare/analysis/finite_size.hpp"
 
 #include <cerrno>
 #include <cmath>

@@ -18,7 +18,7 @@
 #include <map>
 #include <vector>
 
-#include "granular/compare/finite_size.hpp"
+#include "granular/compare/analysis/finite_size.hpp"
 #include "granular/compare/harness/results.hpp"
 
 namespace granular::compare {

@@ -1,7 +1,7 @@
 // The decomposition of MD - theory into Sonine truncation, forcing bias,
 // finite size and molecular chaos (docs/physics.md, "Decomposition of
-// MD - theory"; compare/include/granular/compare/decomposition.hpp).
-#include "granular/compare/decomposition.hpp"
+// MD - theory"; compare/include/granular/compare/analysis/decomposition.hpp).
+#include "granular/compare/analysis/decomposition.hpp"
 #include "granular/compare/harness/runner.hpp"
 
 #include <cmath>
