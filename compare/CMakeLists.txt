@@ -16,26 +16,14 @@ add_subdirectory(base)
 add_subdirectory(stats)
 add_subdirectory(harness)
 add_subdirectory(analysis)
+add_subdirectory(figures)
 
 # granular::compare: every layer of compare/ at once, for the command line,
 # the fuzzers and tests that span layers.
-add_library(granular_compare
-  src/figures.cpp
-  src/figure_specs_chaos.cpp
-  src/figure_specs_correlations.cpp
-  src/figure_specs_sonine.cpp
-)
+add_library(granular_compare INTERFACE)
 add_library(granular::compare ALIAS granular_compare)
-target_include_directories(granular_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(granular_compare
-  PUBLIC granular::analysis granular::harness granular::stats granular::base
-  PRIVATE granular_warnings)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/figure_style.gp)
-file(READ ${CMAKE_CURRENT_SOURCE_DIR}/src/figure_style.gp GRANULAR_FIGURE_STYLE)
-file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/figure_style.hpp
-  CONTENT "#pragma once\n// Generated from compare/src/figure_style.gp by compare/CMakeLists.txt.\nnamespace granular::compare {\ninline constexpr const char* figure_style = R\"granular_gp(@GRANULAR_FIGURE_STYLE@)granular_gp\";\n}\n"
-  @ONLY)
-target_include_directories(granular_compare PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(granular_compare INTERFACE
+  granular::analysis granular::figures granular::harness granular::stats granular::base)
 
 # The command-line front end. Each subcommand lives in its own file and is
 # listed once in cli/commands.cpp; everything but main() is a static library

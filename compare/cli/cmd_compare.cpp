@@ -16,7 +16,7 @@
 #include "granular/compare/analysis/decomposition.hpp"
 #include "granular/compare/analysis/tables.hpp"
 #include "granular/compare/base/io.hpp"
-#include "granular/compare/figures.hpp"
+#include "granular/compare/figures/figures.hpp"
 #include "granular/compare/harness/runner.hpp"
 #include "granular/compare/harness/scene.hpp"
 

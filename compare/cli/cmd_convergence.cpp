@@ -14,7 +14,7 @@
 
 #include "commands.hpp"
 #include "granular/compare/base/io.hpp"
-#include "granular/compare/figures.hpp"
+#include "granular/compare/figures/figures.hpp"
 #include "granular/compare/harness/runner.hpp"
 #include "granular/compare/harness/scene.hpp"
 

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "granular/compare/figures.hpp"
+#include "granular/compare/figures/figures.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;

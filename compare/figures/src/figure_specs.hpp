@@ -2,7 +2,7 @@
 // What the figure families share (compare/src/figures.cpp and the
 // figure_specs_*.cpp files): the table reader, the gnuplot text helpers and
 // the Figure a family appends. Private to compare/src; the public side is
-// granular/compare/figures.hpp.
+// granular/compare/figures/figures.hpp.
 #include <cstddef>
 #include <cstdlib>
 #include <filesystem>
@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "granular/compare/base/values.hpp"
-#include "granular/compare/figures.hpp"
+#include "granular/compare/figures/figures.hpp"
 
 namespace granular::compare::figure_detail {
 

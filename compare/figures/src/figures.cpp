@@ -1,4 +1,4 @@
-#include "granular/compare/figures.hpp"
+#include "granular/compare/figures/figures.hpp"
 
 #include <cmath>
 #include <cstdlib>
