@@ -148,6 +148,11 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_finite_size_analysis.py)
   set_tests_properties(script_finite_size_analysis PROPERTIES
     ENVIRONMENT "GRANULAR_SOURCE=${PROJECT_SOURCE_DIR}" SKIP_RETURN_CODE 77 TIMEOUT 60)
+  # The layering check (scripts/check-layers, ARCHITECTURE.md) and its planted violations.
+  add_test(NAME script_check_layers
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_check_layers.py)
+  set_tests_properties(script_check_layers PROPERTIES
+    ENVIRONMENT "GRANULAR_SOURCE=${PROJECT_SOURCE_DIR}" TIMEOUT 60)
 else()
   message(STATUS "granular: no python3 interpreter, script_finite_size_analysis not registered")
 endif()
