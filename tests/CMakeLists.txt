@@ -33,19 +33,32 @@ granular_add_test(test_theory
   SOURCES theory/test_sonine.cpp theory/test_closed_forms.cpp
   LIBS granular::theory GSL::gsl)
 
-granular_add_test(test_compare
-  SOURCES compare/test_sonine_stats.cpp compare/test_distribution.cpp compare/test_output.cpp
-          compare/test_scene.cpp compare/test_correlations.cpp
-          compare/test_collision_stats.cpp compare/test_structure_factors.cpp compare/test_tail.cpp
-          compare/test_steady_state.cpp compare/test_point_files.cpp compare/test_runner_tables.cpp
-          compare/test_batch_series.cpp compare/test_decomposition.cpp compare/test_figures.cpp
-          compare/test_sampling_loop.cpp compare/test_structure_summary.cpp compare/test_tail_runner.cpp
-  LIBS granular::compare granular_cli GSL::gsl nlohmann_json::nlohmann_json)
+# compare/'s layers, one test executable each, linked to that layer alone
+# (tests/<layer>/ mirrors compare/<layer>/).
+granular_add_test(test_base
+  SOURCES base/test_output.cpp
+  LIBS granular::base nlohmann_json::nlohmann_json)
 
-# Issue 32: the shared estimators on input they must refuse or handle.
-granular_add_test(test_stats_reliability
-  SOURCES compare/test_stats_reliability.cpp
-  LIBS granular::compare)
+granular_add_test(test_stats
+  SOURCES stats/test_sonine_stats.cpp stats/test_distribution.cpp stats/test_correlations.cpp
+          stats/test_collision_stats.cpp stats/test_structure_factors.cpp stats/test_tail.cpp
+          stats/test_steady_state.cpp stats/test_batch_series.cpp
+          stats/test_stats_reliability.cpp
+  LIBS granular::stats granular::theory GSL::gsl)
+
+granular_add_test(test_harness
+  SOURCES harness/test_scene.cpp harness/test_point_files.cpp harness/test_sampling_loop.cpp
+  LIBS granular::harness nlohmann_json::nlohmann_json)
+
+# test_structure_summary also checks the report's structure section (compare/cli/report_format.hpp).
+granular_add_test(test_analysis
+  SOURCES analysis/test_decomposition.cpp analysis/test_runner_tables.cpp
+          analysis/test_structure_summary.cpp analysis/test_tail_runner.cpp
+  LIBS granular::analysis granular_cli)
+
+granular_add_test(test_figures
+  SOURCES figures/test_figures.cpp
+  LIBS granular::figures)
 
 granular_add_test(test_cli
   SOURCES cli/test_cli.cpp cli/test_cli_compare.cpp

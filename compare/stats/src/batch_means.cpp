@@ -111,7 +111,7 @@ double BatchSeries::autocorrelation_time() const {
 std::size_t BatchSeries::batch_length() const {
   // Batches of at least 4 tau (a power of two): the variance of the batch
   // means is then short of the true one by ~tau/(2b) <~ 12 % (AR(1)
-  // estimate; tests/compare/test_batch_series.cpp), while at least 8
+  // estimate; tests/stats/test_batch_series.cpp), while at least 8
   // batches are kept, so that the SE is itself estimated to ~25 %.
   const std::size_t n = values_.size();
   if (n < 2 * min_batches) return 1;

@@ -55,7 +55,7 @@ inline constexpr std::size_t min_drift_snapshots = 6;
 ///  - the fitted change over the run is large: beyond 10 % of the mean and
 ///    beyond 15 sqrt(2/(3N)) of it, 15 standard deviations of one
 ///    Maxwellian snapshot's T. With both, a true steady state fires far
-///    less often than once in 10^4 runs: tests/compare/test_steady_state.cpp
+///    less often than once in 10^4 runs: tests/stats/test_steady_state.cpp
 ///    finds no alarm in 960000 AR(1) series (N = 100 to 1e5, 10 to 100
 ///    snapshots, r up to 0.95, T fluctuations twice the Maxwellian ones;
 ///    with the factor 10 instead of 15 such series fired at ~5e-4).
