@@ -16,15 +16,15 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "granular/compare/stats/batch_means.hpp"
 #include "granular/compare/base/io.hpp"
+#include "granular/compare/base/table.hpp"
+#include "granular/compare/base/values.hpp"
 #include "granular/compare/harness/runner.hpp"
 #include "granular/compare/harness/sampling.hpp"
 #include "granular/compare/harness/snapshot_phase.hpp"
+#include "granular/compare/stats/batch_means.hpp"
 #include "granular/compare/stats/sonine_stats.hpp"
 #include "granular/compare/stats/steady_state.hpp"
-#include "granular/compare/base/table.hpp"
-#include "granular/compare/base/values.hpp"
 #include "granular/core/enskog.hpp"
 #include "granular/core/kicks.hpp"
 #include "granular/core/output_file.hpp"

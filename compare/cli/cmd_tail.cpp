@@ -17,12 +17,12 @@
 
 #include "commands.hpp"
 #include "granular/compare/base/io.hpp"
+#include "granular/compare/base/table.hpp"
+#include "granular/compare/base/values.hpp"
 #include "granular/compare/harness/runner.hpp"
 #include "granular/compare/harness/sampling.hpp"
 #include "granular/compare/stats/sonine_stats.hpp"
-#include "granular/compare/base/table.hpp"
 #include "granular/compare/stats/tail.hpp"
-#include "granular/compare/base/values.hpp"
 #include "granular/dsmc/gas.hpp"
 #include "granular/theory/tail.hpp"
 
