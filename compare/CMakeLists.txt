@@ -53,11 +53,11 @@ target_link_libraries(granular PRIVATE granular_cli granular_warnings)
 
 if(GRANULAR_BUILD_BENCHMARKS)
   add_executable(bench_correlations bench/bench_correlations.cpp)
-  target_link_libraries(bench_correlations PRIVATE granular::compare granular_warnings)
+  target_link_libraries(bench_correlations PRIVATE granular::stats granular_warnings)
   add_executable(bench_structure_factors bench/bench_structure_factors.cpp)
-  target_link_libraries(bench_structure_factors PRIVATE granular::compare granular_warnings)
+  target_link_libraries(bench_structure_factors PRIVATE granular::stats granular_warnings)
   # DSMC throughput and the time to a given SE(a2) with the shared estimators
   # (dsmc/README.md): in compare/ because it uses compare's statistics.
   add_executable(bench_dsmc bench/bench_dsmc.cpp)
-  target_link_libraries(bench_dsmc PRIVATE granular::dsmc granular::compare granular_warnings)
+  target_link_libraries(bench_dsmc PRIVATE granular::dsmc granular::stats granular_warnings)
 endif()

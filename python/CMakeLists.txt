@@ -8,7 +8,9 @@ pybind11_add_module(_granular MODULE NO_EXTRAS
   src/stats.cpp
   src/theory.cpp
 )
-target_link_libraries(_granular PRIVATE granular::compare granular_warnings)
+# The estimators and the engines (through the harness's snapshot phase); results are read by
+# the pure-Python granular.load, so neither analysis nor figures is linked.
+target_link_libraries(_granular PRIVATE granular::stats granular::harness granular_warnings)
 set_target_properties(_granular PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/granular)
 
 set(GRANULAR_PY_SOURCES granular/__init__.py granular/_load.py)
