@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "granular/compare/base/table.hpp"
 #include "granular/compare/base/values.hpp"
+#include "granular/compare/harness/runner.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/discrete_forcing.hpp"
 #include "granular/theory/enskog.hpp"
@@ -460,6 +461,9 @@ class ExitOnSignal {
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, &old_int_);
     sigaction(SIGTERM, &sa, &old_term_);
+    // A signal caught by dispatch's handlers before these were installed set only
+    // the stop flag, which the solvers never read: honour it now.
+    if (compare::stop_signalled()) exit_interrupted(0);
   }
   ~ExitOnSignal() {
     sigaction(SIGINT, &old_int_, nullptr);

@@ -136,7 +136,7 @@ TEST_CASE("parse_finite_size rejects malformed files, naming line and column", "
   fails(header + row + "# again\n" + row, "f.csv:4: e: a second row for e = 0.5, nu = 0.1, sync, R = 10");
 }
 
-TEST_CASE("read_finite_size reads a file; a missing one is an error", "[compare][finite_size]") {
+TEST_CASE("read_finite_size reads a file, a missing one is an error", "[compare][finite_size]") {
   const fs::path dir = fs::temp_directory_path() / ("granular-finite-size-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path file = dir / "finite_size.csv";

@@ -103,7 +103,7 @@ TEST_CASE("Runner tail: tail-only DSMC snapshots leave the sampling alone", "[co
 }
 
 // Point files carry the tail exactly, and files without one have no tail.
-TEST_CASE("Point files carry the tail exactly; files without one have none", "[compare][tail][points]") {
+TEST_CASE("Point files carry the tail exactly, files without one have none", "[compare][tail][points]") {
   const Scene s = parse_scene(scene_text, "tail.ini");
   const Task t = task_of(s, Method::DsmcHs);
   const MethodResult r = run_task(s, t);

@@ -66,7 +66,8 @@ std::string find_on_path(const std::string& name) {
 // the period map (mm, order 4, R = 0.01) reached GSL's aborting handler
 // (exit 134). Now R is bounded for sync and the trial failure is a typed
 // error.
-TEST_CASE("theory sync: GSL never aborts; R outside [0.01, 1e6] is refused (32.3)", "[cli][reliability32]") {
+// theory sync: GSL never aborts; R outside [0.01, 1e6] is refused (32.3)
+TEST_CASE("theory sync: GSL never aborts, R range refused", "[cli][reliability32]") {
   for (const char* R : {"1e16", "1e7", "0.001", "1e-300"})
     check_usage_error(std::string("theory --model hs --forcing-scheme sync --e 0.5 --kick-ratio ") + R,
                       {"kick_ratio", "[0.01, 1e+06]"});

@@ -312,7 +312,7 @@ TEST_CASE("Momentum and energy bookkeeping close to rounding (forced gas)", "[ds
 }
 
 // Runs are deterministic for a seed, and replicas have independent streams.
-TEST_CASE("Runs are deterministic per seed; replicas have other streams", "[dsmc]") {
+TEST_CASE("Runs are deterministic per seed, replicas have other streams", "[dsmc]") {
   dsmc::Params p;
   p.particles = 500;
   p.restitution = 0.7;

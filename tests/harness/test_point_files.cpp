@@ -110,7 +110,7 @@ TEST_CASE("Point files of another task, edited or damaged are recomputed", "[com
   fs::remove_all(dir);
 }
 
-TEST_CASE("merge: conflicting duplicates name both files; equal ones are fine", "[compare][points]") {
+TEST_CASE("merge: conflicting duplicates name both files, equal ones are fine", "[compare][points]") {
   const Scene s = scene();
   const auto tasks = scene_tasks(s, scene_points(s));
   const fs::path a = fresh("a"), b = fresh("b");

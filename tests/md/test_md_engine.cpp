@@ -155,7 +155,7 @@ TEST_CASE("A corrupt checkpoint is refused", "[md][checkpoint][errors]") {
 }
 
 // validate_state holds through a forced run and snapshot arrays are consistent.
-TEST_CASE("validate_state holds in a forced run; snapshot arrays consistent", "[md][invariants]") {
+TEST_CASE("validate_state holds in a forced run, snapshot arrays consistent", "[md][invariants]") {
   md::Simulation sim(forced_params());
   for (int k = 1; k <= 5; ++k) {
     sim.run_until(0.5 * k);

@@ -165,7 +165,7 @@ TEST_CASE("e = 1: no steady state is reported, and T grows as T0 + 2Ft", "[theor
 }
 
 // Stiff and extreme starts converge with CVODE, and the step cap stops the explicit method.
-TEST_CASE("Stiff starts converge with CVODE; step cap stops explicit", "[theory][ode]") {
+TEST_CASE("Stiff starts converge with CVODE, step cap stops explicit", "[theory][ode]") {
   const MomentParams p = params(Model::HardSpheres, 10, true, 0.0);
   const SteadyState s = solve_steady(p);
   struct Case {

@@ -76,8 +76,8 @@ TEST_CASE("Periodic orbit failures name e and R as given", "[theory][reliability
 // (OrbitOptions::max_steps_per_period); a point beyond the cap is out of
 // range. hs at e = 0.5, R = 10 needs 48 steps per period: with a cap of 10
 // not even the first period is computed, and the solve says so.
-TEST_CASE("The flow of one period is capped; beyond it the orbit fails with a message (32.8)",
-          "[theory][reliability32]") {
+// The flow of one period is capped; beyond it the orbit fails with a message (32.8)
+TEST_CASE("Periodic orbit: the flow per period is capped", "[theory][reliability32]") {
   OrbitOptions o;
   o.max_steps_per_period = 10;
   CHECK_THROWS_AS(solve_periodic_orbit(sync_params(Model::HardSpheres, 2, 0.5, 10), o), SolverError);
