@@ -16,6 +16,7 @@
 #include "granular/theory/closed_forms.hpp"
 #include "granular/theory/moment_equations.hpp"
 #include "granular/theory/tail.hpp"
+#include "run_columns.hpp"
 
 namespace granular::compare {
 
@@ -195,68 +196,62 @@ Table sonine_table(const Scene& s, const std::vector<MethodResult>& results) {
 }
 
 Table distribution_table(const Scene&, const std::vector<MethodResult>& results) {
-  Table t("distribution", {{"method", "", ""},
-                           {"e", "1", ""},
-                           {"nu", "1", ""},
-                           {"c", "1", "bin centre (scaled speed)"},
-                           {"f", "1", "speed density"},
-                           {"f_se", "1", "standard error"},
-                           {"f_mb", "1", "Maxwell-Boltzmann bin mass / width"},
-                           {"g", "1", "fraction / Maxwell-Boltzmann fraction - 1"},
-                           {"g_se", "1", "standard error"},
-                           {"tail", "1", "pi^{3/2} f~(c), Maxwell-Boltzmann: exp(-c^2)"},
-                           {"tail_mb", "1", "Maxwell-Boltzmann value of tail"}});
+  Table t("distribution", detail::run_columns({{"c", "1", "bin centre (scaled speed)"},
+                                               {"f", "1", "speed density"},
+                                               {"f_se", "1", "standard error"},
+                                               {"f_mb", "1", "Maxwell-Boltzmann bin mass / width"},
+                                               {"g", "1", "fraction / Maxwell-Boltzmann fraction - 1"},
+                                               {"g_se", "1", "standard error"},
+                                               {"tail", "1", "pi^{3/2} f~(c), Maxwell-Boltzmann: exp(-c^2)"},
+                                               {"tail_mb", "1", "Maxwell-Boltzmann value of tail"}}));
   for (const auto& r : results)
     for (const auto& b : r.distribution)
-      t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, b.c_mid, b.f, b.f_se, b.f_mb, b.g,
-                 b.g_se, b.tail, b.tail_mb});
+      t.add_row(detail::run_cells(r.method, r.point,
+                                  {b.c_mid, b.f, b.f_se, b.f_mb, b.g, b.g_se, b.tail, b.tail_mb}));
   return t;
 }
 
 Table correlation_table(const Scene&, const std::vector<MethodResult>& results) {
-  Table t("correlations", {{"method", "", ""},
-                           {"e", "1", ""},
-                           {"nu", "1", ""},
-                           {"r", "sigma", "shell centre"},
-                           {"parallel", "1", "<c1|| c2||>(r), all pairs"},
-                           {"parallel_se", "1", "standard error"},
-                           {"approaching", "1", "approaching pairs (r < 2)"},
-                           {"approaching_se", "1", ""},
-                           {"separating", "1", "separating pairs (r < 2)"},
-                           {"separating_se", "1", ""},
-                           {"g", "1", "radial distribution function (r < 2)"},
-                           {"g_se", "1", ""}});
+  Table t("correlations", detail::run_columns({{"r", "sigma", "shell centre"},
+                                               {"parallel", "1", "<c1|| c2||>(r), all pairs"},
+                                               {"parallel_se", "1", "standard error"},
+                                               {"approaching", "1", "approaching pairs (r < 2)"},
+                                               {"approaching_se", "1", ""},
+                                               {"separating", "1", "separating pairs (r < 2)"},
+                                               {"separating_se", "1", ""},
+                                               {"g", "1", "radial distribution function (r < 2)"},
+                                               {"g_se", "1", ""}}));
   for (const auto& r : results)
     for (const auto& c : r.correlations)
-      t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, c.r, c.parallel.value,
-                 c.parallel.standard_error, c.approaching.value, c.approaching.standard_error,
-                 c.separating.value, c.separating.standard_error, c.g.value, c.g.standard_error});
+      t.add_row(detail::run_cells(r.method, r.point,
+                                  {c.r, c.parallel.value, c.parallel.standard_error, c.approaching.value,
+                                   c.approaching.standard_error, c.separating.value,
+                                   c.separating.standard_error, c.g.value, c.g.standard_error}));
   return t;
 }
 
 Table collision_speed_table(const Scene&, const std::vector<MethodResult>& results) {
   Table t("collision_speeds",
-          {{"method", "", ""},
-           {"e", "1", ""},
-           {"nu", "1", ""},
-           {"x", "1", "bin centre, x = |g.n|/(2 sqrt(T)) before the collision"},
-           {"x_lo", "1", "bin edge"},
-           {"x_hi", "1", "bin edge"},
-           {"fraction", "1", "measured fraction of collisions in the bin"},
-           {"fraction_se", "1", "standard error over snapshot windows"},
-           {"chaos", "1", "molecular chaos, Maxwellian: exp(-x_lo^2) - exp(-x_hi^2)"},
-           {"chaos_a2", "1", "molecular chaos with the measured a2 (first Sonine order)"},
-           {"chaos_f", "1", "molecular chaos for the measured f (random pairs of the snapshots)"},
-           {"chaos_f_se", "1", "standard error over snapshot windows"},
-           {"ratio", "1", "fraction / chaos_f"},
-           {"ratio_se", "1", "standard error (both errors)"}});
+          detail::run_columns(
+              {{"x", "1", "bin centre, x = |g.n|/(2 sqrt(T)) before the collision"},
+               {"x_lo", "1", "bin edge"},
+               {"x_hi", "1", "bin edge"},
+               {"fraction", "1", "measured fraction of collisions in the bin"},
+               {"fraction_se", "1", "standard error over snapshot windows"},
+               {"chaos", "1", "molecular chaos, Maxwellian: exp(-x_lo^2) - exp(-x_hi^2)"},
+               {"chaos_a2", "1", "molecular chaos with the measured a2 (first Sonine order)"},
+               {"chaos_f", "1", "molecular chaos for the measured f (random pairs of the snapshots)"},
+               {"chaos_f_se", "1", "standard error over snapshot windows"},
+               {"ratio", "1", "fraction / chaos_f"},
+               {"ratio_se", "1", "standard error (both errors)"}}));
   for (const auto& r : results)
     for (const auto& b : r.collision_speeds) {
       const double ratio = b.fraction / b.chaos_f;
       const double ratio_se =
           std::abs(ratio) * std::hypot(b.fraction_se / b.fraction, b.chaos_f_se / b.chaos_f);
-      t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, b.x_mid, b.x_lo, b.x_hi,
-                 b.fraction, b.fraction_se, b.chaos, b.chaos_a2, b.chaos_f, b.chaos_f_se, ratio, ratio_se});
+      t.add_row(detail::run_cells(r.method, r.point,
+                                  {b.x_mid, b.x_lo, b.x_hi, b.fraction, b.fraction_se, b.chaos, b.chaos_a2,
+                                   b.chaos_f, b.chaos_f_se, ratio, ratio_se}));
     }
   return t;
 }
@@ -284,7 +279,7 @@ Table tail_bin_table(const Scene&, const std::vector<MethodResult>& results) {
   for (const auto& r : results) {
     if (!r.tail.measured) continue;
     for (const auto& b : tail_table(r.tail.total())) {
-      std::vector<Cell> row = {std::string(method_name(r.method)), r.point.e, r.point.nu};
+      std::vector<Cell> row = detail::run_cells(r.method, r.point);
       for (auto& c : tail_bin_cells(b)) row.push_back(std::move(c));
       t.add_row(std::move(row));
     }

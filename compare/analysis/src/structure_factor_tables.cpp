@@ -10,6 +10,7 @@
 #include "granular/compare/analysis/tables.hpp"
 #include "granular/compare/stats/correlations.hpp"
 #include "granular/theory/fluctuating_hydro.hpp"
+#include "run_columns.hpp"
 
 namespace granular::compare {
 
@@ -89,11 +90,10 @@ bool has_sf(const MethodResult& r) { return !r.structure_factors.empty() && r.te
 }  // namespace
 
 Table structure_factor_table(const Scene&, const std::vector<MethodResult>& results) {
-  Table t("structure_factors",
-          {{"method", "", ""},
-           {"e", "1", ""},
-           {"nu", "1", ""},
-           {"k", "1/sigma", "2 pi |m| / L"},
+  Table t(
+      "structure_factors",
+      detail::run_columns(
+          {{"k", "1/sigma", "2 pi |m| / L"},
            {"S_perp", "m sigma^2/t^2", "<|j_perp|^2>/(2N), mean over snapshots"},
            {"S_perp_se", "m sigma^2/t^2", "standard error"},
            {"S_perp_theory", "m sigma^2/t^2", "fluctuating hydrodynamics at the measured T, a2"},
@@ -107,33 +107,31 @@ Table structure_factor_table(const Scene&, const std::vector<MethodResult>& resu
            {"S_par_tau", "1", "same, S_par"},
            {"S_nn_tau", "1", "same, S_nn"},
            {"se_resolved", "1",
-            "1: batches long enough that the SEs are short by at most 25 %; 0: understated"}});
+            "1: batches long enough that the SEs are short by at most 25 %; 0: understated"}}));
   for (const auto& r : results) {
     if (!has_sf(r)) continue;
     const auto h = hydro_of(r);
     for (const auto& q : r.structure_factors) {
       const auto l = h.longitudinal(q.k);
-      t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, q.k, q.s_perp.value,
-                 q.s_perp.standard_error, h.s_perp(q.k), q.s_par.value, q.s_par.standard_error, l.s_par,
-                 q.s_nn.value, q.s_nn.standard_error, l.s_nn, q.tau_perp, q.tau_par, q.tau_nn,
-                 q.se_resolved ? 1.0 : 0.0});
+      t.add_row(detail::run_cells(r.method, r.point,
+                                  {q.k, q.s_perp.value, q.s_perp.standard_error, h.s_perp(q.k), q.s_par.value,
+                                   q.s_par.standard_error, l.s_par, q.s_nn.value, q.s_nn.standard_error,
+                                   l.s_nn, q.tau_perp, q.tau_par, q.tau_nn, q.se_resolved ? 1.0 : 0.0}));
     }
   }
   return t;
 }
 
 Table correlation_theory_table(const Scene&, const std::vector<MethodResult>& results) {
-  Table t("correlation_theory",
-          {{"method", "", ""},
-           {"e", "1", ""},
-           {"nu", "1", ""},
-           {"r", "sigma", "shell centre"},
-           {"parallel", "1", "<c1|| c2||>(r), MD"},
-           {"parallel_se", "1", "standard error"},
-           {"parallel_theory", "1", "fluctuating hydrodynamics summed over the box's k"},
-           {"slope", "1", "d ln C / d ln r, MD (line through shells in [r/1.25, 1.25 r])"},
-           {"slope_se", "1", "standard error"},
-           {"slope_theory", "1", "same fit through the theory values"}});
+  Table t(
+      "correlation_theory",
+      detail::run_columns({{"r", "sigma", "shell centre"},
+                           {"parallel", "1", "<c1|| c2||>(r), MD"},
+                           {"parallel_se", "1", "standard error"},
+                           {"parallel_theory", "1", "fluctuating hydrodynamics summed over the box's k"},
+                           {"slope", "1", "d ln C / d ln r, MD (line through shells in [r/1.25, 1.25 r])"},
+                           {"slope_se", "1", "standard error"},
+                           {"slope_theory", "1", "same fit through the theory values"}}));
   for (const auto& r : results) {
     if (!has_sf(r) || r.correlations.empty()) continue;
     const auto h = hydro_of(r);
@@ -142,8 +140,9 @@ Table correlation_theory_table(const Scene&, const std::vector<MethodResult>& re
     for (std::size_t i = 0; i < r.correlations.size(); ++i) {
       const auto& c = r.correlations[i];
       const Estimate s = local_slope(md_bins, c.r), st = local_slope(th_bins, c.r);
-      t.add_row({std::string(method_name(r.method)), r.point.e, r.point.nu, c.r, c.parallel.value,
-                 c.parallel.standard_error, th[i], s.value, s.standard_error, st.value});
+      t.add_row(detail::run_cells(
+          r.method, r.point,
+          {c.r, c.parallel.value, c.parallel.standard_error, th[i], s.value, s.standard_error, st.value}));
     }
   }
   return t;
@@ -225,73 +224,69 @@ std::vector<StructureSummary> structure_summaries(const std::vector<MethodResult
 }
 
 Table structure_summary_table(const Scene&, const std::vector<MethodResult>& results) {
-  Table t(
-      "structure_summary",
-      {{"method", "", ""},
-       {"e", "1", ""},
-       {"nu", "1", ""},
-       {"T", "m sigma^2/t^2", "measured temperature"},
-       {"xi_perp_md", "sigma", "fit S_perp/T - 1 = (k xi)^-2 over k <= 1/sigma"},
-       {"xi_perp_md_se", "sigma", "standard error"},
-       {"xi_perp_theory", "sigma", "sqrt(2 eta/(n zeta))"},
-       {"xi_par_md", "sigma", "same fit of S_par"},
-       {"xi_par_md_se", "sigma", "standard error"},
-       {"xi_par_theory_fit", "sigma", "same fit through the theory's S_par at the same k"},
-       {"xi_par_theory", "sigma", "sqrt(2 D/zeta), the k -> 0 limit"},
-       {"k_min", "1/sigma", "2 pi/L"},
-       {"S_perp_ratio_kmin", "1", "S_perp(MD)/S_perp(theory) at k_min"},
-       {"S_perp_ratio_kmin_se", "1", "standard error"},
-       {"S_par_ratio_kmin", "1", "S_par(MD)/S_par(theory) at k_min"},
-       {"S_par_ratio_kmin_se", "1", "standard error"},
-       {"slope_md_r5", "1", "d ln C/d ln r at r = 5 sigma, MD (NaN unless 1.25 r <= L/2)"},
-       {"slope_md_r5_se", "1", "standard error"},
-       {"slope_theory_r5", "1", "same, box theory"},
-       {"slope_md_r15", "1", "d ln C/d ln r at r = 15 sigma, MD (NaN unless 1.25 r <= L/2)"},
-       {"slope_md_r15_se", "1", "standard error"},
-       {"slope_theory_r15", "1", "same, box theory"},
-       {"sf_seconds", "s", "wall seconds spent on the structure factors"},
-       {"run_seconds", "s", "wall seconds of the whole MD task"},
-       {"S_perp_tau_kmin", "1", "autocorrelation time of S_perp(k_min) [snapshot intervals]"},
-       {"se_resolved_kmin", "1", "1: the SE at k_min is resolved by the batches; 0: understated"},
-       {"exponent_md_2_10", "1", "alpha of C ~ r^-alpha fitted over 2-10 sigma, MD (NaN unless 10 <= L/2)"},
-       {"exponent_md_2_10_se", "1", "standard error (shells taken as independent)"},
-       {"exponent_theory_2_10", "1", "same fit, box theory through the same shells"},
-       {"exponent_md_2_20", "1", "same over 2-20 sigma, MD (NaN unless 20 <= L/2)"},
-       {"exponent_md_2_20_se", "1", "standard error (shells taken as independent)"},
-       {"exponent_theory_2_20", "1", "same fit, box theory"}});
+  Table t("structure_summary",
+          detail::run_columns(
+              {{"T", "m sigma^2/t^2", "measured temperature"},
+               {"xi_perp_md", "sigma", "fit S_perp/T - 1 = (k xi)^-2 over k <= 1/sigma"},
+               {"xi_perp_md_se", "sigma", "standard error"},
+               {"xi_perp_theory", "sigma", "sqrt(2 eta/(n zeta))"},
+               {"xi_par_md", "sigma", "same fit of S_par"},
+               {"xi_par_md_se", "sigma", "standard error"},
+               {"xi_par_theory_fit", "sigma", "same fit through the theory's S_par at the same k"},
+               {"xi_par_theory", "sigma", "sqrt(2 D/zeta), the k -> 0 limit"},
+               {"k_min", "1/sigma", "2 pi/L"},
+               {"S_perp_ratio_kmin", "1", "S_perp(MD)/S_perp(theory) at k_min"},
+               {"S_perp_ratio_kmin_se", "1", "standard error"},
+               {"S_par_ratio_kmin", "1", "S_par(MD)/S_par(theory) at k_min"},
+               {"S_par_ratio_kmin_se", "1", "standard error"},
+               {"slope_md_r5", "1", "d ln C/d ln r at r = 5 sigma, MD (NaN unless 1.25 r <= L/2)"},
+               {"slope_md_r5_se", "1", "standard error"},
+               {"slope_theory_r5", "1", "same, box theory"},
+               {"slope_md_r15", "1", "d ln C/d ln r at r = 15 sigma, MD (NaN unless 1.25 r <= L/2)"},
+               {"slope_md_r15_se", "1", "standard error"},
+               {"slope_theory_r15", "1", "same, box theory"},
+               {"sf_seconds", "s", "wall seconds spent on the structure factors"},
+               {"run_seconds", "s", "wall seconds of the whole MD task"},
+               {"S_perp_tau_kmin", "1", "autocorrelation time of S_perp(k_min) [snapshot intervals]"},
+               {"se_resolved_kmin", "1", "1: the SE at k_min is resolved by the batches; 0: understated"},
+               {"exponent_md_2_10", "1",
+                "alpha of C ~ r^-alpha fitted over 2-10 sigma, MD (NaN unless 10 <= L/2)"},
+               {"exponent_md_2_10_se", "1", "standard error (shells taken as independent)"},
+               {"exponent_theory_2_10", "1", "same fit, box theory through the same shells"},
+               {"exponent_md_2_20", "1", "same over 2-20 sigma, MD (NaN unless 20 <= L/2)"},
+               {"exponent_md_2_20_se", "1", "standard error (shells taken as independent)"},
+               {"exponent_theory_2_20", "1", "same fit, box theory"}}));
   for (const auto& m : structure_summaries(results))
-    t.add_row({std::string(method_name(m.method)),
-               m.point.e,
-               m.point.nu,
-               m.T,
-               m.xi_perp.value,
-               m.xi_perp.standard_error,
-               m.xi_perp_theory,
-               m.xi_par.value,
-               m.xi_par.standard_error,
-               m.xi_par_theory_fit,
-               m.xi_par_theory,
-               m.k_min,
-               m.s_perp_ratio_kmin.value,
-               m.s_perp_ratio_kmin.standard_error,
-               m.s_par_ratio_kmin.value,
-               m.s_par_ratio_kmin.standard_error,
-               m.slope_r5.value,
-               m.slope_r5.standard_error,
-               m.slope_theory_r5,
-               m.slope_r15.value,
-               m.slope_r15.standard_error,
-               m.slope_theory_r15,
-               m.sf_seconds,
-               m.run_seconds,
-               m.s_perp_tau_kmin,
-               m.se_resolved_kmin ? 1.0 : 0.0,
-               m.exponent_2_10.value,
-               m.exponent_2_10.standard_error,
-               m.exponent_theory_2_10,
-               m.exponent_2_20.value,
-               m.exponent_2_20.standard_error,
-               m.exponent_theory_2_20});
+    t.add_row(detail::run_cells(m.method, m.point,
+                                {m.T,
+                                 m.xi_perp.value,
+                                 m.xi_perp.standard_error,
+                                 m.xi_perp_theory,
+                                 m.xi_par.value,
+                                 m.xi_par.standard_error,
+                                 m.xi_par_theory_fit,
+                                 m.xi_par_theory,
+                                 m.k_min,
+                                 m.s_perp_ratio_kmin.value,
+                                 m.s_perp_ratio_kmin.standard_error,
+                                 m.s_par_ratio_kmin.value,
+                                 m.s_par_ratio_kmin.standard_error,
+                                 m.slope_r5.value,
+                                 m.slope_r5.standard_error,
+                                 m.slope_theory_r5,
+                                 m.slope_r15.value,
+                                 m.slope_r15.standard_error,
+                                 m.slope_theory_r15,
+                                 m.sf_seconds,
+                                 m.run_seconds,
+                                 m.s_perp_tau_kmin,
+                                 m.se_resolved_kmin ? 1.0 : 0.0,
+                                 m.exponent_2_10.value,
+                                 m.exponent_2_10.standard_error,
+                                 m.exponent_theory_2_10,
+                                 m.exponent_2_20.value,
+                                 m.exponent_2_20.standard_error,
+                                 m.exponent_theory_2_20}));
   return t;
 }
 
