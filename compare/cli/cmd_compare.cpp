@@ -122,13 +122,6 @@ compare::Cell rounded(double x, int digits) {
   return std::round(x * scale) / scale;
 }
 
-const compare::MethodResult* find_result(const std::vector<compare::MethodResult>& rs, compare::Method m,
-                                         std::size_t index) {
-  for (const auto& r : rs)
-    if (r.method == m && r.point.index == index && !r.failed) return &r;
-  return nullptr;
-}
-
 // e, nu, a2 of each method ± SE, MD - DSMC in SEs, nu_coll(MD)/Enskog and
 // the wall seconds of all the point's tasks: the numbers of comparison_table
 // (result_tables.cpp), rounded for reading.
@@ -151,19 +144,19 @@ compare::Table summary_table(const compare::Scene& s, const std::vector<compare:
     for (const auto& r : results)
       if (r.point.index == p.index) seconds += r.seconds;
     for (Method m : s.methods) {
-      const compare::MethodResult* r = find_result(results, m, p.index);
+      const compare::MethodResult* r = compare::find_finished(results, m, p.index);
       row.push_back(r ? milli_pm(r->a.at(0)) : std::string("–"));
     }
     if (md_dsmc) {
-      const auto *a = find_result(results, Method::Md, p.index),
-                 *b = find_result(results, Method::DsmcHs, p.index);
+      const auto *a = compare::find_finished(results, Method::Md, p.index),
+                 *b = compare::find_finished(results, Method::DsmcHs, p.index);
       const double nse = a && b ? (a->a.at(0).value - b->a.at(0).value) /
                                       std::hypot(a->a.at(0).standard_error, b->a.at(0).standard_error)
                                 : std::nan("");
       row.push_back(rounded(nse, 3));
     }
     if (s.has(Method::Md)) {
-      const compare::MethodResult* r = find_result(results, Method::Md, p.index);
+      const compare::MethodResult* r = compare::find_finished(results, Method::Md, p.index);
       row.push_back(rounded(r ? r->collision_frequency.value / r->enskog_frequency : std::nan(""), 4));
     }
     row.push_back(rounded(seconds, 3));

@@ -32,13 +32,8 @@ inline std::string pm(const compare::Estimate& e) {
   return fmt(e.value) + " ± " + fmt(e.standard_error, 2);
 }
 
-/// The result of method m at point index i, or nullptr.
-inline const compare::MethodResult* find(const std::vector<compare::MethodResult>& rs, compare::Method m,
-                                         std::size_t i) {
-  for (const auto& r : rs)
-    if (r.method == m && r.point.index == i) return &r;
-  return nullptr;
-}
+/// The result of method m at point index i, or nullptr (failed ones too).
+using compare::find_result;
 
 /// The figures of a part drawn by compare::render_figures: their names, and
 /// the directory of the PNGs relative to report.md (e.g. "fig-a2-vs-e/figures").

@@ -69,15 +69,15 @@ std::string a2_table(const compare::Scene& s, const std::vector<compare::MethodR
   md << "\n";
   for (const auto& p : compare::scene_points(s)) {
     md << "| " << fmt(p.e) << " | " << fmt(p.nu) << " | " << fmt(theory::a2_hard_spheres(3, p.e)) << " | ";
-    const auto* th = find(rs, Method::TheoryHs, p.index);
+    const auto* th = find_result(rs, Method::TheoryHs, p.index);
     md << (th ? fmt(th->a.at(0).value) : "–") << " |";
     for (Method m : s.methods) {
       if (m == Method::TheoryHs || m == Method::TheoryMm) continue;
-      const auto* r = find(rs, m, p.index);
+      const auto* r = find_result(rs, m, p.index);
       md << " " << (r ? pm(r->a.at(0)) : "–") << " |";
     }
     if (md_dsmc) {
-      const auto *a = find(rs, Method::Md, p.index), *b = find(rs, Method::DsmcHs, p.index);
+      const auto *a = find_result(rs, Method::Md, p.index), *b = find_result(rs, Method::DsmcHs, p.index);
       if (a && b) {
         const double nse =
             (a->a[0].value - b->a[0].value) / std::hypot(a->a[0].standard_error, b->a[0].standard_error);
@@ -89,7 +89,7 @@ std::string a2_table(const compare::Scene& s, const std::vector<compare::MethodR
       }
     }
     if (s.has(Method::Md)) {
-      const auto* r = find(rs, Method::Md, p.index);
+      const auto* r = find_result(rs, Method::Md, p.index);
       md << " " << (r ? fmt(r->collision_frequency.value / r->enskog_frequency) : "–") << " |";
     }
     md << "\n";
@@ -127,7 +127,7 @@ std::string contact_table(const compare::Scene& s, const std::vector<compare::Me
         "|\n"
         "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& p : compare::scene_points(s)) {
-    const auto* r = find(rs, Method::Md, p.index);
+    const auto* r = find_result(rs, Method::Md, p.index);
     if (!r || !r->chaos.measured) continue;
     const auto& c = r->chaos;
     ++n.pre_measured;
@@ -299,7 +299,7 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
     double share = 0;
     for (const auto& p : compare::scene_points(s)) {
       const compare::Decomposition d = compare::decompose(s, p, *run.results, *run.inputs);
-      const auto* r = find(*run.results, Method::Md, p.index);
+      const auto* r = find_result(*run.results, Method::Md, p.index);
       md << "| " << compare::md_kick_scheme(s) << " | " << fmt(p.e) << " | " << fmt(p.nu) << " | "
          << (r && !r->failed ? std::to_string(r->particles) : "–") << " | " << pmx(d.md_minus_theory) << " | "
          << pmx(d.chaos) << " | " << pmx(d.forcing_bias) << " | " << fmt(d.forcing_bias_theory, 3) << " | "

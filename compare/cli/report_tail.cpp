@@ -190,7 +190,7 @@ std::string md_minus_dsmc(const compare::Scene& s, const std::vector<compare::Me
   int windows = 0, beyond_b = 0, beyond_A = 0;
   std::ostringstream per_point;
   for (const auto& p : compare::scene_points(s)) {
-    const auto *a = find(rs, Method::Md, p.index), *b = find(rs, Method::DsmcHs, p.index);
+    const auto *a = find_result(rs, Method::Md, p.index), *b = find_result(rs, Method::DsmcHs, p.index);
     if (!a || !b || !a->tail.measured || !b->tail.measured) continue;
     const TailContrast c = tail_contrast(*a, *b);
     windows += c.windows, beyond_b += c.beyond_b, beyond_A += c.beyond_A;
@@ -227,13 +227,14 @@ std::string tail_across_section(const compare::Scene& md_scene,
   std::ostringstream md, rows;
   int compared = 0, beyond = 0;
   for (const auto& p : compare::scene_points(md_scene)) {
-    const auto* a = find(md_rs, Method::Md, p.index);
+    const auto* a = find_result(md_rs, Method::Md, p.index);
     if (!a || a->failed || !a->tail.measured) continue;
     // The homogeneous Enskog-Boltzmann f(c) does not depend on nu: DSMC at the same e.
     const compare::MethodResult* b = nullptr;
     for (const auto& q : compare::scene_points(dsmc_scene))
       if (q.e == p.e && !b)
-        if (const auto* r = find(dsmc_rs, Method::DsmcHs, q.index); r && !r->failed && r->tail.measured)
+        if (const auto* r = find_result(dsmc_rs, Method::DsmcHs, q.index);
+            r && !r->failed && r->tail.measured)
           b = r;
     if (!b) continue;
     const TailContrast c = tail_contrast(*a, *b);

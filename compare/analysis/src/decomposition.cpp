@@ -2,6 +2,7 @@
 // finite size and molecular chaos (docs/physics.md, "Decomposition of
 // MD - theory"; compare/include/granular/compare/analysis/decomposition.hpp).
 #include "granular/compare/analysis/decomposition.hpp"
+#include "granular/compare/analysis/tables.hpp"
 #include "granular/compare/harness/runner.hpp"
 
 #include <cmath>
@@ -21,16 +22,10 @@ namespace {
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 const Estimate none{nan, nan, 0};
 
-const MethodResult* find(const std::vector<MethodResult>& rs, Method m, std::size_t index) {
-  for (const auto& r : rs)
-    if (r.method == m && r.point.index == index && !r.failed) return &r;
-  return nullptr;
-}
-
 // a2 of a method at a point; NaN when the scene does not run it or it has no result.
 Estimate a2_of(const Scene& s, const std::vector<MethodResult>& rs, Method m, std::size_t index) {
   if (!s.has(m)) return none;
-  const MethodResult* r = find(rs, m, index);
+  const MethodResult* r = find_finished(rs, m, index);
   return r && !r->a.empty() ? r->a.front() : none;
 }
 
@@ -114,7 +109,7 @@ Decomposition decompose(const Scene& s, const Point& p, const std::vector<Method
   d.forcing_bias_theory = it == in.forcing_bias_theory.end() ? nan : it->second;
   d.chaos = difference(md, matched);
   d.finite_size = d.chaos_inf = none;
-  const MethodResult* r = s.has(Method::Md) ? find(results, Method::Md, p.index) : nullptr;
+  const MethodResult* r = s.has(Method::Md) ? find_finished(results, Method::Md, p.index) : nullptr;
   if (r) {
     const FiniteSizeFit* fit =
         match_finite_size(in.finite_size, p.e, p.nu, md_kick_scheme(s), s.md.kick_ratio, r->particles);
@@ -185,7 +180,7 @@ Table decomposition_table(const Scene& s, const std::vector<MethodResult>& resul
                             {"finite_size", "", "md(N) - md(inf)"},
                             {"chaos(N=inf)", "", "chaos - finite_size"}});
   for (const auto& p : scene_points(s)) {
-    if (s.methods.empty() || !find(results, s.methods.front(), p.index)) {
+    if (s.methods.empty() || !find_finished(results, s.methods.front(), p.index)) {
       // Not in this shard (no result of any method at this point): left out.
       bool any = false;
       for (const auto& r : results) any = any || r.point.index == p.index;

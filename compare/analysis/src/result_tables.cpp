@@ -34,15 +34,20 @@ std::string column_token(Method m) {
   return t;
 }
 
-const MethodResult* find(const std::vector<MethodResult>& rs, Method m, std::size_t index) {
-  for (const auto& r : rs)
+bool is_theory(Method m) { return m == Method::TheoryHs || m == Method::TheoryMm; }
+
+}  // namespace
+
+const MethodResult* find_result(const std::vector<MethodResult>& results, Method m, std::size_t index) {
+  for (const auto& r : results)
     if (r.method == m && r.point.index == index) return &r;
   return nullptr;
 }
 
-bool is_theory(Method m) { return m == Method::TheoryHs || m == Method::TheoryMm; }
-
-}  // namespace
+const MethodResult* find_finished(const std::vector<MethodResult>& results, Method m, std::size_t index) {
+  const MethodResult* r = find_result(results, m, index);
+  return r && !r->failed ? r : nullptr;
+}
 
 Table comparison_table(const Scene& s, const std::vector<MethodResult>& results) {
   return comparison_table(s, results, DecompositionInputs{});
@@ -98,10 +103,11 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results,
   Table t("comparison", cols);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const auto& p : scene_points(s)) {
-    if (s.methods.empty() || !find(results, s.methods.front(), p.index)) continue;  // not in this shard
+    if (s.methods.empty() || !find_result(results, s.methods.front(), p.index))
+      continue;  // not in this shard
     std::vector<Cell> row = {p.e, p.nu};
     auto a2 = [&](Method m) {
-      const MethodResult* r = find(results, m, p.index);
+      const MethodResult* r = find_result(results, m, p.index);
       return r ? r->a.at(0) : Estimate{nan, nan, 0};
     };
     for (Method m : s.methods) {
@@ -131,7 +137,7 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results,
     if (s.has(Method::DsmcMm) && s.has(Method::TheoryMm))
       row.push_back(a2(Method::DsmcMm).value - a2(Method::TheoryMm).value);
     if (s.has(Method::Md)) {
-      const MethodResult* r = find(results, Method::Md, p.index);
+      const MethodResult* r = find_result(results, Method::Md, p.index);
       row.push_back(r ? r->collision_frequency.value / r->enskog_frequency : nan);
       if (chaos) {
         const bool ok = r && r->chaos.measured;
@@ -146,7 +152,7 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results,
       }
     }
     for (Method m : s.methods) {
-      const MethodResult* r = find(results, m, p.index);
+      const MethodResult* r = find_result(results, m, p.index);
       row.push_back(r ? r->seconds : nan);
     }
     t.add_row(std::move(row));

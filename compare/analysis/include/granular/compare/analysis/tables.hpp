@@ -12,6 +12,13 @@ namespace granular::compare {
 
 struct DecompositionInputs;  // decomposition.hpp
 
+/// The result of method `m` at point `index`, or nullptr: the one look-up of
+/// the tables, the decomposition and the reports. find_result also finds a
+/// failed task's placeholder (NaN values), so that its row is there;
+/// find_finished skips it, for what is computed from the values.
+const MethodResult* find_result(const std::vector<MethodResult>& results, Method m, std::size_t index);
+const MethodResult* find_finished(const std::vector<MethodResult>& results, Method m, std::size_t index);
+
 /// The comparison table: one row per (e, nu). With a decomposition
 /// (decomposition.hpp: md and theory-hs in the scene) its columns too, with
 /// the finite-size fits and the discrete-forcing theory of `in`; without
