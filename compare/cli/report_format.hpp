@@ -25,12 +25,19 @@ inline std::string fmt(double x, int prec = 4) {
   return os.str();
 }
 
+/// "value ± SE": the value to `prec` significant digits, the SE to 2, in
+/// every section alike (either one "–" when not finite).
+inline std::string pm(double value, double se, int prec) { return fmt(value, prec) + " ± " + fmt(se, 2); }
+
 /// "value ± SE" (the SE to 2 digits), the value alone without an SE.
 inline std::string pm(const compare::Estimate& e) {
   if (!std::isfinite(e.value)) return "–";
   if (!(e.standard_error > 0)) return fmt(e.value);
-  return fmt(e.value) + " ± " + fmt(e.standard_error, 2);
+  return pm(e.value, e.standard_error, 4);
 }
+
+/// The interval "lo–hi" of a fit (c or r), each end to 3 significant digits.
+inline std::string span(double lo, double hi) { return fmt(lo, 3) + "–" + fmt(hi, 3); }
 
 /// The result of method m at point index i, or nullptr (failed ones too).
 using compare::find_result;

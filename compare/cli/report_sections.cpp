@@ -136,8 +136,8 @@ std::string contact_table(const compare::Scene& s, const std::vector<compare::Me
         3 * std::hypot(c.mean_normal_speed.standard_error, c.mean_normal_speed_reference.standard_error))
       ++n.slow;
     md << "| " << fmt(p.e) << " | " << fmt(p.nu) << " | " << pm(c.pre_first_shell) << " | "
-       << pm(c.pre_contact) << " | " << pm(c.post_contact) << " | " << fmt(c.decay_exponent, 3) << " ± "
-       << fmt(c.decay_exponent_se, 2) << " (" << fmt(c.fit_from, 3) << "–" << fmt(c.fit_to, 3) << ") | "
+       << pm(c.pre_contact) << " | " << pm(c.post_contact) << " | "
+       << pm(c.decay_exponent, c.decay_exponent_se, 3) << " (" << span(c.fit_from, c.fit_to) << ") | "
        << fmt(c.g_contact.value / c.chi) << " | " << pm(c.mean_normal_speed) << " | "
        << pm(c.mean_normal_speed_reference) << " | " << fmt(c.mean_normal_speed_chaos, 4) << " |\n";
   }
@@ -203,7 +203,7 @@ std::string contrast_section(const DecompositionRun& a, const DecompositionRun& 
         const double r = c.md.value / c.dsmc.value;
         const double se =
             std::abs(r) * std::hypot(c.md.standard_error / c.md.value, c.dsmc.standard_error / c.dsmc.value);
-        ratio = fmt(r, 3) + " ± " + fmt(se, 2);
+        ratio = pm(r, se, 3);
       }
       md << "| " << fmt(pa.e) << " | " << fmt(pa.nu) << " | " << pm(c.md) << " | " << pm(c.dsmc) << " | "
          << pm(c.excess) << " | " << fmt(z, 3) << " | " << ratio << " |\n";
@@ -286,8 +286,7 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
         "chaos at N = ∞ |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto pmx = [](const compare::Estimate& x) {
     return std::isfinite(x.value)
-               ? (std::isfinite(x.standard_error) ? fmt(x.value, 3) + " ± " + fmt(x.standard_error, 2)
-                                                  : fmt(x.value, 3))
+               ? (std::isfinite(x.standard_error) ? pm(x.value, x.standard_error, 3) : fmt(x.value, 3))
                : std::string("–");
   };
   int sonine_small = 0, points = 0, fs_measured = 0, md_points = 0;

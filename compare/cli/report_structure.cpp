@@ -21,7 +21,7 @@ constexpr double resolved_z = 2.0;
 
 std::string range(double lo, double hi) {
   if (!(lo <= hi)) return "–";
-  return fmt(lo, 3) + "–" + fmt(hi, 3);
+  return span(lo, hi);
 }
 
 }  // namespace
@@ -76,9 +76,8 @@ std::string structure_factor_section(const std::vector<compare::MethodResult>& r
         ++agree;
       else
         misfits << (compared - agree > 1 ? "; " : "") << "e = " << fmt(m.point.e)
-                << ", nu = " << fmt(m.point.nu) << ": δ(MD) = " << fmt(a.value - 1, 3) << " ± "
-                << fmt(a.standard_error, 2) << " against " << fmt(m.exponent_theory_2_20 - 1, 3) << " ("
-                << fmt(z, 2) << " SE)";
+                << ", nu = " << fmt(m.point.nu) << ": δ(MD) = " << pm(a.value - 1, a.standard_error, 3)
+                << " against " << fmt(m.exponent_theory_2_20 - 1, 3) << " (" << fmt(z, 2) << " SE)";
     }
   }
   md << "\n**Renormalisation at the smallest k.** Mode coupling predicts S⊥(k → 0) above the mean-field "

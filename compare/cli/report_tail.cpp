@@ -62,10 +62,10 @@ std::string fits_table(const compare::Scene& s, const std::vector<compare::Metho
       const compare::TailFit &f = *w.free, &g = *w.asym;
       md << "| " << compare::method_name(r.method) << " | " << fmt(r.point.e) << " | " << fmt(r.point.nu)
          << " | " << fmt(static_cast<double>(total.total()), 3) << " | " << fmt(reach, 3) << " | "
-         << fmt(f.c_min, 3) << "–" << fmt(f.c_max, 3) << " | " << fmt(static_cast<double>(f.samples), 3)
-         << " | " << fmt(f.b, 4) << " ± " << fmt(f.b_se, 2) << " | " << fmt((f.b - 1.5) / f.b_se, 2) << " | "
-         << fmt(f.A, 4) << " ± " << fmt(f.A_se, 2) << " | " << fmt(g.A, 5) << " ± " << fmt(g.A_se, 2) << " | "
-         << fmt(A_inf, 5) << " | " << fmt(100 * (g.A / A_inf - 1), 2) << " % |\n";
+         << span(f.c_min, f.c_max) << " | " << fmt(static_cast<double>(f.samples), 3) << " | "
+         << pm(f.b, f.b_se, 4) << " | " << fmt((f.b - 1.5) / f.b_se, 2) << " | " << pm(f.A, f.A_se, 4)
+         << " | " << pm(g.A, g.A_se, 5) << " | " << fmt(A_inf, 5) << " | " << fmt(100 * (g.A / A_inf - 1), 2)
+         << " % |\n";
     }
     deepest.push_back(d);
   }
@@ -110,9 +110,7 @@ std::string crossover_table(const compare::Scene& s, const std::vector<Deepest>&
            : !local.empty()                            ? "not reached (c ≤ " + fmt(local.back().c, 3) + ")"
                                                        : "–")
        << " | "
-       << (std::isfinite(deepest)
-               ? fmt(deepest, 4) + " ± " + fmt(deepest_se, 2) + " (c = " + fmt(deepest_c, 3) + ")"
-               : "–")
+       << (std::isfinite(deepest) ? pm(deepest, deepest_se, 4) + " (c = " + fmt(deepest_c, 3) + ")" : "–")
        << " | " << fmt(A_inf * A_inf, 3) << " |\n";
     if (r.method == Method::DsmcHs || (r.method == Method::Md && !s.has(Method::DsmcHs))) {
       crossover << "e = " << fmt(r.point.e) << " (" << compare::method_name(r.method) << "): ";
@@ -125,8 +123,8 @@ std::string crossover_table(const compare::Scene& s, const std::vector<Deepest>&
         crossover << "b(c) is below 1.75 from the first c";
       if (std::isfinite(deepest))
         crossover << "; at c = " << fmt(deepest_c, 3)
-                  << " (the largest c resolved) b(c) = " << fmt(deepest, 4) << " ± " << fmt(deepest_se, 2)
-                  << " (" << (std::abs(deepest - 1.5) <= 2 * deepest_se ? "within" : "not within")
+                  << " (the largest c resolved) b(c) = " << pm(deepest, deepest_se, 4) << " ("
+                  << (std::abs(deepest - 1.5) <= 2 * deepest_se ? "within" : "not within")
                   << " 2 SE of 3/2); A_∞² = " << fmt(A_inf * A_inf, 3) << ". ";
     }
   }
@@ -149,12 +147,10 @@ std::string run_verdicts(const std::vector<Deepest>& runs) {
     }
     const compare::TailFit &f = *d.w->free, &g = *d.w->asym;
     const double A_inf = theory::tail_amplitude(r.point.e), nse = (f.b - 1.5) / f.b_se;
-    md << "in " << fmt(f.c_min, 3) << "–" << fmt(f.c_max, 3) << " b = " << fmt(f.b, 4) << " ± "
-       << fmt(f.b_se, 2) << ", " << fmt(nse, 2) << " SE from 3/2 ("
-       << (std::abs(nse) <= 2 ? "consistent with" : "not") << " 3/2 within 2 SE), A_asym = " << fmt(g.A, 5)
-       << " ± " << fmt(g.A_se, 2) << ", " << fmt(100 * (g.A / A_inf - 1), 2)
-       << " % from A_∞ = " << fmt(A_inf, 5) << " (free A = " << fmt(f.A, 4) << " ± " << fmt(f.A_se, 2)
-       << "). ";
+    md << "in " << span(f.c_min, f.c_max) << " b = " << pm(f.b, f.b_se, 4) << ", " << fmt(nse, 2)
+       << " SE from 3/2 (" << (std::abs(nse) <= 2 ? "consistent with" : "not")
+       << " 3/2 within 2 SE), A_asym = " << pm(g.A, g.A_se, 5) << ", " << fmt(100 * (g.A / A_inf - 1), 2)
+       << " % from A_∞ = " << fmt(A_inf, 5) << " (free A = " << pm(f.A, f.A_se, 4) << "). ";
   }
   return md.str();
 }
@@ -195,7 +191,7 @@ std::string md_minus_dsmc(const compare::Scene& s, const std::vector<compare::Me
     const TailContrast c = tail_contrast(*a, *b);
     windows += c.windows, beyond_b += c.beyond_b, beyond_A += c.beyond_A;
     if (!c.md) continue;
-    per_point << "e = " << fmt(p.e) << " in " << fmt(c.md->free->c_min, 3) << "–" << fmt(c.md->free->c_max, 3)
+    per_point << "e = " << fmt(p.e) << " in " << span(c.md->free->c_min, c.md->free->c_max)
               << ": Δb = " << fmt(c.md->free->b - c.dsmc->free->b, 3) << " (" << fmt(c.nb(), 2)
               << " SE), ΔA_asym = " << fmt(c.md->asym->A - c.dsmc->asym->A, 3) << " (" << fmt(c.nA(), 2)
               << " SE); ";
@@ -242,11 +238,10 @@ std::string tail_across_section(const compare::Scene& md_scene,
     ++compared;
     if (std::abs(c.nA()) > 3) ++beyond;
     rows << "| " << fmt(p.e) << " | " << fmt(p.nu) << " | " << a->particles << " | "
-         << fmt(c.md->free->c_min, 3) << "–" << fmt(c.md->free->c_max, 3) << " | " << fmt(c.md->asym->A, 5)
-         << " ± " << fmt(c.md->asym->A_se, 2) << " | " << fmt(c.dsmc->asym->A, 5) << " ± "
-         << fmt(c.dsmc->asym->A_se, 2) << " | " << fmt(c.md->asym->A - c.dsmc->asym->A, 3) << " ("
-         << fmt(c.nA(), 3) << " SE) | " << fmt(c.md->free->b - c.dsmc->free->b, 3) << " (" << fmt(c.nb(), 2)
-         << " SE) |\n";
+         << span(c.md->free->c_min, c.md->free->c_max) << " | " << pm(c.md->asym->A, c.md->asym->A_se, 5)
+         << " | " << pm(c.dsmc->asym->A, c.dsmc->asym->A_se, 5) << " | "
+         << fmt(c.md->asym->A - c.dsmc->asym->A, 3) << " (" << fmt(c.nA(), 3) << " SE) | "
+         << fmt(c.md->free->b - c.dsmc->free->b, 3) << " (" << fmt(c.nb(), 2) << " SE) |\n";
   }
   if (compared == 0) return "";
   md << "### The MD tail of `" << md_scene.name << "` against the DSMC of `" << dsmc_scene.name << "`\n\n"
