@@ -122,6 +122,12 @@ compare::Cell rounded(double x, int digits) {
   return std::round(x * scale) / scale;
 }
 
+// Whether any task of point `index` is among the results: a shard's tables
+// show only its own points.
+bool has_point(const std::vector<compare::MethodResult>& results, std::size_t index) {
+  return std::any_of(results.begin(), results.end(), [&](const auto& r) { return r.point.index == index; });
+}
+
 // e, nu, a2 of each method ± SE, MD - DSMC in SEs, nu_coll(MD)/Enskog and
 // the wall seconds of all the point's tasks: the numbers of comparison_table
 // (result_tables.cpp), rounded for reading.
@@ -136,9 +142,7 @@ compare::Table summary_table(const compare::Scene& s, const std::vector<compare:
   cols.push_back({"seconds", "s", ""});
   compare::Table t("comparison", cols);
   for (const auto& p : compare::scene_points(s)) {
-    bool any = false;
-    for (const auto& r : results) any = any || r.point.index == p.index;
-    if (!any) continue;  // not in this shard
+    if (!has_point(results, p.index)) continue;  // not in this shard
     std::vector<compare::Cell> row = {p.e, p.nu};
     double seconds = 0;
     for (const auto& r : results)
@@ -179,9 +183,7 @@ compare::Table decomposition_summary(const compare::Scene& s,
                                      {"finite_size", "1e-3", ""},
                                      {"chaos(N=inf)", "1e-3", ""}});
   for (const auto& p : compare::scene_points(s)) {
-    bool any = false;
-    for (const auto& r : results) any = any || r.point.index == p.index;
-    if (!any) continue;  // not in this shard
+    if (!has_point(results, p.index)) continue;  // not in this shard
     const compare::Decomposition d = compare::decompose(s, p, results, in);
     char th[32] = "–";
     if (std::isfinite(d.forcing_bias_theory))
