@@ -6,7 +6,7 @@ comment lines naming the command and the machine), combines the seeds of each (e
 inverse-variance weights (the SE widened by the Birge ratio when the seeds disagree), and per (e, nu) point fits a2(N) = a2_inf + slope * x(N) by weighted
 least squares on a2 +- SE, with x = 1/N and with x = 1/L (L = (N pi / (6 nu))^(1/3), the box side
 in sigma). SEs and the covariance are those of the weights, (X^T W X)^-1, not rescaled by chi2
-(the per-size SEs come from independent batches, compare/batch_means.hpp); chi2/dof says whether
+(the per-size SEs come from independent batches, granular/compare/stats/batch_means.hpp); chi2/dof says whether
 the model is consistent with them. Writes
   --csv  the fits in the format of data/finite_size.csv (data/README.md): one row per point,
          the model of the smaller chi2 (equal dof);

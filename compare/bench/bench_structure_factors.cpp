@@ -1,4 +1,4 @@
-// Benchmark: cost of the structure factors (compare/structure_factors.hpp) on
+// Benchmark: cost of the structure factors (granular/compare/stats/structure_factors.hpp) on
 // one snapshot of the reference size (N = 477,500 by default, L = 105.3 sigma,
 // k from 2 pi/L to 2 pi/sigma on the 13 lattice rays). Positions are uniform:
 // the cost depends only on N and the number of wavevectors. Prints seconds per

@@ -97,8 +97,8 @@ bool parse_dsmc_options(const std::vector<std::string>& args, std::ostream& out,
       "a2..a5 (projection estimator, each snapshot scaled with its own temperature) with standard errors\n"
       "of the mean over batches of snapshots. Units: sigma = m = 1; times in the unit fixed by F.\n"
       "Exit code 3: no steady state (T changes by more than 10 % over the snapshots, a least-squares\n"
-      "trend beyond its standard error; compare/steady_state.hpp); 130: interrupted (SIGINT/SIGTERM: the\n"
-      "run stops within ~N/8 collision candidates and prints no result).\n"
+      "trend beyond its standard error; granular/compare/stats/steady_state.hpp); 130: interrupted\n"
+      "(SIGINT/SIGTERM: the run stops within ~N/8 collision candidates and prints no result).\n"
       "Defaults are shown as (=value).\n\noptions");
   desc.add_options()("help,h", "print this help and exit")(
       "e", po::value(&o.e_text)->default_value("0.5")->value_name("E"),

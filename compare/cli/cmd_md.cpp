@@ -54,7 +54,8 @@ constexpr int max_order = 5;
 struct Progress {
   int phase = 0;  // 0 transient, 1 sampling
   double t0 = 0, dt = 0;
-  double step = 0;  // kick step for the snapshot offsets (compare/snapshot_phase.hpp); 0: none
+  double step =
+      0;  // kick step for the snapshot offsets (granular/compare/harness/snapshot_phase.hpp); 0: none
   // The coarse transient (--transient-kick-ratio; 0: none), the run's own
   // kick ratio and the settle [collision times], kept for a resume.
   double coarse_ratio = 0, sampling_ratio = 0, settle = 0;
@@ -139,13 +140,13 @@ bool parse_md_options(const std::vector<std::string>& args, std::ostream& out, M
       "over dt). After a transient, S snapshots are taken X mean collision times apart; T,\n"
       "nu_coll, the virial pressure and a2..a5 (projection estimator, each snapshot's own T) are\n"
       "averaged over snapshots, with standard errors of the mean (_se) from batches of snapshots\n"
-      "long enough to be independent (automated blocking, compare/batch_means.hpp).\n"
+      "long enough to be independent (automated blocking, granular/compare/stats/batch_means.hpp).\n"
       "Units: sigma = m = 1, t the time unit of F. Defaults are shown as (=value).\n"
       "Exit code 3: stopped early with --checkpoint (SIGINT/SIGTERM or --max-collisions), checkpoint\n"
       "written; 130: SIGINT/SIGTERM without --checkpoint (nothing printed, nothing kept);\n"
       "--resume takes every engine parameter from the checkpoint. Exit code 3 also: no steady state\n"
       "(T changes by more than 10 % over the snapshots, a least-squares trend beyond its standard\n"
-      "error; compare/steady_state.hpp; nothing printed).\n\noptions");
+      "error; granular/compare/stats/steady_state.hpp; nothing printed).\n\noptions");
   desc.add_options()("help,h", "print this help and exit")(
       "e", po::value(&o.e)->default_value(0.9)->value_name("E"),
       "normal coefficient of restitution [1], in [0, 1]")(

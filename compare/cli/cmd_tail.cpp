@@ -1,6 +1,6 @@
 // granular tail: the high-energy tail of the steady speed distribution from a
 // long DSMC run (dsmc/), accumulated per snapshot into a widening-bin
-// histogram (no samples stored), fitted in stated windows (compare/tail.hpp)
+// histogram (no samples stored), fitted in stated windows (granular/compare/stats/tail.hpp)
 // and set against the asymptotic theory (theory/tail.hpp).
 #include <charconv>
 #include <chrono>
@@ -223,7 +223,7 @@ TailRun run_tail(const dsmc::Params& p, double ratio, std::uint64_t batches) {
 }
 
 // One row per window: the free fit, the fit with b = 3/2 and theory's kappa
-// (the layout of the runner's tail_fit.csv, compare/tail.hpp).
+// (the layout of the runner's tail_fit.csv, granular/compare/stats/tail.hpp).
 compare::Table fit_table(const dsmc::Params& p, const compare::TailSampler& sampler,
                          const std::vector<compare::TailWindow>& windows, const theory::TailAsymptote& th) {
   compare::Table table("tail_fit", compare::tail_fit_columns());
@@ -266,7 +266,7 @@ int tail_command(const std::vector<std::string>& args, std::ostream& out) {
   const compare::Format format = compare::parse_format(a.format_text);
   const TailSetup setup = tail_setup(a);
   // Before the run: the files are replaced by a rename, which refuses a
-  // FIFO or a device and writes through a link (compare/io.hpp).
+  // FIFO or a device and writes through a link (granular/compare/base/io.hpp).
   if (!a.bins_path.empty()) compare::require_output_file(a.bins_path, "--bins");
   if (!a.local_path.empty()) compare::require_output_file(a.local_path, "--local");
   const dsmc::Params& p = setup.p;

@@ -65,7 +65,7 @@ struct DecompositionRun {
   const compare::DecompositionInputs* inputs;
 };
 /// MD - theory at each point of both protocols split into its causes
-/// (compare/decomposition.hpp), with the findings over all of them.
+/// (granular/compare/analysis/decomposition.hpp), with the findings over all of them.
 std::string decomposition_section(const std::vector<DecompositionRun>& runs,
                                   const std::string& finite_size_source);
 

@@ -1,6 +1,6 @@
 // The high-energy tail section of the `granular reproduce` report (issue 23;
 // docs/physics.md, "High-energy tail"): the fits of every run in every window
-// against theory (compare/tail.hpp, TailResult of the runner), the local
+// against theory (granular/compare/stats/tail.hpp, TailResult of the runner), the local
 // exponent b(c) for the crossover, MD - DSMC in combined SE, and a verdict
 // worded from these numbers; and MD's tail of one part (the reference boxes
 // of fig-correlations) against the DSMC of another (fig-distribution).

@@ -387,7 +387,7 @@ void bind_md(py::module_ m) {
       },
       py::arg("sim"),
       "The step between synchronous kick instants now [t]; 0 for pair kicks or no forcing "
-      "(compare/snapshot_phase.hpp).");
+      "(granular/compare/harness/snapshot_phase.hpp).");
   m.def("snapshot_time", &compare::snapshot_time, py::arg("t0"), py::arg("dt"), py::arg("k"), py::arg("step"),
         py::arg("seed"),
         "Time of the CLI's snapshot k >= 1: t0 + k dt plus a random fraction (a hash of seed and k) of "

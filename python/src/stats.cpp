@@ -101,7 +101,8 @@ void bind_sonine(py::module_& m) {
       py::arg("subtract_mean_velocity") = true,
       "Sonine statistics of one velocity sample (N, 3): T, <c^2k>, a1..aK by projection (keys a1..aK, "
       "as the CLI's columns) and by the moment recursion (aK_recursion). The sample's own T scales c "
-      "unless `temperature` is given (compare/sonine_stats.hpp). Raises ValueError for a non-finite "
+      "unless `temperature` is given (granular/compare/stats/sonine_stats.hpp). Raises ValueError for a "
+      "non-finite "
       "velocity, an own T that is zero or rounding noise (identical velocities), or a given temperature "
       "whose moments overflow.");
 
@@ -171,7 +172,7 @@ void bind_correlations(py::module_& m) {
   py::class_<compare::CorrelationAccumulator>(
       m, "Correlations",
       "<c1|| c2||>(r), the approaching/separating split below r_short and g(r) near contact, over "
-      "snapshots of positions and velocities (compare/correlations.hpp).")
+      "snapshots of positions and velocities (granular/compare/stats/correlations.hpp).")
       .def(py::init([](double box, double r_max, double shell, double r_short,
                        std::size_t reference_particles, std::uint64_t seed) {
              return compare::CorrelationAccumulator({.box = box,
@@ -230,7 +231,7 @@ void bind_batch_means(py::module_& m) {
       },
       py::arg("values"), py::arg("method") = "batch",
       "Mean and standard error of a time series of per-snapshot values, as the runner computes them "
-      "(compare/batch_means.hpp, BatchSeries).\n\n"
+      "(granular/compare/stats/batch_means.hpp, BatchSeries).\n\n"
       "method='batch' (default): batch means over batches of length batch_length, the smallest power of "
       "two >= 4 tau (tau the integrated autocorrelation time, Sokal's window), at most n/8; series of "
       "fewer than 16 values are taken as independent. Right for correlated series (snapshots closer "

@@ -1,5 +1,5 @@
-// The decomposition of MD - theory (compare/decomposition.hpp) and the reader
-// of the finite-size table (compare/finite_size.hpp), on synthetic inputs
+// The decomposition of MD - theory (granular/compare/analysis/decomposition.hpp) and the reader
+// of the finite-size table (granular/compare/analysis/finite_size.hpp), on synthetic inputs
 // whose answers are known by hand: differences, SEs in quadrature, the
 // identity, empty parts when a method or a fit is absent. No engine runs
 // (the discrete-forcing theory is called at a few points, milliseconds).

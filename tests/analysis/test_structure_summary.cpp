@@ -21,7 +21,7 @@ using namespace granular;
 
 namespace {
 
-constexpr double shell_width = 0.1053;  // the correlation shells of compare/src/run_md.cpp
+constexpr double shell_width = 0.1053;  // the correlation shells of compare/harness/src/run_md.cpp
 
 // An MD result at (e, nu) with N particles whose structure factors are
 // `ratio` times the theory and whose correlations are the box theory times

@@ -1,5 +1,5 @@
-// The runner's "tail" observable (compare/runner.hpp, TailResult): the fits it
-// stores are those of compare/tail.hpp on the histograms it stores, DSMC's
+// The runner's "tail" observable (granular/compare/harness/results.hpp, TailResult): the fits it
+// stores are those of granular/compare/stats/tail.hpp on the histograms it stores, DSMC's
 // tail-only snapshots (dsmc.tail_samples) leave the sampling's trajectory
 // unchanged, point files carry the tail exactly and files without one read
 // as "no tail", and the scene keys are validated.

@@ -175,7 +175,7 @@ TEST_CASE("report-only refuses a compare dir and report.md", "[cli][report][erro
 
 TEST_CASE("The chaos maps leave a right margin for the colour bar's label", "[cli][report][figures]") {
   // The label was cut off at the figure's right edge with the automatic
-  // margin (compare/src/figure_specs_chaos.cpp); the script sets one.
+  // margin (compare/figures/src/figure_specs_chaos.cpp); the script sets one.
   const fs::path dir = fresh_dir("chaos");
   const auto r = run_command(exe + " compare" + quick_small + " --set scene.methods=dsmc-hs,md --out " +
                              dir.string() + " --figures");

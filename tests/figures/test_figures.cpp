@@ -1,4 +1,4 @@
-// Figure scripts (compare/figures.hpp): what the generated gnuplot says, read
+// Figure scripts (granular/compare/figures/figures.hpp): what the generated gnuplot says, read
 // without running gnuplot, and the grown-bin merge of a correlation curve.
 #include <algorithm>
 #include <catch2/catch.hpp>

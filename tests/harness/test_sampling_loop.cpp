@@ -1,4 +1,4 @@
-// One test body for both engines through compare/sampling.hpp (the pattern
+// One test body for both engines through granular/compare/harness/sampling.hpp (the pattern
 // of OpenMM's tests/TestX.h): each engine is a small fixture that builds a
 // heated gas, runs its transient and gives the schedule; the shared
 // behaviour (steady T, zero momentum, snapshots where the schedule puts
@@ -156,7 +156,7 @@ TEMPLATE_TEST_CASE("sampling loop: the same behaviour from each engine", "[sampl
   REQUIRE(static_cast<int>(T.size()) == snapshots);
 
   SECTION("a steady temperature is reached") {
-    // compare/steady_state.hpp: no significant trend of T beyond 10 % over the run.
+    // granular/compare/stats/steady_state.hpp: no significant trend of T beyond 10 % over the run.
     const compare::DriftTest d = compare::drift_test(T, N);
     INFO(d.describe());
     CHECK_FALSE(d.drifting);

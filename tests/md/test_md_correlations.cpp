@@ -1,4 +1,4 @@
-// The correlation estimators of compare/correlations.hpp against a brute-force
+// The correlation estimators of granular/compare/stats/correlations.hpp against a brute-force
 // pair sum on a real MD snapshot with strong correlations (e = 0.1,
 // nu = 0.214, N = 5000, forced steady state), where an ideal gas cannot tell
 // a right estimator from a wrong one (every estimator gives 0 there).

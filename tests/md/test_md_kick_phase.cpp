@@ -1,5 +1,5 @@
 // Snapshots sample the phase of synchronous kicks uniformly
-// (compare/snapshot_phase.hpp; docs/physics.md, "What a snapshot sees").
+// (granular/compare/harness/snapshot_phase.hpp; docs/physics.md, "What a snapshot sees").
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <complex>

@@ -1,6 +1,6 @@
 // A change of the kick ratio mid-run (md::Simulation::set_kick_frequency_ratio)
 // and the coarse transient built on it (compare::TransientKicks,
-// compare/sampling.hpp).
+// granular/compare/harness/sampling.hpp).
 #include <unistd.h>
 #include <catch2/catch.hpp>
 #include <cmath>

@@ -1,4 +1,4 @@
-// The steady-state (drift) test of compare/steady_state.hpp: its false-alarm
+// The steady-state (drift) test of granular/compare/stats/steady_state.hpp: its false-alarm
 // rate on stationary series and its power on a heating one.
 #include <catch2/catch.hpp>
 #include <cmath>

@@ -1,4 +1,4 @@
-// Structure factors (compare/structure_factors.hpp): an ideal gas gives
+// Structure factors (granular/compare/stats/structure_factors.hpp): an ideal gas gives
 // S_nn = 1 and S_par = S_perp = T at every k; a planted transverse shear
 // wave is recovered at its k with its amplitude; the single-precision
 // recurrence agrees with a double-precision direct sum.

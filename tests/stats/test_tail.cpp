@@ -1,4 +1,4 @@
-// Tail statistics (compare/tail.hpp) on synthetic samples of known tails:
+// Tail statistics (granular/compare/stats/tail.hpp) on synthetic samples of known tails:
 // stretched exponentials f~ ~ c^kappa exp(-A c^b) drawn exactly (x = A c^b is
 // Gamma((3 + kappa)/b) distributed) and Maxwell-Boltzmann velocities scaled by
 // their own temperature. Fixed seeds; tolerances are 4 of the SEs the fit reports.

@@ -1,6 +1,6 @@
 // The decomposition of MD - theory into Sonine truncation, forcing bias,
 // finite size and molecular chaos (docs/physics.md, "Decomposition of
-// MD - theory"; compare/include/granular/compare/analysis/decomposition.hpp).
+// MD - theory"; compare/analysis/include/granular/compare/analysis/decomposition.hpp).
 #include "granular/compare/analysis/decomposition.hpp"
 #include "granular/compare/analysis/tables.hpp"
 #include "granular/compare/harness/runner.hpp"

@@ -1,6 +1,6 @@
 // The tables of a run built from its results: comparison (with the decomposition of
 // MD - theory), Sonine coefficients, distributions, correlations, collision speeds
-// (compare/tables.hpp).
+// (granular/compare/analysis/tables.hpp).
 #include <algorithm>
 #include <cmath>
 #include <filesystem>

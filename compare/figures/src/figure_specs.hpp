@@ -1,7 +1,7 @@
 #pragma once
-// What the figure families share (compare/src/figures.cpp and the
+// What the figure families share (compare/figures/src/figures.cpp and the
 // figure_specs_*.cpp files): the table reader, the gnuplot text helpers and
-// the Figure a family appends. Private to compare/src; the public side is
+// the Figure a family appends. Private to compare/figures/src; the public side is
 // granular/compare/figures/figures.hpp.
 #include <cstddef>
 #include <cstdlib>

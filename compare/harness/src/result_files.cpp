@@ -1,5 +1,5 @@
 // Result files: a task's MethodResult as JSON (point files, checksummed) and back,
-// and the scene as JSON for run.json (compare/runner.hpp).
+// and the scene as JSON for run.json (result_files.hpp).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>

@@ -1,5 +1,5 @@
 // DSMC adaptor: a scene point -> dsmc::Params, snapshots -> the shared
-// observables (compare/observables.hpp), exactly as for MD.
+// observables (granular/compare/stats/observables.hpp), exactly as for MD.
 #include <algorithm>
 #include <chrono>
 #include <cmath>

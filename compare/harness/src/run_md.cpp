@@ -1,5 +1,5 @@
 // MD adaptor: a scene point -> md::Params, snapshots -> the shared
-// observables (compare/observables.hpp), exactly as for DSMC.
+// observables (granular/compare/stats/observables.hpp), exactly as for DSMC.
 #include <chrono>
 #include <cmath>
 #include <optional>

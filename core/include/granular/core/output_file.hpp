@@ -1,7 +1,7 @@
 #pragma once
 // The file that an atomic write-by-rename (write a temporary, rename it onto
 // the target) may replace: shared by md's checkpoint writer and compare's
-// writer (compare/src/io.cpp), so that every output path (--out files,
+// writer (compare/base/src/io.cpp), so that every output path (--out files,
 // --xyz, --checkpoint, tail's --bins and --local) follows the same rule.
 //
 // A rename replaces whatever directory entry the target is: a symbolic link

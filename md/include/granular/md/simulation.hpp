@@ -117,7 +117,7 @@ class Simulation {
   Counters counters() const noexcept;
   double kick_interval() const noexcept;  ///< the mean kick interval in use [t]
   /// Changes the kick ratio R (Params::kick_frequency_ratio) from now on,
-  /// e.g. a coarse transient before fine sampling (compare/sampling.hpp,
+  /// e.g. a coarse transient before fine sampling (granular/compare/harness/sampling.hpp,
   /// TransientKicks). The automatic kick interval in use is scaled by
   /// R_old / R at once (the same collision-rate estimate), and every later
   /// re-estimate uses R; the kick already scheduled stays where it is

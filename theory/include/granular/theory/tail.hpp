@@ -30,7 +30,7 @@ double tail_amplitude(double e);
 /// Independent of a2 and of D. e in [0, 1].
 double tail_prefactor_exponent(double e);
 
-/// Leading tail of the scaled 3D density, for the fits of compare/tail.hpp:
+/// Leading tail of the scaled 3D density, for the fits of granular/compare/stats/tail.hpp:
 /// -ln f~ = A c^{3/2} - kappa ln c + const + O(c^{-1/2}).
 struct TailAsymptote {
   double e = 0;

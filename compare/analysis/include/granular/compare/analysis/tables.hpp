@@ -33,7 +33,7 @@ Table distribution_table(const Scene& s, const std::vector<MethodResult>& result
 /// Correlations per shell, one row per (method, e, nu, shell); empty unless measured.
 Table correlation_table(const Scene& s, const std::vector<MethodResult>& results);
 /// structure_factors.csv: MD shells with the fluctuating-hydrodynamics theory at
-/// the measured T and a2 (compare/src/structure_factor_tables.cpp).
+/// the measured T and a2 (compare/analysis/src/structure_factor_tables.cpp).
 Table structure_factor_table(const Scene& s, const std::vector<MethodResult>& results);
 /// correlation_theory.csv: <c1|| c2||>(r) and its local slope, MD and box theory.
 Table correlation_theory_table(const Scene& s, const std::vector<MethodResult>& results);

@@ -3,7 +3,7 @@
 // them: each figure has its script DIR/figures/NAME.gp, which reads the CSV
 // files of DIR (and, for the correlation figures, the grown-bin table
 // DIR/figures/correlation_bins.csv derived from them), and loads the one
-// style file DIR/figures/style.gp (compare/src/figure_style.gp), so every
+// style file DIR/figures/style.gp (compare/figures/src/figure_style.gp), so every
 // figure can be redrawn or restyled from the data with `gnuplot NAME.gp`.
 #include <cstddef>
 #include <map>

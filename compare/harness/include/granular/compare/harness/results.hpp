@@ -65,7 +65,7 @@ struct CorrelationRow {
   Estimate parallel, approaching, separating, g;
 };
 
-/// One shell of the structure factors (compare/structure_factors.hpp).
+/// One shell of the structure factors (granular/compare/stats/structure_factors.hpp).
 struct StructureFactorRow {
   double k = 0;  ///< [1/sigma]
   int vectors = 0;
@@ -74,7 +74,7 @@ struct StructureFactorRow {
   bool se_resolved = true;                       ///< StructureFactorShell::se_resolved
 };
 
-/// The high-energy tail of one run (scene observable "tail"; compare/tail.hpp):
+/// The high-energy tail of one run (scene observable "tail"; granular/compare/stats/tail.hpp):
 /// the batch histograms and the fits in the default windows. MD and DSMC feed
 /// it from every snapshot; DSMC adds the snapshots of dsmc.tail_samples.
 struct TailResult {

@@ -65,7 +65,7 @@ struct MdParams {
   double kick_ratio = 10.0;
   /// A coarse transient: kick ratio of the transient but for its last
   /// `transient_settle` collision times, which run at kick_ratio (0: off;
-  /// compare/sampling.hpp, TransientKicks).
+  /// granular/compare/harness/sampling.hpp, TransientKicks).
   double transient_kick_ratio = 0.0;
   double transient_settle = 20.0;      ///< [collision times]
   bool random_pairs = false;           ///< md.kick_scheme = pairs (else sync)
@@ -95,7 +95,7 @@ struct Scene {
 
 /// Snapshots each DSMC run takes for the tail histogram alone (dsmc.tail_samples):
 /// ceil((tail_samples - particles x snapshots) / particles), rounded up so that
-/// the snapshots in all are a multiple of tail_batches (compare/tail.hpp); 0 if
+/// the snapshots in all are a multiple of tail_batches (granular/compare/stats/tail.hpp); 0 if
 /// the sampling already holds as many samples or the scene does not want the tail.
 std::uint64_t dsmc_tail_snapshots(const Scene& s);
 

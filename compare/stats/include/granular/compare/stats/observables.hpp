@@ -22,7 +22,7 @@ class SnapshotObservables {
   /// (bin width 0.1) is accumulated too.
   SnapshotObservables(int max_order, bool distribution);
   void add(const VelocityView& v);
-  /// Accumulates the tail histogram too (compare/tail.hpp, binning tail_c0,
+  /// Accumulates the tail histogram too (granular/compare/stats/tail.hpp, binning tail_c0,
   /// tail_ratio, tail_c_max), over `snapshots` snapshots in all in
   /// tail_batch_count(snapshots) batches: those given to add() and add_tail_only().
   void enable_tail(std::size_t snapshots);

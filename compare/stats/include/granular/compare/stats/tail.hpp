@@ -136,7 +136,7 @@ std::vector<LocalExponent> local_exponents(std::span<const TailHistogram> batche
 
 // ---------------------------------------------------------------------------
 // The windowed fits shared by `granular tail` and the scene runner's "tail"
-// observable (compare/src/run_md.cpp, run_dsmc.cpp): one binning, one list of
+// observable (compare/harness/src/run_md.cpp, run_dsmc.cpp): one binning, one list of
 // windows, one table layout.
 // ---------------------------------------------------------------------------
 
