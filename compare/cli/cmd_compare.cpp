@@ -269,7 +269,7 @@ int compare_command(const std::vector<std::string>& args, std::ostream& out) {
       "point: a2 of each method with its standard error (of the mean over snapshots), MD - DSMC in\n"
       "standard errors, nu_coll(MD)/Enskog and the wall seconds of the point, in a table that fits 120\n"
       "columns. --wide (and --format csv|json, --out) give every column: MD - DSMC also in absolute\n"
-      "terms and in percent, DSMC - theory, the seconds per method and more (compare/README.md).\n"
+      "terms and in percent, DSMC - theory, the seconds per method and more (compare/analysis/README.md).\n"
       "SCENE is a built-in name (granular scenes) or an .ini file.\n"
       "Defaults are shown as (=value).\n\noptions");
   add_common(desc, o, false);
