@@ -122,11 +122,10 @@ compare::Cell rounded(double x, int digits) {
   return std::round(x * scale) / scale;
 }
 
-const compare::MethodResult* find_result(const std::vector<compare::MethodResult>& rs, compare::Method m,
-                                         std::size_t index) {
-  for (const auto& r : rs)
-    if (r.method == m && r.point.index == index && !r.failed) return &r;
-  return nullptr;
+// Whether any task of point `index` is among the results: a shard's tables
+// show only its own points.
+bool has_point(const std::vector<compare::MethodResult>& results, std::size_t index) {
+  return std::any_of(results.begin(), results.end(), [&](const auto& r) { return r.point.index == index; });
 }
 
 // e, nu, a2 of each method ± SE, MD - DSMC in SEs, nu_coll(MD)/Enskog and
@@ -143,27 +142,25 @@ compare::Table summary_table(const compare::Scene& s, const std::vector<compare:
   cols.push_back({"seconds", "s", ""});
   compare::Table t("comparison", cols);
   for (const auto& p : compare::scene_points(s)) {
-    bool any = false;
-    for (const auto& r : results) any = any || r.point.index == p.index;
-    if (!any) continue;  // not in this shard
+    if (!has_point(results, p.index)) continue;  // not in this shard
     std::vector<compare::Cell> row = {p.e, p.nu};
     double seconds = 0;
     for (const auto& r : results)
       if (r.point.index == p.index) seconds += r.seconds;
     for (Method m : s.methods) {
-      const compare::MethodResult* r = find_result(results, m, p.index);
+      const compare::MethodResult* r = compare::find_finished(results, m, p.index);
       row.push_back(r ? milli_pm(r->a.at(0)) : std::string("–"));
     }
     if (md_dsmc) {
-      const auto *a = find_result(results, Method::Md, p.index),
-                 *b = find_result(results, Method::DsmcHs, p.index);
+      const auto *a = compare::find_finished(results, Method::Md, p.index),
+                 *b = compare::find_finished(results, Method::DsmcHs, p.index);
       const double nse = a && b ? (a->a.at(0).value - b->a.at(0).value) /
                                       std::hypot(a->a.at(0).standard_error, b->a.at(0).standard_error)
                                 : std::nan("");
       row.push_back(rounded(nse, 3));
     }
     if (s.has(Method::Md)) {
-      const compare::MethodResult* r = find_result(results, Method::Md, p.index);
+      const compare::MethodResult* r = compare::find_finished(results, Method::Md, p.index);
       row.push_back(rounded(r ? r->collision_frequency.value / r->enskog_frequency : std::nan(""), 4));
     }
     row.push_back(rounded(seconds, 3));
@@ -186,9 +183,7 @@ compare::Table decomposition_summary(const compare::Scene& s,
                                      {"finite_size", "1e-3", ""},
                                      {"chaos(N=inf)", "1e-3", ""}});
   for (const auto& p : compare::scene_points(s)) {
-    bool any = false;
-    for (const auto& r : results) any = any || r.point.index == p.index;
-    if (!any) continue;  // not in this shard
+    if (!has_point(results, p.index)) continue;  // not in this shard
     const compare::Decomposition d = compare::decompose(s, p, results, in);
     char th[32] = "–";
     if (std::isfinite(d.forcing_bias_theory))
@@ -274,7 +269,7 @@ int compare_command(const std::vector<std::string>& args, std::ostream& out) {
       "point: a2 of each method with its standard error (of the mean over snapshots), MD - DSMC in\n"
       "standard errors, nu_coll(MD)/Enskog and the wall seconds of the point, in a table that fits 120\n"
       "columns. --wide (and --format csv|json, --out) give every column: MD - DSMC also in absolute\n"
-      "terms and in percent, DSMC - theory, the seconds per method and more (compare/README.md).\n"
+      "terms and in percent, DSMC - theory, the seconds per method and more (compare/analysis/README.md).\n"
       "SCENE is a built-in name (granular scenes) or an .ini file.\n"
       "Defaults are shown as (=value).\n\noptions");
   add_common(desc, o, false);

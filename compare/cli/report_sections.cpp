@@ -69,15 +69,15 @@ std::string a2_table(const compare::Scene& s, const std::vector<compare::MethodR
   md << "\n";
   for (const auto& p : compare::scene_points(s)) {
     md << "| " << fmt(p.e) << " | " << fmt(p.nu) << " | " << fmt(theory::a2_hard_spheres(3, p.e)) << " | ";
-    const auto* th = find(rs, Method::TheoryHs, p.index);
+    const auto* th = find_result(rs, Method::TheoryHs, p.index);
     md << (th ? fmt(th->a.at(0).value) : "–") << " |";
     for (Method m : s.methods) {
       if (m == Method::TheoryHs || m == Method::TheoryMm) continue;
-      const auto* r = find(rs, m, p.index);
+      const auto* r = find_result(rs, m, p.index);
       md << " " << (r ? pm(r->a.at(0)) : "–") << " |";
     }
     if (md_dsmc) {
-      const auto *a = find(rs, Method::Md, p.index), *b = find(rs, Method::DsmcHs, p.index);
+      const auto *a = find_result(rs, Method::Md, p.index), *b = find_result(rs, Method::DsmcHs, p.index);
       if (a && b) {
         const double nse =
             (a->a[0].value - b->a[0].value) / std::hypot(a->a[0].standard_error, b->a[0].standard_error);
@@ -89,7 +89,7 @@ std::string a2_table(const compare::Scene& s, const std::vector<compare::MethodR
       }
     }
     if (s.has(Method::Md)) {
-      const auto* r = find(rs, Method::Md, p.index);
+      const auto* r = find_result(rs, Method::Md, p.index);
       md << " " << (r ? fmt(r->collision_frequency.value / r->enskog_frequency) : "–") << " |";
     }
     md << "\n";
@@ -127,7 +127,7 @@ std::string contact_table(const compare::Scene& s, const std::vector<compare::Me
         "|\n"
         "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& p : compare::scene_points(s)) {
-    const auto* r = find(rs, Method::Md, p.index);
+    const auto* r = find_result(rs, Method::Md, p.index);
     if (!r || !r->chaos.measured) continue;
     const auto& c = r->chaos;
     ++n.pre_measured;
@@ -136,8 +136,8 @@ std::string contact_table(const compare::Scene& s, const std::vector<compare::Me
         3 * std::hypot(c.mean_normal_speed.standard_error, c.mean_normal_speed_reference.standard_error))
       ++n.slow;
     md << "| " << fmt(p.e) << " | " << fmt(p.nu) << " | " << pm(c.pre_first_shell) << " | "
-       << pm(c.pre_contact) << " | " << pm(c.post_contact) << " | " << fmt(c.decay_exponent, 3) << " ± "
-       << fmt(c.decay_exponent_se, 2) << " (" << fmt(c.fit_from, 3) << "–" << fmt(c.fit_to, 3) << ") | "
+       << pm(c.pre_contact) << " | " << pm(c.post_contact) << " | "
+       << pm(c.decay_exponent, c.decay_exponent_se, 3) << " (" << span(c.fit_from, c.fit_to) << ") | "
        << fmt(c.g_contact.value / c.chi) << " | " << pm(c.mean_normal_speed) << " | "
        << pm(c.mean_normal_speed_reference) << " | " << fmt(c.mean_normal_speed_chaos, 4) << " |\n";
   }
@@ -203,7 +203,7 @@ std::string contrast_section(const DecompositionRun& a, const DecompositionRun& 
         const double r = c.md.value / c.dsmc.value;
         const double se =
             std::abs(r) * std::hypot(c.md.standard_error / c.md.value, c.dsmc.standard_error / c.dsmc.value);
-        ratio = fmt(r, 3) + " ± " + fmt(se, 2);
+        ratio = pm(r, se, 3);
       }
       md << "| " << fmt(pa.e) << " | " << fmt(pa.nu) << " | " << pm(c.md) << " | " << pm(c.dsmc) << " | "
          << pm(c.excess) << " | " << fmt(z, 3) << " | " << ratio << " |\n";
@@ -286,8 +286,7 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
         "chaos at N = ∞ |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto pmx = [](const compare::Estimate& x) {
     return std::isfinite(x.value)
-               ? (std::isfinite(x.standard_error) ? fmt(x.value, 3) + " ± " + fmt(x.standard_error, 2)
-                                                  : fmt(x.value, 3))
+               ? (std::isfinite(x.standard_error) ? pm(x.value, x.standard_error, 3) : fmt(x.value, 3))
                : std::string("–");
   };
   int sonine_small = 0, points = 0, fs_measured = 0, md_points = 0;
@@ -299,7 +298,7 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
     double share = 0;
     for (const auto& p : compare::scene_points(s)) {
       const compare::Decomposition d = compare::decompose(s, p, *run.results, *run.inputs);
-      const auto* r = find(*run.results, Method::Md, p.index);
+      const auto* r = find_result(*run.results, Method::Md, p.index);
       md << "| " << compare::md_kick_scheme(s) << " | " << fmt(p.e) << " | " << fmt(p.nu) << " | "
          << (r && !r->failed ? std::to_string(r->particles) : "–") << " | " << pmx(d.md_minus_theory) << " | "
          << pmx(d.chaos) << " | " << pmx(d.forcing_bias) << " | " << fmt(d.forcing_bias_theory, 3) << " | "

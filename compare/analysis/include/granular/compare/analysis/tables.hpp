@@ -12,6 +12,13 @@ namespace granular::compare {
 
 struct DecompositionInputs;  // decomposition.hpp
 
+/// The result of method `m` at point `index`, or nullptr: the one look-up of
+/// the tables, the decomposition and the reports. find_result also finds a
+/// failed task's placeholder (NaN values), so that its row is there;
+/// find_finished skips it, for what is computed from the values.
+const MethodResult* find_result(const std::vector<MethodResult>& results, Method m, std::size_t index);
+const MethodResult* find_finished(const std::vector<MethodResult>& results, Method m, std::size_t index);
+
 /// The comparison table: one row per (e, nu). With a decomposition
 /// (decomposition.hpp: md and theory-hs in the scene) its columns too, with
 /// the finite-size fits and the discrete-forcing theory of `in`; without
@@ -26,7 +33,7 @@ Table distribution_table(const Scene& s, const std::vector<MethodResult>& result
 /// Correlations per shell, one row per (method, e, nu, shell); empty unless measured.
 Table correlation_table(const Scene& s, const std::vector<MethodResult>& results);
 /// structure_factors.csv: MD shells with the fluctuating-hydrodynamics theory at
-/// the measured T and a2 (compare/src/structure_factor_tables.cpp).
+/// the measured T and a2 (compare/analysis/src/structure_factor_tables.cpp).
 Table structure_factor_table(const Scene& s, const std::vector<MethodResult>& results);
 /// correlation_theory.csv: <c1|| c2||>(r) and its local slope, MD and box theory.
 Table correlation_theory_table(const Scene& s, const std::vector<MethodResult>& results);
