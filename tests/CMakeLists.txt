@@ -166,6 +166,17 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_check_layers.py)
   set_tests_properties(script_check_layers PROPERTIES
     ENVIRONMENT "GRANULAR_SOURCE=${PROJECT_SOURCE_DIR}" TIMEOUT 60)
+  # scripts/slurm-check's own logic against stand-in Slurm commands (no Slurm needed): a planted
+  # difference fails, environment failures skip with their log lines, every daemon is stopped.
+  # It runs the reduced quick scene three times, so not under the sanitizers (too slow for the
+  # check's 3-minute limit there); the script's logic does not depend on the build.
+  if(NOT GRANULAR_SANITIZE)
+    add_test(NAME script_slurm_check
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_slurm_check.py)
+    set_tests_properties(script_slurm_check PROPERTIES
+      ENVIRONMENT "GRANULAR_SOURCE=${PROJECT_SOURCE_DIR};GRANULAR_EXE=$<TARGET_FILE:granular>"
+      TIMEOUT 600)
+  endif()
 else()
   message(STATUS "granular: no python3 interpreter, script_finite_size_analysis not registered")
 endif()
