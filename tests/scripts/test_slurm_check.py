@@ -18,6 +18,7 @@ The stand-in daemons record their pids, so that "gone" is checked for each one i
 Needs GRANULAR_EXE (the granular executable, for the control and the planted seed)."""
 import os
 import pathlib
+import re
 import shutil
 import signal
 import subprocess
@@ -49,9 +50,9 @@ readme = (source / "README.md").read_text()
 block = readme.split("Slurm job array")[1].split("```sh\n")[1].split("```")[0]
 check(code == 0, f"--job-script on the README: exit {code}", err)
 expected = block.replace("granular sweep fig-density ", "granular sweep quick ", 1)
-got = out.replace("granular sweep quick --set md.particles=1000 --set dsmc.particles=5000 "
-                  "--set sampling.snapshots=10 --set sampling.transient=20 ",
-                  "granular sweep quick ", 1)
+# The check's own --set options (whichever they are) come right after the scene.
+got = re.sub(r"granular sweep quick( --set \S+)+ ", "granular sweep quick ", out, count=1)
+check(got != out, "--job-script does not pass the check's --set options to the sweep", out)
 check(got == expected, "--job-script is not the README's block with only its scene replaced",
       f"expected:\n{expected}\ngot:\n{out}")
 check("$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT" in out, "--job-script lost the shard", out)
