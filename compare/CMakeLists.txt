@@ -56,6 +56,8 @@ if(GRANULAR_BUILD_BENCHMARKS)
   target_link_libraries(bench_correlations PRIVATE granular::stats granular_warnings)
   add_executable(bench_structure_factors bench/bench_structure_factors.cpp)
   target_link_libraries(bench_structure_factors PRIVATE granular::stats granular_warnings)
+  add_executable(bench_fields bench/bench_fields.cpp)
+  target_link_libraries(bench_fields PRIVATE granular::stats granular_warnings)
   # DSMC throughput and the time to a given SE(a2) with the shared estimators
   # (dsmc/README.md): in compare/ because it uses compare's statistics.
   add_executable(bench_dsmc bench/bench_dsmc.cpp)

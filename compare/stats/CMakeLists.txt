@@ -5,6 +5,7 @@ add_library(granular_stats
   src/collision_stats.cpp
   src/correlations.cpp
   src/distribution.cpp
+  src/fields.cpp
   src/observables.cpp
   src/sonine_stats.cpp
   src/steady_state.cpp
