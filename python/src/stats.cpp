@@ -14,7 +14,9 @@
 #include "granular/compare/stats/batch_means.hpp"
 #include "granular/compare/stats/correlations.hpp"
 #include "granular/compare/stats/distribution.hpp"
+#include "granular/compare/stats/fields.hpp"
 #include "granular/compare/stats/sonine_stats.hpp"
+#include "granular/core/error.hpp"
 
 namespace granular::python {
 
@@ -243,11 +245,67 @@ void bind_batch_means(py::module_& m) {
 
 }  // namespace
 
+py::dict split_dict(const compare::FieldSplit& p) {
+  py::dict d;
+  d["global"] = p.global;
+  d["local"] = p.local;
+  d["temperature"] = p.temperature;
+  d["flow"] = p.flow;
+  d["coupling"] = p.coupling;
+  return d;
+}
+
+// hydro_fields()
+void bind_fields(py::module_& m) {
+  m.def(
+      "hydro_fields",
+      [](const Array& r, const Array& v, double box, const std::vector<int>& cells) {
+        Array keep_r, keep_v;
+        const auto rv = as_view(r, keep_r, "r");
+        const auto vv = as_view(v, keep_v, "v");
+        if (rv.size() != vv.size()) throw std::invalid_argument("r and v must have the same length");
+        if (!(box > 0 && std::isfinite(box))) throw core::ParameterError("box", box, "(0, inf)");
+        if (cells.empty()) throw std::invalid_argument("cells is empty: give at least one grid m");
+        for (int c : cells) compare::require_fields_grid(c, vv.size());  // refuse before any work
+        std::vector<compare::FieldsGrid> grids;
+        {
+          py::gil_scoped_release release;
+          for (int c : cells) grids.push_back(compare::hydro_fields(rv, vv, box, c));
+        }
+        py::list out;
+        for (const auto& g : grids) {
+          py::dict d;
+          d["m"] = g.m;
+          d["ell"] = g.ell;
+          d["particles_per_cell"] = g.particles_per_cell;
+          d["T"] = g.temperature;
+          d["raw"] = split_dict(g.raw);
+          d["corrected"] = split_dict(g.corrected);
+          d["var_T_over_T2"] = g.var_T_over_T2;
+          d["var_n_over_n2"] = g.var_n_over_n2;
+          d["flow_energy_over_T"] = g.flow_energy_over_T;
+          d["local_enskog_frequency"] = g.local_enskog_frequency;
+          out.append(d);
+        }
+        return out;
+      },
+      py::arg("r"), py::arg("v"), py::arg("box"), py::arg("cells") = std::vector<int>{1, 2, 4, 8, 16},
+      "Hydrodynamic fields of one periodic snapshot (positions r and velocities v, both (N, 3), box "
+      "side `box`) on m^3 cells for each m of `cells` (compare/stats/fields.hpp, docs/physics.md "
+      "'The split of a2 on cells'): a list of dicts, one per m, with m, ell, particles_per_cell, T, "
+      "'raw' (the exact split of the sample: global = local + temperature + flow + coupling to "
+      "rounding), 'corrected' (finite-cell bias removed, exact for Gaussian cells; adds up to its "
+      "global), var_T_over_T2, var_n_over_n2, flow_energy_over_T and local_enskog_frequency. Raises "
+      "ValueError naming fields.cells, m and N for a grid of fewer than 20 particles per cell, and for "
+      "a non-positive box, non-finite values or velocities without thermal spread.");
+}
+
 void bind_stats(py::module_ m) {
   bind_sonine(m);
   bind_distribution(m);
   bind_correlations(m);
   bind_batch_means(m);
+  bind_fields(m);
 }
 
 }  // namespace granular::python

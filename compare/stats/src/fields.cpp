@@ -85,6 +85,10 @@ FieldsGrid hydro_fields(const VelocityView& r, const VelocityView& v, double box
   std::vector<std::uint32_t> idx(N);
   std::array<double, 3> U{};
   for (std::size_t i = 0; i < N; ++i) {
+    for (int a = 0; a < 3; ++a)
+      if (!std::isfinite(r(i, a)) || !std::isfinite(v(i, a)))
+        throw std::invalid_argument("hydro_fields: particle " + std::to_string(i) +
+                                    " has a non-finite position or velocity");
     const std::size_t k =
         (std::size_t(cell_coordinate(r(i, 0), box, m)) * m + cell_coordinate(r(i, 1), box, m)) * m +
         cell_coordinate(r(i, 2), box, m);
@@ -123,6 +127,7 @@ FieldsGrid hydro_fields(const VelocityView& r, const VelocityView& v, double box
   }
   const double Nd = double(N);
   const double T = W2 / (3 * Nd);
+  if (!(T > 0)) throw std::invalid_argument("hydro_fields: the velocities have no thermal spread (T = 0)");
   FieldsGrid g;
   g.m = m;
   g.ell = box / m;

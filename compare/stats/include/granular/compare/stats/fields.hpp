@@ -53,7 +53,9 @@ struct FieldsGrid {
 void require_fields_grid(int m, std::size_t n, double min_particles_per_cell = fields_min_particles_per_cell);
 
 /// The fields of one snapshot on one grid (positions in any periodic image;
-/// box > 0). Checks the grid with require_fields_grid.
+/// box > 0). Checks the grid with require_fields_grid; throws
+/// std::invalid_argument for a non-finite position or velocity, sizes that
+/// differ, or velocities without thermal spread.
 FieldsGrid hydro_fields(const VelocityView& positions, const VelocityView& velocities, double box, int m,
                         double min_particles_per_cell = fields_min_particles_per_cell);
 
