@@ -3,6 +3,7 @@
 # (compare/analysis/README.md).
 add_library(granular_analysis
   src/decomposition.cpp
+  src/fields_tables.cpp
   src/finite_size.cpp
   src/outputs.cpp
   src/result_tables.cpp

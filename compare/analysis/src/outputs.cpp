@@ -69,6 +69,9 @@ void write_outputs(const Scene& s, const std::vector<MethodResult>& results, con
     write_file_atomic((fs::path(dir) / "tail_fit.csv").string(), tail.to_csv());
     write_file_atomic((fs::path(dir) / "tail_bins.csv").string(), tail_bin_table(s, results).to_csv());
   }
+  const Table fields = hydro_fields_table(s, results);
+  if (!fields.rows().empty())
+    write_file_atomic((fs::path(dir) / "hydro_fields.csv").string(), fields.to_csv());
   const Table speeds = collision_speed_table(s, results);
   if (!speeds.rows().empty())
     write_file_atomic((fs::path(dir) / "collision_speeds.csv").string(), speeds.to_csv());

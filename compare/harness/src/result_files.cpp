@@ -173,6 +173,7 @@ json method_settings(const Scene& s, Method m) {
       }
       break;
     case Method::Md:
+      if (s.wants("hydro_fields")) j["fields.cells"] = s.field_cells;
       j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
       j["md.particles"] = s.md.particles ? json(*s.md.particles) : json(nullptr);
       j["md.box"] = s.md.box ? json(*s.md.box) : json(nullptr);
@@ -277,6 +278,14 @@ std::string result_to_json(const Scene& s, const MethodResult& r) {
     j["structure_factor_seconds"] = r.structure_factor_seconds;
   }
   if (r.tail.measured) j["tail"] = tail_json(r.tail);
+  if (!r.hydro_fields.empty()) {
+    auto& hf = j["hydro_fields"] = json::array();
+    for (const auto& q : r.hydro_fields)
+      hf.push_back({q.m, q.ell, q.particles_per_cell, estimate_json(q.a2_global), estimate_json(q.a2_local),
+                    estimate_json(q.a2_temperature), estimate_json(q.a2_flow), estimate_json(q.a2_coupling),
+                    estimate_json(q.var_T_over_T2), estimate_json(q.var_n_over_n2),
+                    estimate_json(q.flow_energy_over_T), estimate_json(q.nu_coll_over_local_enskog)});
+  }
   j["note"] = r.note;
   j["checksum"] = content_checksum(j);
   return j.dump(1) + "\n";
@@ -390,6 +399,13 @@ bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r) 
     }
     r.structure_factor_seconds = j.at("structure_factor_seconds").get<double>();
   }
+  r.hydro_fields.clear();
+  if (j.contains("hydro_fields"))
+    for (const auto& q : j.at("hydro_fields"))
+      r.hydro_fields.push_back({q.at(0).get<int>(), q.at(1).get<double>(), q.at(2).get<double>(),
+                                estimate_from(q.at(3)), estimate_from(q.at(4)), estimate_from(q.at(5)),
+                                estimate_from(q.at(6)), estimate_from(q.at(7)), estimate_from(q.at(8)),
+                                estimate_from(q.at(9)), estimate_from(q.at(10)), estimate_from(q.at(11))});
   // Files written before the tail was fitted in the runner have none: no tail, not an error.
   r.tail = {};
   if (j.contains("tail") && !tail_from(j.at("tail"), r.tail)) return false;

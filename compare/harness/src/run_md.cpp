@@ -11,6 +11,7 @@
 #include "granular/compare/harness/snapshot_phase.hpp"
 #include "granular/compare/stats/collision_stats.hpp"
 #include "granular/compare/stats/correlations.hpp"
+#include "granular/compare/stats/fields.hpp"
 #include "granular/compare/stats/observables.hpp"
 #include "granular/compare/stats/structure_factors.hpp"
 #include "granular/md/params.hpp"
@@ -110,6 +111,9 @@ void validate_md(const Scene& s, const Task& t) {
   (void)md::validate(p);
   // The snapshot interval is in collision times measured over the transient,
   // which needs collisions (the kick ratio is bounded by the scene reader).
+  // hydro_fields: every grid's cells hold >= 20 particles on average (compare/stats/fields.hpp).
+  if (s.wants("hydro_fields"))
+    for (int m : s.field_cells) require_fields_grid(m, p.particles);
   if (!(s.sampling.transient * static_cast<double>(p.particles) / 2.0 >= 1.0))
     throw UsageError("sampling.transient = " + format_double(s.sampling.transient) +
                      " has no collision to measure md's collision time over: give sampling.transient >= 1");
@@ -162,6 +166,14 @@ MethodResult run_md(const Scene& s, const Task& t) {
   std::optional<StructureFactorAccumulator> sfac;
   if (s.wants("structure_factors")) sfac.emplace(StructureFactorOptions{.box = L});
   double sf_seconds = 0;
+  // Hydrodynamic fields on m^3 cells (docs/physics.md, "Hydrodynamic fields versus local molecular
+  // chaos"), with nu_coll(MD)/<nu_E>_ell per snapshot for its batch-means SE.
+  std::optional<HydroFieldsAccumulator> fields;
+  std::vector<BatchSeries> nu_ratio;
+  if (s.wants("hydro_fields")) {
+    fields.emplace(L, s.field_cells);
+    nu_ratio.resize(s.field_cells.size());
+  }
   BatchSeries frequency, pressure;  // standard errors from independent batches of snapshots
   std::uint64_t collisions = 0, kicks = 0;
   double kick_interval = 0;
@@ -181,6 +193,11 @@ MethodResult run_md(const Scene& s, const Task& t) {
           sfac->add(*snap.positions, v);
           sf_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
         }
+        if (fields) {
+          fields->add(*snap.positions, v);
+          for (std::size_t j = 0; j < nu_ratio.size(); ++j)
+            nu_ratio[j].add(snap.collision_frequency / fields->last()[j].local_enskog_frequency);
+        }
         frequency.add(snap.collision_frequency);
         pressure.add(snap.native.pressure);
         collisions = snap.collisions;
@@ -197,6 +214,15 @@ MethodResult run_md(const Scene& s, const Task& t) {
       r.structure_factors.push_back(
           {q.k, q.vectors, q.s_perp, q.s_par, q.s_nn, q.tau_perp, q.tau_par, q.tau_nn, q.se_resolved});
     r.structure_factor_seconds = sf_seconds;
+  }
+  if (fields) {
+    const auto est = fields->estimates();
+    for (std::size_t j = 0; j < est.size(); ++j) {
+      const auto& q = est[j];
+      r.hydro_fields.push_back({q.m, q.ell, q.particles_per_cell, q.a2_global, q.a2_local, q.a2_temperature,
+                                q.a2_flow, q.a2_coupling, q.var_T_over_T2, q.var_n_over_n2,
+                                q.flow_energy_over_T, nu_ratio[j].estimate()});
+    }
   }
   const Estimate P = pressure.estimate();
   r.note = "event-driven MD, N = " + std::to_string(N) + ", L = " + format_double(sim.geometry().box) +

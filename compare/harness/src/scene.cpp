@@ -68,8 +68,15 @@ const std::vector<SceneKey>& scene_keys() {
        "volume fractions nu = N pi sigma^3 / (6 L^3)"},
       {"scene.seed", "int", "1", "", "[0, 2^64)",
        "master seed; every (method, e, nu) point derives its own stream"},
-      {"scene.observables", "list", "a_k", "", "a_k distribution tail correlations structure_factors",
-       "observables to compute from snapshots (correlations, structure_factors: MD only, need positions)"},
+      {"scene.observables", "list", "a_k", "",
+       "a_k distribution tail correlations structure_factors hydro_fields",
+       "observables to compute from snapshots (correlations, structure_factors, hydro_fields: MD only, need "
+       "positions)"},
+      {"fields.cells", "list", "1,2,4,8,16", "",
+       "integers in [1, 1000], each with >= 20 MD particles per cell",
+       "hydro_fields: grids of m^3 cells of side L/m on which the flow, temperature and density fields and "
+       "the split of a2 are measured (docs/physics.md, \"Hydrodynamic fields versus local molecular "
+       "chaos\")"},
       {"scene.max_order", "int", "5", "", "[2, 10]", "a_2..a_K are reported"},
       {"forcing.F", "real", "1", "m sigma^2/t^3", "(0, inf)",
        "white-noise strength: <Gamma_i(t) Gamma_j(t')> = 2F delta_ij delta(t-t')"},
@@ -386,9 +393,24 @@ Scene parse_scene(const std::string& text, const std::string& origin,
   }
   s.observables = r.list("scene.observables");
   for (const auto& o : s.observables)
-    if (o != "a_k" && o != "distribution" && o != "tail" && o != "correlations" && o != "structure_factors")
-      r.fail("scene.observables",
-             "'" + o + "' is not one of a_k, distribution, tail, correlations, structure_factors");
+    if (o != "a_k" && o != "distribution" && o != "tail" && o != "correlations" && o != "structure_factors" &&
+        o != "hydro_fields")
+      r.fail(
+          "scene.observables",
+          "'" + o + "' is not one of a_k, distribution, tail, correlations, structure_factors, hydro_fields");
+  if (r.given("fields.cells") && !s.wants("hydro_fields"))
+    r.fail("fields.cells", "applies to scenes with the observable hydro_fields (scene.observables)");
+  s.field_cells.clear();
+  for (const auto& c : r.list("fields.cells")) {
+    char* end = nullptr;
+    errno = 0;
+    const long v = std::strtol(c.c_str(), &end, 10);
+    if (*end != '\0' || errno == ERANGE || v < 1 || v > 1000)
+      r.fail("fields.cells", "'" + c + "' is not an integer in [1, 1000]");
+    if (std::find(s.field_cells.begin(), s.field_cells.end(), int(v)) != s.field_cells.end())
+      r.fail("fields.cells", "'" + c + "' is listed twice");
+    s.field_cells.push_back(int(v));
+  }
   s.max_order = static_cast<int>(r.integer("scene.max_order", 2, 10));
   s.forcing = r.real("forcing.F", 0.0, inf, true, true);
   s.sampling.snapshots = static_cast<int>(r.integer("sampling.snapshots", 2, 100000));

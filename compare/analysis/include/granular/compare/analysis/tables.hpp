@@ -70,8 +70,13 @@ Table tail_bin_table(const Scene& s, const std::vector<MethodResult>& results);
 /// row per (method, e, nu, bin); empty unless measured.
 Table collision_speed_table(const Scene& s, const std::vector<MethodResult>& results);
 
+/// hydro_fields.csv: one row per (method, e, nu, m) of the observable
+/// hydro_fields (MD): the split of a2 and the fields (fields_tables.cpp).
+Table hydro_fields_table(const Scene& s, const std::vector<MethodResult>& results);
+
 /// Writes DIR/comparison.csv, DIR/sonine.csv, DIR/distribution.csv (if any),
 /// DIR/tail_fit.csv and DIR/tail_bins.csv (if any tail was measured),
+/// DIR/hydro_fields.csv (if the fields were measured),
 /// and DIR/run.json (scene, seeds, version, machine, timings), atomically.
 /// `in`: the decomposition's inputs (comparison_table).
 void write_outputs(const Scene& s, const std::vector<MethodResult>& results, const std::string& dir,

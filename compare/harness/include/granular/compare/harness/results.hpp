@@ -74,6 +74,18 @@ struct StructureFactorRow {
   bool se_resolved = true;                       ///< StructureFactorShell::se_resolved
 };
 
+/// One grid of the hydrodynamic fields (scene observable "hydro_fields";
+/// compare/stats/fields.hpp): the corrected split of a2 and the fields, each
+/// averaged over snapshots with its batch-means SE.
+struct HydroFieldsRow {
+  int m = 0;
+  double ell = 0;                 ///< cell side L/m [sigma]
+  double particles_per_cell = 0;  ///< N/m^3
+  Estimate a2_global, a2_local, a2_temperature, a2_flow, a2_coupling;
+  Estimate var_T_over_T2, var_n_over_n2, flow_energy_over_T;
+  Estimate nu_coll_over_local_enskog;  ///< per snapshot nu_coll(MD) / <nu_E>_ell
+};
+
 /// The high-energy tail of one run (scene observable "tail"; compare/tail.hpp):
 /// the batch histograms and the fits in the default windows. MD and DSMC feed
 /// it from every snapshot; DSMC adds the snapshots of dsmc.tail_samples.
@@ -116,6 +128,7 @@ struct MethodResult {
   std::vector<StructureFactorRow> structure_factors;  ///< MD with the "structure_factors" observable
   double structure_factor_seconds = 0;                ///< wall seconds spent on them
   TailResult tail;                                    ///< with the "tail" observable (MD and DSMC)
+  std::vector<HydroFieldsRow> hydro_fields;           ///< MD with the "hydro_fields" observable
   std::string note;     ///< e.g. the solver or scheme used; the error when failed
   std::string version;  ///< version of the program that computed it (git describe)
   bool failed = false;  ///< the task threw (RunOptions::keep_going)

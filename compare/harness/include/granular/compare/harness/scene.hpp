@@ -84,6 +84,8 @@ struct Scene {
   double forcing = 1.0;  ///< white-noise strength F [m sigma^2 / t^3]
   int max_order = 5;     ///< a_2..a_max_order reported
   std::vector<std::string> observables;
+  /// fields.cells: the grids m (m^3 cells) of the observable hydro_fields.
+  std::vector<int> field_cells = {1, 2, 4, 8, 16};
   SamplingParams sampling;
   TheoryParams theory;
   DsmcParams dsmc;
