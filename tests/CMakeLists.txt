@@ -58,7 +58,7 @@ granular_add_test(test_analysis
   LIBS granular::analysis granular_cli)
 
 granular_add_test(test_figures
-  SOURCES figures/test_figures.cpp
+  SOURCES figures/test_figures.cpp figures/test_fields_figure.cpp
   LIBS granular::figures)
 
 granular_add_test(test_cli

@@ -165,6 +165,10 @@ void correlation_theory_figures(const CorrelationBins& cb, FigureFiles& out, std
 /// collision_speeds.csv: collision_speeds (figure_specs_chaos.cpp).
 void collision_speed_figures(const fs::path& dir, std::vector<Figure>& figures);
 
+/// hydro_fields.csv: hydro_fields_a2_local, beside sonine.csv's DSMC(matched)
+/// and theory (figure_specs_chaos.cpp).
+void hydro_fields_figures(const fs::path& dir, std::vector<Figure>& figures);
+
 /// convergence.csv: convergence (figure_specs_sonine.cpp).
 void convergence_figures(const fs::path& dir, std::vector<Figure>& figures);
 

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "figure_specs.hpp"
@@ -70,6 +72,42 @@ void collision_speed_figures(const fs::path& dir, std::vector<Figure>& figures) 
                        "x = |g·n|/(2 √T) [1]", "P(x) / P_{chaos}(x) [1]", "collision_speeds.csv",
                        "set xrange [0:3.5]\nset yrange [0:4]\n" + key("top center"), plot_of(p)});
   }
+}
+
+void hydro_fields_figures(const fs::path& dir, std::vector<Figure>& figures) {
+  if (!fs::exists(dir / "hydro_fields.csv")) return;
+  // MD's local a2 (about each cell's U_c and T_c) against the cell side, with
+  // DSMC(matched) and the hard-sphere theory at the same point as lines: the
+  // homogeneous descriptions have no space, so their a2 is local at every ell
+  // (docs/physics.md, "Hydrodynamic fields versus local molecular chaos").
+  const Csv c = read_csv(dir / "hydro_fields.csv");
+  std::set<SeriesKey> series;
+  for (const auto& r : c.rows)
+    if (r[c.need("method")] == "md") series.insert({r[c.need("e")], r[c.need("nu")]});
+  if (series.empty()) return;
+  std::map<std::pair<std::string, SeriesKey>, double> a2;  // (method, point) -> a2 of sonine.csv
+  if (fs::exists(dir / "sonine.csv")) {
+    const Csv s = read_csv(dir / "sonine.csv");
+    for (const auto& r : s.rows)
+      a2[{r[s.need("method")], {r[s.need("e")], r[s.need("nu")]}}] = s.num(r, "a2");
+  }
+  std::vector<std::string> p;
+  std::size_t i = 0;
+  for (const auto& k : series) {
+    const std::string label = series_label(k.first, k.second);
+    p.push_back("'../hydro_fields.csv' using (strcol('method') eq 'md' && " + sel_of(k) +
+                " ? column('ell') : NaN):'a2_local':'a2_local_se' with yerrorbars" + lt(i) + " title " +
+                q("MD, local, " + label));
+    for (const auto& [method, style, name] : {std::tuple{"dsmc-matched", " dt 2", "DSMC(matched), "},
+                                              std::tuple{"theory-hs", " dt 3", "theory, "}})
+      if (const auto it = a2.find({method, k}); it != a2.end() && std::isfinite(it->second))
+        p.push_back(fmt_num(it->second) + " with lines" + lt(i) + style + " title " + q(name + label));
+    ++i;
+  }
+  figures.push_back(
+      {"hydro_fields_a2_local",
+       "local a_2 of MD (velocities about their cell's flow and temperature) against the cell side", "ℓ [σ]",
+       "a_{2,local} [1]", "hydro_fields.csv, sonine.csv", log_axis('x') + key("outside"), plot_of(p)});
 }
 
 }  // namespace granular::compare::figure_detail

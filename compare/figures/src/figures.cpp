@@ -292,6 +292,7 @@ FigureFiles figure_files(const std::string& dir_text) {
   structure_factor_figures(dir, figures);
   correlation_theory_figures(cb, out, figures);
   collision_speed_figures(dir, figures);
+  hydro_fields_figures(dir, figures);
   convergence_figures(dir, figures);
 
   check_tables(dir, figures);
