@@ -37,6 +37,7 @@ add_library(granular_cli STATIC
   cli/cmd_convergence.cpp
   cli/cmd_reproduce.cpp
   cli/report_sections.cpp
+  cli/report_fields.cpp
   cli/report_structure.cpp
   cli/report_tail.cpp
   cli/cmd_dsmc.cpp

@@ -73,6 +73,12 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
 /// reference study's decay exponent 1 + delta (report_structure.cpp).
 std::string structure_factor_section(const std::vector<compare::MethodResult>& rs);
 
+/// The hydrodynamic-fields section of a part whose scene measures them: per
+/// point, MD's a2 split into local and field parts at the smallest ell, MD's
+/// local a2 against DSMC(matched) and the verdict on local molecular chaos
+/// (report_fields.cpp).
+std::string hydro_fields_section(const std::vector<compare::MethodResult>& rs);
+
 /// The high-energy tail section of a part whose scene wants the tail: per
 /// run the fits below its reach against b = 3/2 and A_inf, b(c) and where it
 /// crosses 1.75, MD - DSMC in combined SE, and the verdict (report_tail.cpp).

@@ -263,6 +263,10 @@ std::string part_section(const std::string& title, const std::string& items, con
     md += structure_factor_section(rs);
     md += figure_block(figures, placed, [](const std::string& f) { return starts(f, "structure_factor_"); });
   }
+  if (s.wants("hydro_fields")) {
+    md += hydro_fields_section(rs);
+    md += figure_block(figures, placed, [](const std::string& f) { return starts(f, "hydro_fields_"); });
+  }
   md += findings(s, rs, n);
   if (s.wants("tail")) md += tail_section(s, rs);
   md += figure_block(figures, placed, [](const std::string&) { return true; });
