@@ -62,7 +62,7 @@ granular_add_test(test_figures
   LIBS granular::figures)
 
 granular_add_test(test_cli
-  SOURCES cli/test_cli.cpp cli/test_cli_compare.cpp
+  SOURCES cli/test_cli.cpp cli/test_cli_compare.cpp cli/test_cli_fields.cpp
   LIBS granular::compare)
 target_compile_definitions(test_cli PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli granular)
