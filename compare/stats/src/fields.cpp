@@ -160,7 +160,8 @@ FieldsGrid hydro_fields(const VelocityView& r, const VelocityView& v, double box
     X += 4 * (dpd + D[0] * x.q[0] + D[1] * x.q[1] + D[2] * x.q[2]) / Nd;
     if (n >= 3) {
       // Unbiased for iid Gaussian cells: E s2 = 3(n-1)T, E s2^2 = 3(n-1)(3n-1)T^2,
-      // E s4 = 15 T^2 (n-1)^2/n, E|D^|^2 = |D|^2 + 3T/n, E|D^|^4 = |D|^4 + 10(T/n)|D|^2 + 15(T/n)^2.
+      // E s4 = 15 T^2 (n-1)^2/n, E|D^|^2 = |D|^2 + 3Ts, E|D^|^4 = |D|^4 + 10Ts|D|^2 + 15(Ts)^2 with
+      // s = 1/n - 1/N (docs/physics.md).
       const double t = x.s2 / (3 * (n - 1));
       const double t2 = x.s2 * x.s2 / (3 * (n - 1) * (3 * n - 1));
       const double m4 = x.s4 * n / ((n - 1) * (n - 1));
