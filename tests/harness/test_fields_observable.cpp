@@ -27,6 +27,10 @@ TEST_CASE("fields.cells: default, list and errors", "[compare][scene][fields]") 
   CHECK_THROWS_WITH(parse_scene(small_md, "f.ini", {"fields.cells=2,2"}), Contains("'2' is listed twice"));
   CHECK_THROWS_WITH(parse_scene(small_md, "f.ini", {"fields.cells=2", "scene.observables=a_k"}),
                     Contains("applies to scenes with the observable hydro_fields"));
+  // A coarse transient leaves the longitudinal modes, the density and flow fields, unrelaxed.
+  CHECK_THROWS_WITH(
+      parse_scene(small_md, "f.ini", {"md.transient_kick_ratio=2"}),
+      Contains("md.transient_kick_ratio") && Contains("longitudinal") && Contains("hydro_fields"));
 }
 
 TEST_CASE("hydro_fields refuses a grid of < 20 MD particles per cell", "[compare][fields]") {

@@ -105,7 +105,9 @@ const std::vector<SceneKey>& scene_keys() {
       {"md.transient_kick_ratio", "real", "0", "1", "0 or [1, md.kick_ratio]",
        "kick ratio of the transient but for its last md.transient_settle collision times, which run at "
        "md.kick_ratio: cheaper (the kicks are most of a forced run's cost), and a_k, T and the tail come out "
-       "the same; not with the observables correlations or structure_factors, whose longitudinal modes it "
+       "the same; not with the observables correlations, structure_factors or hydro_fields, whose "
+       "longitudinal "
+       "modes it "
        "leaves unrelaxed (docs/measurements/md.md) (0: the whole transient at md.kick_ratio)"},
       {"md.transient_settle", "real", "20", "collision times", "[0, inf)",
        "the end of the transient that runs at md.kick_ratio after md.transient_kick_ratio, so that a2 and T "
@@ -456,13 +458,14 @@ Scene parse_scene(const std::string& text, const std::string& origin,
   if (s.dsmc.tail_samples > 0 && !s.has(Method::DsmcHs) && !s.has(Method::DsmcMm) &&
       !s.has(Method::DsmcMatched))
     r.fail("dsmc.tail_samples", "applies to DSMC methods, and this scene runs none");
-  if (s.md.transient_kick_ratio > 0 && (s.wants("correlations") || s.wants("structure_factors")))
+  if (s.md.transient_kick_ratio > 0 &&
+      (s.wants("correlations") || s.wants("structure_factors") || s.wants("hydro_fields")))
     r.fail(
         "md.transient_kick_ratio",
         "applies to one-particle observables (a_k, distribution, tail): after a coarse transient the box's "
         "longitudinal modes have not relaxed (S_par(k_min) 0.21-0.26 of theory against 0.46-0.57 after the "
         "full transient at e = 0.1, nu = 0.214; docs/measurements/md.md); drop it or the observables "
-        "correlations and structure_factors");
+        "correlations, structure_factors and hydro_fields");
   if (s.md.random_pairs && s.md.kicked_particles != 0)
     r.fail("md.kicked_particles", "applies to md.kick_scheme = sync only (pairs kick two particles)");
   return s;
