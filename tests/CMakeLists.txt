@@ -43,25 +43,26 @@ granular_add_test(test_stats
   SOURCES stats/test_sonine_stats.cpp stats/test_distribution.cpp stats/test_correlations.cpp
           stats/test_collision_stats.cpp stats/test_structure_factors.cpp stats/test_tail.cpp
           stats/test_steady_state.cpp stats/test_batch_series.cpp
-          stats/test_stats_reliability.cpp
+          stats/test_stats_reliability.cpp stats/test_fields.cpp
   LIBS granular::stats granular::theory GSL::gsl)
 
 granular_add_test(test_harness
   SOURCES harness/test_scene.cpp harness/test_point_files.cpp harness/test_sampling_loop.cpp
+          harness/test_fields_observable.cpp
   LIBS granular::harness nlohmann_json::nlohmann_json)
 
 # test_structure_summary also checks the report's structure section (compare/cli/report_format.hpp).
 granular_add_test(test_analysis
   SOURCES analysis/test_decomposition.cpp analysis/test_runner_tables.cpp
-          analysis/test_structure_summary.cpp analysis/test_tail_runner.cpp
+          analysis/test_structure_summary.cpp analysis/test_tail_runner.cpp analysis/test_fields_report.cpp
   LIBS granular::analysis granular_cli)
 
 granular_add_test(test_figures
-  SOURCES figures/test_figures.cpp
+  SOURCES figures/test_figures.cpp figures/test_fields_figure.cpp
   LIBS granular::figures)
 
 granular_add_test(test_cli
-  SOURCES cli/test_cli.cpp cli/test_cli_compare.cpp
+  SOURCES cli/test_cli.cpp cli/test_cli_compare.cpp cli/test_cli_fields.cpp
   LIBS granular::compare)
 target_compile_definitions(test_cli PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli granular)
