@@ -36,7 +36,7 @@ std::string hydro_fields_section(const std::vector<compare::MethodResult>& rs) {
     const compare::HydroFieldsRow* q = &r.hydro_fields.front();
     for (const auto& row : r.hydro_fields)
       if (row.m > q->m) q = &row;
-    const compare::MethodResult* d = find(rs, compare::Method::DsmcMatched, r.point.index);
+    const compare::MethodResult* d = find_result(rs, compare::Method::DsmcMatched, r.point.index);
     std::string dsmc = "–", chaos = "–", local = "–", z_text = "–", verdict = "no DSMC(matched)";
     const double fields = q->a2_global.value - q->a2_local.value;
     if (d && !d->a.empty()) {
