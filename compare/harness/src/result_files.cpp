@@ -187,6 +187,9 @@ json method_settings(const Scene& s, Method m) {
       }
       break;
   }
+  // Only with replicas (so that results of one run stay valid): M changes
+  // every replica's snapshot count and seed stream, so another M is stale.
+  if (s.replicas > 1 && m != Method::TheoryHs && m != Method::TheoryMm) j["replicas"] = s.replicas;
   return j;
 }
 
@@ -199,7 +202,9 @@ std::string token(double x) {
 }  // namespace
 
 std::string result_file_name(const Task& t) {
-  return std::string(method_name(t.method)) + "_e" + token(t.point.e) + "_nu" + token(t.point.nu) + ".json";
+  // Replica k of M > 1 adds _rK (k 0-based); one run keeps the name it had.
+  return std::string(method_name(t.method)) + "_e" + token(t.point.e) + "_nu" + token(t.point.nu) +
+         (t.replicas > 1 ? "_r" + std::to_string(t.replica) : std::string()) + ".json";
 }
 
 namespace {
@@ -232,6 +237,7 @@ std::string result_to_json(const Scene& s, const MethodResult& r) {
   j["nu"] = r.point.nu;
   j["index"] = r.point.index;
   j["settings"] = method_settings(s, r.method);
+  if (j["settings"].contains("replicas")) j["replica"] = r.replica;
   j["seed"] = r.seed;
   j["particles"] = r.particles;
   j["temperature"] = estimate_json(r.temperature);
@@ -315,7 +321,7 @@ bool result_from_json(const Scene& s, const Task& t, const std::string& text, Me
   // A file whose own method and point disagree with the task's (copied over
   // another point's file) belongs to another task: recomputed.
   if (parsed.method != t.method || parsed.point.index != t.point.index || parsed.point.e != t.point.e ||
-      parsed.point.nu != t.point.nu || parsed.seed != point_seed(s.seed, t.point.e, t.point.nu, t.method))
+      parsed.point.nu != t.point.nu || parsed.replica != t.replica || parsed.seed != task_seed(s, t))
     return false;
   r = std::move(parsed);
   return true;
@@ -336,6 +342,7 @@ bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r) 
   r.method = m;
   r.point = {j.at("index").get<std::size_t>(), j.at("e").get<double>(), j.at("nu").get<double>()};
   r.seed = j.at("seed").get<std::uint64_t>();
+  r.replica = j.contains("replica") ? j.at("replica").get<int>() : 0;
   r.particles = j.at("particles").get<std::uint64_t>();
   r.temperature = estimate_from(j.at("temperature"));
   r.collision_frequency = estimate_from(j.at("collision_frequency"));
@@ -411,6 +418,7 @@ std::string scene_to_json(const Scene& s) {
   j["e"] = s.e;
   j["nu"] = s.nu;
   j["seed"] = s.seed;
+  if (s.replicas > 1) j["replicas"] = s.replicas;
   j["forcing.F"] = s.forcing;
   j["max_order"] = s.max_order;
   j["observables"] = s.observables;

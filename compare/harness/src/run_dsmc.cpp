@@ -45,7 +45,7 @@ dsmc::Params dsmc_params(const Scene& s, const Task& t) {
   p.transient = s.sampling.transient;
   p.interval = s.sampling.interval;
   p.snapshots = static_cast<std::size_t>(s.sampling.snapshots);
-  p.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
+  p.seed = task_seed(s, t);
   p.stream = 0;
   // The tail: pairs faster than the majorant kappa sqrt(2T) collide too rarely
   // (dsmc/README.md, "Bias"), and those are the tail's fastest particles;

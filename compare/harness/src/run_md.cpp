@@ -100,7 +100,7 @@ md::Params md_params(const Scene& s, const Task& t) {
   p.kick_interval = 0;  // automatic: re-estimated from the measured collision rate
   p.kick_frequency_ratio = s.md.kick_ratio;
   p.tc = s.md.tc;
-  p.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
+  p.seed = task_seed(s, t);
   return p;
 }
 }  // namespace

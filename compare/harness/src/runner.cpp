@@ -60,12 +60,48 @@ std::pair<int, int> parse_shard(const std::string& text) {
 
 std::vector<Task> scene_tasks(const Scene& s, const std::vector<Point>& points) {
   std::vector<Task> tasks;
+  // Replica-major within a point, so that one replica's methods stay together
+  // (and M = 1 gives the task list of before).
   for (const auto& p : points)
-    for (Method m : s.methods) tasks.push_back({m, p});
+    for (int k = 0; k < s.replicas; ++k)
+      for (Method m : s.methods) {
+        const bool theory = m == Method::TheoryHs || m == Method::TheoryMm;
+        if (theory && k > 0) continue;  // deterministic: one task
+        tasks.push_back({m, p, k, theory ? 1 : s.replicas});
+      }
   return tasks;
 }
 
-MethodResult run_task(const Scene& s, const Task& t) {
+std::vector<Task> shard_tasks(const std::vector<Task>& tasks, int i, int n) {
+  if (n < 1 || i < 1 || i > n)
+    throw UsageError("shard " + std::to_string(i) + "/" + std::to_string(n) +
+                     " is not of the form I/N with 1 <= I <= N");
+  std::vector<Task> out;
+  for (const auto& t : tasks) {
+    const std::size_t unit =
+        t.point.index * static_cast<std::size_t>(t.replicas) + static_cast<std::size_t>(t.replica);
+    if (unit % static_cast<std::size_t>(n) == static_cast<std::size_t>(i - 1)) out.push_back(t);
+  }
+  return out;
+}
+
+std::uint64_t task_seed(const Scene& s, const Task& t) {
+  return replica_seed(point_seed(s.seed, t.point.e, t.point.nu, t.method), t.replica);
+}
+
+Scene replica_scene(const Scene& s, const Task& t) {
+  if (t.replicas <= 1) return s;
+  Scene r = s;
+  r.sampling.snapshots = replica_snapshots(s.sampling.snapshots, t.replicas, t.replica);
+  const auto m = static_cast<std::uint64_t>(t.replicas);
+  r.dsmc.tail_samples = (s.dsmc.tail_samples + m - 1) / m;
+  return r;
+}
+
+MethodResult run_task(const Scene& scene, const Task& t) {
+  // A replica runs its share of the snapshots; its seed is task_seed (the
+  // engines' adaptors ask for it).
+  const Scene s = replica_scene(scene, t);
   MethodResult r;
   switch (t.method) {
     case Method::TheoryHs:
@@ -83,7 +119,8 @@ MethodResult run_task(const Scene& s, const Task& t) {
   }
   r.method = t.method;
   r.point = t.point;
-  r.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
+  r.seed = task_seed(s, t);
+  r.replica = t.replica;
   r.version = GRANULAR_GIT_DESCRIBE;
   return r;
 }
@@ -149,7 +186,10 @@ class Progress {
     if (!enabled_) return;
     std::ostringstream os;
     os << "granular: [" << finished_ << "/" << total_ << "] " << method_name(t.method) << " e=" << t.point.e
-       << " nu=" << t.point.nu << (skipped ? " already done" : " done in " + fixed(seconds) + " s");
+       << " nu=" << t.point.nu
+       << (t.replicas > 1 ? " replica " + std::to_string(t.replica + 1) + "/" + std::to_string(t.replicas)
+                          : "")
+       << (skipped ? " already done" : " done in " + fixed(seconds) + " s");
     std::string eta;
     for (const auto& [m, left] : remaining_) {
       if (left == 0 || count_[m] == 0) continue;
@@ -179,8 +219,9 @@ class Progress {
 void validate_tasks(const Scene& s, const std::vector<Task>& tasks) {
   for (const auto& t : tasks) {
     try {
-      if (t.method == Method::DsmcHs || t.method == Method::DsmcMm) detail::validate_dsmc(s, t);
-      if (t.method == Method::Md) detail::validate_md(s, t);
+      if (t.method == Method::DsmcHs || t.method == Method::DsmcMm)
+        detail::validate_dsmc(replica_scene(s, t), t);
+      if (t.method == Method::Md) detail::validate_md(replica_scene(s, t), t);
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string(method_name(t.method)) + " at e = " + format_double(t.point.e) +
                        ", nu = " + format_double(t.point.nu) + ": " + e.what());
@@ -261,7 +302,8 @@ MethodResult placeholder_result(const Scene& s, const Task& t, const std::string
   MethodResult r;
   r.method = t.method;
   r.point = t.point;
-  r.seed = point_seed(s.seed, t.point.e, t.point.nu, t.method);
+  r.seed = task_seed(s, t);
+  r.replica = t.replica;
   r.temperature = r.collision_frequency = {nan, nan, 0};
   r.enskog_frequency = nan;
   r.a.assign(static_cast<std::size_t>(s.max_order - 1), Estimate{nan, nan, 0});

@@ -71,6 +71,10 @@ const std::vector<SceneKey>& scene_keys() {
       {"scene.observables", "list", "a_k", "", "a_k distribution tail correlations structure_factors",
        "observables to compute from snapshots (correlations, structure_factors: MD only, need positions)"},
       {"scene.max_order", "int", "5", "", "[2, 10]", "a_2..a_K are reported"},
+      {"scene.replicas", "int", "1", "", "[1, 10000], at most sampling.snapshots / 2",
+       "independent runs per simulation method and point, each with its own transient and seed, sharing "
+       "sampling.snapshots (the first snapshots mod M one more); results are their mean with the SE from "
+       "the scatter between them (columns *_se_between, *_se_within, *_se_ratio)"},
       {"forcing.F", "real", "1", "m sigma^2/t^3", "(0, inf)",
        "white-noise strength: <Gamma_i(t) Gamma_j(t')> = 2F delta_ij delta(t-t')"},
       {"sampling.snapshots", "int", "20", "", "[2, 100000]",
@@ -392,6 +396,12 @@ Scene parse_scene(const std::string& text, const std::string& origin,
   s.max_order = static_cast<int>(r.integer("scene.max_order", 2, 10));
   s.forcing = r.real("forcing.F", 0.0, inf, true, true);
   s.sampling.snapshots = static_cast<int>(r.integer("sampling.snapshots", 2, 100000));
+  s.replicas = static_cast<int>(r.integer("scene.replicas", 1, max_replicas));
+  // Every replica needs two snapshots for the batch means of its own SE.
+  if (s.replicas > 1 && s.sampling.snapshots / s.replicas < 2)
+    r.fail("scene.replicas", std::to_string(s.replicas) +
+                                 " replicas of sampling.snapshots = " + std::to_string(s.sampling.snapshots) +
+                                 " leave fewer than 2 snapshots each: give at most sampling.snapshots / 2");
   s.sampling.interval = r.real("sampling.interval", 0.0, inf, true, true);
   s.sampling.transient = r.real("sampling.transient", 0.0, inf, false, true);
   s.theory.order = static_cast<int>(r.integer("theory.order", 2, 10));
@@ -520,6 +530,29 @@ std::uint64_t point_seed(std::uint64_t scene_seed, double e, double nu, Method m
   h = splitmix64(h ^ bits(e));
   h = splitmix64(h ^ bits(nu));
   return splitmix64(h ^ static_cast<std::uint64_t>(m));
+}
+
+std::uint64_t replica_seed(std::uint64_t seed, int replica) {
+  if (replica == 0) return seed;
+  return splitmix64(splitmix64(seed) ^
+                    splitmix64(0x5265706C69636121ull + static_cast<std::uint64_t>(replica)));
+}
+
+int replica_snapshots(int snapshots, int replicas, int replica) {
+  return snapshots / replicas + (replica < snapshots % replicas ? 1 : 0);
+}
+
+int parse_replicas(const std::string& text, const std::string& name) {
+  const auto bad = [&]() {
+    return UsageError(name + " = " + text + " is not an integer in [1, " + std::to_string(max_replicas) +
+                      "]");
+  };
+  if (text.empty() || text.size() > 6) throw bad();
+  for (char c : text)
+    if (c < '0' || c > '9') throw bad();
+  const int m = std::stoi(text);
+  if (m < 1 || m > max_replicas) throw bad();
+  return m;
 }
 
 }  // namespace granular::compare

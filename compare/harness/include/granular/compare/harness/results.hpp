@@ -25,7 +25,20 @@ struct Point {
 struct Task {
   Method method{};
   Point point;
+  int replica = 0;   ///< 0-based replica of (method, point) (scene.replicas)
+  int replicas = 1;  ///< M of the scene for simulations; theory is one task (deterministic)
 };
+
+/// The seed of a task: replica_seed(point_seed(...), replica) (scene.hpp).
+std::uint64_t task_seed(const Scene& s, const Task& t);
+/// The scene one replica runs: the scene with its share of the snapshots
+/// (replica_snapshots) and of dsmc.tail_samples (rounded up); `s` itself for M = 1.
+Scene replica_scene(const Scene& s, const Task& t);
+/// Shard i of n (1-based) of tasks: the tasks whose unit point.index x M +
+/// replica is i - 1 mod n, so that the replicas of a point spread over the
+/// shards while the methods of one (point, replica) stay together; for M = 1
+/// the same split as shard_points.
+std::vector<Task> shard_tasks(const std::vector<Task>& tasks, int i, int n);
 
 /// All grid points, e-major: index = i_e * nu.size() + i_nu.
 std::vector<Point> scene_points(const Scene& s);
@@ -37,6 +50,7 @@ std::vector<Point> shard_points(const std::vector<Point>& points, int i, int n);
 /// Parses "I/N" (1 <= I <= N); throws UsageError.
 std::pair<int, int> parse_shard(const std::string& text);
 
+/// Per point, per method: M tasks (replicas 0..M-1) for simulations, one for theory.
 std::vector<Task> scene_tasks(const Scene& s, const std::vector<Point>& points);
 
 /// What molecular chaos predicts directly, measured in MD (scene observable
@@ -119,6 +133,31 @@ struct MethodResult {
   std::string note;     ///< e.g. the solver or scheme used; the error when failed
   std::string version;  ///< version of the program that computed it (git describe)
   bool failed = false;  ///< the task threw (RunOptions::keep_going)
+  int replica = 0;      ///< of the task (0 when combined)
+  /// Replicas combined into this result (combine_replicas); 1 for one run.
+  int replicas = 1;
+  /// The replicas' own results when replicas >= 2 (for the spread of the
+  /// fitted quantities); empty otherwise.
+  std::vector<MethodResult> replica_runs;
 };
+
+/// Between- and within-replica standard errors of one observable's mean over
+/// M replicas (docs/physics.md, "Replicas"): between = sample SD of the M
+/// replica values / sqrt(M) (NaN for M < 2; for M < 4 it is itself uncertain
+/// by about 1/sqrt(2(M-1)) relative), within = sqrt(sum of the replicas'
+/// own squared SEs) / M (the SE of the mean if each replica's SE were right),
+/// ratio = between / within.
+struct ReplicaSpread {
+  double mean = 0, between = 0, within = 0, ratio = 0;
+};
+ReplicaSpread replica_spread(const std::vector<Estimate>& replicas);
+
+/// One result per (method, point) from the results of its replicas (in any
+/// order): with M = 1 the results unchanged; with M >= 2 the mean over the
+/// replicas of every estimate, its standard_error the between-replica SE (the
+/// pooled within-run SE where only one replica is at hand, e.g. a shard),
+/// collisions and seconds summed, the tail's batches pooled and refitted, and
+/// replica_runs holding the replicas.
+std::vector<MethodResult> combine_replicas(const Scene& s, const std::vector<MethodResult>& results);
 
 }  // namespace granular::compare

@@ -81,6 +81,9 @@ struct Scene {
   std::vector<double> e;   ///< restitution values [1]
   std::vector<double> nu;  ///< volume fractions [1]
   std::uint64_t seed = 1;
+  /// scene.replicas: independent runs per (simulation method, point), the
+  /// snapshots split between them (replica_snapshots); 1 = one run, as before.
+  int replicas = 1;
   double forcing = 1.0;  ///< white-noise strength F [m sigma^2 / t^3]
   int max_order = 5;     ///< a_2..a_max_order reported
   std::vector<std::string> observables;
@@ -141,5 +144,20 @@ std::vector<std::string> builtin_scenes();
 /// Stable per-point seed: depends on the scene seed and the point's (e, nu)
 /// values only, never on how the points are split across processes.
 std::uint64_t point_seed(std::uint64_t scene_seed, double e, double nu, Method m);
+
+/// Largest scene.replicas / --replicas.
+inline constexpr int max_replicas = 10000;
+/// Seed of replica `replica` (0-based) of a run whose seed is `seed`: replica 0
+/// keeps `seed` (so that one replica is today's run bit for bit), the others
+/// are splitmix64-mixed from (seed, replica), so that no two replicas share one
+/// and none depends on how tasks are split over jobs or shards.
+std::uint64_t replica_seed(std::uint64_t seed, int replica);
+/// Snapshots of replica `replica` of M = `replicas` that share `snapshots`:
+/// snapshots / M each, and the first snapshots mod M replicas one more, so that
+/// the total sampling is the same for every M.
+int replica_snapshots(int snapshots, int replicas, int replica);
+/// Throws UsageError "NAME = TEXT is not an integer in [1, 10000]" unless TEXT
+/// is a whole number of replicas (the CLI's --replicas).
+int parse_replicas(const std::string& text, const std::string& name);
 
 }  // namespace granular::compare
