@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -42,6 +43,39 @@ const MethodResult* find(const std::vector<MethodResult>& rs, Method m, std::siz
 bool is_theory(Method m) { return m == Method::TheoryHs || m == Method::TheoryMm; }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------
+// Replicas: columns NAME_se_between, NAME_se_within, NAME_se_ratio (only for
+// scenes with scene.replicas >= 2, so that tables of one run keep their
+// columns byte for byte; results.hpp, ReplicaSpread).
+// ---------------------------------------------------------------------------
+
+void add_replica_columns(std::vector<Column>& cols, const std::string& name, const std::string& unit) {
+  cols.push_back({name + "_se_between", unit,
+                  "SE of the mean over replicas from their scatter, SD/sqrt(M) (M >= 2; for M < 4 itself "
+                  "uncertain by ~1/sqrt(2(M-1)))"});
+  cols.push_back({name + "_se_within", unit, "pooled within-run SE, sqrt(sum se_i^2)/M"});
+  cols.push_back({name + "_se_ratio", "1", "se_between / se_within (about 1 if the run's own SE is right)"});
+}
+
+void add_replica_cells(std::vector<Cell>& row, const ReplicaSpread& sp) {
+  // Empty where undefined (theory; between and ratio of a single replica).
+  for (double x : {sp.between, sp.within, sp.ratio})
+    row.push_back(std::isfinite(x) ? Cell(x) : Cell(std::string()));
+}
+
+ReplicaSpread result_spread(const MethodResult& r, const std::function<Estimate(const MethodResult&)>& get) {
+  std::vector<Estimate> xs;
+  if (r.replica_runs.empty())
+    xs.push_back(get(r));  // one run: within = its own SE, between NaN
+  else
+    for (const auto& x : r.replica_runs) xs.push_back(get(x));
+  if (is_theory(r.method)) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    return {get(r).value, nan, nan, nan};
+  }
+  return replica_spread(xs);
+}
 
 Table comparison_table(const Scene& s, const std::vector<MethodResult>& results) {
   return comparison_table(s, results, DecompositionInputs{});
@@ -93,6 +127,10 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results,
   }
   for (Method m : s.methods)
     cols.push_back({"seconds_" + column_token(m), "s", std::string("wall seconds of ") + method_name(m)});
+  const bool replicas = s.replicas > 1;
+  if (replicas)
+    for (Method m : s.methods)
+      if (!is_theory(m)) add_replica_columns(cols, "a2_" + column_token(m), "1");
 
   Table t("comparison", cols);
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -148,6 +186,13 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results,
       const MethodResult* r = find(results, m, p.index);
       row.push_back(r ? r->seconds : nan);
     }
+    if (replicas)
+      for (Method m : s.methods) {
+        if (is_theory(m)) continue;
+        const MethodResult* r = find(results, m, p.index);
+        add_replica_cells(row, r ? result_spread(*r, [](const MethodResult& x) { return x.a.at(0); })
+                                 : ReplicaSpread{nan, nan, nan, nan});
+      }
     t.add_row(std::move(row));
   }
   return t;
@@ -170,6 +215,13 @@ Table sonine_table(const Scene& s, const std::vector<MethodResult>& results) {
   cols.push_back({"collisions", "1", "collisions in the run"});
   cols.push_back({"seconds", "s", "wall seconds"});
   cols.push_back({"seed", "", "seed of this point"});
+  const bool replicas = s.replicas > 1;
+  if (replicas) {
+    cols.push_back({"replicas", "1", "replicas combined (mean; *_se the SE between them for M >= 2)"});
+    add_replica_columns(cols, "T", "m sigma^2/t^2");
+    add_replica_columns(cols, "nu_coll", "1/t");
+    for (int k = 2; k <= s.max_order; ++k) add_replica_columns(cols, "a" + std::to_string(k), "1");
+  }
   Table t("sonine", cols);
   for (const auto& r : results) {
     std::vector<Cell> row = {std::string(method_name(r.method)),
@@ -189,6 +241,15 @@ Table sonine_table(const Scene& s, const std::vector<MethodResult>& results) {
     row.push_back(static_cast<std::int64_t>(r.collisions));
     row.push_back(r.seconds);
     row.push_back(std::to_string(r.seed));
+    if (replicas) {
+      row.push_back(static_cast<std::int64_t>(r.replicas));
+      add_replica_cells(row, result_spread(r, [](const MethodResult& x) { return x.temperature; }));
+      add_replica_cells(row, result_spread(r, [](const MethodResult& x) { return x.collision_frequency; }));
+      for (int k = 2; k <= s.max_order; ++k) {
+        const auto i = static_cast<std::size_t>(k - 2);
+        add_replica_cells(row, result_spread(r, [i](const MethodResult& x) { return x.a.at(i); }));
+      }
+    }
     t.add_row(std::move(row));
   }
   return t;
@@ -261,16 +322,37 @@ Table collision_speed_table(const Scene&, const std::vector<MethodResult>& resul
   return t;
 }
 
-Table tail_fit_table(const Scene&, const std::vector<MethodResult>& results) {
-  Table t("tail_fit", tail_fit_columns());
+Table tail_fit_table(const Scene& s, const std::vector<MethodResult>& results) {
+  std::vector<Column> cols = tail_fit_columns();
+  // With replicas the row's fit is that of the pooled batches of all
+  // replicas; A's spread is that of the replicas' own fits in the window.
+  const bool replicas = s.replicas > 1;
+  if (replicas) {
+    add_replica_columns(cols, "A", "1");
+    add_replica_columns(cols, "A_asym", "1");
+  }
+  Table t("tail_fit", std::move(cols));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const auto& r : results) {
     if (!r.tail.measured) continue;
     const TailHistogram total = r.tail.total();
     const double reach = tail_reach(total, 100);
     const double A_theory = theory::tail_amplitude(r.point.e);
-    for (const auto& w : r.tail.fits)
-      t.add_row(
-          tail_fit_row(method_name(r.method), r.point.e, r.point.nu, w, A_theory, reach, total.total()));
+    for (std::size_t i = 0; i < r.tail.fits.size(); ++i) {
+      const auto& w = r.tail.fits[i];
+      std::vector<Cell> row =
+          tail_fit_row(method_name(r.method), r.point.e, r.point.nu, w, A_theory, reach, total.total());
+      if (replicas) {
+        const auto fit_of = [&](const MethodResult& x, bool asym) {
+          if (i >= x.tail.fits.size()) return Estimate{nan, nan, 0};
+          const auto& f = asym ? x.tail.fits[i].asym : x.tail.fits[i].free;
+          return f ? Estimate{f->A, f->A_se, 1} : Estimate{nan, nan, 0};
+        };
+        add_replica_cells(row, result_spread(r, [&](const MethodResult& x) { return fit_of(x, false); }));
+        add_replica_cells(row, result_spread(r, [&](const MethodResult& x) { return fit_of(x, true); }));
+      }
+      t.add_row(std::move(row));
+    }
   }
   return t;
 }

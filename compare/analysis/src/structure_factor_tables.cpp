@@ -219,14 +219,33 @@ std::vector<StructureSummary> structure_summaries(const std::vector<MethodResult
     }
     m.sf_seconds = r.structure_factor_seconds;
     m.run_seconds = r.seconds;
+    if (r.replica_runs.size() >= 2) {
+      // The fits are not linear in S(k): the combined value is the mean of
+      // the replicas' own fits, its SE their scatter (results.hpp, ReplicaSpread).
+      m.replica_summaries = structure_summaries(r.replica_runs);
+      if (m.replica_summaries.size() == r.replica_runs.size()) {
+        const auto mean = [&](Estimate StructureSummary::*e) {
+          std::vector<Estimate> xs;
+          for (const auto& x : m.replica_summaries) xs.push_back(x.*e);
+          const ReplicaSpread sp = replica_spread(xs);
+          std::size_t n = 0;
+          for (const auto& x : xs) n += x.samples;
+          return Estimate{sp.mean, sp.between, n};
+        };
+        for (Estimate StructureSummary::*e :
+             {&StructureSummary::xi_perp, &StructureSummary::xi_par, &StructureSummary::s_perp_ratio_kmin,
+              &StructureSummary::s_par_ratio_kmin, &StructureSummary::exponent_2_10,
+              &StructureSummary::exponent_2_20})
+          m.*e = mean(e);
+      }
+    }
     out.push_back(m);
   }
   return out;
 }
 
-Table structure_summary_table(const Scene&, const std::vector<MethodResult>& results) {
-  Table t(
-      "structure_summary",
+Table structure_summary_table(const Scene& s, const std::vector<MethodResult>& results) {
+  std::vector<Column> cols(
       {{"method", "", ""},
        {"e", "1", ""},
        {"nu", "1", ""},
@@ -259,39 +278,62 @@ Table structure_summary_table(const Scene&, const std::vector<MethodResult>& res
        {"exponent_md_2_20", "1", "same over 2-20 sigma, MD (NaN unless 20 <= L/2)"},
        {"exponent_md_2_20_se", "1", "standard error (shells taken as independent)"},
        {"exponent_theory_2_20", "1", "same fit, box theory"}});
-  for (const auto& m : structure_summaries(results))
-    t.add_row({std::string(method_name(m.method)),
-               m.point.e,
-               m.point.nu,
-               m.T,
-               m.xi_perp.value,
-               m.xi_perp.standard_error,
-               m.xi_perp_theory,
-               m.xi_par.value,
-               m.xi_par.standard_error,
-               m.xi_par_theory_fit,
-               m.xi_par_theory,
-               m.k_min,
-               m.s_perp_ratio_kmin.value,
-               m.s_perp_ratio_kmin.standard_error,
-               m.s_par_ratio_kmin.value,
-               m.s_par_ratio_kmin.standard_error,
-               m.slope_r5.value,
-               m.slope_r5.standard_error,
-               m.slope_theory_r5,
-               m.slope_r15.value,
-               m.slope_r15.standard_error,
-               m.slope_theory_r15,
-               m.sf_seconds,
-               m.run_seconds,
-               m.s_perp_tau_kmin,
-               m.se_resolved_kmin ? 1.0 : 0.0,
-               m.exponent_2_10.value,
-               m.exponent_2_10.standard_error,
-               m.exponent_theory_2_10,
-               m.exponent_2_20.value,
-               m.exponent_2_20.standard_error,
-               m.exponent_theory_2_20});
+  // The fitted structure of each replica: between- and within-replica SE.
+  using Field = Estimate StructureSummary::*;
+  const std::vector<std::pair<std::string, Field>> spread_fields = {
+      {"xi_perp_md", &StructureSummary::xi_perp},
+      {"xi_par_md", &StructureSummary::xi_par},
+      {"S_perp_ratio_kmin", &StructureSummary::s_perp_ratio_kmin},
+      {"S_par_ratio_kmin", &StructureSummary::s_par_ratio_kmin},
+      {"exponent_md_2_10", &StructureSummary::exponent_2_10},
+      {"exponent_md_2_20", &StructureSummary::exponent_2_20}};
+  const bool replicas = s.replicas > 1;
+  if (replicas)
+    for (const auto& [name, field] : spread_fields)
+      add_replica_columns(cols, name, name.rfind("xi", 0) == 0 ? "sigma" : "1");
+  Table t("structure_summary", std::move(cols));
+  for (const auto& m : structure_summaries(results)) {
+    std::vector<Cell> row = {std::string(method_name(m.method)),
+                             m.point.e,
+                             m.point.nu,
+                             m.T,
+                             m.xi_perp.value,
+                             m.xi_perp.standard_error,
+                             m.xi_perp_theory,
+                             m.xi_par.value,
+                             m.xi_par.standard_error,
+                             m.xi_par_theory_fit,
+                             m.xi_par_theory,
+                             m.k_min,
+                             m.s_perp_ratio_kmin.value,
+                             m.s_perp_ratio_kmin.standard_error,
+                             m.s_par_ratio_kmin.value,
+                             m.s_par_ratio_kmin.standard_error,
+                             m.slope_r5.value,
+                             m.slope_r5.standard_error,
+                             m.slope_theory_r5,
+                             m.slope_r15.value,
+                             m.slope_r15.standard_error,
+                             m.slope_theory_r15,
+                             m.sf_seconds,
+                             m.run_seconds,
+                             m.s_perp_tau_kmin,
+                             m.se_resolved_kmin ? 1.0 : 0.0,
+                             m.exponent_2_10.value,
+                             m.exponent_2_10.standard_error,
+                             m.exponent_theory_2_10,
+                             m.exponent_2_20.value,
+                             m.exponent_2_20.standard_error,
+                             m.exponent_theory_2_20};
+    if (replicas)
+      for (const auto& [name, field] : spread_fields) {
+        std::vector<Estimate> xs;
+        for (const auto& x : m.replica_summaries) xs.push_back(x.*field);
+        if (xs.empty()) xs.push_back(m.*field);  // one run (e.g. one shard's replica)
+        add_replica_cells(row, replica_spread(xs));
+      }
+    t.add_row(std::move(row));
+  }
   return t;
 }
 

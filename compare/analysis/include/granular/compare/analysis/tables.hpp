@@ -2,6 +2,7 @@
 // The result tables of finished runs (comparison, sonine, distribution,
 // correlations, structure factors and their summary, tail, collision
 // speeds) and the files a result directory holds (write_outputs).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,10 @@ struct StructureSummary {
   Estimate exponent_2_10, exponent_2_20;
   double exponent_theory_2_10 = 0, exponent_theory_2_20 = 0;
   double sf_seconds = 0, run_seconds = 0;
+  /// With replicas (MethodResult::replica_runs): each replica's own summary;
+  /// then the fitted estimates above are the mean of the replicas' fits with
+  /// the between-replica SE.
+  std::vector<StructureSummary> replica_summaries;
 };
 /// The rows of structure_summary_table, for reports.
 std::vector<StructureSummary> structure_summaries(const std::vector<MethodResult>& results);
@@ -69,6 +74,16 @@ Table tail_bin_table(const Scene& s, const std::vector<MethodResult>& results);
 /// Normal relative speed at collision per bin against molecular chaos, one
 /// row per (method, e, nu, bin); empty unless measured.
 Table collision_speed_table(const Scene& s, const std::vector<MethodResult>& results);
+
+/// Replicas (scene.replicas >= 2): the columns NAME_se_between, NAME_se_within
+/// and NAME_se_ratio of one observable, and their cells (results.hpp,
+/// ReplicaSpread). Tables add them only with replicas, so that the tables of
+/// one run keep their columns.
+void add_replica_columns(std::vector<Column>& cols, const std::string& name, const std::string& unit);
+void add_replica_cells(std::vector<Cell>& row, const ReplicaSpread& sp);
+/// The spread of get(.) over a combined result's replica_runs (one run: between NaN, within its SE;
+/// theory: NaN).
+ReplicaSpread result_spread(const MethodResult& r, const std::function<Estimate(const MethodResult&)>& get);
 
 /// Writes DIR/comparison.csv, DIR/sonine.csv, DIR/distribution.csv (if any),
 /// DIR/tail_fit.csv and DIR/tail_bins.csv (if any tail was measured),
