@@ -35,7 +35,15 @@ struct CommonOptions {
   int jobs = 0;
   std::string format = "table";
   std::string finite_size;
+  std::string replicas;  ///< --replicas M: scene.replicas, checked by compare::parse_replicas
 };
+
+// --replicas M is scene.replicas = M: added to the overrides (so that a sweep
+// records it for merge), after its own check names --replicas.
+void apply_replicas(CommonOptions& o) {
+  if (o.replicas.empty()) return;
+  o.sets.push_back("scene.replicas=" + std::to_string(compare::parse_replicas(o.replicas, "--replicas")));
+}
 
 const char* const wide_help =
     "print every column of the comparison (and decomposition) table, as comparison.csv has them; by "
@@ -58,7 +66,10 @@ void add_common(po::options_description& desc, CommonOptions& o, bool out_requir
       "on a terminal always)")(
       "finite-size", po::value(&o.finite_size)->value_name("FILE"),
       "finite-size fits of MD's a2 for the decomposition (default: data/finite_size.csv when it exists; "
-      "format in data/README.md)")("wide", wide_help);
+      "format in data/README.md)")("wide", wide_help)(
+      "replicas", po::value(&o.replicas)->value_name("M"),
+      "independent runs per simulation method and point, sharing the snapshots (scene.replicas; "
+      "integer in [1, 10000]); the tables give their mean with the SE between replicas (compare/README.md)");
   if (!out_required)
     desc.add_options()("figures",
                        "also draw every table as SVG and PNG into DIR/figures (needs --out; gnuplot)");
@@ -286,6 +297,7 @@ int compare_command(const std::vector<std::string>& args, std::ostream& out) {
   if (parse_options(args, desc, vm, out, &pos)) return 0;
   const compare::Format format = compare::parse_format(o.format);
   if (vm.count("figures") && o.out.empty()) throw compare::UsageError("--figures needs --out DIR");
+  apply_replicas(o);
   const compare::Scene scene = compare::load_scene(o.scene, o.sets);
   const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
   compare::RunOptions ro{o.out, jobs_or_default(o.jobs), ::isatty(2) || vm.count("progress") > 0};
@@ -293,7 +305,7 @@ int compare_command(const std::vector<std::string>& args, std::ostream& out) {
   const compare::DecompositionInputs in = compare::decomposition_inputs(scene, o.finite_size);
   if (!o.out.empty()) compare::require_writable_dir(o.out, "--out");
   compare::install_stop_handlers();
-  const auto results = compare::run_tasks(scene, tasks, ro);
+  const auto results = compare::combine_replicas(scene, compare::run_tasks(scene, tasks, ro));
   if (!o.out.empty()) compare::write_outputs(scene, results, o.out, in);
   maybe_figures(vm, o.out);
   out << render_with_decomposition(scene, results, in, format, vm.count("wide") > 0);
@@ -306,6 +318,7 @@ int sweep_command(const std::vector<std::string>& args, std::ostream& out) {
   po::options_description desc(
       "usage: granular sweep SCENE --shard I/N --out DIR [--set KEY=VALUE]... [--jobs J]\n\n"
       "Runs only shard I of N of the scene's (e, nu) points (point k belongs to shard k mod N + 1;\n"
+      "with --replicas M, replica r of point k to shard (k M + r) mod N + 1;\n"
       "each point's seed depends on the point alone, so any split gives the same numbers) and\n"
       "stores the results in DIR/points. Combine the shards with granular merge DIR....\n"
       "Shards may share one DIR (temporaries are unique per host and process). Slurm job array:\n"
@@ -322,10 +335,12 @@ int sweep_command(const std::vector<std::string>& args, std::ostream& out) {
   if (o.out.empty()) throw compare::UsageError("--out DIR is required");
   const compare::Format format = compare::parse_format(o.format);
   const auto [i, n] = compare::parse_shard(shard_text);
+  apply_replicas(o);
   const compare::SceneSource src = compare::read_scene_source(o.scene);
   const compare::Scene scene = compare::parse_scene(src.text, src.path, o.sets);
-  const auto points = compare::shard_points(compare::scene_points(scene), i, n);
-  const auto tasks = compare::scene_tasks(scene, points);
+  // Shards split (point, replica) units: the replicas of a point spread over
+  // shards; with one replica this is the split by point (shard_points).
+  const auto tasks = compare::shard_tasks(compare::scene_tasks(scene, compare::scene_points(scene)), i, n);
   const int jobs = jobs_or_default(o.jobs);
   compare::validate_tasks(scene, tasks);
   compare::require_writable_dir(o.out, "--out");
@@ -343,7 +358,7 @@ int sweep_command(const std::vector<std::string>& args, std::ostream& out) {
   const compare::DecompositionInputs in = compare::decomposition_inputs(scene, o.finite_size);
   compare::RunOptions ro{o.out, jobs, ::isatty(2) || vm.count("progress") > 0};
   compare::install_stop_handlers();
-  const auto results = compare::run_tasks(scene, tasks, ro);
+  const auto results = compare::combine_replicas(scene, compare::run_tasks(scene, tasks, ro));
   out << render_with_decomposition(scene, results, in, format, vm.count("wide") > 0);
   return 0;
 }
@@ -387,7 +402,7 @@ int merge_command(const std::vector<std::string>& args, std::ostream& out) {
   const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
   const compare::DecompositionInputs in = compare::decomposition_inputs(scene, finite_size);
   if (!out_dir.empty()) compare::require_writable_dir(out_dir, "--out");
-  const auto results = compare::load_results(scene, tasks, dirs);
+  const auto results = compare::combine_replicas(scene, compare::load_results(scene, tasks, dirs));
   if (!out_dir.empty()) compare::write_outputs(scene, results, out_dir, in);
   maybe_figures(vm, out_dir);
   out << render_with_decomposition(scene, results, in, format, vm.count("wide") > 0);

@@ -1,5 +1,6 @@
 // granular dsmc: steady state of the heated gas by DSMC (dsmc/), with the
 // Sonine statistics and standard errors computed here in compare/.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -77,7 +78,7 @@ std::vector<compare::Estimate> estimate(const std::vector<Record>& rec, std::siz
 struct DsmcOptions {
   std::string e_text, nu_text, F_text, T0_text, transient_text, interval_text, majorant_text;
   std::string n_text, snapshots_text, seed_text, stream_text, batch_text, kernel_text, format_text;
-  std::string scheme_text, kick_ratio_text, kicked_text;
+  std::string scheme_text, kick_ratio_text, kicked_text, replicas_text = "1";
   bool ladder = false, progress = false, has_kick_ratio = false, has_kicked = false;
 };
 
@@ -125,6 +126,10 @@ bool parse_dsmc_options(const std::vector<std::string>& args, std::ostream& out,
                    "random seed [1], integer >= 0")(
       "stream", po::value(&o.stream_text)->default_value("0")->value_name("R"),
       "replica id [1]: independent stream of the same seed")(
+      "replicas", po::value(&o.replicas_text)->default_value("1")->value_name("M"),
+      "independent runs of the point [1], integer in [1, 10000], sharing --snapshots (the first S mod M "
+      "one more), replica r seeded from --seed and r (r = 0: --seed itself); prints their mean, its SE "
+      "from the scatter between them (M >= 2) and T/nu_coll/a_k _se_between, _se_within, _se_ratio")(
       "majorant", po::value(&o.majorant_text)->default_value("6")->value_name("K"),
       "hard-sphere majorant relative speed [sqrt(2T)], in [2, 20]; lower is faster but misses the collisions "
       "of pairs above it (column missed; dsmc/README.md, Bias)")(
@@ -194,6 +199,15 @@ dsmc::Params dsmc_setup(const DsmcOptions& o, std::uint64_t& batch) {
   }
   batch = parse_unsigned(o.batch_text, "--batch");
   if (batch < 1) throw compare::UsageError("--batch = 0 is outside [1, inf)");
+  const int replicas = compare::parse_replicas(o.replicas_text, "--replicas");
+  if (replicas > 1 && o.ladder)
+    throw compare::UsageError("--replicas = " + o.replicas_text +
+                              " is outside {1} with --work-precision (the ladder is of one run)");
+  if (replicas > 1 && p.snapshots / static_cast<std::uint64_t>(replicas) < 2 * batch)
+    throw compare::UsageError("--replicas = " + o.replicas_text + " is outside [1, " +
+                              std::to_string(std::max<std::uint64_t>(1, p.snapshots / (2 * batch))) +
+                              "] for --snapshots = " + std::to_string(p.snapshots) +
+                              ": each replica needs 2 batches (2 * --batch snapshots) for its own SE");
   dsmc::validate(p);
   if (o.ladder && p.snapshots < 2 * batch)
     throw compare::UsageError(
@@ -256,12 +270,45 @@ std::optional<std::vector<Record>> sample_records(const dsmc::Params& p, bool pr
   return rec;
 }
 
-/// The summary row: every estimate over the whole run.
-std::string summary_table(const dsmc::Params& p, const std::vector<Record>& rec, std::size_t batch,
-                          compare::Format format) {
+/// One run's estimates (a2..a5, T, nu_coll).
+std::vector<compare::Estimate> run_estimates(const std::vector<Record>& rec, std::size_t batch) {
   auto est = estimate(rec, rec.size(), batch, n_values);
   if (est[5].samples == 0)
     est[5] = {std::nan(""), std::nan(""), 0};  // one snapshot: no interval to count over
+  return est;
+}
+
+/// The summary row: every estimate over the whole run; with replicas (recs of
+/// M >= 2 runs) the mean over them, the SE between them, the counts summed
+/// and the spread columns (compare/results.hpp, ReplicaSpread).
+std::string summary_table(const dsmc::Params& p, const std::vector<std::vector<Record>>& recs,
+                          std::size_t batch, compare::Format format) {
+  const std::vector<Record>& rec = recs.front();
+  auto est = run_estimates(rec, batch);
+  std::vector<compare::ReplicaSpread> spread;
+  if (recs.size() > 1) {
+    std::vector<std::vector<compare::Estimate>> per(n_values);
+    for (const auto& r : recs) {
+      const auto e = run_estimates(r, batch);
+      for (std::size_t c = 0; c < n_values; ++c) per[c].push_back(e[c]);
+    }
+    for (std::size_t c = 0; c < n_values; ++c) {
+      spread.push_back(compare::replica_spread(per[c]));
+      est[c] = {spread[c].mean, spread[c].between, est[c].samples};
+    }
+  }
+  // Counts of all replicas (the last record of each run holds its totals).
+  std::uint64_t snapshots = 0, collisions = 0, violations = 0, kicks = 0, kick_events = 0;
+  double missed = 0, cpu = 0;
+  for (const auto& r : recs) {
+    snapshots += r.size();
+    collisions += r.back().collisions;
+    violations += r.back().violations;
+    kicks += r.back().kicks;
+    kick_events += r.back().kick_events;
+    missed += r.back().missed;
+    cpu += r.back().cpu;
+  }
   std::vector<compare::Column> cols = {
       {"e", "1", "normal coefficient of restitution"},
       {"nu", "1", "volume fraction"},
@@ -287,6 +334,16 @@ std::string summary_table(const dsmc::Params& p, const std::vector<Record>& rec,
   cols.push_back({"kick_events", "1", "kick events: pair kicks or synchronous steps (0: exact)"});
   cols.push_back({"seed", "1", "random seed"});
   cols.push_back({"seconds", "s", "CPU seconds of the run"});
+  if (!spread.empty()) {
+    cols.push_back(
+        {"replicas", "1", "independent runs combined (values: their mean; *_se: SE between them)"});
+    for (const char* name : {"T", "nu_coll", "a2", "a3", "a4", "a5"}) {
+      const std::string n(name);
+      cols.push_back({n + "_se_between", "", "SE of the mean from the scatter between replicas"});
+      cols.push_back({n + "_se_within", "", "pooled within-run SE, sqrt(sum se_i^2)/M"});
+      cols.push_back({n + "_se_ratio", "1", "se_between / se_within"});
+    }
+  }
   compare::Table table("dsmc_steady_state", cols);
   std::vector<compare::Cell> row = {p.restitution,
                                     p.volume_fraction,
@@ -302,14 +359,22 @@ std::string summary_table(const dsmc::Params& p, const std::vector<Record>& rec,
     row.push_back(est[k].value);
     row.push_back(est[k].standard_error);
   }
-  row.push_back(std::int64_t(rec.size()));
-  row.push_back(std::int64_t(rec.back().collisions));
-  row.push_back(std::int64_t(rec.back().violations));
-  row.push_back(rec.back().missed);
-  row.push_back(std::int64_t(rec.back().kicks));
-  row.push_back(std::int64_t(rec.back().kick_events));
+  row.push_back(std::int64_t(snapshots));
+  row.push_back(std::int64_t(collisions));
+  row.push_back(std::int64_t(violations));
+  row.push_back(missed);
+  row.push_back(std::int64_t(kicks));
+  row.push_back(std::int64_t(kick_events));
   row.push_back(std::int64_t(p.seed));
-  row.push_back(rec.back().cpu);
+  row.push_back(cpu);
+  if (!spread.empty()) {
+    row.push_back(std::int64_t(recs.size()));
+    for (std::size_t c : {4, 5, 0, 1, 2, 3}) {  // T, nu_coll, a2..a5
+      row.push_back(spread[c].between);
+      row.push_back(spread[c].within);
+      row.push_back(spread[c].ratio);
+    }
+  }
   table.add_row(row);
   return table.render(format);
 }
@@ -351,17 +416,28 @@ int dsmc_command(const std::vector<std::string>& args, std::ostream& out) {
   const compare::Format format = compare::parse_format(o.format_text);
   std::uint64_t batch = 1;
   const dsmc::Params p = dsmc_setup(o, batch);
-  const std::optional<std::vector<Record>> rec = sample_records(p, o.progress);
-  if (!rec) return 130;
-  {
+  const int replicas = compare::parse_replicas(o.replicas_text, "--replicas");
+  std::vector<std::vector<Record>> recs;
+  for (int k = 0; k < replicas; ++k) {
+    // Replica k: its share of the snapshots and its own seed (replica 0 is the
+    // run of --replicas 1 when M = 1, bit for bit).
+    dsmc::Params pk = p;
+    // As compare::replica_snapshots, in the engine's 64-bit count.
+    const auto m = static_cast<std::uint64_t>(replicas), kk = static_cast<std::uint64_t>(k);
+    pk.snapshots = p.snapshots / m + (kk < p.snapshots % m ? 1 : 0);
+    pk.seed = compare::replica_seed(p.seed, k);
+    if (replicas == 1) pk = p;
+    const std::optional<std::vector<Record>> rec = sample_records(pk, o.progress);
+    if (!rec) return 130;
     // A steady state has no trend of T across the snapshots (steady_state.hpp);
     // an elastic unforced gas conserves T, so the test does not fire there.
     std::vector<double> T;
     for (const auto& r : *rec) T.push_back(r.temperature);
     const compare::DriftTest d = compare::drift_test(T, p.particles);
     if (d.drifting) throw compare::NoSteadyState("no steady state: " + d.describe());
+    recs.push_back(*rec);
   }
-  out << (o.ladder ? ladder_table(p, *rec, batch, format) : summary_table(p, *rec, batch, format));
+  out << (o.ladder ? ladder_table(p, recs.front(), batch, format) : summary_table(p, recs, batch, format));
   return 0;
 }
 

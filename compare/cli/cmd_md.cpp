@@ -126,7 +126,8 @@ struct MdOptions {
          max_events = 1e11;
   std::uint64_t particles = 0, seed = 1, max_collisions = 0, kicked = 0;
   int snapshots = 50;
-  std::string format_text, checkpoint, xyz, scheme_text, lattice_text;
+  std::string format_text, checkpoint, xyz, scheme_text, lattice_text, replicas_text = "1";
+  int replicas = 1;  ///< --replicas, checked in check_run_options
   bool resume = false, progress = false, has_particles = false, has_nu = false, has_box = false;
 };
 
@@ -202,6 +203,12 @@ bool parse_md_options(const std::vector<std::string>& args, std::ostream& out, M
       "max-collisions", po::value(&o.max_collisions)->default_value(0)->value_name("C"),
       "stop as on SIGINT once C collisions in total have happened (with --checkpoint; 0: no limit)")(
       "xyz", po::value(&o.xyz)->value_name("FILE"), "write every snapshot to FILE as extended XYZ (OVITO)")(
+      "replicas", po::value(&o.replicas_text)->default_value("1")->value_name("M"),
+      "independent runs of the point [1], integer in [1, 10000] and at most S/2, each with its own "
+      "transient, "
+      "sharing --snapshots (the first S mod M one more), replica r seeded from --seed and r (r = 0: --seed "
+      "itself); prints their mean, its SE from the scatter between them (M >= 2) and T/nu_coll/a_k/pressure "
+      "_se_between, _se_within, _se_ratio; not with --checkpoint or --xyz")(
       "format", po::value(&o.format_text)->default_value("table")->value_name("FMT"),
       "output format: table, csv or json")(
       "progress", "progress lines on stderr even when it is not a terminal (on a terminal always)")(
@@ -217,6 +224,7 @@ bool parse_md_options(const std::vector<std::string>& args, std::ostream& out, M
   o.has_particles = vm.count("particles") > 0;
   o.has_nu = vm.count("nu") > 0;
   o.has_box = vm.count("box") > 0;
+  o.replicas = compare::parse_replicas(o.replicas_text, "--replicas");
   return true;
 }
 
@@ -227,6 +235,13 @@ void check_run_options(const MdOptions& o) {
     throw compare::UsageError("--max-collisions needs --checkpoint FILE");
   if (o.snapshots < 2)
     throw compare::UsageError("--snapshots = " + std::to_string(o.snapshots) + " is outside [2, inf)");
+  if (o.replicas > 1 && (!o.checkpoint.empty() || !o.xyz.empty()))
+    throw compare::UsageError("--replicas = " + std::to_string(o.replicas) + " is outside {1} with " +
+                              (o.checkpoint.empty() ? "--xyz" : "--checkpoint") + " (one file of one run)");
+  if (o.replicas > 1 && o.snapshots / o.replicas < 2)
+    throw compare::UsageError("--replicas = " + std::to_string(o.replicas) + " is outside [1, " +
+                              std::to_string(std::max(1, o.snapshots / 2)) + "] for --snapshots = " +
+                              std::to_string(o.snapshots) + ": each replica needs 2 snapshots");
   if (!(o.interval > 0) || !std::isfinite(o.interval)) throw compare::UsageError("--interval must be > 0");
   if (!(o.transient >= 0) || !std::isfinite(o.transient))
     throw compare::UsageError("--transient must be >= 0");
@@ -586,58 +601,85 @@ struct MdRun {
   }
 };
 
-std::string md_table(const md::Simulation& sim, const std::vector<compare::BatchSeries>& acc, double seconds,
+/// What one run (one replica) gives to the table.
+struct MdRunResult {
+  std::vector<compare::Estimate> est;  ///< T, nu_coll, a2..a5, pressure
+  std::uint64_t collisions = 0, kicks = 0;
+};
+
+/// The table of one run, or with replicas (M >= 2 runs) of their mean with
+/// the SE between them, the counts summed and the spread columns
+/// (compare/results.hpp, ReplicaSpread).
+std::string md_table(const md::Simulation& sim, const std::vector<MdRunResult>& runs, double seconds,
                      compare::Format format) {
   const md::Params& p = sim.params();
-  const md::Counters c = sim.counters();
-  compare::Table table("md",
-                       {{"e", "1", "normal coefficient of restitution"},
-                        {"nu", "1", "volume fraction N pi/(6 L^3)"},
-                        {"particles", "1", "number of particles"},
-                        {"tc", "t", "TC-model collision interval (0: off)"},
-                        {"T", "m sigma^2/t^2", "granular temperature, mean over snapshots"},
-                        {"T_se", "m sigma^2/t^2", "standard error of T over snapshots"},
-                        {"nu_coll", "1/t", "collision frequency per particle over each snapshot window"},
-                        {"nu_coll_se", "1/t", "standard error of nu_coll"},
-                        {"a2", "1", "Sonine a2 (projection, each snapshot's own T)"},
-                        {"a2_se", "1", "standard error of a2"},
-                        {"a3", "1", "Sonine a3"},
-                        {"a3_se", "1", "standard error of a3"},
-                        {"a4", "1", "Sonine a4"},
-                        {"a4_se", "1", "standard error of a4"},
-                        {"a5", "1", "Sonine a5"},
-                        {"a5_se", "1", "standard error of a5"},
-                        {"pressure", "m/(sigma t^2)", "virial pressure n<T> + collision virial / (3 V t)"},
-                        {"pressure_se", "m/(sigma t^2)", "standard error of pressure"},
-                        {"collisions", "1", "collisions in the whole run"},
-                        {"kicks", "1", "particle kicks in the whole run"},
-                        {"seconds", "s", "wall-clock time of this invocation"}});
+  std::vector<compare::Column> cols = {
+      {"e", "1", "normal coefficient of restitution"},
+      {"nu", "1", "volume fraction N pi/(6 L^3)"},
+      {"particles", "1", "number of particles"},
+      {"tc", "t", "TC-model collision interval (0: off)"},
+      {"T", "m sigma^2/t^2", "granular temperature, mean over snapshots"},
+      {"T_se", "m sigma^2/t^2", "standard error of T over snapshots"},
+      {"nu_coll", "1/t", "collision frequency per particle over each snapshot window"},
+      {"nu_coll_se", "1/t", "standard error of nu_coll"},
+      {"a2", "1", "Sonine a2 (projection, each snapshot's own T)"},
+      {"a2_se", "1", "standard error of a2"},
+      {"a3", "1", "Sonine a3"},
+      {"a3_se", "1", "standard error of a3"},
+      {"a4", "1", "Sonine a4"},
+      {"a4_se", "1", "standard error of a4"},
+      {"a5", "1", "Sonine a5"},
+      {"a5_se", "1", "standard error of a5"},
+      {"pressure", "m/(sigma t^2)", "virial pressure n<T> + collision virial / (3 V t)"},
+      {"pressure_se", "m/(sigma t^2)", "standard error of pressure"},
+      {"collisions", "1", "collisions in the whole run"},
+      {"kicks", "1", "particle kicks in the whole run"},
+      {"seconds", "s", "wall-clock time of this invocation"}};
+  std::vector<compare::Estimate> est = runs.front().est;
+  std::vector<compare::ReplicaSpread> spread;
+  std::uint64_t collisions = 0, kicks = 0;
+  for (const auto& r : runs) collisions += r.collisions, kicks += r.kicks;
+  if (runs.size() > 1) {
+    cols.push_back(
+        {"replicas", "1", "independent runs combined (values: their mean; *_se: SE between them)"});
+    for (const char* name : {"T", "nu_coll", "a2", "a3", "a4", "a5", "pressure"}) {
+      const std::string n(name);
+      cols.push_back({n + "_se_between", "", "SE of the mean from the scatter between replicas"});
+      cols.push_back({n + "_se_within", "", "pooled within-run SE, sqrt(sum se_i^2)/M"});
+      cols.push_back({n + "_se_ratio", "1", "se_between / se_within"});
+    }
+    for (std::size_t k = 0; k < est.size(); ++k) {
+      std::vector<compare::Estimate> xs;
+      for (const auto& r : runs) xs.push_back(r.est[k]);
+      spread.push_back(compare::replica_spread(xs));
+      est[k] = {spread[k].mean, spread[k].between, est[k].samples};
+    }
+  }
+  compare::Table table("md", cols);
   std::vector<compare::Cell> row{p.restitution, sim.geometry().volume_fraction,
                                  static_cast<std::int64_t>(p.particles), p.tc};
-  for (int o = 0; o < 6; ++o) {
-    const auto est = acc[o].estimate();
-    row.push_back(est.value);
-    row.push_back(est.standard_error);
+  for (const auto& x : est) {
+    row.push_back(x.value);
+    row.push_back(x.standard_error);
   }
-  const auto pe = acc[6].estimate();
-  row.push_back(pe.value);
-  row.push_back(pe.standard_error);
-  row.push_back(static_cast<std::int64_t>(c.collisions));
-  row.push_back(static_cast<std::int64_t>(c.kicks));
+  row.push_back(static_cast<std::int64_t>(collisions));
+  row.push_back(static_cast<std::int64_t>(kicks));
   row.push_back(seconds);
+  if (!spread.empty()) {
+    row.push_back(static_cast<std::int64_t>(runs.size()));
+    for (const auto& sp : spread) {
+      row.push_back(sp.between);
+      row.push_back(sp.within);
+      row.push_back(sp.ratio);
+    }
+  }
   table.add_row(row);
   return table.render(format);
 }
 
-}  // namespace
-
-int md_command(const std::vector<std::string>& args, std::ostream& out) {
-  MdOptions o;
-  if (!parse_md_options(args, out, o)) return 0;
-  const compare::Format format = compare::parse_format(o.format_text);
-  check_run_options(o);
+int run_one(const MdOptions& o, std::unique_ptr<md::Simulation>& sim_out, MdRunResult& result) {
   Progress prog;
-  const std::unique_ptr<md::Simulation> sim =
+  std::unique_ptr<md::Simulation> sim =
       open_simulation(o, prog);  // on resume the checkpoint's parameters rule
 
   compare::MdSampler engine(*sim);
@@ -656,8 +698,37 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
   if (!run.sample(engine, acc)) return run.stopped();
   xyz.commit();
   run.require_steady();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - run.wall0).count();
-  out << md_table(*sim, acc, seconds, format);
+  for (const auto& a : acc) result.est.push_back(a.estimate());
+  result.collisions = sim->counters().collisions;
+  result.kicks = sim->counters().kicks;
+  sim_out = std::move(sim);
+  return 0;
+}
+
+}  // namespace
+
+int md_command(const std::vector<std::string>& args, std::ostream& out) {
+  MdOptions o;
+  if (!parse_md_options(args, out, o)) return 0;
+  const compare::Format format = compare::parse_format(o.format_text);
+  check_run_options(o);
+  const auto wall0 = std::chrono::steady_clock::now();
+  std::vector<MdRunResult> runs;
+  std::unique_ptr<md::Simulation> sim;
+  for (int k = 0; k < o.replicas; ++k) {
+    // Replica k: its share of the snapshots, its own seed and transient
+    // (M = 1: the options as given, bit for bit).
+    MdOptions ok = o;
+    if (o.replicas > 1) {
+      ok.snapshots = compare::replica_snapshots(o.snapshots, o.replicas, k);
+      ok.seed = compare::replica_seed(o.seed, k);
+    }
+    MdRunResult r;
+    if (const int code = run_one(ok, sim, r)) return code;
+    runs.push_back(std::move(r));
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  out << md_table(*sim, runs, seconds, format);
   return 0;
 }
 

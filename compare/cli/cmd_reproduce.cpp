@@ -218,8 +218,9 @@ std::string run_parts(const std::vector<PartScene>& scenes,
     if (!report_only)
       for (const auto& r : compare::available_results(s, tasks, dir)) reused += r.failed ? 0 : 1;
     // A point that fails (e.g. inelastic collapse in MD) is reported, not fatal.
-    all_results.push_back(report_only ? compare::available_results(s, tasks, dir)
-                                      : compare::run_tasks(s, tasks, {dir, j, true, true}));
+    all_results.push_back(
+        compare::combine_replicas(s, report_only ? compare::available_results(s, tasks, dir)
+                                                 : compare::run_tasks(s, tasks, {dir, j, true, true})));
     const auto& results = all_results.back();
     fs::create_directories(dir);
     compare::write_outputs(s, results, dir, inputs[k]);
