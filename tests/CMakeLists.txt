@@ -48,6 +48,7 @@ granular_add_test(test_stats
 
 granular_add_test(test_harness
   SOURCES harness/test_scene.cpp harness/test_point_files.cpp harness/test_sampling_loop.cpp
+          harness/test_replicas.cpp
   LIBS granular::harness nlohmann_json::nlohmann_json)
 
 # test_structure_summary also checks the report's structure section (compare/cli/report_format.hpp).
