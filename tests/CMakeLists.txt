@@ -114,6 +114,13 @@ granular_add_test(test_cli_md
 target_compile_definitions(test_cli_md PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_md granular)
 
+# Regression tests of issue 31, items 1 and 5: --replicas on compare, sweep, merge, md and dsmc.
+granular_add_test(test_cli_replicas
+  SOURCES cli/test_cli_replicas.cpp
+  LIBS granular::compare)
+target_compile_definitions(test_cli_replicas PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli_replicas granular)
+
 # Regression tests of issue 32 (the terminal table, the report's figures, reproduce's directories).
 granular_add_test(test_cli_report
   SOURCES cli/test_cli_report.cpp

@@ -241,25 +241,31 @@ std::string render_with_decomposition(const compare::Scene& scene,
   const bool text_format = format == compare::Format::Table;
   std::string text =
       text_format && !wide
-          ? wrapped(
-                "a2 of each method in units of 10^-3 ± standard error of the mean over snapshots; "
-                "md-dsmc: a2(md) - a2(dsmc-hs) in standard errors (--wide: every column):") +
+          ? wrapped("a2 of each method in units of 10^-3 ± standard error of the mean over " +
+                    (scene.replicas > 1
+                         ? "the " + std::to_string(scene.replicas) +
+                               " replicas, from their scatter (sonine.csv: the within-run SE and "
+                               "the ratio)"
+                         : std::string("snapshots")) +
+                    "; md-dsmc: a2(md) - a2(dsmc-hs) in standard errors (--wide: every column):") +
                 summary_table(scene, results).render(format)
           : compare::comparison_table(scene, results, in).render(format);
   // The decomposition is in comparison.csv's columns; as a table of its own
   // only in the text format (csv and json stay one table).
   if (text_format && compare::has_decomposition(scene)) {
     if (wide)
-      text +=
-          "\ndecomposition of a2(md) - a2(theory-hs) (value ± standard error; docs/physics.md, "
-          "\"Decomposition of MD - theory\"):\n" +
-          compare::decomposition_table(scene, results, in).render(format) +
-          compare::decomposition_identity() + "\n";
+      text += "\ndecomposition of a2(md) - a2(theory-hs) (value ± standard error" +
+              std::string(scene.replicas > 1 ? " between replicas" : "") +
+              "; docs/physics.md, "
+              "\"Decomposition of MD - theory\"):\n" +
+              compare::decomposition_table(scene, results, in).render(format) +
+              compare::decomposition_identity() + "\n";
     else
       text += "\n" +
-              wrapped(
-                  "decomposition of a2(md) - a2(theory-hs) (in units of 10^-3, value ± standard error; "
-                  "docs/physics.md, \"Decomposition of MD - theory\"):") +
+              wrapped("decomposition of a2(md) - a2(theory-hs) (in units of 10^-3, value ± standard error" +
+                      std::string(scene.replicas > 1 ? " between replicas" : "") +
+                      "; "
+                      "docs/physics.md, \"Decomposition of MD - theory\"):") +
               decomposition_summary(scene, results, in).render(format) +
               wrapped(compare::decomposition_identity());
   }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "granular/compare/analysis/decomposition.hpp"
+#include "granular/compare/analysis/tables.hpp"
 #include "granular/theory/closed_forms.hpp"
 #include "report_format.hpp"
 
@@ -48,7 +49,56 @@ std::string header(const std::string& title, const std::string& items, const com
                     : fmt(wall, 3) + " s")
      << ", task time " << fmt(task_seconds, 4) << " s (sum over tasks as each ran; version " << version_list
      << "). Tables and figures: `" << s.name << "/`. Command: `" << command << "`.\n\n"
-     << "Errors are standard errors of the mean over snapshots.\n\n";
+     << (s.replicas > 1
+             ? "Errors are standard errors of the mean over the " + std::to_string(s.replicas) +
+                   " replicas of each simulation (independent runs of " +
+                   std::to_string(s.sampling.snapshots / s.replicas) +
+                   " snapshots or one more, each with its own transient), from the scatter between them, not "
+                   "the runs' own SE (docs/physics.md, \"Replicas\")" +
+                   (s.replicas < 4 ? "; with M = " + std::to_string(s.replicas) +
+                                         " that SE is itself uncertain by about 1/sqrt(2(M-1)) = " +
+                                         fmt(1.0 / std::sqrt(2.0 * (s.replicas - 1)), 2) + " relative"
+                                   : std::string()) +
+                   ".\n\n"
+             : std::string("Errors are standard errors of the mean over snapshots.\n\n"));
+  return md.str();
+}
+
+// With replicas: the ratio of the between-replica SE to the pooled within-run
+// SE of every Sonine observable, per simulation and point; a ratio above 1.5
+// is flagged beside the number (the run's own SE understates the error there).
+std::string replica_section(const compare::Scene& s, const std::vector<compare::MethodResult>& rs) {
+  if (s.replicas < 2) return "";
+  std::ostringstream md;
+  md << "Between-replica SE / within-run SE (sonine.csv's *_se_ratio; about 1 when the runs' own SE is "
+        "right, within about "
+     << fmt(1.0 / std::sqrt(2.0 * (s.replicas - 1)), 2) << " for M = " << s.replicas
+     << "; above 1.5 flagged):\n\n| method | e | nu | T | nu_coll |";
+  for (int k = 2; k <= s.max_order; ++k) md << " a" << k << " |";
+  md << "\n|---|---|---|---|---|";
+  for (int k = 2; k <= s.max_order; ++k) md << "---|";
+  md << "\n";
+  const auto cell = [](const compare::ReplicaSpread& sp) {
+    if (!std::isfinite(sp.ratio)) return std::string("–");
+    return sp.ratio > 1.5 ? "**" + fmt(sp.ratio, 2) + "** (> 1.5)" : fmt(sp.ratio, 2);
+  };
+  for (const auto& r : rs) {
+    if (r.replica_runs.size() < 2) continue;
+    md << "| " << compare::method_name(r.method) << " | " << fmt(r.point.e) << " | " << fmt(r.point.nu)
+       << " | "
+       << cell(compare::result_spread(r, [](const compare::MethodResult& x) { return x.temperature; }))
+       << " | "
+       << cell(
+              compare::result_spread(r, [](const compare::MethodResult& x) { return x.collision_frequency; }))
+       << " |";
+    for (int k = 2; k <= s.max_order; ++k) {
+      const auto i = static_cast<std::size_t>(k - 2);
+      md << " " << cell(compare::result_spread(r, [i](const compare::MethodResult& x) { return x.a.at(i); }))
+         << " |";
+    }
+    md << "\n";
+  }
+  md << "\n";
   return md.str();
 }
 
@@ -250,6 +300,7 @@ std::string part_section(const std::string& title, const std::string& items, con
   std::string md = header(title, items, s, rs, wall, reused, command);
   md += a2_table(s, rs, n);
   md += coefficient_table(s, rs);
+  md += replica_section(s, rs);
   md += figure_block(figures, placed, [](const std::string& f) {
     return f == "a2_vs_e" || f == "ak_vs_e" || f == "a_vs_nu" || starts(f, "chaos_map_md_minus_dsmc");
   });
@@ -274,7 +325,8 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
   std::ostringstream md;
   md << "## MD − theory split into its causes: Sonine truncation, forcing, finite size, molecular chaos\n\n"
      << "Issue 19 item 4; definitions and the identity in docs/physics.md, \"Decomposition of MD − theory\". "
-     << "In a2, ± standard errors of the mean over snapshots (parts in quadrature):\n\n"
+     << "In a2, ± standard errors of the mean over snapshots (parts in quadrature; in a scene with "
+        "scene.replicas >= 2 the SE between its replicas instead):\n\n"
      << "- MD − theory(K) = chaos + forcing − Sonine, and chaos = finite size + chaos(N = ∞);\n"
      << "- Sonine = theory(K) − DSMC(exact white noise); forcing = DSMC(MD's kicks) − DSMC(exact), beside "
         "the "
