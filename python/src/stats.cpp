@@ -5,12 +5,16 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "bindings.hpp"
+#include "granular/compare/harness/results.hpp"
+#include "granular/compare/harness/scene.hpp"
 #include "granular/compare/stats/batch_means.hpp"
 #include "granular/compare/stats/correlations.hpp"
 #include "granular/compare/stats/distribution.hpp"
@@ -243,11 +247,76 @@ void bind_batch_means(py::module_& m) {
 
 }  // namespace
 
+namespace {
+
+// Replicas as the CLI runs them (compare/harness, scene.replicas): the
+// module runs no scenes, so a Python loop over replicas takes their seeds and
+// snapshot shares from here and combines them with replica_spread.
+void bind_replicas(py::module_& m) {
+  const auto check = [](std::int64_t replicas) {
+    if (replicas < 1 || replicas > compare::max_replicas)
+      throw std::invalid_argument("replicas = " + std::to_string(replicas) + " is outside [1, " +
+                                  std::to_string(compare::max_replicas) + "]");
+  };
+  m.def(
+      "replica_seed",
+      [](std::uint64_t seed, std::int64_t replica) {
+        if (replica < 0 || replica >= compare::max_replicas)
+          throw std::invalid_argument("replica = " + std::to_string(replica) + " is outside [0, " +
+                                      std::to_string(compare::max_replicas - 1) + "]");
+        return compare::replica_seed(seed, static_cast<int>(replica));
+      },
+      py::arg("seed"), py::arg("replica"),
+      "Seed of replica `replica` (0-based) of a run seeded `seed`, as `granular md|dsmc --replicas` and "
+      "scene.replicas take it: replica 0 keeps `seed`, the others are mixed from (seed, replica). Raises "
+      "ValueError for replica outside [0, 9999].");
+  m.def(
+      "replica_snapshots",
+      [check](std::int64_t snapshots, std::int64_t replicas, std::int64_t replica) {
+        check(replicas);
+        if (snapshots < 1 || snapshots > std::numeric_limits<int>::max())
+          throw std::invalid_argument("snapshots = " + std::to_string(snapshots) +
+                                      " is outside [1, 2^31 - 1]");
+        if (replica < 0 || replica >= replicas)
+          throw std::invalid_argument("replica = " + std::to_string(replica) +
+                                      " is outside [0, replicas - 1 = " + std::to_string(replicas - 1) + "]");
+        return compare::replica_snapshots(static_cast<int>(snapshots), static_cast<int>(replicas),
+                                          static_cast<int>(replica));
+      },
+      py::arg("snapshots"), py::arg("replicas"), py::arg("replica"),
+      "Snapshots of replica `replica` of `replicas` sharing `snapshots`: snapshots // replicas, one more for "
+      "the first snapshots % replicas. Raises ValueError naming a value out of range.");
+  m.def(
+      "replica_spread",
+      [check](const std::vector<double>& values, const std::vector<double>& se) {
+        if (values.size() != se.size())
+          throw std::invalid_argument("values and se differ in length (" + std::to_string(values.size()) +
+                                      " and " + std::to_string(se.size()) + ")");
+        check(static_cast<std::int64_t>(values.size()));
+        std::vector<compare::Estimate> xs;
+        for (std::size_t k = 0; k < values.size(); ++k) xs.push_back({values[k], se[k], 1});
+        const compare::ReplicaSpread sp = compare::replica_spread(xs);
+        py::dict d;
+        d["mean"] = sp.mean;
+        d["se_between"] = sp.between;
+        d["se_within"] = sp.within;
+        d["se_ratio"] = sp.ratio;
+        return d;
+      },
+      py::arg("values"), py::arg("se"),
+      "Mean of M replicas' values and its SE two ways, as the tables' *_se_between, *_se_within and "
+      "*_se_ratio: the scatter between them, SD / sqrt(M) (NaN for M = 1), and the pooled within-run SE "
+      "sqrt(sum se^2) / M. Raises ValueError for no values, more than 10000, or lengths that differ.");
+}
+
+}  // namespace
+
 void bind_stats(py::module_ m) {
   bind_sonine(m);
   bind_distribution(m);
   bind_correlations(m);
   bind_batch_means(m);
+  bind_replicas(m);
 }
 
 }  // namespace granular::python
