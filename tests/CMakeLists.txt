@@ -54,7 +54,7 @@ granular_add_test(test_harness
 # test_structure_summary also checks the report's structure section (compare/cli/report_format.hpp).
 granular_add_test(test_analysis
   SOURCES analysis/test_decomposition.cpp analysis/test_runner_tables.cpp
-          analysis/test_structure_summary.cpp analysis/test_tail_runner.cpp
+          analysis/test_structure_summary.cpp analysis/test_tail_runner.cpp analysis/test_replica_tables.cpp
   LIBS granular::analysis granular_cli)
 
 granular_add_test(test_figures
