@@ -99,6 +99,36 @@ std::string replica_section(const compare::Scene& s, const std::vector<compare::
     md << "\n";
   }
   md << "\n";
+  // The fitted structure: the same ratio of the replicas' own fits.
+  const auto summaries = compare::structure_summaries(rs);
+  bool any = false;
+  for (const auto& m : summaries) any = any || m.replica_summaries.size() >= 2;
+  if (!any) return md.str();
+  using Field = compare::Estimate compare::StructureSummary::*;
+  const std::vector<std::pair<const char*, Field>> fields = {
+      {"ξ⊥", &compare::StructureSummary::xi_perp},
+      {"ξ∥", &compare::StructureSummary::xi_par},
+      {"S⊥(k_min)", &compare::StructureSummary::s_perp_ratio_kmin},
+      {"S∥(k_min)", &compare::StructureSummary::s_par_ratio_kmin},
+      {"α (2-10σ)", &compare::StructureSummary::exponent_2_10},
+      {"α (2-20σ)", &compare::StructureSummary::exponent_2_20}};
+  md << "The same for the fitted structure (structure_summary.csv):\n\n| method | e | nu |";
+  for (const auto& f : fields) md << " " << f.first << " |";
+  md << "\n|---|---|---|";
+  for (std::size_t k = 0; k < fields.size(); ++k) md << "---|";
+  md << "\n";
+  for (const auto& m : summaries) {
+    if (m.replica_summaries.size() < 2) continue;
+    md << "| " << compare::method_name(m.method) << " | " << fmt(m.point.e) << " | " << fmt(m.point.nu)
+       << " |";
+    for (const auto& f : fields) {
+      std::vector<compare::Estimate> xs;
+      for (const auto& x : m.replica_summaries) xs.push_back(x.*(f.second));
+      md << " " << cell(compare::replica_spread(xs)) << " |";
+    }
+    md << "\n";
+  }
+  md << "\n";
   return md.str();
 }
 

@@ -11,8 +11,10 @@
 #include "granular/compare/analysis/decomposition.hpp"
 #include "granular/compare/analysis/tables.hpp"
 #include "granular/compare/harness/runner.hpp"
+#include "report_format.hpp"
 
 using namespace granular::compare;
+using Catch::Matchers::Contains;
 
 namespace {
 // Small MD with every fitted observable, DSMC with the tail, theory for the decomposition.
@@ -131,4 +133,32 @@ TEST_CASE("Fitted structure and tail of replicas: mean of fits, their spread", "
   CHECK(dsmc->tail.snapshots == snapshots);
   CHECK(dsmc->tail.counts.size() ==
         dsmc->replica_runs[0].tail.counts.size() + dsmc->replica_runs[1].tail.counts.size());
+}
+
+TEST_CASE("The report names the between-replica SE and flags ratios over 1.5", "[analysis][replicas]") {
+  const Scene s = scene(2);
+  auto rs = run(s);
+  const auto section = [&](const std::vector<MethodResult>& results) {
+    return granular::cli::report::part_section("replicas", "", s, results, 1.0, 0, "granular compare",
+                                               {{}, "figures"});
+  };
+  const std::string md = section(rs);
+  CHECK_THAT(md, Contains("standard errors of the mean over the 2 replicas"));
+  CHECK_THAT(md, Contains("1/sqrt(2(M-1)) = 0.71"));
+  CHECK_THAT(md, Contains("Between-replica SE / within-run SE"));
+  CHECK_THAT(md, Contains("for the fitted structure"));
+  // Replicas whose own SEs are ten times too small: every ratio of md's a2 is flagged.
+  for (auto& r : rs)
+    if (r.method == Method::Md)
+      for (auto& x : r.replica_runs)
+        x.a.at(0).standard_error =
+            1e-3 * std::abs(r.replica_runs[0].a[0].value - r.replica_runs[1].a[0].value);
+  CHECK_THAT(section(rs), Contains("(> 1.5)"));
+  // One replica: the report of before.
+  const Scene one = scene(1);
+  const auto r1 = run(one);
+  const std::string plain = granular::cli::report::part_section("replicas", "", one, r1, 1.0, 0,
+                                                                "granular compare", {{}, "figures"});
+  CHECK_THAT(plain, Contains("Errors are standard errors of the mean over snapshots."));
+  CHECK_THAT(plain, !Contains("Between-replica"));
 }

@@ -268,3 +268,38 @@ TEST_CASE("Between and within SE of a2 agree on small DSMC replicas", "[compare]
   CHECK(r.a.at(0).value == Approx(sp.mean).epsilon(1e-14));
   CHECK(r.a.at(0).standard_error == sp.between);
 }
+
+TEST_CASE("A point file with a replica index out of range is stale", "[compare][replicas][points]") {
+  // Damage that keeps a valid checksum: a replica index that no task has
+  // (negative, M or more, not an integer, a huge float whose conversion to
+  // int would be undefined) is refused, not read.
+  const Scene s = small_scene(2);
+  const auto tasks = scene_tasks(s, scene_points(s));
+  const fs::path dir = fresh("index");
+  (void)run_tasks(s, tasks, {dir.string(), 1, false, false});
+  const Task* t = nullptr;
+  for (const auto& x : tasks)
+    if (x.method == Method::DsmcHs && x.replica == 1) t = &x;
+  REQUIRE(t);
+  const std::string text = slurp(dir / "points" / result_file_name(*t));
+  MethodResult r;
+  REQUIRE(result_from_json(s, text, r));
+  CHECK(r.replica == 1);
+  for (const nlohmann::ordered_json bad :
+       {nlohmann::ordered_json(-1), nlohmann::ordered_json(10000), nlohmann::ordered_json(2.5),
+        nlohmann::ordered_json(1e300), nlohmann::ordered_json("1")}) {
+    INFO(bad.dump());
+    nlohmann::ordered_json j = nlohmann::ordered_json::parse(text);
+    j["replica"] = bad;
+    j.erase("checksum");
+    // The runner's checksum: FNV-1a 64 of the compact dump without it.
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    for (unsigned char c : j.dump()) h = (h ^ c) * 0x100000001b3ull;
+    char sum[17];
+    std::snprintf(sum, sizeof sum, "%016llx", static_cast<unsigned long long>(h));
+    j["checksum"] = sum;
+    MethodResult parsed;
+    CHECK_FALSE(result_from_json(s, j.dump(1) + "\n", parsed));
+  }
+  fs::remove_all(dir);
+}

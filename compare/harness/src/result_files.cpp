@@ -342,7 +342,14 @@ bool result_from_json_unchecked(const Scene& s, const json& j, MethodResult& r) 
   r.method = m;
   r.point = {j.at("index").get<std::size_t>(), j.at("e").get<double>(), j.at("nu").get<double>()};
   r.seed = j.at("seed").get<std::uint64_t>();
-  r.replica = j.contains("replica") ? j.at("replica").get<int>() : 0;
+  r.replica = 0;
+  if (j.contains("replica")) {
+    // An integer in range only: get<int>() of a huge float would be undefined behaviour.
+    const json& k = j.at("replica");
+    if (!k.is_number_integer() || k.get<std::int64_t>() < 0 || k.get<std::int64_t>() >= max_replicas)
+      return false;
+    r.replica = static_cast<int>(k.get<std::int64_t>());
+  }
   r.particles = j.at("particles").get<std::uint64_t>();
   r.temperature = estimate_from(j.at("temperature"));
   r.collision_frequency = estimate_from(j.at("collision_frequency"));
