@@ -114,7 +114,8 @@ struct Cost {
 Cost estimated_cost(const compare::Scene& s) {
   Cost c;
   for (const auto& t : compare::scene_tasks(s, compare::scene_points(s)))
-    (t.method == compare::Method::Md ? c.md : c.dsmc) += estimated_seconds(s, t);
+    // A replica runs its share of the snapshots after a whole transient of its own.
+    (t.method == compare::Method::Md ? c.md : c.dsmc) += estimated_seconds(compare::replica_scene(s, t), t);
   return c;
 }
 std::string cost_line(const compare::Scene& s, int jobs) {
