@@ -69,7 +69,8 @@ void add_common(po::options_description& desc, CommonOptions& o, bool out_requir
       "format in data/README.md)")("wide", wide_help)(
       "replicas", po::value(&o.replicas)->value_name("M"),
       "independent runs per simulation method and point, sharing the snapshots (scene.replicas; "
-      "integer in [1, 10000]); the tables give their mean with the SE between replicas (compare/README.md)");
+      "integer in [1, 10000]); the tables give their mean with the SE between replicas (README.md, "
+      "\"Replicas\")");
   if (!out_required)
     desc.add_options()("figures",
                        "also draw every table as SVG and PNG into DIR/figures (needs --out; gnuplot)");
