@@ -11,10 +11,12 @@
 #include <vector>
 
 #include "run_command.hpp"
+#include "signal_after.hpp"
 
 using Catch::Matchers::Contains;
 using granular::test::count_lines;
 using granular::test::run_command;
+using granular::test::signal_after_progress;
 namespace fs = std::filesystem;
 
 namespace {
@@ -189,4 +191,32 @@ TEST_CASE("Bad --replicas: exit 2, one line naming it, nothing written", "[cli][
   const auto md = run_command(exe + " md --particles 200 --snapshots 6 --replicas 4");
   CHECK(md.exit_code == 2);
   CHECK_THAT(md.err, Contains("--replicas = 4 is outside [1, 3]"));
+}
+
+TEST_CASE("Interrupted replicas resume: the rest run, the numbers of one run", "[cli][replicas][signals]") {
+  // Four MD replicas of about 2 s each, one at a time; SIGINT once the first
+  // has finished (its progress line, not a clock): the run stops with 130,
+  // keeps the finished replicas, and a rerun runs only the others, giving
+  // the numbers of an uninterrupted run with two jobs.
+  const fs::path dir = fresh_dir("interrupt");
+  const std::string md_scene =
+      " quick --set scene.methods=md --set scene.e=0.5 --set scene.nu=0.2 --set md.particles=4000"
+      " --set sampling.snapshots=8 --set sampling.transient=100 --set sampling.interval=5 --replicas 4";
+  const auto reference = run_command(exe + " compare" + md_scene + " --jobs 2 --format csv");
+  REQUIRE(reference.exit_code == 0);
+  const std::string run =
+      exe + " compare" + md_scene + " --jobs 1 --progress --format csv --out " + dir.string();
+  const auto stopped = signal_after_progress(run, "replica 1/4 done in", "INT");
+  INFO(stopped.out << stopped.err);
+  REQUIRE_THAT(stopped.out, Contains("code=130"));
+  std::size_t kept = 0;
+  for (const auto& f : fs::directory_iterator(dir / "points")) kept += f.path().extension() == ".json";
+  CHECK(kept >= 1);
+  CHECK(kept < 4);
+  const auto resumed = run_command(run);
+  REQUIRE(resumed.exit_code == 0);
+  CHECK(count(resumed.err, "already done") == kept);
+  CHECK(count(resumed.err, " done in ") == 4 - kept);
+  CHECK(strip_seconds(resumed.out) == strip_seconds(reference.out));
+  fs::remove_all(dir);
 }
