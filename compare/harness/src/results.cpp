@@ -99,15 +99,15 @@ double mean_field(const std::vector<const MethodResult*>& g, Get get) {
 
 MethodResult combine_group(const std::vector<const MethodResult*>& g) {
   const MethodResult& first = *g.front();
-  MethodResult c;
-  c.method = first.method;
-  c.point = first.point;
-  c.seed = first.seed;
-  c.particles = first.particles;
+  // From the first replica, so that a field not combined below (one added
+  // later) keeps that replica's value rather than none; the rest is replaced.
+  MethodResult c = first;
   c.replica = 0;
   c.replicas = static_cast<int>(g.size());
-  c.note = first.note;
-  c.version = first.version;
+  c.collisions = 0;
+  c.seconds = c.structure_factor_seconds = 0;
+  c.failed = false;
+  c.a.clear();
   for (const auto* r : g) {
     c.collisions += r->collisions;
     c.seconds += r->seconds;
