@@ -91,6 +91,14 @@ TEST_CASE("Replica columns of sonine and comparison: the replicas' spread", "[an
   CHECK(number(cmp, 0, "a2_md_se_between") == sa.between);
   CHECK(number(cmp, 0, "a2_md_se_within") == sa.within);
   CHECK(number(cmp, 0, "md_minus_theory_hs_se") == sa.between);
+  // MD's contact values (molecular chaos): the mean with the between SE, and its spread.
+  REQUIRE(md->chaos.measured);
+  std::vector<Estimate> pre;
+  for (const auto& x : md->replica_runs) pre.push_back(x.chaos.pre_contact);
+  CHECK(number(cmp, 0, "pre_contact") == spread_of(pre).mean);
+  CHECK(number(cmp, 0, "pre_contact_se") == spread_of(pre).between);
+  CHECK(number(cmp, 0, "pre_contact_se_within") == spread_of(pre).within);
+  CHECK(column(cmp, "decay_exponent_se_ratio") >= 0);
 }
 
 TEST_CASE("Fitted structure and tail of replicas: mean of fits, their spread", "[analysis][replicas]") {

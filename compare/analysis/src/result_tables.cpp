@@ -131,6 +131,10 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results,
   if (replicas)
     for (Method m : s.methods)
       if (!is_theory(m)) add_replica_columns(cols, "a2_" + column_token(m), "1");
+  // MD's contact values and decay exponent of the correlations (molecular chaos), likewise.
+  if (replicas && chaos)
+    for (const char* name : {"pre_contact", "post_contact", "decay_exponent"})
+      add_replica_columns(cols, name, "1");
 
   Table t("comparison", cols);
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -193,6 +197,17 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results,
         add_replica_cells(row, r ? result_spread(*r, [](const MethodResult& x) { return x.a.at(0); })
                                  : ReplicaSpread{nan, nan, nan, nan});
       }
+    if (replicas && chaos) {
+      const MethodResult* r = find(results, Method::Md, p.index);
+      using Get = Estimate (*)(const MethodResult&);
+      for (Get get :
+           {Get([](const MethodResult& x) { return x.chaos.pre_contact; }),
+            Get([](const MethodResult& x) { return x.chaos.post_contact; }), Get([](const MethodResult& x) {
+              return Estimate{x.chaos.decay_exponent, x.chaos.decay_exponent_se, 1};
+            })})
+        add_replica_cells(
+            row, r && r->chaos.measured ? result_spread(*r, get) : ReplicaSpread{nan, nan, nan, nan});
+    }
     t.add_row(std::move(row));
   }
   return t;
