@@ -49,12 +49,14 @@ granular_add_test(test_stats
 granular_add_test(test_harness
   SOURCES harness/test_scene.cpp harness/test_point_files.cpp harness/test_sampling_loop.cpp
           harness/test_fields_observable.cpp
+          harness/test_replicas.cpp
   LIBS granular::harness nlohmann_json::nlohmann_json)
 
 # test_structure_summary also checks the report's structure section (compare/cli/report_format.hpp).
 granular_add_test(test_analysis
   SOURCES analysis/test_decomposition.cpp analysis/test_runner_tables.cpp
           analysis/test_structure_summary.cpp analysis/test_tail_runner.cpp analysis/test_fields_report.cpp
+          analysis/test_replica_tables.cpp
   LIBS granular::analysis granular_cli)
 
 granular_add_test(test_figures
@@ -113,6 +115,13 @@ granular_add_test(test_cli_md
   LIBS granular::compare nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_md PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_md granular)
+
+# Regression tests of issue 31, items 1 and 5: --replicas on compare, sweep, merge, md and dsmc.
+granular_add_test(test_cli_replicas
+  SOURCES cli/test_cli_replicas.cpp
+  LIBS granular::compare)
+target_compile_definitions(test_cli_replicas PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli_replicas granular)
 
 # Regression tests of issue 32 (the terminal table, the report's figures, reproduce's directories).
 granular_add_test(test_cli_report

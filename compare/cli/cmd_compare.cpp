@@ -35,7 +35,15 @@ struct CommonOptions {
   int jobs = 0;
   std::string format = "table";
   std::string finite_size;
+  std::string replicas;  ///< --replicas M: scene.replicas, checked by compare::parse_replicas
 };
+
+// --replicas M is scene.replicas = M: added to the overrides (so that a sweep
+// records it for merge), after its own check names --replicas.
+void apply_replicas(CommonOptions& o) {
+  if (o.replicas.empty()) return;
+  o.sets.push_back("scene.replicas=" + std::to_string(compare::parse_replicas(o.replicas, "--replicas")));
+}
 
 const char* const wide_help =
     "print every column of the comparison (and decomposition) table, as comparison.csv has them; by "
@@ -58,7 +66,11 @@ void add_common(po::options_description& desc, CommonOptions& o, bool out_requir
       "on a terminal always)")(
       "finite-size", po::value(&o.finite_size)->value_name("FILE"),
       "finite-size fits of MD's a2 for the decomposition (default: data/finite_size.csv when it exists; "
-      "format in data/README.md)")("wide", wide_help);
+      "format in data/README.md)")("wide", wide_help)(
+      "replicas", po::value(&o.replicas)->value_name("M"),
+      "independent runs per simulation method and point, sharing the snapshots (scene.replicas; "
+      "integer in [1, 10000]); the tables give their mean with the SE between replicas (README.md, "
+      "\"Replicas\")");
   if (!out_required)
     desc.add_options()("figures",
                        "also draw every table as SVG and PNG into DIR/figures (needs --out; gnuplot)");
@@ -225,25 +237,31 @@ std::string render_with_decomposition(const compare::Scene& scene,
   const bool text_format = format == compare::Format::Table;
   std::string text =
       text_format && !wide
-          ? wrapped(
-                "a2 of each method in units of 10^-3 ± standard error of the mean over snapshots; "
-                "md-dsmc: a2(md) - a2(dsmc-hs) in standard errors (--wide: every column):") +
+          ? wrapped("a2 of each method in units of 10^-3 ± standard error of the mean over " +
+                    (scene.replicas > 1
+                         ? "the " + std::to_string(scene.replicas) +
+                               " replicas, from their scatter (sonine.csv: the within-run SE and "
+                               "the ratio)"
+                         : std::string("snapshots")) +
+                    "; md-dsmc: a2(md) - a2(dsmc-hs) in standard errors (--wide: every column):") +
                 summary_table(scene, results).render(format)
           : compare::comparison_table(scene, results, in).render(format);
   // The decomposition is in comparison.csv's columns; as a table of its own
   // only in the text format (csv and json stay one table).
   if (text_format && compare::has_decomposition(scene)) {
     if (wide)
-      text +=
-          "\ndecomposition of a2(md) - a2(theory-hs) (value ± standard error; docs/physics.md, "
-          "\"Decomposition of MD - theory\"):\n" +
-          compare::decomposition_table(scene, results, in).render(format) +
-          compare::decomposition_identity() + "\n";
+      text += "\ndecomposition of a2(md) - a2(theory-hs) (value ± standard error" +
+              std::string(scene.replicas > 1 ? " between replicas" : "") +
+              "; docs/physics.md, "
+              "\"Decomposition of MD - theory\"):\n" +
+              compare::decomposition_table(scene, results, in).render(format) +
+              compare::decomposition_identity() + "\n";
     else
       text += "\n" +
-              wrapped(
-                  "decomposition of a2(md) - a2(theory-hs) (in units of 10^-3, value ± standard error; "
-                  "docs/physics.md, \"Decomposition of MD - theory\"):") +
+              wrapped("decomposition of a2(md) - a2(theory-hs) (in units of 10^-3, value ± standard error" +
+                      std::string(scene.replicas > 1 ? " between replicas" : "") +
+                      "; "
+                      "docs/physics.md, \"Decomposition of MD - theory\"):") +
               decomposition_summary(scene, results, in).render(format) +
               wrapped(compare::decomposition_identity());
   }
@@ -281,6 +299,7 @@ int compare_command(const std::vector<std::string>& args, std::ostream& out) {
   if (parse_options(args, desc, vm, out, &pos)) return 0;
   const compare::Format format = compare::parse_format(o.format);
   if (vm.count("figures") && o.out.empty()) throw compare::UsageError("--figures needs --out DIR");
+  apply_replicas(o);
   const compare::Scene scene = compare::load_scene(o.scene, o.sets);
   const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
   compare::RunOptions ro{o.out, jobs_or_default(o.jobs), ::isatty(2) || vm.count("progress") > 0};
@@ -288,7 +307,7 @@ int compare_command(const std::vector<std::string>& args, std::ostream& out) {
   const compare::DecompositionInputs in = compare::decomposition_inputs(scene, o.finite_size);
   if (!o.out.empty()) compare::require_writable_dir(o.out, "--out");
   compare::install_stop_handlers();
-  const auto results = compare::run_tasks(scene, tasks, ro);
+  const auto results = compare::combine_replicas(scene, compare::run_tasks(scene, tasks, ro));
   if (!o.out.empty()) compare::write_outputs(scene, results, o.out, in);
   maybe_figures(vm, o.out);
   out << render_with_decomposition(scene, results, in, format, vm.count("wide") > 0);
@@ -301,6 +320,7 @@ int sweep_command(const std::vector<std::string>& args, std::ostream& out) {
   po::options_description desc(
       "usage: granular sweep SCENE --shard I/N --out DIR [--set KEY=VALUE]... [--jobs J]\n\n"
       "Runs only shard I of N of the scene's (e, nu) points (point k belongs to shard k mod N + 1;\n"
+      "with --replicas M, replica r of point k to shard (k M + r) mod N + 1;\n"
       "each point's seed depends on the point alone, so any split gives the same numbers) and\n"
       "stores the results in DIR/points. Combine the shards with granular merge DIR....\n"
       "Shards may share one DIR (temporaries are unique per host and process). Slurm job array:\n"
@@ -317,10 +337,12 @@ int sweep_command(const std::vector<std::string>& args, std::ostream& out) {
   if (o.out.empty()) throw compare::UsageError("--out DIR is required");
   const compare::Format format = compare::parse_format(o.format);
   const auto [i, n] = compare::parse_shard(shard_text);
+  apply_replicas(o);
   const compare::SceneSource src = compare::read_scene_source(o.scene);
   const compare::Scene scene = compare::parse_scene(src.text, src.path, o.sets);
-  const auto points = compare::shard_points(compare::scene_points(scene), i, n);
-  const auto tasks = compare::scene_tasks(scene, points);
+  // Shards split (point, replica) units: the replicas of a point spread over
+  // shards; with one replica this is the split by point (shard_points).
+  const auto tasks = compare::shard_tasks(compare::scene_tasks(scene, compare::scene_points(scene)), i, n);
   const int jobs = jobs_or_default(o.jobs);
   compare::validate_tasks(scene, tasks);
   compare::require_writable_dir(o.out, "--out");
@@ -338,7 +360,7 @@ int sweep_command(const std::vector<std::string>& args, std::ostream& out) {
   const compare::DecompositionInputs in = compare::decomposition_inputs(scene, o.finite_size);
   compare::RunOptions ro{o.out, jobs, ::isatty(2) || vm.count("progress") > 0};
   compare::install_stop_handlers();
-  const auto results = compare::run_tasks(scene, tasks, ro);
+  const auto results = compare::combine_replicas(scene, compare::run_tasks(scene, tasks, ro));
   out << render_with_decomposition(scene, results, in, format, vm.count("wide") > 0);
   return 0;
 }
@@ -382,7 +404,7 @@ int merge_command(const std::vector<std::string>& args, std::ostream& out) {
   const auto tasks = compare::scene_tasks(scene, compare::scene_points(scene));
   const compare::DecompositionInputs in = compare::decomposition_inputs(scene, finite_size);
   if (!out_dir.empty()) compare::require_writable_dir(out_dir, "--out");
-  const auto results = compare::load_results(scene, tasks, dirs);
+  const auto results = compare::combine_replicas(scene, compare::load_results(scene, tasks, dirs));
   if (!out_dir.empty()) compare::write_outputs(scene, results, out_dir, in);
   maybe_figures(vm, out_dir);
   out << render_with_decomposition(scene, results, in, format, vm.count("wide") > 0);

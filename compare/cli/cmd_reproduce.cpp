@@ -114,7 +114,8 @@ struct Cost {
 Cost estimated_cost(const compare::Scene& s) {
   Cost c;
   for (const auto& t : compare::scene_tasks(s, compare::scene_points(s)))
-    (t.method == compare::Method::Md ? c.md : c.dsmc) += estimated_seconds(s, t);
+    // A replica runs its share of the snapshots after a whole transient of its own.
+    (t.method == compare::Method::Md ? c.md : c.dsmc) += estimated_seconds(compare::replica_scene(s, t), t);
   return c;
 }
 std::string cost_line(const compare::Scene& s, int jobs) {
@@ -218,8 +219,9 @@ std::string run_parts(const std::vector<PartScene>& scenes,
     if (!report_only)
       for (const auto& r : compare::available_results(s, tasks, dir)) reused += r.failed ? 0 : 1;
     // A point that fails (e.g. inelastic collapse in MD) is reported, not fatal.
-    all_results.push_back(report_only ? compare::available_results(s, tasks, dir)
-                                      : compare::run_tasks(s, tasks, {dir, j, true, true}));
+    all_results.push_back(
+        compare::combine_replicas(s, report_only ? compare::available_results(s, tasks, dir)
+                                                 : compare::run_tasks(s, tasks, {dir, j, true, true})));
     const auto& results = all_results.back();
     fs::create_directories(dir);
     compare::write_outputs(s, results, dir, inputs[k]);

@@ -218,75 +218,116 @@ std::vector<StructureSummary> structure_summaries(const std::vector<MethodResult
     }
     m.sf_seconds = r.structure_factor_seconds;
     m.run_seconds = r.seconds;
+    if (r.replica_runs.size() >= 2) {
+      // The fits are not linear in S(k): the combined value is the mean of
+      // the replicas' own fits, its SE their scatter (results.hpp, ReplicaSpread).
+      m.replica_summaries = structure_summaries(r.replica_runs);
+      if (m.replica_summaries.size() == r.replica_runs.size()) {
+        const auto mean = [&](Estimate StructureSummary::*e) {
+          std::vector<Estimate> xs;
+          for (const auto& x : m.replica_summaries) xs.push_back(x.*e);
+          const ReplicaSpread sp = replica_spread(xs);
+          std::size_t n = 0;
+          for (const auto& x : xs) n += x.samples;
+          return Estimate{sp.mean, sp.between, n};
+        };
+        for (Estimate StructureSummary::*e :
+             {&StructureSummary::xi_perp, &StructureSummary::xi_par, &StructureSummary::s_perp_ratio_kmin,
+              &StructureSummary::s_par_ratio_kmin, &StructureSummary::exponent_2_10,
+              &StructureSummary::exponent_2_20})
+          m.*e = mean(e);
+      }
+    }
     out.push_back(m);
   }
   return out;
 }
 
-Table structure_summary_table(const Scene&, const std::vector<MethodResult>& results) {
-  Table t("structure_summary",
-          detail::run_columns(
-              {{"T", "m sigma^2/t^2", "measured temperature"},
-               {"xi_perp_md", "sigma", "fit S_perp/T - 1 = (k xi)^-2 over k <= 1/sigma"},
-               {"xi_perp_md_se", "sigma", "standard error"},
-               {"xi_perp_theory", "sigma", "sqrt(2 eta/(n zeta))"},
-               {"xi_par_md", "sigma", "same fit of S_par"},
-               {"xi_par_md_se", "sigma", "standard error"},
-               {"xi_par_theory_fit", "sigma", "same fit through the theory's S_par at the same k"},
-               {"xi_par_theory", "sigma", "sqrt(2 D/zeta), the k -> 0 limit"},
-               {"k_min", "1/sigma", "2 pi/L"},
-               {"S_perp_ratio_kmin", "1", "S_perp(MD)/S_perp(theory) at k_min"},
-               {"S_perp_ratio_kmin_se", "1", "standard error"},
-               {"S_par_ratio_kmin", "1", "S_par(MD)/S_par(theory) at k_min"},
-               {"S_par_ratio_kmin_se", "1", "standard error"},
-               {"slope_md_r5", "1", "d ln C/d ln r at r = 5 sigma, MD (NaN unless 1.25 r <= L/2)"},
-               {"slope_md_r5_se", "1", "standard error"},
-               {"slope_theory_r5", "1", "same, box theory"},
-               {"slope_md_r15", "1", "d ln C/d ln r at r = 15 sigma, MD (NaN unless 1.25 r <= L/2)"},
-               {"slope_md_r15_se", "1", "standard error"},
-               {"slope_theory_r15", "1", "same, box theory"},
-               {"sf_seconds", "s", "wall seconds spent on the structure factors"},
-               {"run_seconds", "s", "wall seconds of the whole MD task"},
-               {"S_perp_tau_kmin", "1", "autocorrelation time of S_perp(k_min) [snapshot intervals]"},
-               {"se_resolved_kmin", "1", "1: the SE at k_min is resolved by the batches; 0: understated"},
-               {"exponent_md_2_10", "1",
-                "alpha of C ~ r^-alpha fitted over 2-10 sigma, MD (NaN unless 10 <= L/2)"},
-               {"exponent_md_2_10_se", "1", "standard error (shells taken as independent)"},
-               {"exponent_theory_2_10", "1", "same fit, box theory through the same shells"},
-               {"exponent_md_2_20", "1", "same over 2-20 sigma, MD (NaN unless 20 <= L/2)"},
-               {"exponent_md_2_20_se", "1", "standard error (shells taken as independent)"},
-               {"exponent_theory_2_20", "1", "same fit, box theory"}}));
-  for (const auto& m : structure_summaries(results))
-    t.add_row(detail::run_cells(m.method, m.point,
-                                {m.T,
-                                 m.xi_perp.value,
-                                 m.xi_perp.standard_error,
-                                 m.xi_perp_theory,
-                                 m.xi_par.value,
-                                 m.xi_par.standard_error,
-                                 m.xi_par_theory_fit,
-                                 m.xi_par_theory,
-                                 m.k_min,
-                                 m.s_perp_ratio_kmin.value,
-                                 m.s_perp_ratio_kmin.standard_error,
-                                 m.s_par_ratio_kmin.value,
-                                 m.s_par_ratio_kmin.standard_error,
-                                 m.slope_r5.value,
-                                 m.slope_r5.standard_error,
-                                 m.slope_theory_r5,
-                                 m.slope_r15.value,
-                                 m.slope_r15.standard_error,
-                                 m.slope_theory_r15,
-                                 m.sf_seconds,
-                                 m.run_seconds,
-                                 m.s_perp_tau_kmin,
-                                 m.se_resolved_kmin ? 1.0 : 0.0,
-                                 m.exponent_2_10.value,
-                                 m.exponent_2_10.standard_error,
-                                 m.exponent_theory_2_10,
-                                 m.exponent_2_20.value,
-                                 m.exponent_2_20.standard_error,
-                                 m.exponent_theory_2_20}));
+Table structure_summary_table(const Scene& s, const std::vector<MethodResult>& results) {
+  std::vector<Column> cols = detail::run_columns(
+      {{"T", "m sigma^2/t^2", "measured temperature"},
+       {"xi_perp_md", "sigma", "fit S_perp/T - 1 = (k xi)^-2 over k <= 1/sigma"},
+       {"xi_perp_md_se", "sigma", "standard error"},
+       {"xi_perp_theory", "sigma", "sqrt(2 eta/(n zeta))"},
+       {"xi_par_md", "sigma", "same fit of S_par"},
+       {"xi_par_md_se", "sigma", "standard error"},
+       {"xi_par_theory_fit", "sigma", "same fit through the theory's S_par at the same k"},
+       {"xi_par_theory", "sigma", "sqrt(2 D/zeta), the k -> 0 limit"},
+       {"k_min", "1/sigma", "2 pi/L"},
+       {"S_perp_ratio_kmin", "1", "S_perp(MD)/S_perp(theory) at k_min"},
+       {"S_perp_ratio_kmin_se", "1", "standard error"},
+       {"S_par_ratio_kmin", "1", "S_par(MD)/S_par(theory) at k_min"},
+       {"S_par_ratio_kmin_se", "1", "standard error"},
+       {"slope_md_r5", "1", "d ln C/d ln r at r = 5 sigma, MD (NaN unless 1.25 r <= L/2)"},
+       {"slope_md_r5_se", "1", "standard error"},
+       {"slope_theory_r5", "1", "same, box theory"},
+       {"slope_md_r15", "1", "d ln C/d ln r at r = 15 sigma, MD (NaN unless 1.25 r <= L/2)"},
+       {"slope_md_r15_se", "1", "standard error"},
+       {"slope_theory_r15", "1", "same, box theory"},
+       {"sf_seconds", "s", "wall seconds spent on the structure factors"},
+       {"run_seconds", "s", "wall seconds of the whole MD task"},
+       {"S_perp_tau_kmin", "1", "autocorrelation time of S_perp(k_min) [snapshot intervals]"},
+       {"se_resolved_kmin", "1", "1: the SE at k_min is resolved by the batches; 0: understated"},
+       {"exponent_md_2_10", "1", "alpha of C ~ r^-alpha fitted over 2-10 sigma, MD (NaN unless 10 <= L/2)"},
+       {"exponent_md_2_10_se", "1", "standard error (shells taken as independent)"},
+       {"exponent_theory_2_10", "1", "same fit, box theory through the same shells"},
+       {"exponent_md_2_20", "1", "same over 2-20 sigma, MD (NaN unless 20 <= L/2)"},
+       {"exponent_md_2_20_se", "1", "standard error (shells taken as independent)"},
+       {"exponent_theory_2_20", "1", "same fit, box theory"}});
+  // The fitted structure of each replica: between- and within-replica SE.
+  using Field = Estimate StructureSummary::*;
+  const std::vector<std::pair<std::string, Field>> spread_fields = {
+      {"xi_perp_md", &StructureSummary::xi_perp},
+      {"xi_par_md", &StructureSummary::xi_par},
+      {"S_perp_ratio_kmin", &StructureSummary::s_perp_ratio_kmin},
+      {"S_par_ratio_kmin", &StructureSummary::s_par_ratio_kmin},
+      {"exponent_md_2_10", &StructureSummary::exponent_2_10},
+      {"exponent_md_2_20", &StructureSummary::exponent_2_20}};
+  const bool replicas = s.replicas > 1;
+  if (replicas)
+    for (const auto& [name, field] : spread_fields)
+      add_replica_columns(cols, name, name.rfind("xi", 0) == 0 ? "sigma" : "1");
+  Table t("structure_summary", std::move(cols));
+  for (const auto& m : structure_summaries(results)) {
+    std::vector<Cell> row = detail::run_cells(m.method, m.point,
+                                              {m.T,
+                             m.xi_perp.value,
+                             m.xi_perp.standard_error,
+                             m.xi_perp_theory,
+                             m.xi_par.value,
+                             m.xi_par.standard_error,
+                             m.xi_par_theory_fit,
+                             m.xi_par_theory,
+                             m.k_min,
+                             m.s_perp_ratio_kmin.value,
+                             m.s_perp_ratio_kmin.standard_error,
+                             m.s_par_ratio_kmin.value,
+                             m.s_par_ratio_kmin.standard_error,
+                             m.slope_r5.value,
+                             m.slope_r5.standard_error,
+                             m.slope_theory_r5,
+                             m.slope_r15.value,
+                             m.slope_r15.standard_error,
+                             m.slope_theory_r15,
+                             m.sf_seconds,
+                             m.run_seconds,
+                             m.s_perp_tau_kmin,
+                             m.se_resolved_kmin ? 1.0 : 0.0,
+                             m.exponent_2_10.value,
+                             m.exponent_2_10.standard_error,
+                             m.exponent_theory_2_10,
+                             m.exponent_2_20.value,
+                             m.exponent_2_20.standard_error,
+                             m.exponent_theory_2_20});
+    if (replicas)
+      for (const auto& [name, field] : spread_fields) {
+        std::vector<Estimate> xs;
+        for (const auto& x : m.replica_summaries) xs.push_back(x.*field);
+        if (xs.empty()) xs.push_back(m.*field);  // one run (e.g. one shard's replica)
+        add_replica_cells(row, replica_spread(xs));
+      }
+    t.add_row(std::move(row));
+  }
   return t;
 }
 
