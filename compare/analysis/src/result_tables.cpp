@@ -200,12 +200,12 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results,
     if (replicas)
       for (Method m : s.methods) {
         if (is_theory(m)) continue;
-        const MethodResult* r = find(results, m, p.index);
+        const MethodResult* r = find_result(results, m, p.index);
         add_replica_cells(row, r ? result_spread(*r, [](const MethodResult& x) { return x.a.at(0); })
                                  : ReplicaSpread{nan, nan, nan, nan});
       }
     if (replicas && chaos) {
-      const MethodResult* r = find(results, Method::Md, p.index);
+      const MethodResult* r = find_result(results, Method::Md, p.index);
       using Get = Estimate (*)(const MethodResult&);
       for (Get get :
            {Get([](const MethodResult& x) { return x.chaos.pre_contact; }),
