@@ -107,6 +107,11 @@ granular_add_test(test_md_trajectory
   SOURCES md/test_md_trajectory.cpp
   LIBS granular::md)
 
+# The same trajectories on 1, 2 and 3 threads (Simulation::set_threads).
+granular_add_test(test_md_threads
+  SOURCES md/test_md_threads.cpp
+  LIBS granular::md)
+
 granular_add_test(test_cli_md
   SOURCES cli/test_cli_md.cpp
   LIBS granular::compare nlohmann_json::nlohmann_json)

@@ -3,7 +3,10 @@
 //
 //   md_bench [--particles N] [--nu NU | --box L] [--e E] [--forcing F]
 //            [--scheme pairs|sync] [--kick-ratio R] [--cell C (0: automatic)]
-//            [--collisions C] [--warmup W] [--seed S]
+//            [--collisions C] [--warmup W] [--seed S] [--threads T]
+//                        (T: threads of the re-prediction sweep; with T > 1
+//                        compare the wall-clock coll/s, the CPU figure sums
+//                        the threads)
 //   md_bench --suite     the sizes of the issue (reference box 105.3), briefly,
 //                        then the cost per collision at N = 1e6 over N = 1e4
 //   md_bench --memory    this machine's memory: the time of a dependent load
@@ -58,6 +61,7 @@ struct Case {
          cell = 0;  // cell 0: the engine's automatic side
   KickScheme scheme = KickScheme::RandomPairs;
   std::uint64_t collisions = 2000000, warmup = 0, seed = 1;
+  int threads = 1;
 };
 
 void header() {
@@ -91,6 +95,7 @@ double run(const Case& c) {
   p.fixed_run_time = true;
   p.check_every_event = false;
   Simulation sim(p);
+  sim.set_threads(c.threads);
   const std::uint64_t warm = c.warmup ? c.warmup : 2 * c.n;  // leave the lattice: ~4 collisions per particle
   sim.run_collisions(warm);
   const Counters a = sim.counters();
@@ -292,6 +297,8 @@ int parse_args(int argc, char** argv, Case& c, bool& suite, bool& memory) {
       c.warmup = std::strtoull(val(), nullptr, 10);
     else if (a == "--seed")
       c.seed = std::strtoull(val(), nullptr, 10);
+    else if (a == "--threads")
+      c.threads = std::atoi(val());
     else if (a == "--scheme")
       c.scheme = std::strcmp(val(), "sync") == 0 ? KickScheme::Synchronous : KickScheme::RandomPairs;
     else {

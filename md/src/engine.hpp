@@ -73,6 +73,7 @@ struct Simulation::Impl {
   // Here rather than beside the geometry: the members' offsets matter to
   // the speed at N ~ 1e5 (docs/measurements/md.md, "The engine split").
   std::uint32_t N = 0;  ///< particles
+  int threads = 1;      ///< of the re-prediction sweep (set_threads); not state
 
   // ---------------------------------------------------------------- setup
 
@@ -372,6 +373,7 @@ struct Simulation::Impl {
   void predict_all();
   void predict_sweep();
   double sweep_reach() const;
+  int sweep_slabs() const;
   void check_sweep();
 
   // kick schemes (kick_schemes.hpp, kick_schemes.cpp)

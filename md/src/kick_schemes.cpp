@@ -39,7 +39,12 @@ void Simulation::Impl::synchronous_kick() {
   // Every particle kicked at once with w_i of variance 2 F kick_dt per
   // component; the mean kick is removed (momentum conserved) and the
   // kicks scaled by sqrt(N/(N-1)) so that each still has that variance.
-  sync_all();
+  // Moving the particles and removing the mean kick touch one particle
+  // per iteration, the same arithmetic on any thread; the draws and the
+  // kinetic energy's sum stay sequential (their order is the run's).
+  const std::int64_t n = N;
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
+  for (std::int64_t k = 0; k < n; ++k) advance(part[static_cast<std::size_t>(k)]);
   const auto m = core::kicks::synchronous_kicks(
       N, core::kicks::mean_removed_sd(p.forcing, kick_dt, N), [&] { return rng_forcing.normal(); },
       [&](std::uint32_t i, double wx, double wy, double wz) {
@@ -47,7 +52,11 @@ void Simulation::Impl::synchronous_kick() {
         q.vx += wx, q.vy += wy, q.vz += wz;
         ++q.count;
       });
-  for (auto& q : part) q.vx -= m[0], q.vy -= m[1], q.vz -= m[2];
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
+  for (std::int64_t k = 0; k < n; ++k) {
+    Particle& q = part[static_cast<std::size_t>(k)];
+    q.vx -= m[0], q.vy -= m[1], q.vz -= m[2];
+  }
   note_kinetic_change(recompute_kinetic() - kinetic);
   cnt.kicks += N;
   ++cnt.kick_events;

@@ -1,6 +1,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <thread>
 
 #include "granular/core/enskog.hpp"
 #include "granular/core/kicks.hpp"
@@ -14,6 +16,14 @@ double chi_carnahan_starling(double nu) { return core::chi_carnahan_starling(nu)
 
 double enskog_collision_frequency(double n, double chi, double T) {
   return core::enskog_collision_frequency(n, chi, T, 0.0);
+}
+
+int max_threads() { return 4 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
+void require_threads(const char* name, double T) {
+  const int hi = max_threads();
+  if (!(T >= 1 && T <= hi && T == std::floor(T)))
+    throw ParameterError(name, T, "the integers [1, " + std::to_string(hi) + "] (4 x the hardware threads)");
 }
 
 Geometry validate(const Params& p) {

@@ -354,6 +354,11 @@ void Simulation::set_kick_frequency_ratio(double R) {
   if (m.p.forcing > 0) m.kick_dt *= m.p.kick_frequency_ratio / R;
   m.p.kick_frequency_ratio = R;
 }
+void Simulation::set_threads(int T) {
+  require_threads("threads", T);
+  impl_->threads = T;
+}
+int Simulation::threads() const noexcept { return impl_->threads; }
 int Simulation::cells_per_side() const noexcept { return impl_->grid.nc; }
 std::size_t Simulation::memory_bytes() const noexcept {
   const Impl& m = *impl_;

@@ -60,79 +60,118 @@ void Simulation::Impl::predict_sweep() {
   };
   auto shift = [&](int c0, int d) { return c0 + d >= grid.nc ? -grid.L : (c0 + d < 0 ? grid.L : 0.0); };
   static constexpr int rows[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-  int c = 0;
-  for (int cz = 0; cz < grid.nc; ++cz)
-    for (int cy = 0; cy < grid.nc; ++cy) {
-      // The four forward rows of this row of cells: start and shifts.
-      int row_base[4];
-      double row_sy[4], row_sz[4];
+  // One row of cells (cy, cz), swept in x.
+  auto sweep_row = [&](int cz, int cy) {
+    int c = (cz * grid.nc + cy) * grid.nc;
+    // The four forward rows of this row of cells: start and shifts.
+    int row_base[4];
+    double row_sy[4], row_sz[4];
+    for (int q = 0; q < 4; ++q) {
+      row_sy[q] = shift(cy, rows[q][0]);
+      row_sz[q] = shift(cz, rows[q][1]);
+      row_base[q] = (grid.wrap(cz + rows[q][1]) * grid.nc + grid.wrap(cy + rows[q][0])) * grid.nc;
+    }
+    for (int cx = 0; cx < grid.nc; ++cx, ++c) {
+      const std::uint32_t s = first(c), e = last(c);
+      if (s == e) continue;
+      Range rg[14];
+      int nr = 0;
+      const int xm = grid.wrap(cx - 1), xp = grid.wrap(cx + 1);
+      rg[nr++] = {s, e, 0.0, 0.0, 0.0};  // own cell (from the next particle on)
+      rg[nr++] = {first(grid.index(xp, cy, cz)), last(grid.index(xp, cy, cz)), shift(cx, 1), 0.0, 0.0};
       for (int q = 0; q < 4; ++q) {
-        row_sy[q] = shift(cy, rows[q][0]);
-        row_sz[q] = shift(cz, rows[q][1]);
-        row_base[q] = (grid.wrap(cz + rows[q][1]) * grid.nc + grid.wrap(cy + rows[q][0])) * grid.nc;
+        const double sy = row_sy[q], sz = row_sz[q];
+        const int row = row_base[q];
+        if (cx > 0 && cx < grid.nc - 1) {
+          rg[nr++] = {first(row + cx - 1), last(row + cx + 1), 0.0, sy, sz};
+        } else {
+          rg[nr++] = {first(row + xm), last(row + xm), shift(cx, -1), sy, sz};
+          rg[nr++] = {first(row + cx), last(row + cx), 0.0, sy, sz};
+          rg[nr++] = {first(row + xp), last(row + xp), shift(cx, 1), sy, sz};
+        }
       }
-      for (int cx = 0; cx < grid.nc; ++cx, ++c) {
-        const std::uint32_t s = first(c), e = last(c);
-        if (s == e) continue;
-        Range rg[14];
-        int nr = 0;
-        const int xm = grid.wrap(cx - 1), xp = grid.wrap(cx + 1);
-        rg[nr++] = {s, e, 0.0, 0.0, 0.0};  // own cell (from the next particle on)
-        rg[nr++] = {first(grid.index(xp, cy, cz)), last(grid.index(xp, cy, cz)), shift(cx, 1), 0.0, 0.0};
-        for (int q = 0; q < 4; ++q) {
-          const double sy = row_sy[q], sz = row_sz[q];
-          const int row = row_base[q];
-          if (cx > 0 && cx < grid.nc - 1) {
-            rg[nr++] = {first(row + cx - 1), last(row + cx + 1), 0.0, sy, sz};
-          } else {
-            rg[nr++] = {first(row + xm), last(row + xm), shift(cx, -1), sy, sz};
-            rg[nr++] = {first(row + cx), last(row + cx), 0.0, sy, sz};
-            rg[nr++] = {first(row + xp), last(row + xp), shift(cx, 1), sy, sz};
+      const int ci[3] = {cx, cy, cz};
+      for (std::uint32_t k = s; k < e; ++k) {
+        SweepRecord& a = sweep_rec[k];
+        const std::uint32_t i = a.id;
+        double best = a.best;
+        std::uint32_t best_j = a.partner;
+        rg[0].lo = k + 1;
+        for (int r = 0; r < nr; ++r) {
+          const Range& q = rg[r];
+          for (std::uint32_t m = q.lo; m < q.hi; ++m) {
+            SweepRecord& b = sweep_rec[m];
+            // (a - b) + shift is min_image(a - b) bit for bit.
+            const double rx = (a.x - b.x) + q.sx, ry = (a.y - b.y) + q.sy, rz = (a.z - b.z) + q.sz;
+            const double vx = a.vx - b.vx, vy = a.vy - b.vy, vz = a.vz - b.vz;
+            // Beyond the horizon (sweep_reach): most pairs, a branch
+            // that is rarely not taken.
+            if ((rx * rx + ry * ry + rz * rz) - 1.0 > -(rx * vx + ry * vy + rz * vz) * reach2) continue;
+            // Both particles' bests updated by selects (pair_time has
+            // no branches either: md/README.md, "Scheme").
+            const std::uint32_t j = b.id;
+            const double t = pair_time(i, j, rx, ry, rz, vx, vy, vz);
+            keep_earlier(t, j, best, best_j);
+            keep_earlier(t, i, b.best, b.partner);
           }
         }
-        const int ci[3] = {cx, cy, cz};
-        for (std::uint32_t k = s; k < e; ++k) {
-          SweepRecord& a = sweep_rec[k];
-          const std::uint32_t i = a.id;
-          double best = a.best;
-          std::uint32_t best_j = a.partner;
-          rg[0].lo = k + 1;
-          for (int r = 0; r < nr; ++r) {
-            const Range& q = rg[r];
-            for (std::uint32_t m = q.lo; m < q.hi; ++m) {
-              SweepRecord& b = sweep_rec[m];
-              // (a - b) + shift is min_image(a - b) bit for bit.
-              const double rx = (a.x - b.x) + q.sx, ry = (a.y - b.y) + q.sy, rz = (a.z - b.z) + q.sz;
-              const double vx = a.vx - b.vx, vy = a.vy - b.vy, vz = a.vz - b.vz;
-              // Beyond the horizon (sweep_reach): most pairs, a branch
-              // that is rarely not taken.
-              if ((rx * rx + ry * ry + rz * rz) - 1.0 > -(rx * vx + ry * vy + rz * vz) * reach2) continue;
-              // Both particles' bests updated by selects (pair_time has
-              // no branches either: md/README.md, "Scheme").
-              const std::uint32_t j = b.id;
-              const double t = pair_time(i, j, rx, ry, rz, vx, vy, vz);
-              keep_earlier(t, j, best, best_j);
-              keep_earlier(t, i, b.best, b.partner);
-            }
-          }
-          a.best = best;
-          a.partner = best_j;
-          ev[i].cross_time = crossing(a.x, a.y, a.z, a.vx, a.vy, a.vz, ci, ev[i].cross_dir);
-        }
+        a.best = best;
+        a.partner = best_j;
+        ev[i].cross_time = crossing(a.x, a.y, a.z, a.vx, a.vy, a.vz, ci, ev[i].cross_dir);
       }
     }
+  };
+  const int slabs = sweep_slabs();
+  if (slabs == 0) {
+    for (int cz = 0; cz < grid.nc; ++cz)
+      for (int cy = 0; cy < grid.nc; ++cy) sweep_row(cz, cy);
+  } else {
+    // With threads: the layers of cells in z are cut into an even number
+    // of slabs of at least one layer each. A row writes (the partners'
+    // bests) only into its own layer and the next, so slabs of one parity
+    // never touch the same record: the even slabs are swept in parallel,
+    // then the odd ones. Each best is the minimum over the same pairs,
+    // computed by the same arithmetic, in the total order of earlier()
+    // (time, then partner index), whatever the order of the pairs: the
+    // same events bit for bit as the sequential sweep, for any number of
+    // threads.
+    for (int parity = 0; parity < 2; ++parity) {
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+      for (int sl = parity; sl < slabs; sl += 2) {
+        const int z0 = static_cast<int>(static_cast<std::int64_t>(sl) * grid.nc / slabs);
+        const int z1 = static_cast<int>(static_cast<std::int64_t>(sl + 1) * grid.nc / slabs);
+        for (int cz = z0; cz < z1; ++cz)
+          for (int cy = 0; cy < grid.nc; ++cy) sweep_row(cz, cy);
+      }
+    }
+  }
   // Only now are the bests final: a cell's forward half wraps around the
   // box to cells swept earlier, whose particles it still updates.
-  for (const SweepRecord& a : sweep_rec) {
-    ev[a.id].coll_time = a.best;
-    ev[a.id].partner = a.partner;
+  // Each record writes its own particle's event: no two iterations share
+  // one, so these loops run on the threads as they are; the cell lists are
+  // linked in one pass, in the order of the sequential build.
+  const std::int64_t n = N;
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
+  for (std::int64_t k = 0; k < n; ++k) {
+    const SweepRecord& a = sweep_rec[static_cast<std::size_t>(k)];
+    Event& f = ev[a.id];
+    f.coll_time = a.best;
+    f.partner = a.partner;
+    f.partner_count = a.partner == no_partner ? 0 : part[a.partner].count;
   }
   std::fill(grid.head.begin(), grid.head.end(), -1);
-  for (std::uint32_t i = N; i-- > 0;) {
-    Event& f = ev[i];
-    f.partner_count = f.partner == no_partner ? 0 : part[f.partner].count;
-    grid.push(part.data(), ev.data(), i);
-  }
+  for (std::uint32_t i = N; i-- > 0;) grid.push(part.data(), ev.data(), i);
+}
+
+/// Slabs of the threaded sweep (predict_sweep): 0 for the sequential
+/// sweep (one thread); else an even number >= 4 (two slabs of a parity
+/// would leave one slab per phase), at most one per layer of cells, about
+/// four per thread and phase so that the dynamic schedule evens out
+/// slabs of unequal cost. The number does not change the result.
+int Simulation::Impl::sweep_slabs() const {
+  if (threads <= 1) return 0;
+  const int most = grid.nc - grid.nc % 2;  // nc >= 5: most >= 4
+  return std::max(4, std::min(most, 8 * threads));
 }
 
 /// The sweep's horizon. The sweep runs at a synchronous kick, and every

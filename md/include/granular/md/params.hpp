@@ -101,6 +101,14 @@ struct Params {
 #endif
 };
 
+/// Upper bound of Simulation::set_threads (and of the CLI's --threads, the
+/// scene key md.threads): 4 x the hardware threads of this machine (1 if
+/// unknown). More only oversubscribes the cores; a larger value is a typo.
+int max_threads();
+/// Throws ParameterError naming `name` unless T is an integer in
+/// [1, max_threads()].
+void require_threads(const char* name, double T);
+
 /// Derived geometry of validated parameters.
 struct Geometry {
   double box = 0;              ///< L [sigma]

@@ -127,6 +127,14 @@ class Simulation {
   /// R outside [1, 1e6] (core::kicks::require_kick_ratio), or with a fixed kick interval
   /// (Params::kick_interval > 0).
   void set_kick_frequency_ratio(double R);
+  /// Threads for the re-prediction sweep after a synchronous kick of all
+  /// particles (OpenMP; the rest of the event loop is sequential). The
+  /// trajectory is the same bit for bit for every T (md/README.md,
+  /// "Threads"). Not state: a checkpoint does not carry it, and a loaded
+  /// simulation runs on one thread until told otherwise. Throws
+  /// ParameterError for T outside [1, max_threads()] (require_threads).
+  void set_threads(int T);
+  int threads() const noexcept;
   int cells_per_side() const noexcept;
   /// Bytes held by the engine's per-particle and per-cell arrays.
   std::size_t memory_bytes() const noexcept;
