@@ -47,6 +47,7 @@ struct Simulation::Impl {
   };
   static_assert(sizeof(SweepRecord) == 64);
   std::vector<SweepRecord> sweep_rec;
+  std::vector<std::uint32_t> sweep_slot;  ///< place of each particle in the copy (threaded sweep only)
   // Scratch of the subset kicks (Params::kicked_particles); not state.
   std::vector<std::uint8_t> kick_mark;
   std::vector<std::uint32_t> kick_drawn, kick_chosen;

@@ -40,10 +40,24 @@ void Simulation::Impl::predict_sweep() {
     h = sum;
     sum += k;
   }
-  for (std::uint32_t i = 0; i < N; ++i) {
-    const std::uint32_t k = static_cast<std::uint32_t>(grid.head[ev[i].cell]++);
-    const Particle& q = part[i];
-    sweep_rec[k] = {q.x, q.y, q.z, q.vx, q.vy, q.vz, inf, no_partner, i};
+  const std::int64_t n = N;
+  if (threads <= 1) {
+    for (std::uint32_t i = 0; i < N; ++i) {
+      const std::uint32_t k = static_cast<std::uint32_t>(grid.head[ev[i].cell]++);
+      const Particle& q = part[i];
+      sweep_rec[k] = {q.x, q.y, q.z, q.vx, q.vy, q.vz, inf, no_partner, i};
+    }
+  } else {
+    // The same copy: each particle's place first (the counting sort's
+    // order), then the records copied on the threads.
+    sweep_slot.resize(N);
+    for (std::uint32_t i = 0; i < N; ++i) sweep_slot[i] = static_cast<std::uint32_t>(grid.head[ev[i].cell]++);
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (std::int64_t i = 0; i < n; ++i) {
+      const Particle& q = part[static_cast<std::size_t>(i)];
+      sweep_rec[sweep_slot[static_cast<std::size_t>(i)]] = {
+          q.x, q.y, q.z, q.vx, q.vy, q.vz, inf, no_partner, static_cast<std::uint32_t>(i)};
+    }
   }
   // Now head[c] is the end of cell c in the copy and head[c - 1] its start.
   auto first = [&](int c) { return c == 0 ? 0u : static_cast<std::uint32_t>(grid.head[c - 1]); };
@@ -147,20 +161,42 @@ void Simulation::Impl::predict_sweep() {
   }
   // Only now are the bests final: a cell's forward half wraps around the
   // box to cells swept earlier, whose particles it still updates.
-  // Each record writes its own particle's event: no two iterations share
-  // one, so these loops run on the threads as they are; the cell lists are
-  // linked in one pass, in the order of the sequential build.
-  const std::int64_t n = N;
-#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
+  if (threads <= 1) {
+    for (const SweepRecord& a : sweep_rec) {
+      Event& f = ev[a.id];
+      f.coll_time = a.best;
+      f.partner = a.partner;
+      f.partner_count = a.partner == no_partner ? 0 : part[a.partner].count;
+    }
+    std::fill(grid.head.begin(), grid.head.end(), -1);
+    for (std::uint32_t i = N; i-- > 0;) grid.push(part.data(), ev.data(), i);
+    return;
+  }
+  // On the threads: each record writes its own particle's event and link.
+  // The copy holds each cell's particles in increasing index (the counting
+  // sort is stable), the order in which push() from the last particle down
+  // leaves them: the same lists, linked record by record.
+  const auto cell_of = [&](std::int64_t k) { return ev[sweep_rec[static_cast<std::size_t>(k)].id].cell; };
+#pragma omp parallel for num_threads(threads) schedule(static)
   for (std::int64_t k = 0; k < n; ++k) {
     const SweepRecord& a = sweep_rec[static_cast<std::size_t>(k)];
     Event& f = ev[a.id];
     f.coll_time = a.best;
     f.partner = a.partner;
     f.partner_count = a.partner == no_partner ? 0 : part[a.partner].count;
+    part[a.id].next =
+        k + 1 < n && cell_of(k + 1) == f.cell ? static_cast<std::int32_t>(sweep_rec[k + 1].id) : -1;
   }
-  std::fill(grid.head.begin(), grid.head.end(), -1);
-  for (std::uint32_t i = N; i-- > 0;) grid.push(part.data(), ev.data(), i);
+  const std::int64_t cells = static_cast<std::int64_t>(grid.head.size());
+#pragma omp parallel num_threads(threads)
+  {
+#pragma omp for schedule(static)
+    for (std::int64_t c = 0; c < cells; ++c) grid.head[static_cast<std::size_t>(c)] = -1;
+#pragma omp for schedule(static)
+    for (std::int64_t k = 0; k < n; ++k)
+      if (k == 0 || cell_of(k - 1) != cell_of(k))
+        grid.head[static_cast<std::size_t>(cell_of(k))] = static_cast<std::int32_t>(sweep_rec[k].id);
+  }
 }
 
 /// Slabs of the threaded sweep (predict_sweep): 0 for the sequential

@@ -39,14 +39,17 @@ std::string hex(std::uint64_t x) {
 }
 
 /// Events and final state of p on T threads, "events/state".
-std::string run(md::Params p, int threads, std::uint64_t collisions) {
+std::string run(md::Params p, int threads, std::uint64_t collisions, int cells = 0) {
   md::Simulation sim(p);
+  if (cells) REQUIRE(sim.cells_per_side() == cells);
   sim.set_threads(threads);
   REQUIRE(sim.threads() == threads);
   EventHash eh;
   sim.set_collision_hook(md::collision_hook(eh));
   sim.run_collisions(collisions);
   sim.run_until(sim.time() * 1.25);
+  // Cell lists and calendar as the threaded sweep left them, checked.
+  sim.validate_state();
   const md::Snapshot s = sim.snapshot();
   Fnv st;
   for (std::size_t i = 0; i < s.particles; ++i)
@@ -83,15 +86,16 @@ TEST_CASE("MD trajectories are the same bit for bit on 1, 2 and 3 threads", "[md
     // first layer of the next, the case a wrong colouring would race in.
     md::Params p;
     p.particles = 2000;
-    p.box = 26.0;  // nu = 0.06; cell side capped at L/5 = 5.2
+    p.box = 26.0;           // nu = 0.06
+    p.min_cell_size = 5.2;  // 5 cells per side
     p.restitution = 0.1;
     p.forcing = 1.0;
     p.seed = 5;
     p.check_every_event = false;
-    const std::string one = run(p, 1, 20000);
+    const std::string one = run(p, 1, 20000, 5);
     for (int T : {2, 3}) {
       CAPTURE(T);
-      CHECK(run(p, T, 20000) == one);
+      CHECK(run(p, T, 20000, 5) == one);
     }
   }
   SECTION("20,000 particles at nu = 0.214, e = 0.1, with every sweep checked") {
