@@ -24,7 +24,7 @@ endforeach()
 add_custom_target(granular_python ALL DEPENDS ${copied} _granular)
 
 if(GRANULAR_BUILD_TESTS)
-  foreach(t test_theory test_engines test_stats test_load test_interrupt test_reliability)
+  foreach(t test_theory test_engines test_stats test_load test_interrupt test_reliability test_md_threads)
     add_test(NAME python_${t}
       COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/${t}.py)
     set_tests_properties(python_${t} PROPERTIES

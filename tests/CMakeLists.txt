@@ -118,6 +118,13 @@ granular_add_test(test_cli_md
 target_compile_definitions(test_cli_md PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_md granular)
 
+# granular md --threads and the scene key md.threads.
+granular_add_test(test_cli_md_threads
+  SOURCES cli/test_cli_md_threads.cpp
+  LIBS granular::compare nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_md_threads PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli_md_threads granular)
+
 # Regression tests of issue 32 (the terminal table, the report's figures, reproduce's directories).
 granular_add_test(test_cli_report
   SOURCES cli/test_cli_report.cpp

@@ -126,6 +126,7 @@ struct MdOptions {
          max_events = 1e11;
   std::uint64_t particles = 0, seed = 1, max_collisions = 0, kicked = 0;
   int snapshots = 50;
+  double threads = 1;  // a real, so that 1.5 is refused by name with the range
   std::string format_text, checkpoint, xyz, scheme_text, lattice_text;
   bool resume = false, progress = false, has_particles = false, has_nu = false, has_box = false;
 };
@@ -204,6 +205,10 @@ bool parse_md_options(const std::vector<std::string>& args, std::ostream& out, M
       "xyz", po::value(&o.xyz)->value_name("FILE"), "write every snapshot to FILE as extended XYZ (OVITO)")(
       "format", po::value(&o.format_text)->default_value("table")->value_name("FMT"),
       "output format: table, csv or json")(
+      "threads", po::value(&o.threads)->default_value(1)->value_name("T"),
+      "threads of the re-prediction sweep after a synchronous kick of all particles (OpenMP), an integer "
+      "in [1, 4 x the hardware threads]; the same results bit for bit for every T (md/README.md, "
+      "\"Threads\"); not kept in a checkpoint: give it again at --resume")(
       "progress", "progress lines on stderr even when it is not a terminal (on a terminal always)")(
       "max-events", po::value(&o.max_events)->default_value(1e11)->value_name("E"),
       "refuse a new run whose estimated cost exceeds E events (collisions, particle kicks and cell "
@@ -223,6 +228,11 @@ bool parse_md_options(const std::vector<std::string>& args, std::ostream& out, M
 /// The checks that need no engine (every option whatever --resume says).
 void check_run_options(const MdOptions& o) {
   if (o.resume && o.checkpoint.empty()) throw compare::UsageError("--resume needs --checkpoint FILE");
+  try {
+    md::require_threads("--threads", o.threads);
+  } catch (const md::ParameterError& e) {
+    throw compare::UsageError(e.what());
+  }
   if (o.max_collisions > 0 && o.checkpoint.empty())
     throw compare::UsageError("--max-collisions needs --checkpoint FILE");
   if (o.snapshots < 2)
@@ -639,6 +649,7 @@ int md_command(const std::vector<std::string>& args, std::ostream& out) {
   Progress prog;
   const std::unique_ptr<md::Simulation> sim =
       open_simulation(o, prog);  // on resume the checkpoint's parameters rule
+  sim->set_threads(static_cast<int>(o.threads));
 
   compare::MdSampler engine(*sim);
   // SIGINT/SIGTERM (dispatch's StopSignalScope, installed for the whole command so

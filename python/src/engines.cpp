@@ -121,7 +121,9 @@ md::Lattice parse_lattice(const std::string& s) {
   throw md::ParameterError("lattice = '" + s + "' is not one of fcc, sc");
 }
 
-md::Params md_params(const py::kwargs& kw) {
+/// md::Params from the keywords, and `threads` (Simulation::set_threads,
+/// not a field of Params: it is no part of the state or of the results).
+md::Params md_params(const py::kwargs& kw, std::uint64_t& threads) {
   md::Params p;
   Kwargs(kw)
       .field("particles", p.particles)
@@ -142,7 +144,9 @@ md::Params md_params(const py::kwargs& kw) {
       .field("spatial_sort", p.spatial_sort)
       .field("seed", p.seed)
       .field("check_every_event", p.check_every_event)
+      .field("threads", threads)
       .finish("Simulation");
+  md::require_threads("threads", static_cast<double>(threads));
   return p;
 }
 
@@ -319,11 +323,18 @@ void bind_md(py::module_ m) {
   const auto sim = [](py::handle self) -> Simulation& { return idle_engine<Simulation>(self, cls); };
   py::class_<Simulation> c(
       m, "Simulation", "Event-driven MD of inelastic hard spheres with white-noise kicks (md/README.md).");
-  c.def(py::init([](const py::kwargs& kw) { return Simulation(md_params(kw)); }),
+  c.def(py::init([](const py::kwargs& kw) {
+          std::uint64_t threads = 1;
+          Simulation s(md_params(kw, threads));
+          s.set_threads(static_cast<int>(threads));
+          return s;
+        }),
         "Simulation(**params): the fields of md::Params (particles, box, volume_fraction, "
         "restitution, forcing, kick_scheme 'sync'|'pairs', kick_interval, kick_frequency_ratio, "
         "kicked_particles, initial_temperature, tc, collapse_ratio, fixed_run_time, lattice "
-        "'fcc'|'sc', min_cell_size, spatial_sort, seed, check_every_event). Bad values raise "
+        "'fcc'|'sc', min_cell_size, spatial_sort, seed, check_every_event), and threads: an int in "
+        "[1, 4 x the hardware threads] for the re-prediction sweep after a synchronous kick, the same "
+        "trajectory bit for bit for any value (not kept in a checkpoint). Bad values raise "
         "ValueError, a wrong type TypeError naming the key.")
       .def(
           "run_until",
@@ -375,7 +386,8 @@ void bind_md(py::module_ m) {
       .def_property_readonly("number_density",
                              [sim](py::handle self) { return sim(self).geometry().number_density; })
       .def_property_readonly("chi", [sim](py::handle self) { return sim(self).geometry().chi; })
-      .def_property_readonly("interrupted", [sim](py::handle self) { return sim(self).interrupted(); });
+      .def_property_readonly("interrupted", [sim](py::handle self) { return sim(self).interrupted(); })
+      .def_property_readonly("threads", [sim](py::handle self) { return sim(self).threads(); });
   refuse_reinit<Simulation>(c, cls);
   m.def("enskog_collision_frequency", &md::enskog_collision_frequency, py::arg("n"), py::arg("chi"),
         py::arg("T"), "4 sqrt(pi) n chi sqrt(T) (docs/physics.md, Enskog theory, a2 = 0).");

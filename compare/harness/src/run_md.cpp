@@ -119,6 +119,7 @@ MethodResult run_md(const Scene& s, const Task& t) {
   const auto start = std::chrono::steady_clock::now();
   const md::Params p = md_params(s, t);
   md::Simulation sim(p);
+  sim.set_threads(s.md.threads);
   sim.set_stop_flag(stop_flag());  // SIGINT/SIGTERM end the run after the current event
 
   // Transient in collisions per particle; then the snapshot interval in mean

@@ -2,6 +2,7 @@
 
 #include "granular/compare/stats/tail.hpp"
 #include "granular/core/kicks.hpp"
+#include "granular/md/params.hpp"
 
 #include <algorithm>
 #include <boost/program_options.hpp>
@@ -109,6 +110,9 @@ const std::vector<SceneKey>& scene_keys() {
       {"md.kicked_particles", "int", "0", "", "0 or [2, MD particles]",
        "sync: particles kicked per step (0: all); dsmc-matched kicks the same fraction of its particles"},
       {"md.tc", "real", "0", "t", "[0, inf)", "TC-model collision interval (0: off)"},
+      {"md.threads", "int", "1", "", "[1, 4 x hardware threads]",
+       "threads of each MD run's re-prediction sweep after a synchronous kick (md/README.md, \"Threads\"); "
+       "the same results bit for bit for any value, so a change recomputes nothing"},
   };
   return keys;
 }
@@ -415,6 +419,7 @@ Scene parse_scene(const std::string& text, const std::string& origin,
   s.md.kick_ratio =
       r.real("md.kick_ratio", core::kicks::min_kick_ratio, core::kicks::max_kick_ratio, false, false);
   s.md.tc = r.real("md.tc", 0.0, inf, false, true);
+  s.md.threads = static_cast<int>(r.integer("md.threads", 1, md::max_threads()));
   // 0 (off) or a coarse transient in [1, md.kick_ratio], as `granular md
   // --transient-kick-ratio` (cmd_md.cpp says why).
   s.md.transient_kick_ratio = r.real("md.transient_kick_ratio", 0.0, s.md.kick_ratio, false, false);

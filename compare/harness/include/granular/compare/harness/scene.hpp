@@ -71,6 +71,10 @@ struct MdParams {
   bool random_pairs = false;           ///< md.kick_scheme = pairs (else sync)
   std::uint64_t kicked_particles = 0;  ///< sync: particles kicked per step; 0 = all
   double tc = 0.0;                     ///< TC-model collision interval [time units]; 0 = off
+  /// Threads of each MD run's re-prediction sweep (md::Simulation::set_threads).
+  /// The results are the same bit for bit for every value, so it is no part
+  /// of a result's identity (result_files.cpp): changing it recomputes nothing.
+  int threads = 1;
 };
 
 struct Scene {
