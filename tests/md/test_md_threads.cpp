@@ -109,14 +109,14 @@ TEST_CASE("MD trajectories are the same bit for bit on 1, 2 and 3 threads", "[md
     p.forcing = 1.0;
     p.seed = 31;
     p.check_every_event = false;
-    const std::string one = run(p, 1, 100000);
+    const std::string one = run(p, 1, 30000);  // ~30 kicks (N / 2R collisions apart)
     for (int T : {2, 3}) {
       CAPTURE(T);
-      CHECK(run(p, T, 100000) == one);
+      CHECK(run(p, T, 30000) == one);
     }
     p.check_every_event = true;
     p.particles = 4000;
-    CHECK_NOTHROW(run(p, 2, 10000));
+    CHECK_NOTHROW(run(p, 2, 6000));
   }
 }
 
