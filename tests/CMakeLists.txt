@@ -110,6 +110,11 @@ granular_add_test(test_md_trajectory
   SOURCES md/test_md_trajectory.cpp
   LIBS granular::md)
 
+# The same trajectories on 1, 2 and 3 threads (Simulation::set_threads).
+granular_add_test(test_md_threads
+  SOURCES md/test_md_threads.cpp
+  LIBS granular::md)
+
 granular_add_test(test_cli_md
   SOURCES cli/test_cli_md.cpp
   LIBS granular::compare nlohmann_json::nlohmann_json)
@@ -122,6 +127,13 @@ granular_add_test(test_cli_replicas
   LIBS granular::compare)
 target_compile_definitions(test_cli_replicas PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
 add_dependencies(test_cli_replicas granular)
+
+# granular md --threads and the scene key md.threads.
+granular_add_test(test_cli_md_threads
+  SOURCES cli/test_cli_md_threads.cpp
+  LIBS granular::compare nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_md_threads PRIVATE GRANULAR_EXE="$<TARGET_FILE:granular>")
+add_dependencies(test_cli_md_threads granular)
 
 # Regression tests of issue 32 (the terminal table, the report's figures, reproduce's directories).
 granular_add_test(test_cli_report

@@ -47,6 +47,7 @@ struct Simulation::Impl {
   };
   static_assert(sizeof(SweepRecord) == 64);
   std::vector<SweepRecord> sweep_rec;
+  std::vector<std::uint32_t> sweep_slot;  ///< place of each particle in the copy (threaded sweep only)
   // Scratch of the subset kicks (Params::kicked_particles); not state.
   std::vector<std::uint8_t> kick_mark;
   std::vector<std::uint32_t> kick_drawn, kick_chosen;
@@ -73,6 +74,7 @@ struct Simulation::Impl {
   // Here rather than beside the geometry: the members' offsets matter to
   // the speed at N ~ 1e5 (docs/measurements/md.md, "The engine split").
   std::uint32_t N = 0;  ///< particles
+  int threads = 1;      ///< of the re-prediction sweep (set_threads); not state
 
   // ---------------------------------------------------------------- setup
 
@@ -372,6 +374,7 @@ struct Simulation::Impl {
   void predict_all();
   void predict_sweep();
   double sweep_reach() const;
+  int sweep_slabs() const;
   void check_sweep();
 
   // kick schemes (kick_schemes.hpp, kick_schemes.cpp)

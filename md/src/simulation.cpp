@@ -354,6 +354,11 @@ void Simulation::set_kick_frequency_ratio(double R) {
   if (m.p.forcing > 0) m.kick_dt *= m.p.kick_frequency_ratio / R;
   m.p.kick_frequency_ratio = R;
 }
+void Simulation::set_threads(int T) {
+  require_threads("threads", T);
+  impl_->threads = T;
+}
+int Simulation::threads() const noexcept { return impl_->threads; }
 int Simulation::cells_per_side() const noexcept { return impl_->grid.nc; }
 std::size_t Simulation::memory_bytes() const noexcept {
   const Impl& m = *impl_;
@@ -362,7 +367,7 @@ std::size_t Simulation::memory_bytes() const noexcept {
          m.last_collision.capacity() * sizeof(double) + m.kick_mark.capacity() +
          (m.kick_drawn.capacity() + m.kick_chosen.capacity()) * sizeof(std::uint32_t) +
          m.kick_w.capacity() * sizeof(double) + m.sweep_rec.capacity() * sizeof(Impl::SweepRecord) +
-         sizeof(Impl);
+         m.sweep_slot.capacity() * sizeof(std::uint32_t) + sizeof(Impl);
 }
 void Simulation::set_collision_hook(CollisionHook hook) noexcept { impl_->hook = hook; }
 void Simulation::set_stop_flag(const volatile std::sig_atomic_t* flag) noexcept { impl_->stop_flag = flag; }
