@@ -170,3 +170,29 @@ TEST_CASE("The report names the between-replica SE and flags ratios over 1.5", "
   CHECK_THAT(plain, Contains("Errors are standard errors of the mean over snapshots."));
   CHECK_THAT(plain, !Contains("Between-replica"));
 }
+
+TEST_CASE("Hydro fields of replicas: each grid's values combined", "[analysis][replicas][fields]") {
+  // Each replica's own grids; the combined result holds their mean and the between-replica SE
+  // (combine_field), not replica 0's values.
+  const Scene s = parse_scene(
+      "[scene]\nmethods = md\ne = 0.5\nnu = 0.2\nseed = 5\nreplicas = 2\nobservables = a_k, "
+      "hydro_fields\n[fields]\ncells = 1, 2\n[sampling]\nsnapshots = 8\ninterval = 2\ntransient = 5\n"
+      "[md]\nparticles = 2000\n",
+      "replica_fields.ini");
+  const auto rs = run(s);
+  REQUIRE(rs.size() == 1);
+  const MethodResult& md = rs.front();
+  REQUIRE(md.replica_runs.size() == 2);
+  REQUIRE(md.hydro_fields.size() == 2);
+  for (std::size_t i = 0; i < md.hydro_fields.size(); ++i) {
+    std::vector<Estimate> local, temperature;
+    for (const auto& x : md.replica_runs) {
+      REQUIRE(x.hydro_fields.size() == 2);
+      local.push_back(x.hydro_fields[i].a2_local);
+      temperature.push_back(x.hydro_fields[i].a2_temperature);
+    }
+    CHECK(md.hydro_fields[i].a2_local.value == Approx(spread_of(local).mean).epsilon(1e-14));
+    CHECK(md.hydro_fields[i].a2_local.standard_error == Approx(spread_of(local).between).epsilon(1e-14));
+    CHECK(md.hydro_fields[i].a2_temperature.value == Approx(spread_of(temperature).mean).epsilon(1e-14));
+  }
+}

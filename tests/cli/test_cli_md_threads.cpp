@@ -39,7 +39,8 @@ fs::path fresh(const std::string& tag) {
 int max_threads() { return 4 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
 }  // namespace
 
-TEST_CASE("granular md --threads 2 and 3 print the numbers of --threads 1", "[cli][md][threads]") {
+// granular md --threads 2 and 3 print the numbers of --threads 1
+TEST_CASE("md on 2 and 3 threads prints the numbers of 1 thread", "[cli][md][threads]") {
   const auto one = run_command(exe + small + " --threads 1");
   REQUIRE(one.exit_code == 0);
   const auto def = run_command(exe + small);
@@ -53,7 +54,8 @@ TEST_CASE("granular md --threads 2 and 3 print the numbers of --threads 1", "[cl
   }
 }
 
-TEST_CASE("granular md --threads out of range: exit 2, one line, nothing written", "[cli][md][threads]") {
+// granular md --threads out of range: exit 2, one line, nothing written
+TEST_CASE("md threads out of range: exit 2, nothing written", "[cli][md][threads]") {
   const fs::path dir = fresh("bad");
   fs::create_directories(dir);
   const std::string ck = (dir / "ck").string(), xyz = (dir / "f.xyz").string();
@@ -72,7 +74,8 @@ TEST_CASE("granular md --threads out of range: exit 2, one line, nothing written
   fs::remove_all(dir);
 }
 
-TEST_CASE("Scene key md.threads: same results, bad values refused by name", "[cli][compare][threads]") {
+// Scene key md.threads: same results, bad values refused by name
+TEST_CASE("Scene key md.threads: same results, bad values refused", "[cli][compare][threads]") {
   const std::string args =
       " compare quick --set scene.methods=md --set scene.e=0.5 --set scene.nu=0.1 --set md.particles=1000"
       " --set sampling.snapshots=3 --set sampling.transient=3 --set sampling.interval=1 --format json";

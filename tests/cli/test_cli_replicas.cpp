@@ -79,7 +79,8 @@ const std::string scene =
     "sampling.interval=2";
 }  // namespace
 
-TEST_CASE("--replicas 1 prints what a run without it prints", "[cli][replicas]") {
+// --replicas 1 prints what a run without it prints
+TEST_CASE("One replica prints what a run without replicas prints", "[cli][replicas]") {
   const auto plain = run_command(exe + " compare" + scene + " --format csv");
   const auto one = run_command(exe + " compare" + scene + " --replicas 1 --format csv");
   REQUIRE(plain.exit_code == 0);
@@ -193,7 +194,8 @@ TEST_CASE("Bad --replicas: exit 2, one line naming it, nothing written", "[cli][
   CHECK_THAT(md.err, Contains("--replicas = 4 is outside [1, 3]"));
 }
 
-TEST_CASE("Interrupted replicas resume: the rest run, the numbers of one run", "[cli][replicas][signals]") {
+// Interrupted replicas resume: the rest run, the numbers of one run
+TEST_CASE("Interrupted replicas resume to the numbers of one run", "[cli][replicas][signals]") {
   // Four MD replicas of about 2 s each, one at a time; SIGINT once the first
   // has finished (its progress line, not a clock): the run stops with 130,
   // keeps the finished replicas, and a rerun runs only the others, giving

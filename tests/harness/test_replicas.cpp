@@ -136,7 +136,8 @@ TEST_CASE("scene.replicas out of range is refused naming the key", "[compare][re
   CHECK(parse_replicas("10000", "--replicas") == 10000);
 }
 
-TEST_CASE("Replicas resume: only the missing ones rerun; another M is stale", "[compare][replicas]") {
+// Replicas resume: only the missing ones rerun; another M is stale
+TEST_CASE("Replicas resume: only the missing rerun, another M stale", "[compare][replicas]") {
   const Scene s = small_scene(3);
   const auto tasks = scene_tasks(s, scene_points(s));
   REQUIRE(tasks.size() == 2 * (1 + 3));

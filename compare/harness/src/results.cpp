@@ -187,6 +187,22 @@ MethodResult combine_group(const std::vector<const MethodResult*>& g) {
       b.chaos_f_se = cf.standard_error;
       b.chaos_a2 = mean_field(g, [i](const MethodResult& r) { return r.collision_speeds[i].chaos_a2; });
     }
+  // The hydrodynamic fields of each grid (scene observable "hydro_fields"):
+  // every quantity combined as the other estimates, the geometry as it is.
+  c.hydro_fields = first.hydro_fields;
+  if (same_size(&MethodResult::hydro_fields))
+    for (std::size_t i = 0; i < c.hydro_fields.size(); ++i) {
+      auto& q = c.hydro_fields[i];
+      const auto hf = [&](Estimate HydroFieldsRow::*e) {
+        return combine_field(g, [i, e](const MethodResult& r) { return r.hydro_fields[i].*e; });
+      };
+      for (Estimate HydroFieldsRow::*e :
+           {&HydroFieldsRow::a2_global, &HydroFieldsRow::a2_local, &HydroFieldsRow::a2_temperature,
+            &HydroFieldsRow::a2_flow, &HydroFieldsRow::a2_coupling, &HydroFieldsRow::var_T_over_T2,
+            &HydroFieldsRow::var_n_over_n2, &HydroFieldsRow::flow_energy_over_T,
+            &HydroFieldsRow::nu_coll_over_local_enskog})
+        q.*e = hf(e);
+    }
   c.structure_factors = first.structure_factors;
   if (same_size(&MethodResult::structure_factors))
     for (std::size_t i = 0; i < c.structure_factors.size(); ++i) {
