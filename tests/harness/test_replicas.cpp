@@ -286,7 +286,7 @@ TEST_CASE("A point file with a replica index out of range is stale", "[compare][
   MethodResult r;
   REQUIRE(result_from_json(s, text, r));
   CHECK(r.replica == 1);
-  for (const nlohmann::ordered_json bad :
+  for (const nlohmann::ordered_json& bad :
        {nlohmann::ordered_json(-1), nlohmann::ordered_json(10000), nlohmann::ordered_json(2.5),
         nlohmann::ordered_json(1e300), nlohmann::ordered_json("1")}) {
     INFO(bad.dump());

@@ -200,7 +200,13 @@ def alive(pid):
 def daemons_gone(tmp, what):
     pids = [int(p) for p in (tmp / "pids").read_text().split()]
     check(len(pids) >= 2, f"{what}: the stand-in daemons did not start ({pids})")
+    # A daemon sent KILL by the check is gone only once the kernel has ended it: wait for that
+    # state (bounded), rather than look once at a process that may still be dying.
+    deadline = time.monotonic() + 20
     left = [p for p in pids if alive(p)]
+    while left and time.monotonic() < deadline:
+        time.sleep(0.05)
+        left = [p for p in pids if alive(p)]
     check(not left, f"{what}: daemons left running: {left}")
     for p in left:
         os.kill(p, signal.SIGKILL)
@@ -274,6 +280,9 @@ for how in ("TERM", "KILL"):
         check(p.returncode == expected, f"{how} while waiting: exit {p.returncode}, expected {expected}", out)
         daemons_gone(tmp, f"{how} while waiting")
         sbatch = int(waiting.read_text())
+        deadline = time.monotonic() + 20  # as for the daemons: wait for a KILLed sbatch to end
+        while alive(sbatch) and time.monotonic() < deadline:
+            time.sleep(0.05)
         check(not alive(sbatch), f"{how} while waiting: sbatch ({sbatch}) left running", out)
         if alive(sbatch):
             os.kill(sbatch, signal.SIGKILL)
