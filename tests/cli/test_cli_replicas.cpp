@@ -167,7 +167,7 @@ TEST_CASE("compare --out: missing replicas rerun, another M recomputes", "[cli][
 TEST_CASE("Bad --replicas: exit 2, one line naming it, nothing written", "[cli][replicas][errors]") {
   const fs::path dir = fresh_dir("bad");
   for (const std::string v : {"0", "-1", "1.5", "10001", "two"}) {
-    for (const std::string cmd :
+    for (const std::string& cmd :
          {" compare" + scene + " --out " + dir.string(), " sweep" + scene + " --out " + dir.string(),
           std::string(" md --particles 200 --snapshots 6"),
           std::string(" dsmc --particles 200 --snapshots 6")}) {
