@@ -26,17 +26,21 @@ struct Snapshot {
   Vec r, v;
 };
 
-// Uniform positions; velocity components N(flow(x), temperature(x)).
+// Uniform positions; velocity components N(flow(x), temperature(x)), times
+// sqrt(scale) with scale drawn per particle from {1 - spread, 1 + spread} with
+// equal odds: spread = 0 gives Maxwellians, spread > 0 a mixture of two
+// Maxwellians in every cell (a2 = spread^2 everywhere, no field).
 Snapshot synthetic(std::size_t n, double L, std::uint64_t seed,
                    const std::function<double(double)>& temperature,
-                   const std::function<double(double)>& flow_y) {
+                   const std::function<double(double)>& flow_y, double spread = 0) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, L);
   std::normal_distribution<double> g(0.0, 1.0);
   Snapshot s{Vec(n), Vec(n)};
   for (std::size_t i = 0; i < n; ++i) {
     s.r[i] = {u(rng), u(rng), u(rng)};
-    const double sd = std::sqrt(temperature(s.r[i][0]));
+    const double scale = spread == 0 ? 1.0 : (u(rng) < L / 2 ? 1 - spread : 1 + spread);
+    const double sd = std::sqrt(temperature(s.r[i][0]) * scale);
     s.v[i] = {sd * g(rng), flow_y(s.r[i][0]) + sd * g(rng), sd * g(rng)};
   }
   return s;
@@ -73,10 +77,10 @@ const std::vector<int> grids = {1, 2, 4, 8, 16};
 // 24 per cell, SE 3e-4).
 void check_recovered(const std::function<double(double)>& temperature,
                      const std::function<double(double)>& flow_y,
-                     const std::function<Expected(int)>& expected, std::uint64_t seed0) {
+                     const std::function<Expected(int)>& expected, std::uint64_t seed0, double spread = 0) {
   std::vector<std::array<Stat, 5>> st(grids.size());
   for (int k = 0; k < replicas; ++k) {
-    const Snapshot s = synthetic(n_particles, box, seed0 + k, temperature, flow_y);
+    const Snapshot s = synthetic(n_particles, box, seed0 + k, temperature, flow_y, spread);
     for (std::size_t j = 0; j < grids.size(); ++j) {
       const auto g = compare::hydro_fields(s.r, s.v, box, grids[j]);
       st[j][0].add(g.corrected.local);
@@ -138,6 +142,46 @@ TEST_CASE("Fields: one uniform temperature has zero field parts, local a2 0", "[
                     return Expected{0, 0, 0, 0};
                   },
                   100);
+}
+
+TEST_CASE("Fields: non-Gaussian cells without a field keep all of a2 local", "[compare][fields]") {
+  // Each particle a Maxwellian of temperature 0.5 or 1.5 (equal odds), independent of its
+  // position: a2 = 0.5^2 = 0.25 in every cell and no field. An estimator exact only for
+  // Gaussian cells (E s4 = 15 T^2 (n-1)^2/n) leaves the local a2 about 0.041 low at 24 per
+  // cell and puts it into the temperature field (about 130 SE here).
+  check_recovered([](double) { return 1.0; }, [](double) { return 0.0; },
+                  [](int) {
+                    return Expected{0.25, 0, 0, 0};
+                  },
+                  300, 0.5);
+  // The cell estimators alone: mu4/(15 T^2) - 1 of n = 5 samples, over many cells of the
+  // same mixture, is a2 = 0.25 within 2 SE.
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Stat m4, t2;
+  for (int c = 0; c < 400000; ++c) {
+    std::array<std::array<double, 3>, 5> x{};
+    std::array<double, 3> mean{};
+    for (auto& xi : x) {
+      const double sd = std::sqrt(u(rng) < 0.5 ? 0.5 : 1.5);
+      for (int a = 0; a < 3; ++a) mean[a] += (xi[a] = sd * g(rng)) / 5;
+    }
+    double s2 = 0, s4 = 0;
+    for (const auto& xi : x) {
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) d2 += (xi[a] - mean[a]) * (xi[a] - mean[a]);
+      s2 += d2;
+      s4 += d2 * d2;
+    }
+    const auto um = compare::unbiased_moments(5, s2, s4);
+    m4.add(um.m4);
+    t2.add(um.t2);
+  }
+  // T = 1, T^2 = 1, mu4 = 15 T^2 (1 + a2) = 18.75.
+  INFO("m4 " << m4.mean() << " +- " << m4.se() << ", t2 " << t2.mean() << " +- " << t2.se());
+  CHECK(std::abs(m4.mean() - 18.75) <= 2 * m4.se());
+  CHECK(std::abs(t2.mean() - 1) <= 2 * t2.se());
 }
 
 TEST_CASE("Fields: a sinusoidal T(x) is recovered on every grid", "[compare][fields]") {

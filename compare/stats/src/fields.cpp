@@ -60,11 +60,33 @@ double local_enskog(double n, double vol, double sqrt_t) {
 
 }  // namespace
 
+int finest_fields_grid(std::size_t n, double min_particles_per_cell) {
+  int mmax = 0;
+  while (double(n) / (double(mmax + 1) * (mmax + 1) * (mmax + 1)) >= min_particles_per_cell) ++mmax;
+  return mmax;
+}
+
+UnbiasedMoments unbiased_moments(double n, double s2, double s4) {
+  // n iid 3-vectors x_i, mean mu, isotropic covariance T (per component), E|x - mu|^4 = mu4;
+  // s2 = sum |x_i - xbar|^2, s4 = sum |x_i - xbar|^4. Then (docs/physics.md, "The split of a2
+  // on cells", for any distribution; q = n - 1):
+  //   E s2   = 3 q T
+  //   E s4   = alpha mu4 + beta T^2,   alpha = q (n^2 - 3n + 3)/n^2,  beta = 15 q (2n - 3)/n^2
+  //   E s2^2 = gamma mu4 + delta T^2,  gamma = q^2/n,                 delta = 3 q (3 q^2 + 2)/n
+  // solved for mu4 and T^2. A Gaussian (mu4 = 15 T^2) gives E s4 = 15 T^2 q^2/n and
+  // E s2^2 = 3 q (3n - 1) T^2.
+  const double q = n - 1, n2 = n * n;
+  const double alpha = q * (n2 - 3 * n + 3) / n2, beta = 15 * q * (2 * n - 3) / n2;
+  const double gamma = q * q / n, delta = 3 * q * (3 * q * q + 2) / n;
+  const double det = alpha * delta - beta * gamma;
+  const double s22 = s2 * s2;
+  return {s2 / (3 * q), (alpha * s22 - gamma * s4) / det, (delta * s4 - beta * s22) / det};
+}
+
 void require_fields_grid(int m, std::size_t n, double min_particles_per_cell) {
   const double per = double(n) / (double(m) * m * m);
   if (m >= 1 && per >= min_particles_per_cell) return;
-  int mmax = 0;
-  while (double(n) / (double(mmax + 1) * (mmax + 1) * (mmax + 1)) >= min_particles_per_cell) ++mmax;
+  const int mmax = finest_fields_grid(n, min_particles_per_cell);
   throw core::ParameterError("fields.cells", double(m),
                              "[1, " + std::to_string(mmax) + "] for N = " + std::to_string(n) +
                                  " particles (cells must hold at least " +
@@ -159,23 +181,29 @@ FieldsGrid hydro_fields(const VelocityView& r, const VelocityView& v, double box
                        x.s2 / 3 * d2;
     X += 4 * (dpd + D[0] * x.q[0] + D[1] * x.q[1] + D[2] * x.q[2]) / Nd;
     if (n >= 3) {
-      // Unbiased for iid Gaussian cells: E s2 = 3(n-1)T, E s2^2 = 3(n-1)(3n-1)T^2,
-      // E s4 = 15 T^2 (n-1)^2/n, E|D^|^2 = |D|^2 + 3Ts, E|D^|^4 = |D|^4 + 10Ts|D|^2 + 15(Ts)^2 with
+      // Unbiased for iid cells of any isotropic distribution (not only Gaussian): t, T^2 and
+      // <|u|^4> from s2 and s4 (central_moments); and for the cell mean's noise, Gaussian to
+      // O(a2/n): E|D^|^2 = |D|^2 + 3Ts, E|D^|^4 = |D|^4 + 10Ts|D|^2 + 15(Ts)^2 with
       // s = 1/n - 1/N (docs/physics.md).
-      const double t = x.s2 / (3 * (n - 1));
-      const double t2 = x.s2 * x.s2 / (3 * (n - 1) * (3 * n - 1));
-      const double m4 = x.s4 * n / ((n - 1) * (n - 1));
+      const UnbiasedMoments um = unbiased_moments(n, x.s2, x.s4);
+      const double t = um.t, t2 = um.t2, m4 = um.m4;
       kTh += w * t;
       // D^ = U_c - U has the noise variance T_c (1/n - 1/N) per component (U holds the cell).
       const double sn = 1 / n - 1 / Nd;
       kK += w * (d2 - 3 * t * sn) / 3;
       kT2 += w * t2;
       kL += w * (m4 / 15 - t2);
-      kD4 += w * (d2 * d2 - 10 * t * d2 * sn + 15 * t2 * sn * sn);
+      // Non-Gaussian cells, e4 = (mu4 - 15 T^2)/n^3 (to O(1/N)): the mean's noise has
+      // E|eta|^4 = 15 (Ts)^2 + e4, and t and |D^|^2 are correlated, Cov(t, |D^|^2) = n e4/3
+      // (docs/physics.md), so that the three terms below have the mean |D|^4 - (7/3) e4.
+      const double excess4 = (m4 - 15 * t2) / (n * n * n);
+      kD4 += w * (d2 * d2 - 10 * t * d2 * sn + 15 * t2 * sn * sn + 7 * excess4 / 3);
       // The variances of the cell terms of Theta~ and K~, so that Theta^2 and K^2 are unbiased too:
-      // Var t = 2 T^2/(3(n-1)); Var(|D^|^2 - 3 t s)/9 = (6 T^2 s^2 + 4 T s |D|^2 + 18 s^2 T^2/(3(n-1)))/9.
-      varTh += w * w * 2 * t2 / (3 * (n - 1));
-      varK += w * w * (6 * t2 * sn * sn + 4 * t * sn * (d2 - 3 * t * sn) + 6 * sn * sn * t2 / (n - 1)) / 9;
+      // Var t estimated without bias by t^2 - t2 (E t^2 = Var t + T^2; 2 T^2/(3(n-1)) for a Gaussian
+      // cell, more for a2 > 0); Var(|D^|^2 - 3 t s)/9 = (6 T^2 s^2 + 4 T s |D|^2 + 18 s^2 T^2/(3(n-1)))/9.
+      varTh += w * w * (t * t - t2);
+      varK += w * w *
+              (6 * t2 * sn * sn + excess4 + 4 * t * sn * (d2 - 3 * t * sn) + 6 * sn * sn * t2 / (n - 1)) / 9;
       // sqrt(T_c) unbiased for Gaussian: s2 = T chi^2_k, E sqrt(chi^2_k) = sqrt(2) G((k+1)/2)/G(k/2).
       const double k = 3 * (n - 1);
       const double sqrt_t =
@@ -206,7 +234,8 @@ FieldsGrid hydro_fields(const VelocityView& r, const VelocityView& v, double box
   const double cF = (kD4 - 15 * (kK * kK - varK)) / (15 * T2);
   // The global a2 with the same correction as a cell's (the box as one cell of N), so that the
   // corrected parts add up to it and the coupling holds no O(1/N) bias of its own.
-  const double a2c = (W4 * Nd / ((Nd - 1) * (Nd - 1)) / 15) / (W2 * W2 / (3 * (Nd - 1) * (3 * Nd - 1))) - 1;
+  const UnbiasedMoments box_moments = unbiased_moments(Nd, W2, W4);
+  const double a2c = box_moments.m4 / 15 / box_moments.t2 - 1;
   g.corrected = {a2c, cL, cT, cF, a2c - cL - cT - cF};
   g.var_T_over_T2 = cT;
   g.flow_energy_over_T = kK / T;

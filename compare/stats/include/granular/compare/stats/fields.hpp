@@ -13,9 +13,10 @@
 //              a2_global to rounding (the identity, tested on random
 //              snapshots).
 //   corrected: the same parts with the O(1/n_c) bias of sample moments about
-//              the cell's own mean removed, exactly for Gaussian cells
-//              (unbiased cell estimators of T_c, T_c^2, <|u|^4>, |D|^2, |D|^4
-//              under iid Gaussian sampling within a cell); coupling is the
+//              the cell's own mean removed (unbiased cell estimators of T_c,
+//              T_c^2 and <|u|^4> for iid sampling of any isotropic
+//              distribution within a cell, of |D|^2 and |D|^4 to O(a2/n_c)
+//              for the cell mean's noise); coupling is the
 //              remainder, so the corrected parts add up to a2_global too.
 // A grid whose cells hold fewer than min_particles_per_cell on average is
 // refused (ParameterError naming m and N), never reported as a number.
@@ -48,9 +49,24 @@ struct FieldsGrid {
   double local_enskog_frequency = 0;  ///< <nu_E(n_c, chi(n_c), T_c)>_w, particle-weighted
 };
 
+/// Unbiased estimates from n >= 3 iid samples of an isotropic 3D velocity
+/// distribution (any shape, not only Gaussian), given s2 = sum |u_i - ubar|^2
+/// and s4 = sum |u_i - ubar|^4 about the sample's own mean: t of T (the
+/// variance per component), t2 of T^2 and m4 of <|u - U|^4>, so that
+/// m4/(15 t2) - 1 estimates a2 with no O(1/n) bias (docs/physics.md, "The
+/// split of a2 on cells").
+struct UnbiasedMoments {
+  double t = 0, t2 = 0, m4 = 0;
+};
+UnbiasedMoments unbiased_moments(double n, double s2, double s4);
+
 /// Throws core::ParameterError naming "fields.cells", m and N unless m >= 1
 /// and N/m^3 >= min_particles_per_cell.
 void require_fields_grid(int m, std::size_t n, double min_particles_per_cell = fields_min_particles_per_cell);
+
+/// The finest grid N particles resolve: the largest m with N/m^3 >=
+/// min_particles_per_cell (0 when even m = 1 does not).
+int finest_fields_grid(std::size_t n, double min_particles_per_cell = fields_min_particles_per_cell);
 
 /// The fields of one snapshot on one grid (positions in any periodic image;
 /// box > 0). Checks the grid with require_fields_grid; throws
