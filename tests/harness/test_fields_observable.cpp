@@ -76,3 +76,23 @@ TEST_CASE("hydro_fields: an MD run fills one row per grid and a point file", "[c
   const Scene other = parse_scene(small_md, "f.ini", {"fields.cells=1,2"});
   CHECK_FALSE(result_from_json(other, scene_tasks(other, scene_points(other))[0], text, back));
 }
+
+TEST_CASE("fields.cells = max: the finest grid each point's N resolves", "[compare][scene][fields]") {
+  const Scene s = parse_scene(small_md, "f.ini", {"fields.cells=1,2,max"});
+  CHECK(s.field_cells == std::vector<int>{1, 2, 0});
+  // N/m^3 >= 20: the reference box holds 95,663 particles at nu = 0.0429 (m = 16: 23.4 per
+  // cell, m = 17: 19.5) and 477,200 at nu = 0.214 (m = 28: 21.7, m = 29: 19.6).
+  CHECK(fields_grids(s, 95663) == std::vector<int>{1, 2, 16});
+  CHECK(fields_grids(s, 477200) == std::vector<int>{1, 2, 28});
+  // max equal to a listed grid is that grid once: N = 160 resolves m = 2 only.
+  CHECK(fields_grids(s, 160) == std::vector<int>{1, 2});
+  CHECK(fields_grids(parse_scene(small_md, "f.ini"), 2000) == std::vector<int>{1, 2, 4, 8, 16});
+  // N = 2000 resolves m = 4: the run measures grids 1, 2, 4.
+  const auto tasks = scene_tasks(s, scene_points(s));
+  CHECK_NOTHROW(validate_tasks(s, tasks));
+  CHECK(run_task(s, tasks[0]).hydro_fields.back().m == 4);
+  CHECK_THROWS_WITH(parse_scene(small_md, "f.ini", {"fields.cells=1,maximum"}),
+                    Contains("'maximum' is not an integer in [1, 1000] or max"));
+  CHECK_THROWS_WITH(parse_scene(small_md, "f.ini", {"fields.cells=max,max"}),
+                    Contains("'max' is listed twice"));
+}

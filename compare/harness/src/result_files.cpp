@@ -173,7 +173,14 @@ json method_settings(const Scene& s, Method m) {
       }
       break;
     case Method::Md:
-      if (s.wants("hydro_fields")) j["fields.cells"] = s.field_cells;
+      if (s.wants("hydro_fields")) {
+        json cells = json::array();  // integers as before; "max" where the scene says so
+        for (int m : s.field_cells) cells.push_back(m == 0 ? json("max") : json(m));
+        j["fields.cells"] = cells;
+        // The estimator's revision: 2 has the cell moments unbiased for non-Gaussian cells
+        // (docs/physics.md), so that results of revision 1 (no key) are recomputed.
+        j["fields.estimator"] = 2;
+      }
       j["sampling"] = {s.sampling.snapshots, s.sampling.interval, s.sampling.transient};
       j["md.particles"] = s.md.particles ? json(*s.md.particles) : json(nullptr);
       j["md.box"] = s.md.box ? json(*s.md.box) : json(nullptr);

@@ -113,7 +113,7 @@ void validate_md(const Scene& s, const Task& t) {
   // which needs collisions (the kick ratio is bounded by the scene reader).
   // hydro_fields: every grid's cells hold >= 20 particles on average (compare/stats/fields.hpp).
   if (s.wants("hydro_fields"))
-    for (int m : s.field_cells) require_fields_grid(m, p.particles);
+    for (int m : fields_grids(s, p.particles)) require_fields_grid(m, p.particles);
   if (!(s.sampling.transient * static_cast<double>(p.particles) / 2.0 >= 1.0))
     throw UsageError("sampling.transient = " + format_double(s.sampling.transient) +
                      " has no collision to measure md's collision time over: give sampling.transient >= 1");
@@ -172,8 +172,9 @@ MethodResult run_md(const Scene& s, const Task& t) {
   std::optional<HydroFieldsAccumulator> fields;
   std::vector<BatchSeries> nu_ratio;
   if (s.wants("hydro_fields")) {
-    fields.emplace(L, s.field_cells);
-    nu_ratio.resize(s.field_cells.size());
+    const std::vector<int> grids = fields_grids(s, N);
+    fields.emplace(L, grids);
+    nu_ratio.resize(grids.size());
   }
   BatchSeries frequency, pressure;  // standard errors from independent batches of snapshots
   std::uint64_t collisions = 0, kicks = 0;

@@ -1,5 +1,6 @@
 #include "granular/compare/harness/scene.hpp"
 
+#include "granular/compare/stats/fields.hpp"
 #include "granular/compare/stats/tail.hpp"
 #include "granular/core/kicks.hpp"
 #include "granular/md/params.hpp"
@@ -74,7 +75,8 @@ const std::vector<SceneKey>& scene_keys() {
        "observables to compute from snapshots (correlations, structure_factors, hydro_fields: MD only, need "
        "positions)"},
       {"fields.cells", "list", "1,2,4,8,16", "",
-       "integers in [1, 1000], each with >= 20 MD particles per cell",
+       "integers in [1, 1000], each with >= 20 MD particles per cell, or max (the finest such grid of each "
+       "point)",
        "hydro_fields: grids of m^3 cells of side L/m on which the flow, temperature and density fields and "
        "the split of a2 are measured (docs/physics.md, \"Hydrodynamic fields versus local molecular "
        "chaos\")"},
@@ -414,9 +416,11 @@ Scene parse_scene(const std::string& text, const std::string& origin,
   for (const auto& c : r.list("fields.cells")) {
     char* end = nullptr;
     errno = 0;
-    const long v = std::strtol(c.c_str(), &end, 10);
-    if (*end != '\0' || errno == ERANGE || v < 1 || v > 1000)
-      r.fail("fields.cells", "'" + c + "' is not an integer in [1, 1000]");
+    // "max": the finest grid each point's N resolves (fields_grids), so that
+    // one list serves a scene whose points differ in N.
+    const long v = c == "max" ? 0 : std::strtol(c.c_str(), &end, 10);
+    if (c != "max" && (*end != '\0' || errno == ERANGE || v < 1 || v > 1000))
+      r.fail("fields.cells", "'" + c + "' is not an integer in [1, 1000] or max");
     if (std::find(s.field_cells.begin(), s.field_cells.end(), int(v)) != s.field_cells.end())
       r.fail("fields.cells", "'" + c + "' is listed twice");
     s.field_cells.push_back(int(v));
@@ -484,6 +488,17 @@ Scene parse_scene(const std::string& text, const std::string& origin,
   if (s.md.random_pairs && s.md.kicked_particles != 0)
     r.fail("md.kicked_particles", "applies to md.kick_scheme = sync only (pairs kick two particles)");
   return s;
+}
+
+std::vector<int> fields_grids(const Scene& s, std::uint64_t particles) {
+  std::vector<int> grids;
+  for (int m : s.field_cells) {
+    // max of a point too small for one cell stays 0 and is refused by require_fields_grid.
+    const int g = m == 0 ? finest_fields_grid(particles) : m;
+    if (std::find(grids.begin(), grids.end(), g) == grids.end())
+      grids.push_back(g);  // explicit repeats are refused
+  }
+  return grids;
 }
 
 std::uint64_t dsmc_tail_snapshots(const Scene& s) {

@@ -91,7 +91,8 @@ struct Scene {
   double forcing = 1.0;  ///< white-noise strength F [m sigma^2 / t^3]
   int max_order = 5;     ///< a_2..a_max_order reported
   std::vector<std::string> observables;
-  /// fields.cells: the grids m (m^3 cells) of the observable hydro_fields.
+  /// fields.cells: the grids m (m^3 cells) of the observable hydro_fields;
+  /// 0 stands for "max", the finest grid a point's N resolves (fields_grids).
   std::vector<int> field_cells = {1, 2, 4, 8, 16};
   SamplingParams sampling;
   TheoryParams theory;
@@ -107,6 +108,12 @@ struct Scene {
 /// the snapshots in all are a multiple of tail_batches (granular/compare/stats/tail.hpp); 0 if
 /// the sampling already holds as many samples or the scene does not want the tail.
 std::uint64_t dsmc_tail_snapshots(const Scene& s);
+
+/// The hydro_fields grids of an MD point with N particles: fields.cells in
+/// its order, "max" replaced by the finest grid N resolves (>= 20 particles
+/// per cell, granular/compare/stats/fields.hpp) and dropped where an earlier
+/// entry already names it.
+std::vector<int> fields_grids(const Scene& s, std::uint64_t particles);
 
 /// One documented scene key.
 struct SceneKey {
