@@ -185,15 +185,23 @@ compare::Table summary_table(const compare::Scene& s, const std::vector<compare:
 compare::Table decomposition_summary(const compare::Scene& s,
                                      const std::vector<compare::MethodResult>& results,
                                      const compare::DecompositionInputs& in) {
-  compare::Table t("decomposition", {{"e", "1", ""},
-                                     {"nu", "1", ""},
-                                     {"md-theory", "1e-3", ""},
-                                     {"chaos", "1e-3", ""},
-                                     {"forcing", "1e-3", ""},
-                                     {"forcing(theory)", "1e-3", ""},
-                                     {"sonine", "1e-3", ""},
-                                     {"finite_size", "1e-3", ""},
-                                     {"chaos(N=inf)", "1e-3", ""}});
+  std::vector<compare::Column> cols = {{"e", "1", ""},
+                                       {"nu", "1", ""},
+                                       {"md-theory", "1e-3", ""},
+                                       {"chaos", "1e-3", ""},
+                                       {"forcing", "1e-3", ""},
+                                       {"forcing(theory)", "1e-3", ""},
+                                       {"sonine", "1e-3", ""},
+                                       {"finite_size", "1e-3", ""},
+                                       {"chaos(N=inf)", "1e-3", ""}};
+  // hydro_fields: chaos = fields + local on the finest grid (cell side ell).
+  const bool split = s.wants("hydro_fields");
+  if (split) {
+    cols.push_back({"ell", "sigma", ""});
+    cols.push_back({"fields", "1e-3", ""});
+    cols.push_back({"local", "1e-3", ""});
+  }
+  compare::Table t("decomposition", cols);
   for (const auto& p : compare::scene_points(s)) {
     if (!has_point(results, p.index)) continue;  // not in this shard
     const compare::Decomposition d = compare::decompose(s, p, results, in);
@@ -201,10 +209,21 @@ compare::Table decomposition_summary(const compare::Scene& s,
     if (std::isfinite(d.forcing_bias_theory))
       std::snprintf(th, sizeof th, "%.3g", d.forcing_bias_theory * milli);
     const std::string none = "not measured";
-    t.add_row({p.e, p.nu, milli_pm(d.md_minus_theory), milli_pm(d.chaos), milli_pm(d.forcing_bias),
-               std::string(th), milli_pm(d.sonine_truncation),
-               d.finite_size_measured ? milli_pm(d.finite_size) : none,
-               d.finite_size_measured ? milli_pm(d.chaos_inf) : none});
+    std::vector<compare::Cell> row = {p.e,
+                                      p.nu,
+                                      milli_pm(d.md_minus_theory),
+                                      milli_pm(d.chaos),
+                                      milli_pm(d.forcing_bias),
+                                      std::string(th),
+                                      milli_pm(d.sonine_truncation),
+                                      d.finite_size_measured ? milli_pm(d.finite_size) : none,
+                                      d.finite_size_measured ? milli_pm(d.chaos_inf) : none};
+    if (split) {
+      row.push_back(std::isfinite(d.fields_ell) ? rounded(d.fields_ell, 3) : compare::Cell(std::string("–")));
+      row.push_back(milli_pm(d.chaos_fields));
+      row.push_back(milli_pm(d.chaos_local));
+    }
+    t.add_row(row);
   }
   return t;
 }
@@ -228,6 +247,15 @@ std::string wrapped(const std::string& text) {
     line += (line.empty() ? "" : " ") + word;
   }
   return out + line + "\n";
+}
+
+// With hydro_fields, what the split of chaos means and how it depends on ell.
+std::string fields_identity(const compare::Scene& s) {
+  if (!s.wants("hydro_fields")) return "";
+  return "  chaos = fields + local on the finest grid of fields.cells (cell side ell): fields = md - "
+         "md_local(ell), the temperature, flow and coupling parts the cells resolve; local = md_local(ell) - "
+         "dsmc-matched. The split depends on ell: fields grow and local falls as the cells shrink "
+         "(hydro_fields.csv has every grid).";
 }
 
 std::string render_with_decomposition(const compare::Scene& scene,
@@ -255,7 +283,7 @@ std::string render_with_decomposition(const compare::Scene& scene,
               "; docs/physics.md, "
               "\"Decomposition of MD - theory\"):\n" +
               compare::decomposition_table(scene, results, in).render(format) +
-              compare::decomposition_identity() + "\n";
+              compare::decomposition_identity() + fields_identity(scene) + "\n";
     else
       text += "\n" +
               wrapped("decomposition of a2(md) - a2(theory-hs) (in units of 10^-3, value ± standard error" +
@@ -263,7 +291,7 @@ std::string render_with_decomposition(const compare::Scene& scene,
                       "; "
                       "docs/physics.md, \"Decomposition of MD - theory\"):") +
               decomposition_summary(scene, results, in).render(format) +
-              wrapped(compare::decomposition_identity());
+              wrapped(compare::decomposition_identity() + fields_identity(scene));
   }
   // The tail fits likewise (tail_fit.csv with --out).
   if (format == compare::Format::Table && scene.wants("tail")) {

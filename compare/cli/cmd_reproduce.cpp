@@ -62,6 +62,13 @@ const std::vector<Part> parts = {
      "The workbench's protocol: MD with synchronous kicks, R = 10",
      {"md.kick_scheme=sync", "scene.name=decomposition-sync"},
      {"sampling.snapshots=50"}},
+    // Issue 30: the sync decomposition with MD's a2 split into hydrodynamic
+    // fields and local statistics, four replicas per point (scene fields).
+    {"fields",
+     "",
+     "Molecular chaos or clustering: MD's a2 split into hydrodynamic fields and local statistics",
+     {},
+     {"fields.cells=1,2,max", "sampling.snapshots=40"}},
 };
 constexpr std::size_t first_decomposition_part = 4;
 
@@ -142,7 +149,7 @@ std::vector<std::size_t> chosen_parts(const std::string& part_list) {
     if (!known)
       throw compare::UsageError("--parts: '" + name +
                                 "' is not one of fig-distribution, fig-a2-vs-e, fig-density, "
-                                "fig-correlations, decomposition");
+                                "fig-correlations, decomposition, fields");
     names.insert(name);
   }
   for (std::size_t k = 0; k < parts.size(); ++k)
@@ -300,13 +307,16 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
       "Runs the scenes of the reference study's observables (fig-distribution, fig-a2-vs-e, fig-density,\n"
       "fig-correlations) and the decomposition of MD - theory (scene decomposition: the reference\n"
       "protocol, pair kicks at R = 10 in the box L = 105.3, and again with synchronous kicks as\n"
-      "decomposition-sync), writes each one's tables and figures into DIR/<scene>/ and a Markdown report\n"
+      "decomposition-sync; the latter once more as scene fields, with MD's a2 split into hydrodynamic\n"
+      "fields and local statistics, four replicas per point), writes each one's tables and figures into\n"
+      "DIR/<scene>/ and a Markdown report\n"
       "DIR/report.md that sets each measured number beside its theory value, with the run time of every\n"
       "part and each figure (DIR/<scene>/figures/NAME.png) embedded beside its table. DIR must not hold\n"
       "a report.md that reproduce did not write.\n"
       "--scale full uses the scenes as they are (the reference box L = 105.3 where they say so);\n"
       "small replaces the sizes by md.particles=2000, dsmc.particles=20000, 10 snapshots (50 for the\n"
-      "decomposition), a transient of 20 collision times, and dsmc.tail_samples=1e6 for fig-distribution.\n"
+      "decomposition, 40 and fields.cells=1,2,max for fields), a transient of 20 collision times, and\n"
+      "dsmc.tail_samples=1e6 for fig-distribution.\n"
       "--set applies to every scene after the scale.\n"
       "The estimated CPU time of each part (one idle core) is printed on stderr before it runs (--estimate:\n"
       "only that). --parts runs some parts only, e.g. --parts decomposition for the decomposition alone.\n"
@@ -320,7 +330,7 @@ int reproduce_command(const std::vector<std::string>& args, std::ostream& out) {
       "override a key of every scene (repeatable)")(
       "parts", po::value(&part_list)->value_name("LIST"),
       "run only these parts, comma separated: fig-distribution, fig-a2-vs-e, fig-density, fig-correlations, "
-      "decomposition (both protocols); default all")(
+      "decomposition (both protocols), fields; default all")(
       "finite-size", po::value(&finite_size)->value_name("FILE"),
       "finite-size fits for the decomposition (default: data/finite_size.csv when it exists)")(
       "estimate",

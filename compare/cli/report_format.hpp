@@ -81,6 +81,12 @@ std::string structure_factor_section(const std::vector<compare::MethodResult>& r
 /// (report_fields.cpp).
 std::string hydro_fields_section(const std::vector<compare::MethodResult>& rs);
 
+/// With replicas (scene.replicas >= 2): the between-replica SE over the
+/// within-run SE of every Sonine observable, the fitted structure and the
+/// hydrodynamic fields on each point's finest grid, ratios above 1.5 flagged
+/// (report_sections.cpp); "" for one run.
+std::string replica_section(const compare::Scene& s, const std::vector<compare::MethodResult>& rs);
+
 /// The high-energy tail section of a part whose scene wants the tail: per
 /// run the fits below its reach against b = 3/2 and A_inf, b(c) and where it
 /// crosses 1.75, MD - DSMC in combined SE, and the verdict (report_tail.cpp).

@@ -64,74 +64,6 @@ std::string header(const std::string& title, const std::string& items, const com
   return md.str();
 }
 
-// With replicas: the ratio of the between-replica SE to the pooled within-run
-// SE of every Sonine observable, per simulation and point; a ratio above 1.5
-// is flagged beside the number (the run's own SE understates the error there).
-std::string replica_section(const compare::Scene& s, const std::vector<compare::MethodResult>& rs) {
-  if (s.replicas < 2) return "";
-  std::ostringstream md;
-  md << "Between-replica SE / within-run SE (sonine.csv's *_se_ratio; about 1 when the runs' own SE is "
-        "right, within about "
-     << fmt(1.0 / std::sqrt(2.0 * (s.replicas - 1)), 2) << " for M = " << s.replicas
-     << "; above 1.5 flagged):\n\n| method | e | nu | T | nu_coll |";
-  for (int k = 2; k <= s.max_order; ++k) md << " a" << k << " |";
-  md << "\n|---|---|---|---|---|";
-  for (int k = 2; k <= s.max_order; ++k) md << "---|";
-  md << "\n";
-  const auto cell = [](const compare::ReplicaSpread& sp) {
-    if (!std::isfinite(sp.ratio)) return std::string("–");
-    return sp.ratio > 1.5 ? "**" + fmt(sp.ratio, 2) + "** (> 1.5)" : fmt(sp.ratio, 2);
-  };
-  for (const auto& r : rs) {
-    if (r.replica_runs.size() < 2) continue;
-    md << "| " << compare::method_name(r.method) << " | " << fmt(r.point.e) << " | " << fmt(r.point.nu)
-       << " | "
-       << cell(compare::result_spread(r, [](const compare::MethodResult& x) { return x.temperature; }))
-       << " | "
-       << cell(
-              compare::result_spread(r, [](const compare::MethodResult& x) { return x.collision_frequency; }))
-       << " |";
-    for (int k = 2; k <= s.max_order; ++k) {
-      const auto i = static_cast<std::size_t>(k - 2);
-      md << " " << cell(compare::result_spread(r, [i](const compare::MethodResult& x) { return x.a.at(i); }))
-         << " |";
-    }
-    md << "\n";
-  }
-  md << "\n";
-  // The fitted structure: the same ratio of the replicas' own fits.
-  const auto summaries = compare::structure_summaries(rs);
-  bool any = false;
-  for (const auto& m : summaries) any = any || m.replica_summaries.size() >= 2;
-  if (!any) return md.str();
-  using Field = compare::Estimate compare::StructureSummary::*;
-  const std::vector<std::pair<const char*, Field>> fields = {
-      {"ξ⊥", &compare::StructureSummary::xi_perp},
-      {"ξ∥", &compare::StructureSummary::xi_par},
-      {"S⊥(k_min)", &compare::StructureSummary::s_perp_ratio_kmin},
-      {"S∥(k_min)", &compare::StructureSummary::s_par_ratio_kmin},
-      {"α (2-10σ)", &compare::StructureSummary::exponent_2_10},
-      {"α (2-20σ)", &compare::StructureSummary::exponent_2_20}};
-  md << "The same for the fitted structure (structure_summary.csv):\n\n| method | e | nu |";
-  for (const auto& f : fields) md << " " << f.first << " |";
-  md << "\n|---|---|---|";
-  for (std::size_t k = 0; k < fields.size(); ++k) md << "---|";
-  md << "\n";
-  for (const auto& m : summaries) {
-    if (m.replica_summaries.size() < 2) continue;
-    md << "| " << compare::method_name(m.method) << " | " << fmt(m.point.e) << " | " << fmt(m.point.nu)
-       << " |";
-    for (const auto& f : fields) {
-      std::vector<compare::Estimate> xs;
-      for (const auto& x : m.replica_summaries) xs.push_back(x.*(f.second));
-      md << " " << cell(compare::replica_spread(xs)) << " |";
-    }
-    md << "\n";
-  }
-  md << "\n";
-  return md.str();
-}
-
 // a2 of every method beside the first Sonine and the K-th order theory, per point.
 std::string a2_table(const compare::Scene& s, const std::vector<compare::MethodResult>& rs, Counts& n) {
   std::ostringstream md;
@@ -367,9 +299,13 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
      << "discrete-forcing theory's a2(kicks, R) − a2(white noise); chaos = MD − DSMC(MD's kicks); finite "
         "size = "
      << "MD(N) − MD(N → ∞) from " << finite_size_source << ".\n\n"
+     << "- with the observable hydro_fields (its own part, four replicas), chaos = fields + local on "
+        "the finest grid, cell side ℓ: fields = MD − MD_local(ℓ), local = MD_local(ℓ) − DSMC(MD's kicks) "
+        "(\"Hydrodynamic fields\" below; the split depends on ℓ).\n\n"
      << "| kicks | e | nu | N (MD) | MD − theory | chaos | forcing | forcing, theory | Sonine | finite size "
         "| "
-        "chaos at N = ∞ |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "chaos at N = ∞ | chaos: fields (ℓ) | chaos: local "
+        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto pmx = [](const compare::Estimate& x) {
     return std::isfinite(x.value)
                ? (std::isfinite(x.standard_error) ? pm(x.value, x.standard_error, 3) : fmt(x.value, 3))
@@ -390,7 +326,10 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
          << pmx(d.chaos) << " | " << pmx(d.forcing_bias) << " | " << fmt(d.forcing_bias_theory, 3) << " | "
          << pmx(d.sonine_truncation) << " | "
          << (d.finite_size_measured ? pmx(d.finite_size) : "not measured") << " | "
-         << (d.finite_size_measured ? pmx(d.chaos_inf) : "not measured") << " |\n";
+         << (d.finite_size_measured ? pmx(d.chaos_inf) : "not measured") << " | "
+         << (std::isfinite(d.fields_ell) ? pmx(d.chaos_fields) + " (ℓ = " + fmt(d.fields_ell, 3) + " σ)"
+                                         : std::string("–"))
+         << " | " << pmx(d.chaos_local) << " |\n";
       if (std::isfinite(d.forcing_bias.value)) {
         if (std::abs(d.forcing_bias.value) > 3 * d.forcing_bias.standard_error) ++f_sig;
         if (std::isfinite(d.forcing_bias_theory)) {
@@ -437,7 +376,112 @@ std::string decomposition_section(const std::vector<DecompositionRun>& runs,
      << ". Parts that share a run (the DSMC with exact forcing in Sonine and forcing, the kicked DSMC in "
         "forcing and chaos) are correlated, so their SEs do not add in quadrature to that of MD − "
         "theory.\n\n";
-  if (runs.size() == 2) md << contrast_section(runs[0], runs[1]);
+  if (runs.size() >= 2) md << contrast_section(runs[0], runs[1]);  // pairs against sync
+  return md.str();
+}
+
+// With replicas: the ratio of the between-replica SE to the pooled within-run
+// SE of every Sonine observable, per simulation and point; a ratio above 1.5
+// is flagged beside the number (the run's own SE understates the error there).
+std::string replica_section(const compare::Scene& s, const std::vector<compare::MethodResult>& rs) {
+  if (s.replicas < 2) return "";
+  std::ostringstream md;
+  md << "Between-replica SE / within-run SE (sonine.csv's *_se_ratio; about 1 when the runs' own SE is "
+        "right, within about "
+     << fmt(1.0 / std::sqrt(2.0 * (s.replicas - 1)), 2) << " for M = " << s.replicas
+     << "; above 1.5 flagged):\n\n| method | e | nu | T | nu_coll |";
+  for (int k = 2; k <= s.max_order; ++k) md << " a" << k << " |";
+  md << "\n|---|---|---|---|---|";
+  for (int k = 2; k <= s.max_order; ++k) md << "---|";
+  md << "\n";
+  const auto cell = [](const compare::ReplicaSpread& sp) {
+    if (!std::isfinite(sp.ratio)) return std::string("–");
+    return sp.ratio > 1.5 ? "**" + fmt(sp.ratio, 2) + "** (> 1.5)" : fmt(sp.ratio, 2);
+  };
+  for (const auto& r : rs) {
+    if (r.replica_runs.size() < 2) continue;
+    md << "| " << compare::method_name(r.method) << " | " << fmt(r.point.e) << " | " << fmt(r.point.nu)
+       << " | "
+       << cell(compare::result_spread(r, [](const compare::MethodResult& x) { return x.temperature; }))
+       << " | "
+       << cell(
+              compare::result_spread(r, [](const compare::MethodResult& x) { return x.collision_frequency; }))
+       << " |";
+    for (int k = 2; k <= s.max_order; ++k) {
+      const auto i = static_cast<std::size_t>(k - 2);
+      md << " " << cell(compare::result_spread(r, [i](const compare::MethodResult& x) { return x.a.at(i); }))
+         << " |";
+    }
+    md << "\n";
+  }
+  md << "\n";
+  // The hydrodynamic fields: the same ratio on each point's finest grid
+  // (the one its verdict is read at, hydro_fields_section).
+  bool any_fields = false;
+  for (const auto& r : rs) any_fields = any_fields || (r.replica_runs.size() >= 2 && !r.hydro_fields.empty());
+  if (any_fields) {
+    using Row = compare::HydroFieldsRow;
+    const std::vector<std::pair<const char*, compare::Estimate Row::*>> cols = {
+        {"a2_local", &Row::a2_local},
+        {"a2_temperature", &Row::a2_temperature},
+        {"a2_flow", &Row::a2_flow},
+        {"a2_coupling", &Row::a2_coupling},
+        {"Var(T)/T²", &Row::var_T_over_T2},
+        {"Var(n)/n² excess", &Row::var_n_over_n2},
+        {"flow energy/T", &Row::flow_energy_over_T},
+        {"ν_coll/⟨ν_E⟩_ℓ", &Row::nu_coll_over_local_enskog}};
+    md << "The same for the hydrodynamic fields on each point's finest grid (hydro_fields.csv):\n\n| method "
+          "| "
+          "e | nu | ℓ [σ] |";
+    for (const auto& c : cols) md << " " << c.first << " |";
+    md << "\n|---|---|---|---|";
+    for (std::size_t k = 0; k < cols.size(); ++k) md << "---|";
+    md << "\n";
+    for (const auto& r : rs) {
+      if (r.replica_runs.size() < 2 || r.hydro_fields.empty()) continue;
+      std::size_t fine = 0;  // the largest m: the smallest ell
+      for (std::size_t i = 0; i < r.hydro_fields.size(); ++i)
+        if (r.hydro_fields[i].m > r.hydro_fields[fine].m) fine = i;
+      md << "| " << compare::method_name(r.method) << " | " << fmt(r.point.e) << " | " << fmt(r.point.nu)
+         << " | " << fmt(r.hydro_fields[fine].ell, 3) << " |";
+      for (const auto& c : cols)
+        md << " " << cell(compare::result_spread(r, [fine, m = c.second](const compare::MethodResult& x) {
+          return fine < x.hydro_fields.size() ? x.hydro_fields[fine].*m : compare::Estimate{};
+        })) << " |";
+      md << "\n";
+    }
+    md << "\n";
+  }
+  // The fitted structure: the same ratio of the replicas' own fits.
+  const auto summaries = compare::structure_summaries(rs);
+  bool any = false;
+  for (const auto& m : summaries) any = any || m.replica_summaries.size() >= 2;
+  if (!any) return md.str();
+  using Field = compare::Estimate compare::StructureSummary::*;
+  const std::vector<std::pair<const char*, Field>> fields = {
+      {"ξ⊥", &compare::StructureSummary::xi_perp},
+      {"ξ∥", &compare::StructureSummary::xi_par},
+      {"S⊥(k_min)", &compare::StructureSummary::s_perp_ratio_kmin},
+      {"S∥(k_min)", &compare::StructureSummary::s_par_ratio_kmin},
+      {"α (2-10σ)", &compare::StructureSummary::exponent_2_10},
+      {"α (2-20σ)", &compare::StructureSummary::exponent_2_20}};
+  md << "The same for the fitted structure (structure_summary.csv):\n\n| method | e | nu |";
+  for (const auto& f : fields) md << " " << f.first << " |";
+  md << "\n|---|---|---|";
+  for (std::size_t k = 0; k < fields.size(); ++k) md << "---|";
+  md << "\n";
+  for (const auto& m : summaries) {
+    if (m.replica_summaries.size() < 2) continue;
+    md << "| " << compare::method_name(m.method) << " | " << fmt(m.point.e) << " | " << fmt(m.point.nu)
+       << " |";
+    for (const auto& f : fields) {
+      std::vector<compare::Estimate> xs;
+      for (const auto& x : m.replica_summaries) xs.push_back(x.*(f.second));
+      md << " " << cell(compare::replica_spread(xs)) << " |";
+    }
+    md << "\n";
+  }
+  md << "\n";
   return md.str();
 }
 

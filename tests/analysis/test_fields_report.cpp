@@ -2,10 +2,13 @@
 // (method, e, nu, m), and the verdict on local molecular chaos at the smallest
 // ell: MD's local a2 within 3 SE of DSMC(matched) or not.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <string>
 #include <vector>
 
+#include "granular/compare/analysis/decomposition.hpp"
 #include "granular/compare/analysis/tables.hpp"
+#include "granular/compare/harness/scene.hpp"
 #include "report_format.hpp"
 
 using namespace granular;
@@ -56,4 +59,67 @@ TEST_CASE("hydro_fields: table rows and the verdict on local chaos", "[analysis]
   CHECK_THAT(md, Contains("| 7.07 | 1.5 ± 0.01 | violated locally |"));
   CHECK_THAT(md, Contains("holds (within 3 SE of DSMC(matched) at the smallest ℓ) at 1 of 2 points"));
   CHECK(cli::report::hydro_fields_section({dsmc_at(0, 0.1)}).empty());
+}
+
+TEST_CASE("decomposition: chaos = fields + local on the finest grid", "[analysis][fields][decomposition]") {
+  // MD a2 0.04, local 0.035 at ell = 10 (m = 4), DSMC(matched) 0.025: chaos 0.015 = 0.005 + 0.010.
+  compare::Scene s = compare::parse_scene(
+      "[scene]\nmethods = theory-hs, dsmc-hs, dsmc-matched, md\ne = 0.1\nnu = 0.2\n"
+      "observables = a_k, hydro_fields\n[md]\nparticles = 64000\n",
+      "d.ini");
+  compare::MethodResult md = md_at(0, 0.1, 0.035);
+  md.a = {{0.04, 0.001, 20}};
+  md.particles = 64000;
+  std::vector<compare::MethodResult> rs = {md, dsmc_at(0, 0.1)};
+  const compare::Point p = compare::scene_points(s).front();
+  compare::Decomposition d = compare::decompose(s, p, rs, {});
+  CHECK(d.fields_ell == 10);
+  CHECK(d.chaos.value == Approx(0.015));
+  CHECK(d.chaos_local.value == Approx(0.010));
+  CHECK(d.chaos_local.standard_error == Approx(std::hypot(0.001, 0.001)));
+  CHECK(d.chaos_fields.value + d.chaos_local.value == Approx(d.chaos.value).epsilon(1e-14));
+  CHECK(std::isnan(d.chaos_fields.standard_error));  // one run: both terms from the same snapshots
+  // Two replicas whose fields parts are 0.004 and 0.006: SE between them 0.001.
+  compare::MethodResult r1 = md, r2 = md;
+  r1.a = {{0.039, 0.001, 10}};
+  r2.a = {{0.041, 0.001, 10}};
+  r1.hydro_fields[2].a2_local.value = 0.035;
+  r2.hydro_fields[2].a2_local.value = 0.035;
+  rs[0].replica_runs = {r1, r2};
+  d = compare::decompose(s, p, rs, {});
+  CHECK(d.chaos_fields.standard_error == Approx(0.001));
+  // comparison.csv has the columns only for scenes with hydro_fields.
+  const auto cols = compare::decomposition_columns(s);
+  CHECK(cols.back().name == "chaos_local_se");
+  s.observables = {"a_k"};
+  CHECK(compare::decomposition_columns(s).back().name == "md_inf_minus_dsmc_matched_se");
+}
+
+TEST_CASE("hydro_fields.csv with replicas: SE between, within, ratio", "[analysis][fields][replicas]") {
+  // Two replicas with a2_local 0.034 and 0.036 at m = 4 (SE 0.001 each): between = SD/sqrt(2) = 0.001,
+  // within = sqrt(2 x 0.001^2)/2 = 0.000707, ratio sqrt(2).
+  compare::MethodResult r1 = md_at(0, 0.1, 0.034), r2 = md_at(0, 0.1, 0.036);
+  compare::MethodResult c = md_at(0, 0.1, 0.035);
+  r1.a = r2.a = c.a = {{0.04, 0.001, 20}};
+  c.replica_runs = {r1, r2};
+  compare::Scene s;
+  s.replicas = 2;
+  s.max_order = 2;  // a2 only
+  const auto t = compare::hydro_fields_table(s, {c});
+  const std::string csv = t.to_csv();
+  CHECK_THAT(csv, Contains("nu_coll_over_local_enskog_se,a2_global_se_between,a2_global_se_within,"
+                           "a2_global_se_ratio,a2_local_se_between"));
+  REQUIRE(t.rows().size() == 3);
+  const auto& cols = t.columns();
+  std::size_t k = 0;
+  while (k < cols.size() && cols[k].name != "a2_local_se_ratio") ++k;
+  REQUIRE(k < cols.size());
+  CHECK(std::get<double>(t.rows()[2][k]) == Approx(std::sqrt(2.0)).epsilon(1e-12));
+  // The report's replica section gives the same ratio on the finest grid.
+  const std::string md = cli::report::replica_section(s, {c});
+  CHECK_THAT(md, Contains("hydrodynamic fields on each point's finest grid"));
+  CHECK_THAT(md, Contains("| md | 0.1 | 0.2 | 10 | 1.4 |"));  // two digits
+  // One run: the columns of one run only.
+  s.replicas = 1;
+  CHECK_THAT(compare::hydro_fields_table(s, {c}).to_csv(), !Contains("_se_between"));
 }

@@ -255,13 +255,15 @@ TEST_CASE("granular reproduce writes tables, figures and a report (cut-down)", "
   const fs::path dir = fresh_dir("reproduce");
   const std::string tiny =
       " --set md.particles=300 --set dsmc.particles=500 --set sampling.snapshots=3 --set sampling.transient=3"
-      " --set sampling.interval=2 --set scene.e=0.5,0.9 --set scene.nu=0.1,0.2";
+      " --set sampling.interval=2 --set scene.e=0.5,0.9 --set scene.nu=0.1,0.2"
+      // 3 snapshots hold one replica only (the part fields has four by default).
+      " --set scene.replicas=1";
   const auto r = run_command(exe + " reproduce --jobs 2 --out " + dir.string() + tiny);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const std::string report = slurp((dir / "report.md").string());
   for (const char* part : {"fig-distribution", "fig-a2-vs-e", "fig-density", "fig-correlations",
-                           "decomposition", "decomposition-sync"}) {
+                           "decomposition", "decomposition-sync", "fields"}) {
     INFO(part);
     CHECK_THAT(report, Contains(std::string("Scene `") + part + "`"));
     CHECK(fs::exists(dir / part / "comparison.csv"));
@@ -282,6 +284,13 @@ TEST_CASE("granular reproduce writes tables, figures and a report (cut-down)", "
         CHECK(std::isfinite(std::stod(granular::test::csv_cell(rows, i, "forcing_bias"))));
     }
     CHECK_THAT(slurp((dir / "decomposition-sync" / "run.json").string()), Contains("forcing sync (R = 10"));
+    // The part fields: its own decomposition rows with chaos split on the finest grid (m = 2 for
+    // 300 particles), the hydro_fields section and its table.
+    CHECK_THAT(report, Contains("chaos: fields (ℓ)") && Contains("Hydrodynamic fields of MD on m³ cells"));
+    const auto rows = granular::test::csv_rows(slurp((dir / "fields" / "comparison.csv").string()));
+    REQUIRE(rows.size() == 5);
+    CHECK(std::stod(granular::test::csv_cell(rows, 1, "chaos_ell")) > 0);
+    CHECK(fs::exists(dir / "fields" / "hydro_fields.csv"));
     CHECK_THAT(slurp((dir / "decomposition" / "run.json").string()), Contains("forcing pairs (R = 10"));
   }
   {

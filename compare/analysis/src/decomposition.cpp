@@ -110,6 +110,24 @@ Decomposition decompose(const Scene& s, const Point& p, const std::vector<Method
   d.chaos = difference(md, matched);
   d.finite_size = d.chaos_inf = none;
   const MethodResult* r = s.has(Method::Md) ? find_finished(results, Method::Md, p.index) : nullptr;
+  d.chaos_fields = d.chaos_local = none;
+  d.fields_ell = nan;
+  if (r && !r->hydro_fields.empty() && std::isfinite(matched.value)) {
+    std::size_t fine = 0;  // the largest m: the smallest ell
+    for (std::size_t i = 0; i < r->hydro_fields.size(); ++i)
+      if (r->hydro_fields[i].m > r->hydro_fields[fine].m) fine = i;
+    const HydroFieldsRow& q = r->hydro_fields[fine];
+    d.fields_ell = q.ell;
+    d.chaos_local = difference(q.a2_local, matched);
+    // MD's a2 is a2_global of every grid (the same snapshots): the fields part
+    // is chaos - chaos_local; its SE from the replicas' own differences.
+    d.chaos_fields = {d.chaos.value - d.chaos_local.value, nan, 0};
+    std::vector<Estimate> per_replica;
+    for (const auto& x : r->replica_runs)
+      if (fine < x.hydro_fields.size() && !x.a.empty())
+        per_replica.push_back({x.a.front().value - x.hydro_fields[fine].a2_local.value, 0, 1});
+    if (per_replica.size() >= 2) d.chaos_fields.standard_error = replica_spread(per_replica).between;
+  }
   if (r) {
     const FiniteSizeFit* fit =
         match_finite_size(in.finite_size, p.e, p.nu, md_kick_scheme(s), s.md.kick_ratio, r->particles);
@@ -136,8 +154,8 @@ SchemeContrast scheme_contrast(const Scene& a, const std::vector<MethodResult>& 
   return c;
 }
 
-std::vector<Column> decomposition_columns() {
-  return {
+std::vector<Column> decomposition_columns(const Scene& s) {
+  std::vector<Column> cols = {
       {"md_minus_theory_hs", "1",
        "a2(md) - a2(theory-hs) = md_minus_dsmc_matched + forcing_bias - sonine_truncation"},
       {"md_minus_theory_hs_se", "1", "standard error of md (theory: none)"},
@@ -152,11 +170,20 @@ std::vector<Column> decomposition_columns() {
       {"md_inf_minus_dsmc_matched", "1", "md_minus_dsmc_matched - finite_size: molecular chaos at N = inf"},
       {"md_inf_minus_dsmc_matched_se", "1", "sqrt(se_md^2 + se_dsmc_matched^2 + finite_size_se^2)"},
   };
+  // Only for scenes with hydro_fields, so that other tables keep their columns.
+  if (s.wants("hydro_fields")) {
+    cols.push_back({"chaos_ell", "sigma", "cell side of the finest hydro_fields grid, where chaos is split"});
+    cols.push_back({"chaos_fields", "1", "a2(md) - a2_local(md, ell): the hydrodynamic fields"});
+    cols.push_back({"chaos_fields_se", "1", "between replicas; empty with one run (same snapshots)"});
+    cols.push_back({"chaos_local", "1", "a2_local(md, ell) - a2(dsmc-matched): chaos within cells"});
+    cols.push_back({"chaos_local_se", "1", "sqrt(se_local^2 + se_dsmc_matched^2)"});
+  }
+  return cols;
 }
 
 Cell part_cell(double x) { return std::isfinite(x) ? Cell(x) : Cell(std::string()); }
 
-void append_decomposition_cells(std::vector<Cell>& row, const Decomposition& d) {
+void append_decomposition_cells(std::vector<Cell>& row, const Scene& s, const Decomposition& d) {
   for (const Estimate* x : {&d.md_minus_theory, &d.sonine_truncation, &d.forcing_bias}) {
     row.push_back(part_cell(x->value));
     row.push_back(part_cell(std::isfinite(x->value) ? x->standard_error : nan));
@@ -166,19 +193,32 @@ void append_decomposition_cells(std::vector<Cell>& row, const Decomposition& d) 
     row.push_back(part_cell(x->value));
     row.push_back(part_cell(std::isfinite(x->value) ? x->standard_error : nan));
   }
+  if (!s.wants("hydro_fields")) return;
+  row.push_back(part_cell(d.fields_ell));
+  for (const Estimate* x : {&d.chaos_fields, &d.chaos_local}) {
+    row.push_back(part_cell(x->value));
+    row.push_back(part_cell(std::isfinite(x->value) ? x->standard_error : nan));
+  }
 }
 
 Table decomposition_table(const Scene& s, const std::vector<MethodResult>& results,
                           const DecompositionInputs& in) {
-  Table t("decomposition", {{"e", "", "restitution"},
-                            {"nu", "", "volume fraction"},
-                            {"md-theory", "", "a2(md) - a2(theory-hs)"},
-                            {"chaos", "", "md - dsmc-matched"},
-                            {"forcing", "", "dsmc-matched - dsmc-hs"},
-                            {"forcing(theory)", "", "discrete-forcing theory"},
-                            {"sonine", "", "theory-hs - dsmc-hs"},
-                            {"finite_size", "", "md(N) - md(inf)"},
-                            {"chaos(N=inf)", "", "chaos - finite_size"}});
+  std::vector<Column> cols = {{"e", "", "restitution"},
+                              {"nu", "", "volume fraction"},
+                              {"md-theory", "", "a2(md) - a2(theory-hs)"},
+                              {"chaos", "", "md - dsmc-matched"},
+                              {"forcing", "", "dsmc-matched - dsmc-hs"},
+                              {"forcing(theory)", "", "discrete-forcing theory"},
+                              {"sonine", "", "theory-hs - dsmc-hs"},
+                              {"finite_size", "", "md(N) - md(inf)"},
+                              {"chaos(N=inf)", "", "chaos - finite_size"}};
+  const bool split = s.wants("hydro_fields");
+  if (split) {
+    cols.push_back({"ell", "sigma", "cell side where chaos is split"});
+    cols.push_back({"fields", "", "md - md_local(ell)"});
+    cols.push_back({"local", "", "md_local(ell) - dsmc-matched"});
+  }
+  Table t("decomposition", cols);
   for (const auto& p : scene_points(s)) {
     if (s.methods.empty() || !find_finished(results, s.methods.front(), p.index)) {
       // Not in this shard (no result of any method at this point): left out.
@@ -189,10 +229,21 @@ Table decomposition_table(const Scene& s, const std::vector<MethodResult>& resul
     const Decomposition d = decompose(s, p, results, in);
     char th[32] = "–";
     if (std::isfinite(d.forcing_bias_theory)) std::snprintf(th, sizeof th, "%.3e", d.forcing_bias_theory);
-    t.add_row({format_double(p.e), format_double(p.nu), pm(d.md_minus_theory), pm(d.chaos),
-               pm(d.forcing_bias), std::string(th), pm(d.sonine_truncation),
-               d.finite_size_measured ? pm(d.finite_size) : std::string("not measured"),
-               d.finite_size_measured ? pm(d.chaos_inf) : std::string("not measured")});
+    std::vector<Cell> row = {format_double(p.e),
+                             format_double(p.nu),
+                             pm(d.md_minus_theory),
+                             pm(d.chaos),
+                             pm(d.forcing_bias),
+                             std::string(th),
+                             pm(d.sonine_truncation),
+                             d.finite_size_measured ? pm(d.finite_size) : std::string("not measured"),
+                             d.finite_size_measured ? pm(d.chaos_inf) : std::string("not measured")};
+    if (split) {
+      row.push_back(std::isfinite(d.fields_ell) ? format_double(d.fields_ell) : std::string("–"));
+      row.push_back(pm(d.chaos_fields));
+      row.push_back(pm(d.chaos_local));
+    }
+    t.add_row(row);
   }
   return t;
 }

@@ -113,7 +113,7 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results,
     cols.push_back({"md_minus_dsmc_matched_nse", "1", "(a2(md) - a2(dsmc-matched)) / its standard error"});
   }
   if (decomposition)
-    for (auto& c : decomposition_columns()) cols.push_back(std::move(c));
+    for (auto& c : decomposition_columns(s)) cols.push_back(std::move(c));
   if (s.has(Method::DsmcHs) && s.has(Method::TheoryHs))
     cols.push_back({"dsmc_minus_theory_hs", "1", "a2(dsmc-hs) - a2(theory-hs)"});
   if (s.has(Method::DsmcMm) && s.has(Method::TheoryMm))
@@ -173,7 +173,7 @@ Table comparison_table(const Scene& s, const std::vector<MethodResult>& results,
       row.push_back(part_cell(std::isfinite(d) ? se : nan));
       row.push_back(part_cell(d / se));
     }
-    if (decomposition) append_decomposition_cells(row, decompose(s, p, results, in));
+    if (decomposition) append_decomposition_cells(row, s, decompose(s, p, results, in));
     if (s.has(Method::DsmcHs) && s.has(Method::TheoryHs))
       row.push_back(a2(Method::DsmcHs).value - a2(Method::TheoryHs).value);
     if (s.has(Method::DsmcMm) && s.has(Method::TheoryMm))

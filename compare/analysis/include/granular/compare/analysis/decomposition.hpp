@@ -11,6 +11,13 @@
 //   finite_size = MD(N) - MD(N = inf)                from data/finite_size.csv (finite_size.hpp)
 //   chaos_inf   = MD(N = inf) - DSMC(scheme, R)      molecular chaos without the finite-size part
 //
+// and, in a scene with the observable hydro_fields, on its finest grid (cell
+// side ell; docs/physics.md, "Hydrodynamic fields versus local molecular chaos"):
+//
+//   chaos       = chaos_fields + chaos_local
+//   chaos_fields = MD - MD_local(ell)                the hydrodynamic fields resolved at ell
+//   chaos_local  = MD_local(ell) - DSMC(scheme, R)   what remains within cells of side ell
+//
 // and beside the measured forcing bias the discrete-forcing theory's own
 // a2_theory(scheme, R) - a2_theory(white noise) (theory/discrete_forcing.hpp).
 // A part whose method is absent from the scene, failed or not run is NaN
@@ -62,6 +69,12 @@ struct Decomposition {
   Estimate finite_size;  ///< slope x(N) of the matching fit; NaN when not measured
   Estimate chaos_inf;    ///< chaos - finite_size; SEs of md, dsmc-matched and the fit in quadrature
   bool finite_size_measured = false;
+  /// hydro_fields: the split of chaos on the finest grid (NaN without it).
+  /// chaos_fields has an SE only with replicas (between them): its two terms
+  /// come from the same snapshots; chaos_local's SEs are in quadrature.
+  Estimate chaos_fields;
+  Estimate chaos_local;
+  double fields_ell = 0;  ///< cell side of that grid [sigma]; NaN without it
 };
 
 /// The parts at one point of the scene's grid.
@@ -92,8 +105,8 @@ Cell part_cell(double x);
 
 /// The comparison.csv columns of the decomposition (md_minus_dsmc_matched
 /// itself is the chaos part and stays where it is), and one row's cells.
-std::vector<Column> decomposition_columns();
-void append_decomposition_cells(std::vector<Cell>& row, const Decomposition& d);
+std::vector<Column> decomposition_columns(const Scene& s);
+void append_decomposition_cells(std::vector<Cell>& row, const Scene& s, const Decomposition& d);
 
 /// The "decomposition" table that granular compare prints: one row per
 /// point, every part as "value ± SE", "not measured" for a finite size
