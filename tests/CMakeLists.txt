@@ -188,6 +188,11 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_check_layers.py)
   set_tests_properties(script_check_layers PROPERTIES
     ENVIRONMENT "GRANULAR_SOURCE=${PROJECT_SOURCE_DIR}" TIMEOUT 60)
+  # The wall-time projection from task times (scripts/project-wall) on known task times.
+  add_test(NAME script_project_wall
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_project_wall.py)
+  set_tests_properties(script_project_wall PROPERTIES
+    ENVIRONMENT "GRANULAR_SOURCE=${PROJECT_SOURCE_DIR}" TIMEOUT 60)
   # scripts/slurm-check's own logic against stand-in Slurm commands (no Slurm needed): a planted
   # difference fails, environment failures skip with their log lines, every daemon is stopped.
   # It runs the reduced quick scene three times, so not under the sanitizers (too slow for the
