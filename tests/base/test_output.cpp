@@ -65,3 +65,17 @@ TEST_CASE("Tables render as text, CSV with units, and JSON that round-trips", "[
   CHECK(parse_format("csv") == Format::Csv);
   CHECK_THROWS_WITH(parse_format("xml"), Contains("xml"));
 }
+
+TEST_CASE("split_csv keeps empty cells, the last one too", "[compare][table]") {
+  // A scene with replicas writes a theory row whose *_se_* cells are all empty: the row
+  // ends in a comma, and a reader that drops the last empty cell finds it one short.
+  const auto rows = split_csv("# units\na,b,c\ntheory,,\n1,,3\n");
+  REQUIRE(rows.size() == 3);
+  CHECK(rows[1] == std::vector<std::string>{"theory", "", ""});
+  CHECK(rows[2] == std::vector<std::string>{"1", "", "3"});
+  Table t("t", {{"a", "1", ""}, {"b", "1", ""}});
+  t.add_row({1.0, std::string()});
+  const auto back = split_csv(t.to_csv());
+  REQUIRE(back.size() == 2);
+  CHECK(back[1].size() == 2);
+}

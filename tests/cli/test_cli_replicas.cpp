@@ -141,6 +141,17 @@ TEST_CASE("A sweep of M = 2 in three shards merges to one compare", "[cli][repli
   fs::remove_all(dir);
 }
 
+TEST_CASE("compare --figures with replicas reads back its own tables", "[cli][replicas][figures]") {
+  // The theory rows end in empty *_se_between/_within/_ratio cells; the figures read
+  // sonine.csv back, which once lost a row's last empty cell and refused the table.
+  const fs::path dir = fresh_dir("figures");
+  const auto r = run_command(exe + " compare" + scene + " --replicas 2 --figures --out " + dir.string());
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(fs::file_size(dir / "figures" / "a2_vs_e.svg") > 1000);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("compare --out: missing replicas rerun, another M recomputes", "[cli][replicas]") {
   const fs::path dir = fresh_dir("resume");
   const std::string run = exe + " compare" + scene + " --progress --format csv --out " + dir.string();

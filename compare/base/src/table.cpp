@@ -156,6 +156,9 @@ std::vector<std::vector<std::string>> split_csv(const std::string& text) {
     std::stringstream ls(line);
     std::string cell;
     while (std::getline(ls, cell, ',')) cells.push_back(cell);
+    // getline drops an empty last cell ("a,b," is three cells): a row of a scene with
+    // replicas ends in empty *_se_* cells for a theory method.
+    if (line.back() == ',') cells.emplace_back();
     rows.push_back(cells);
   }
   return rows;
