@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "granular/compare/analysis/decomposition.hpp"
 #include "report_format.hpp"
 
 namespace granular::cli::report {
@@ -23,9 +24,12 @@ std::string hydro_fields_section(const std::vector<compare::MethodResult>& rs) {
   int points = 0, holds = 0, compared = 0;
   md << "Hydrodynamic fields of MD on m³ cells of side ℓ (`hydro_fields.csv`): a2 = local + temperature + "
         "flow + coupling, corrected for finite cells. chaos = a2(MD) − a2(DSMC(matched)) splits into "
-        "fields = a2(MD) − a2_local(MD) (no SE: both from the same snapshots) and local = a2_local(MD) − "
-        "a2(DSMC(matched)) (SEs in quadrature), at the smallest ℓ of the scene's grids. Verdict: local "
-        "molecular chaos holds where |local| ≤ 3 SE.\n\n"
+        "fields = a2(MD) − a2_local(MD) (SE between replicas; none for one run, whose two terms share the "
+        "snapshots) and local = a2_local(MD) − a2(DSMC(matched)) (SEs in quadrature), at the smallest ℓ of "
+        "the scene's grids. Verdict: local molecular chaos holds where |local| ≤ 3 SE. The local part "
+        "assumes that the velocities within a cell are independent draws (docs/physics.md): where they "
+        "are not, the apparent temperature field is offset by a negative coupling, which a mixture of "
+        "locally chaotic cells cannot give.\n\n"
         "| e | nu | ℓ [σ] | particles/cell | a2 MD | a2_local MD | a2_temperature | a2_flow | a2_coupling | "
         "a2 DSMC(matched) | chaos | fields | local | local/SE | ν_coll/⟨ν_E⟩_ℓ | verdict |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -33,12 +37,13 @@ std::string hydro_fields_section(const std::vector<compare::MethodResult>& rs) {
     if (r.method != compare::Method::Md || r.hydro_fields.empty()) continue;
     ++points;
     // The smallest ell: the largest m.
-    const compare::HydroFieldsRow* q = &r.hydro_fields.front();
-    for (const auto& row : r.hydro_fields)
-      if (row.m > q->m) q = &row;
+    std::size_t fine = 0;
+    for (std::size_t i = 0; i < r.hydro_fields.size(); ++i)
+      if (r.hydro_fields[i].m > r.hydro_fields[fine].m) fine = i;
+    const compare::HydroFieldsRow* q = &r.hydro_fields[fine];
     const compare::MethodResult* d = find_result(rs, compare::Method::DsmcMatched, r.point.index);
     std::string dsmc = "–", chaos = "–", local = "–", z_text = "–", verdict = "no DSMC(matched)";
-    const double fields = q->a2_global.value - q->a2_local.value;
+    const compare::Estimate fields = compare::fields_part(r, fine);
     if (d && !d->a.empty()) {
       const compare::Estimate& a = d->a.front();
       const double l = q->a2_local.value - a.value,
@@ -61,8 +66,9 @@ std::string hydro_fields_section(const std::vector<compare::MethodResult>& rs) {
     md << "| " << fmt(r.point.e) << " | " << fmt(r.point.nu) << " | " << fmt(q->ell, 3) << " | "
        << fmt(q->particles_per_cell, 6) << " | " << pm(q->a2_global) << " | " << pm(q->a2_local) << " | "
        << pm(q->a2_temperature) << " | " << pm(q->a2_flow) << " | " << pm(q->a2_coupling) << " | " << dsmc
-       << " | " << chaos << " | " << fmt(fields, 3) << " | " << local << " | " << z_text << " | "
-       << pm(q->nu_coll_over_local_enskog) << " | " << verdict << " |\n";
+       << " | " << chaos << " | "
+       << (std::isfinite(fields.standard_error) ? pm(fields) : fmt(fields.value, 3)) << " | " << local
+       << " | " << z_text << " | " << pm(q->nu_coll_over_local_enskog) << " | " << verdict << " |\n";
     trend << "- e = " << fmt(r.point.e) << ", nu = " << fmt(r.point.nu) << ": a2_local";
     for (const auto& row : r.hydro_fields)
       trend << " " << pm(row.a2_local) << " (ℓ = " << fmt(row.ell, 3) << ")";
@@ -74,10 +80,9 @@ std::string hydro_fields_section(const std::vector<compare::MethodResult>& rs) {
   md << "\nLocal molecular chaos holds (within 3 SE of DSMC(matched) at the smallest ℓ) at " << holds
      << " of " << compared
      << " points compared. The split depends on ℓ: at ℓ = L (one cell) everything is local; as "
-        "ℓ shrinks the field parts take what the cells resolve and a2_local falls towards the local "
-        "statistics, down to the smallest ℓ whose cells still hold ≥ 20 particles. Per point, in the order "
-        "of "
-        "fields.cells:\n\n"
+        "ℓ shrinks the field parts take what the cells resolve and a2_local is what remains within cells "
+        "of side ℓ, down to the smallest ℓ whose cells still hold ≥ 20 particles. Per point, in the order "
+        "of fields.cells:\n\n"
      << trend.str() << "\n";
   return md.str();
 }

@@ -95,6 +95,17 @@ DecompositionInputs decomposition_inputs(const Scene& s, const std::string& fini
   return decomposition_inputs(s, std::move(fits));
 }
 
+Estimate fields_part(const MethodResult& md, std::size_t row) {
+  if (row >= md.hydro_fields.size() || md.a.empty()) return none;
+  Estimate f{md.a.front().value - md.hydro_fields[row].a2_local.value, nan, 0};
+  std::vector<Estimate> per_replica;
+  for (const auto& x : md.replica_runs)
+    if (row < x.hydro_fields.size() && !x.a.empty())
+      per_replica.push_back({x.a.front().value - x.hydro_fields[row].a2_local.value, 0, 1});
+  if (per_replica.size() >= 2) f.standard_error = replica_spread(per_replica).between;
+  return f;
+}
+
 Decomposition decompose(const Scene& s, const Point& p, const std::vector<MethodResult>& results,
                         const DecompositionInputs& in) {
   const Estimate md = a2_of(s, results, Method::Md, p.index);
@@ -120,13 +131,8 @@ Decomposition decompose(const Scene& s, const Point& p, const std::vector<Method
     d.fields_ell = q.ell;
     d.chaos_local = difference(q.a2_local, matched);
     // MD's a2 is a2_global of every grid (the same snapshots): the fields part
-    // is chaos - chaos_local; its SE from the replicas' own differences.
-    d.chaos_fields = {d.chaos.value - d.chaos_local.value, nan, 0};
-    std::vector<Estimate> per_replica;
-    for (const auto& x : r->replica_runs)
-      if (fine < x.hydro_fields.size() && !x.a.empty())
-        per_replica.push_back({x.a.front().value - x.hydro_fields[fine].a2_local.value, 0, 1});
-    if (per_replica.size() >= 2) d.chaos_fields.standard_error = replica_spread(per_replica).between;
+    // is chaos - chaos_local.
+    d.chaos_fields = {d.chaos.value - d.chaos_local.value, fields_part(*r, fine).standard_error, 0};
   }
   if (r) {
     const FiniteSizeFit* fit =

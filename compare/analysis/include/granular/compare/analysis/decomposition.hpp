@@ -77,6 +77,12 @@ struct Decomposition {
   double fields_ell = 0;  ///< cell side of that grid [sigma]; NaN without it
 };
 
+/// The fields part of chaos on grid `row` of an MD result, a2 - a2_local:
+/// its value, and with replicas (M >= 2) its SE from the scatter of the
+/// replicas' own differences (NaN for one run: the two terms share the
+/// snapshots).
+Estimate fields_part(const MethodResult& md, std::size_t row);
+
 /// The parts at one point of the scene's grid.
 Decomposition decompose(const Scene& s, const Point& p, const std::vector<MethodResult>& results,
                         const DecompositionInputs& in);
