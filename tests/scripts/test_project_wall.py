@@ -49,6 +49,15 @@ def main():
         r = run(str(pathlib.Path(tmp, "run")), "--cores", "2", "--speedup", "2")
         if table_rows(r.stdout) != {"2": ["5", "4", "90%"]}:  # 4.5 s, printed to whole seconds
             failures.append("speedup: " + r.stdout)
+        # A committed result directory (run.json, no points/): its runs are the tasks.
+        committed = pathlib.Path(tmp, "committed", "part")
+        committed.mkdir(parents=True)
+        (committed / "run.json").write_text(json.dumps({"runs": [
+            {"method": "md", "e": 0.5, "nu": 0.1, "seconds": 7}, {"method": "dsmc-hs", "e": 0.5, "nu": 0.1,
+                                                                   "seconds": 2}]}))
+        r = run(str(pathlib.Path(tmp, "committed")), "--cores", "2")
+        if table_rows(r.stdout) != {"2": ["7", "7", "64%"]}:
+            failures.append("run.json: " + r.stdout + r.stderr)
         # No point files, a point file without seconds, bad cores: refused.
         empty = pathlib.Path(tmp, "empty")
         empty.mkdir()
