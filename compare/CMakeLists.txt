@@ -42,6 +42,7 @@ add_library(granular_cli STATIC
   cli/report_tail.cpp
   cli/cmd_dsmc.cpp
   cli/cmd_md.cpp
+  cli/cmd_md_options.cpp
   cli/cmd_tail.cpp
 )
 target_include_directories(granular_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
