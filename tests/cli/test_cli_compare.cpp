@@ -12,6 +12,7 @@
 
 #include "csv_rows.hpp"
 #include "run_command.hpp"
+#include "scratch_dir.hpp"
 #include "signal_after.hpp"
 
 using Catch::Matchers::Contains;
@@ -24,11 +25,7 @@ namespace fs = std::filesystem;
 namespace {
 const std::string exe = GRANULAR_EXE;
 
-fs::path fresh_dir(const std::string& tag) {
-  const fs::path d = fs::temp_directory_path() / ("granular_cli_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& tag) { return granular::test::scratch_dir("cli", tag); }
 
 // Methods whose results are exactly reproducible and quick; the shard test
 // uses the same mechanism for every method (seeds depend on the point only).

@@ -9,6 +9,7 @@
 
 #include "csv_rows.hpp"
 #include "run_command.hpp"
+#include "scratch_dir.hpp"
 
 using Catch::Matchers::Contains;
 using granular::test::count_lines;
@@ -23,11 +24,7 @@ const std::string small =
     "scene.observables=a_k,hydro_fields"
     " --set md.particles=2000 --set sampling.snapshots=8 --set sampling.interval=1 --set "
     "sampling.transient=5";
-fs::path fresh_dir(const std::string& tag) {
-  const fs::path d = fs::temp_directory_path() / ("granular_cli_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& tag) { return granular::test::scratch_dir("cli", tag); }
 }  // namespace
 
 TEST_CASE("compare: hydro_fields refuses too fine a grid, exit 2", "[cli][fields]") {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "run_command.hpp"
+#include "scratch_dir.hpp"
 
 using Catch::Matchers::Contains;
 using granular::test::count_lines;
@@ -28,12 +29,7 @@ nlohmann::json row_without_seconds(const std::string& json_text) {
   return row;
 }
 
-fs::path fresh(const std::string& tag) {
-  const fs::path d =
-      fs::temp_directory_path() / ("granular_cli_threads_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+fs::path fresh(const std::string& tag) { return granular::test::scratch_dir("cli_threads", tag); }
 
 // 4 x the hardware threads, as md::max_threads() counts them.
 int max_threads() { return 4 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }

@@ -10,6 +10,7 @@
 
 #include "csv_rows.hpp"
 #include "run_command.hpp"
+#include "scratch_dir.hpp"
 #include "signal_after.hpp"
 
 using Catch::Matchers::Contains;
@@ -21,11 +22,7 @@ namespace fs = std::filesystem;
 namespace {
 const std::string exe = GRANULAR_EXE;
 
-fs::path fresh(const std::string& tag) {
-  const fs::path d = fs::temp_directory_path() / ("granular_rel_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+fs::path fresh(const std::string& tag) { return granular::test::scratch_dir("rel", tag); }
 
 // Instant methods (closed forms) on a small grid.
 const std::string theory_only =

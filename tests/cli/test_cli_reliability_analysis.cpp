@@ -13,6 +13,7 @@
 #include "granular/compare/analysis/decomposition.hpp"
 #include "granular/compare/harness/scene.hpp"
 #include "run_command.hpp"
+#include "scratch_dir.hpp"
 
 using Catch::Matchers::Contains;
 using granular::test::count_lines;
@@ -22,11 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 const std::string exe = GRANULAR_EXE;
 
-fs::path fresh(const std::string& tag) {
-  const fs::path d = fs::temp_directory_path() / ("granular_rel32_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+fs::path fresh(const std::string& tag) { return granular::test::scratch_dir("rel32", tag); }
 
 // Exit 2, nothing on stdout, one line on stderr holding every `expect`.
 void check_usage_error(const std::string& args, const std::vector<std::string>& expect) {

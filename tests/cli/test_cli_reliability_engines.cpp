@@ -15,6 +15,7 @@
 #include "granular/dsmc/gas.hpp"
 #include "granular/md/simulation.hpp"
 #include "run_command.hpp"
+#include "scratch_dir.hpp"
 
 using Catch::Matchers::Contains;
 using granular::test::count_lines;
@@ -25,12 +26,7 @@ namespace fs = std::filesystem;
 namespace {
 const std::string exe = GRANULAR_EXE;
 
-fs::path fresh(const std::string& tag) {
-  const fs::path d = fs::temp_directory_path() / ("granular_rel32_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh(const std::string& tag) { return granular::test::scratch_dir("rel32", tag, true); }
 
 void check_usage_error(const std::string& args, const std::string& expect = "") {
   const auto r = run_command(exe + " " + args);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "run_command.hpp"
+#include "scratch_dir.hpp"
 #include "signal_after.hpp"
 
 using Catch::Matchers::Contains;
@@ -22,12 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 const std::string exe = GRANULAR_EXE;
 
-fs::path fresh_dir(const std::string& tag) {
-  const fs::path d =
-      fs::temp_directory_path() / ("granular_cli_replicas_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& tag) { return granular::test::scratch_dir("cli_replicas", tag); }
 
 // CSV without comment lines and without the columns that hold wall or CPU
 // seconds (they differ from run to run).

@@ -13,6 +13,7 @@
 
 #include "csv_rows.hpp"
 #include "run_command.hpp"
+#include "scratch_dir.hpp"
 
 using Catch::Matchers::Contains;
 using granular::test::count_lines;
@@ -23,12 +24,7 @@ namespace fs = std::filesystem;
 namespace {
 const std::string exe = GRANULAR_EXE;
 
-fs::path fresh_dir(const std::string& tag) {
-  const fs::path d =
-      fs::temp_directory_path() / ("granular_report_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& tag) { return granular::test::scratch_dir("report", tag); }
 
 // Terminal columns of a UTF-8 line (the tables hold ± and –).
 std::size_t columns(const std::string& line) {

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "run_command.hpp"
+#include "scratch_dir.hpp"
 #include "signal_after.hpp"
 
 using Catch::Matchers::Contains;
@@ -23,12 +24,7 @@ namespace fs = std::filesystem;
 namespace {
 const std::string exe = GRANULAR_EXE;
 
-fs::path fresh(const std::string& tag) {
-  const fs::path d = fs::temp_directory_path() / ("granular_sig_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh(const std::string& tag) { return granular::test::scratch_dir("sig", tag, true); }
 
 // The interrupted run printed nothing on stdout: only the helper's "code=" line.
 void check_interrupted(const granular::test::CommandResult& r) {

@@ -16,18 +16,14 @@
 
 #include "granular/compare/base/io.hpp"
 #include "granular/compare/harness/runner.hpp"
+#include "scratch_dir.hpp"
 
 using namespace granular::compare;
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
 
 namespace {
-fs::path fresh(const std::string& tag) {
-  const fs::path d =
-      fs::temp_directory_path() / ("granular_replicas_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+fs::path fresh(const std::string& tag) { return granular::test::scratch_dir("replicas", tag); }
 std::string slurp(const fs::path& p) {
   std::ifstream f(p);
   std::stringstream ss;
