@@ -36,10 +36,7 @@ std::string hydro_fields_section(const std::vector<compare::MethodResult>& rs) {
   for (const auto& r : rs) {
     if (r.method != compare::Method::Md || r.hydro_fields.empty()) continue;
     ++points;
-    // The smallest ell: the largest m.
-    std::size_t fine = 0;
-    for (std::size_t i = 0; i < r.hydro_fields.size(); ++i)
-      if (r.hydro_fields[i].m > r.hydro_fields[fine].m) fine = i;
+    const std::size_t fine = compare::finest_fields_row(r);  // the smallest ell
     const compare::HydroFieldsRow* q = &r.hydro_fields[fine];
     const compare::MethodResult* d = find_result(rs, compare::Method::DsmcMatched, r.point.index);
     std::string dsmc = "–", chaos = "–", local = "–", z_text = "–", verdict = "no DSMC(matched)";

@@ -439,9 +439,7 @@ std::string replica_section(const compare::Scene& s, const std::vector<compare::
     md << "\n";
     for (const auto& r : rs) {
       if (r.replica_runs.size() < 2 || r.hydro_fields.empty()) continue;
-      std::size_t fine = 0;  // the largest m: the smallest ell
-      for (std::size_t i = 0; i < r.hydro_fields.size(); ++i)
-        if (r.hydro_fields[i].m > r.hydro_fields[fine].m) fine = i;
+      const std::size_t fine = compare::finest_fields_row(r);  // the smallest ell
       md << "| " << compare::method_name(r.method) << " | " << fmt(r.point.e) << " | " << fmt(r.point.nu)
          << " | " << fmt(r.hydro_fields[fine].ell, 3) << " |";
       for (const auto& c : cols)

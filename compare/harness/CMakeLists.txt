@@ -9,6 +9,7 @@ add_library(granular_harness
   src/run_theory.cpp
   src/runner.cpp
   src/scene.cpp
+  src/scene_derived.cpp
 )
 add_library(granular::harness ALIAS granular_harness)
 target_include_directories(granular_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

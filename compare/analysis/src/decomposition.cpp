@@ -95,6 +95,13 @@ DecompositionInputs decomposition_inputs(const Scene& s, const std::string& fini
   return decomposition_inputs(s, std::move(fits));
 }
 
+std::size_t finest_fields_row(const MethodResult& md) {
+  std::size_t fine = 0;
+  for (std::size_t i = 0; i < md.hydro_fields.size(); ++i)
+    if (md.hydro_fields[i].m > md.hydro_fields[fine].m) fine = i;
+  return fine;
+}
+
 Estimate fields_part(const MethodResult& md, std::size_t row) {
   if (row >= md.hydro_fields.size() || md.a.empty()) return none;
   Estimate f{md.a.front().value - md.hydro_fields[row].a2_local.value, nan, 0};
@@ -124,9 +131,7 @@ Decomposition decompose(const Scene& s, const Point& p, const std::vector<Method
   d.chaos_fields = d.chaos_local = none;
   d.fields_ell = nan;
   if (r && !r->hydro_fields.empty() && std::isfinite(matched.value)) {
-    std::size_t fine = 0;  // the largest m: the smallest ell
-    for (std::size_t i = 0; i < r->hydro_fields.size(); ++i)
-      if (r->hydro_fields[i].m > r->hydro_fields[fine].m) fine = i;
+    const std::size_t fine = finest_fields_row(*r);
     const HydroFieldsRow& q = r->hydro_fields[fine];
     d.fields_ell = q.ell;
     d.chaos_local = difference(q.a2_local, matched);

@@ -77,6 +77,10 @@ struct Decomposition {
   double fields_ell = 0;  ///< cell side of that grid [sigma]; NaN without it
 };
 
+/// The row of an MD result's hydro_fields with the finest grid (largest m,
+/// smallest ell), where chaos is split and the verdict read; 0 if it has none.
+std::size_t finest_fields_row(const MethodResult& md);
+
 /// The fields part of chaos on grid `row` of an MD result, a2 - a2_local:
 /// its value, and with replicas (M >= 2) its SE from the scatter of the
 /// replicas' own differences (NaN for one run: the two terms share the
